@@ -1,0 +1,56 @@
+"""Harmonic series in the mesh phase, shared by stiffness, transmission error and torque.
+
+A harmonic of order h contributes ``amplitude * cos(h * (phi + offset) + phase)``, where phi is
+the global mesh phase (rad, 2*pi per tooth) and offset is a mesh's own phase offset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One harmonic of the mesh phase.
+
+    order: harmonic number h >= 1 (1 = mesh frequency).
+    amplitude: amplitude in the unit of the series it belongs to (ratio, m, or N m).
+    phase: phase angle in rad; the term is amplitude * cos(h*phi + phase).
+    """
+
+    order: int
+    amplitude: float
+    phase: float = 0.0
+
+
+def max_order(series: tuple[tuple[Harmonic, ...], ...]) -> int:
+    """Highest harmonic order appearing in any of the series (0 if none)."""
+    return max((h.order for s in series for h in s), default=0)
+
+
+def cos_sin_coefficients(
+    series: tuple[Harmonic, ...], n_orders: int, offset: float = 0.0, scale: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients (c_h, s_h), h = 1..n_orders, with sum_h c_h cos(h phi) + s_h sin(h phi)
+    equal to scale * sum amplitude cos(h (phi + offset) + phase)."""
+    c = np.zeros(n_orders)
+    s = np.zeros(n_orders)
+    for harm in series:
+        angle = harm.order * offset + harm.phase
+        c[harm.order - 1] += scale * harm.amplitude * np.cos(angle)
+        s[harm.order - 1] -= scale * harm.amplitude * np.sin(angle)
+    return c, s
+
+
+def series_minimum(series: tuple[Harmonic, ...], samples: int = 4096) -> float:
+    """Minimum over one period of 1 + sum of the series (used to check k(t) > 0)."""
+    if not series:
+        return 1.0
+    n = max_order((series,))
+    c, s = cos_sin_coefficients(series, n)
+    phi = np.linspace(0.0, 2.0 * np.pi, samples, endpoint=False)
+    h = np.arange(1, n + 1)[:, None]
+    values = 1.0 + c @ np.cos(h * phi) + s @ np.sin(h * phi)
+    return float(values.min())

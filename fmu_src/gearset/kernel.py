@@ -1,0 +1,307 @@
+"""The time-domain kernel: mesh elements, right-hand side and a fixed-step RK4 integrator.
+
+Every function here is written once. With numba installed, the entry points are compiled
+(``register_jitable`` lets the same source run as plain Python too); without it, or with
+``backend="python"``, the interpreted path runs the identical arithmetic, so both give the same
+answer to rounding. The state is y = [q (n), q' (n), phi (1)]: rotations in rad, speeds in
+rad/s and the global mesh phase in rad (2*pi per tooth).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import NamedTuple
+
+import numpy as np
+
+try:  # numba is optional: the interpreted path gives the same answer, only slower.
+    import numba
+    from numba.extending import register_jitable
+
+    HAVE_NUMBA = os.environ.get("GEARSET_DISABLE_NUMBA", "") != "1"
+except ImportError:  # pragma: no cover - exercised on machines without numba
+    numba = None
+    HAVE_NUMBA = False
+
+    def register_jitable(fn):  # type: ignore[no-redef]
+        return fn
+
+
+from .assembly import GearSystem
+
+STATUS_OK = 0
+STATUS_NONFINITE = 1
+
+
+class KernelData(NamedTuple):
+    """Arrays the kernel reads (SI units; see GearSystem for their meaning)."""
+
+    minv: np.ndarray
+    g: np.ndarray
+    km: np.ndarray
+    kc: np.ndarray
+    ks: np.ndarray
+    c: np.ndarray
+    hb: np.ndarray
+    em: np.ndarray
+    ec: np.ndarray
+    es: np.ndarray
+    tm: np.ndarray
+    tc: np.ndarray
+    ts: np.ndarray
+    k_sup: np.ndarray
+    c_sup: np.ndarray
+    rolling: np.ndarray
+
+
+def kernel_data(system: GearSystem) -> KernelData:
+    """Contiguous float64 copies of the system's arrays, in the kernel's layout."""
+
+    def a(x: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(x, dtype=np.float64)
+
+    s = system
+    return KernelData(
+        a(s.mass_inverse), a(s.mesh_matrix), a(s.mean_stiffness), a(s.stiffness_cos),
+        a(s.stiffness_sin), a(s.damping), a(s.half_backlash), a(s.te_mean), a(s.te_cos),
+        a(s.te_sin), a(s.torque_mean), a(s.torque_cos), a(s.torque_sin),
+        a(s.support_stiffness), a(s.support_damping), a(s.rolling_vector),
+    )  # fmt: skip
+
+
+@register_jitable
+def dead_zone(delta: float, half_gap: float) -> float:
+    """Eq. 4: the elastic deflection beyond the half backlash (0 inside the gap)."""
+    if delta > half_gap:
+        return delta - half_gap
+    if delta < -half_gap:
+        return delta + half_gap
+    return 0.0
+
+
+@register_jitable
+def dead_zone_slope(delta: float, half_gap: float) -> float:
+    """d f / d delta of the dead zone (1 in contact, 0 in the gap)."""
+    if delta > half_gap or delta < -half_gap:
+        return 1.0
+    return 0.0
+
+
+@register_jitable
+def phase_basis(phi: float, cos_b: np.ndarray, sin_b: np.ndarray) -> None:
+    for h in range(cos_b.shape[0]):
+        cos_b[h] = math.cos((h + 1) * phi)
+        sin_b[h] = math.sin((h + 1) * phi)
+
+
+@register_jitable
+def phase_rate(v: np.ndarray, omega: float, d: KernelData) -> float:
+    """d phi / dt: the prescribed mesh frequency plus, in rolling mode, z * relative speed."""
+    rate = omega
+    for j in range(v.shape[0]):
+        rate += d.rolling[j] * v[j]
+    return rate
+
+
+@register_jitable
+def mesh_state(
+    q: np.ndarray,
+    v: np.ndarray,
+    phidot: float,
+    cos_b: np.ndarray,
+    sin_b: np.ndarray,
+    d: KernelData,
+    delta: np.ndarray,
+    ddelta: np.ndarray,
+    k: np.ndarray,
+    force: np.ndarray,
+) -> None:
+    """Per mesh: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the dynamic
+    mesh force k f(delta) + c delta' (N). The single definition of the mesh force."""
+    n_h = cos_b.shape[0]
+    for m in range(d.km.shape[0]):
+        km = d.km[m]
+        e = d.em[m]
+        de = 0.0
+        for h in range(n_h):
+            km += d.kc[m, h] * cos_b[h] + d.ks[m, h] * sin_b[h]
+            e += d.ec[m, h] * cos_b[h] + d.es[m, h] * sin_b[h]
+            de += (h + 1) * (d.es[m, h] * cos_b[h] - d.ec[m, h] * sin_b[h])
+        x = -e
+        xd = -de * phidot
+        for j in range(q.shape[0]):
+            x += d.g[m, j] * q[j]
+            xd += d.g[m, j] * v[j]
+        delta[m] = x
+        ddelta[m] = xd
+        k[m] = km
+        force[m] = km * dead_zone(x, d.hb[m]) + d.c[m] * xd
+
+
+class Workspace(NamedTuple):
+    cos_b: np.ndarray
+    sin_b: np.ndarray
+    delta: np.ndarray
+    ddelta: np.ndarray
+    k: np.ndarray
+    force: np.ndarray
+    gen: np.ndarray
+
+
+def workspace(d: KernelData) -> Workspace:
+    n_m, n_h = d.kc.shape
+    n = d.minv.shape[0]
+    return Workspace(
+        np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
+        np.zeros(n),
+    )  # fmt: skip
+
+
+@register_jitable
+def rhs(
+    t: float,
+    y: np.ndarray,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    t_base: float,
+    d: KernelData,
+    w: Workspace,
+    out: np.ndarray,
+) -> None:
+    """dy/dt of M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate."""
+    n = d.minv.shape[0]
+    q = y[:n]
+    v = y[n : 2 * n]
+    phase_basis(y[2 * n], w.cos_b, w.sin_b)
+    phidot = phase_rate(v, omega, d)
+    mesh_state(q, v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
+    n_h = w.cos_b.shape[0]
+    for i in range(n):
+        gen = d.tm[i]
+        for h in range(n_h):
+            gen += d.tc[i, h] * w.cos_b[h] + d.ts[i, h] * w.sin_b[h]
+        gen -= d.k_sup[i] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + d.c_sup[i] * (v[i] - vb[i])
+        for m in range(d.km.shape[0]):
+            gen -= d.g[m, i] * w.force[m]
+        w.gen[i] = gen
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += d.minv[i, j] * w.gen[j]
+        out[i] = v[i]
+        out[n + i] = acc
+    out[2 * n] = phidot
+
+
+@register_jitable
+def _all_finite(y: np.ndarray) -> bool:
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+@register_jitable
+def run_rk4(
+    y: np.ndarray,
+    t0: float,
+    dt: float,
+    n_steps: int,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    d: KernelData,
+    record_every: int,
+    records: np.ndarray,
+) -> tuple[int, int]:
+    """Classic 4th-order Runge-Kutta, ``n_steps`` of ``dt`` from ``t0``, advancing ``y`` in place.
+
+    records[r] receives the state after step r * record_every (records[0] = initial state).
+    Returns (status, step): STATUS_NONFINITE and the first bad step if the state blew up, in
+    which case ``y`` holds the last finite state.
+    """
+    w = Workspace(
+        np.zeros(d.kc.shape[1]), np.zeros(d.kc.shape[1]), np.zeros(d.km.shape[0]),
+        np.zeros(d.km.shape[0]), np.zeros(d.km.shape[0]), np.zeros(d.km.shape[0]),
+        np.zeros(d.minv.shape[0]),
+    )  # fmt: skip
+    ny = y.shape[0]
+    k1 = np.zeros(ny)
+    k2 = np.zeros(ny)
+    k3 = np.zeros(ny)
+    k4 = np.zeros(ny)
+    tmp = np.zeros(ny)
+    n_rec = records.shape[0]
+    if n_rec > 0:
+        records[0, :] = y
+    for step in range(n_steps):
+        t = t0 + step * dt
+        rhs(t, y, omega, qb0, vb, t0, d, w, k1)
+        for i in range(ny):
+            tmp[i] = y[i] + 0.5 * dt * k1[i]
+        rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t0, d, w, k2)
+        for i in range(ny):
+            tmp[i] = y[i] + 0.5 * dt * k2[i]
+        rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t0, d, w, k3)
+        for i in range(ny):
+            tmp[i] = y[i] + dt * k3[i]
+        rhs(t + dt, tmp, omega, qb0, vb, t0, d, w, k4)
+        for i in range(ny):
+            tmp[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        if not _all_finite(tmp):
+            return STATUS_NONFINITE, step + 1
+        for i in range(ny):
+            y[i] = tmp[i]
+        r = (step + 1) // record_every
+        if (step + 1) % record_every == 0 and r < n_rec:
+            records[r, :] = y
+    return STATUS_OK, n_steps
+
+
+@register_jitable
+def mesh_history(
+    states: np.ndarray,
+    omega: float,
+    d: KernelData,
+    delta: np.ndarray,
+    ddelta: np.ndarray,
+    k: np.ndarray,
+    force: np.ndarray,
+) -> None:
+    """mesh_state for every row of ``states`` (samples x (2n+1)); outputs are samples x n_mesh."""
+    n = d.minv.shape[0]
+    n_h = d.kc.shape[1]
+    cos_b = np.zeros(n_h)
+    sin_b = np.zeros(n_h)
+    for s in range(states.shape[0]):
+        y = states[s]
+        phase_basis(y[2 * n], cos_b, sin_b)
+        v = y[n : 2 * n]
+        phidot = phase_rate(v, omega, d)
+        mesh_state(y[:n], v, phidot, cos_b, sin_b, d, delta[s], ddelta[s], k[s], force[s])
+
+
+BACKENDS = ("numba", "python") if HAVE_NUMBA else ("python",)
+
+
+def _compiled(fn):
+    return numba.njit(cache=True, nogil=True)(fn)
+
+
+_ENTRY_POINTS = {"python": {"run_rk4": run_rk4, "mesh_history": mesh_history, "rhs": rhs}}
+if HAVE_NUMBA:
+    _ENTRY_POINTS["numba"] = {name: _compiled(fn) for name, fn in _ENTRY_POINTS["python"].items()}
+
+
+def default_backend() -> str:
+    return BACKENDS[0]
+
+
+def entry_point(name: str, backend: str | None = None):
+    """The kernel function ``name`` for ``backend`` ("numba" or "python"; default: fastest)."""
+    backend = backend or default_backend()
+    if backend not in _ENTRY_POINTS:
+        raise ValueError(f"backend {backend!r} is not available; choose from {BACKENDS}")
+    return _ENTRY_POINTS[backend][name]

@@ -1,0 +1,94 @@
+"""Parameter sets as JSON (SI units) and ``key=value`` overrides, with every problem reported."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import types
+import typing
+from pathlib import Path
+from typing import Any
+
+from .errors import ParameterError
+from .presets import DESIGN_CLASSES, MeshStudy
+
+FORMAT = "ravigneaux-fmu/parameters/1"
+
+
+def design_to_dict(design: MeshStudy) -> dict[str, Any]:
+    return {"format": FORMAT, "design": type(design).__name__, "units": "SI",
+            "parameters": dataclasses.asdict(design)}  # fmt: skip
+
+
+def design_from_dict(data: dict[str, Any]) -> MeshStudy:
+    problems = []
+    if data.get("format") != FORMAT:
+        problems.append(f"format = {data.get('format')!r}: expected {FORMAT!r}")
+    cls = DESIGN_CLASSES.get(data.get("design", ""))
+    if cls is None:
+        problems.append(f"design = {data.get('design')!r}: one of {', '.join(DESIGN_CLASSES)}")
+    if problems:
+        raise ParameterError(problems, "parameter file")
+    values = data.get("parameters", {})
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ParameterError([f"unknown parameter {k!r} for {cls.__name__}" for k in unknown],
+                             "parameter file")  # fmt: skip
+    return cls(**values)
+
+
+def save_design(design: MeshStudy, path: str | Path) -> None:
+    Path(path).write_text(json.dumps(design_to_dict(design), indent=2) + "\n")
+
+
+def load_design(path: str | Path) -> MeshStudy:
+    return design_from_dict(json.loads(Path(path).read_text()))
+
+
+def _parse(text: str, annotation: Any) -> Any:
+    """Parse ``text`` as the field type (int, float, str, bool, or Optional of those)."""
+    if isinstance(annotation, str):
+        annotation = eval(annotation, {"float": float, "int": int, "str": str, "bool": bool})  # noqa: S307
+    args = typing.get_args(annotation)
+    if isinstance(annotation, types.UnionType) or typing.get_origin(annotation) is typing.Union:
+        if text.strip().lower() in ("none", "null", ""):
+            return None
+        annotation = next(a for a in args if a is not type(None))
+    if annotation is bool:
+        if text.lower() in ("1", "true", "yes", "on"):
+            return True
+        if text.lower() in ("0", "false", "no", "off"):
+            return False
+        raise ValueError("expected true or false")
+    if annotation is int:
+        return int(text)
+    if annotation is float:
+        value = float(text)
+        if not math.isfinite(value):
+            return value  # reported by the design's own validation, with its name
+        return value
+    return text
+
+
+def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
+    """Apply ``key=value`` assignments to a design; all bad ones are reported together."""
+    fields = {f.name: f for f in dataclasses.fields(design)}
+    changes, problems = {}, []
+    for item in assignments:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep:
+            problems.append(f"{item!r}: expected key=value")
+        elif key not in fields:
+            problems.append(f"{key!r}: no such parameter of {type(design).__name__} "
+                            f"(known: {', '.join(fields)})")  # fmt: skip
+        else:
+            try:
+                changes[key] = _parse(text.strip(), fields[key].type)
+            except (ValueError, StopIteration) as exc:
+                problems.append(f"{key} = {text!r}: {exc}")
+    if problems:
+        raise ParameterError(problems, "overrides")
+    return dataclasses.replace(design, **changes)

@@ -1,0 +1,120 @@
+"""What every preset shares: the mesh excitation a study varies, and the load case."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from ..checks import Problems
+from ..harmonics import Harmonic
+from ..network import EXCITATION_MODES, Mesh
+
+STEEL_DENSITY = 7850.0  # kg/m^3
+
+
+@dataclass(frozen=True)
+class MeshStudy:
+    """Mesh excitation applied identically to every mesh (SI units).
+
+    backlash: total backlash b of every mesh, m.
+    stiffness_ratio: C_k = k_a / k_m, amplitude of the first stiffness harmonic, -.
+    stiffness_phase: phase of that harmonic, rad (k = k_m (1 + C_k cos(phi + phase))).
+    te_mean: mean static transmission error, m.
+    te_amplitude: first-harmonic static transmission error amplitude, m.
+    te_phase: phase of the TE harmonic, rad.
+    damping_ratio: xi of eq. 3b, -.
+    excitation: "prescribed" or "rolling" mesh phase.
+    length_scale: b_d of eq. 7, m.
+    """
+
+    backlash: float = 0.0
+    stiffness_ratio: float = 0.0
+    stiffness_phase: float = 0.0
+    te_mean: float = 0.0
+    te_amplitude: float = 0.0
+    te_phase: float = 0.0
+    damping_ratio: float = 0.05
+    excitation: str = "prescribed"
+    length_scale: float = 50e-6
+
+    def study_problems(self, p: Problems) -> None:
+        p.nonnegative("backlash", self.backlash)
+        p.nonnegative("stiffness_ratio", self.stiffness_ratio)
+        if math.isfinite(self.stiffness_ratio) and self.stiffness_ratio >= 1:
+            p.add(
+                f"stiffness_ratio = {self.stiffness_ratio!r}: k(t) = k_m (1 + C_k cos) turns "
+                "negative for C_k >= 1"
+            )
+        p.finite("stiffness_phase", self.stiffness_phase)
+        p.finite("te_mean", self.te_mean)
+        p.nonnegative("te_amplitude", self.te_amplitude)
+        p.finite("te_phase", self.te_phase)
+        p.nonnegative("damping_ratio", self.damping_ratio)
+        p.one_of("excitation", self.excitation, EXCITATION_MODES)
+        p.positive("length_scale", self.length_scale)
+
+    def mesh(
+        self, name: str, gear: str, mate: str, stiffness: float, internal: bool = False,
+        phase: float = 0.0,
+    ) -> Mesh:  # fmt: skip
+        k_h = (Harmonic(1, self.stiffness_ratio, self.stiffness_phase),) if self.stiffness_ratio else ()
+        e_h = (Harmonic(1, self.te_amplitude, self.te_phase),) if self.te_amplitude else ()
+        return Mesh(
+            name=name, gear=gear, mate=mate, stiffness=stiffness, internal=internal,
+            stiffness_harmonics=k_h, backlash=self.backlash, te_mean=self.te_mean,
+            te_harmonics=e_h, damping_ratio=self.damping_ratio, phase=phase,
+        )  # fmt: skip
+
+
+def with_dimensionless(
+    design, backlash: float | None = None, stiffness_ratio: float | None = None,
+    te_mean: float | None = None, te_amplitude: float | None = None,
+):  # fmt: skip
+    """Set the paper's dimensionless study values (b, C_k, e_m, e_a), converting lengths with
+    the design's b_d: backlash = b * b_d, te = e * b_d. Returns a new design."""
+    b_d = design.length_scale
+    changes = {}
+    if backlash is not None:
+        changes["backlash"] = backlash * b_d
+    if stiffness_ratio is not None:
+        changes["stiffness_ratio"] = stiffness_ratio
+    if te_mean is not None:
+        changes["te_mean"] = te_mean * b_d
+    if te_amplitude is not None:
+        changes["te_amplitude"] = te_amplitude * b_d
+    return dataclasses.replace(design, **changes)
+
+
+def disk_inertia(radius: float, width: float, density: float = STEEL_DENSITY) -> float:
+    """Solid steel disk about its axis, kg m^2."""
+    return 0.5 * density * math.pi * width * radius**4
+
+
+def disk_mass(radius: float, width: float, density: float = STEEL_DENSITY) -> float:
+    return density * math.pi * width * radius**2
+
+
+def annulus_inertia(inner: float, outer: float, width: float, density: float = STEEL_DENSITY) -> float:
+    return 0.5 * density * math.pi * width * (outer**4 - inner**4)
+
+
+def base_radius(module: float, teeth: int, pressure_angle: float) -> float:
+    """Base-circle radius r_b = m z cos(alpha) / 2, m."""
+    return 0.5 * module * teeth * math.cos(pressure_angle)
+
+
+def load_case_problems(
+    p: Problems, members: tuple[str, ...], fixed: str, input_member: str, output_member: str,
+    input_torque: float, output_torque: float | None,
+) -> None:  # fmt: skip
+    """Roles must name distinct central members; torques must be finite."""
+    roles = {"fixed": fixed, "input_member": input_member, "output_member": output_member}
+    for role, name in roles.items():
+        if name not in members:
+            p.add(f"{role} = {name!r}: must be one of {', '.join(members)}")
+    if len(set(roles.values())) < 3:
+        p.add(f"fixed, input_member and output_member must differ, got {roles}")
+    p.finite("input_torque", input_torque)
+    if output_torque is not None:
+        p.finite("output_torque", output_torque)

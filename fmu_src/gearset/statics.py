@@ -1,0 +1,54 @@
+"""Static equilibrium of the mean load: G^T k_m f(G q - e_m) + K_s q = T_m (no backlash-free
+assumption: the dead zone is honoured). Solved in the elastic subspace, so rigid-body modes are
+left at zero rotation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assembly import GearSystem
+from .errors import SimulationError
+from .kernel import dead_zone, dead_zone_slope
+
+
+def _dead_zone_vec(delta: np.ndarray, hb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    f = np.array([dead_zone(x, h) for x, h in zip(delta, hb)])
+    s = np.array([dead_zone_slope(x, h) for x, h in zip(delta, hb)])
+    return f, s
+
+
+def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarray:
+    """Rotations q (rad) in static equilibrium under the mean torques and mean TE."""
+    g, km, hb, em = system.mesh_matrix, system.mean_stiffness, system.half_backlash, system.te_mean
+    e_basis = system.elastic_basis
+    ks = np.diag(system.support_stiffness)
+    t = system.torque_mean
+    k_full = e_basis.T @ system.mean_stiffness_matrix() @ e_basis
+    rhs_lin = e_basis.T @ (t + g.T @ (km * em))
+    a = np.linalg.solve(k_full, rhs_lin)
+    # Guess the contact side from the backlash-free solution, then shift by half the backlash.
+    delta_lin = g @ e_basis @ a - em
+    force_lin = km * delta_lin
+    shift = np.sign(force_lin) * hb * (np.abs(force_lin) > 1e-12 * max(1.0, np.abs(force_lin).max()))
+    a = a + np.linalg.lstsq(g @ e_basis, shift, rcond=None)[0]
+    for _ in range(max_iterations):
+        q = e_basis @ a
+        f, slope = _dead_zone_vec(g @ q - em, hb)
+        residual = e_basis.T @ (t - g.T @ (km * f) - ks @ q)
+        jac = e_basis.T @ (g.T @ ((km * slope)[:, None] * g) + ks) @ e_basis
+        step = np.linalg.lstsq(jac, residual, rcond=None)[0]
+        a = a + step
+        if np.linalg.norm(step) <= 1e-13 * max(1.0, np.linalg.norm(a)):
+            break
+    else:
+        raise SimulationError(f"static equilibrium did not converge in {max_iterations} iterations")
+    q = e_basis @ a
+    f, _ = _dead_zone_vec(g @ q - em, hb)
+    residual = e_basis.T @ (t - g.T @ (km * f) - ks @ q)
+    scale = max(1.0, float(np.abs(t).max()))
+    if np.abs(residual).max() > 1e-6 * scale:
+        raise SimulationError(
+            f"static equilibrium residual {np.abs(residual).max():.3g} N m: the mean load has no "
+            "static solution (check the torques against the kinematics)"
+        )
+    return q

@@ -1,0 +1,96 @@
+"""Benchmarks, reported as ratios against baselines measured in the same run.
+
+Case (issue: physics core): the reference set at Omega = 0.6 with the paper's base study
+(b = 2, C_k = 0.25, e_m = 0.4, e_a = 2, dimensionless), integrated for ``periods`` mesh periods
+from static equilibrium. Our fixed-step RK4 kernel is timed against scipy's solve_ivp (RK45,
+rtol 1e-6) on the same right-hand side: once with the compiled RHS (the fair baseline: only the
+integrator differs) and once with the interpreted RHS.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import time
+from typing import Any
+
+import numpy as np
+import scipy
+from scipy.integrate import solve_ivp
+
+from gearset import Simulator, assemble, scales
+from gearset.kernel import HAVE_NUMBA, entry_point, workspace
+from gearset.presets import preset, with_dimensionless
+
+OMEGA = 0.6
+STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
+
+
+def _amplitudes(sim: Simulator, states: np.ndarray, w: float) -> np.ndarray:
+    delta = sim.mesh_history(states, w)[0]
+    return 0.5 * (delta.max(axis=0) - delta.min(axis=0))
+
+
+def _solve_ivp(sim: Simulator, y0: np.ndarray, w: float, t_end: float, t_eval, backend: str):
+    rhs = entry_point("rhs", backend)
+    work = workspace(sim.data)
+    zeros = np.zeros(sim.system.n_dof)
+    out = np.zeros_like(y0)
+
+    def f(t: float, y: np.ndarray) -> np.ndarray:
+        rhs(t, np.ascontiguousarray(y), w, zeros, zeros, 0.0, sim.data, work, out)
+        return out.copy()
+
+    start = time.perf_counter()
+    sol = solve_ivp(f, (0.0, t_end), y0, method="RK45", rtol=1e-6, t_eval=t_eval)
+    return time.perf_counter() - start, sol
+
+
+def _best_of(repeats: int, fn) -> float:
+    return min(fn() for _ in range(repeats))
+
+
+def run_benchmarks(periods: int = 100, steps_per_period: int = 64) -> dict[str, Any]:
+    design = with_dimensionless(preset("ravigneaux_reference"), **STUDY)
+    system = assemble(design.network())
+    w = scales(system.network).frequency_from_dimensionless(OMEGA)
+    t_end = periods * 2 * math.pi / w
+    sim = Simulator(system)
+    y0 = sim.static_state()
+    sim.run(t_end / periods, w)  # compile / warm up outside the timing
+
+    def ours() -> float:
+        start = time.perf_counter()
+        sim.run(t_end, w, y0=y0)
+        return time.perf_counter() - start
+
+    t_ours = _best_of(5, ours)
+    traj = sim.run(t_end, w, y0=y0)
+    n_steps = traj.states.shape[0] - 1
+    last = traj.last_periods(10)
+    amp_ours = _amplitudes(sim, traj.states[last], w)
+
+    result: dict[str, Any] = {
+        "case": {"preset": "ravigneaux_reference", "Omega": OMEGA, **STUDY, "periods": periods},
+        "kernel": {
+            "backend": "numba" if HAVE_NUMBA else "python",
+            "method": "RK4 fixed step",
+            "steps": n_steps,
+            "steps_per_mesh_period": n_steps / periods,
+            "seconds": t_ours,
+        },
+        "versions": {"python": platform.python_version(), "numpy": np.__version__,
+                     "scipy": scipy.__version__},  # fmt: skip
+    }
+    baselines = ["numba", "python"] if HAVE_NUMBA else ["python"]
+    for backend in baselines:
+        seconds, sol = _solve_ivp(sim, y0, w, t_end, traj.times[last], backend)
+        amp_ref = _amplitudes(sim, np.ascontiguousarray(sol.y.T), w)
+        rel = float(np.max(np.abs(amp_ours - amp_ref) / np.max(amp_ref)))
+        result[f"solve_ivp_RK45_rtol1e-6_{backend}_rhs"] = {
+            "seconds": seconds,
+            "rhs_evaluations": int(sol.nfev),
+            "speedup_of_kernel": seconds / t_ours,
+            "max_amplitude_difference_relative": rel,
+        }
+    return result
