@@ -16,11 +16,10 @@ from typing import Any
 
 import numpy as np
 import scipy
-from scipy.integrate import solve_ivp
-
 from gearset import Simulator, assemble, scales
 from gearset.kernel import HAVE_NUMBA, entry_point, workspace
 from gearset.presets import preset, with_dimensionless
+from scipy.integrate import solve_ivp
 
 OMEGA = 0.6
 STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
@@ -79,8 +78,11 @@ def run_benchmarks(periods: int = 100, steps_per_period: int = 64) -> dict[str, 
             "steps_per_mesh_period": n_steps / periods,
             "seconds": t_ours,
         },
-        "versions": {"python": platform.python_version(), "numpy": np.__version__,
-                     "scipy": scipy.__version__},  # fmt: skip
+        "versions": {
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "scipy": scipy.__version__,
+        },  # fmt: skip
     }
     baselines = ["numba", "python"] if HAVE_NUMBA else ["python"]
     for backend in baselines:

@@ -140,7 +140,9 @@ def assemble(network: GearNetwork, require_equilibrium: bool = True) -> GearSyst
     km = np.array([m.stiffness for m in meshes])
     kc, ks, ec, es = (np.zeros((len(meshes), n_h)) for _ in range(4))
     for k, mesh in enumerate(meshes):
-        kc[k], ks[k] = cos_sin_coefficients(mesh.stiffness_harmonics, n_h, mesh.phase, mesh.stiffness)
+        kc[k], ks[k] = cos_sin_coefficients(
+            mesh.stiffness_harmonics, n_h, mesh.phase, mesh.stiffness
+        )
         ec[k], es[k] = cos_sin_coefficients(mesh.te_harmonics, n_h, mesh.phase)
     tm = np.zeros(n)
     tc, ts = np.zeros((n, n_h)), np.zeros((n, n_h))

@@ -57,8 +57,7 @@ def characteristic_frequency(network: GearNetwork) -> float:
     mesh = network.reference
     gear, mate = network.member(mesh.gear), network.member(mesh.mate)
     return math.sqrt(
-        mesh.stiffness
-        * (gear.base_radius**2 / gear.inertia + mate.base_radius**2 / mate.inertia)
+        mesh.stiffness * (gear.base_radius**2 / gear.inertia + mate.base_radius**2 / mate.inertia)
     )
 
 

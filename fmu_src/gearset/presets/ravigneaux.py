@@ -169,7 +169,9 @@ class RavigneauxDesign(MeshStudy):
         body = {
             "s1": disk_inertia(r(self.z_s1), self.face_width_short, rho),
             "s2": disk_inertia(r(self.z_s2), self.face_width_long, rho),
-            "r": annulus_inertia(r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width_long, rho),
+            "r": annulus_inertia(
+                r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width_long, rho
+            ),
         }
         central = (
             Member("s1", body["s1"] + self.shaft_inertia_s1, rb_(self.z_s1), self.z_s1),

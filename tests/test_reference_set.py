@@ -1,0 +1,103 @@
+"""The reconstructed reference set: geometry, calibration, JSON and the params command."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from gearset import assemble, forced_response, scales
+from gearset.linear import in_phase_te_response
+from gearset.params_io import apply_overrides, load_design, save_design
+from gearset.presets import preset
+from gearset.presets.reference import (
+    PAPER_RESONANCES,
+    calibrate_lumped_inertias,
+    dominant_resonances,
+)
+
+REF = preset("ravigneaux_reference")
+
+
+def test_geometry_closes():
+    d = REF
+    assert d.z_r == d.z_s2 + 2 * d.z_b
+    r_a, r_b = d.module * (d.z_s1 + d.z_a) / 2, d.module * (d.z_s2 + d.z_b) / 2
+    a_ab = d.module * (d.z_a + d.z_b) / 2
+    assert abs(r_a - r_b) < a_ab < r_a + r_b
+    assert (d.z_r + d.z_s2) % 3 == 0 and (d.z_r - d.z_s1) % 3 == 0
+    assert d.n_planets == 3 and not d.problems()
+
+
+def test_paper_values_are_used():
+    d = REF
+    assert (d.k_s1a, d.k_s2b, d.k_ab, d.k_rb) == (5.028e8, 4.809e8, 4.015e8, 2.529e8)
+    assert d.input_torque == 150.0 and d.length_scale == 50e-6
+    assert d.backlash == pytest.approx(2 * 50e-6) and d.stiffness_ratio == 0.25
+    assert d.te_amplitude == pytest.approx(2 * 50e-6) and d.te_mean == pytest.approx(0.4 * 50e-6)
+
+
+def _peaks_of_response_curve(design) -> list[tuple[float, float]]:
+    """Local maxima of max_k |delta_k| under in-phase TE on a fine grid (independent of the
+    modal code path the calibration uses)."""
+    system = assemble(design.network())
+    w_d = scales(system.network).frequency
+    grid = np.linspace(0.02, 2.0, 4000)
+    amp = np.array([np.abs(in_phase_te_response(system, o * w_d).deflection).max() for o in grid])
+    inner = (amp[1:-1] > amp[:-2]) & (amp[1:-1] > amp[2:])
+    return sorted(zip(amp[1:-1][inner], grid[1:-1][inner]), reverse=True)
+
+
+def test_two_dominant_in_phase_resonances_at_paper_values():
+    strongest = sorted(omega for _, omega in _peaks_of_response_curve(REF)[:2])
+    for found, target in zip(strongest, PAPER_RESONANCES):
+        assert found == pytest.approx(target, rel=0.01)
+    assert dominant_resonances(REF) == pytest.approx(PAPER_RESONANCES, rel=1e-3)
+
+
+def test_calibration_reproduces_the_stored_inertias():
+    start = dataclasses.replace(REF, shaft_inertia_s1=2e-3, carrier_inertia=0.03)
+    fitted = calibrate_lumped_inertias(start)
+    assert fitted.shaft_inertia_s1 == pytest.approx(REF.shaft_inertia_s1, rel=1e-3)
+    assert fitted.carrier_inertia == pytest.approx(REF.carrier_inertia, rel=1e-3)
+
+
+def test_linear_response_uses_the_te_of_the_design():
+    system = assemble(dataclasses.replace(REF, backlash=0.0, stiffness_ratio=0.0).network())
+    w = scales(system.network).frequency_from_dimensionless(0.389)
+    unit = in_phase_te_response(system, w).deflection
+    design = forced_response(system, w).deflection
+    assert np.allclose(design, unit * REF.te_amplitude, rtol=1e-10, atol=0)
+
+
+def test_json_round_trip(tmp_path):
+    path = tmp_path / "set.json"
+    changed = apply_overrides(REF, ["damping_ratio=0.07", "output_torque=none", "n_planets=4"])
+    save_design(changed, path)
+    assert load_design(path) == changed
+    assert json.loads(path.read_text())["units"] == "SI"
+
+
+def test_params_command_prints_derived_quantities():
+    out = subprocess.run(
+        [sys.executable, "-m", "harness", "params", "--preset", "ravigneaux_reference",
+         "--set", "damping_ratio=0.06", "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    report = json.loads(out.stdout)
+    d = report["derived"]
+    assert report["parameters"]["damping_ratio"] == 0.06
+    for key in ("mass_matrix_kg_m2", "mesh_matrix_m_per_rad", "mean_stiffness_N_per_m",
+                "damping_N_s_per_m", "backlash_m", "te_mean_m", "torques_N_m", "w_d_rad_per_s",
+                "b_d_m", "natural_frequencies_dimensionless", "in_phase_excited"):  # fmt: skip
+        assert key in d
+    assert len(d["mesh_matrix_m_per_rad"]) == 12 and len(d["mass_matrix_kg_m2"]) == 9
+    w_d = math.sqrt(5.028e8 * (d["members"]["a1"]["base_radius_m"] ** 2
+                               / d["members"]["a1"]["inertia_kg_m2"]
+                               + d["members"]["s1"]["base_radius_m"] ** 2
+                               / d["members"]["s1"]["inertia_kg_m2"]))  # fmt: skip
+    assert d["w_d_rad_per_s"] == pytest.approx(w_d, rel=1e-12)
