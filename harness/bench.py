@@ -49,14 +49,15 @@ def _best_of(repeats: int, fn) -> float:
     return min(fn() for _ in range(repeats))
 
 
-def run_benchmarks(periods: int = 100, steps_per_period: int = 64) -> dict[str, Any]:
-    design = with_dimensionless(preset("ravigneaux_reference"), **STUDY)
+def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
+    design = with_dimensionless(preset("ravigneaux_reference"), **study)
     system = assemble(design.network())
     w = scales(system.network).frequency_from_dimensionless(OMEGA)
-    t_end = periods * 2 * math.pi / w
+    period = 2 * math.pi / w
+    t_end = periods * period
     sim = Simulator(system)
     y0 = sim.static_state()
-    sim.run(t_end / periods, w)  # compile / warm up outside the timing
+    sim.run(period, w)  # compile / warm up outside the timing
 
     def ours() -> float:
         start = time.perf_counter()
@@ -68,31 +69,37 @@ def run_benchmarks(periods: int = 100, steps_per_period: int = 64) -> dict[str, 
     n_steps = traj.states.shape[0] - 1
     last = traj.last_periods(10)
     amp_ours = _amplitudes(sim, traj.states[last], w)
-
+    per_period = round(n_steps / periods)
+    once = sim.mesh_history(traj.states[::per_period][-40:], w)[0]
+    spread = float(np.max(np.ptp(once, axis=0)) / np.max(amp_ours))
     result: dict[str, Any] = {
-        "case": {"preset": "ravigneaux_reference", "Omega": OMEGA, **STUDY, "periods": periods},
-        "kernel": {
-            "backend": "numba" if HAVE_NUMBA else "python",
-            "method": "RK4 fixed step",
-            "steps": n_steps,
-            "steps_per_mesh_period": n_steps / periods,
-            "seconds": t_ours,
-        },
-        "versions": {
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-        },  # fmt: skip
+        "study": {"Omega": OMEGA, **study, "periods": periods},
+        "periodic": spread < 1e-4,
+        "poincare_spread_relative_to_amplitude": spread,
+        "kernel": {"backend": "numba" if HAVE_NUMBA else "python", "method": "RK4 fixed step",
+                   "steps": n_steps, "seconds": t_ours},  # fmt: skip
     }
-    baselines = ["numba", "python"] if HAVE_NUMBA else ["python"]
-    for backend in baselines:
+    for backend in ["numba", "python"] if HAVE_NUMBA else ["python"]:
         seconds, sol = _solve_ivp(sim, y0, w, t_end, traj.times[last], backend)
         amp_ref = _amplitudes(sim, np.ascontiguousarray(sol.y.T), w)
-        rel = float(np.max(np.abs(amp_ours - amp_ref) / np.max(amp_ref)))
         result[f"solve_ivp_RK45_rtol1e-6_{backend}_rhs"] = {
             "seconds": seconds,
             "rhs_evaluations": int(sol.nfev),
             "speedup_of_kernel": seconds / t_ours,
-            "max_amplitude_difference_relative": rel,
+            "max_amplitude_difference_relative": float(np.max(np.abs(amp_ours - amp_ref)) / np.max(amp_ref)),
         }
     return result
+
+
+def run_benchmarks(periods: int = 100) -> dict[str, Any]:
+    """The issue's case (the paper's base study at Omega = 0.6), and the same set with a
+    small TE (e_a = 0.2), whose response is periodic so that amplitudes can be compared."""
+    return {
+        "preset": "ravigneaux_reference",
+        "paper_base_case": _case(STUDY, periods),
+        "periodic_case": _case({**STUDY, "te_amplitude": 0.2}, periods),
+        "versions": {"python": platform.python_version(), "numpy": np.__version__,
+                     "scipy": scipy.__version__},  # fmt: skip
+        "note": "A non-periodic (chaotic) response diverges between any two integrators, so its "
+        "amplitude difference measures sensitivity, not accuracy; accuracy is read off the periodic case.",
+    }

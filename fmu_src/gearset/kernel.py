@@ -24,8 +24,8 @@ except ImportError:  # pragma: no cover - exercised on machines without numba
     numba = None
     HAVE_NUMBA = False
 
-    def register_jitable(fn):  # type: ignore[no-redef]
-        return fn
+    def register_jitable(*args, **kwargs):  # type: ignore[no-redef]
+        return args[0] if args and callable(args[0]) else (lambda fn: fn)
 
 
 from .assembly import GearSystem
@@ -38,7 +38,8 @@ class KernelData(NamedTuple):
     """Arrays the kernel reads (SI units; see GearSystem for their meaning)."""
 
     minv: np.ndarray
-    g: np.ndarray
+    g_idx: np.ndarray  # G in row-sparse form: G[m, g_idx[m, j]] = g_val[m, j] (zero padded)
+    g_val: np.ndarray
     km: np.ndarray
     kc: np.ndarray
     ks: np.ndarray
@@ -62,12 +63,25 @@ def kernel_data(system: GearSystem) -> KernelData:
         return np.ascontiguousarray(x, dtype=np.float64)
 
     s = system
+    g_idx, g_val = _row_sparse(s.mesh_matrix)
     return KernelData(
-        a(s.mass_inverse), a(s.mesh_matrix), a(s.mean_stiffness), a(s.stiffness_cos),
+        a(s.mass_inverse), g_idx, g_val, a(s.mean_stiffness), a(s.stiffness_cos),
         a(s.stiffness_sin), a(s.damping), a(s.half_backlash), a(s.te_mean), a(s.te_cos),
         a(s.te_sin), a(s.torque_mean), a(s.torque_cos), a(s.torque_sin),
         a(s.support_stiffness), a(s.support_damping), a(s.rolling_vector),
     )  # fmt: skip
+
+
+def _row_sparse(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each mesh touches at most three coordinates; the kernel loops over those only."""
+    width = max(1, int((g != 0).sum(axis=1).max()))
+    idx = np.zeros((g.shape[0], width), dtype=np.int64)
+    val = np.zeros((g.shape[0], width))
+    for m, row in enumerate(g):
+        nz = np.flatnonzero(row)
+        idx[m, : nz.size] = nz
+        val[m, : nz.size] = row[nz]
+    return idx, val
 
 
 @register_jitable
@@ -130,9 +144,9 @@ def mesh_state(
             de += (h + 1) * (d.es[m, h] * cos_b[h] - d.ec[m, h] * sin_b[h])
         x = -e
         xd = -de * phidot
-        for j in range(q.shape[0]):
-            x += d.g[m, j] * q[j]
-            xd += d.g[m, j] * v[j]
+        for j in range(d.g_idx.shape[1]):
+            x += d.g_val[m, j] * q[d.g_idx[m, j]]
+            xd += d.g_val[m, j] * v[d.g_idx[m, j]]
         delta[m] = x
         ddelta[m] = xd
         k[m] = km
@@ -183,9 +197,10 @@ def rhs(
         for h in range(n_h):
             gen += d.tc[i, h] * w.cos_b[h] + d.ts[i, h] * w.sin_b[h]
         gen -= d.k_sup[i] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + d.c_sup[i] * (v[i] - vb[i])
-        for m in range(d.km.shape[0]):
-            gen -= d.g[m, i] * w.force[m]
         w.gen[i] = gen
+    for m in range(d.km.shape[0]):
+        for j in range(d.g_idx.shape[1]):
+            w.gen[d.g_idx[m, j]] -= d.g_val[m, j] * w.force[m]
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -305,3 +320,13 @@ def entry_point(name: str, backend: str | None = None):
     if backend not in _ENTRY_POINTS:
         raise ValueError(f"backend {backend!r} is not available; choose from {BACKENDS}")
     return _ENTRY_POINTS[backend][name]
+
+
+def contact_slope(delta: np.ndarray, half_backlash: np.ndarray) -> np.ndarray:
+    """Vectorised dead_zone_slope: 1.0 where the mesh is in contact, 0.0 in the gap."""
+    return (np.abs(delta) > half_backlash).astype(np.float64)
+
+
+def contact_state(delta: np.ndarray, half_backlash: np.ndarray) -> np.ndarray:
+    """+1 contact on the positive flank, 0 separated, -1 contact on the negative flank."""
+    return (np.sign(delta) * (np.abs(delta) > half_backlash)).astype(np.int8)

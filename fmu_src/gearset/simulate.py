@@ -10,7 +10,7 @@ import numpy as np
 
 from .assembly import GearSystem
 from .errors import SimulationError
-from .kernel import STATUS_OK, KernelData, entry_point, kernel_data
+from .kernel import STATUS_OK, KernelData, contact_state, entry_point, kernel_data
 from .linear import highest_natural_frequency
 from .statics import static_equilibrium
 
@@ -189,9 +189,7 @@ class Trajectory:
     @property
     def contact_state(self) -> np.ndarray:
         """+1 contact on the positive flank, 0 separated, -1 contact on the negative flank."""
-        hb = self.simulator.system.half_backlash
-        d = self.deflection
-        return np.where(d > hb, 1, np.where(d < -hb, -1, 0)).astype(np.int8)
+        return contact_state(self.deflection, self.simulator.system.half_backlash)
 
     def last_periods(self, periods: float) -> slice:
         """Slice of the samples covering the last ``periods`` mesh periods."""
