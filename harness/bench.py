@@ -16,10 +16,11 @@ from typing import Any
 
 import numpy as np
 import scipy
+from scipy.integrate import solve_ivp
+
 from gearset import Simulator, assemble, scales
 from gearset.kernel import HAVE_NUMBA, entry_point, workspace
 from gearset.presets import preset, with_dimensionless
-from scipy.integrate import solve_ivp
 
 OMEGA = 0.6
 STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
@@ -76,8 +77,12 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
         "study": {"Omega": OMEGA, **study, "periods": periods},
         "periodic": spread < 1e-4,
         "poincare_spread_relative_to_amplitude": spread,
-        "kernel": {"backend": "numba" if HAVE_NUMBA else "python", "method": "RK4 fixed step",
-                   "steps": n_steps, "seconds": t_ours},  # fmt: skip
+        "kernel": {
+            "backend": "numba" if HAVE_NUMBA else "python",
+            "method": "RK4 fixed step",
+            "steps": n_steps,
+            "seconds": t_ours,
+        },  # fmt: skip
     }
     for backend in ["numba", "python"] if HAVE_NUMBA else ["python"]:
         seconds, sol = _solve_ivp(sim, y0, w, t_end, traj.times[last], backend)
@@ -98,8 +103,11 @@ def run_benchmarks(periods: int = 100) -> dict[str, Any]:
         "preset": "ravigneaux_reference",
         "paper_base_case": _case(STUDY, periods),
         "periodic_case": _case({**STUDY, "te_amplitude": 0.2}, periods),
-        "versions": {"python": platform.python_version(), "numpy": np.__version__,
-                     "scipy": scipy.__version__},  # fmt: skip
+        "versions": {
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "scipy": scipy.__version__,
+        },  # fmt: skip
         "note": "A non-periodic (chaotic) response diverges between any two integrators, so its "
         "amplitude difference measures sensitivity, not accuracy; accuracy is read off the periodic case.",
     }

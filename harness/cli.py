@@ -68,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
-    p.add_argument("--omega", type=float, action="append", help="dimensionless mesh frequency (default: Fig. 8 cases)")
+    p.add_argument("--omega", type=float, action="append", help="dimensionless Omega")
     p.add_argument("--out", default="results/demo", help="output folder")
     p.set_defaults(func=cmd_demo)
     return parser

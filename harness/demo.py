@@ -7,8 +7,6 @@ import dataclasses
 import math
 from pathlib import Path
 
-import numpy as np
-
 from gearset import Simulator, StepPolicy, assemble, scales
 from gearset.presets import with_dimensionless
 

@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+
 from gearset import Simulator, assemble, scales
 from gearset.presets import preset, with_dimensionless
 

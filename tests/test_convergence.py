@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from gearset import Simulator, assemble, scales
 from gearset.kernel import BACKENDS
 

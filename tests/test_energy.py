@@ -8,8 +8,9 @@ import dataclasses
 import math
 
 import numpy as np
-from gearset import Simulator, StepPolicy, assemble, scales
 from scipy.integrate import simpson
+
+from gearset import Simulator, StepPolicy, assemble, scales
 
 from .conftest import reference
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+
 from gearset import ParameterError, assemble, kinematic_speeds
 from gearset.presets import RavigneauxDesign, SimplePlanetaryDesign, SpurPairDesign
 

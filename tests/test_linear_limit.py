@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from gearset import forced_response
 
 from .conftest import fundamental

@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from gearset import assemble, forced_response, scales
 from gearset.linear import in_phase_te_response
 from gearset.params_io import apply_overrides, load_design, save_design

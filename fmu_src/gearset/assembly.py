@@ -140,9 +140,7 @@ def assemble(network: GearNetwork, require_equilibrium: bool = True) -> GearSyst
     km = np.array([m.stiffness for m in meshes])
     kc, ks, ec, es = (np.zeros((len(meshes), n_h)) for _ in range(4))
     for k, mesh in enumerate(meshes):
-        kc[k], ks[k] = cos_sin_coefficients(
-            mesh.stiffness_harmonics, n_h, mesh.phase, mesh.stiffness
-        )
+        kc[k], ks[k] = cos_sin_coefficients(mesh.stiffness_harmonics, n_h, mesh.phase, mesh.stiffness)
         ec[k], es[k] = cos_sin_coefficients(mesh.te_harmonics, n_h, mesh.phase)
     tm = np.zeros(n)
     tc, ts = np.zeros((n, n_h)), np.zeros((n, n_h))
@@ -280,9 +278,7 @@ def check_equilibrium(system: GearSystem) -> None:
                 f"the kinematics require {need:.6g} N m for the other torques given"
             )
     if not p.items:
-        given = ", ".join(
-            f"{c} = {t:.6g} N m" for c, t in zip(system.coordinates, system.torque_mean) if t
-        )
+        given = ", ".join(f"{c} = {t:.6g} N m" for c, t in zip(system.coordinates, system.torque_mean) if t)
         p.add(
             f"mean torques ({given or 'none'}) are not in equilibrium over the {rigid.shape[1]} "
             f"rigid-body mode(s); residual power per unit speed {np.abs(imbalance).max():.6g} N m"

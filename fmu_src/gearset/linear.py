@@ -99,9 +99,7 @@ def forced_response(system: GearSystem, mesh_frequency: float, harmonic: int = 1
     ``mesh_frequency`` (rad/s), with k = k_m and no backlash (the analytic linear reference)."""
     if harmonic < 1 or harmonic > system.n_harmonics:
         zero = np.zeros(system.n_mesh, complex)
-        return LinearResponse(
-            harmonic * mesh_frequency, np.zeros(system.n_dof, complex), zero, zero
-        )
+        return LinearResponse(harmonic * mesh_frequency, np.zeros(system.n_dof, complex), zero, zero)
     w = harmonic * mesh_frequency
     h = harmonic - 1
     te = system.te_cos[:, h] - 1j * system.te_sin[:, h]

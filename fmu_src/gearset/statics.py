@@ -29,9 +29,7 @@ def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarr
     # Guess the contact side from the backlash-free solution, then shift by half the backlash.
     delta_lin = g @ e_basis @ a - em
     force_lin = km * delta_lin
-    shift = (
-        np.sign(force_lin) * hb * (np.abs(force_lin) > 1e-12 * max(1.0, np.abs(force_lin).max()))
-    )
+    shift = np.sign(force_lin) * hb * (np.abs(force_lin) > 1e-12 * max(1.0, np.abs(force_lin).max()))
     a = a + np.linalg.lstsq(g @ e_basis, shift, rcond=None)[0]
     for _ in range(max_iterations):
         q = e_basis @ a

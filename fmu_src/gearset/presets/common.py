@@ -58,11 +58,7 @@ class MeshStudy:
         self, name: str, gear: str, mate: str, stiffness: float, internal: bool = False,
         phase: float = 0.0,
     ) -> Mesh:  # fmt: skip
-        k_h = (
-            (Harmonic(1, self.stiffness_ratio, self.stiffness_phase),)
-            if self.stiffness_ratio
-            else ()
-        )
+        k_h = (Harmonic(1, self.stiffness_ratio, self.stiffness_phase),) if self.stiffness_ratio else ()
         e_h = (Harmonic(1, self.te_amplitude, self.te_phase),) if self.te_amplitude else ()
         return Mesh(
             name=name, gear=gear, mate=mate, stiffness=stiffness, internal=internal,
@@ -99,9 +95,7 @@ def disk_mass(radius: float, width: float, density: float = STEEL_DENSITY) -> fl
     return density * math.pi * width * radius**2
 
 
-def annulus_inertia(
-    inner: float, outer: float, width: float, density: float = STEEL_DENSITY
-) -> float:
+def annulus_inertia(inner: float, outer: float, width: float, density: float = STEEL_DENSITY) -> float:
     return 0.5 * density * math.pi * width * (outer**4 - inner**4)
 
 

@@ -148,9 +148,7 @@ class RavigneauxDesign(MeshStudy):
             p.positive(name, getattr(self, name))
         for name in ("shaft_inertia_s1", "shaft_inertia_s2", "shaft_inertia_r"):
             p.nonnegative(name, getattr(self, name))
-        if p.finite("pressure_angle", self.pressure_angle) and not (
-            0 < self.pressure_angle < math.pi / 2
-        ):
+        if p.finite("pressure_angle", self.pressure_angle) and not (0 < self.pressure_angle < math.pi / 2):
             p.add(f"pressure_angle = {self.pressure_angle!r} rad: must lie in (0, pi/2)")
         load_case_problems(p, CENTRAL, self.fixed, self.input_member, self.output_member,
                            self.input_torque, self.output_torque)  # fmt: skip
@@ -169,9 +167,7 @@ class RavigneauxDesign(MeshStudy):
         body = {
             "s1": disk_inertia(r(self.z_s1), self.face_width_short, rho),
             "s2": disk_inertia(r(self.z_s2), self.face_width_long, rho),
-            "r": annulus_inertia(
-                r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width_long, rho
-            ),
+            "r": annulus_inertia(r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width_long, rho),
         }
         central = (
             Member("s1", body["s1"] + self.shaft_inertia_s1, rb_(self.z_s1), self.z_s1),

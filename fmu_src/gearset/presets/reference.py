@@ -41,9 +41,7 @@ def calibrate_lumped_inertias(
     resonances hit ``targets``; everything else in ``design`` stays as given."""
 
     def with_inertias(x: np.ndarray) -> RavigneauxDesign:
-        return dataclasses.replace(
-            design, shaft_inertia_s1=math.exp(x[0]), carrier_inertia=math.exp(x[1])
-        )
+        return dataclasses.replace(design, shaft_inertia_s1=math.exp(x[0]), carrier_inertia=math.exp(x[1]))
 
     def residual(x: np.ndarray) -> np.ndarray:
         found = dominant_resonances(with_inertias(x))
