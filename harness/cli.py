@@ -56,6 +56,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_hbm(args: argparse.Namespace) -> int:
+    from .hbm.cli import run
+
+    return run(args, _design(args))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m harness", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -71,7 +77,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega", type=float, action="append", help="dimensionless Omega")
     p.add_argument("--out", default="results/demo", help="output folder")
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
+    _add_design_options(p)
+    _add_hbm_options(p)
+    p.set_defaults(func=cmd_hbm)
     return parser
+
+
+def _add_hbm_options(p: argparse.ArgumentParser) -> None:
+    try:
+        from .hbm.cli import add_arguments
+    except ImportError:  # the solver package is not there yet
+        return
+    add_arguments(p)
 
 
 def main(argv: list[str] | None = None) -> int:
