@@ -19,3 +19,6 @@ __all__ = [
     "Trajectory", "assemble", "characteristic_frequency", "forced_response", "kinematic_speeds",
     "modes", "scales", "static_equilibrium",
 ]  # fmt: skip
+
+# co-simulation adapter, FMU variable list and reports (used by the FMU slave and the harness)
+from . import cosim, fmu_interface, report  # noqa: E402

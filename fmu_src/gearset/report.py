@@ -63,3 +63,10 @@ def describe(design: MeshStudy) -> dict[str, Any]:
     if rigid == 1:
         derived["kinematic_speed_ratios"] = kinematic_speeds(system, system.coordinates[0])
     return {**design_to_dict(design), "derived": derived}
+
+
+def model_uuid() -> str:
+    """A GUID derived from the model hash: building twice from the same sources gives the same."""
+    import uuid
+
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, "ravigneaux-fmu:" + model_hash()))

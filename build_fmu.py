@@ -1,0 +1,183 @@
+"""Build build/RavigneauxGearset.fmu with pythonfmu, complete its modelDescription (units,
+ModelStructure/InitialUnknowns) and validate it with fmpy; any problem fails the build.
+
+    python build_fmu.py [--out build/RavigneauxGearset.fmu]
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import shutil
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+SLAVE = HERE / "fmu_src" / "RavigneauxGearset.py"
+PACKAGE = HERE / "fmu_src" / "gearset"
+DEFAULT_OUT = HERE / "build" / "RavigneauxGearset.fmu"
+
+#: unit name -> (SI base-unit exponents, display units {name: factor})
+UNITS = {
+    "rad": ({"rad": 1}, {"deg": 57.29577951308232}),
+    "rad/s": ({"rad": 1, "s": -1}, {"rpm": 9.549296585513721}),
+    "rad/s2": ({"rad": 1, "s": -2}, {}),
+    "N.m": ({"kg": 1, "m": 2, "s": -2}, {}),
+    "N": ({"kg": 1, "m": 1, "s": -2}, {}),
+    "m": ({"m": 1}, {"mm": 1000.0, "um": 1e6}),
+    "s": ({"s": 1}, {}),
+    "Hz": ({"s": -1}, {}),
+    "1": ({}, {}),
+    "kg.m2": ({"kg": 1, "m": 2}, {}),
+    "kg/m3": ({"kg": 1, "m": -3}, {}),
+    "N/m": ({"kg": 1, "s": -2}, {}),
+    "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, {}),
+    "N.m.s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, {}),
+}
+DISPLAY_UNIT = {"rad/s": "rpm"}
+
+
+def _interface():
+    sys.path.insert(0, str(HERE / "fmu_src"))
+    import gearset.fmu_interface as iface
+    import gearset.report as report
+
+    return iface, report
+
+
+def documentation_html(iface, report) -> str:
+    """documentation/index.html, generated from the variable list."""
+    from gearset.presets.reference import PAPER_RESONANCES
+
+    rows = []
+    for var in iface.all_variables():
+        start = "" if var.start is None else html.escape(str(var.start))
+        rows.append(
+            f"<tr><td><code>{html.escape(var.name)}</code></td><td>{var.causality}</td>"
+            f"<td>{var.variability}</td><td>{var.kind}</td><td>{html.escape(var.unit)}</td>"
+            f"<td>{start}</td><td>{html.escape(var.description)}</td></tr>"
+        )
+    return f"""<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>RavigneauxGearset</title>
+<style>body{{font-family:sans-serif;max-width:75em}}td,th{{border-bottom:1px solid #ccc;padding:2px 6px;text-align:left}}</style>
+</head><body>
+<h1>RavigneauxGearset (FMI 2.0 co-simulation)</h1>
+<p>Purely torsional model of a Ravigneaux compound planetary gear set: suns s1 and s2, ring r,
+carrier c and N pairs of short planets a<sub>n</sub> and long planets b<sub>n</sub>, with the
+4N meshes s1-a, s2-b, r-b and a-b. Each mesh has backlash (a dead zone), time-varying stiffness
+k(t) = k<sub>m</sub>(1 + C<sub>k</sub> cos(&phi; + &psi;)) and static transmission error, with
+damping from eq. 3b of Xiang et al. (Nonlinear Dynamics, 2015). Equations in physical rotations:
+M q'' + G<sup>T</sup>[k f(Gq - e) + c(Gq' - e')] = T; internal fixed-step RK4, step bounded by the
+mesh period and the highest natural frequency; results do not depend on the communication step.</p>
+<p><b>Excitation.</b> <code>prescribed</code>: mesh phase = integral of the input
+<code>mesh_frequency</code> (as in the paper; the phase stays continuous when it changes).
+<code>rolling</code>: mesh phase = z times the relative rotation of the reference mesh (s1-a1).</p>
+<p><b>Flanges.</b> Torque mode: torque inputs on the input and output members. Motion mode: angle and
+speed inputs drive the member through a shaft (stiffness, damping); the shaft torque is an output.</p>
+<p><b>Reference parameter set (reconstructed).</b> The paper's Table 1 is missing. Tooth counts,
+module, face widths and steel inertias are a documented reconstruction; the mean mesh
+stiffnesses, T<sub>s1</sub> = 150 N m and b<sub>d</sub> = 50 &micro;m are the paper's; the s1 shaft
+and carrier inertias are calibrated so that the two dominant in-phase linear resonances fall at
+the paper's &Omega; = {PAPER_RESONANCES[0]} and {PAPER_RESONANCES[1]}. The paper's output torque of
+392 N m is not in equilibrium with these tooth counts; the output torque follows from the
+kinematics. See the project README for every value and its source.</p>
+<p>Model hash: <code>{report.model_hash()}</code></p>
+<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
+{chr(10).join(rows)}
+</table></body></html>
+"""
+
+
+def complete_model_description(xml_text: str, iface) -> str:
+    """Add UnitDefinitions, unit/displayUnit on every Real, and ModelStructure/InitialUnknowns."""
+    root = ET.fromstring(xml_text)
+    units = {v.name: v.unit for v in iface.all_variables()}
+    used = set()
+    variables = root.find("ModelVariables")
+    unknowns = []
+    for index, sv in enumerate(variables.findall("ScalarVariable"), start=1):
+        real = sv.find("Real")
+        if real is not None:
+            unit = units[sv.get("name")] or "1"
+            real.set("unit", unit)
+            if unit in DISPLAY_UNIT:
+                real.set("displayUnit", DISPLAY_UNIT[unit])
+            used.add(unit)
+        causality, initial = sv.get("causality"), sv.get("initial")
+        if causality == "output" or (causality == "calculatedParameter"):
+            if causality == "calculatedParameter" or initial in (None, "approx", "calculated"):
+                unknowns.append(index)
+    unit_defs = ET.Element("UnitDefinitions")
+    for name in sorted(used | {"rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz"}):
+        base, display = UNITS[name]
+        unit = ET.SubElement(unit_defs, "Unit", name=name)
+        if base:
+            ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in base.items()})
+        for dname, factor in display.items():
+            ET.SubElement(unit, "DisplayUnit", name=dname, factor=repr(factor))
+    children = list(root)
+    position = [c.tag for c in children].index("CoSimulation") + 1
+    root.insert(position, unit_defs)
+    structure = root.find("ModelStructure")
+    initial = ET.SubElement(structure, "InitialUnknowns")
+    for index in unknowns:
+        ET.SubElement(initial, "Unknown", index=str(index))
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _rewrite_member(fmu: Path, member: str, text: str) -> None:
+    temp = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(temp, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            data = text.encode() if item.filename == member else src.read(item.filename)
+            dst.writestr(item, data)
+    temp.replace(fmu)
+
+
+def build(out: Path = DEFAULT_OUT) -> Path:
+    from fmpy.validation import validate_fmu
+    from pythonfmu.builder import FmuBuilder
+
+    iface, report = _interface()
+    out = Path(out)
+    with tempfile.TemporaryDirectory(prefix="ravigneaux_fmu_") as tmp:
+        tmp = Path(tmp)
+        shutil.copytree(PACKAGE, tmp / "gearset", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        (tmp / "requirements.txt").write_text("numpy>=1.26\nscipy>=1.11\nnumba>=0.59\n")
+        docs = tmp / "documentation"
+        docs.mkdir()
+        (docs / "index.html").write_text(documentation_html(iface, report))
+        built = FmuBuilder.build_FMU(
+            SLAVE, dest=tmp / "out", project_files=[tmp / "gearset", tmp / "requirements.txt"],
+            documentation_folder=docs, needsExecutionTool=True,
+            canHandleVariableCommunicationStepSize=True, canGetAndSetFMUstate=True,
+            canSerializeFMUstate=True,
+        )  # fmt: skip
+        with zipfile.ZipFile(built) as z:
+            xml_text = z.read("modelDescription.xml").decode()
+        _rewrite_member(built, "modelDescription.xml", complete_model_description(xml_text, iface))
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(built, out)
+    problems = validate_fmu(str(out))
+    if problems:
+        raise SystemExit("fmpy validate found problems:\n" + "\n".join(f"  - {p}" for p in problems))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU file to write")
+    args = parser.parse_args(argv)
+    path = build(args.out)
+    print(f"built and validated {path} (fmpy validate: no problems)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

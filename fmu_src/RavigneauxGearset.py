@@ -1,0 +1,148 @@
+"""FMI 2.0 co-simulation slave of the Ravigneaux gear set (pythonfmu).
+
+It only declares variables and steps: the variable list, the parameter mapping and all physics
+come from the bundled ``gearset`` package, which is loaded from this FMU's resources under a
+unique module name, so a ``gearset`` the host already imported can never stand in for it.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+_KINDS = {"Real": Real, "Integer": Integer, "String": String}
+
+
+def _load_bundled_model():
+    """Import resources/gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's)."""
+    name = "ravigneaux_fmu_gearset"
+    package = Path(__file__).resolve().parent / "gearset"
+    loaded = sys.modules.get(name)
+    if loaded is not None and Path(loaded.__file__).resolve().parent == package:
+        return loaded
+    spec = importlib.util.spec_from_file_location(
+        name, package / "__init__.py", submodule_search_locations=[str(package)]
+    )
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+class RavigneauxGearset(Fmi2Slave):
+    author = "ravigneaux-fmu"
+    description = "Nonlinear torsional Ravigneaux compound planetary gear set (backlash, mesh stiffness, TE)"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        gs = _load_bundled_model()
+        self._gs = gs
+        self._iface = gs.fmu_interface
+        self._values = {}
+        self._model = None
+        self._outputs = {}
+        self._dirty = False
+        self._hash = gs.report.model_hash()
+        self.guid = gs.report.model_uuid()  # deterministic: same sources, same GUID
+        period = 2 * 3.141592653589793 / self._iface.inputs()[0].start
+        self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
+        for var in self._iface.all_variables():
+            self._declare(var)
+
+    def _declare(self, var):
+        causality = getattr(Fmi2Causality, var.causality)
+        variability = getattr(Fmi2Variability, var.variability)
+        kwargs = {"causality": causality, "variability": variability, "description": var.description}
+        name = var.name
+        if var.causality in ("parameter", "input"):
+            self._values[name] = var.start
+            kwargs["start"] = var.start
+            kwargs["getter"] = lambda n=name: self._values[n]
+            kwargs["setter"] = lambda v, n=name: self._set(n, v)
+        elif var.causality == "calculatedParameter":
+            kwargs["initial"] = Fmi2Initial.calculated
+            kwargs["getter"] = lambda: self._calculated_output_torque()
+        elif name == "model_hash":
+            kwargs["getter"] = lambda: self._hash
+        else:
+            kwargs["initial"] = Fmi2Initial.calculated
+            default = 0 if var.kind == "Integer" else 0.0
+            kwargs["getter"] = lambda n=name, d=default: self._outputs.get(n, d)
+        self.register_variable(_KINDS[var.kind](name, **kwargs))
+
+    def _set(self, name, value):
+        self._values[name] = value
+        if self._model is None:
+            return
+        if name in self._iface.INPUT_ATTRIBUTES:
+            setattr(self._model, self._iface.INPUT_ATTRIBUTES[name], float(value))
+            self._model.input_time = self._model.time
+        else:
+            self._dirty = True  # a tunable parameter: rebuild the model before the next step
+
+    def _calculated_output_torque(self):
+        if self._model is not None:
+            return self._model.output_torque_static
+        return self._iface.parameters()[-1].start
+
+    # --- lifecycle -----------------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        self._model = self._new_model()
+        if self._model is None:
+            raise RuntimeError("invalid parameters; see the log for every problem")
+        self._model.initialize(getattr(self, "_start_time", 0.0))
+        self._push_inputs()
+        self._outputs = self._model.outputs()
+
+    def _new_model(self):
+        try:
+            design, config = self._iface.build_model_inputs(self._values)
+            return self._gs.cosim.CoSimModel(design, config)
+        except (self._gs.ParameterError, TypeError, ValueError) as exc:
+            for problem in getattr(exc, "problems", [str(exc)]):
+                self.log(problem, Fmi2Status.error)
+            return None
+
+    def _push_inputs(self):
+        for name, attribute in self._iface.INPUT_ATTRIBUTES.items():
+            setattr(self._model, attribute, float(self._values[name]))
+
+    def do_step(self, current_time, step_size):
+        if self._dirty:
+            rebuilt = self._new_model()
+            if rebuilt is None:
+                return False
+            rebuilt.set_state(self._model.get_state())
+            self._model, self._dirty = rebuilt, False
+        try:
+            self._model.step(current_time, step_size)
+        except self._gs.SimulationError as exc:
+            self.log(
+                f"step from t = {current_time!r} s by {step_size!r} s discarded: {exc}", Fmi2Status.discard
+            )
+            return False
+        self._outputs = self._model.outputs()
+        return True
+
+    # --- saved state: parameters, inputs and the complete integrator state ----------------------
+    def _get_fmu_state(self):
+        return {"values": dict(self._values), "model": None if self._model is None else self._model.get_state(),
+                "dirty": self._dirty}  # fmt: skip
+
+    def _set_fmu_state(self, state):
+        self._values = dict(state["values"])
+        if state["model"] is None:
+            self._model = None
+            return
+        self._model = self._new_model()
+        self._model.set_state(state["model"])
+        self._dirty = state["dirty"]
+        self._outputs = self._model.outputs()

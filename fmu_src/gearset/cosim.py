@@ -1,0 +1,291 @@
+"""Co-simulation stepping of a Ravigneaux set: inputs, a fixed internal grid, outputs, state.
+
+This is what the FMU slave drives; it holds no FMI code. The internal step grid is anchored in
+time and does not depend on the communication step: a communication point between grid points
+is reached by a partial step that is not committed, so the committed trajectory is the same for
+any communication step size (bit for bit at grid points, with constant inputs).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .assembly import GearSystem, assemble
+from .errors import ParameterError, SimulationError
+from .kernel import contact_state, entry_point, workspace
+from .network import GearNetwork
+from .presets.ravigneaux import CENTRAL, RavigneauxDesign
+from .scales import scales
+from .simulate import Simulator, StepPolicy
+
+FLANGE_MODES = ("torque", "motion")
+#: Grid points closer than this fraction of a step to a communication point count as on it.
+GRID_SNAP = 1e-9
+
+
+@dataclass(frozen=True)
+class Flange:
+    """An external flange. mode: "torque" (torque input) or "motion" (angle and speed inputs
+    through a shaft of ``shaft_stiffness`` N m/rad and ``shaft_damping`` N m s/rad)."""
+
+    mode: str = "torque"
+    shaft_stiffness: float = 1.0e5
+    shaft_damping: float = 10.0
+
+
+@dataclass(frozen=True)
+class CoSimConfig:
+    """Everything fixed at initialisation besides the design.
+
+    input_flange / output_flange: how the input and output members are driven.
+    policy: internal step bounds (steps per mesh period and per highest natural period).
+    max_mesh_frequency: rolling mode only: the mesh frequency (rad/s) the fixed internal step is
+        sized for, since the actual one follows the motion.
+    initial_input_speed: rigid-body speed at t = 0, as the input member's speed, rad/s.
+    """
+
+    input_flange: Flange = Flange()
+    output_flange: Flange = Flange()
+    policy: StepPolicy = StepPolicy()
+    max_mesh_frequency: float = 0.0
+    initial_input_speed: float = 0.0
+
+    def problems(self) -> list[str]:
+        out = []
+        for name, flange in (("input_flange", self.input_flange), ("output_flange", self.output_flange)):
+            if flange.mode not in FLANGE_MODES:
+                out.append(f"{name}.mode = {flange.mode!r}: must be 'torque' or 'motion'")
+            for field in ("shaft_stiffness", "shaft_damping"):
+                value = getattr(flange, field)
+                if not (math.isfinite(value) and value >= 0):
+                    out.append(f"{name}.{field} = {value!r}: must be a finite number >= 0")
+            if flange.mode == "motion" and not flange.shaft_stiffness > 0:
+                out.append(f"{name}.shaft_stiffness = {flange.shaft_stiffness!r}: must be > 0 in motion mode")
+        for name in ("steps_per_mesh_period", "steps_per_natural_period"):
+            value = getattr(self.policy, name)
+            if not (isinstance(value, int) and value >= 4):
+                out.append(f"solver.{name} = {value!r}: must be an integer >= 4")
+        if not (math.isfinite(self.max_mesh_frequency) and self.max_mesh_frequency >= 0):
+            out.append(f"solver.max_mesh_frequency = {self.max_mesh_frequency!r}: must be >= 0")
+        if not math.isfinite(self.initial_input_speed):
+            out.append(f"initial.input_speed = {self.initial_input_speed!r}: must be finite")
+        return out
+
+
+def cosim_network(design: RavigneauxDesign, config: CoSimConfig) -> GearNetwork:
+    """The design's network with motion-driven flanges turned into shafts to a driven base."""
+    network = design.network()
+    driven = {
+        member: flange
+        for member, flange in ((design.input_member, config.input_flange),
+                               (design.output_member, config.output_flange))
+        if flange.mode == "motion"
+    }  # fmt: skip
+    if not driven:
+        return network
+    members = tuple(
+        dataclasses.replace(m, support_stiffness=driven[m.name].shaft_stiffness,
+                            support_damping=driven[m.name].shaft_damping)
+        if m.name in driven else m
+        for m in network.members
+    )  # fmt: skip
+    torques = tuple(t for t in network.torques if t.member not in driven)
+    return dataclasses.replace(network, members=members, torques=torques)
+
+
+class CoSimModel:
+    """One co-simulated gear set. Inputs are plain attributes; ``step`` advances; ``outputs``
+    reads the state at the current communication time."""
+
+    def __init__(self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(),
+                 backend: str | None = None) -> None:  # fmt: skip
+        problems = list(design.problems()) + config.problems()
+        if problems:
+            raise ParameterError(problems, "FMU parameters")
+        self.design = design
+        self.config = config
+        self.network = cosim_network(design, config)
+        self.system: GearSystem = assemble(self.network, require_equilibrium=False)
+        self.scales = scales(self.network)
+        self.sim = Simulator(self.system, backend)
+        self._rhs = entry_point("rhs", backend)
+        self._work = workspace(self.sim.data)
+        n = self.system.n_dof
+        self._base_torque = self.sim.data.tm.copy()
+        self._in = self._coordinate(design.input_member)
+        self._out = self._coordinate(design.output_member)
+        torques = {t.member: t.mean for t in design.network().torques}
+        self.output_torque_static = torques[design.output_member]
+        # inputs (SI)
+        self.mesh_frequency = 0.0
+        self.input_torque = design.input_torque
+        self.output_torque = self.output_torque_static
+        self.input_angle = self.input_speed = self.output_angle = self.output_speed = 0.0
+        # state: committed grid point (t_grid, y), the grid (anchor, step) and the current time
+        self.y = np.zeros(2 * n + 1)
+        self.time = self.t_grid = self.t_anchor = 0.0
+        self.h = 0.0
+        self.grid_frequency = math.nan
+        self.input_time = 0.0
+        self._y_out = self.y
+
+    def _coordinate(self, member: str) -> int | None:
+        return self.system.coordinates.index(member) if member in self.system.coordinates else None
+
+    # --- lifecycle -----------------------------------------------------------------------------
+    def initialize(self, start_time: float) -> None:
+        """Static equilibrium under the mean load, turning at the initial rigid-body speed."""
+        n = self.system.n_dof
+        self.y = self.sim.static_state()
+        speed = self.config.initial_input_speed
+        rigid = self.system.rigid_modes
+        if speed and rigid.shape[1] == 1 and self._in is not None and abs(rigid[self._in, 0]) > 1e-12:
+            self.y[n : 2 * n] = rigid[:, 0] * (speed / rigid[self._in, 0])
+        self.time = self.t_grid = self.t_anchor = float(start_time)
+        self.input_time = self.time
+        self.grid_frequency = math.nan
+        self._y_out = self.y.copy()
+
+    # --- stepping ------------------------------------------------------------------------------
+    def _grid_step(self) -> float:
+        """Internal step: the mesh period (prescribed mode: divided exactly) and the highest
+        natural period bound it."""
+        policy = self.config.policy
+        h_nat = 2 * math.pi / (policy.steps_per_natural_period * self.sim.highest_natural_frequency)
+        if self.network.excitation == "rolling":
+            w = self.config.max_mesh_frequency
+            return min(h_nat, 2 * math.pi / (policy.steps_per_mesh_period * w)) if w > 0 else h_nat
+        if self.mesh_frequency <= 0:
+            return h_nat
+        period = 2 * math.pi / self.mesh_frequency
+        return period / max(policy.steps_per_mesh_period, math.ceil(period / h_nat - 1e-12))
+
+    def _inputs_to_kernel(self, t_start: float) -> tuple[np.ndarray, np.ndarray]:
+        n = self.system.n_dof
+        tm = self.sim.data.tm
+        tm[:] = self._base_torque
+        qb, vb = np.zeros(n), np.zeros(n)
+        for flange, idx, tau, phi, w in (
+            (self.config.input_flange, self._in, self.input_torque, self.input_angle, self.input_speed),
+            (self.config.output_flange, self._out, self.output_torque, self.output_angle, self.output_speed),
+        ):
+            if idx is None:
+                continue
+            if flange.mode == "torque":
+                tm[idx] = tau
+            else:  # base angle extrapolated from when the inputs were set
+                qb[idx] = phi + w * (t_start - self.input_time)
+                vb[idx] = w
+        return qb, vb
+
+    def check_inputs(self) -> list[str]:
+        values = {
+            "mesh_frequency": self.mesh_frequency, "input_flange.tau": self.input_torque,
+            "output_flange.tau": self.output_torque, "input_flange.phi": self.input_angle,
+            "input_flange.w": self.input_speed, "output_flange.phi": self.output_angle,
+            "output_flange.w": self.output_speed,
+        }  # fmt: skip
+        bad = [f"input {k} = {v!r} is not finite" for k, v in values.items() if not math.isfinite(v)]
+        if self.network.excitation == "prescribed" and math.isfinite(self.mesh_frequency):
+            if self.mesh_frequency < 0:
+                bad.append(f"input mesh_frequency = {self.mesh_frequency!r}: must be >= 0")
+        return bad
+
+    def step(self, current_time: float, step_size: float) -> None:
+        """Advance from ``current_time`` by ``step_size`` seconds. Raises SimulationError (state
+        unchanged) on bad inputs or a non-finite state."""
+        bad = self.check_inputs()
+        if not (math.isfinite(step_size) and step_size > 0):
+            bad.append(f"communication step {step_size!r} s: must be > 0")
+        if bad:
+            raise SimulationError("; ".join(bad), current_time, "inputs")
+        if self.mesh_frequency != self.grid_frequency or self.h == 0.0:
+            # a new mesh frequency re-anchors the grid at the last committed point; the mesh
+            # phase is a state, so it stays continuous (stepped-sine sweeps)
+            self.h = self._grid_step()
+            self.t_anchor = self.t_grid
+            self.grid_frequency = self.mesh_frequency
+        target = current_time + step_size
+        k_now = round((self.t_grid - self.t_anchor) / self.h)
+        k_target = math.floor((target - self.t_anchor) / self.h + GRID_SNAP)
+        y = self.y
+        t_grid = self.t_grid
+        if k_target > k_now:
+            qb, vb = self._inputs_to_kernel(t_grid)
+            y, _ = self.sim.advance(y, t_grid, k_target - k_now, self.h, self.mesh_frequency, qb, vb)
+            t_grid = self.t_anchor + k_target * self.h
+        remainder = target - t_grid
+        y_out = y
+        if remainder > GRID_SNAP * self.h:
+            qb, vb = self._inputs_to_kernel(t_grid)
+            y_out, _ = self.sim.advance(y, t_grid, 1, remainder, self.mesh_frequency, qb, vb)
+        self.y, self.t_grid, self.time, self._y_out = y, t_grid, target, y_out
+
+    # --- outputs -------------------------------------------------------------------------------
+    def outputs(self) -> dict[str, Any]:
+        """Values at the current communication time, keyed like the FMU variables."""
+        system, y = self.system, self._y_out
+        n = system.n_dof
+        qb, vb = self._inputs_to_kernel(self.time)
+        deriv = np.zeros_like(y)
+        self._rhs(self.time, y, self.mesh_frequency, qb, vb, self.time, self.sim.data, self._work, deriv)
+        delta, _, _, force = self.sim.mesh_history(y, self.mesh_frequency)
+        delta, force = delta[0], force[0]
+        contact = contact_state(delta, system.half_backlash)
+        te = self._transmission_error(y[2 * n])
+        out: dict[str, Any] = {"mesh_phase": float(y[2 * n]), "mesh_rate": float(deriv[2 * n])}
+        for member in CENTRAL:
+            i = self._coordinate(member)
+            out[f"{member}.phi"] = float(y[i]) if i is not None else 0.0
+            out[f"{member}.w"] = float(y[n + i]) if i is not None else 0.0
+            out[f"{member}.a"] = float(deriv[n + i]) if i is not None else 0.0
+        b_d = self.scales.length
+        for k, name in enumerate(system.mesh_names):
+            out[f"{name}.delta"] = float(delta[k])
+            out[f"{name}.delta_bar"] = float(delta[k] / b_d)
+            out[f"{name}.force"] = float(force[k])
+            out[f"{name}.contact"] = int(contact[k])
+            out[f"{name}.te"] = float(te[k])
+        for prefix, flange, idx, phi, w in (
+            ("input_flange", self.config.input_flange, self._in, self.input_angle, self.input_speed),
+            ("output_flange", self.config.output_flange, self._out, self.output_angle, self.output_speed),
+        ):
+            if idx is None:
+                out[f"{prefix}.shaft_torque"] = 0.0
+            elif flange.mode == "motion":
+                base = phi + w * (self.time - self.input_time)
+                out[f"{prefix}.shaft_torque"] = float(
+                    flange.shaft_stiffness * (base - y[idx]) + flange.shaft_damping * (w - y[n + idx])
+                )
+            else:
+                out[f"{prefix}.shaft_torque"] = float(self.sim.data.tm[idx])
+        return out
+
+    def _transmission_error(self, phi: float) -> np.ndarray:
+        s = self.system
+        h = np.arange(1, s.n_harmonics + 1)
+        return s.te_mean + s.te_cos @ np.cos(h * phi) + s.te_sin @ np.sin(h * phi)
+
+    # --- saved state ---------------------------------------------------------------------------
+    def get_state(self) -> dict[str, Any]:
+        """Everything needed to continue bit for bit (JSON-able)."""
+        return {
+            "y": self.y.tolist(), "y_out": self._y_out.tolist(), "time": self.time,
+            "t_grid": self.t_grid, "t_anchor": self.t_anchor, "h": self.h,
+            "grid_frequency": self.grid_frequency, "input_time": self.input_time,
+            "inputs": [self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
+                       self.input_speed, self.output_angle, self.output_speed],
+        }  # fmt: skip
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self.y = np.array(state["y"], dtype=np.float64)
+        self._y_out = np.array(state["y_out"], dtype=np.float64)
+        for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
+            setattr(self, key, float(state[key]))
+        (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
+         self.input_speed, self.output_angle, self.output_speed) = (float(v) for v in state["inputs"])  # fmt: skip

@@ -1,0 +1,190 @@
+"""The FMU's variable list, as data: names, causality, variability, units, defaults, meaning,
+and how parameter values map onto the design and co-simulation configuration.
+
+The slave registers exactly these variables; build_fmu.py writes units and documentation from
+the same list, so the three never disagree. Names are Modelica-style structured names.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from .cosim import CoSimConfig, Flange
+from .presets.ravigneaux import CENTRAL, RavigneauxDesign
+from .scales import scales
+from .simulate import StepPolicy
+
+REFERENCE = RavigneauxDesign()
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable. kind: Real, Integer or String. causality: parameter, calculatedParameter,
+    input or output. variability: fixed, tunable, continuous or discrete. target: for parameters,
+    "design.<field>" or "config.<path>"."""
+
+    name: str
+    kind: str
+    causality: str
+    variability: str
+    unit: str
+    description: str
+    start: Any = None
+    target: str = ""
+
+
+def _p(name, kind, variability, unit, description, target, start=None) -> Variable:
+    if start is None:
+        obj, _, field = target.partition(".")
+        start = getattr(REFERENCE, field) if obj == "design" else _config_default(field)
+    return Variable(name, kind, "parameter", variability, unit, description, start, target)
+
+
+def _config_default(path: str) -> Any:
+    value: Any = CoSimConfig()
+    for part in path.split("."):
+        value = getattr(value, part)
+    return value
+
+
+def parameters() -> list[Variable]:
+    g, t = "fixed", "tunable"
+    out = [
+        _p("geometry.n_planets", "Integer", g, "", "number of planet pairs N (structural: this FMU's outputs are built for it)", "design.n_planets"),
+        _p("geometry.z_s1", "Integer", g, "", "teeth of the small sun s1 (meshes with the short planets)", "design.z_s1"),
+        _p("geometry.z_s2", "Integer", g, "", "teeth of the large sun s2 (meshes with the long planets)", "design.z_s2"),
+        _p("geometry.z_r", "Integer", g, "", "teeth of the ring r; z_r = z_s2 + 2 z_b", "design.z_r"),
+        _p("geometry.z_a", "Integer", g, "", "teeth of a short planet a_n", "design.z_a"),
+        _p("geometry.z_b", "Integer", g, "", "teeth of a long planet b_n", "design.z_b"),
+        _p("geometry.module", "Real", g, "m", "module of all gears", "design.module"),
+        _p("geometry.pressure_angle", "Real", g, "rad", "pressure angle", "design.pressure_angle"),
+        _p("geometry.face_width_short", "Real", g, "m", "face width of the s1 / short-planet plane", "design.face_width_short"),
+        _p("geometry.face_width_long", "Real", g, "m", "face width of the s2 / ring plane", "design.face_width_long"),
+        _p("geometry.ring_rim", "Real", g, "m", "ring rim thickness beyond its pitch circle", "design.ring_rim"),
+        _p("geometry.density", "Real", g, "kg/m3", "gear steel density", "design.density"),
+        _p("inertia.shaft_s1", "Real", g, "kg.m2", "inertia lumped on the s1 shaft besides the gear (calibrated)", "design.shaft_inertia_s1"),
+        _p("inertia.shaft_s2", "Real", g, "kg.m2", "inertia lumped on the s2 shaft besides the gear", "design.shaft_inertia_s2"),
+        _p("inertia.shaft_r", "Real", g, "kg.m2", "inertia lumped on the ring shaft besides the gear", "design.shaft_inertia_r"),
+        _p("inertia.carrier", "Real", g, "kg.m2", "carrier without planets (calibrated)", "design.carrier_inertia"),
+        _p("mesh.k_s1a", "Real", g, "N/m", "mean stiffness of the s1-a meshes (paper)", "design.k_s1a"),
+        _p("mesh.k_s2b", "Real", g, "N/m", "mean stiffness of the s2-b meshes (paper)", "design.k_s2b"),
+        _p("mesh.k_rb", "Real", g, "N/m", "mean stiffness of the r-b meshes (paper)", "design.k_rb"),
+        _p("mesh.k_ab", "Real", g, "N/m", "mean stiffness of the a-b meshes (paper)", "design.k_ab"),
+        _p("mesh.backlash", "Real", t, "m", "total backlash b of every mesh (dead-zone width)", "design.backlash"),
+        _p("mesh.stiffness_ratio", "Real", t, "1", "C_k = k_a / k_m, first stiffness harmonic", "design.stiffness_ratio"),
+        _p("mesh.stiffness_phase", "Real", t, "rad", "phase of the stiffness harmonic", "design.stiffness_phase"),
+        _p("mesh.te_mean", "Real", t, "m", "mean static transmission error", "design.te_mean"),
+        _p("mesh.te_amplitude", "Real", t, "m", "first-harmonic static transmission error amplitude", "design.te_amplitude"),
+        _p("mesh.te_phase", "Real", t, "rad", "phase of the TE harmonic", "design.te_phase"),
+        _p("mesh.damping_ratio", "Real", t, "1", "mesh damping ratio xi (paper eq. 3b)", "design.damping_ratio"),
+        _p("mesh.phasing", "String", g, "", "planet mesh phasing: in_phase or sequential", "design.mesh_phasing"),
+        _p("mesh.length_scale", "Real", g, "m", "characteristic length b_d of the dimensionless outputs", "design.length_scale"),
+        _p("excitation.mode", "String", g, "", "mesh phase: prescribed (from mesh_frequency) or rolling (from the motion)", "design.excitation"),
+        _p("load.fixed", "String", g, "", "fixed central member (s1, s2, r or c)", "design.fixed"),
+        _p("load.input_member", "String", g, "", "input central member", "design.input_member"),
+        _p("load.output_member", "String", g, "", "output central member", "design.output_member"),
+        _p("load.input_torque", "Real", t, "N.m", "static input torque: the initial equilibrium and the reference load", "design.input_torque"),
+        _p("input_flange.mode", "String", g, "", "torque: torque input; motion: angle and speed inputs through a shaft", "config.input_flange.mode"),
+        _p("input_flange.shaft_stiffness", "Real", g, "N.m/rad", "shaft stiffness of a motion-driven input flange", "config.input_flange.shaft_stiffness"),
+        _p("input_flange.shaft_damping", "Real", g, "N.m.s/rad", "shaft damping of a motion-driven input flange", "config.input_flange.shaft_damping"),
+        _p("output_flange.mode", "String", g, "", "torque or motion, as for the input flange", "config.output_flange.mode"),
+        _p("output_flange.shaft_stiffness", "Real", g, "N.m/rad", "shaft stiffness of a motion-driven output flange", "config.output_flange.shaft_stiffness"),
+        _p("output_flange.shaft_damping", "Real", g, "N.m.s/rad", "shaft damping of a motion-driven output flange", "config.output_flange.shaft_damping"),
+        _p("solver.steps_per_mesh_period", "Integer", g, "", "internal RK4 steps per mesh period (at least)", "config.policy.steps_per_mesh_period"),
+        _p("solver.steps_per_natural_period", "Integer", g, "", "internal steps per period of the highest natural frequency (at least)", "config.policy.steps_per_natural_period"),
+        _p("solver.max_mesh_frequency", "Real", g, "rad/s", "rolling mode: mesh frequency the fixed internal step is sized for (0: natural bound only)", "config.max_mesh_frequency"),
+        _p("initial.input_speed", "Real", g, "rad/s", "rigid-body speed at the start, as the input member's speed", "config.initial_input_speed"),
+    ]  # fmt: skip
+    static = dict((t.member, t.mean) for t in REFERENCE.network().torques)
+    out.append(Variable("load.output_torque", "Real", "calculatedParameter", "fixed", "N.m",
+                        "static output torque that balances load.input_torque (from the kinematics)",
+                        static[REFERENCE.output_member]))  # fmt: skip
+    return out
+
+
+def inputs() -> list[Variable]:
+    w_d = scales(REFERENCE.network()).frequency
+    static = dict((t.member, t.mean) for t in REFERENCE.network().torques)
+    c = "continuous"
+    return [
+        Variable("mesh_frequency", "Real", "input", c, "rad/s", "prescribed mesh frequency (mesh phase rate); changing it keeps the phase continuous", round(0.6 * w_d, 3)),
+        Variable("input_flange.tau", "Real", "input", c, "N.m", "external torque on the input member (torque mode)", REFERENCE.input_torque),
+        Variable("input_flange.phi", "Real", "input", c, "rad", "angle of the shaft end driving the input member (motion mode)", 0.0),
+        Variable("input_flange.w", "Real", "input", c, "rad/s", "speed of the shaft end driving the input member (motion mode)", 0.0),
+        Variable("output_flange.tau", "Real", "input", c, "N.m", "external torque on the output member (torque mode)", static[REFERENCE.output_member]),
+        Variable("output_flange.phi", "Real", "input", c, "rad", "angle of the shaft end driving the output member (motion mode)", 0.0),
+        Variable("output_flange.w", "Real", "input", c, "rad/s", "speed of the shaft end driving the output member (motion mode)", 0.0),
+    ]  # fmt: skip
+
+
+INPUT_ATTRIBUTES = {
+    "mesh_frequency": "mesh_frequency", "input_flange.tau": "input_torque",
+    "input_flange.phi": "input_angle", "input_flange.w": "input_speed",
+    "output_flange.tau": "output_torque", "output_flange.phi": "output_angle",
+    "output_flange.w": "output_speed",
+}  # fmt: skip
+
+
+def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
+    c = "continuous"
+    out = [
+        Variable("mesh_phase", "Real", "output", c, "rad", "global mesh phase phi (2 pi per tooth); mesh k sees phi + its offset"),
+        Variable("mesh_rate", "Real", "output", c, "rad/s", "d(mesh_phase)/dt: the actual mesh frequency"),
+    ]  # fmt: skip
+    names = {"s1": "small sun s1", "s2": "large sun s2", "r": "ring r", "c": "carrier c"}
+    for m in CENTRAL:
+        out += [
+            Variable(f"{m}.phi", "Real", "output", c, "rad", f"rotation of the {names[m]}"),
+            Variable(f"{m}.w", "Real", "output", c, "rad/s", f"speed of the {names[m]}"),
+            Variable(f"{m}.a", "Real", "output", c, "rad/s2", f"angular acceleration of the {names[m]}"),
+        ]
+    for n in range(1, n_planets + 1):
+        for kind, label in (("s1a", "s1-a"), ("s2b", "s2-b"), ("rb", "r-b"), ("ab", "a-b")):
+            k = f"{kind}[{n}]"
+            out += [
+                Variable(f"{k}.delta", "Real", "output", c, "m", f"{label}{n} mesh deflection along the line of action (eq. 2, TE included)"),
+                Variable(f"{k}.delta_bar", "Real", "output", c, "1", f"{label}{n} mesh deflection / b_d (paper's dimensionless deflection)"),
+                Variable(f"{k}.force", "Real", "output", c, "N", f"{label}{n} dynamic mesh force k(t) f(delta) + c delta'"),
+                Variable(f"{k}.contact", "Integer", "output", "discrete", "", f"{label}{n} contact: 1 positive flank, 0 separated, -1 negative flank"),
+                Variable(f"{k}.te", "Real", "output", c, "m", f"{label}{n} static transmission error e(phi)"),
+            ]  # fmt: skip
+    out += [
+        Variable("input_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the input member from outside (input torque or shaft torque)"),
+        Variable("output_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the output member from outside (input torque or shaft torque)"),
+        Variable("model_hash", "String", "output", "discrete", "", "SHA-256 of the bundled model package that is executing"),
+    ]  # fmt: skip
+    return out
+
+
+def all_variables() -> list[Variable]:
+    return parameters() + inputs() + outputs()
+
+
+def build_model_inputs(values: dict[str, Any]) -> tuple[RavigneauxDesign, CoSimConfig]:
+    """Design and configuration from parameter values keyed by FMU name."""
+    design_changes: dict[str, Any] = {}
+    config: dict[str, Any] = {"input_flange": {}, "output_flange": {}, "policy": {}}
+    for var in parameters():
+        if not var.target:
+            continue
+        obj, _, path = var.target.partition(".")
+        value = values.get(var.name, var.start)
+        if obj == "design":
+            design_changes[path] = value
+        else:
+            head, _, tail = path.partition(".")
+            if tail:
+                config[head][tail] = value
+            else:
+                config[head] = value
+    design = dataclasses.replace(REFERENCE, **design_changes)
+    cfg = CoSimConfig(
+        input_flange=Flange(**config["input_flange"]),
+        output_flange=Flange(**config["output_flange"]),
+        policy=StepPolicy(**config["policy"]),
+        max_mesh_frequency=config["max_mesh_frequency"],
+        initial_input_speed=config["initial_input_speed"],
+    )
+    return design, cfg
