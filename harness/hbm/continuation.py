@@ -1,0 +1,197 @@
+"""Pseudo-arclength continuation and natural-parameter sweeps of R(x, lam) = 0.
+
+Mechanics-free: it sees only a Problem (``problem.py``). Unknowns and parameter are expected
+in the problem's scaled units (order one), so the arclength weights both alike.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .newton import CONVERGED, solve
+from .options import ContinuationOptions, NewtonOptions, check_range
+from .problem import Problem
+
+# Branch end states.
+REACHED_END = "reached_end"
+MIN_STEP = "min_step"  # corrector failed at the minimum step: the branch ends there
+MAX_POINTS = "max_points"
+START_FAILED = "start_failed"
+RUNNING = "running"
+
+
+@dataclass(frozen=True, eq=False)
+class Point:
+    """One solution attempt. x: scaled unknowns. lam: parameter. converged: Newton converged.
+    iterations: corrector iterations. residual_norm: max-norm of the scaled residual.
+    status / message: the corrector's. tangent: unit tangent in (x, lam) (continuation only).
+    arclength: cumulative arclength along the branch (continuation only)."""
+
+    x: np.ndarray
+    lam: float
+    converged: bool
+    iterations: int
+    residual_norm: float
+    status: str = CONVERGED
+    message: str = ""
+    tangent: np.ndarray | None = None
+    arclength: float = float("nan")
+
+
+def _natural(problem: Problem, lam: float) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    def fun(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lin = problem.linearise(x, lam)
+        return lin.residual, lin.jacobian
+
+    return fun
+
+
+def correct(problem: Problem, x0: np.ndarray, lam: float, options: NewtonOptions = NewtonOptions()) -> Point:
+    """Solve R(x, lam) = 0 at fixed lam from x0."""
+    res = solve(_natural(problem, lam), x0, options)
+    return Point(res.x, lam, res.converged, res.iterations, res.residual_norm, res.status, res.message)
+
+
+def tangent(problem: Problem, x: np.ndarray, lam: float, previous: np.ndarray) -> np.ndarray:
+    """Unit null vector of [dR/dx, dR/dlam], oriented along ``previous`` (t . previous > 0)."""
+    lin = problem.linearise(x, lam)
+    aug = np.vstack([np.column_stack([lin.jacobian, lin.parameter_derivative]), previous])
+    rhs = np.zeros(aug.shape[0])
+    rhs[-1] = 1.0
+    t = np.linalg.solve(aug, rhs)
+    return t / np.linalg.norm(t)
+
+
+class Arclength:
+    """Pseudo-arclength continuation as an iterator of converged Points.
+
+    Starts by correcting (x0, lam0) at fixed lam0, then steps along the tangent (initially
+    towards increasing lam for direction = +1). The step adapts to the corrector's iteration
+    count; a failed corrector halves it, and failure at ``min_step`` ends the branch with
+    status MIN_STEP (that point is never yielded). When lam leaves [lam_min, lam_max] the
+    branch is closed with a point corrected exactly at the bound (status REACHED_END).
+    After iteration, ``status`` and ``message`` say why it ended.
+    """
+
+    def __init__(
+        self, problem: Problem, x0: np.ndarray, lam0: float, lam_range: tuple[float, float],
+        options: ContinuationOptions = ContinuationOptions(), direction: int = 1,
+    ) -> None:  # fmt: skip
+        check_range(*lam_range)
+        if direction not in (1, -1):
+            raise ValueError(f"direction must be +1 or -1, got {direction}")
+        self.problem = problem
+        self.x0 = np.asarray(x0, dtype=float)
+        self.lam0 = float(lam0)
+        self.lam_range = lam_range
+        self.options = options
+        self.direction = direction
+        self.status = RUNNING
+        self.message = ""
+
+    def _end(self, status: str, message: str) -> None:
+        self.status, self.message = status, message
+
+    def __iter__(self) -> Iterator[Point]:
+        opt, p = self.options, self.problem
+        lo, hi = self.lam_range
+        start = correct(p, self.x0, self.lam0, opt.newton)
+        if not start.converged:
+            self._end(START_FAILED, f"start point at lam = {self.lam0:g}: {start.message}")
+            return
+        n = p.size
+        seed = np.zeros(n + 1)
+        seed[-1] = self.direction
+        t = tangent(p, start.x, start.lam, seed)
+        z = np.append(start.x, start.lam)
+        s = 0.0
+        yield Point(start.x, start.lam, True, start.iterations, start.residual_norm, tangent=t, arclength=s)
+        ds = opt.step
+        count = 1
+        while True:
+            if count >= opt.max_points:
+                self._end(MAX_POINTS, f"stopped after {count} points")
+                return
+            res = self._corrector(z, t, ds)
+            if res is None:
+                ds *= 0.5
+                if ds < opt.min_step:
+                    self._end(
+                        MIN_STEP,
+                        f"corrector failed at the minimum step {opt.min_step:g} after lam = {z[-1]:.6g}",
+                    )
+                    return
+                continue
+            z_new, iters, norm = res
+            t_new = tangent(p, z_new[:-1], z_new[-1], t)
+            if t_new @ t < 0.5 and ds > opt.min_step:  # sharp turn: likely a branch jump, refine
+                ds = max(0.5 * ds, opt.min_step)
+                continue
+            lam_new = z_new[-1]
+            if not lo <= lam_new <= hi:
+                bound = hi if lam_new > hi else lo
+                yield from self._close(z, z_new, bound, s)
+                return
+            s += float(np.linalg.norm(z_new - z))
+            z, t = z_new, t_new
+            count += 1
+            yield Point(z[:-1].copy(), float(z[-1]), True, iters, norm, tangent=t, arclength=s)
+            ds = float(np.clip(ds * np.clip(opt.target_iterations / max(iters, 1), 0.5, 2.0),
+                               opt.min_step, opt.max_step))  # fmt: skip
+
+    def _corrector(self, z: np.ndarray, t: np.ndarray, ds: float) -> tuple[np.ndarray, int, float] | None:
+        pred = z + ds * t
+        p = self.problem
+
+        def fun(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            lin = p.linearise(y[:-1], y[-1])
+            r = np.append(lin.residual, t @ (y - pred))
+            jac = np.vstack([np.column_stack([lin.jacobian, lin.parameter_derivative]), t])
+            return r, jac
+
+        res = solve(fun, pred, self.options.newton)
+        return (res.x, res.iterations, res.residual_norm) if res.converged else None
+
+    def _close(self, z: np.ndarray, z_new: np.ndarray, bound: float, s: float) -> Iterator[Point]:
+        """Correct at lam = bound from the secant interpolation between z and z_new."""
+        frac = (bound - z[-1]) / (z_new[-1] - z[-1])
+        guess = z[:-1] + frac * (z_new[:-1] - z[:-1])
+        end = correct(self.problem, guess, bound, self.options.newton)
+        if end.converged:
+            s += float(np.linalg.norm(np.append(end.x, bound) - z))
+            t = tangent(self.problem, end.x, bound, z_new - z)
+            yield Point(end.x, bound, True, end.iterations, end.residual_norm, tangent=t, arclength=s)
+            self._end(REACHED_END, f"reached lam = {bound:g}")
+        else:
+            self._end(REACHED_END, f"left the range at lam = {z_new[-1]:.6g}; the bound: {end.message}")
+
+
+def iter_sweep(
+    problem: Problem, x0: np.ndarray, lams: Sequence[float], options: NewtonOptions = NewtonOptions(),
+    fallback: Callable[[float], np.ndarray] | None = None,
+) -> Iterator[Point]:  # fmt: skip
+    """Natural-parameter stepping through ``lams`` in the given order, each solve warm-started
+    from the last converged solution (what a slow physical sweep follows, jumps included).
+    A failed point is yielded with converged = False and its status; ``fallback(lam)`` (if
+    given) is tried as a second starting guess before giving up."""
+    x = np.asarray(x0, dtype=float)
+    for lam in lams:
+        pt = correct(problem, x, float(lam), options)
+        if not pt.converged and fallback is not None:
+            retry = correct(problem, fallback(float(lam)), float(lam), options)
+            if retry.converged:
+                pt = retry
+        if pt.converged:
+            x = pt.x
+        yield pt
+
+
+def sweep(
+    problem: Problem, x0: np.ndarray, lams: Sequence[float], options: NewtonOptions = NewtonOptions(),
+    fallback: Callable[[float], np.ndarray] | None = None,
+) -> list[Point]:  # fmt: skip
+    """``iter_sweep`` collected into a list."""
+    return list(iter_sweep(problem, x0, lams, options, fallback))

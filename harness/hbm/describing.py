@@ -1,0 +1,84 @@
+"""The paper's describing functions of the dead zone (eqs. 10a-f), with analytic slopes.
+
+For delta = d_m + d_c cos + d_s sin (amplitude d_a = hypot(d_c, d_s)) and the dead zone f with
+half gap h, the mean and first harmonic of f(delta) are exactly
+
+    g_m = N^m d_m,  g_c = N^a d_c,  g_s = N^a d_s,       mu_pm = (+-h - d_m) / d_a
+    N^m d_m = d_m + d_a/2 [G(mu_+) - G(mu_-)],  N^a = 1 - 1/2 [H(mu_+) - H(mu_-)].
+
+(The paper writes b_k where the model has the half gap h = b/2; f(x) = x + (|x-h| - |x+h|)/2,
+and G(mu) d_a is the mean of |delta - c| with mu = (c - d_m)/d_a.) This is a method, not the
+model: the linear parts of the equations still come from the assembled GearSystem.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Below this amplitude (relative to max(h, |d_m|, tiny)) the signal counts as constant.
+_SMALL = 1e-12
+
+
+def g_function(mu: np.ndarray) -> np.ndarray:
+    """Eq. 10d."""
+    m = np.clip(mu, -1.0, 1.0)
+    inside = (2.0 / np.pi) * (m * np.arcsin(m) + np.sqrt(1.0 - m * m))
+    return np.where(np.abs(mu) <= 1.0, inside, np.abs(mu))
+
+
+def g_slope(mu: np.ndarray) -> np.ndarray:
+    m = np.clip(mu, -1.0, 1.0)
+    return np.where(np.abs(mu) <= 1.0, (2.0 / np.pi) * np.arcsin(m), np.sign(mu))
+
+
+def h_function(mu: np.ndarray) -> np.ndarray:
+    """Eq. 10e."""
+    m = np.clip(mu, -1.0, 1.0)
+    return (2.0 / np.pi) * (np.arcsin(m) + m * np.sqrt(1.0 - m * m))
+
+
+def h_slope(mu: np.ndarray) -> np.ndarray:
+    m = np.clip(mu, -1.0, 1.0)
+    return (4.0 / np.pi) * np.sqrt(1.0 - m * m)
+
+
+def dead_zone_harmonics(
+    mean: np.ndarray, cos: np.ndarray, sin: np.ndarray, half_gap: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and first harmonic of f(delta) per mesh, and their Jacobian.
+
+    Returns (g, dg) with g (n_mesh x 3) = [g_m, g_c, g_s] and dg (n_mesh x 3 x 3) =
+    d[g_m, g_c, g_s] / d[d_m, d_c, d_s] (all in the units of delta).
+    """
+    mean, cos, sin, h = (np.asarray(a, dtype=float) for a in (mean, cos, sin, half_gap))
+    amp = np.hypot(cos, sin)
+    floor = _SMALL * np.maximum(np.maximum(h, np.abs(mean)), 1e-300)
+    amp_safe = np.maximum(amp, floor)
+    mu_p = (h - mean) / amp_safe
+    mu_m = (-h - mean) / amp_safe
+    g_mean = mean + 0.5 * amp_safe * (g_function(mu_p) - g_function(mu_m))
+    n_a = 1.0 - 0.5 * (h_function(mu_p) - h_function(mu_m))
+    # slopes of the mean part: d/dd_m and d/dd_a (G - mu G' = 2/pi sqrt(1 - mu^2) inside, 0 out)
+    dgm_dm = 1.0 - 0.5 * (g_slope(mu_p) - g_slope(mu_m))
+    dgm_da = 0.5 * (_g_minus(mu_p) - _g_minus(mu_m))
+    dna_dm = (h_slope(mu_p) - h_slope(mu_m)) / (2.0 * amp_safe)
+    dna_da = (mu_p * h_slope(mu_p) - mu_m * h_slope(mu_m)) / (2.0 * amp_safe)
+    ux = np.where(amp > floor, cos / amp_safe, 1.0)  # d d_a / d d_c (direction of the harmonic)
+    uy = np.where(amp > floor, sin / amp_safe, 0.0)
+    g = np.stack([g_mean, n_a * cos, n_a * sin], axis=-1)
+    dg = np.empty(g.shape + (3,))
+    dg[..., 0, 0] = dgm_dm
+    dg[..., 0, 1] = dgm_da * ux
+    dg[..., 0, 2] = dgm_da * uy
+    dg[..., 1, 0] = dna_dm * cos
+    dg[..., 1, 1] = n_a + cos * dna_da * ux
+    dg[..., 1, 2] = cos * dna_da * uy
+    dg[..., 2, 0] = dna_dm * sin
+    dg[..., 2, 1] = sin * dna_da * ux
+    dg[..., 2, 2] = n_a + sin * dna_da * uy
+    return g, dg
+
+
+def _g_minus(mu: np.ndarray) -> np.ndarray:
+    m = np.clip(mu, -1.0, 1.0)
+    return np.where(np.abs(mu) <= 1.0, (2.0 / np.pi) * np.sqrt(1.0 - m * m), 0.0)
