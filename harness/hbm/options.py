@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from .fourier import default_samples, n_coefficients
@@ -85,9 +86,9 @@ class ContinuationOptions:
             raise ValueError("target_iterations and max_points must be >= 1")
 
 
-def check_range(lam_min: float, lam_max: float) -> None:
-    """A frequency range must be finite and non-empty."""
-    if not (lam_min == lam_min and lam_max == lam_max) or not lam_min < lam_max:
+def check_range(lam_min: float, lam_max: float, positive: bool = False) -> None:
+    """A parameter range must be finite and non-empty (and positive for a frequency)."""
+    if not (math.isfinite(lam_min) and math.isfinite(lam_max)) or not lam_min < lam_max:
         raise ValueError(f"empty or invalid parameter range [{lam_min}, {lam_max}]")
-    if lam_min <= 0:
+    if positive and lam_min <= 0:
         raise ValueError(f"the frequency range must be positive, got Omega_min = {lam_min}")

@@ -33,7 +33,7 @@ class ResponseOptions:
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
     def __post_init__(self) -> None:
-        check_range(self.omega_min, self.omega_max)
+        check_range(self.omega_min, self.omega_max, positive=True)
         if self.mode not in MODES:
             raise ValueError(f"unknown mode {self.mode!r}; choose from {', '.join(MODES)}")
         if not self.sweep_step > 0:
