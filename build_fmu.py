@@ -62,7 +62,8 @@ def documentation_html(iface, report) -> str:
         )
     return f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>RavigneauxGearset</title>
-<style>body{{font-family:sans-serif;max-width:75em}}td,th{{border-bottom:1px solid #ccc;padding:2px 6px;text-align:left}}</style>
+<style>body{{font-family:sans-serif;max-width:75em}}
+td,th{{border-bottom:1px solid #ccc;padding:2px 6px;text-align:left}}</style>
 </head><body>
 <h1>RavigneauxGearset (FMI 2.0 co-simulation)</h1>
 <p>Purely torsional model of a Ravigneaux compound planetary gear set: suns s1 and s2, ring r,

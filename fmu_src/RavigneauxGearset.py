@@ -45,7 +45,7 @@ class RavigneauxGearset(Fmi2Slave):
         self._iface = gs.fmu_interface
         self._values = {}
         self._model = None
-        self._outputs = {}
+        self._readers = {}
         self._dirty = False
         self._hash = gs.report.model_hash()
         self.guid = gs.report.model_uuid()  # deterministic: same sources, same GUID
@@ -72,7 +72,7 @@ class RavigneauxGearset(Fmi2Slave):
         else:
             kwargs["initial"] = Fmi2Initial.calculated
             default = 0 if var.kind == "Integer" else 0.0
-            kwargs["getter"] = lambda n=name, d=default: self._outputs.get(n, d)
+            kwargs["getter"] = lambda n=name, d=default: self._readers[n]() if self._readers else d
         self.register_variable(_KINDS[var.kind](name, **kwargs))
 
     def _set(self, name, value):
@@ -98,9 +98,9 @@ class RavigneauxGearset(Fmi2Slave):
         self._model = self._new_model()
         if self._model is None:
             raise RuntimeError("invalid parameters; see the log for every problem")
-        self._model.initialize(getattr(self, "_start_time", 0.0))
         self._push_inputs()
-        self._outputs = self._model.outputs()
+        self._model.initialize(getattr(self, "_start_time", 0.0))
+        self._readers = self._model.readers()
 
     def _new_model(self):
         try:
@@ -122,6 +122,7 @@ class RavigneauxGearset(Fmi2Slave):
                 return False
             rebuilt.set_state(self._model.get_state())
             self._model, self._dirty = rebuilt, False
+            self._readers = self._model.readers()
         try:
             self._model.step(current_time, step_size)
         except self._gs.SimulationError as exc:
@@ -129,20 +130,19 @@ class RavigneauxGearset(Fmi2Slave):
                 f"step from t = {current_time!r} s by {step_size!r} s discarded: {exc}", Fmi2Status.discard
             )
             return False
-        self._outputs = self._model.outputs()
         return True
 
     # --- saved state: parameters, inputs and the complete integrator state ----------------------
     def _get_fmu_state(self):
-        return {"values": dict(self._values), "model": None if self._model is None else self._model.get_state(),
-                "dirty": self._dirty}  # fmt: skip
+        model = None if self._model is None else self._model.get_state()
+        return {"values": dict(self._values), "model": model, "dirty": self._dirty}
 
     def _set_fmu_state(self, state):
         self._values = dict(state["values"])
         if state["model"] is None:
-            self._model = None
+            self._model, self._readers = None, {}
             return
         self._model = self._new_model()
         self._model.set_state(state["model"])
         self._dirty = state["dirty"]
-        self._outputs = self._model.outputs()
+        self._readers = self._model.readers()

@@ -21,4 +21,4 @@ __all__ = [
 ]  # fmt: skip
 
 # co-simulation adapter, FMU variable list and reports (used by the FMU slave and the harness)
-from . import cosim, fmu_interface, report  # noqa: E402
+from . import cosim, fmu_interface, report  # noqa: E402, F401

@@ -17,7 +17,7 @@ import numpy as np
 
 from .assembly import GearSystem, assemble
 from .errors import ParameterError, SimulationError
-from .kernel import contact_state, entry_point, workspace
+from .kernel import STATUS_OK, contact_state, entry_point, torque_column
 from .network import GearNetwork
 from .presets.ravigneaux import CENTRAL, RavigneauxDesign
 from .scales import scales
@@ -113,10 +113,15 @@ class CoSimModel:
         self.system: GearSystem = assemble(self.network, require_equilibrium=False)
         self.scales = scales(self.network)
         self.sim = Simulator(self.system, backend)
-        self._rhs = entry_point("rhs", backend)
-        self._work = workspace(self.sim.data)
+        self._advance = entry_point("cosim_advance", backend)
         n = self.system.n_dof
-        self._base_torque = self.sim.data.tm.copy()
+        m = self.system.n_mesh
+        # output buffers, written by the fused kernel call at each communication point
+        self.deriv = np.zeros(2 * n + 1)
+        self.delta, self.delta_rate = np.zeros(m), np.zeros(m)
+        self.stiffness, self.force = np.zeros(m), np.zeros(m)
+        self._qb, self._vb = np.zeros(n), np.zeros(n)
+        self._base_torque = torque_column(self.sim.data).copy()
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
         torques = {t.member: t.mean for t in design.network().torques}
@@ -132,7 +137,7 @@ class CoSimModel:
         self.h = 0.0
         self.grid_frequency = math.nan
         self.input_time = 0.0
-        self._y_out = self.y
+        self._y_out = np.zeros(2 * n + 1)
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
@@ -149,7 +154,7 @@ class CoSimModel:
         self.time = self.t_grid = self.t_anchor = float(start_time)
         self.input_time = self.time
         self.grid_frequency = math.nan
-        self._y_out = self.y.copy()
+        self._evaluate_outputs(self.y)
 
     # --- stepping ------------------------------------------------------------------------------
     def _grid_step(self) -> float:
@@ -166,10 +171,10 @@ class CoSimModel:
         return period / max(policy.steps_per_mesh_period, math.ceil(period / h_nat - 1e-12))
 
     def _inputs_to_kernel(self, t_start: float) -> tuple[np.ndarray, np.ndarray]:
-        n = self.system.n_dof
-        tm = self.sim.data.tm
+        """Torque inputs into the kernel's torque vector; base angle (at ``t_start``) and speed."""
+        tm = torque_column(self.sim.data)
         tm[:] = self._base_torque
-        qb, vb = np.zeros(n), np.zeros(n)
+        qb, vb = self._qb, self._vb
         for flange, idx, tau, phi, w in (
             (self.config.input_flange, self._in, self.input_torque, self.input_angle, self.input_speed),
             (self.config.output_flange, self._out, self.output_torque, self.output_angle, self.output_speed),
@@ -212,59 +217,81 @@ class CoSimModel:
             self.grid_frequency = self.mesh_frequency
         target = current_time + step_size
         k_now = round((self.t_grid - self.t_anchor) / self.h)
-        k_target = math.floor((target - self.t_anchor) / self.h + GRID_SNAP)
-        y = self.y
-        t_grid = self.t_grid
-        if k_target > k_now:
-            qb, vb = self._inputs_to_kernel(t_grid)
-            y, _ = self.sim.advance(y, t_grid, k_target - k_now, self.h, self.mesh_frequency, qb, vb)
-            t_grid = self.t_anchor + k_target * self.h
+        k_target = max(k_now, math.floor((target - self.t_anchor) / self.h + GRID_SNAP))
+        t_grid = self.t_anchor + k_target * self.h
         remainder = target - t_grid
-        y_out = y
-        if remainder > GRID_SNAP * self.h:
-            qb, vb = self._inputs_to_kernel(t_grid)
-            y_out, _ = self.sim.advance(y, t_grid, 1, remainder, self.mesh_frequency, qb, vb)
-        self.y, self.t_grid, self.time, self._y_out = y, t_grid, target, y_out
+        remainder = remainder if remainder > GRID_SNAP * self.h else 0.0
+        qb, vb = self._inputs_to_kernel(self.t_grid)
+        y = self.y.copy()
+        y_out_before = self._y_out.copy()
+        status, bad_step = self._advance(
+            y, self.t_grid, self.h, k_target - k_now, remainder, float(self.mesh_frequency), qb, vb,
+            self.sim.data, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
+        )  # fmt: skip
+        if status != STATUS_OK:
+            when = self.t_grid + bad_step * self.h
+            self._evaluate_outputs(y_out_before)  # the buffers hold a failed attempt: restore them
+            raise SimulationError(
+                f"the state became non-finite near t = {when:.9g} s; the instance keeps its state "
+                f"at t = {self.t_grid:.9g} s", when, "state",
+            )  # fmt: skip
+        self.y, self.t_grid, self.time = y, t_grid, target
+
+    def _evaluate_outputs(self, state: np.ndarray) -> None:
+        """Fill the output buffers at ``state`` (no step)."""
+        qb, vb = self._inputs_to_kernel(self.time)
+        y = np.array(state, dtype=np.float64)
+        self._advance(
+            y, self.time, self.h or 1.0, 0, 0.0, float(self.mesh_frequency), qb, vb, self.sim.data,
+            self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
+        )  # fmt: skip
 
     # --- outputs -------------------------------------------------------------------------------
-    def outputs(self) -> dict[str, Any]:
-        """Values at the current communication time, keyed like the FMU variables."""
-        system, y = self.system, self._y_out
-        n = system.n_dof
-        qb, vb = self._inputs_to_kernel(self.time)
-        deriv = np.zeros_like(y)
-        self._rhs(self.time, y, self.mesh_frequency, qb, vb, self.time, self.sim.data, self._work, deriv)
-        delta, _, _, force = self.sim.mesh_history(y, self.mesh_frequency)
-        delta, force = delta[0], force[0]
-        contact = contact_state(delta, system.half_backlash)
-        te = self._transmission_error(y[2 * n])
-        out: dict[str, Any] = {"mesh_phase": float(y[2 * n]), "mesh_rate": float(deriv[2 * n])}
+    def readers(self) -> dict[str, Any]:
+        """Zero-argument callables returning each output at the current communication time,
+        keyed like the FMU variables; they read the buffers the last step filled."""
+        system, n = self.system, self.system.n_dof
+        y, deriv, b_d = self._y_out, self.deriv, self.scales.length
+        hb = system.half_backlash
+        out: dict[str, Any] = {
+            "mesh_phase": lambda: float(y[2 * n]),
+            "mesh_rate": lambda: float(deriv[2 * n]),
+        }
         for member in CENTRAL:
             i = self._coordinate(member)
-            out[f"{member}.phi"] = float(y[i]) if i is not None else 0.0
-            out[f"{member}.w"] = float(y[n + i]) if i is not None else 0.0
-            out[f"{member}.a"] = float(deriv[n + i]) if i is not None else 0.0
-        b_d = self.scales.length
+            if i is None:
+                for q in ("phi", "w", "a"):
+                    out[f"{member}.{q}"] = lambda: 0.0
+                continue
+            out[f"{member}.phi"] = lambda i=i: float(y[i])
+            out[f"{member}.w"] = lambda i=i: float(y[n + i])
+            out[f"{member}.a"] = lambda i=i: float(deriv[n + i])
         for k, name in enumerate(system.mesh_names):
-            out[f"{name}.delta"] = float(delta[k])
-            out[f"{name}.delta_bar"] = float(delta[k] / b_d)
-            out[f"{name}.force"] = float(force[k])
-            out[f"{name}.contact"] = int(contact[k])
-            out[f"{name}.te"] = float(te[k])
-        for prefix, flange, idx, phi, w in (
-            ("input_flange", self.config.input_flange, self._in, self.input_angle, self.input_speed),
-            ("output_flange", self.config.output_flange, self._out, self.output_angle, self.output_speed),
-        ):
-            if idx is None:
-                out[f"{prefix}.shaft_torque"] = 0.0
-            elif flange.mode == "motion":
-                base = phi + w * (self.time - self.input_time)
-                out[f"{prefix}.shaft_torque"] = float(
-                    flange.shaft_stiffness * (base - y[idx]) + flange.shaft_damping * (w - y[n + idx])
-                )
-            else:
-                out[f"{prefix}.shaft_torque"] = float(self.sim.data.tm[idx])
+            out[f"{name}.delta"] = lambda k=k: float(self.delta[k])
+            out[f"{name}.delta_bar"] = lambda k=k: float(self.delta[k] / b_d)
+            out[f"{name}.force"] = lambda k=k: float(self.force[k])
+            out[f"{name}.contact"] = lambda k=k: int(contact_state(self.delta[k : k + 1], hb[k : k + 1])[0])
+            out[f"{name}.te"] = lambda k=k: float(self._transmission_error(y[2 * n])[k])
+        for prefix, flange, idx in (("input_flange", self.config.input_flange, self._in),
+                                    ("output_flange", self.config.output_flange, self._out)):  # fmt: skip
+            out[f"{prefix}.shaft_torque"] = lambda f=flange, i=idx, p=prefix: self._flange_torque(p, f, i)
         return out
+
+    def outputs(self) -> dict[str, Any]:
+        """All outputs at the current communication time."""
+        return {name: read() for name, read in self.readers().items()}
+
+    def _flange_torque(self, prefix: str, flange: Flange, idx: int | None) -> float:
+        if idx is None:
+            return 0.0
+        n = self.system.n_dof
+        if flange.mode == "torque":
+            return float(self.input_torque if prefix == "input_flange" else self.output_torque)
+        phi, w = ((self.input_angle, self.input_speed) if prefix == "input_flange"
+                  else (self.output_angle, self.output_speed))  # fmt: skip
+        base = phi + w * (self.time - self.input_time)
+        y = self._y_out
+        return float(flange.shaft_stiffness * (base - y[idx]) + flange.shaft_damping * (w - y[n + idx]))
 
     def _transmission_error(self, phi: float) -> np.ndarray:
         s = self.system
@@ -284,8 +311,9 @@ class CoSimModel:
 
     def set_state(self, state: dict[str, Any]) -> None:
         self.y = np.array(state["y"], dtype=np.float64)
-        self._y_out = np.array(state["y_out"], dtype=np.float64)
         for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
             setattr(self, key, float(state[key]))
+        inputs = [float(v) for v in state["inputs"]]
         (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
-         self.input_speed, self.output_angle, self.output_speed) = (float(v) for v in state["inputs"])  # fmt: skip
+         self.input_speed, self.output_angle, self.output_speed) = inputs  # fmt: skip
+        self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))

@@ -35,41 +35,47 @@ STATUS_NONFINITE = 1
 
 
 class KernelData(NamedTuple):
-    """Arrays the kernel reads (SI units; see GearSystem for their meaning)."""
+    """Arrays the kernel reads (SI units; see GearSystem for their meaning), packed into few
+    arrays because numba unboxes every array argument on each call.
+
+    minv: M^-1. g_idx, g_val: G in row-sparse form, G[m, g_idx[m, j]] = g_val[m, j] (padded).
+    mesh: per mesh [k_m, c, b/2, e_m, KC(H), KS(H), EC(H), ES(H)].
+    dof: per coordinate [T_m, TC(H), TS(H), k_support, c_support, d phi/dq (rolling)].
+    """
 
     minv: np.ndarray
-    g_idx: np.ndarray  # G in row-sparse form: G[m, g_idx[m, j]] = g_val[m, j] (zero padded)
+    g_idx: np.ndarray
     g_val: np.ndarray
-    km: np.ndarray
-    kc: np.ndarray
-    ks: np.ndarray
-    c: np.ndarray
-    hb: np.ndarray
-    em: np.ndarray
-    ec: np.ndarray
-    es: np.ndarray
-    tm: np.ndarray
-    tc: np.ndarray
-    ts: np.ndarray
-    k_sup: np.ndarray
-    c_sup: np.ndarray
-    rolling: np.ndarray
+    mesh: np.ndarray
+    dof: np.ndarray
+
+
+# column layout of KernelData.mesh and KernelData.dof (H = number of harmonics)
+MESH_KM, MESH_C, MESH_HB, MESH_EM, MESH_HARMONICS = 0, 1, 2, 3, 4
+DOF_TM, DOF_HARMONICS = 0, 1
+
+
+@register_jitable
+def n_harmonics(d: KernelData) -> int:
+    return (d.mesh.shape[1] - MESH_HARMONICS) // 4
 
 
 def kernel_data(system: GearSystem) -> KernelData:
-    """Contiguous float64 copies of the system's arrays, in the kernel's layout."""
-
-    def a(x: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(x, dtype=np.float64)
-
+    """The system's arrays in the kernel's packed, contiguous float64 layout."""
     s = system
     g_idx, g_val = _row_sparse(s.mesh_matrix)
-    return KernelData(
-        a(s.mass_inverse), g_idx, g_val, a(s.mean_stiffness), a(s.stiffness_cos),
-        a(s.stiffness_sin), a(s.damping), a(s.half_backlash), a(s.te_mean), a(s.te_cos),
-        a(s.te_sin), a(s.torque_mean), a(s.torque_cos), a(s.torque_sin),
-        a(s.support_stiffness), a(s.support_damping), a(s.rolling_vector),
-    )  # fmt: skip
+    mesh = np.column_stack([s.mean_stiffness, s.damping, s.half_backlash, s.te_mean,
+                            s.stiffness_cos, s.stiffness_sin, s.te_cos, s.te_sin])  # fmt: skip
+    dof = np.column_stack([s.torque_mean, s.torque_cos, s.torque_sin, s.support_stiffness,
+                           s.support_damping, s.rolling_vector])  # fmt: skip
+    c = np.ascontiguousarray
+    return KernelData(c(s.mass_inverse, dtype=np.float64), g_idx, g_val, c(mesh, dtype=np.float64),
+                      c(dof, dtype=np.float64))  # fmt: skip
+
+
+def torque_column(d: KernelData) -> np.ndarray:
+    """View of the mean external torque per coordinate (writable: co-simulation inputs)."""
+    return d.dof[:, DOF_TM]
 
 
 def _row_sparse(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -113,8 +119,9 @@ def phase_basis(phi: float, cos_b: np.ndarray, sin_b: np.ndarray) -> None:
 def phase_rate(v: np.ndarray, omega: float, d: KernelData) -> float:
     """d phi / dt: the prescribed mesh frequency plus, in rolling mode, z * relative speed."""
     rate = omega
+    col = d.dof.shape[1] - 1
     for j in range(v.shape[0]):
-        rate += d.rolling[j] * v[j]
+        rate += d.dof[j, col] * v[j]
     return rate
 
 
@@ -134,14 +141,16 @@ def mesh_state(
     """Per mesh: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the dynamic
     mesh force k f(delta) + c delta' (N). The single definition of the mesh force."""
     n_h = cos_b.shape[0]
-    for m in range(d.km.shape[0]):
-        km = d.km[m]
-        e = d.em[m]
+    kc, ks, ec, es = MESH_HARMONICS, MESH_HARMONICS + n_h, MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
+    for m in range(d.mesh.shape[0]):
+        row = d.mesh[m]
+        km = row[MESH_KM]
+        e = row[MESH_EM]
         de = 0.0
         for h in range(n_h):
-            km += d.kc[m, h] * cos_b[h] + d.ks[m, h] * sin_b[h]
-            e += d.ec[m, h] * cos_b[h] + d.es[m, h] * sin_b[h]
-            de += (h + 1) * (d.es[m, h] * cos_b[h] - d.ec[m, h] * sin_b[h])
+            km += row[kc + h] * cos_b[h] + row[ks + h] * sin_b[h]
+            e += row[ec + h] * cos_b[h] + row[es + h] * sin_b[h]
+            de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
         x = -e
         xd = -de * phidot
         for j in range(d.g_idx.shape[1]):
@@ -150,7 +159,7 @@ def mesh_state(
         delta[m] = x
         ddelta[m] = xd
         k[m] = km
-        force[m] = km * dead_zone(x, d.hb[m]) + d.c[m] * xd
+        force[m] = km * dead_zone(x, row[MESH_HB]) + row[MESH_C] * xd
 
 
 class Workspace(NamedTuple):
@@ -164,7 +173,7 @@ class Workspace(NamedTuple):
 
 
 def workspace(d: KernelData) -> Workspace:
-    n_m, n_h = d.kc.shape
+    n_m, n_h = d.mesh.shape[0], n_harmonics(d)
     n = d.minv.shape[0]
     return Workspace(
         np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
@@ -192,13 +201,15 @@ def rhs(
     phidot = phase_rate(v, omega, d)
     mesh_state(q, v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
     n_h = w.cos_b.shape[0]
+    tc, ts, ksup = DOF_HARMONICS, DOF_HARMONICS + n_h, DOF_HARMONICS + 2 * n_h
     for i in range(n):
-        gen = d.tm[i]
+        row = d.dof[i]
+        gen = row[DOF_TM]
         for h in range(n_h):
-            gen += d.tc[i, h] * w.cos_b[h] + d.ts[i, h] * w.sin_b[h]
-        gen -= d.k_sup[i] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + d.c_sup[i] * (v[i] - vb[i])
+            gen += row[tc + h] * w.cos_b[h] + row[ts + h] * w.sin_b[h]
+        gen -= row[ksup] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + row[ksup + 1] * (v[i] - vb[i])
         w.gen[i] = gen
-    for m in range(d.km.shape[0]):
+    for m in range(d.mesh.shape[0]):
         for j in range(d.g_idx.shape[1]):
             w.gen[d.g_idx[m, j]] -= d.g_val[m, j] * w.force[m]
     for i in range(n):
@@ -237,9 +248,9 @@ def run_rk4(
     Returns (status, step): STATUS_NONFINITE and the first bad step if the state blew up, in
     which case ``y`` holds the last finite state.
     """
+    n_h, n_m = n_harmonics(d), d.mesh.shape[0]
     w = Workspace(
-        np.zeros(d.kc.shape[1]), np.zeros(d.kc.shape[1]), np.zeros(d.km.shape[0]),
-        np.zeros(d.km.shape[0]), np.zeros(d.km.shape[0]), np.zeros(d.km.shape[0]),
+        np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
         np.zeros(d.minv.shape[0]),
     )  # fmt: skip
     ny = y.shape[0]
@@ -287,7 +298,7 @@ def mesh_history(
 ) -> None:
     """mesh_state for every row of ``states`` (samples x (2n+1)); outputs are samples x n_mesh."""
     n = d.minv.shape[0]
-    n_h = d.kc.shape[1]
+    n_h = n_harmonics(d)
     cos_b = np.zeros(n_h)
     sin_b = np.zeros(n_h)
     for s in range(states.shape[0]):
@@ -298,6 +309,49 @@ def mesh_history(
         mesh_state(y[:n], v, phidot, cos_b, sin_b, d, delta[s], ddelta[s], k[s], force[s])
 
 
+@register_jitable
+def cosim_advance(
+    y: np.ndarray,
+    t0: float,
+    dt: float,
+    n_steps: int,
+    remainder: float,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    d: KernelData,
+    y_out: np.ndarray,
+    deriv: np.ndarray,
+    delta: np.ndarray,
+    ddelta: np.ndarray,
+    k: np.ndarray,
+    force: np.ndarray,
+) -> tuple[int, int]:
+    """One communication step in a single call: ``n_steps`` committed grid steps on ``y``, then
+    an uncommitted partial step of ``remainder`` s into ``y_out``, and the outputs at ``y_out``
+    (mesh deflection, rate, stiffness, force; state derivative). Base motion is q_b(t) =
+    qb0 + vb (t - t0)."""
+    n = d.minv.shape[0]
+    no_records = np.zeros((0, y.shape[0]))
+    status, step = run_rk4(y, t0, dt, n_steps, omega, qb0, vb, d, 1, no_records)
+    if status != STATUS_OK:
+        return status, step
+    t_grid = t0 + n_steps * dt
+    qb = np.empty(n)
+    for i in range(n):
+        qb[i] = qb0[i] + vb[i] * (t_grid - t0)
+    for i in range(y.shape[0]):
+        y_out[i] = y[i]
+    if remainder > 0.0:
+        status, step = run_rk4(y_out, t_grid, remainder, 1, omega, qb, vb, d, 1, no_records)
+        if status != STATUS_OK:
+            return status, n_steps + step
+    n_h = n_harmonics(d)
+    w = Workspace(np.zeros(n_h), np.zeros(n_h), delta, ddelta, k, force, np.zeros(n))
+    rhs(t_grid + remainder, y_out, omega, qb, vb, t_grid, d, w, deriv)
+    return STATUS_OK, n_steps
+
+
 BACKENDS = ("numba", "python") if HAVE_NUMBA else ("python",)
 
 
@@ -305,7 +359,9 @@ def _compiled(fn):
     return numba.njit(cache=True, nogil=True)(fn)
 
 
-_ENTRY_POINTS = {"python": {"run_rk4": run_rk4, "mesh_history": mesh_history, "rhs": rhs}}
+_ENTRY_POINTS = {
+    "python": {"run_rk4": run_rk4, "mesh_history": mesh_history, "rhs": rhs, "cosim_advance": cosim_advance}
+}
 if HAVE_NUMBA:
     _ENTRY_POINTS["numba"] = {name: _compiled(fn) for name, fn in _ENTRY_POINTS["python"].items()}
 

@@ -1,0 +1,175 @@
+"""Driving the gear-set FMU by hand through fmpy's FMU2Slave: by variable name, with the FMU's
+log messages captured, and FMI status codes returned rather than raised for doStep."""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+
+FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = range(5)
+_libc = ctypes.CDLL(None)
+_libc.calloc.restype = ctypes.c_void_p
+_libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+_libc.free.argtypes = [ctypes.c_void_p]
+
+
+@dataclass(frozen=True)
+class LogMessage:
+    status: int
+    category: str
+    message: str
+
+
+class ExtractedFmu:
+    """An FMU unpacked once (so compiled kernels cached next to its sources are reused)."""
+
+    def __init__(self, fmu: str | Path, unzip_dir: str | Path | None = None) -> None:
+        self.fmu = Path(fmu)
+        self.description = read_model_description(str(self.fmu))
+        if unzip_dir is None:
+            self.unzip_dir = Path(extract(str(self.fmu)))
+            self._owned = True
+        else:
+            self.unzip_dir = Path(unzip_dir)
+            if not (self.unzip_dir / "modelDescription.xml").exists():
+                self.unzip_dir.mkdir(parents=True, exist_ok=True)
+                extract(str(self.fmu), str(self.unzip_dir))
+            self._owned = False
+        self.variables = {v.name: v for v in self.description.modelVariables}
+
+    def cleanup(self) -> None:
+        if self._owned:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+    def instance(self, name: str = "gearset", logging: bool = True) -> FmuInstance:
+        return FmuInstance(self, name, logging)
+
+
+class FmuInstance:
+    """One instance. ``messages`` collects everything the FMU logs."""
+
+    def __init__(self, fmu: ExtractedFmu, name: str, logging: bool) -> None:
+        self.fmu = fmu
+        self.messages: list[LogMessage] = []
+        md = fmu.description
+        self.slave = FMU2Slave(
+            guid=md.guid, unzipDirectory=str(fmu.unzip_dir),
+            modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name,
+        )  # fmt: skip
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging)
+        self.time = 0.0
+
+    def _log(self, env, instance, status, category, message) -> None:
+        self.messages.append(LogMessage(int(status), category.decode(), message.decode()))
+
+    # --- values by name ------------------------------------------------------------------------
+    def set(self, values: dict[str, Any]) -> None:
+        for name, value in values.items():
+            var = self.fmu.variables[name]
+            vr = [var.valueReference]
+            if var.type == "Real":
+                self.slave.setReal(vr, [float(value)])
+            elif var.type == "Integer":
+                self.slave.setInteger(vr, [int(value)])
+            elif var.type == "String":
+                self.slave.setString(vr, [str(value)])
+            else:
+                self.slave.setBoolean(vr, [bool(value)])
+
+    def get(self, names: list[str]) -> list[Any]:
+        out = []
+        for name in names:
+            var = self.fmu.variables[name]
+            vr = [var.valueReference]
+            if var.type == "Real":
+                out.append(self.slave.getReal(vr)[0])
+            elif var.type == "Integer":
+                out.append(self.slave.getInteger(vr)[0])
+            elif var.type == "String":
+                value = self.slave.getString(vr)[0]
+                out.append(value.decode() if isinstance(value, bytes) else value)
+            else:
+                out.append(self.slave.getBoolean(vr)[0])
+        return out
+
+    def real_references(self, names: list[str]) -> list[int]:
+        return [self.fmu.variables[n].valueReference for n in names]
+
+    # --- lifecycle -----------------------------------------------------------------------------
+    def initialize(self, start_values: dict[str, Any] | None = None, start_time: float = 0.0) -> None:
+        self.slave.setupExperiment(startTime=start_time)
+        self.slave.enterInitializationMode()
+        self.set(start_values or {})
+        self.slave.exitInitializationMode()
+        self.time = start_time
+
+    def step(self, step_size: float) -> int:
+        """One doStep from the current time; returns the FMI status (time advances on OK)."""
+        try:
+            self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=step_size)
+        except FMICallException as exc:
+            return exc.status
+        self.time += step_size
+        return FMI_OK
+
+    def run(self, stop_time: float, step_size: float, outputs: list[str]) -> np.ndarray:
+        """Fixed communication steps to ``stop_time``; rows [time, outputs...] incl. the start.
+        Outputs must be Real; a non-OK doStep raises RuntimeError with the FMU's messages."""
+        refs = self.real_references(outputs)
+        n = int(round((stop_time - self.time) / step_size))
+        rows = np.empty((n + 1, len(outputs) + 1))
+        start = self.time
+        rows[0, 0], rows[0, 1:] = self.time, self.slave.getReal(refs)
+        for i in range(1, n + 1):
+            status = self.step(step_size)
+            if status != FMI_OK:
+                raise RuntimeError(f"doStep status {status} at t = {self.time}: {self.messages[-3:]}")
+            self.time = start + i * step_size  # no accumulated rounding in the communication times
+            rows[i, 0], rows[i, 1:] = self.time, self.slave.getReal(refs)
+        return rows
+
+    def get_state(self):
+        return self.slave.getFMUstate()
+
+    def set_state(self, state) -> None:
+        self.slave.setFMUstate(state)
+
+    def serialize(self, state) -> bytes:
+        return bytes(self.slave.serializeFMUstate(state))
+
+    def deserialize(self, data: bytes):
+        return self.slave.deSerializeFMUstate(data)
+
+    def reset(self) -> None:
+        self.slave.reset()
+        self.time = 0.0
+
+    def free(self) -> None:
+        try:
+            self.slave.terminate()
+        except FMICallException:
+            pass
+        self.slave.freeInstance()
+
+
+def temporary_unzip_dir() -> Path:
+    return Path(tempfile.mkdtemp(prefix="ravigneaux_fmu_"))
