@@ -6,6 +6,7 @@ in the problem's scaled units (order one), so the arclength weights both alike.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
@@ -171,27 +172,57 @@ class Arclength:
 
 def iter_sweep(
     problem: Problem, x0: np.ndarray, lams: Sequence[float], options: NewtonOptions = NewtonOptions(),
-    fallback: Callable[[float], np.ndarray] | None = None,
+    fallback: Callable[[float], np.ndarray] | None = None, jump: ContinuationOptions | None = None,
+    accept: Callable[[np.ndarray, float], bool] | None = None,
 ) -> Iterator[Point]:  # fmt: skip
     """Natural-parameter stepping through ``lams`` in the given order, each solve warm-started
     from the last converged solution (what a slow physical sweep follows, jumps included).
-    A failed point is yielded with converged = False and its status; ``fallback(lam)`` (if
-    given) is tried as a second starting guess before giving up."""
+
+    When Newton fails (typically just past a fold, where the warm start is far from the branch
+    the motion jumps to), ``fallback(lam)`` is tried as a second guess, then, if ``jump`` is
+    given, the jump is made by arclength continuation from the last converged point to the
+    first later crossing of lam that ``accept(x, lam)`` admits (e.g. a stable one). A point
+    that still fails is yielded with converged = False and its status."""
     x = np.asarray(x0, dtype=float)
+    last: tuple[np.ndarray, float] | None = None
+    span = (float(np.min(lams)), float(np.max(lams)))
     for lam in lams:
-        pt = correct(problem, x, float(lam), options)
+        lam = float(lam)
+        pt = correct(problem, x, lam, options)
         if not pt.converged and fallback is not None:
-            retry = correct(problem, fallback(float(lam)), float(lam), options)
-            if retry.converged:
-                pt = retry
+            retry = correct(problem, fallback(lam), lam, options)
+            pt = retry if retry.converged else pt
+        if not pt.converged and jump is not None and last is not None:
+            pt = _jump(problem, last, lam, span, jump, accept) or pt
         if pt.converged:
             x = pt.x
+            last = (pt.x, lam)
         yield pt
+
+
+def _jump(
+    problem: Problem, last: tuple[np.ndarray, float], lam: float, span: tuple[float, float],
+    options: ContinuationOptions, accept: Callable[[np.ndarray, float], bool] | None,
+) -> Point | None:  # fmt: skip
+    x_last, lam_last = last
+    width = span[1] - span[0]
+    lo, hi = span[0] - 0.05 * width, span[1] + 0.05 * width
+    cont = Arclength(problem, x_last, lam_last, (lo, hi), options, 1 if lam > lam_last else -1)
+    prev = None
+    for cur in cont:
+        if prev is not None and (prev.lam - lam) * (cur.lam - lam) <= 0 and prev.lam != cur.lam:
+            frac = (lam - prev.lam) / (cur.lam - prev.lam)
+            pt = correct(problem, prev.x + frac * (cur.x - prev.x), lam, options.newton)
+            if pt.converged and not np.allclose(pt.x, x_last) and (accept is None or accept(pt.x, lam)):
+                return dataclasses.replace(pt, message="reached by continuation (jump)")
+        prev = cur
+    return None
 
 
 def sweep(
     problem: Problem, x0: np.ndarray, lams: Sequence[float], options: NewtonOptions = NewtonOptions(),
-    fallback: Callable[[float], np.ndarray] | None = None,
+    fallback: Callable[[float], np.ndarray] | None = None, jump: ContinuationOptions | None = None,
+    accept: Callable[[np.ndarray, float], bool] | None = None,
 ) -> list[Point]:  # fmt: skip
     """``iter_sweep`` collected into a list."""
-    return list(iter_sweep(problem, x0, lams, options, fallback))
+    return list(iter_sweep(problem, x0, lams, options, fallback, jump, accept))

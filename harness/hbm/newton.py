@@ -49,8 +49,7 @@ def solve(fun: System, x0: np.ndarray, options: NewtonOptions = NewtonOptions())
         except np.linalg.LinAlgError:
             return NewtonResult(x, False, it - 1, norm, SINGULAR, "singular Jacobian", jac)
         step = _limit(step, x, options.max_step)
-        x = x + step
-        r, jac = fun(x)
+        x, r, jac, step = _line_search(fun, x, r, jac, step, options.line_search)
         norm = float(np.abs(r).max())
         if norm <= options.tolerance and np.abs(step).max() <= options.step_tolerance * (
             1.0 + np.abs(x).max()
@@ -60,6 +59,22 @@ def solve(fun: System, x0: np.ndarray, options: NewtonOptions = NewtonOptions())
         x, False, options.max_iterations, norm, MAX_ITERATIONS,
         f"no convergence in {options.max_iterations} iterations (|R| = {norm:.3g})", jac,
     )  # fmt: skip
+
+
+def _line_search(
+    fun: System, x: np.ndarray, r: np.ndarray, jac: np.ndarray, step: np.ndarray, tries: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Backtracking on |R|_2: halve the step up to ``tries`` times until the residual drops.
+    A piecewise-linear residual (contact on/off) makes full steps cycle far from a solution."""
+    base = float(r @ r)
+    alpha = 1.0
+    for k in range(tries + 1):
+        x_new = x + alpha * step
+        r_new, jac_new = fun(x_new)
+        if np.all(np.isfinite(r_new)) and (float(r_new @ r_new) < (1 - 1e-4 * alpha) * base or k == tries):
+            return x_new, r_new, jac_new, alpha * step
+        alpha *= 0.5
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def _limit(step: np.ndarray, x: np.ndarray, max_step: float) -> np.ndarray:

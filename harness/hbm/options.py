@@ -16,13 +16,15 @@ MODES = ("continuation", "sweep")
 class NewtonOptions:
     """method: 'newton' (analytic Jacobian each iteration) or 'broyden' (paper's inverse update).
     tolerance: max-norm of the scaled residual (dimensionless). step_tolerance: relative max-norm
-    of the last step. max_iterations: per solve. max_step: step cap relative to 1 + |x|."""
+    of the last step. max_iterations: per solve. max_step: step cap relative to 1 + |x|.
+    line_search: backtracking halvings allowed per Newton step (0: full steps)."""
 
     method: str = "newton"
     tolerance: float = 1e-9
     step_tolerance: float = 1e-7
     max_iterations: int = 30
     max_step: float = 2.0
+    line_search: int = 8
 
     def __post_init__(self) -> None:
         if self.method not in CORRECTORS:

@@ -99,10 +99,16 @@ def frequency_response(
         status, message = bad[0] if bad else statuses[0]
         return FrequencyResponse(tuple(records), tuple(bifs), status, message)
     grid = options.sweep_grid()
+    accept = (lambda x, lam: floquet(problem.hill_matrices(x, lam)).stable) if options.stability else None
+    x_start = x0
     for branch, lams in ((UP, grid), (DOWN, grid[::-1])):
         n0 = len(records)
-        for pt in iter_sweep(problem, x0, lams, options.newton):
+        # the down sweep starts where the up sweep ended, as a physical sweep would
+        for pt in iter_sweep(
+            problem, x_start, lams, options.newton, jump=options.continuation, accept=accept
+        ):
             keep(pt, branch)
+            x_start = pt.x if pt.converged else x_start
         bifs += _bifurcations(records[n0:], raw[n0:], n0, with_folds=False)
     failed = sum(not r.converged for r in records)
     status = "ok" if not failed else "some_points_failed"
