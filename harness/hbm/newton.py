@@ -65,16 +65,22 @@ def _line_search(
     fun: System, x: np.ndarray, r: np.ndarray, jac: np.ndarray, step: np.ndarray, tries: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Backtracking on |R|_2: halve the step up to ``tries`` times until the residual drops.
-    A piecewise-linear residual (contact on/off) makes full steps cycle far from a solution."""
+    A piecewise-linear residual (contact on/off) makes full steps cycle far from a solution.
+    If no fraction reduces the residual, the full step is taken (non-monotone escape from a
+    local minimum of |R|, where tiny steps would stall)."""
     base = float(r @ r)
+    full = None
     alpha = 1.0
-    for k in range(tries + 1):
+    for _ in range(tries + 1):
         x_new = x + alpha * step
         r_new, jac_new = fun(x_new)
-        if np.all(np.isfinite(r_new)) and (float(r_new @ r_new) < (1 - 1e-4 * alpha) * base or k == tries):
+        finite = bool(np.all(np.isfinite(r_new)))
+        if full is None:
+            full = (x_new, r_new, jac_new, step)
+        if finite and float(r_new @ r_new) < (1 - 1e-4 * alpha) * base:
             return x_new, r_new, jac_new, alpha * step
         alpha *= 0.5
-    raise AssertionError("unreachable")  # pragma: no cover
+    return full
 
 
 def _limit(step: np.ndarray, x: np.ndarray, max_step: float) -> np.ndarray:
