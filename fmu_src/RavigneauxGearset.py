@@ -25,6 +25,8 @@ def _load_bundled_model():
     loaded = sys.modules.get(name)
     if loaded is not None and Path(loaded.__file__).resolve().parent == package:
         return loaded
+    for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
+        del sys.modules[key]  # another extraction of this FMU: never mix its submodules in
     spec = importlib.util.spec_from_file_location(
         name, package / "__init__.py", submodule_search_locations=[str(package)]
     )

@@ -4,6 +4,7 @@ log messages captured, and FMI status codes returned rather than raised for doSt
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -45,10 +46,16 @@ class ExtractedFmu:
             self.unzip_dir = Path(extract(str(self.fmu)))
             self._owned = True
         else:
+            # a stable folder keeps numba's compiled-kernel cache between processes; re-extract
+            # whenever the FMU file differs from the one unpacked there
             self.unzip_dir = Path(unzip_dir)
-            if not (self.unzip_dir / "modelDescription.xml").exists():
-                self.unzip_dir.mkdir(parents=True, exist_ok=True)
+            marker = self.unzip_dir / ".extracted-from"
+            digest = hashlib.sha256(self.fmu.read_bytes()).hexdigest()
+            if not marker.exists() or marker.read_text() != digest:
+                shutil.rmtree(self.unzip_dir, ignore_errors=True)
+                self.unzip_dir.mkdir(parents=True)
                 extract(str(self.fmu), str(self.unzip_dir))
+                marker.write_text(digest)
             self._owned = False
         self.variables = {v.name: v for v in self.description.modelVariables}
 
@@ -79,7 +86,8 @@ class FmuInstance:
         self.time = 0.0
 
     def _log(self, env, instance, status, category, message) -> None:
-        self.messages.append(LogMessage(int(status), category.decode(), message.decode()))
+        text = (message or b"").decode(errors="replace")
+        self.messages.append(LogMessage(int(status), (category or b"").decode(errors="replace"), text))
 
     # --- values by name ------------------------------------------------------------------------
     def set(self, values: dict[str, Any]) -> None:

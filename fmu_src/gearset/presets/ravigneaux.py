@@ -143,7 +143,9 @@ class RavigneauxDesign(MeshStudy):
         p.integer_at_least("n_planets", self.n_planets, 1)
         for z in ("z_s1", "z_s2", "z_r", "z_a", "z_b"):
             p.integer_at_least(z, getattr(self, z), 6)
-        for name in ("module", "face_width_short", "face_width_long", "ring_rim", "density",
+        p.positive("module", self.module)
+        geometry_inputs_ok = not p.items
+        for name in ("face_width_short", "face_width_long", "ring_rim", "density",
                      "k_s1a", "k_s2b", "k_rb", "k_ab", "carrier_inertia"):  # fmt: skip
             p.positive(name, getattr(self, name))
         for name in ("shaft_inertia_s1", "shaft_inertia_s2", "shaft_inertia_r"):
@@ -154,7 +156,7 @@ class RavigneauxDesign(MeshStudy):
                            self.input_torque, self.output_torque)  # fmt: skip
         p.one_of("mesh_phasing", self.mesh_phasing, ("in_phase", "sequential"))
         self.study_problems(p)
-        if not p.items:
+        if geometry_inputs_ok:  # tooth counts and module are sound: check how they fit together
             self.geometry_problems(p)
         return p.items
 

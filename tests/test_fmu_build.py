@@ -1,0 +1,78 @@
+"""The built FMU: a complete, valid modelDescription, documentation, reproducible builds."""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+import zipfile
+
+from fmpy.validation import validate_fmu
+
+from .fmu_fixtures import built_fmu  # noqa: F401
+
+
+def _xml(fmu) -> ET.Element:
+    with zipfile.ZipFile(fmu) as z:
+        return ET.fromstring(z.read("modelDescription.xml"))
+
+
+def test_fmpy_validate_finds_no_problems(built_fmu):  # noqa: F811
+    assert validate_fmu(str(built_fmu)) == []
+
+
+def test_model_description_is_complete(built_fmu):  # noqa: F811
+    root = _xml(built_fmu)
+    cs = root.find("CoSimulation").attrib
+    for flag in ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate", "canSerializeFMUstate"):
+        assert cs[flag] == "true"
+    units = {u.get("name") for u in root.find("UnitDefinitions")}
+    assert {"rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz"} <= units
+    rpm = root.find("UnitDefinitions/Unit[@name='rad/s']/DisplayUnit[@name='rpm']")
+    assert rpm is not None and abs(float(rpm.get("factor")) - 60 / (2 * 3.141592653589793)) < 1e-12
+    variables = root.find("ModelVariables").findall("ScalarVariable")
+    for sv in variables:
+        real = sv.find("Real")
+        if real is not None:
+            assert real.get("unit") in units, sv.get("name")
+            assert sv.get("description"), sv.get("name")
+    outputs = [i for i, sv in enumerate(variables, 1) if sv.get("causality") == "output"]
+    listed = [int(u.get("index")) for u in root.find("ModelStructure/Outputs")]
+    assert listed == outputs
+    initial = [int(u.get("index")) for u in root.find("ModelStructure/InitialUnknowns")]
+    assert initial == sorted(initial) and set(outputs) <= set(initial)
+    assert root.find("DefaultExperiment").get("stepSize")
+    names = {sv.get("name") for sv in variables}
+    for required in ("mesh_frequency", "input_flange.tau", "output_flange.tau", "input_flange.phi",
+                     "s1.phi", "s2.w", "c.a", "s2b[1].delta", "s2b[1].force", "s2b[1].contact",
+                     "s2b[1].delta_bar", "mesh_phase", "input_flange.shaft_torque", "model_hash"):  # fmt: skip
+        assert required in names
+    fixed = {sv.get("name") for sv in variables if sv.get("variability") == "fixed"}
+    tunable = {sv.get("name") for sv in variables if sv.get("variability") == "tunable"}
+    assert {"geometry.n_planets", "geometry.z_r", "load.fixed", "excitation.mode"} <= fixed
+    assert {"mesh.backlash", "mesh.stiffness_ratio", "mesh.te_amplitude", "mesh.damping_ratio"} <= tunable
+
+
+def test_documentation_and_requirements_are_bundled(built_fmu):  # noqa: F811
+    with zipfile.ZipFile(built_fmu) as z:
+        docs = z.read("documentation/index.html").decode()
+        requirements = z.read("resources/requirements.txt").decode()
+        names = z.namelist()
+    root = _xml(built_fmu)
+    for sv in root.find("ModelVariables").findall("ScalarVariable"):
+        assert f"<code>{sv.get('name')}</code>" in docs
+    assert "reconstructed" in docs.lower() and "392" in docs
+    assert "numpy" in requirements
+    assert "resources/gearset/kernel.py" in names and not any("__pycache__" in n for n in names)
+
+
+def test_building_twice_gives_the_same_model_description(built_fmu, tmp_path):  # noqa: F811
+    import build_fmu
+
+    again = build_fmu.build(tmp_path / "again.fmu")
+
+    def text(fmu):
+        with zipfile.ZipFile(fmu) as z:
+            xml = z.read("modelDescription.xml").decode()
+        return re.sub(r'generationDateAndTime="[^"]*"', "", xml)
+
+    assert text(again) == text(built_fmu)

@@ -1,0 +1,232 @@
+"""The FMU through fmpy: the single-model guarantee, step-size independence, robustness,
+saved state and lifecycle."""
+
+from __future__ import annotations
+
+import json
+import math
+import resource
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from gearset.cosim import CoSimModel
+from gearset.fmu_interface import build_model_inputs
+from gearset.report import model_hash
+from harness.fmu_runner import FMI_DISCARD, FMI_OK
+
+from .fmu_fixtures import OUTPUTS, RATTLING, built_fmu, extracted, mesh_period, relative_difference  # noqa: F401
+
+
+def _run(extracted, start_values, periods, per_period, outputs=OUTPUTS):  # noqa: F811
+    inst = extracted.instance()
+    inst.initialize(start_values)
+    period = mesh_period(inst)
+    rows = inst.run(periods * period, period / per_period, outputs)
+    inst.free()
+    return rows, period
+
+
+def test_fmu_equals_in_process_model(extracted):  # noqa: F811
+    rows, period = _run(extracted, RATTLING, 5, 32)
+    values = {name: RATTLING.get(name) for name in RATTLING}
+    design, config = build_model_inputs(values)
+    model = CoSimModel(design, config)
+    inst = extracted.instance()
+    model.mesh_frequency = inst.get(["mesh_frequency"])[0]
+    inst.free()
+    model.input_torque = design.input_torque
+    model.output_torque = model.output_torque_static
+    model.initialize(0.0)
+    readers = model.readers()
+    expected = [[0.0] + [readers[o]() for o in OUTPUTS]]
+    for i in range(1, rows.shape[0]):
+        model.step((i - 1) * period / 32, period / 32)
+        expected.append([model.time] + [readers[o]() for o in OUTPUTS])
+    expected = np.array(expected)
+    assert relative_difference(rows[:, 1:], expected[:, 1:]) <= 1e-13
+    # and the scenario is not trivial: the meshes rattle through the backlash
+    assert np.ptp(rows[:, OUTPUTS.index("s2b[1].delta") + 1]) > 2 * 50e-6
+
+
+def test_results_do_not_depend_on_the_communication_step(extracted):  # noqa: F811
+    results = {}
+    for per_period in (256, 32, 4, 1):
+        rows, _ = _run(extracted, RATTLING, 4, per_period)
+        results[per_period] = rows[::per_period]  # samples at whole mesh periods
+    for per_period in (32, 4, 1):
+        assert results[per_period].shape == results[256].shape
+        assert relative_difference(results[per_period][:, 1:], results[256][:, 1:]) < 1e-6
+
+
+def test_any_positive_step_is_accepted(extracted):  # noqa: F811
+    inst = extracted.instance()
+    inst.initialize(RATTLING)
+    period = mesh_period(inst)
+    for h in (period / 1000, period / 7.3, 3.1 * period, 1e-9):
+        assert inst.step(h) == FMI_OK
+    assert math.isfinite(inst.get(["s2b[1].delta"])[0])
+    inst.free()
+
+
+def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):  # noqa: F811
+    script = textwrap.dedent(f"""
+        import json, sys, types
+        impostor = types.ModuleType("gearset")
+        impostor.__file__ = "/nowhere/gearset/__init__.py"
+        sys.modules["gearset"] = impostor
+        from harness.fmu_runner import ExtractedFmu
+        fmu = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.unzip_dir)!r})
+        inst = fmu.instance()
+        inst.initialize({{}})
+        inst.step(1e-5)
+        loaded = sys.modules["ravigneaux_fmu_gearset"].__file__
+        print(json.dumps({{"hash": inst.get(["model_hash"])[0], "file": loaded,
+                           "impostor_kept": sys.modules["gearset"] is impostor}}))
+    """)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    report = json.loads(out.stdout.strip().splitlines()[-1])
+    assert report["hash"] == model_hash()  # the bundled copy is this source tree
+    assert report["file"].startswith(str(extracted.unzip_dir))
+    assert report["impostor_kept"]
+
+
+def test_invalid_parameters_fail_initialisation_with_every_problem_logged(extracted):  # noqa: F811
+    from fmpy.fmi1 import FMICallException
+
+    inst = extracted.instance()
+    with pytest.raises(FMICallException) as info:
+        inst.initialize({"mesh.damping_ratio": -1.0, "geometry.z_r": 80, "mesh.k_s1a": 0.0})
+    assert "fmi2ExitInitializationMode" in str(info.value)
+    text = "\n".join(m.message for m in inst.messages)
+    assert "damping_ratio = -1.0" in text and "k_s1a = 0.0" in text and "z_r = 80" in text
+    assert any(m.status == 3 for m in inst.messages)  # logged as errors
+    inst.slave.freeInstance()
+    # the host is unharmed: a valid instance runs in the same process
+    rows, _ = _run(extracted, {}, 1, 8)
+    assert np.all(np.isfinite(rows))
+
+
+def test_nan_input_is_discarded_and_the_instance_recovers(extracted):  # noqa: F811
+    names = ["s2b[1].delta", "s1.w", "mesh_phase"]
+    inst = extracted.instance()
+    inst.initialize(RATTLING)
+    period = mesh_period(inst)
+    w = inst.get(["mesh_frequency"])[0]
+    for _ in range(8):
+        assert inst.step(period / 8) == FMI_OK
+    saved = inst.get_state()
+    t_saved = inst.time
+    inst.set({"mesh_frequency": float("nan")})
+    assert inst.step(period / 8) == FMI_DISCARD
+    assert any("mesh_frequency" in m.message and "not finite" in m.message for m in inst.messages)
+    inst.set_state(saved)
+    inst.time = t_saved
+    inst.set({"mesh_frequency": w})
+    recovered = []
+    for _ in range(8):
+        assert inst.step(period / 8) == FMI_OK
+        recovered.append(inst.get(names))
+    inst.free()
+    reference = _run(extracted, RATTLING, 2, 8, names)[0][9:, 1:]
+    assert np.array_equal(np.array(recovered), reference)
+
+
+def test_saved_state_continues_bit_for_bit(extracted):  # noqa: F811
+    names = ["s2b[1].delta", "s1.w", "ab[2].force", "mesh_phase"]
+    inst = extracted.instance()
+    inst.initialize(RATTLING)
+    period = mesh_period(inst)
+    for _ in range(13):
+        inst.step(period / 16)
+    state, t_state = inst.get_state(), inst.time
+    blob = inst.serialize(state)
+
+    def continue_run(instance):
+        out = []
+        for _ in range(20):
+            assert instance.step(period / 16) == FMI_OK
+            out.append(instance.get(names))
+        return np.array(out)
+
+    first = continue_run(inst)
+    inst.set_state(state)
+    inst.time = t_state
+    second = continue_run(inst)
+    inst.free()
+    fresh = extracted.instance("fresh")
+    fresh.initialize({})  # default parameters: the restored state must bring its own
+    fresh.set_state(fresh.deserialize(blob))
+    fresh.time = t_state
+    third = continue_run(fresh)
+    fresh.free()
+    assert np.array_equal(first, second)
+    assert np.array_equal(first, third)
+
+
+def test_instances_are_independent_and_reset_works(extracted):  # noqa: F811
+    names = ["s2b[1].delta", "c.w"]
+    solo_a = _run(extracted, RATTLING, 2, 8, names)[0]
+    solo_b = _run(extracted, {"mesh.backlash": 0.0}, 2, 8, names)[0]
+    a, b = extracted.instance("a"), extracted.instance("b")
+    a.initialize(RATTLING)
+    b.initialize({"mesh.backlash": 0.0})
+    period = mesh_period(a)
+    both_a, both_b = [a.get(names)], [b.get(names)]
+    for _ in range(16):
+        a.step(period / 8)
+        b.step(period / 8)
+        both_a.append(a.get(names))
+        both_b.append(b.get(names))
+    assert np.array_equal(np.array(both_a), solo_a[:, 1:])
+    assert np.array_equal(np.array(both_b), solo_b[:, 1:])
+    assert not np.array_equal(solo_a[:, 1:], solo_b[:, 1:])
+    a.reset()
+    a.initialize(RATTLING)
+    again = [a.get(names)]
+    for _ in range(16):
+        a.step(period / 8)
+        again.append(a.get(names))
+    assert np.array_equal(np.array(again), solo_a[:, 1:])
+    a.free()
+    b.free()
+
+
+def test_200_instantiate_free_cycles_keep_memory_bounded(extracted):  # noqa: F811
+    def cycle():
+        inst = extracted.instance()
+        inst.initialize({})
+        inst.step(1e-5)
+        inst.free()
+
+    for _ in range(10):  # warm up caches and allocators
+        cycle()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    for _ in range(200):
+        cycle()
+    growth_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    print(f"peak RSS growth over 200 instantiate/free cycles: {growth_mb:.1f} MB")
+    assert growth_mb < 50
+
+
+def test_simulate_fmu_with_inputs_and_start_values(built_fmu):  # noqa: F811
+    from fmpy import simulate_fmu
+
+    w0 = 19000.0
+    period = 2 * math.pi / w0
+    signal = np.array([(0.0, w0), (6 * period, w0), (6 * period, 1.5 * w0), (12 * period, 1.5 * w0)],
+                      dtype=[("time", np.float64), ("mesh_frequency", np.float64)])  # fmt: skip
+    result = simulate_fmu(
+        str(built_fmu), stop_time=12 * period, output_interval=period / 16, input=signal,
+        start_values={"mesh.backlash": 1e-4, "load.input_torque": 150.0},
+        output=["mesh_phase", "mesh_rate", "s2b[1].delta"],
+    )  # fmt: skip
+    rate = result["mesh_rate"]
+    assert np.allclose(rate[result["time"] < 5.9 * period], w0, rtol=1e-12)
+    assert np.allclose(rate[result["time"] > 6.1 * period], 1.5 * w0, rtol=1e-12)
+    phase = result["mesh_phase"]
+    assert np.all(np.diff(phase) > 0)  # continuous and increasing through the frequency change
+    assert phase[-1] == pytest.approx(w0 * 6 * period + 1.5 * w0 * 6 * period, rel=2e-3)
