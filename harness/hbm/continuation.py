@@ -81,7 +81,8 @@ class Arclength:
         self, problem: Problem, x0: np.ndarray, lam0: float, lam_range: tuple[float, float],
         options: ContinuationOptions = ContinuationOptions(), direction: int = 1,
     ) -> None:  # fmt: skip
-        check_range(*lam_range)
+        if not lam_range[0] < lam_range[1]:
+            check_range(*lam_range)
         if direction not in (1, -1):
             raise ValueError(f"direction must be +1 or -1, got {direction}")
         self.problem = problem
@@ -226,3 +227,34 @@ def sweep(
 ) -> list[Point]:  # fmt: skip
     """``iter_sweep`` collected into a list."""
     return list(iter_sweep(problem, x0, lams, options, fallback, jump, accept))
+
+
+def refine_fold(
+    problem: Problem, before: Point, after: Point, options: ContinuationOptions = ContinuationOptions(),
+    iterations: int = 30,
+) -> float:  # fmt: skip
+    """Localise a turning point between two branch points whose tangents have opposite
+    dlam/ds: bisection on the arclength step from ``before`` (each trial corrected on the
+    pseudo-arclength hyperplane) until dlam/ds changes sign within 1e-9 of the chord."""
+    z0 = np.append(before.x, before.lam)
+    t0 = before.tangent
+    lo, hi = 0.0, 1.5 * float(np.linalg.norm(np.append(after.x, after.lam) - z0))
+    sign0 = np.sign(t0[-1])
+    best = before.lam
+    dummy = Arclength(problem, before.x, before.lam, (-np.inf, np.inf), options)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        res = dummy._corrector(z0, t0, mid)
+        if res is None:
+            hi = mid
+            continue
+        z = res[0]
+        t = tangent(problem, z[:-1], z[-1], t0)
+        if abs(t[-1]) < 1e-12 or hi - lo < 1e-9 * (1.0 + np.linalg.norm(z0)):
+            return float(z[-1])
+        best = float(z[-1])
+        if np.sign(t[-1]) == sign0:
+            lo = mid
+        else:
+            hi = mid
+    return best

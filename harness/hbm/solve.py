@@ -9,11 +9,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .continuation import REACHED_END, Arclength, Point, iter_sweep
+from .continuation import REACHED_END, Arclength, Point, iter_sweep, refine_fold
 from .gear_problem import GearHarmonicBalance
 from .options import MODES, ContinuationOptions, NewtonOptions, check_range
 from .output import PointRecord, record
-from .stability import Bifurcation, detect, floquet
+from .stability import FOLD, Bifurcation, detect, floquet
 
 UP, DOWN = 0, 1  # sweep branch indices
 
@@ -94,7 +94,7 @@ def frequency_response(
             for pt in _skip_first(cont, branch > 0):
                 keep(pt, branch)
             statuses.append((cont.status, cont.message))
-            bifs += _bifurcations(records[n0:], raw[n0:], n0)
+            bifs += [_refined(problem, b, raw, options) for b in _bifurcations(records[n0:], raw[n0:], n0)]
         bad = [s for s in statuses if s[0] != REACHED_END]
         status, message = bad[0] if bad else statuses[0]
         return FrequencyResponse(tuple(records), tuple(bifs), status, message)
@@ -113,6 +113,17 @@ def frequency_response(
     failed = sum(not r.converged for r in records)
     status = "ok" if not failed else "some_points_failed"
     return FrequencyResponse(tuple(records), tuple(bifs), status, f"{failed} of {len(records)} points failed")
+
+
+def _refined(
+    problem: GearHarmonicBalance, b: Bifurcation, raw: list[Point], options: ResponseOptions
+) -> Bifurcation:
+    """Folds are localised by bisection along the branch (the parabola estimate is only a start)."""
+    if b.kind != FOLD or b.index + 1 >= len(raw):
+        return b
+    return Bifurcation(
+        FOLD, refine_fold(problem, raw[b.index], raw[b.index + 1], options.continuation), b.index
+    )
 
 
 def _skip_first(points: Iterator[Point], skip: bool) -> Iterator[Point]:
