@@ -103,3 +103,30 @@ def test_folds_are_bracketed_by_the_time_integration_jumps(time_sweeps):
     unstable = [p.omega for p in result.converged() if not p.stability.stable]
     assert unstable and folds[0] - 1e-3 <= min(unstable) and max(unstable) <= folds[1] + 1e-3
     print(f"folds {folds}, time-integration jumps {jumps}")
+
+
+def test_branch_hopping_from_a_time_simulation():
+    """Harmonics extracted from one simulated period start Newton on that branch, and the
+    response is traced from there in both directions."""
+    system = gearset.assemble(design().network())
+    sim = gearset.Simulator(system)
+    problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=10))
+    omega = 0.75
+    w = problem.mesh_frequency(omega)
+    dt = 2 * np.pi / w / STEPS_PER_PERIOD
+    y = sim.static_state()
+    y[system.n_dof] = 0.0
+    # a large initial speed difference puts the run on the resonant (upper) branch
+    y[system.n_dof : 2 * system.n_dof] = w * problem.x_scale * problem.elastic_basis[:, 0]
+    y, _ = sim.advance(y, 0.0, SETTLE_PERIODS * STEPS_PER_PERIOD, dt, w)
+    y[-1] = 0.0
+    _, rec = sim.advance(y, 0.0, STEPS_PER_PERIOD, dt, w, record_every=1)
+    amp_ti = 0.5 * np.ptp(sim.mesh_history(rec, w)[0][:, 0])
+    x0 = problem.from_time_signal(rec[:-1, : system.n_dof])
+    result = frequency_response(problem, ResponseOptions(omega_min=0.6, omega_max=0.95), x0, omega)
+    first = result.points[0]
+    assert first.converged and first.omega == omega
+    assert abs(first.meshes.amplitude[0] - amp_ti) <= 0.01 * amp_ti
+    assert {p.branch for p in result.points} == {0, 1}
+    assert result.status == "reached_end"
+    assert min(p.omega for p in result.points) == 0.6 and max(p.omega for p in result.points) == 0.95
