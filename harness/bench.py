@@ -38,11 +38,13 @@ def _solve_ivp(sim: Simulator, y0: np.ndarray, w: float, t_end: float, t_eval, b
     out = np.zeros_like(y0)
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
-        rhs(t, np.ascontiguousarray(y), w, zeros, zeros, 0.0, sim.data, work, out)
+        rhs(t, np.ascontiguousarray(y), w, zeros, zeros, 0.0, sim.args, work, out)
         return out.copy()
 
     start = time.perf_counter()
     sol = solve_ivp(f, (0.0, t_end), y0, method="RK45", rtol=1e-6, t_eval=t_eval)
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp failed: {sol.message}")
     return time.perf_counter() - start, sol
 
 
@@ -96,13 +98,79 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
     return result
 
 
-def run_benchmarks(periods: int = 100) -> dict[str, Any]:
+def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
+    """The paper's base case through the FMU with fmpy (one output read per step, as a sweep
+    does), against the in-process co-simulation model and the plain kernel, same run."""
+    from gearset.cosim import CoSimModel
+    from gearset.fmu_interface import build_model_inputs
+
+    from .fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+
+    b_d = 50e-6
+    start = {"mesh.backlash": STUDY["backlash"] * b_d, "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
+             "mesh.te_mean": STUDY["te_mean"] * b_d, "mesh.te_amplitude": STUDY["te_amplitude"] * b_d}  # fmt: skip
+    design, config = build_model_inputs(start)
+    system = assemble(design.network())
+    w = scales(system.network).frequency_from_dimensionless(OMEGA)
+    period = 2 * math.pi / w
+    start["mesh_frequency"] = w
+    fmu = ExtractedFmu(ensure_fmu(), ROOT / "build" / "bench-unzip")
+
+    def through_fmu() -> float:
+        inst = fmu.instance()
+        inst.initialize(start)
+        t0 = time.perf_counter()
+        inst.run(periods * period, period / per_period, ["s2b[1].delta"])
+        elapsed = time.perf_counter() - t0
+        inst.free()
+        return elapsed
+
+    def in_process() -> float:
+        model = CoSimModel(design, config)
+        model.mesh_frequency = w
+        model.initialize(0.0)
+        read = model.readers()["s2b[1].delta"]
+        h = period / per_period
+        t0 = time.perf_counter()
+        for i in range(periods * per_period):
+            model.step(i * h, h)
+            read()
+        return time.perf_counter() - t0
+
+    sim = Simulator(system)
+    y0 = sim.static_state()
+    sim.run(period, w)
+
+    def kernel() -> float:
+        t0 = time.perf_counter()
+        sim.run(periods * period, w, y0=y0)
+        return time.perf_counter() - t0
+
+    through_fmu()  # warm-up: JIT compile (or cache load) inside the FMU
+    t_fmu, t_cosim, t_kernel = _best_of(3, through_fmu), _best_of(3, in_process), _best_of(5, kernel)
+    t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
+    steps = periods * per_period
+    return {
+        "periods": periods, "communication_steps_per_period": per_period, "doSteps": steps,
+        "fmu_fmpy_seconds": t_fmu, "in_process_cosim_seconds": t_cosim, "kernel_seconds": t_kernel,
+        "solve_ivp_seconds": t_ivp,
+        "fmu_speedup_over_solve_ivp": t_ivp / t_fmu,
+        "fmu_time_over_kernel_time": t_fmu / t_kernel,
+        "per_doStep_seconds": t_fmu / steps,
+        "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
+        "per_doStep_fmi_overhead_over_in_process_seconds": (t_fmu - t_cosim) / steps,
+    }  # fmt: skip
+
+
+def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
     """The issue's case (the paper's base study at Omega = 0.6), and the same set with a
-    small TE (e_a = 0.2), whose response is periodic so that amplitudes can be compared."""
+    small TE (e_a = 0.2), whose response is periodic so that amplitudes can be compared; and
+    the base case through the FMU."""
     return {
         "preset": "ravigneaux_reference",
         "paper_base_case": _case(STUDY, periods),
         "periodic_case": _case({**STUDY, "te_amplitude": 0.2}, periods),
+        "fmu_fmpy": fmu_case(periods) if fmu else "skipped",
         "versions": {
             "python": platform.python_version(),
             "numpy": np.__version__,

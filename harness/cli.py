@@ -44,7 +44,7 @@ def cmd_params(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
-    json.dump(run_benchmarks(periods=args.periods), sys.stdout, indent=2)
+    json.dump(run_benchmarks(periods=args.periods, fmu=not args.no_fmu), sys.stdout, indent=2)
     print()
     return 0
 
@@ -71,6 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_params)
     p = sub.add_parser("bench", help="benchmark the kernel against scipy's solve_ivp")
     p.add_argument("--periods", type=int, default=100, help="mesh periods to integrate")
+    p.add_argument("--no-fmu", action="store_true", help="skip the FMU benchmark")
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)

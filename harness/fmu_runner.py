@@ -48,7 +48,7 @@ class ExtractedFmu:
         else:
             # a stable folder keeps numba's compiled-kernel cache between processes; re-extract
             # whenever the FMU file differs from the one unpacked there
-            self.unzip_dir = Path(unzip_dir)
+            self.unzip_dir = Path(unzip_dir).resolve()
             marker = self.unzip_dir / ".extracted-from"
             digest = hashlib.sha256(self.fmu.read_bytes()).hexdigest()
             if not marker.exists() or marker.read_text() != digest:
@@ -181,3 +181,21 @@ class FmuInstance:
 
 def temporary_unzip_dir() -> Path:
     return Path(tempfile.mkdtemp(prefix="ravigneaux_fmu_"))
+
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_FMU = ROOT / "build" / "RavigneauxGearset.fmu"
+
+
+def ensure_fmu(path: Path = DEFAULT_FMU) -> Path:
+    """Build the FMU if it is missing or older than any of its sources."""
+    sources = [ROOT / "build_fmu.py", *(ROOT / "fmu_src").rglob("*.py")]
+    newest = max(p.stat().st_mtime for p in sources if "__pycache__" not in p.parts)
+    if not path.exists() or path.stat().st_mtime < newest:
+        import importlib
+
+        sys_path_added = str(ROOT) not in __import__("sys").path
+        if sys_path_added:
+            __import__("sys").path.insert(0, str(ROOT))
+        importlib.import_module("build_fmu").build(path)
+    return path

@@ -226,7 +226,7 @@ class CoSimModel:
         y_out_before = self._y_out.copy()
         status, bad_step = self._advance(
             y, self.t_grid, self.h, k_target - k_now, remainder, float(self.mesh_frequency), qb, vb,
-            self.sim.data, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
+            self.sim.args, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
         )  # fmt: skip
         if status != STATUS_OK:
             when = self.t_grid + bad_step * self.h
@@ -242,7 +242,7 @@ class CoSimModel:
         qb, vb = self._inputs_to_kernel(self.time)
         y = np.array(state, dtype=np.float64)
         self._advance(
-            y, self.time, self.h or 1.0, 0, 0.0, float(self.mesh_frequency), qb, vb, self.sim.data,
+            y, self.time, self.h or 1.0, 0, 0.0, float(self.mesh_frequency), qb, vb, self.sim.args,
             self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
         )  # fmt: skip
 

@@ -50,6 +50,11 @@ class KernelData(NamedTuple):
     dof: np.ndarray
 
 
+# The compiled code indexes the data as a plain tuple: two NamedTuple classes of one name (the
+# host's gearset and an FMU's bundled copy) would collide in numba's type cache and push every
+# call onto its slow typing path.
+D_MINV, D_GIDX, D_GVAL, D_MESH, D_DOF = 0, 1, 2, 3, 4
+
 # column layout of KernelData.mesh and KernelData.dof (H = number of harmonics)
 MESH_KM, MESH_C, MESH_HB, MESH_EM, MESH_HARMONICS = 0, 1, 2, 3, 4
 DOF_TM, DOF_HARMONICS = 0, 1
@@ -57,7 +62,7 @@ DOF_TM, DOF_HARMONICS = 0, 1
 
 @register_jitable
 def n_harmonics(d: KernelData) -> int:
-    return (d.mesh.shape[1] - MESH_HARMONICS) // 4
+    return (d[D_MESH].shape[1] - MESH_HARMONICS) // 4
 
 
 def kernel_data(system: GearSystem) -> KernelData:
@@ -75,7 +80,7 @@ def kernel_data(system: GearSystem) -> KernelData:
 
 def torque_column(d: KernelData) -> np.ndarray:
     """View of the mean external torque per coordinate (writable: co-simulation inputs)."""
-    return d.dof[:, DOF_TM]
+    return d[D_DOF][:, DOF_TM]
 
 
 def _row_sparse(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -119,9 +124,9 @@ def phase_basis(phi: float, cos_b: np.ndarray, sin_b: np.ndarray) -> None:
 def phase_rate(v: np.ndarray, omega: float, d: KernelData) -> float:
     """d phi / dt: the prescribed mesh frequency plus, in rolling mode, z * relative speed."""
     rate = omega
-    col = d.dof.shape[1] - 1
+    col = d[D_DOF].shape[1] - 1
     for j in range(v.shape[0]):
-        rate += d.dof[j, col] * v[j]
+        rate += d[D_DOF][j, col] * v[j]
     return rate
 
 
@@ -142,8 +147,8 @@ def mesh_state(
     mesh force k f(delta) + c delta' (N). The single definition of the mesh force."""
     n_h = cos_b.shape[0]
     kc, ks, ec, es = MESH_HARMONICS, MESH_HARMONICS + n_h, MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
-    for m in range(d.mesh.shape[0]):
-        row = d.mesh[m]
+    for m in range(d[D_MESH].shape[0]):
+        row = d[D_MESH][m]
         km = row[MESH_KM]
         e = row[MESH_EM]
         de = 0.0
@@ -153,9 +158,9 @@ def mesh_state(
             de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
         x = -e
         xd = -de * phidot
-        for j in range(d.g_idx.shape[1]):
-            x += d.g_val[m, j] * q[d.g_idx[m, j]]
-            xd += d.g_val[m, j] * v[d.g_idx[m, j]]
+        for j in range(d[D_GIDX].shape[1]):
+            x += d[D_GVAL][m, j] * q[d[D_GIDX][m, j]]
+            xd += d[D_GVAL][m, j] * v[d[D_GIDX][m, j]]
         delta[m] = x
         ddelta[m] = xd
         k[m] = km
@@ -173,8 +178,8 @@ class Workspace(NamedTuple):
 
 
 def workspace(d: KernelData) -> Workspace:
-    n_m, n_h = d.mesh.shape[0], n_harmonics(d)
-    n = d.minv.shape[0]
+    n_m, n_h = d[D_MESH].shape[0], n_harmonics(d)
+    n = d[D_MINV].shape[0]
     return Workspace(
         np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
         np.zeros(n),
@@ -194,7 +199,7 @@ def rhs(
     out: np.ndarray,
 ) -> None:
     """dy/dt of M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate."""
-    n = d.minv.shape[0]
+    n = d[D_MINV].shape[0]
     q = y[:n]
     v = y[n : 2 * n]
     phase_basis(y[2 * n], w.cos_b, w.sin_b)
@@ -203,19 +208,19 @@ def rhs(
     n_h = w.cos_b.shape[0]
     tc, ts, ksup = DOF_HARMONICS, DOF_HARMONICS + n_h, DOF_HARMONICS + 2 * n_h
     for i in range(n):
-        row = d.dof[i]
+        row = d[D_DOF][i]
         gen = row[DOF_TM]
         for h in range(n_h):
             gen += row[tc + h] * w.cos_b[h] + row[ts + h] * w.sin_b[h]
         gen -= row[ksup] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + row[ksup + 1] * (v[i] - vb[i])
         w.gen[i] = gen
-    for m in range(d.mesh.shape[0]):
-        for j in range(d.g_idx.shape[1]):
-            w.gen[d.g_idx[m, j]] -= d.g_val[m, j] * w.force[m]
+    for m in range(d[D_MESH].shape[0]):
+        for j in range(d[D_GIDX].shape[1]):
+            w.gen[d[D_GIDX][m, j]] -= d[D_GVAL][m, j] * w.force[m]
     for i in range(n):
         acc = 0.0
         for j in range(n):
-            acc += d.minv[i, j] * w.gen[j]
+            acc += d[D_MINV][i, j] * w.gen[j]
         out[i] = v[i]
         out[n + i] = acc
     out[2 * n] = phidot
@@ -248,10 +253,10 @@ def run_rk4(
     Returns (status, step): STATUS_NONFINITE and the first bad step if the state blew up, in
     which case ``y`` holds the last finite state.
     """
-    n_h, n_m = n_harmonics(d), d.mesh.shape[0]
+    n_h, n_m = n_harmonics(d), d[D_MESH].shape[0]
     w = Workspace(
         np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
-        np.zeros(d.minv.shape[0]),
+        np.zeros(d[D_MINV].shape[0]),
     )  # fmt: skip
     ny = y.shape[0]
     k1 = np.zeros(ny)
@@ -297,7 +302,7 @@ def mesh_history(
     force: np.ndarray,
 ) -> None:
     """mesh_state for every row of ``states`` (samples x (2n+1)); outputs are samples x n_mesh."""
-    n = d.minv.shape[0]
+    n = d[D_MINV].shape[0]
     n_h = n_harmonics(d)
     cos_b = np.zeros(n_h)
     sin_b = np.zeros(n_h)
@@ -331,7 +336,7 @@ def cosim_advance(
     an uncommitted partial step of ``remainder`` s into ``y_out``, and the outputs at ``y_out``
     (mesh deflection, rate, stiffness, force; state derivative). Base motion is q_b(t) =
     qb0 + vb (t - t0)."""
-    n = d.minv.shape[0]
+    n = d[D_MINV].shape[0]
     no_records = np.zeros((0, y.shape[0]))
     status, step = run_rk4(y, t0, dt, n_steps, omega, qb0, vb, d, 1, no_records)
     if status != STATUS_OK:
@@ -371,7 +376,8 @@ def default_backend() -> str:
 
 
 def entry_point(name: str, backend: str | None = None):
-    """The kernel function ``name`` for ``backend`` ("numba" or "python"; default: fastest)."""
+    """The kernel function ``name`` for ``backend`` ("numba" or "python"; default: fastest).
+    Pass the kernel data to it as ``tuple(data)``."""
     backend = backend or default_backend()
     if backend not in _ENTRY_POINTS:
         raise ValueError(f"backend {backend!r} is not available; choose from {BACKENDS}")

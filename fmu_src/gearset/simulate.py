@@ -34,6 +34,7 @@ class Simulator:
         self.system = system
         self.backend = backend
         self.data: KernelData = kernel_data(system)
+        self.args = tuple(self.data)  # what the compiled entry points take (see kernel.D_MINV)
         self._run = entry_point("run_rk4", backend)
         self._history = entry_point("mesh_history", backend)
 
@@ -94,7 +95,7 @@ class Simulator:
                 f"invalid step: dt = {dt!r} s, mesh_frequency = {mesh_frequency!r} rad/s", t
             )
         status, step = self._run(
-            y, float(t), float(dt), int(n_steps), float(mesh_frequency), qb, vb, self.data,
+            y, float(t), float(dt), int(n_steps), float(mesh_frequency), qb, vb, self.args,
             max(1, int(record_every)), records,
         )  # fmt: skip
         if status != STATUS_OK:
@@ -138,7 +139,7 @@ class Simulator:
         states = np.ascontiguousarray(np.atleast_2d(states), dtype=np.float64)
         shape = (states.shape[0], self.system.n_mesh)
         out = tuple(np.zeros(shape) for _ in range(4))
-        self._history(states, float(mesh_frequency), self.data, *out)
+        self._history(states, float(mesh_frequency), self.args, *out)
         return out
 
 
