@@ -21,6 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--mode", default="continuation", help="continuation or sweep")
     g.add_argument("--sweep-step", type=float, default=0.01, help="Omega increment in sweep mode")
     g.add_argument("--step", type=float, default=0.02, help="initial arclength step (continuation)")
+    g.add_argument("--max-step", type=float, default=0.05, help="largest arclength step (continuation)")
+    g.add_argument("--max-points", type=int, default=5000, help="stop a branch after this many points")
     g.add_argument("--no-stability", action="store_true", help="skip Hill's method")
     g.add_argument("--out", default="results/hbm", help="output folder")
     for name, what in (("b", "backlash"), ("ck", "stiffness ratio C_k"), ("em", "mean TE"),
@@ -48,7 +50,10 @@ def run(args: argparse.Namespace, design) -> int:
         h = args.harmonics if args.harmonics is not None else (1 if args.method == "df" else 10)
         harmonic = HarmonicOptions(method=args.method, harmonics=h, samples=args.samples)
         newton = NewtonOptions(method=args.corrector)
-        cont = ContinuationOptions(step=args.step, newton=dataclasses.replace(newton, max_iterations=12))
+        cont = ContinuationOptions(
+            step=args.step, max_step=args.max_step, max_points=args.max_points,
+            newton=dataclasses.replace(newton, max_iterations=12),
+        )  # fmt: skip
         response = ResponseOptions(
             omega_min=args.omega_min, omega_max=args.omega_max, mode=args.mode,
             sweep_step=args.sweep_step, stability=not args.no_stability, continuation=cont, newton=newton,

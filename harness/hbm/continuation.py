@@ -100,7 +100,9 @@ class Arclength:
     def __iter__(self) -> Iterator[Point]:
         opt, p = self.options, self.problem
         lo, hi = self.lam_range
-        start = correct(p, self.x0, self.lam0, opt.newton)
+        # the start may be far from the branch (a static guess): allow a full Newton budget
+        start_opt = dataclasses.replace(opt.newton, max_iterations=max(30, opt.newton.max_iterations))
+        start = correct(p, self.x0, self.lam0, start_opt)
         if not start.converged:
             self._end(START_FAILED, f"start point at lam = {self.lam0:g}: {start.message}")
             return

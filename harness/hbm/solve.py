@@ -9,9 +9,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .continuation import REACHED_END, Arclength, Point, iter_sweep, refine_fold
+from .continuation import REACHED_END, Arclength, Point, correct, iter_sweep, refine_fold
+from .fourier import resize
 from .gear_problem import GearHarmonicBalance
-from .options import MODES, ContinuationOptions, NewtonOptions, check_range
+from .options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, check_range
 from .output import PointRecord, record
 from .stability import FOLD, Bifurcation, detect, floquet
 
@@ -69,7 +70,7 @@ def frequency_response(
 ) -> FrequencyResponse:  # fmt: skip
     """Trace the response. ``start`` (scaled unknowns, e.g. from ``from_time_signal``) at
     ``start_omega`` hops onto a given branch; by default the static state at omega_min."""
-    x0 = problem.static_guess() if start is None else np.asarray(start, dtype=float)
+    x0 = _default_start(problem, options) if start is None else np.asarray(start, dtype=float)
     lam0 = options.omega_min if start_omega is None else float(start_omega)
     records: list[PointRecord] = []
     raw: list[Point] = []
@@ -113,6 +114,18 @@ def frequency_response(
     failed = sum(not r.converged for r in records)
     status = "ok" if not failed else "some_points_failed"
     return FrequencyResponse(tuple(records), tuple(bifs), status, f"{failed} of {len(records)} points failed")
+
+
+def _default_start(problem: GearHarmonicBalance, options: ResponseOptions) -> np.ndarray:
+    """Static state, improved by a single-harmonic solve at omega_min when H > 1: Newton from
+    the bare static guess can fail where many harmonics and impacts interact."""
+    if problem.harmonics == 1:
+        return problem.static_guess()
+    one = GearHarmonicBalance(problem.system, HarmonicOptions(harmonics=1))
+    pt = correct(one, one.static_guess(), options.omega_min, options.newton)
+    if not pt.converged:
+        return problem.static_guess()
+    return problem.pack(resize(one.coefficients(pt.x), problem.harmonics))
 
 
 def _refined(
