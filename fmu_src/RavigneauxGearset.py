@@ -48,6 +48,7 @@ class RavigneauxGearset(Fmi2Slave):
         self._values = {}
         self._model = None
         self._readers = {}
+        self._problems = []
         self._dirty = False
         self._hash = gs.report.model_hash()
         self.guid = gs.report.model_uuid()  # deterministic: same sources, same GUID
@@ -71,6 +72,8 @@ class RavigneauxGearset(Fmi2Slave):
             kwargs["getter"] = lambda: self._calculated_output_torque()
         elif name == "model_hash":
             kwargs["getter"] = lambda: self._hash
+        elif name == "status_message":
+            kwargs["getter"] = lambda: "; ".join(self._problems)
         else:
             kwargs["initial"] = Fmi2Initial.calculated
             default = 0 if var.kind == "Integer" else 0.0
@@ -96,38 +99,63 @@ class RavigneauxGearset(Fmi2Slave):
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
+    # pythonfmu 0.7.0 turns any exception into fmi2Fatal, and a master that then calls
+    # fmi2FreeInstance (as masters do) corrupts the host process. So no callback raises: bad
+    # parameters are logged as errors here, and every doStep then returns fmi2Discard.
     def exit_initialization_mode(self):
         self._model = self._new_model()
         if self._model is None:
-            raise RuntimeError("invalid parameters; see the log for every problem")
-        self._push_inputs()
-        self._model.initialize(getattr(self, "_start_time", 0.0))
-        self._readers = self._model.readers()
+            return
+        try:
+            self._push_inputs()
+            self._model.initialize(getattr(self, "_start_time", 0.0))
+            self._readers = self._model.readers()
+        except Exception as exc:  # noqa: BLE001 - never let an exception reach pythonfmu
+            self._fail([f"initialisation failed: {exc}"])
+
+    def _fail(self, problems):
+        self._problems = list(problems)
+        self._model, self._readers = None, {}
+        for problem in self._problems:
+            self.log(problem, Fmi2Status.error)
 
     def _new_model(self):
         try:
             design, config = self._iface.build_model_inputs(self._values)
-            return self._gs.cosim.CoSimModel(design, config)
-        except (self._gs.ParameterError, TypeError, ValueError) as exc:
-            for problem in getattr(exc, "problems", [str(exc)]):
-                self.log(problem, Fmi2Status.error)
+            model = self._gs.cosim.CoSimModel(design, config)
+        except Exception as exc:  # noqa: BLE001 - parameter problems, reported one by one
+            self._fail(getattr(exc, "problems", [f"{type(exc).__name__}: {exc}"]))
             return None
+        self._problems = []
+        return model
 
     def _push_inputs(self):
         for name, attribute in self._iface.INPUT_ATTRIBUTES.items():
             setattr(self._model, attribute, float(self._values[name]))
 
+    def terminate(self):
+        # the getters are closures over self: break the cycles so the instance is freed while
+        # the host still has this FMU's library loaded (a later garbage collection after the
+        # library is unloaded could otherwise crash the host)
+        self._readers, self._model = {}, None
+
     def do_step(self, current_time, step_size):
+        if self._model is None:
+            reason = "; ".join(self._problems) or "not initialised"
+            self.log(f"doStep refused: invalid parameters: {reason}", Fmi2Status.discard)
+            return False
         if self._dirty:
+            previous = self._model
             rebuilt = self._new_model()
-            if rebuilt is None:
+            if rebuilt is None:  # keep the last valid model; the problems are logged
+                self._model, self._readers = previous, previous.readers()
                 return False
-            rebuilt.set_state(self._model.get_state())
+            rebuilt.set_state(previous.get_state())
             self._model, self._dirty = rebuilt, False
             self._readers = self._model.readers()
         try:
             self._model.step(current_time, step_size)
-        except self._gs.SimulationError as exc:
+        except Exception as exc:  # noqa: BLE001 - SimulationError, or anything unexpected
             self.log(
                 f"step from t = {current_time!r} s by {step_size!r} s discarded: {exc}", Fmi2Status.discard
             )
@@ -145,6 +173,8 @@ class RavigneauxGearset(Fmi2Slave):
             self._model, self._readers = None, {}
             return
         self._model = self._new_model()
+        if self._model is None:
+            return
         self._model.set_state(state["model"])
         self._dirty = state["dirty"]
         self._readers = self._model.readers()

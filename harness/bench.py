@@ -108,7 +108,8 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
 
     b_d = 50e-6
     start = {"mesh.backlash": STUDY["backlash"] * b_d, "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
-             "mesh.te_mean": STUDY["te_mean"] * b_d, "mesh.te_amplitude": STUDY["te_amplitude"] * b_d}  # fmt: skip
+             "mesh.te_mean": STUDY["te_mean"] * b_d,
+             "mesh.te_amplitude": STUDY["te_amplitude"] * b_d}  # fmt: skip
     design, config = build_model_inputs(start)
     system = assemble(design.network())
     w = scales(system.network).frequency_from_dimensionless(OMEGA)

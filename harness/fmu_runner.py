@@ -4,6 +4,7 @@ log messages captured, and FMI status codes returned rather than raised for doSt
 from __future__ import annotations
 
 import ctypes
+import gc
 import hashlib
 import shutil
 import tempfile
@@ -176,7 +177,9 @@ class FmuInstance:
             self.slave.terminate()
         except FMICallException:
             pass
-        self.slave.freeInstance()
+        self.slave.fmi2FreeInstance(self.slave.component)
+        gc.collect()  # collect what the instance left while its library is still loaded
+        self.slave.freeLibrary()
 
 
 def temporary_unzip_dir() -> Path:

@@ -44,7 +44,8 @@ def test_model_description_is_complete(built_fmu):  # noqa: F811
     names = {sv.get("name") for sv in variables}
     for required in ("mesh_frequency", "input_flange.tau", "output_flange.tau", "input_flange.phi",
                      "s1.phi", "s2.w", "c.a", "s2b[1].delta", "s2b[1].force", "s2b[1].contact",
-                     "s2b[1].delta_bar", "mesh_phase", "input_flange.shaft_torque", "model_hash"):  # fmt: skip
+                     "s2b[1].delta_bar", "mesh_phase", "input_flange.shaft_torque", "model_hash",
+                     "status_message"):  # fmt: skip
         assert required in names
     fixed = {sv.get("name") for sv in variables if sv.get("variability") == "fixed"}
     tunable = {sv.get("name") for sv in variables if sv.get("variability") == "tunable"}

@@ -94,20 +94,38 @@ def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):  # no
     assert report["impostor_kept"]
 
 
-def test_invalid_parameters_fail_initialisation_with_every_problem_logged(extracted):  # noqa: F811
-    from fmpy.fmi1 import FMICallException
+def test_invalid_parameters_are_logged_and_every_step_is_refused(extracted):  # noqa: F811
+    import gc
 
     inst = extracted.instance()
-    with pytest.raises(FMICallException) as info:
-        inst.initialize({"mesh.damping_ratio": -1.0, "geometry.z_r": 80, "mesh.k_s1a": 0.0})
-    assert "fmi2ExitInitializationMode" in str(info.value)
-    text = "\n".join(m.message for m in inst.messages)
-    assert "damping_ratio = -1.0" in text and "k_s1a = 0.0" in text and "z_r = 80" in text
-    assert any(m.status == 3 for m in inst.messages)  # logged as errors
-    inst.slave.freeInstance()
-    # the host is unharmed: a valid instance runs in the same process
-    rows, _ = _run(extracted, {}, 1, 8)
-    assert np.all(np.isfinite(rows))
+    inst.initialize({"mesh.damping_ratio": -1.0, "geometry.z_r": 80, "mesh.k_s1a": 0.0})
+    errors = "\n".join(m.message for m in inst.messages if m.status == 3)  # fmi2Error messages
+    for problem in ("damping_ratio = -1.0", "k_s1a = 0.0", "z_r = 80"):
+        assert problem in errors
+        assert problem in inst.get(["status_message"])[0]  # readable without a logger, too
+    assert inst.step(1e-5) == FMI_DISCARD
+    assert "invalid parameters" in inst.messages[-1].message and "z_r = 80" in inst.messages[-1].message
+    inst.free()
+    gc.collect()
+    # the host is unharmed: valid instances run in the same process afterwards
+    for _ in range(3):
+        rows, _ = _run(extracted, {}, 1, 8)
+        assert np.all(np.isfinite(rows))
+        gc.collect()
+
+
+def test_simulate_fmu_shows_the_parameter_problems(built_fmu):  # noqa: F811
+    from fmpy import simulate_fmu
+
+    seen = []
+    result = simulate_fmu(
+        str(built_fmu), stop_time=1e-3, output_interval=1e-4, debug_logging=True,
+        start_values={"mesh.backlash": -1e-5}, output=["s1.w"],
+        logger=lambda *args: seen.append((args[2], args[-1].decode())),
+    )  # fmt: skip
+    assert result["time"].max() == 0.0  # fmpy stops at the first discarded step
+    assert (3, "backlash = -1e-05: must be >= 0") in seen
+    assert any(status == 2 and "doStep refused" in text for status, text in seen)
 
 
 def test_nan_input_is_discarded_and_the_instance_recovers(extracted):  # noqa: F811

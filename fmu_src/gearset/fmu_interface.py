@@ -154,6 +154,7 @@ def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
         Variable("input_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the input member from outside (input torque or shaft torque)"),
         Variable("output_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the output member from outside (input torque or shaft torque)"),
         Variable("model_hash", "String", "output", "discrete", "", "SHA-256 of the bundled model package that is executing"),
+        Variable("status_message", "String", "output", "discrete", "", "empty, or every parameter problem that keeps the FMU from stepping"),
     ]  # fmt: skip
     return out
 
