@@ -1,0 +1,215 @@
+"""Steady-state detection and whole-period statistics of sampled mesh signals.
+
+Signals are sampled at an integer number of samples per mesh period, so period k is exactly
+the block ``x[k*spp:(k+1)*spp]`` and comparing blocks compares the same mesh phases. A motion is
+period-n when the last blocks of n periods repeat; a transient that still decays is told apart
+from aperiodic (chaotic or quasi-periodic) motion by the trend of the block differences. Points
+that never settle are labelled as such and never reported as steady.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .postprocess import impact_regime
+
+PERIOD_PREFIX = "period-"
+NOT_SETTLED = "not_settled"  # block differences still shrink: a transient cut off by max_periods
+APERIODIC = "aperiodic"  # no repeat up to max_order periods and no decaying trend
+
+#: Clip of the estimated per-block decay ratio: the extrapolated distance to the limit cycle is
+#: at most 1 / (1 - RATIO_CAP) times the last block difference.
+RATIO_CAP = 0.99
+
+
+@dataclass(frozen=True)
+class SteadyOptions:
+    """How a point is settled.
+
+    samples_per_period: samples per mesh period (integer, so blocks line up with the phase).
+    tolerance: accepted distance from the repeating motion, in the signal's units (for the
+        dimensionless deflection delta_bar that is b_d; 1e-3 b_d = 50 nm for the reference set).
+    rel_tolerance: added tolerance relative to the peak-to-peak value of the last period, -.
+    min_periods: mesh periods always integrated before testing (lets the transient start decaying).
+    max_periods: mesh periods after which a point that has not repeated is given up on.
+    max_order: largest n tried for period-n motion.
+    confirm: consecutive n-period block pairs that must agree (guards against near-misses).
+    keep_periods: whole periods the statistics are taken over (rounded up to a multiple of n).
+    """
+
+    samples_per_period: int = 32
+    tolerance: float = 1e-3
+    rel_tolerance: float = 1e-4
+    min_periods: int = 20
+    max_periods: int = 200
+    max_order: int = 8
+    confirm: int = 2
+    keep_periods: int = 8
+
+    def __post_init__(self) -> None:
+        if self.samples_per_period < 4:
+            raise ValueError(f"samples_per_period must be >= 4, got {self.samples_per_period}")
+        if not (self.tolerance > 0 and self.rel_tolerance >= 0):
+            raise ValueError("tolerance must be positive and rel_tolerance non-negative")
+        if self.max_order < 1 or self.confirm < 1 or self.keep_periods < 1:
+            raise ValueError("max_order, confirm and keep_periods must be >= 1")
+        if not 1 <= self.min_periods <= self.max_periods:
+            raise ValueError(
+                f"need 1 <= min_periods <= max_periods, got {self.min_periods}, {self.max_periods}"
+            )
+
+    @property
+    def history_periods(self) -> int:
+        """Periods the detector looks back over (the largest order, confirmed, plus the trend)."""
+        return max(self.max_order * (self.confirm + 2), self.keep_periods * self.max_order)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """label: 'period-n', 'not_settled' or 'aperiodic'. order: n (0 unless periodic).
+    settled: True only for period-n. residual: estimated distance from the repeating motion
+    (signal units) for the best order tried. ratio: estimated decay ratio of period-1 block
+    differences per period (< 1: still converging). periods: periods examined."""
+
+    label: str
+    order: int
+    settled: bool
+    residual: float
+    ratio: float
+    periods: int
+
+
+def period_label(order: int) -> str:
+    return f"{PERIOD_PREFIX}{order}"
+
+
+def _block_differences(x: np.ndarray, spp: int, order: int, count: int) -> np.ndarray:
+    """max |x(t) - x(t - order T)| over each of the last ``count`` blocks of ``order`` periods,
+    oldest first. x: (samples,) or (samples, channels)."""
+    width = order * spp
+    out = np.empty(count)
+    n = x.shape[0]
+    for j in range(count):
+        end = n - (count - 1 - j) * width
+        a, b = x[end - width : end], x[end - 2 * width : end - width]
+        out[j] = float(np.max(np.abs(a - b)))
+    return out
+
+
+def _extrapolated(diffs: np.ndarray) -> tuple[float, float]:
+    """(distance to the limit, ratio) of a geometrically shrinking sequence of block differences
+    d_j: the remaining offset of a decay with ratio r is d / (1 - r), so a slow decay with small
+    steps is still far from its limit. The worse of the last two ratios is used."""
+    ratios = [diffs[i] / diffs[i - 1] for i in range(max(1, len(diffs) - 2), len(diffs)) if diffs[i - 1] > 0]
+    ratio = float(max(ratios)) if ratios else 0.0
+    return float(diffs[-1]) / (1.0 - min(ratio, RATIO_CAP)), ratio
+
+
+def detect(x: np.ndarray, options: SteadyOptions) -> Verdict:
+    """Classify the end of a record ``x`` (samples [x channels]) sampled at
+    ``options.samples_per_period``; its length must be a whole number of periods."""
+    spp = options.samples_per_period
+    x = np.asarray(x, dtype=float)
+    if x.shape[0] % spp:
+        raise ValueError(f"{x.shape[0]} samples is not a whole number of {spp}-sample periods")
+    periods = x.shape[0] // spp
+    if not np.all(np.isfinite(x)):
+        return Verdict(APERIODIC, 0, False, math.inf, math.nan, periods)
+    scale = float(np.ptp(x[-spp:], axis=0).max()) if periods else 0.0
+    tol = options.tolerance + options.rel_tolerance * scale
+    best = (math.inf, 1)
+    for order in range(1, options.max_order + 1):
+        count = options.confirm + 1  # one extra pair for the decay ratio
+        if periods < order * (count + 1):
+            break
+        diffs = _block_differences(x, spp, order, count)
+        residual, _ = _extrapolated(diffs)
+        if residual < best[0]:
+            best = (residual, order)
+        if np.all(diffs[1:] <= tol) and residual <= tol:
+            return Verdict(period_label(order), order, True, residual, _trend(x, spp, order)[0], periods)
+    ratio, scatter = _trend(x, spp, best[1])
+    # a transient decays smoothly (straight line in log scale); chaos scatters without a trend
+    decaying = ratio < 0.999 and scatter < TREND_SCATTER
+    return Verdict(NOT_SETTLED if decaying else APERIODIC, 0, False, best[0], ratio, periods)
+
+
+#: Largest rms scatter (natural log units) of the log block differences about their straight-
+#: line fit for the record to count as a decaying transient rather than aperiodic motion.
+TREND_SCATTER = 0.5
+
+
+def _trend(x: np.ndarray, spp: int, order: int, span: int = 10) -> tuple[float, float]:
+    """(decay ratio per period, scatter) of the ``order``-period block differences over up to
+    ``span`` blocks: ratio < 1 for a decaying transient; chaos scatters around 1."""
+    periods = x.shape[0] // spp
+    count = min(span, periods // order - 1)
+    if count < 3:
+        return math.nan, math.inf
+    d = np.log(np.maximum(_block_differences(x, spp, order, count), 1e-300))
+    k = np.arange(count) * order
+    slope, intercept = np.polyfit(k, d, 1)
+    scatter = float(np.sqrt(np.mean((d - (slope * k + intercept)) ** 2)))
+    return float(math.exp(slope)), scatter
+
+
+@dataclass(frozen=True)
+class PeriodStats:
+    """Statistics of one channel over whole periods (signal units; harmonics are amplitudes of
+    the mesh-frequency harmonics 1..H, i.e. |X_h| with x ~ mean + sum |X_h| cos(h w t + p_h)).
+    regime: impact regime from min/max against +-half_backlash (same units)."""
+
+    mean: float
+    minimum: float
+    maximum: float
+    amplitude: float
+    rms: float
+    rms_ac: float
+    harmonics: tuple[float, ...]
+    regime: str
+
+
+def window(x: np.ndarray, spp: int, order: int, keep_periods: int) -> np.ndarray:
+    """The last whole periods of ``x``: keep_periods rounded up to a multiple of ``order`` (so a
+    period-n motion is covered by complete n-period cycles), at most the whole record."""
+    order = max(order, 1)
+    periods = x.shape[0] // spp
+    keep = min(order * math.ceil(keep_periods / order), periods)
+    keep -= keep % order if keep >= order else 0
+    return x[x.shape[0] - keep * spp :]
+
+
+def period_stats(x: np.ndarray, spp: int, harmonics: int = 4, half_backlash: float = math.nan) -> PeriodStats:
+    """Statistics of a 1-D record of whole periods sampled at ``spp`` per period."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size == 0 or x.size % spp:
+        raise ValueError("need a non-empty 1-D record of whole periods")
+    periods = x.size // spp
+    lo, hi, mean = float(x.min()), float(x.max()), float(x.mean())
+    spectrum = np.fft.rfft(x) / x.size
+    # harmonic h of the mesh frequency sits in bin h * periods (whole periods: no leakage)
+    amps = tuple(
+        float(2 * abs(spectrum[h * periods])) if h * periods < spectrum.size else math.nan
+        for h in range(1, harmonics + 1)
+    )
+    regime = impact_regime(lo, hi, half_backlash) if math.isfinite(half_backlash) else ""
+    return PeriodStats(
+        mean=mean, minimum=lo, maximum=hi, amplitude=0.5 * (hi - lo),
+        rms=float(np.sqrt(np.mean(x**2))), rms_ac=float(np.std(x)), harmonics=amps, regime=regime,
+    )  # fmt: skip
+
+
+def once_per_period_spread(x: np.ndarray, spp: int, periods: int) -> float:
+    """Peak-to-peak spread of the once-per-period (Poincare) samples over the last ``periods``
+    periods: ~0 for period-1, finite for period-n, scattered for chaos."""
+    samples = np.asarray(x)[spp - 1 :: spp][-periods:]
+    return float(np.ptp(samples)) if samples.size else math.nan
+
+
+__all__ = [
+    "APERIODIC", "NOT_SETTLED", "PeriodStats", "SteadyOptions", "Verdict", "detect",
+    "once_per_period_spread", "period_label", "period_stats", "window",
+]  # fmt: skip
