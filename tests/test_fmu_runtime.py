@@ -248,3 +248,21 @@ def test_simulate_fmu_with_inputs_and_start_values(built_fmu):  # noqa: F811
     phase = result["mesh_phase"]
     assert np.all(np.diff(phase) > 0)  # continuous and increasing through the frequency change
     assert phase[-1] == pytest.approx(w0 * 6 * period + 1.5 * w0 * 6 * period, rel=2e-3)
+
+
+def test_motion_driven_input_flange_carries_the_static_torque(extracted):  # noqa: F811
+    """A speed-controlled input: the shaft turns s1 at 100 rad/s against the output torque;
+    in steady state the mean shaft torque is the one equilibrium requires (150 N m)."""
+    inst = extracted.instance()
+    inst.initialize({"input_flange.mode": "motion", "input_flange.shaft_stiffness": 2e4,
+                     "input_flange.shaft_damping": 5.0, "input_flange.w": 100.0,
+                     "initial.input_speed": 100.0, "mesh.damping_ratio": 0.05})  # fmt: skip
+    period = mesh_period(inst)
+    step = period / 8
+    names = ["input_flange.shaft_torque", "s1.w", "c.w"]
+    rows = inst.run(3000 * period, step, names)
+    inst.free()
+    last = rows[-800:]
+    assert last[:, 1].mean() == pytest.approx(150.0, rel=0.01)
+    assert last[:, 2].mean() == pytest.approx(100.0, rel=1e-3)
+    assert last[:, 3].mean() == pytest.approx(100.0 / (1 - 75 / 18), rel=1e-3)  # Willis: c = s1 / (1 - z_r/z_s1)
