@@ -265,4 +265,5 @@ def test_motion_driven_input_flange_carries_the_static_torque(extracted):  # noq
     last = rows[-800:]
     assert last[:, 1].mean() == pytest.approx(150.0, rel=0.01)
     assert last[:, 2].mean() == pytest.approx(100.0, rel=1e-3)
-    assert last[:, 3].mean() == pytest.approx(100.0 / (1 - 75 / 18), rel=1e-3)  # Willis: c = s1 / (1 - z_r/z_s1)
+    # Willis, ring fixed: w_c = w_s1 / (1 - z_r / z_s1)
+    assert last[:, 3].mean() == pytest.approx(100.0 / (1 - 75 / 18), rel=1e-3)
