@@ -31,6 +31,10 @@ def test_amplitudes_converge_in_harmonics(te):
     for pt in cont:
         if not floquet(h10.hill_matrices(pt.x, pt.lam)).stable:
             continue
+        if abs(pt.tangent[-1]) < 0.02:
+            # at a fold: the H = 20 fold lies a little elsewhere, so a fixed-Omega solve there
+            # may have no solution at all; the comparison is only meaningful off the fold
+            continue
         guess = h20.pack(resize(h10.coefficients(pt.x), 20))
         fine = correct(h20, guess, pt.lam)
         assert fine.converged, fine.message

@@ -119,6 +119,8 @@ class Arclength:
             if count >= opt.max_points:
                 self._end(MAX_POINTS, f"stopped after {count} points")
                 return
+            # a flat stretch of the curve must still be sampled in lam
+            ds = min(ds, opt.max_parameter_step / max(abs(t[-1]), 1e-12))
             res = self._corrector(z, t, ds)
             if res is None:
                 ds *= 0.5
@@ -129,9 +131,10 @@ class Arclength:
                     )
                     return
                 continue
-            z_new, iters, norm = res
-            t_new = tangent(p, z_new[:-1], z_new[-1], t)
-            if t_new @ t < 0.5 and ds > opt.min_step:  # sharp turn: likely a branch jump, refine
+            z_new, iters, norm, t_new = res
+            angle = float(np.arccos(np.clip(t_new @ t, -1.0, 1.0)))
+            if angle > 3.0 * opt.target_angle and ds > opt.min_step:
+                # turned too far in one step: a fold pair or a branch jump may hide in it
                 ds = max(0.5 * ds, opt.min_step)
                 continue
             lam_new = z_new[-1]
@@ -143,10 +146,14 @@ class Arclength:
             z, t = z_new, t_new
             count += 1
             yield Point(z[:-1].copy(), float(z[-1]), True, iters, norm, tangent=t, arclength=s)
-            ds = float(np.clip(ds * np.clip(opt.target_iterations / max(iters, 1), 0.5, 2.0),
-                               opt.min_step, opt.max_step))  # fmt: skip
+            grow = min(opt.target_iterations / max(iters, 1), opt.target_angle / max(angle, 1e-9))
+            ds = float(np.clip(ds * np.clip(grow, 0.5, 2.0), opt.min_step, opt.max_step))
 
-    def _corrector(self, z: np.ndarray, t: np.ndarray, ds: float) -> tuple[np.ndarray, int, float] | None:
+    def _corrector(
+        self, z: np.ndarray, t: np.ndarray, ds: float
+    ) -> tuple[np.ndarray, int, float, np.ndarray] | None:
+        """Newton on the pseudo-arclength hyperplane from the predictor z + ds t. Returns the
+        solution, iterations, residual norm and the new unit tangent, or None on failure."""
         pred = z + ds * t
         p = self.problem
 
@@ -157,7 +164,19 @@ class Arclength:
             return r, jac
 
         res = solve(fun, pred, self.options.newton)
-        return (res.x, res.iterations, res.residual_norm) if res.converged else None
+        if not res.converged:
+            return None
+        # the last bordered Jacobian [dR/dx, dR/dlam; t] is at the solution: its solve with e_n
+        # is the new tangent (oriented along t), so no extra evaluation of the model is needed
+        rhs = np.zeros(z.size)
+        rhs[-1] = 1.0
+        try:
+            if res.jacobian is None:  # Broyden keeps no Jacobian
+                raise np.linalg.LinAlgError
+            t_new = np.linalg.solve(res.jacobian, rhs)
+        except np.linalg.LinAlgError:
+            t_new = tangent(p, res.x[:-1], res.x[-1], t)
+        return res.x, res.iterations, res.residual_norm, t_new / np.linalg.norm(t_new)
 
     def _close(self, z: np.ndarray, z_new: np.ndarray, bound: float, s: float) -> Iterator[Point]:
         """Correct at lam = bound from the secant interpolation between z and z_new."""
@@ -250,8 +269,7 @@ def refine_fold(
         if res is None:
             hi = mid
             continue
-        z = res[0]
-        t = tangent(problem, z[:-1], z[-1], t0)
+        z, t = res[0], res[3]
         if abs(t[-1]) < 1e-12 or hi - lo < 1e-9 * (1.0 + np.linalg.norm(z0)):
             return float(z[-1])
         best = float(z[-1])

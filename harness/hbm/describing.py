@@ -26,20 +26,24 @@ def g_function(mu: np.ndarray) -> np.ndarray:
     return np.where(np.abs(mu) <= 1.0, inside, np.abs(mu))
 
 
-def g_slope(mu: np.ndarray) -> np.ndarray:
-    m = np.clip(mu, -1.0, 1.0)
-    return np.where(np.abs(mu) <= 1.0, (2.0 / np.pi) * np.arcsin(m), np.sign(mu))
-
-
 def h_function(mu: np.ndarray) -> np.ndarray:
     """Eq. 10e."""
     m = np.clip(mu, -1.0, 1.0)
     return (2.0 / np.pi) * (np.arcsin(m) + m * np.sqrt(1.0 - m * m))
 
 
-def h_slope(mu: np.ndarray) -> np.ndarray:
-    m = np.clip(mu, -1.0, 1.0)
-    return (4.0 / np.pi) * np.sqrt(1.0 - m * m)
+def _g_h_and_slopes(mu: np.ndarray) -> tuple[np.ndarray, ...]:
+    """G, G', G - mu G', H, H' of eqs. 10d-e in one pass, branch-free (this runs in every
+    residual evaluation of the DF method, for arrays of a dozen meshes, so the cost is the
+    number of numpy calls). With m = clip(mu, -1, 1): (2/pi) asin m is G' everywhere (it is
+    sign(mu) outside), sqrt(1 - m^2) vanishes outside, and G = |mu| outside is the inside
+    formula (= 1 at |m| = 1) plus |mu| - 1."""
+    m = np.minimum(np.maximum(mu, -1.0), 1.0)
+    asin = np.arcsin(m)
+    sq = np.sqrt(1.0 - m * m)
+    c = 2.0 / np.pi
+    g = c * (m * asin + sq) + (np.abs(mu) - np.abs(m))
+    return g, c * asin, c * sq, c * (asin + m * sq), (2.0 * c) * sq
 
 
 def dead_zone_harmonics(
@@ -54,31 +58,27 @@ def dead_zone_harmonics(
     amp = np.hypot(cos, sin)
     floor = _SMALL * np.maximum(np.maximum(h, np.abs(mean)), 1e-300)
     amp_safe = np.maximum(amp, floor)
-    mu_p = (h - mean) / amp_safe
-    mu_m = (-h - mean) / amp_safe
-    g_mean = mean + 0.5 * amp_safe * (g_function(mu_p) - g_function(mu_m))
-    n_a = 1.0 - 0.5 * (h_function(mu_p) - h_function(mu_m))
+    mu = np.stack([h - mean, -h - mean]) / amp_safe  # rows: mu_+, mu_-
+    gf, gs, gminus, hf, hs = _g_h_and_slopes(mu)
+    g_mean = mean + 0.5 * amp_safe * (gf[0] - gf[1])
+    n_a = 1.0 - 0.5 * (hf[0] - hf[1])
     # slopes of the mean part: d/dd_m and d/dd_a (G - mu G' = 2/pi sqrt(1 - mu^2) inside, 0 out)
-    dgm_dm = 1.0 - 0.5 * (g_slope(mu_p) - g_slope(mu_m))
-    dgm_da = 0.5 * (_g_minus(mu_p) - _g_minus(mu_m))
-    dna_dm = (h_slope(mu_p) - h_slope(mu_m)) / (2.0 * amp_safe)
-    dna_da = (mu_p * h_slope(mu_p) - mu_m * h_slope(mu_m)) / (2.0 * amp_safe)
-    ux = np.where(amp > floor, cos / amp_safe, 1.0)  # d d_a / d d_c (direction of the harmonic)
-    uy = np.where(amp > floor, sin / amp_safe, 0.0)
+    dgm_dm = 1.0 - 0.5 * (gs[0] - gs[1])
+    dgm_da = 0.5 * (gminus[0] - gminus[1])
+    dna_dm = (hs[0] - hs[1]) / (2.0 * amp_safe)
+    muhs = mu * hs
+    dna_da = (muhs[0] - muhs[1]) / (2.0 * amp_safe)
+    big = amp > floor
+    ux = np.where(big, cos / amp_safe, 1.0)  # d d_a / d d_c (direction of the harmonic)
+    uy = np.where(big, sin / amp_safe, 0.0)
     g = np.stack([g_mean, n_a * cos, n_a * sin], axis=-1)
+    harm = np.stack([cos, sin], axis=-1)  # (n_mesh, 2)
     dg = np.empty(g.shape + (3,))
     dg[..., 0, 0] = dgm_dm
     dg[..., 0, 1] = dgm_da * ux
     dg[..., 0, 2] = dgm_da * uy
-    dg[..., 1, 0] = dna_dm * cos
-    dg[..., 1, 1] = n_a + cos * dna_da * ux
-    dg[..., 1, 2] = cos * dna_da * uy
-    dg[..., 2, 0] = dna_dm * sin
-    dg[..., 2, 1] = sin * dna_da * ux
-    dg[..., 2, 2] = n_a + sin * dna_da * uy
+    dg[..., 1:, 0] = dna_dm[..., None] * harm
+    dg[..., 1:, 1:] = (dna_da[..., None] * harm)[..., :, None] * np.stack([ux, uy], axis=-1)[..., None, :]
+    dg[..., 1, 1] += n_a
+    dg[..., 2, 2] += n_a
     return g, dg
-
-
-def _g_minus(mu: np.ndarray) -> np.ndarray:
-    m = np.clip(mu, -1.0, 1.0)
-    return np.where(np.abs(mu) <= 1.0, (2.0 / np.pi) * np.sqrt(1.0 - m * m), 0.0)

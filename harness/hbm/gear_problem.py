@@ -73,6 +73,8 @@ class GearHarmonicBalance:
         mesh_damping = self.ge.T @ (system.damping[:, None] * self.ge)
         self._hill_damping_static = np.kron(self.ce + mesh_damping, eye)
         self._hill_gyro = np.kron(self.me, d)
+        n = self.n_elastic
+        self._mesh_outer = (self.ge[:, :, None] * self.ge[:, None, :]).reshape(-1, n * n)
 
     # ------------------------------------------------------------------ layout
     @property
@@ -131,15 +133,22 @@ class GearHarmonicBalance:
         else:
             fh, blocks, dfw = self._describing(a, w)
         g = self.ge
-        r = self.linear_operator(w) @ a.ravel() + (g.T @ fh - self.load).ravel()
-        jac_nl = np.einsum("mi,mj,mkl->ikjl", g, g, blocks).reshape(self.size, self.size)
-        jac = self.linear_operator(w) + jac_nl
+        lin_op = self.linear_operator(w)
+        r = lin_op @ a.ravel() + (g.T @ fh - self.load).ravel()
+        jac = lin_op + self._mesh_jacobian(blocks)
         dw = (2 * w * self._mass_op + self._support_damping_op) @ a.ravel() + (g.T @ dfw).ravel()
         return Linearisation(
             r / self.r_scale,
             jac * (self.x_scale / self.r_scale),
             dw * (self.scales.frequency / self.r_scale),
         )
+
+    def _mesh_jacobian(self, blocks: np.ndarray) -> np.ndarray:
+        """sum_m (g_m g_m^T) kron B_m for per-mesh coefficient blocks B_m (n_mesh x nh x nh):
+        one matrix product with the precomputed outer products, then a reordering."""
+        n, nh = self.n_elastic, self.basis.size
+        jac = (self._mesh_outer.T @ blocks.reshape(blocks.shape[0], nh * nh)).reshape(n, n, nh, nh)
+        return jac.transpose(0, 2, 1, 3).reshape(self.size, self.size)
 
     def residual(self, x: np.ndarray, omega: float) -> np.ndarray:
         return self.linearise(x, omega).residual
@@ -173,7 +182,7 @@ class GearHarmonicBalance:
         d = self.basis.derivative
         c = s.damping
         fh = np.einsum("mij,mj->mi", kmat, g) + w * c[:, None] * (dh @ d.T)
-        blocks = np.einsum("mij,mjk->mik", kmat, dg) + (w * c)[:, None, None] * d
+        blocks = kmat @ dg + (w * c)[:, None, None] * d
         dfw = c[:, None] * (dh @ d.T)
         return fh, blocks, dfw
 

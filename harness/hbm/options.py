@@ -69,13 +69,19 @@ class ContinuationOptions:
 
     step: initial arclength step. min_step / max_step: bounds of the adaptive step.
     target_iterations: corrector iterations the step control aims at.
+    target_angle: turn of the unit tangent per step the step control aims at (rad); a step
+        turning more than 3 x this is retried at half the size. This, not max_step, sets the
+        point density: long straight stretches are crossed in a few steps, folds get many.
+    max_parameter_step: largest change of lam per step (a flat curve still gets points).
     max_points: stop after this many converged points (status 'max_points').
     """
 
     step: float = 0.02
     min_step: float = 1e-6
-    max_step: float = 0.05
+    max_step: float = 20.0
     target_iterations: int = 4
+    target_angle: float = 0.12
+    max_parameter_step: float = 0.02
     max_points: int = 5000
     newton: NewtonOptions = NewtonOptions(max_iterations=12)
 
@@ -86,6 +92,8 @@ class ContinuationOptions:
             )
         if self.target_iterations < 1 or self.max_points < 1:
             raise ValueError("target_iterations and max_points must be >= 1")
+        if not (0 < self.target_angle < 1.0 and self.max_parameter_step > 0):
+            raise ValueError("need 0 < target_angle < 1 rad and max_parameter_step > 0")
 
 
 def check_range(lam_min: float, lam_max: float, positive: bool = False) -> None:
