@@ -204,11 +204,14 @@ class CoSimModel:
     def step(self, current_time: float, step_size: float) -> None:
         """Advance from ``current_time`` by ``step_size`` seconds. Raises SimulationError (state
         unchanged) on bad inputs or a non-finite state."""
-        bad = self.check_inputs()
-        if not (math.isfinite(step_size) and step_size > 0):
-            bad.append(f"communication step {step_size!r} s: must be > 0")
-        if bad:
-            raise SimulationError("; ".join(bad), current_time, "inputs")
+        values = (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
+                  self.input_speed, self.output_angle, self.output_speed, step_size)  # fmt: skip
+        if not (all(map(math.isfinite, values)) and step_size > 0 and self.mesh_frequency >= 0):
+            bad = self.check_inputs()  # the slow path only builds the messages
+            if not (math.isfinite(step_size) and step_size > 0):
+                bad.append(f"communication step {step_size!r} s: must be > 0")
+            if bad:
+                raise SimulationError("; ".join(bad), current_time, "inputs")
         if self.mesh_frequency != self.grid_frequency or self.h == 0.0:
             # a new mesh frequency re-anchors the grid at the last committed point; the mesh
             # phase is a state, so it stays continuous (stepped-sine sweeps)
