@@ -18,7 +18,8 @@ def _design(args: argparse.Namespace):
 def _add_design_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="ravigneaux_reference", help="named parameter set")
     p.add_argument("--params", help="parameter JSON file (instead of --preset)")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a parameter (SI)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a design field in SI units (m, N/m, ...), e.g. backlash=1e-4")  # fmt: skip
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -62,6 +63,140 @@ def cmd_hbm(args: argparse.Namespace) -> int:
     return run(args, _design(args))
 
 
+def _add_study_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("dimensionless study values (the paper's; lengths in b_d, override --set)")
+    for name, what in (("b", "backlash b"), ("ck", "stiffness ratio C_k"), ("em", "mean TE e_m"),
+                       ("ea", "TE amplitude e_a")):  # fmt: skip
+        g.add_argument(f"--{name}", type=float, default=None, help=f"dimensionless {what}")
+
+
+def _study_design(args: argparse.Namespace):
+    from gearset.presets import with_dimensionless
+
+    design = with_dimensionless(_design(args), backlash=args.b, stiffness_ratio=args.ck, te_mean=args.em,
+                                te_amplitude=args.ea)  # fmt: skip
+    design.network()  # validate now: one clear message for out-of-range values
+    return design
+
+
+def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
+    g = p.add_argument_group("sweep")
+    g.add_argument("--omega-min", type=float, default=0.1, help="dimensionless Omega_min (w / w_d)")
+    g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
+    g.add_argument("--omega-step", type=float, default=0.02, help="Omega increment between points")
+    g.add_argument("--mode", default="stepped", help="stepped (warm-started up and down) or independent")
+    g.add_argument(
+        "--mesh",
+        action="append",
+        help="mesh to record, e.g. s2b[1], or 'all' (default: one of each kind, planet 1)",
+    )
+    g.add_argument("--samples-per-period", type=int, default=32, help="communication steps per mesh period")
+    g.add_argument("--min-periods", type=int, default=20, help="mesh periods before testing for steady state")
+    g.add_argument("--max-periods", type=int, default=120, help="mesh periods before giving a point up")
+    g.add_argument("--tolerance", type=float, default=1e-3, help="steady-state tolerance, in b_d")
+    g.add_argument("--max-order", type=int, default=8, help="largest n tried for period-n motion")
+    g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    g.add_argument("--out", default=out, help="output folder")
+    g = p.add_argument_group("parallel work")
+    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
+    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+
+
+def _sweep_options(args: argparse.Namespace):
+    from .steady import SteadyOptions
+    from .sweep import ALL_MESHES, PLANET_1_MESHES, SweepOptions
+
+    try:
+        steady = SteadyOptions(samples_per_period=args.samples_per_period, tolerance=args.tolerance,
+                               min_periods=args.min_periods, max_periods=args.max_periods,
+                               max_order=args.max_order)  # fmt: skip
+    except ValueError as exc:
+        from gearset.errors import ParameterError
+
+        raise ParameterError([str(exc)], "steady-state options") from exc
+    meshes = (ALL_MESHES if args.mesh == ["all"] else tuple(args.mesh)) if args.mesh else PLANET_1_MESHES
+    return SweepOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
+                        mode=args.mode, meshes=meshes, steady=steady)  # fmt: skip
+
+
+def _client(args: argparse.Namespace):
+    from contextlib import nullcontext
+
+    from .distributed import dask_client
+
+    if args.serial and not args.scheduler:
+        return nullcontext(None)
+    return dask_client(args.scheduler, args.workers)
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .fmu_runner import DEFAULT_FMU, ensure_fmu
+
+    path = Path(args.out) / DEFAULT_FMU.name if args.out else DEFAULT_FMU
+    print(ensure_fmu(path))
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .distributed import run_tasks
+    from .results import write_metadata
+    from .sweep import fmu_model, run_direction, sweep_metadata
+
+    design = _study_design(args)
+    options = _sweep_options(args)
+    model = fmu_model(design)
+    out = Path(args.out)
+    from .compare import _FileProgress
+    from .sweep import csv_path
+
+    tasks = [(run_direction, (model, options, d), {"out": str(out), "resume": args.resume})
+             for d in options.directions]  # fmt: skip
+    watcher = _FileProgress([csv_path(out, d) for d in options.directions],
+                            len(options.grid()) * len(options.directions))  # fmt: skip
+    try:
+        with _client(args) as client:
+            results = run_tasks(tasks, client)
+    finally:
+        watcher.stop()
+    summary = {"model_hash": results[0]["model_hash"],
+               "elapsed_s": {r["direction"]: r["elapsed_s"] for r in results},
+               "resumed_points": {r["direction"]: r["resumed_points"] for r in results}}  # fmt: skip
+    write_metadata(out / "sweep.json", design, **sweep_metadata(options, model, summary))
+    print(json.dumps(summary | {"out": str(out)}, indent=2))
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    import time
+
+    from .compare import HbmSpec, run_compare
+
+    t0 = time.perf_counter()
+    design = _study_design(args)
+    options = _sweep_options(args)
+    spec = HbmSpec(method=args.hbm_method, harmonics=args.hbm_harmonics, budget_s=args.hbm_budget)
+    with _client(args) as client:
+        result = run_compare(design, options, spec, args.out, client, resume=args.resume)
+    print(result["table"])
+    print(
+        f"wrote {result['out']}/ (compare.png, sweep_*.csv, hbm_branch.csv, metrics.txt/json, compare.json)"
+    )
+    print(f"total wall time {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _add_compare_hbm_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("harmonic-balance reference")
+    g.add_argument("--hbm-method", default="df", help="df (paper's describing functions) or aft")
+    g.add_argument("--hbm-harmonics", type=int, default=1, help="harmonics H (1 for df)")
+    g.add_argument("--hbm-budget", type=float, default=30.0, help="wall-time budget per HBM continuation, s")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m harness", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -78,6 +213,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega", type=float, action="append", help="dimensionless Omega")
     p.add_argument("--out", default="results/demo", help="output folder")
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("build", help="build the FMU if it is missing or older than its sources")
+    p.add_argument("--out", help="output folder (default build/)")
+    p.add_argument("--preset", default="ravigneaux_reference", help="unused: the FMU carries every parameter")
+    p.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="unused (parameters are set at run time)"
+    )
+    p.set_defaults(func=cmd_build)
+    p = sub.add_parser("sweep", help="stepped-sine (or independent-point) FMU frequency sweep")
+    _add_design_options(p)
+    _add_study_options(p)
+    _add_sweep_options(p, "results/sweep")
+    p.set_defaults(func=cmd_sweep)
+    p = sub.add_parser("compare", help="the main job: FMU up/down sweeps against the HBM, figure + metrics")
+    _add_design_options(p)
+    _add_study_options(p)
+    _add_sweep_options(p, "results/compare")
+    _add_compare_hbm_options(p)
+    p.set_defaults(func=cmd_compare)  # the reference preset carries b=2, C_k=0.25, e_m=0.4, e_a=2
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     _add_design_options(p)
     _add_hbm_options(p)

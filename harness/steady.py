@@ -38,6 +38,8 @@ class SteadyOptions:
     max_order: largest n tried for period-n motion.
     confirm: consecutive n-period block pairs that must agree (guards against near-misses).
     keep_periods: whole periods the statistics are taken over (rounded up to a multiple of n).
+    check_every: periods between detector calls while stepping (detection costs about as much
+        as stepping a period when it runs every period).
     """
 
     samples_per_period: int = 32
@@ -48,14 +50,15 @@ class SteadyOptions:
     max_order: int = 8
     confirm: int = 2
     keep_periods: int = 8
+    check_every: int = 2
 
     def __post_init__(self) -> None:
         if self.samples_per_period < 4:
             raise ValueError(f"samples_per_period must be >= 4, got {self.samples_per_period}")
         if not (self.tolerance > 0 and self.rel_tolerance >= 0):
             raise ValueError("tolerance must be positive and rel_tolerance non-negative")
-        if self.max_order < 1 or self.confirm < 1 or self.keep_periods < 1:
-            raise ValueError("max_order, confirm and keep_periods must be >= 1")
+        if min(self.max_order, self.confirm, self.keep_periods, self.check_every) < 1:
+            raise ValueError("max_order, confirm, keep_periods and check_every must be >= 1")
         if not 1 <= self.min_periods <= self.max_periods:
             raise ValueError(
                 f"need 1 <= min_periods <= max_periods, got {self.min_periods}, {self.max_periods}"
@@ -129,31 +132,46 @@ def detect(x: np.ndarray, options: SteadyOptions) -> Verdict:
         residual, _ = _extrapolated(diffs)
         if residual < best[0]:
             best = (residual, order)
-        if np.all(diffs[1:] <= tol) and residual <= tol:
+        if np.all(diffs[1:] <= tol) and residual <= tol and _proper(x, spp, order, options.confirm, tol):
             return Verdict(period_label(order), order, True, residual, _trend(x, spp, order)[0], periods)
-    ratio, scatter = _trend(x, spp, best[1])
-    # a transient decays smoothly (straight line in log scale); chaos scatters without a trend
-    decaying = ratio < 0.999 and scatter < TREND_SCATTER
+    ratio, falling = _trend(x, spp, best[1])
+    # a transient's block differences shrink nearly every block; chaos goes up as often as down
+    decaying = ratio < 1.0 and falling >= TREND_FALLING
     return Verdict(NOT_SETTLED if decaying else APERIODIC, 0, False, best[0], ratio, periods)
 
 
-#: Largest rms scatter (natural log units) of the log block differences about their straight-
-#: line fit for the record to count as a decaying transient rather than aperiodic motion.
-TREND_SCATTER = 0.5
+#: A period-n answer (n > 1) needs every divisor's block differences above this many
+#: tolerances: a beating transient can pass a longer block test by chance before it settles.
+SUBHARMONIC_MARGIN = 10.0
+
+
+def _proper(x: np.ndarray, spp: int, order: int, confirm: int, tol: float) -> bool:
+    """True when no proper divisor m of ``order`` nearly repeats (so n is the least period)."""
+    for m in range(1, order):
+        if order % m == 0:
+            d = _block_differences(x, spp, m, confirm * order // m)
+            if d.min() <= SUBHARMONIC_MARGIN * tol:
+                return False
+    return True
+
+
+#: Smallest fraction of consecutive block differences that must shrink for a record that has
+#: not repeated to count as a decaying transient (not_settled) rather than aperiodic motion.
+TREND_FALLING = 0.8
 
 
 def _trend(x: np.ndarray, spp: int, order: int, span: int = 10) -> tuple[float, float]:
-    """(decay ratio per period, scatter) of the ``order``-period block differences over up to
-    ``span`` blocks: ratio < 1 for a decaying transient; chaos scatters around 1."""
+    """(decay ratio per period, fraction of shrinking steps) of the ``order``-period block
+    differences over up to ``span`` blocks: a decaying transient gives ratio < 1 and nearly
+    every step shrinking; chaos scatters around ratio 1 with about half the steps shrinking."""
     periods = x.shape[0] // spp
     count = min(span, periods // order - 1)
     if count < 3:
-        return math.nan, math.inf
+        return math.nan, 0.0
     d = np.log(np.maximum(_block_differences(x, spp, order, count), 1e-300))
     k = np.arange(count) * order
-    slope, intercept = np.polyfit(k, d, 1)
-    scatter = float(np.sqrt(np.mean((d - (slope * k + intercept)) ** 2)))
-    return float(math.exp(slope)), scatter
+    slope = np.polyfit(k, d, 1)[0]
+    return float(math.exp(slope)), float(np.mean(np.diff(d) < 0))
 
 
 @dataclass(frozen=True)

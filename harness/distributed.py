@@ -1,0 +1,65 @@
+"""Independent work through Dask: sweep directions, parameter sets and HBM runs as tasks.
+
+The default is a local cluster of worker *processes* (one thread each): the FMU's Python model
+runs in its host interpreter, so threads would only queue on the GIL. ``scheduler`` connects to
+an existing cluster instead (``tcp://HOST:PORT``); its workers must see the FMU path.
+Each task is a pure function of its arguments, so serial and Dask runs give identical results.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from contextlib import contextmanager
+from typing import Any
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int = 2):
+    """A Dask client: a fresh local process cluster, or one connected to ``scheduler``."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        client = Client(scheduler)
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=None)  # fmt: skip
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def run_tasks(
+    tasks: Iterable[tuple[Callable[..., Any], tuple, dict]], client=None,
+    on_done: Callable[[int, Any], None] | None = None,
+) -> list[Any]:  # fmt: skip
+    """Run (function, args, kwargs) tasks serially (client None) or on the Dask client; results
+    in task order. ``on_done(index, result)`` is called as each finishes."""
+    tasks = list(tasks)
+    if client is None:
+        out = []
+        for i, (fn, args, kwargs) in enumerate(tasks):
+            out.append(fn(*args, **kwargs))
+            if on_done:
+                on_done(i, out[-1])
+        return out
+    from dask.distributed import as_completed
+
+    futures = [client.submit(fn, *args, pure=False, **kwargs) for fn, args, kwargs in tasks]
+    index = {f.key: i for i, f in enumerate(futures)}
+    results: list[Any] = [None] * len(futures)
+    for fut in as_completed(futures):
+        i = index[fut.key]
+        results[i] = fut.result()
+        if on_done:
+            on_done(i, results[i])
+    return results
+
+
+__all__ = ["dask_client", "run_tasks"]

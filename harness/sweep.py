@@ -1,0 +1,446 @@
+"""Frequency sweeps of the gear-set FMU through fmpy.
+
+Stepped-sine sweeps change ``mesh_frequency`` between communication steps and keep stepping, so
+every point starts from the state the previous one ended in (the mesh phase stays continuous):
+the response follows a branch until it jumps, which is what makes hysteresis visible. The
+independent-point mode resets the FMU for each point instead (the response from rest).
+
+Each finished point is one CSV row (appended and flushed at once) per direction file
+``sweep_<direction>.csv``; a stepped sweep also checkpoints the FMU state after every point, so
+``resume=True`` continues an interrupted run without redoing or losing a point. Column units:
+omega dimensionless (w / w_d), omega_rad_per_s rad/s, mesh statistics in b_d (delta_bar).
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearset.errors import ParameterError
+
+from .postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
+from .steady import (
+    APERIODIC,
+    NOT_SETTLED,
+    SteadyOptions,
+    detect,
+    once_per_period_spread,
+    period_stats,
+    window,
+)
+
+UP, DOWN, INDEPENDENT = "up", "down", "independent"
+DIRECTIONS = (UP, DOWN, INDEPENDENT)
+DIRECTION_CODES = {UP: 0, DOWN: 1, INDEPENDENT: 2}
+MODES = ("stepped", "independent")
+MESH_KINDS = ("s1a", "s2b", "rb", "ab")
+ALL_MESHES = tuple(f"{k}[{n}]" for n in (1, 2, 3) for k in MESH_KINDS)
+#: One mesh of each kind, on planet 1: with in-phase mesh phasing the other planets' meshes
+#: carry the same deflection, and each recorded output costs the FMU about half a doStep.
+PLANET_1_MESHES = tuple(f"{k}[1]" for k in MESH_KINDS)
+REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}  # as the HBM's CSV
+#: status column: 1 period-n (steady), 0 a transient cut off at max_periods, -1 aperiodic
+STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1}
+STATS = ("mean", "min", "max", "amplitude", "rms", "rms_ac")
+
+
+@dataclass(frozen=True)
+class SweepOptions:
+    """omega_min / omega_max: dimensionless range (w / w_d). step: Omega increment.
+    mode: 'stepped' (warm-started up and down sweeps) or 'independent' (reset per point).
+    meshes: FMU mesh names recorded, watched by the detector and summarised (default planet 1).
+    harmonics: DFT harmonic amplitudes kept per mesh. steady: settling and detection options."""
+
+    omega_min: float = 0.1
+    omega_max: float = 2.0
+    step: float = 0.02
+    mode: str = "stepped"
+    meshes: tuple[str, ...] = PLANET_1_MESHES
+    harmonics: int = 4
+    steady: SteadyOptions = field(default_factory=SteadyOptions)
+
+    def __post_init__(self) -> None:
+        problems = []
+        if not (math.isfinite(self.omega_min) and math.isfinite(self.omega_max)):
+            problems.append(f"Omega range [{self.omega_min}, {self.omega_max}] must be finite")
+        elif not 0 < self.omega_min < self.omega_max:
+            problems.append(
+                f"Omega range [{self.omega_min}, {self.omega_max}]: need 0 < omega_min < omega_max"
+                + (" (inverted range)" if self.omega_min > self.omega_max else "")
+            )
+        if not (self.step > 0 and math.isfinite(self.step)):
+            problems.append(f"Omega step = {self.step}: must be positive")
+        if self.mode not in MODES:
+            problems.append(f"mode = {self.mode!r}: choose from {', '.join(MODES)}")
+        unknown = [m for m in self.meshes if m not in ALL_MESHES]
+        if unknown or not self.meshes:
+            problems.append(f"meshes {unknown or '(none)'}: choose from {', '.join(ALL_MESHES)}")
+        if self.harmonics < 1:
+            problems.append(f"harmonics = {self.harmonics}: must be >= 1")
+        if problems:
+            raise ParameterError(problems, "sweep options")
+
+    def grid(self) -> np.ndarray:
+        n = max(2, int(math.floor((self.omega_max - self.omega_min) / self.step + 1e-9)) + 1)
+        return np.round(self.omega_min + self.step * np.arange(n), 12)
+
+    @property
+    def directions(self) -> tuple[str, ...]:
+        return (UP, DOWN) if self.mode == "stepped" else (INDEPENDENT,)
+
+    def omegas(self, direction: str) -> np.ndarray:
+        return self.grid()[::-1] if direction == DOWN else self.grid()
+
+
+def column_names(options: SweepOptions) -> list[str]:
+    names = ["omega", "omega_rad_per_s", "direction", "index", "status", "order", "periods", "residual",
+             "decay_ratio", "poincare_spread", "elapsed_s"]  # fmt: skip
+    for m in options.meshes:
+        names += [f"{m}.{s}" for s in STATS]
+        names += [f"{m}.h{h}" for h in range(1, options.harmonics + 1)]
+        names.append(f"{m}.regime")
+    return names
+
+
+# --- the model behind the FMU ------------------------------------------------------------------
+@dataclass(frozen=True)
+class FmuModel:
+    """What a worker needs to run the FMU for one design: fmu / unzip_dir paths, FMU start
+    values (SI, by FMU name), w_d (rad/s) and b/2 in b_d (for the impact regime)."""
+
+    fmu: str
+    unzip_dir: str
+    start_values: dict[str, Any]
+    w_d: float
+    half_backlash: float
+
+    def signature(self, options: SweepOptions) -> str:
+        """Hash of everything that determines the results (for resume consistency)."""
+        text = json.dumps([self.start_values, asdict(options)], sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def fmu_start_values(design) -> dict[str, Any]:
+    """FMU parameter values for a design, for those that differ from the FMU's defaults."""
+    from gearset.fmu_interface import REFERENCE, parameters
+    from gearset.presets import RavigneauxDesign
+
+    if not isinstance(design, RavigneauxDesign):
+        raise ParameterError(
+            [f"the FMU models the Ravigneaux set only; this design is a {type(design).__name__}"], "design"
+        )
+    out = {}
+    for var in parameters():
+        obj, _, name = var.target.partition(".")
+        if obj == "design" and getattr(design, name) != getattr(REFERENCE, name):
+            out[var.name] = getattr(design, name)
+    # the load acts through the flange torque inputs; the load.* parameters only set the
+    # initial equilibrium, so a changed load must also be applied there
+    static = {t.member: t.mean for t in design.network().torques}
+    ref = {t.member: t.mean for t in REFERENCE.network().torques}
+    for flange, member in (("input_flange", design.input_member), ("output_flange", design.output_member)):
+        if static[member] != ref.get(member):
+            out[f"{flange}.tau"] = static[member]
+    return out
+
+
+def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | None = None) -> FmuModel:
+    """Validate the design, build the FMU if needed and unpack it once (stable folder)."""
+    from gearset import scales
+
+    from .fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+
+    network = design.network()  # raises ParameterError listing every problem
+    fmu = Path(fmu) if fmu else ensure_fmu()
+    unzip = Path(unzip_dir) if unzip_dir else ROOT / "build" / "sweep-unzip"
+    ExtractedFmu(fmu, unzip)  # unpack here, once, so parallel workers never race to extract
+    sc = scales(network)
+    return FmuModel(str(fmu), str(unzip), fmu_start_values(design), sc.frequency,
+                    0.5 * design.backlash / sc.length)  # fmt: skip
+
+
+# --- one point ----------------------------------------------------------------------------------
+class _Runner:
+    """An FMU instance with its output references; steps a point to steady state."""
+
+    def __init__(self, model: FmuModel, options: SweepOptions) -> None:
+        from .fmu_runner import ExtractedFmu
+
+        self.model, self.options = model, options
+        self.fmu = ExtractedFmu(model.fmu, model.unzip_dir)
+        self.inst = self.fmu.instance("sweep", logging=False)
+        self.refs = self.inst.real_references([f"{m}.delta_bar" for m in options.meshes])
+
+    def start(self, omega: float) -> None:
+        self.inst.initialize(self.model.start_values | {"mesh_frequency": omega * self.model.w_d})
+
+    def restart(self, omega: float) -> None:
+        self.inst.reset()
+        self.start(omega)
+
+    def model_hash(self) -> str:
+        return str(self.inst.get(["model_hash"])[0])
+
+    def point(self, omega: float, direction: str, index: int) -> list[float]:
+        """Set the frequency and step whole periods until the detector settles or gives up."""
+        opt, st = self.options, self.options.steady
+        spp = st.samples_per_period
+        w = omega * self.model.w_d
+        h = 2 * math.pi / w / spp
+        self.inst.set({"mesh_frequency": w})
+        buf = np.empty((st.max_periods * spp, len(self.refs)))
+        hist = st.history_periods
+        get, step = self.inst.slave.getReal, self.inst.step
+        t0 = time.perf_counter()
+        verdict = None
+        for p in range(st.max_periods):
+            for i in range(p * spp, (p + 1) * spp):
+                status = step(h)
+                if status != 0:
+                    msgs = "; ".join(m.message for m in self.inst.messages[-3:])
+                    raise RuntimeError(f"doStep status {status} at Omega = {omega}: {msgs}")
+                buf[i] = get(self.refs)
+            done = p + 1
+            if done >= st.min_periods and (
+                (done - st.min_periods) % st.check_every == 0 or done == st.max_periods
+            ):
+                verdict = detect(buf[max(0, done - hist) * spp : done * spp], st)
+                if verdict.settled:
+                    break
+        record = buf[: done * spp]
+        if verdict is None:
+            verdict = detect(record, st)
+        win = window(record, spp, verdict.order, st.keep_periods)
+        status = STATUS_CODES["periodic"] if verdict.settled else STATUS_CODES[verdict.label]
+        spread = max(once_per_period_spread(record[:, k], spp, min(done, 20)) for k in range(record.shape[1]))
+        row = [omega, w, DIRECTION_CODES[direction], index, status, verdict.order, done, verdict.residual,
+               verdict.ratio, spread, time.perf_counter() - t0]  # fmt: skip
+        for k in range(len(self.refs)):
+            s = period_stats(win[:, k], spp, opt.harmonics, self.model.half_backlash)
+            row += [s.mean, s.minimum, s.maximum, s.amplitude, s.rms, s.rms_ac, *s.harmonics]
+            row.append(REGIME_CODES[s.regime])
+        return row
+
+    def checkpoint(self) -> tuple[bytes, float]:
+        state = self.inst.get_state()
+        blob = self.inst.serialize(state)
+        self.inst.slave.freeFMUstate(state)
+        return blob, self.inst.time
+
+    def restore(self, blob: bytes, t: float) -> None:
+        state = self.inst.deserialize(blob)
+        self.inst.set_state(state)
+        self.inst.slave.freeFMUstate(state)
+        self.inst.time = t
+
+    def free(self) -> None:
+        self.inst.free()
+
+
+# --- files --------------------------------------------------------------------------------------
+def csv_path(out: str | Path, direction: str) -> Path:
+    return Path(out) / f"sweep_{direction}.csv"
+
+
+def _checkpoint_path(out: str | Path, direction: str) -> Path:
+    return Path(out) / f".sweep_{direction}.checkpoint.json"
+
+
+def _append(path: Path, values: list[float]) -> None:
+    with path.open("a") as f:
+        f.write(",".join(f"{float(v):.17g}" for v in values) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def _write_header(path: Path, names: list[str]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(",".join(f'"{n}"' for n in names) + "\n")
+
+
+def _done_rows(path: Path, width: int) -> list[list[float]]:
+    """Complete rows of a direction file (a torn last line from a kill is dropped)."""
+    if not path.exists():
+        return []
+    rows = []
+    lines = path.read_text().split("\n")[1:]
+    for line in lines:
+        parts = line.split(",")
+        if len(parts) == width:
+            try:
+                rows.append([float(v) for v in parts])
+            except ValueError:
+                continue
+    return rows
+
+
+class ResumeError(ParameterError):
+    """The files in the output folder belong to a different run."""
+
+
+# --- one direction ------------------------------------------------------------------------------
+def run_direction(
+    model: FmuModel, options: SweepOptions, direction: str, out: str | Path | None = None,
+    resume: bool = False, on_point: Callable[[list[float]], None] | None = None,
+) -> dict[str, Any]:  # fmt: skip
+    """Run one sweep direction (``up``/``down`` warm-started, or ``independent``).
+
+    With ``out``, rows are appended to ``sweep_<direction>.csv`` as they finish (and the FMU
+    state checkpointed for stepped sweeps); ``resume`` continues from those files. Returns
+    {"rows", "model_hash", "elapsed_s", "resumed_points"}."""
+    names = column_names(options)
+    omegas = options.omegas(direction)
+    signature = model.signature(options)
+    rows: list[list[float]] = []
+    blob, t_state = None, 0.0
+    path = csv_path(out, direction) if out is not None else None
+    if path is not None:
+        ckpt = _checkpoint_path(out, direction)
+        sig_file = Path(out) / f".sweep_{direction}.signature"
+        if resume and path.exists():
+            if not sig_file.exists() or sig_file.read_text() != signature:
+                raise ResumeError([f"{path} was written with other parameters or options"], "resume")
+            rows = _done_rows(path, len(names))
+            if ckpt.exists():
+                saved = json.loads(ckpt.read_text())
+                # killed between the checkpoint and the CSV append: the row is in the checkpoint
+                if saved["index"] == len(rows):
+                    _append(path, saved["row"])
+                    rows.append(saved["row"])
+                if saved["index"] == len(rows) - 1:
+                    blob, t_state = base64.b64decode(saved["state"]), saved["time"]
+            if rows and options.mode == "stepped" and blob is None:
+                raise ResumeError([f"{path} has points but no matching FMU checkpoint"], "resume")
+        else:
+            _write_header(path, names)
+            ckpt.unlink(missing_ok=True)
+            sig_file.write_text(signature)
+    resumed = len(rows)
+    t0 = time.perf_counter()
+    runner = _Runner(model, options)
+    try:
+        runner.start(float(omegas[min(resumed, len(omegas) - 1)]))
+        if blob is not None:
+            runner.restore(blob, t_state)
+        for index in range(resumed, len(omegas)):
+            if direction == INDEPENDENT and index > resumed:
+                runner.restart(float(omegas[index]))
+            row = runner.point(float(omegas[index]), direction, index)
+            if path is not None:
+                if options.mode == "stepped":
+                    # checkpoint first, with the row inside it: a kill between the two writes
+                    # loses nothing (resume appends the row from the checkpoint)
+                    state, t = runner.checkpoint()
+                    payload = {"signature": signature, "index": index, "time": t, "row": row,
+                               "state": base64.b64encode(state).decode()}  # fmt: skip
+                    tmp = ckpt.with_suffix(".tmp")
+                    tmp.write_text(json.dumps(payload))
+                    os.replace(tmp, ckpt)
+                _append(path, row)
+            rows.append(row)
+            if on_point is not None:
+                on_point(row)
+        model_hash = runner.model_hash()
+    finally:
+        runner.free()
+    return {"direction": direction, "rows": rows, "model_hash": model_hash,
+            "elapsed_s": time.perf_counter() - t0, "resumed_points": resumed}  # fmt: skip
+
+
+def rows_to_columns(rows: list[list[float]], options: SweepOptions) -> dict[str, np.ndarray]:
+    names = column_names(options)
+    data = np.array(rows, dtype=float).reshape(-1, len(names))
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def load_sweep(out: str | Path, options: SweepOptions) -> dict[str, dict[str, np.ndarray]]:
+    """Per-direction columns from a sweep folder."""
+    width = len(column_names(options))
+    return {d: rows_to_columns(_done_rows(csv_path(out, d), width), options) for d in options.directions
+            if csv_path(out, d).exists()}  # fmt: skip
+
+
+# --- time histories -----------------------------------------------------------------------------
+def time_history(
+    model: FmuModel, omega: float, mesh: str = "s2b[1]", settle_periods: int = 300, keep_periods: int = 5,
+    samples_per_period: int = 64,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Response from rest at one Omega through the FMU: (tau = w_d t, delta_bar, its rate
+    d delta_bar / d tau) over the last ``keep_periods`` periods after ``settle_periods``."""
+    from .fmu_runner import ExtractedFmu
+
+    inst = ExtractedFmu(model.fmu, model.unzip_dir).instance("history", logging=False)
+    try:
+        w = omega * model.w_d
+        inst.initialize(model.start_values | {"mesh_frequency": w})
+        h = 2 * math.pi / w / samples_per_period
+        for _ in range(settle_periods * samples_per_period):
+            inst.step(h)
+        rows = inst.run(inst.time + keep_periods * 2 * math.pi / w, h, [f"{mesh}.delta_bar"])
+    finally:
+        inst.free()
+    tau = rows[:, 0] * model.w_d
+    delta = rows[:, 1]
+    return tau, delta, np.gradient(delta, tau)
+
+
+# --- a whole sweep, serial ----------------------------------------------------------------------
+def run_sweep(
+    model: FmuModel, options: SweepOptions, out: str | Path | None = None, resume: bool = False,
+    on_point: Callable[[list[float]], None] | None = None,
+) -> dict[str, Any]:  # fmt: skip
+    """All directions of a sweep in this process. Each direction starts from rest at its first
+    frequency, so a direction's result does not depend on which process or order runs it."""
+    results = [run_direction(model, options, d, out, resume, on_point) for d in options.directions]
+    return _combine(results)
+
+
+def _combine(results: list[dict[str, Any]]) -> dict[str, Any]:
+    return {
+        "directions": {r["direction"]: r["rows"] for r in results},
+        "model_hash": results[0]["model_hash"],
+        "elapsed_s": {r["direction"]: r["elapsed_s"] for r in results},
+        "resumed_points": {r["direction"]: r["resumed_points"] for r in results},
+    }
+
+
+def sweep_metadata(options: SweepOptions, model: FmuModel, result: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "sweep": asdict(options),
+        "fmu": model.fmu,
+        "fmu_model_hash": result["model_hash"],
+        "fmu_start_values": model.start_values,
+        "w_d_rad_per_s": model.w_d,
+        "half_backlash_b_d": model.half_backlash,
+        "timings_s": result["elapsed_s"],
+        "resumed_points": result["resumed_points"],
+        "units": {
+            "omega": "w / w_d",
+            "omega_rad_per_s": "rad/s",
+            "mesh statistics": "delta / b_d",
+            "h<k>": "amplitude of the k-th mesh harmonic, delta / b_d",
+        },  # fmt: skip
+        "codes": {
+            "direction": DIRECTION_CODES,
+            "status": STATUS_CODES,
+            "regime": REGIME_CODES,
+            "order": "n of a period-n motion, 0 when not steady",
+        },  # fmt: skip
+    }
+
+
+__all__ = [
+    "ALL_MESHES", "DIRECTIONS", "DOWN", "INDEPENDENT", "UP", "FmuModel", "ResumeError", "SweepOptions",
+    "column_names", "fmu_model", "fmu_start_values", "load_sweep", "rows_to_columns", "run_direction",
+    "run_sweep", "sweep_metadata", "time_history",
+]  # fmt: skip
