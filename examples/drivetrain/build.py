@@ -1,0 +1,145 @@
+"""Build the drivetrain example: the engine and vehicle FMUs (pythonfmu, with units and
+ModelStructure/InitialUnknowns added and fmpy-validated), the gear-set FMU, and the SSP.
+
+    python examples/drivetrain/build.py [--out build/drivetrain]
+
+Writes DrivetrainEngine.fmu, DrivetrainVehicle.fmu, RavigneauxGearset.fmu and Drivetrain.ssp.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import shutil
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+DEFAULT_OUT = ROOT / "build" / "drivetrain"
+SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
+
+#: unit -> SI base-unit exponents, display units {name: factor}
+UNITS = {
+    "rad": ({"rad": 1}, {"deg": 57.29577951308232}),
+    "rad/s": ({"rad": 1, "s": -1}, {"rpm": 9.549296585513721}),
+    "rad/s2": ({"rad": 1, "s": -2}, {}),
+    "N.m": ({"kg": 1, "m": 2, "s": -2}, {}),
+    "N.m.s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, {}),
+    "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, {}),
+    "J": ({"kg": 1, "m": 2, "s": -2}, {"kJ": 1e-3}),
+    "kg.m2": ({"kg": 1, "m": 2}, {}),
+    "kg": ({"kg": 1}, {}),
+    "kg/m3": ({"kg": 1, "m": -3}, {}),
+    "m": ({"m": 1}, {}),
+    "m2": ({"m": 2}, {}),
+    "m/s": ({"m": 1, "s": -1}, {"km/h": 3.6}),
+    "s": ({"s": 1}, {}),
+    "1": ({}, {}),
+}
+DISPLAY_UNIT = {"rad/s": "rpm", "m/s": "km/h"}
+
+
+def _slave_units(name: str) -> dict[str, str]:
+    """The slave script's UNITS table (imported by path under a build-only module name)."""
+    spec = importlib.util.spec_from_file_location(f"_drivetrain_build_{name}", HERE / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.UNITS
+
+
+def complete_model_description(xml_text: str, units: dict[str, str]) -> str:
+    """Add UnitDefinitions, unit (and displayUnit) on every Real, and InitialUnknowns: what
+    pythonfmu 0.7.0 leaves out, so that fmpy validation passes."""
+    root = ET.fromstring(xml_text)
+    used, unknowns = set(), []
+    for index, sv in enumerate(root.find("ModelVariables").findall("ScalarVariable"), start=1):
+        real = sv.find("Real")
+        if real is not None:
+            unit = units[sv.get("name")]
+            real.set("unit", unit)
+            if unit in DISPLAY_UNIT:
+                real.set("displayUnit", DISPLAY_UNIT[unit])
+            used.add(unit)
+        if sv.get("causality") == "output" and sv.get("initial") in (None, "approx", "calculated"):
+            unknowns.append(index)
+    unit_defs = ET.Element("UnitDefinitions")
+    for name in sorted(used):
+        base, display = UNITS[name]
+        unit = ET.SubElement(unit_defs, "Unit", name=name)
+        if base:
+            ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in base.items()})
+        for dname, factor in display.items():
+            ET.SubElement(unit, "DisplayUnit", name=dname, factor=repr(factor))
+    position = [c.tag for c in root].index("CoSimulation") + 1
+    root.insert(position, unit_defs)
+    initial = ET.SubElement(root.find("ModelStructure"), "InitialUnknowns")
+    for index in unknowns:
+        ET.SubElement(initial, "Unknown", index=str(index))
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _rewrite_member(fmu: Path, member: str, text: str) -> None:
+    temp = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(temp, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            dst.writestr(item, text.encode() if item.filename == member else src.read(item.filename))
+    temp.replace(fmu)
+
+
+def build_slave(name: str, out_dir: Path) -> Path:
+    """One pythonfmu slave of this folder as a validated FMU in ``out_dir``."""
+    from fmpy.validation import validate_fmu
+    from pythonfmu.builder import FmuBuilder
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
+        built = Path(FmuBuilder.build_FMU(HERE / f"{name}.py", dest=tmp, needsExecutionTool=True,
+                                          canHandleVariableCommunicationStepSize=True))  # fmt: skip
+        with zipfile.ZipFile(built) as z:
+            xml_text = z.read("modelDescription.xml").decode()
+        _rewrite_member(
+            built, "modelDescription.xml", complete_model_description(xml_text, _slave_units(name))
+        )
+        target = out_dir / f"{name}.fmu"
+        shutil.copy2(built, target)
+    problems = validate_fmu(str(target))
+    if problems:
+        raise SystemExit(
+            f"fmpy validate found problems in {target}:\n" + "\n".join(f"  - {p}" for p in problems)
+        )
+    return target
+
+
+def build(out_dir: Path = DEFAULT_OUT, setup=None) -> dict[str, Path]:
+    """All three FMUs and the SSP (for ``setup``, default: the run-up) in ``out_dir``."""
+    sys.path.insert(0, str(ROOT))
+    from harness.drivetrain import RUN_UP, write_ssp
+    from harness.fmu_runner import ensure_fmu
+
+    out_dir = Path(out_dir)
+    paths = {name: build_slave(name, out_dir) for name in SLAVES}
+    gear = out_dir / "RavigneauxGearset.fmu"
+    shutil.copy2(ensure_fmu(), gear)
+    paths["RavigneauxGearset"] = gear
+    paths["ssp"] = write_ssp(out_dir / "Drivetrain.ssp", setup or RUN_UP, paths)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
+    args = parser.parse_args(argv)
+    for name, path in build(args.out).items():
+        print(f"{name}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
