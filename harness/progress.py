@@ -32,11 +32,10 @@ class Progress:
                 f"{rate:.2f}/s, ETA {eta:.0f} s")  # fmt: skip
 
     def update(self, done: int) -> None:
-        if done == self.done and done < self.total and self.last > -1e9:
-            return
+        finished = done >= self.total and self.done < self.total
         self.done = done
         now = time.perf_counter()
-        if now - self.last >= self.interval or done >= self.total:
+        if now - self.last >= self.interval and done < self.total or finished or self.last == -1e9:
             self.last = now
             self.stream.write(("\r" if self.tty else "") + self.line() + ("" if self.tty else "\n"))
             self.stream.flush()
