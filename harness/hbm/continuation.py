@@ -255,26 +255,39 @@ def refine_fold(
     iterations: int = 30,
 ) -> float:  # fmt: skip
     """Localise a turning point between two branch points whose tangents have opposite
-    dlam/ds: bisection on the arclength step from ``before`` (each trial corrected on the
-    pseudo-arclength hyperplane) until dlam/ds changes sign within 1e-9 of the chord."""
+    dlam/ds: regula falsi (Illinois variant) on dlam/ds as a function of the arclength step s
+    from ``before``, each trial corrected on the pseudo-arclength hyperplane. lam is quadratic
+    in s at a fold, so a few iterations give lam to near machine precision; bisection needed
+    ~30 correctors per fold, which on a branch with hundreds of folds dominated the run."""
     z0 = np.append(before.x, before.lam)
     t0 = before.tangent
-    lo, hi = 0.0, 1.5 * float(np.linalg.norm(np.append(after.x, after.lam) - z0))
-    sign0 = np.sign(t0[-1])
-    best = before.lam
+    lo, f_lo = 0.0, float(t0[-1])
+    hi = float(t0 @ (np.append(after.x, after.lam) - z0))  # ``after`` in the same coordinate
+    f_hi = float(after.tangent[-1])
+    best = after.lam if abs(f_hi) < abs(f_lo) else before.lam
+    if not (hi > 0 and f_lo * f_hi < 0):
+        return float(best)
     dummy = Arclength(problem, before.x, before.lam, (-np.inf, np.inf), options)
+    side = 0
     for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
+        mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        if not lo < mid < hi:
+            mid = 0.5 * (lo + hi)
         res = dummy._corrector(z0, t0, mid)
         if res is None:
-            hi = mid
+            hi, side = mid, 0  # the corrector fails beyond the fold: treat as the far side
             continue
         z, t = res[0], res[3]
-        if abs(t[-1]) < 1e-12 or hi - lo < 1e-9 * (1.0 + np.linalg.norm(z0)):
-            return float(z[-1])
+        f = float(t[-1])
         best = float(z[-1])
-        if np.sign(t[-1]) == sign0:
-            lo = mid
+        if abs(f) < 1e-10 or hi - lo < 1e-12 * (1.0 + np.linalg.norm(z0)):
+            break
+        if f * f_lo > 0:
+            lo, f_lo = mid, f
+            f_hi *= 0.5 if side == -1 else 1.0  # Illinois: halve the stale end's value
+            side = -1
         else:
-            hi = mid
+            hi, f_hi = mid, f
+            f_lo *= 0.5 if side == 1 else 1.0
+            side = 1
     return best

@@ -160,7 +160,8 @@ class GearHarmonicBalance:
         delta, ddelta, k, force = self.simulator.mesh_history(self.states(a, w), w)
         slope = k * contact_slope(delta, self.system.half_backlash)  # N/m, samples x n_mesh
         fh = (b.analysis @ force).T
-        blocks = np.einsum("kn,nm,nl->mkl", b.analysis, slope, b.synthesis)
+        # P diag(slope_m) Gamma per mesh as one batched product (n_mesh x nh x N @ N x nh)
+        blocks = (b.analysis[None, :, :] * slope.T[:, None, :]) @ b.synthesis
         blocks += (w * self.system.damping)[:, None, None] * b.derivative
         dfw = (b.analysis @ (self.system.damping * ddelta / w)).T  # delta' is proportional to w
         return fh, blocks, dfw

@@ -15,6 +15,7 @@ from .gear_problem import GearHarmonicBalance
 from .options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, check_range
 from .output import PointRecord, record
 from .stability import FOLD, Bifurcation, detect, floquet
+from .threads import single_threaded_blas
 
 UP, DOWN = 0, 1  # sweep branch indices
 
@@ -69,7 +70,16 @@ def frequency_response(
     on_point: Callable[[PointRecord], None] | None = None,
 ) -> FrequencyResponse:  # fmt: skip
     """Trace the response. ``start`` (scaled unknowns, e.g. from ``from_time_signal``) at
-    ``start_omega`` hops onto a given branch; by default the static state at omega_min."""
+    ``start_omega`` hops onto a given branch; by default the static state at omega_min.
+    Dense linear algebra runs single-threaded (see ``threads``)."""
+    with single_threaded_blas():
+        return _frequency_response(problem, options, start, start_omega, on_point)
+
+
+def _frequency_response(
+    problem: GearHarmonicBalance, options: ResponseOptions, start: np.ndarray | None,
+    start_omega: float | None, on_point: Callable[[PointRecord], None] | None,
+) -> FrequencyResponse:  # fmt: skip
     x0 = _default_start(problem, options) if start is None else np.asarray(start, dtype=float)
     lam0 = options.omega_min if start_omega is None else float(start_omega)
     records: list[PointRecord] = []

@@ -43,10 +43,13 @@ class Floquet:
 def floquet(h: HillMatrices) -> Floquet:
     """Floquet exponents and multipliers from the Hill matrices (first-order companion form)."""
     n = h.jacobian.shape[0]
-    minv_j = np.linalg.solve(h.mass, h.jacobian)
-    minv_d = np.linalg.solve(h.mass, h.damping)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_j, -minv_d]])
-    lam = scipy.linalg.eigvals(a)
+    # eigenvalues only (no eigenvectors): this solve dominates the cost of a stable/unstable label
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -h.jacobian
+    a[n:, n:] = -h.damping
+    a[n:] = np.linalg.solve(h.mass, a[n:])
+    lam = scipy.linalg.eigvals(a, overwrite_a=True, check_finite=False)
     keep = np.argsort(np.abs(lam.imag), kind="stable")[: 2 * h.n_coordinates]
     exps = lam[keep]
     mult = np.exp(exps * (2 * np.pi / h.frequency))
