@@ -404,3 +404,85 @@ def run_fmpy(ssp: str | Path, setup: DrivetrainSetup) -> Records:
 
 
 MASTERS = {"libcosim": run_libcosim, "ecos": run_ecos, "fmpy": run_fmpy}
+
+
+# --- power balance ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class EnergyBalance:
+    """Energies over a run, J. engine_work: the engine torque's work (the input).
+    road_work: work against the road load. kinetic: change of kinetic energy (engine, vehicle,
+    gear set as a rigid body). shaft_potential: change of the shafts' elastic energy.
+    shaft_dissipation: the shaft dampers, c (w_end - w_member)^2 integrated. mesh_dissipation:
+    the mesh dampers, c_k (d delta_k / dt)^2 integrated (rates by differencing the sampled
+    deflections). residual: engine_work minus all of the above; what is left is the coupling
+    (sample-and-hold) error, the gear's vibration energy and the sampling error of the two
+    dissipation integrals. relative_residual: residual / engine_work."""
+
+    engine_work: float
+    road_work: float
+    kinetic: float
+    shaft_potential: float
+    shaft_dissipation: float
+    mesh_dissipation: float
+    residual: float
+    relative_residual: float
+
+
+def energy_balance(records: Records, setup: DrivetrainSetup) -> EnergyBalance:
+    from gearset import assemble
+
+    r, t = records, records["time"]
+    kin = kinematics(setup)
+    k_in, k_out = setup.input_shaft_stiffness, setup.output_shaft_stiffness
+    c_in, c_out = setup.input_shaft_damping, setup.output_shaft_damping
+    # the run starts at rest with relaxed shafts (the gear FMU's start state), so every
+    # stored energy starts at zero and the first recorded sample is after one step
+    kinetic = (
+        r["engine.kinetic_energy"]
+        + r["vehicle.kinetic_energy"]
+        + 0.5 * kin.gear_inertia * r["gear.s1.w"] ** 2
+    )
+    potential = r["gear.input_flange.shaft_torque"] ** 2 / (2 * k_in) + r[
+        "gear.output_flange.shaft_torque"
+    ] ** 2 / (2 * k_out)
+    t0 = np.concatenate([[0.0], t])
+
+    def integral(values: np.ndarray) -> float:
+        return float(np.trapezoid(np.concatenate([[0.0], values]), t0))
+
+    shaft = integral(
+        c_in * (r["engine.w"] - r["gear.s1.w"]) ** 2 + c_out * (r["vehicle.w"] - r["gear.s2.w"]) ** 2
+    )
+    system = assemble(gear_design(setup).network())
+    damping = dict(zip(system.mesh_names, system.damping))
+    mesh = sum(damping[m] * integral(np.gradient(r[f"gear.{m}.delta"], t) ** 2) for m in MESHES)
+    work = float(r["engine.work"][-1])
+    road = float(r["vehicle.road_work"][-1])
+    residual = work - road - kinetic[-1] - potential[-1] - shaft - mesh
+    return EnergyBalance(work, road, float(kinetic[-1]), float(potential[-1]), shaft, float(mesh), float(residual),
+                         float(residual / work))  # fmt: skip
+
+
+def natural_frequencies(setup: DrivetrainSetup) -> np.ndarray:
+    """Undamped natural frequencies (rad/s, ascending, rigid-body mode dropped) of the linearised
+    driveline: the gear set at mean mesh stiffness, the two shafts, the engine inertia on s1's
+    shaft and the vehicle inertia on s2's."""
+    import scipy.linalg
+
+    from gearset import assemble
+
+    system = assemble(gear_design(setup).network())
+    n = system.n_dof
+    mass = np.zeros((n + 2, n + 2))
+    stiffness = np.zeros((n + 2, n + 2))
+    mass[:n, :n], stiffness[:n, :n] = system.mass, system.mean_stiffness_matrix()
+    mass[n, n], mass[n + 1, n + 1] = setup.engine_inertia, vehicle_inertia(setup)
+    for end, member, k in (
+        (n, "s1", setup.input_shaft_stiffness),
+        (n + 1, "s2", setup.output_shaft_stiffness),
+    ):
+        i = system.index(member)
+        stiffness[np.ix_([end, i], [end, i])] += k * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    eig = scipy.linalg.eigh(stiffness, mass, eigvals_only=True)
+    w = np.sqrt(np.clip(eig, 0.0, None))
+    return w[w > 1e-6 * w.max()]
