@@ -4,6 +4,7 @@ coefficients in rad, mesh deflection quantities in m; regime codes in REGIME_COD
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -66,9 +67,15 @@ class PointRecord:
         return self.stability.label if self.stability is not None else "unknown"
 
 
+@functools.cache
+def _reconstruction_basis(harmonics: int, samples: int) -> FourierBasis:
+    """Shared per (H, N): its synthesis matrix is built once, not once per point."""
+    return FourierBasis(harmonics, samples)
+
+
 def summarise(problem: GearHarmonicBalance, x: np.ndarray, omega: float) -> MeshSummary:
     """Mesh statistics of a solution, evaluated with the model's mesh_history."""
-    basis = FourierBasis(problem.harmonics, max(RECONSTRUCTION_SAMPLES, problem.basis.samples))
+    basis = _reconstruction_basis(problem.harmonics, max(RECONSTRUCTION_SAMPLES, problem.basis.samples))
     w = problem.mesh_frequency(omega)
     delta = problem.simulator.mesh_history(problem.states(problem.coefficients(x), w, basis), w)[0]
     lo, hi = delta.min(axis=0), delta.max(axis=0)
