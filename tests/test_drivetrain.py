@@ -1,0 +1,88 @@
+"""The drivetrain SSP (engine -> gear set in rolling mode -> vehicle) in libcosim, Ecos and
+fmpy's SSP runner: the masters agree, power balances, and the mesh frequency follows z (w_s1 - w_c)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness import drivetrain as dt
+
+ROOT = Path(__file__).resolve().parents[1]
+MASTERS = ("libcosim", "ecos", "fmpy")
+#: outputs that depend directly on the gear's inputs: Ecos reads them after it has already passed
+#: the new inputs on, fmpy and libcosim before, so they differ by one step's input change
+FEEDTHROUGH = ("gear.input_flange.shaft_torque", "gear.output_flange.shaft_torque")
+
+
+@pytest.fixture(scope="module")
+def ssp(tmp_path_factory) -> Path:
+    sys.path.insert(0, str(ROOT / "examples" / "drivetrain"))
+    import build
+
+    return build.build(tmp_path_factory.mktemp("drivetrain"), dt.SHORT)["ssp"]
+
+
+@pytest.fixture(scope="module")
+def runs(ssp) -> dict[str, dict[str, np.ndarray]]:
+    return {name: dt.MASTERS[name](ssp, dt.SHORT) for name in MASTERS}
+
+
+def test_masters_agree(runs):
+    """States agree to 1e-9 of each signal's range (all three step the same FMUs in the same
+    Jacobi order with the same inputs); the direct-feedthrough shaft torques to 1e-2."""
+    reference = runs["fmpy"]
+    for name in ("libcosim", "ecos"):
+        rows = runs[name]
+        assert np.array_equal(rows["time"], reference["time"])
+        for key, ref in reference.items():
+            scale = max(np.ptp(ref), np.abs(ref).max(), 1e-30)
+            diff = np.abs(rows[key] - ref).max() / scale
+            assert diff < (1e-2 if key in FEEDTHROUGH else 1e-9), (name, key, diff)
+
+
+@pytest.mark.parametrize("master", MASTERS)
+def test_power_balance(runs, master):
+    """Engine work = road work + kinetic-energy change + shaft energy + damper dissipation, to
+    0.2 % of the engine work (measured: ~6e-5; the remainder is the sample-and-hold coupling
+    error and the sampling error of the dissipation integrals)."""
+    balance = dt.energy_balance(runs[master], dt.SHORT)
+    print(master, balance)
+    assert balance.engine_work > 1000.0 and balance.road_work > 0.0
+    assert balance.shaft_dissipation > 0.0 and balance.mesh_dissipation >= 0.0
+    assert abs(balance.relative_residual) < 2e-3
+
+
+def test_mesh_frequency_follows_the_motion(runs):
+    r = runs["libcosim"]
+    check = dt.mesh_frequency_check(r, dt.kinematics(dt.SHORT).z_s1)
+    assert check["max_relative_difference"] < 1e-9
+    # and the motion is the kinematic one: s2 follows s1 through the ratio (within shaft wind-up)
+    late = r["time"] > 0.15
+    ratio = r["gear.s2.w"][late] / r["gear.s1.w"][late]
+    assert np.median(ratio) == pytest.approx(dt.kinematics().ratio, rel=0.02)
+
+
+@pytest.mark.slow
+def test_run_up_crosses_the_resonances_where_predicted(tmp_path):
+    """The full run-up (about 1.5 min in libcosim): the mesh-order track of the mesh force peaks
+    where the mesh order meets the first in-phase gear mode, within 2 %."""
+    from harness.drivetrain_cli import analyse
+
+    sys.path.insert(0, str(ROOT / "examples" / "drivetrain"))
+    import build
+
+    paths = build.build(tmp_path / "fmus", dt.RUN_UP)
+    records = dt.run_libcosim(paths["ssp"], dt.RUN_UP)
+    summary = analyse(records, dt.RUN_UP, tmp_path / "out")
+    kin = dt.kinematics()
+    wn = dt.natural_frequencies(dt.RUN_UP)
+    first_gear_mode = wn[wn > 5000][0]
+    assert summary["peak_speeds_rad_s"]["gear.s1a[1].force mesh"] == pytest.approx(
+        first_gear_mode / kin.mesh_order, rel=0.02
+    )
+    assert abs(summary["energy_balance"]["relative_residual"]) < 2e-3
+    assert (tmp_path / "out" / "campbell.png").stat().st_size > 10_000
