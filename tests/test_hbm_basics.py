@@ -144,3 +144,32 @@ def test_non_convergence_is_reported_per_point():
     pts = sweep(problem, problem.static_guess(), [0.6, 0.7], NewtonOptions(max_iterations=1))
     assert [p.converged for p in pts] == [False, False]
     assert all(p.status == "max_iterations" and "no convergence" in p.message for p in pts)
+
+
+def test_more_invalid_options_raise_clear_errors():
+    with pytest.raises(ValueError, match="empty"):
+        ResponseOptions(omega_min=1.5, omega_max=0.5)  # inverted
+    with pytest.raises(ValueError, match="positive"):
+        ResponseOptions(omega_min=-0.1, omega_max=0.5)
+    with pytest.raises(ValueError, match="2H \\+ 1"):
+        HarmonicOptions(harmonics=3, samples=6)  # N = 2H is one short
+    HarmonicOptions(harmonics=3, samples=7)  # N = 2H + 1 is the smallest allowed
+    with pytest.raises(ValueError, match="exactly one harmonic"):
+        HarmonicOptions(method="df", harmonics=3)
+    with pytest.raises(ValueError, match="target_angle"):
+        ContinuationOptions(target_angle=0.0)
+
+
+def test_a_branch_that_cannot_continue_ends_with_an_explicit_status():
+    """A corrector allowed a single iteration fails at every step size: the branch must end
+    with status 'min_step' and its message, and the failed point is never yielded."""
+    from harness.hbm.continuation import MIN_STEP, Arclength
+
+    design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.1)
+    problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=3))
+    opts = ContinuationOptions(step=0.02, min_step=0.005, newton=NewtonOptions(max_iterations=1))
+    cont = Arclength(problem, problem.static_guess(), 0.6, (0.6, 0.9), opts)
+    points = list(cont)
+    assert len(points) == 1 and points[0].converged  # only the corrected start point
+    assert cont.status == MIN_STEP
+    assert "minimum step" in cont.message and "0.6" in cont.message
