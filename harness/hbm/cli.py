@@ -21,7 +21,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--mode", default="continuation", help="continuation or sweep")
     g.add_argument("--sweep-step", type=float, default=0.01, help="Omega increment in sweep mode")
     g.add_argument("--step", type=float, default=0.02, help="initial arclength step (continuation)")
-    g.add_argument("--max-step", type=float, default=0.05, help="largest arclength step (continuation)")
+    g.add_argument("--max-step", type=float, default=20.0, help="largest arclength step (continuation)")
+    g.add_argument("--target-angle", type=float, default=0.12,
+                   help="tangent turn per step (rad) the step control aims at (continuation)")  # fmt: skip
+    g.add_argument("--max-omega-step", type=float, default=0.02, help="largest Omega change per step")
     g.add_argument("--max-points", type=int, default=5000, help="stop a branch after this many points")
     g.add_argument("--no-stability", action="store_true", help="skip Hill's method")
     g.add_argument("--out", default="results/hbm", help="output folder")
@@ -52,6 +55,7 @@ def run(args: argparse.Namespace, design) -> int:
         newton = NewtonOptions(method=args.corrector)
         cont = ContinuationOptions(
             step=args.step, max_step=args.max_step, max_points=args.max_points,
+            target_angle=args.target_angle, max_parameter_step=args.max_omega_step,
             newton=dataclasses.replace(newton, max_iterations=12),
         )  # fmt: skip
         response = ResponseOptions(
