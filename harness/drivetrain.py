@@ -219,7 +219,7 @@ CONNECTIONS = (
 MESHES = tuple(f"{kind}[{n}]" for n in (1, 2, 3) for kind in ("s1a", "s2b", "rb", "ab"))
 #: outputs recorded (declared as SSD connectors so that every master, fmpy's included, sees them)
 RECORDED = {
-    "engine": ("phi", "w", "torque", "torque_mean", "speed_reference", "work", "shaft_work", "kinetic_energy"),
+    "engine": ("phi", "w", "torque", "torque_mean", "speed_reference", "work", "shaft_work", "kinetic_energy"),  # noqa: E501
     "gear": ("s1.w", "s2.w", "c.w", "mesh_rate", "mesh_phase", "input_flange.shaft_torque",
              "output_flange.shaft_torque", *(f"{m}.force" for m in MESHES), *(f"{m}.delta" for m in MESHES)),
     "vehicle": ("phi", "w", "vehicle_speed", "road_torque", "road_work", "shaft_work", "kinetic_energy"),
@@ -253,7 +253,7 @@ def system_structure(setup: DrivetrainSetup) -> str:
             f"<ssv:Parameter name={quoteattr(k)}>{_ssv(v)}</ssv:Parameter>" for k, v in params[comp].items()
         ]
         blocks.append(
-            f'<ssd:Component name="{comp}" type="application/x-fmu-sharedlibrary" source="resources/{source}.fmu">\n'
+            f'<ssd:Component name="{comp}" type="application/x-fmu-sharedlibrary" source="resources/{source}.fmu">\n'  # noqa: E501
             "<ssd:Connectors>\n" + "\n".join(connectors) + "\n</ssd:Connectors>\n"
             "<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>\n"
             f'<ssv:ParameterSet version="1.0" name="{PARAMETER_SET}"><ssv:Parameters>\n'
@@ -269,7 +269,7 @@ def system_structure(setup: DrivetrainSetup) -> str:
         '<?xml version="1.0" encoding="UTF-8"?>\n'
         '<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
         'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
-        'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="Drivetrain">\n'
+        'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="Drivetrain">\n'  # noqa: E501
         '<ssd:System name="Drivetrain">\n<ssd:Elements>\n' + "\n".join(blocks) + "\n</ssd:Elements>\n"
         "<ssd:Connections>\n" + "\n".join(connections) + "\n</ssd:Connections>\n</ssd:System>\n"
         f'<ssd:DefaultExperiment startTime="0.0" stopTime="{setup.stop_time!r}"/>\n'
@@ -459,7 +459,7 @@ def energy_balance(records: Records, setup: DrivetrainSetup) -> EnergyBalance:
     work = float(r["engine.work"][-1])
     road = float(r["vehicle.road_work"][-1])
     residual = work - road - kinetic[-1] - potential[-1] - shaft - mesh
-    return EnergyBalance(work, road, float(kinetic[-1]), float(potential[-1]), shaft, float(mesh), float(residual),
+    return EnergyBalance(work, road, float(kinetic[-1]), float(potential[-1]), shaft, float(mesh), float(residual),  # noqa: E501
                          float(residual / work))  # fmt: skip
 
 

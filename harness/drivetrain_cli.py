@@ -42,7 +42,7 @@ def analyse(records: dict[str, np.ndarray], setup: Any, out: Path) -> dict[str, 
     png = plot_campbell(out / "campbell.png", list(wfs.items()), orders, wn, min(0.8 * nyquist, 8000.0))
     tracks: dict[str, np.ndarray] = {"speed_rad_s": next(iter(wfs.values())).speeds}
     peaks: dict[str, Any] = {}
-    for (label, wf), key in zip(wfs.items(), signals.values()):
+    for (_label, wf), key in zip(wfs.items(), signals.values()):
         for name, k in orders.items():
             track = order_track(wf, k)
             tracks[f"{key} order {k:.6g}"] = track

@@ -3,6 +3,7 @@ fmpy's SSP runner: the masters agree, power balances, and the mesh frequency fol
 
 from __future__ import annotations
 
+import subprocess
 import sys
 from pathlib import Path
 
@@ -26,9 +27,26 @@ def ssp(tmp_path_factory) -> Path:
     return build.build(tmp_path_factory.mktemp("drivetrain"), dt.SHORT)["ssp"]
 
 
+RUNNER = """
+import sys, numpy as np
+from harness import drivetrain as dt
+r = dt.MASTERS[sys.argv[1]](sys.argv[2], dt.SHORT)
+np.savez(sys.argv[3], **r)
+"""
+
+
 @pytest.fixture(scope="module")
-def runs(ssp) -> dict[str, dict[str, np.ndarray]]:
-    return {name: dt.MASTERS[name](ssp, dt.SHORT) for name in MASTERS}
+def runs(ssp, tmp_path_factory) -> dict[str, dict[str, np.ndarray]]:
+    # each master in its own process: loading and unloading the pythonfmu binaries in-process
+    # leaves the host unable to instantiate that FMU again (later tests would fail)
+    out = {}
+    folder = tmp_path_factory.mktemp("runs")
+    for name in MASTERS:
+        target = folder / f"{name}.npz"
+        subprocess.run([sys.executable, "-c", RUNNER, name, str(ssp), str(target)], check=True, cwd=ROOT)
+        with np.load(target) as data:
+            out[name] = {k: data[k] for k in data.files}
+    return out
 
 
 def test_masters_agree(runs):
@@ -76,7 +94,13 @@ def test_run_up_crosses_the_resonances_where_predicted(tmp_path):
     import build
 
     paths = build.build(tmp_path / "fmus", dt.RUN_UP)
-    records = dt.run_libcosim(paths["ssp"], dt.RUN_UP)
+    target = tmp_path / "run_up.npz"
+    runner = RUNNER.replace("dt.SHORT", "dt.RUN_UP")
+    subprocess.run(
+        [sys.executable, "-c", runner, "libcosim", str(paths["ssp"]), str(target)], check=True, cwd=ROOT
+    )
+    with np.load(target) as data:
+        records = {k: data[k] for k in data.files}
     summary = analyse(records, dt.RUN_UP, tmp_path / "out")
     kin = dt.kinematics()
     wn = dt.natural_frequencies(dt.RUN_UP)

@@ -9,7 +9,12 @@ from harness import drivetrain as dt
 
 from .fmu_fixtures import built_fmu, extracted  # noqa: F401
 
-STUDY = {"mesh.backlash": 5e-5, "mesh.te_amplitude": 5e-6, "mesh.stiffness_ratio": 0.25, "mesh.damping_ratio": 0.05}
+STUDY = {
+    "mesh.backlash": 5e-5,
+    "mesh.te_amplitude": 5e-6,
+    "mesh.stiffness_ratio": 0.25,
+    "mesh.damping_ratio": 0.05,
+}
 
 
 def test_rolling_at_constant_speed_matches_prescribed(extracted):  # noqa: F811

@@ -77,11 +77,11 @@ class DrivetrainEngine(Fmi2Slave):
             ("solver.max_step", "max_step", f, "largest internal RK4 step"),
         ]
         for name, attr, variability, text in params:
-            self.register_variable(Real(name, causality=par, variability=variability, start=getattr(self, attr),
+            self.register_variable(Real(name, causality=par, variability=variability, start=getattr(self, attr),  # noqa: E501
                                         description=text, getter=lambda a=attr: getattr(self, a),
                                         setter=lambda v, a=attr: self._set_parameter(a, v)))  # fmt: skip
         self.register_variable(Real("shaft_torque", causality=inp, variability=c, start=0.0,
-                                    description="torque the shaft applies to the driven side; the engine feels -shaft_torque",
+                                    description="torque the shaft applies to the driven side; the engine feels -shaft_torque",  # noqa: E501
                                     getter=lambda: self.shaft_torque,
                                     setter=lambda v: setattr(self, "shaft_torque", float(v))))  # fmt: skip
         outputs = [
@@ -100,7 +100,7 @@ class DrivetrainEngine(Fmi2Slave):
                                         description=text, getter=getter))  # fmt: skip
         self.register_variable(Integer("torque_limited", causality=out, variability=Fmi2Variability.discrete,
                                        initial=Fmi2Initial.calculated, getter=lambda: self.status,
-                                       description="1 if the mean torque sat at a limit during the last step"))  # fmt: skip
+                                       description="1 if the mean torque sat at a limit during the last step"))  # fmt: skip  # noqa: E501
         self.time_now = 0.0
 
     # --- model ---------------------------------------------------------------------------------
