@@ -49,9 +49,10 @@ class RavigneauxGearset(Fmi2Slave):
         self._model = None
         self._readers = {}
         self._problems = []
+        self._explicit = set()  # inputs and parameters the master has set
         self._dirty = False
         self._hash = gs.report.model_hash()
-        self.guid = gs.report.model_uuid()  # deterministic: same sources, same GUID
+        self.guid = gs.report.model_uuid(Path(__file__).read_bytes())  # same sources, same GUID
         period = 2 * 3.141592653589793 / self._iface.inputs()[0].start
         self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
         for var in self._iface.all_variables():
@@ -82,6 +83,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     def _set(self, name, value):
         self._values[name] = value
+        self._explicit.add(name)
         if self._model is None:
             return
         if name in self._iface.INPUT_ATTRIBUTES:
@@ -130,6 +132,11 @@ class RavigneauxGearset(Fmi2Slave):
         return model
 
     def _push_inputs(self):
+        # torque inputs the master never set follow the parameters' static load case
+        if "input_flange.tau" not in self._explicit:
+            self._values["input_flange.tau"] = self._model.design.input_torque
+        if "output_flange.tau" not in self._explicit:
+            self._values["output_flange.tau"] = self._model.output_torque_static
         for name, attribute in self._iface.INPUT_ATTRIBUTES.items():
             setattr(self._model, attribute, float(self._values[name]))
 
@@ -165,10 +172,12 @@ class RavigneauxGearset(Fmi2Slave):
     # --- saved state: parameters, inputs and the complete integrator state ----------------------
     def _get_fmu_state(self):
         model = None if self._model is None else self._model.get_state()
-        return {"values": dict(self._values), "model": model, "dirty": self._dirty}
+        return {"values": dict(self._values), "model": model, "dirty": self._dirty,
+                "explicit": sorted(self._explicit)}  # fmt: skip
 
     def _set_fmu_state(self, state):
         self._values = dict(state["values"])
+        self._explicit = set(state.get("explicit", ()))
         if state["model"] is None:
             self._model, self._readers = None, {}
             return

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import ctypes
 import gc
-import hashlib
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -45,18 +44,22 @@ class ExtractedFmu:
         self.description = read_model_description(str(self.fmu))
         if unzip_dir is None:
             self.unzip_dir = Path(extract(str(self.fmu)))
+            self.root = self.unzip_dir
             self._owned = True
         else:
-            # a stable folder keeps numba's compiled-kernel cache between processes; re-extract
-            # whenever the FMU file differs from the one unpacked there
-            self.unzip_dir = Path(unzip_dir).resolve()
-            marker = self.unzip_dir / ".extracted-from"
-            digest = hashlib.sha256(self.fmu.read_bytes()).hexdigest()
-            if not marker.exists() or marker.read_text() != digest:
-                shutil.rmtree(self.unzip_dir, ignore_errors=True)
-                self.unzip_dir.mkdir(parents=True)
-                extract(str(self.fmu), str(self.unzip_dir))
-                marker.write_text(digest)
+            # a stable folder keeps numba's compiled-kernel cache between processes. One
+            # sub-folder per GUID (derived from the model hash): another build of the same
+            # sources reuses it, a different one never overwrites a folder another process uses
+            self.root = Path(unzip_dir).resolve()
+            self.unzip_dir = self.root / self.description.guid
+            if not (self.unzip_dir / "modelDescription.xml").exists():
+                self.unzip_dir.parent.mkdir(parents=True, exist_ok=True)
+                staging = Path(tempfile.mkdtemp(prefix=".extract-", dir=self.unzip_dir.parent))
+                extract(str(self.fmu), str(staging))
+                try:
+                    staging.rename(self.unzip_dir)
+                except OSError:  # another process got there first: use its copy
+                    shutil.rmtree(staging, ignore_errors=True)
             self._owned = False
         self.variables = {v.name: v for v in self.description.modelVariables}
 

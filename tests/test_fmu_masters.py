@@ -17,7 +17,7 @@ SCENARIO = Scenario(
 
 
 def test_fmpy_libcosim_and_ecos_agree(built_fmu, extracted):  # noqa: F811
-    reference = run_fmpy(built_fmu, SCENARIO, extracted.unzip_dir)
+    reference = run_fmpy(built_fmu, SCENARIO, extracted.root)
     assert np.ptp(reference[:, 1]) > 1e-4  # the scenario rattles through the 100 um backlash
     for name, run in (("libcosim", run_libcosim), ("ecos", run_ecos)):
         rows = run(built_fmu, SCENARIO)

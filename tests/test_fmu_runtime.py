@@ -79,7 +79,7 @@ def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):  # no
         impostor.__file__ = "/nowhere/gearset/__init__.py"
         sys.modules["gearset"] = impostor
         from harness.fmu_runner import ExtractedFmu
-        fmu = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.unzip_dir)!r})
+        fmu = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.root)!r})
         inst = fmu.instance()
         inst.initialize({{}})
         inst.step(1e-5)
@@ -267,3 +267,16 @@ def test_motion_driven_input_flange_carries_the_static_torque(extracted):  # noq
     assert last[:, 2].mean() == pytest.approx(100.0, rel=1e-3)
     # Willis, ring fixed: w_c = w_s1 / (1 - z_r / z_s1)
     assert last[:, 3].mean() == pytest.approx(100.0 / (1 - 75 / 18), rel=1e-3)
+
+
+def test_torque_inputs_default_to_the_parameters_load_case(extracted):  # noqa: F811
+    inst = extracted.instance()
+    inst.initialize({"load.input_torque": 300.0})
+    tau_in, tau_out, static_out = inst.get(["input_flange.shaft_torque", "output_flange.shaft_torque",
+                                            "load.output_torque"])  # fmt: skip
+    assert tau_in == 300.0 and tau_out == pytest.approx(2 * 178.125) and static_out == pytest.approx(tau_out)
+    inst.free()
+    inst = extracted.instance()
+    inst.initialize({"load.input_torque": 300.0, "input_flange.tau": 10.0})  # an explicit input wins
+    assert inst.get(["input_flange.shaft_torque"])[0] == 10.0
+    inst.free()

@@ -65,8 +65,10 @@ def describe(design: MeshStudy) -> dict[str, Any]:
     return {**design_to_dict(design), "derived": derived}
 
 
-def model_uuid() -> str:
-    """A GUID derived from the model hash: building twice from the same sources gives the same."""
+def model_uuid(extra: bytes = b"") -> str:
+    """A GUID derived from the model hash (and ``extra``, e.g. the slave's source): building
+    twice from the same sources gives the same, any source change gives another."""
     import uuid
 
-    return str(uuid.uuid5(uuid.NAMESPACE_URL, "ravigneaux-fmu:" + model_hash()))
+    extra_hash = hashlib.sha256(extra).hexdigest()
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu:{model_hash()}:{extra_hash}"))
