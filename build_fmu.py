@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import html
 import shutil
+import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -139,9 +140,35 @@ def _rewrite_member(fmu: Path, member: str, text: str) -> None:
     temp.replace(fmu)
 
 
+_BUILDER = """
+import sys
+from pathlib import Path
+from pythonfmu.builder import FmuBuilder
+slave, tmp, docs = sys.argv[1:4]
+built = FmuBuilder.build_FMU(
+    slave, dest=Path(tmp) / "out", project_files=[Path(tmp) / "gearset", Path(tmp) / "requirements.txt"],
+    documentation_folder=docs, needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
+    canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+)
+print(built)
+"""
+
+
+def _run_pythonfmu_builder(tmp: Path, docs: Path) -> Path:
+    """Run pythonfmu's builder in a fresh interpreter: a process that has run a pythonfmu FMU has
+    that FMU's bundled pythonfmu (which has no binaries) first on sys.path, and building with it
+    silently produces an FMU without binaries."""
+    result = subprocess.run(
+        [sys.executable, "-c", _BUILDER, str(SLAVE), str(tmp), str(docs)],
+        capture_output=True, text=True, cwd=str(HERE),
+    )  # fmt: skip
+    if result.returncode != 0:
+        raise SystemExit(f"pythonfmu build failed:\n{result.stderr}")
+    return Path(result.stdout.strip().splitlines()[-1])
+
+
 def build(out: Path = DEFAULT_OUT) -> Path:
     from fmpy.validation import validate_fmu
-    from pythonfmu.builder import FmuBuilder
 
     iface, report = _interface()
     out = Path(out)
@@ -152,17 +179,15 @@ def build(out: Path = DEFAULT_OUT) -> Path:
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text(documentation_html(iface, report))
-        built = FmuBuilder.build_FMU(
-            SLAVE, dest=tmp / "out", project_files=[tmp / "gearset", tmp / "requirements.txt"],
-            documentation_folder=docs, needsExecutionTool=True,
-            canHandleVariableCommunicationStepSize=True, canGetAndSetFMUstate=True,
-            canSerializeFMUstate=True,
-        )  # fmt: skip
+        built = _run_pythonfmu_builder(tmp, docs)
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
         _rewrite_member(built, "modelDescription.xml", complete_model_description(xml_text, iface))
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built, out)
+    with zipfile.ZipFile(out) as z:
+        if not any(n.startswith("binaries/linux64/") and n.endswith(".so") for n in z.namelist()):
+            raise SystemExit(f"{out} has no linux64 binary: pythonfmu's builder did not bundle it")
     problems = validate_fmu(str(out))
     if problems:
         raise SystemExit("fmpy validate found problems:\n" + "\n".join(f"  - {p}" for p in problems))

@@ -18,10 +18,14 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 _KINDS = {"Real": Real, "Integer": Integer, "String": String}
 
 
-def _load_bundled_model():
-    """Import resources/gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's)."""
+def _load_bundled_model(resources=None):
+    """Import resources/gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's).
+
+    ``resources`` is this instance's resources folder: pythonfmu keeps the first import of this
+    slave module, whose own folder may be another (by now deleted) extraction of the FMU."""
     name = "ravigneaux_fmu_gearset"
-    package = Path(__file__).resolve().parent / "gearset"
+    here = Path(resources) if resources and Path(resources, "gearset").is_dir() else Path(__file__).parent
+    package = here.resolve() / "gearset"
     loaded = sys.modules.get(name)
     if loaded is not None and Path(loaded.__file__).resolve().parent == package:
         return loaded
@@ -42,7 +46,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        gs = _load_bundled_model()
+        gs = _load_bundled_model(self.resources)
         self._gs = gs
         self._iface = gs.fmu_interface
         self._values = {}
@@ -52,7 +56,9 @@ class RavigneauxGearset(Fmi2Slave):
         self._explicit = set()  # inputs and parameters the master has set
         self._dirty = False
         self._hash = gs.report.model_hash()
-        self.guid = gs.report.model_uuid(Path(__file__).read_bytes())  # same sources, same GUID
+        slave_source = Path(gs.__file__).parent.parent / "RavigneauxGearset.py"
+        extra = slave_source.read_bytes() if slave_source.exists() else Path(__file__).read_bytes()
+        self.guid = gs.report.model_uuid(extra)  # same sources, same GUID
         period = 2 * 3.141592653589793 / self._iface.inputs()[0].start
         self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
         for var in self._iface.all_variables():

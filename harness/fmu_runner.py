@@ -52,7 +52,14 @@ class ExtractedFmu:
             # sources reuses it, a different one never overwrites a folder another process uses
             self.root = Path(unzip_dir).resolve()
             self.unzip_dir = self.root / self.description.guid
-            if not (self.unzip_dir / "modelDescription.xml").exists():
+            library = (
+                self.unzip_dir
+                / "binaries"
+                / "linux64"
+                / f"{self.description.coSimulation.modelIdentifier}.so"
+            )
+            if not ((self.unzip_dir / "modelDescription.xml").exists() and library.exists()):
+                shutil.rmtree(self.unzip_dir, ignore_errors=True)  # incomplete: start over
                 self.unzip_dir.parent.mkdir(parents=True, exist_ok=True)
                 staging = Path(tempfile.mkdtemp(prefix=".extract-", dir=self.unzip_dir.parent))
                 extract(str(self.fmu), str(staging))

@@ -96,3 +96,31 @@ def run_ecos(fmu: str | Path, scenario: Scenario) -> np.ndarray:
             rows[i, 1:] = [sim.get_real(f"gear::{n}") for n in scenario.outputs]
         sim.terminate()
     return rows
+
+
+RUNNERS = {"fmpy": run_fmpy, "libcosim": run_libcosim, "ecos": run_ecos}
+
+_CHILD = """
+import json, sys, numpy as np
+from harness.masters import RUNNERS, Scenario
+spec = json.loads(sys.argv[1])
+rows = RUNNERS[spec["master"]](spec["fmu"], Scenario(spec["step_ns"], spec["steps"], tuple(spec["outputs"]),
+                                                     spec["start_values"]))
+np.save(spec["target"], rows)
+"""
+
+
+def run_isolated(master: str, fmu: str | Path, scenario: Scenario, workdir: str | Path) -> np.ndarray:
+    """Run one master in a child process. Each master loads its own copy of the pythonfmu
+    binary; mixing them in one process, with loads and unloads, can crash it."""
+    import json
+    import subprocess
+    import sys
+
+    target = Path(workdir) / f"{master}.npy"
+    spec = {"master": master, "fmu": str(Path(fmu).resolve()), "step_ns": scenario.step_ns,
+            "steps": scenario.steps, "outputs": list(scenario.outputs),
+            "start_values": dict(scenario.start_values), "target": str(target)}  # fmt: skip
+    subprocess.run([sys.executable, "-c", _CHILD, json.dumps(spec)], check=True, capture_output=True,
+                   text=True)  # fmt: skip
+    return np.load(target)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.masters import Scenario, run_ecos, run_fmpy, run_libcosim
+from harness.masters import Scenario, run_isolated
 
-from .fmu_fixtures import RATTLING, built_fmu, extracted, relative_difference  # noqa: F401
+from .fmu_fixtures import RATTLING, built_fmu, relative_difference  # noqa: F401
 
 SCENARIO = Scenario(
     step_ns=10_000,  # 1e-5 s, about 1/33 of a mesh period; libcosim needs whole nanoseconds
@@ -16,11 +16,13 @@ SCENARIO = Scenario(
 )
 
 
-def test_fmpy_libcosim_and_ecos_agree(built_fmu, extracted):  # noqa: F811
-    reference = run_fmpy(built_fmu, SCENARIO, extracted.root)
+def test_fmpy_libcosim_and_ecos_agree(built_fmu, tmp_path):  # noqa: F811
+    # each master in its own process (they load separate copies of the pythonfmu binary)
+    results = {m: run_isolated(m, built_fmu, SCENARIO, tmp_path) for m in ("fmpy", "libcosim", "ecos")}
+    reference = results["fmpy"]
     assert np.ptp(reference[:, 1]) > 1e-4  # the scenario rattles through the 100 um backlash
-    for name, run in (("libcosim", run_libcosim), ("ecos", run_ecos)):
-        rows = run(built_fmu, SCENARIO)
+    for name in ("libcosim", "ecos"):
+        rows = results[name]
         assert np.array_equal(rows[:, 0], reference[:, 0]), name
         difference = relative_difference(rows[:, 1:], reference[:, 1:])
         print(f"{name} vs fmpy: max relative difference {difference:.2e}")

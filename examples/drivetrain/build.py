@@ -93,13 +93,21 @@ def _rewrite_member(fmu: Path, member: str, text: str) -> None:
 
 def build_slave(name: str, out_dir: Path) -> Path:
     """One pythonfmu slave of this folder as a validated FMU in ``out_dir``."""
+    import subprocess
+    import sys
+
     from fmpy.validation import validate_fmu
-    from pythonfmu.builder import FmuBuilder
 
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
-        built = Path(FmuBuilder.build_FMU(HERE / f"{name}.py", dest=tmp, needsExecutionTool=True,
-                                          canHandleVariableCommunicationStepSize=True))  # fmt: skip
+        # a fresh interpreter: after running a pythonfmu FMU in-process, the FMU's bundled
+        # pythonfmu (without binaries) shadows the installed one and builds FMUs without binaries
+        code = ("import sys; from pythonfmu.builder import FmuBuilder; print(FmuBuilder.build_FMU("
+                "sys.argv[1], dest=sys.argv[2], needsExecutionTool=True, "
+                "canHandleVariableCommunicationStepSize=True))")  # fmt: skip
+        result = subprocess.run([sys.executable, "-c", code, str(HERE / f"{name}.py"), tmp],
+                                capture_output=True, text=True, check=True)  # fmt: skip
+        built = Path(result.stdout.strip().splitlines()[-1])
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
         _rewrite_member(

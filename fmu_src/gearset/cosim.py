@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import scipy.linalg
 
 from .assembly import GearSystem, assemble
 from .errors import ParameterError, SimulationError
@@ -148,9 +149,10 @@ class CoSimModel:
         n = self.system.n_dof
         self.y = self.sim.static_state()
         speed = self.config.initial_input_speed
-        rigid = self.system.rigid_modes
-        if speed and rigid.shape[1] == 1 and self._in is not None and abs(rigid[self._in, 0]) > 1e-12:
-            self.y[n : 2 * n] = rigid[:, 0] * (speed / rigid[self._in, 0])
+        # the kinematic (gear-mesh) mode, whether or not shafts tie the flanges to a base
+        kinematic = scipy.linalg.null_space(self.system.mesh_matrix)
+        if speed and kinematic.shape[1] == 1 and self._in is not None and abs(kinematic[self._in, 0]) > 1e-12:
+            self.y[n : 2 * n] = kinematic[:, 0] * (speed / kinematic[self._in, 0])
         self.time = self.t_grid = self.t_anchor = float(start_time)
         self.input_time = self.time
         self.grid_frequency = math.nan
@@ -169,6 +171,10 @@ class CoSimModel:
             return h_nat
         period = 2 * math.pi / self.mesh_frequency
         return period / max(policy.steps_per_mesh_period, math.ceil(period / h_nat - 1e-12))
+
+    def _omega(self) -> float:
+        """The prescribed mesh frequency; in rolling mode the phase follows the motion alone."""
+        return 0.0 if self.network.excitation == "rolling" else float(self.mesh_frequency)
 
     def _inputs_to_kernel(self, t_start: float) -> tuple[np.ndarray, np.ndarray]:
         """Torque inputs into the kernel's torque vector; base angle (at ``t_start``) and speed."""
@@ -228,7 +234,7 @@ class CoSimModel:
         y = self.y.copy()
         y_out_before = self._y_out.copy()
         status, bad_step = self._advance(
-            y, self.t_grid, self.h, k_target - k_now, remainder, float(self.mesh_frequency), qb, vb,
+            y, self.t_grid, self.h, k_target - k_now, remainder, self._omega(), qb, vb,
             self.sim.args, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
         )  # fmt: skip
         if status != STATUS_OK:
@@ -245,7 +251,7 @@ class CoSimModel:
         qb, vb = self._inputs_to_kernel(self.time)
         y = np.array(state, dtype=np.float64)
         self._advance(
-            y, self.time, self.h or 1.0, 0, 0.0, float(self.mesh_frequency), qb, vb, self.sim.args,
+            y, self.time, self.h or 1.0, 0, 0.0, self._omega(), qb, vb, self.sim.args,
             self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
         )  # fmt: skip
 
