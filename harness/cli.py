@@ -45,9 +45,20 @@ def cmd_params(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
-    json.dump(run_benchmarks(periods=args.periods, fmu=not args.no_fmu), sys.stdout, indent=2)
+    report = run_benchmarks(periods=args.periods, fmu=not args.no_fmu)
+    if not args.no_hbm:
+        from .bench_hbm import run_hbm_benchmark
+
+        report["hbm"] = run_hbm_benchmark()
+    json.dump(report, sys.stdout, indent=2)
     print()
     return 0
+
+
+def cmd_drivetrain(args: argparse.Namespace) -> int:
+    from .drivetrain_cli import run
+
+    return run(args)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -207,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="benchmark the kernel against scipy's solve_ivp")
     p.add_argument("--periods", type=int, default=100, help="mesh periods to integrate")
     p.add_argument("--no-fmu", action="store_true", help="skip the FMU benchmark")
+    p.add_argument("--no-hbm", action="store_true", help="skip the HBM benchmark (about 2 minutes)")
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
@@ -235,6 +247,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_design_options(p)
     _add_hbm_options(p)
     p.set_defaults(func=cmd_hbm)
+    p = sub.add_parser("drivetrain", help="engine - gear set - vehicle run-up (SSP) and its order analysis")
+    from .drivetrain_cli import add_arguments as add_drivetrain_arguments
+
+    add_drivetrain_arguments(p)
+    p.set_defaults(func=cmd_drivetrain)
     return parser
 
 
