@@ -201,6 +201,36 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_figures(args: argparse.Namespace) -> int:
+    from .figures import FigureOptions, run_figures
+
+    figures = tuple(args.figure or FigureOptions.figures)
+    options = FigureOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
+                            hbm_budget_s=args.hbm_budget, figures=figures)  # fmt: skip
+    with _client(args) as client:
+        result = run_figures(_design(args), options, args.out, client)
+    for case in result["figures"].get("fig8", []):
+        print(f"Fig. 8 b = {case['b']:g}, Omega = {case['omega']:g}: {case['regime']}, {case['label']}")
+    made = ", ".join(result["figures"])
+    print(f"wrote {result['out']}/ ({made}); total wall time {result['elapsed_s']:.1f} s")
+    return 0
+
+
+def _add_figures_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("figures")
+    g.add_argument("--omega-min", type=float, default=0.05, help="dimensionless Omega_min of the sweeps")
+    g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
+    g.add_argument("--omega-step", type=float, default=0.025, help="Omega step (main job: 0.02)")
+    g.add_argument("--hbm-budget", type=float, default=20.0, help="wall-time budget per HBM continuation, s")
+    g.add_argument("--figure", action="append", choices=("fig4", "fig5", "fig6", "fig7", "fig8"),
+                   help="make only this figure (repeatable; default all)")  # fmt: skip
+    g.add_argument("--out", default="results/figures", help="output folder")
+    g = p.add_argument_group("parallel work")
+    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
+    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+
+
 def _add_compare_hbm_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("harmonic-balance reference")
     g.add_argument("--hbm-method", default="df", help="df (paper's describing functions) or aft")
@@ -243,6 +273,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep_options(p, "results/compare")
     _add_compare_hbm_options(p)
     p.set_defaults(func=cmd_compare)  # the reference preset carries b=2, C_k=0.25, e_m=0.4, e_a=2
+    p = sub.add_parser("figures", help="the paper's Figs. 4-8 for the reference set: FMU sweeps and HBM")
+    _add_design_options(p)
+    _add_figures_options(p)
+    p.set_defaults(func=cmd_figures)
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     _add_design_options(p)
     _add_hbm_options(p)

@@ -1,0 +1,331 @@
+"""The paper's studies regenerated for the reference set: Figs. 4-7 (FMU up/down sweeps over the
+HBM branches) and Fig. 8 (FMU time histories and phase portraits of delta_s2b1).
+
+Every distinct design (b, C_k, e_a) is swept once, up and down, and traced once by the HBM (from
+both ends of the range); the figures share those curves (b = 2, C_k = 0.25, e_a = 2 appears in
+Figs. 4-7). All sweeps, HBM runs and time histories are independent tasks for
+``harness.distributed.run_tasks``. The Omega step is coarser than the main job's (0.025 against
+0.02 by default) and the HBM budget shorter, so the command fits in about 10 minutes on 2 cores.
+Amplitudes: half peak-to-peak of delta_s2b1 in b_d; Omega = w / w_d.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .compare import HbmSpec, metrics, plot_overlay, run_hbm
+from .results import write_csv, write_metadata
+from .steady import SteadyOptions, detect
+from .sweep import DIRECTION_CODES, REGIME_CODES, SweepOptions, fmu_model, run_direction, time_history
+
+MESH = "s2b[1]"
+#: (b, C_k, e_a): the reference set's base study (the paper's Figs. 5-7 share it)
+BASE = (2.0, 0.25, 2.0)
+#: figure -> (parameter varied, values); the others stay at BASE
+STUDIES: dict[str, tuple[str, tuple[float, ...]]] = {
+    "fig5": ("b", (1.0, 2.0, 4.0)),
+    "fig6": ("ck", (0.0, 0.25, 0.5)),
+    "fig7": ("ea", (0.2, 1.0, 2.0)),
+}
+FIG8_CASES = ((1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5), (4, 0.55), (4, 0.88), (4, 1.5))
+
+
+@dataclass(frozen=True)
+class FigureOptions:
+    """omega_min / omega_max / step: the sweeps' Omega grid (coarser than the main job's).
+    hbm_budget_s: wall-time budget per HBM continuation. figures: which of fig4..fig8 to make.
+    fig8_cases: (b, Omega) pairs. settle_periods / history_periods / samples_per_period: Fig. 8
+    time histories (the steady-state detector looks at the last ``history_periods``)."""
+
+    omega_min: float = 0.05
+    omega_max: float = 2.0
+    step: float = 0.025
+    hbm_budget_s: float = 20.0
+    figures: tuple[str, ...] = ("fig4", "fig5", "fig6", "fig7", "fig8")
+    fig8_cases: tuple[tuple[float, float], ...] = FIG8_CASES
+    settle_periods: int = 260
+    history_periods: int = 40
+    samples_per_period: int = 64
+    steady: SteadyOptions = field(default_factory=lambda: SteadyOptions(max_periods=120))
+
+    def sweep_options(self) -> SweepOptions:
+        return SweepOptions(omega_min=self.omega_min, omega_max=self.omega_max, step=self.step,
+                            meshes=(MESH,), steady=self.steady)  # fmt: skip
+
+
+def _key(b: float, ck: float, ea: float) -> str:
+    return f"b{b:g}_ck{ck:g}_ea{ea:g}"
+
+
+def study_points(figures: tuple[str, ...]) -> list[tuple[float, float, float]]:
+    """The distinct (b, C_k, e_a) designs the frequency-response figures need."""
+    points = []
+    if "fig4" in figures:
+        points.append(BASE)
+    for fig, (name, values) in STUDIES.items():
+        if fig in figures:
+            for v in values:
+                b, ck, ea = BASE
+                p = {"b": (v, ck, ea), "ck": (b, v, ea), "ea": (b, ck, v)}[name]
+                if p not in points:
+                    points.append(p)
+    return points
+
+
+def _design(base, b: float, ck: float | None = None, ea: float | None = None):
+    from gearset.presets import with_dimensionless
+
+    return with_dimensionless(base, backlash=b, stiffness_ratio=ck, te_amplitude=ea)
+
+
+# --- Fig. 8 -------------------------------------------------------------------------------------
+def fig8_case(model, b: float, omega: float, options: FigureOptions) -> dict[str, Any]:
+    """One Fig. 8 case through the FMU: the time history, its steady-state label (the sweep's
+    detector on the last ``history_periods``) and impact regime (min/max against +-b/2)."""
+    from .postprocess import impact_regime
+
+    spp = options.samples_per_period
+    tau, delta, rate = time_history(model, omega, MESH, options.settle_periods, options.history_periods, spp)
+    n = options.history_periods * spp
+    tau, delta, rate = tau[-n:], delta[-n:], rate[-n:]
+    st = dataclasses.replace(options.steady, samples_per_period=spp, min_periods=1)
+    verdict = detect(delta, st)
+    last = slice(-5 * spp, None)  # the statistics and the figure use the last five periods
+    lo, hi = float(delta[last].min()), float(delta[last].max())
+    return {"b": b, "omega": omega, "spp": spp, "tau": tau, "delta": delta, "rate": rate,
+            "label": verdict.label, "residual": verdict.residual, "min": lo, "max": hi,
+            "regime": impact_regime(lo, hi, model.half_backlash)}  # fmt: skip
+
+
+def save_fig8(out: Path, cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """CSV per case (tau, delta_bar, its tau-derivative), the 9-panel time-history figure and
+    the phase portraits; returns the case summaries (no arrays)."""
+    summaries = []
+    for c in cases:
+        name = f"fig8_b{c['b']:g}_Omega{c['omega']:g}.csv"
+        write_csv(out / name, {"time": c["tau"], "delta_bar": c["delta"], "delta_bar_rate": c["rate"]})
+        summaries.append({k: c[k] for k in ("b", "omega", "label", "residual", "min", "max", "regime")}
+                         | {"csv": name})  # fmt: skip
+    _plot_fig8(out / "fig8_time.png", cases, phase=False)
+    _plot_fig8(out / "fig8_phase.png", cases, phase=True)
+    return summaries
+
+
+def _plot_fig8(path: Path, cases: list[dict[str, Any]], phase: bool) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = min(3, len(cases))
+    rows = math.ceil(len(cases) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.8 * rows), squeeze=False)
+    for ax, c in zip(axes.flat, cases):
+        sl = slice(-5 * c["spp"], None)  # the last five periods, as the paper shows
+        if phase:
+            ax.plot(c["delta"][sl], c["rate"][sl], lw=0.8)
+            ax.set_xlabel("delta / b_d")
+            ax.set_ylabel("d delta / d tau")
+        else:
+            ax.plot(c["tau"][sl], c["delta"][sl], lw=0.8)
+            ax.set_xlabel("tau = w_d t")
+            ax.set_ylabel("delta / b_d")
+        for y in (-c["b"] / 2, c["b"] / 2):
+            if phase:
+                ax.axvline(y, color="grey", lw=0.5, ls=":")
+            else:
+                ax.axhline(y, color="grey", lw=0.5, ls=":")
+        ax.set_title(f"b = {c['b']:g}, Omega = {c['omega']:g}\n{c['regime']}, {c['label']}", fontsize=8)
+    for ax in list(axes.flat)[len(cases) :]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# --- Figs. 4-7 ----------------------------------------------------------------------------------
+def linear_curve(design, omegas: np.ndarray) -> np.ndarray:
+    """Fig. 4's linear reference: the analytic forced response (k = k_m, no backlash, i.e.
+    C_k = 0 and b = 0) of delta_s2b1 at the TE's first harmonic, in b_d."""
+    import gearset
+    from gearset.linear import forced_response
+
+    system = gearset.assemble(design.network())
+    sc = gearset.scales(system.network)
+    k = system.mesh_index(MESH)
+    return np.array(
+        [abs(forced_response(system, o * sc.frequency).deflection[k]) / sc.length for o in omegas]
+    )
+
+
+def _sweep_columns(rows: list[list[float]], options: SweepOptions) -> dict[str, np.ndarray]:
+    from .sweep import rows_to_columns
+
+    return rows_to_columns(rows, options)
+
+
+def _curve_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    """One tidy table of the sweep points of a figure's curves (value, direction, Omega, ...)."""
+    cols: dict[str, list[float]] = {k: [] for k in (label, "direction", "omega", "amplitude", "mean", "min",
+                                                   "max", "status", "order", "regime")}  # fmt: skip
+    for v, curve in zip(values, curves):
+        for d, c in curve["sweeps"].items():
+            n = len(c["omega"])
+            cols[label] += [v] * n
+            cols["direction"] += [DIRECTION_CODES[d]] * n
+            for name in ("omega", "status", "order"):
+                cols[name] += list(c[name])
+            for name in ("amplitude", "mean", "min", "max", "regime"):
+                cols[name] += list(c[f"{MESH}.{name}"])
+    return {k: np.array(v, dtype=float) for k, v in cols.items()}
+
+
+def _hbm_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    rows = [[v, i, *p] for v, curve in zip(values, curves) for i, run in enumerate(curve["hbm"])
+            for p in run["points"]]  # fmt: skip
+    data = np.array(rows, dtype=float).reshape(-1, 10)
+    names = [label, "run", "omega", "branch", "arclength", "stable", "mean", "min", "max", "amplitude"]
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def _curve_summary(curve: dict[str, Any]) -> dict[str, Any]:
+    m = curve["metrics"]
+    return {"hbm_folds": m["hbm_folds"], "sweep_jumps": m["jumps"],
+            "amplitude_error": {k: v for k, v in m["amplitude_error"].items() if k != "points"},
+            "non_period_1": m["non_period_1"]["counts"],
+            "hbm_runs": [{k: r[k] for k in ("end", "status", "message", "elapsed_s", "omega_covered")}
+                         for r in curve["hbm"]]}  # fmt: skip
+
+
+def save_response_figure(out: Path, fig: str, label: str, values: list[float], curves: list[dict[str, Any]],
+                         linear: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, Any]:  # fmt: skip
+    """PNG (one panel per curve, FMU sweeps over the HBM), the sweep and HBM tables as CSV and
+    a JSON summary (folds, jumps, amplitude errors per curve)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig_, axes = plt.subplots(1, len(curves), figsize=(5.5 * len(curves), 4.2), squeeze=False)
+    for ax, curve in zip(axes.flat, curves):
+        plot_overlay(None, curve["sweeps"], curve["hbm"], MESH, curve["title"], ax=ax)
+    if linear is not None:
+        ax = axes.flat[0]
+        ax.plot(linear[0], linear[1], "g-", lw=1.2, label="linear (b = 0, C_k = 0), analytic")
+        ax.set_ylim(0, max(6.0, 1.2 * float(np.nanmax([c["sweeps"]["up"][f"{MESH}.amplitude"].max()
+                                                        for c in curves]))))  # fmt: skip
+        ax.legend(fontsize=7)
+    fig_.tight_layout()
+    fig_.savefig(out / f"{fig}.png", dpi=110)
+    plt.close(fig_)
+    write_csv(out / f"{fig}_sweeps.csv", _curve_table(label, values, curves))
+    write_csv(out / f"{fig}_hbm.csv", _hbm_table(label, values, curves))
+    if linear is not None:
+        write_csv(out / f"{fig}_linear.csv", {"omega": linear[0], "amplitude": linear[1]})
+    summary = {"figure": fig, "varied": label, "values": values,
+               "curves": [_curve_summary(c) | {label: v} for v, c in zip(values, curves)]}  # fmt: skip
+    (out / f"{fig}.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    return summary
+
+
+# --- the command --------------------------------------------------------------------------------
+def _tasks(base, options: FigureOptions, out: Path):
+    """(tasks, what each is): sweeps up/down and HBM low/high per design, then Fig. 8 cases."""
+    from .compare import _title
+
+    sweep_opt = options.sweep_options()
+    spec = HbmSpec(budget_s=options.hbm_budget_s, mesh=MESH)
+    tasks, what, designs = [], [], {}
+    for p in study_points(options.figures):
+        design = _design(base, *p)
+        model = fmu_model(design)
+        designs[p] = (design, _title(design))
+        folder = str(out / "data" / _key(*p))
+        for end in spec.ends:  # the HBM first: the longest tasks start first
+            tasks.append((run_hbm, (design, options.omega_min, options.omega_max, spec, end), {}))
+            what.append(("hbm", p))
+        for d in sweep_opt.directions:
+            tasks.append((run_direction, (model, sweep_opt, d), {"out": folder}))
+            what.append(("sweep", p))
+    if "fig8" in options.figures:
+        for b, omega in options.fig8_cases:
+            model = fmu_model(_design(base, float(b)))
+            tasks.append((fig8_case, (model, float(b), float(omega), options), {}))
+            what.append(("fig8", (b, omega)))
+    return tasks, what, designs
+
+
+def run_figures(base, options: FigureOptions = FigureOptions(), out: str | Path = "results/figures",
+                client=None) -> dict[str, Any]:  # fmt: skip
+    """Run every task (serially or on a Dask client) and write the figures and their data."""
+    from .distributed import run_tasks
+    from .progress import Progress
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    tasks, what, designs = _tasks(base, options, out)
+    bar = Progress(len(tasks), "figure tasks")
+    done = [0]
+
+    def on_done(i: int, result: Any) -> None:
+        done[0] += 1
+        bar.update(done[0])
+
+    results = run_tasks(tasks, client, on_done)
+    bar.close()
+    t_tasks = time.perf_counter() - t0
+    curves = _collect(results, what, designs, options.sweep_options())
+    summaries = _write_figures(base, options, out, curves, results, what)
+    elapsed = time.perf_counter() - t0
+    write_metadata(out / "figures.json", base, figures=summaries, options=dataclasses.asdict(options),
+                   mesh=MESH, units={"omega": "w / w_d", "amplitude": "half peak-to-peak delta / b_d",
+                                     "time": "tau = w_d t", "codes": {"direction": DIRECTION_CODES,
+                                                                      "regime": REGIME_CODES}},
+                   tasks=len(tasks), tasks_s=t_tasks, elapsed_s=elapsed,
+                   dask=None if client is None else str(client.scheduler_info().get("address")))  # fmt: skip
+    return {"out": str(out), "elapsed_s": elapsed, "figures": summaries}
+
+
+def _collect(results, what, designs, sweep_opt: SweepOptions) -> dict[tuple, dict[str, Any]]:
+    curves: dict[tuple, dict[str, Any]] = {}
+    for (kind, p), r in zip(what, results):
+        if kind == "fig8":
+            continue
+        c = curves.setdefault(p, {"sweeps": {}, "hbm": [], "title": designs[p][1]})
+        if kind == "hbm":
+            c["hbm"].append(r)
+        else:
+            c["sweeps"][r["direction"]] = _sweep_columns(r["rows"], sweep_opt)
+    for c in curves.values():
+        c["metrics"] = metrics(c["sweeps"], c["hbm"], MESH)
+    return curves
+
+
+def _write_figures(base, options: FigureOptions, out: Path, curves, results, what) -> dict[str, Any]:
+    summaries: dict[str, Any] = {}
+    if "fig4" in options.figures:
+        om = np.linspace(options.omega_min, options.omega_max, 400)
+        lin = (om, linear_curve(_design(base, *BASE), om))
+        summaries["fig4"] = save_response_figure(out, "fig4", "b", [BASE[0]], [curves[BASE]], linear=lin)
+    for fig, (label, values) in STUDIES.items():
+        if fig in options.figures:
+            keys = [{"b": (v, *BASE[1:]), "ck": (BASE[0], v, BASE[2]), "ea": (*BASE[:2], v)}[label]
+                    for v in values]  # fmt: skip
+            summaries[fig] = save_response_figure(out, fig, label, list(values), [curves[k] for k in keys])
+    cases = [r for (kind, _), r in zip(what, results) if kind == "fig8"]
+    if cases:
+        summaries["fig8"] = save_fig8(out, cases)
+    return summaries
+
+
+__all__ = ["FIG8_CASES", "FigureOptions", "fig8_case", "linear_curve", "run_figures", "save_fig8",
+           "study_points"]  # fmt: skip
