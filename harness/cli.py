@@ -231,6 +231,26 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    from .study import combinations, parse_grid, run_study
+
+    values = {"b": args.b, "ck": args.ck, "em": args.em, "ea": args.ea}
+    combos = combinations(values, parse_grid(args.grid))
+    with _client(args) as client:
+        result = run_study(_design(args), combos, _sweep_options(args), args.out, client, resume=args.resume)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("grid (crossed; dimensionless values in b_d, applied after --set)")
+    for name, what in (("b", "backlash b"), ("ck", "stiffness ratio C_k"), ("em", "mean TE e_m"),
+                       ("ea", "TE amplitude e_a")):  # fmt: skip
+        g.add_argument(f"--{name}", type=float, nargs="+", default=None, help=f"dimensionless {what} values")
+    g.add_argument("--grid", action="append", metavar="KEY=V1,V2,...",
+                   help="SI design-field values to cross, e.g. damping_ratio=0.05,0.1")  # fmt: skip
+
+
 def _add_compare_hbm_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("harmonic-balance reference")
     g.add_argument("--hbm-method", default="df", help="df (paper's describing functions) or aft")
@@ -277,6 +297,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_design_options(p)
     _add_figures_options(p)
     p.set_defaults(func=cmd_figures)
+    p = sub.add_parser("study", help="parameter grid (e.g. b x C_k x e_a) of FMU sweeps into one tidy table")
+    _add_design_options(p)
+    _add_study_grid_options(p)
+    _add_sweep_options(p, "results/study")
+    p.set_defaults(func=cmd_study)
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     _add_design_options(p)
     _add_hbm_options(p)

@@ -1,0 +1,160 @@
+"""Parameter-grid studies: every combination of dimensionless values (b, C_k, e_m, e_a) and SI
+field values is swept through the FMU (up and down, or independent points), the combinations'
+sweep directions running as independent Dask tasks, into one tidy table ``study.csv``: one row
+per combination x Omega x direction with the per-point statistics, the steady-state label and
+the impact regime of the s2-b1 mesh (the paper's; else the first recorded mesh).
+``study.json`` holds the metadata.
+
+Each combination's raw sweep files live in ``<out>/data/<combination>/`` (so ``resume`` works
+per combination as it does for ``sweep``).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .steady import NOT_SETTLED, period_label
+from .sweep import DIRECTION_CODES, REGIME_CODES, STATUS_CODES, SweepOptions, column_names
+
+#: dimensionless study names -> with_dimensionless keyword
+DIMENSIONLESS = {"b": "backlash", "ck": "stiffness_ratio", "em": "te_mean", "ea": "te_amplitude"}
+_DIRECTIONS = {v: k for k, v in DIRECTION_CODES.items()}
+_REGIMES = {v: k for k, v in REGIME_CODES.items()}
+
+
+@dataclass(frozen=True)
+class Combination:
+    """One grid point: dimensionless values (name -> value) and SI field overrides."""
+
+    dimensionless: tuple[tuple[str, float], ...]
+    si: tuple[tuple[str, str], ...]
+
+    @property
+    def key(self) -> str:
+        parts = [f"{k}{v:g}" for k, v in self.dimensionless] + [f"{k}={v}" for k, v in self.si]
+        return "_".join(parts).replace("/", "-") or "base"
+
+    def design(self, base):
+        from gearset.params_io import apply_overrides
+        from gearset.presets import with_dimensionless
+
+        design = apply_overrides(base, [f"{k}={v}" for k, v in self.si])
+        design = with_dimensionless(design, **{DIMENSIONLESS[k]: v for k, v in self.dimensionless})
+        design.network()  # validate now: one clear message for out-of-range values
+        return design
+
+
+def combinations(dimensionless: dict[str, list[float]], si: dict[str, list[str]]) -> list[Combination]:
+    """The Cartesian product of the given values (names with no values are left at the preset's)."""
+    dim = [(k, v) for k, v in dimensionless.items() if v]
+    grid = [(k, v) for k, v in si.items() if v]
+    out = []
+    for values in itertools.product(*[v for _, v in dim], *[v for _, v in grid]):
+        d = tuple((k, float(x)) for (k, _), x in zip(dim, values[: len(dim)]))
+        s = tuple((k, str(x)) for (k, _), x in zip(grid, values[len(dim) :]))
+        out.append(Combination(d, s))
+    return out
+
+
+def parse_grid(items: list[str] | None) -> dict[str, list[str]]:
+    """``KEY=V1,V2,...`` SI grid arguments -> {KEY: [V1, V2, ...]}."""
+    from gearset.errors import ParameterError
+
+    out: dict[str, list[str]] = {}
+    for item in items or []:
+        key, sep, values = item.partition("=")
+        if not sep or not key or not values:
+            raise ParameterError([f"--grid {item!r}: expected KEY=V1,V2,..."], "study grid")
+        out[key.strip()] = [v.strip() for v in values.split(",") if v.strip()]
+    return out
+
+
+def _label(status: float, order: float) -> str:
+    if int(status) == STATUS_CODES["periodic"]:
+        return period_label(int(order))
+    return {v: k for k, v in STATUS_CODES.items()}.get(int(status), NOT_SETTLED)
+
+
+def tidy_rows(combos: list[Combination], results: list[dict[str, Any]], options: SweepOptions):
+    """(header, rows) of the tidy table: parameter columns, the sweep columns, label, regime."""
+    names = column_names(options)
+    dim_names = sorted({k for c in combos for k, _ in c.dimensionless}, key=list(DIMENSIONLESS).index)
+    si_names = sorted({k for c in combos for k, _ in c.si})
+    regime_col = names.index(f"{regime_mesh(options)}.regime")
+    header = ["combination", *dim_names, *si_names, "direction_name", *names, "label", "regime_name"]
+    rows = []
+    per_combo = len(options.directions)
+    for i, result in enumerate(results):
+        c = combos[i // per_combo]
+        dim, si = dict(c.dimensionless), dict(c.si)
+        for row in result["rows"]:
+            label = _label(row[names.index("status")], row[names.index("order")])
+            rows.append([c.key, *[dim.get(k, "") for k in dim_names], *[si.get(k, "") for k in si_names],
+                         result["direction"], *row, label, _REGIMES[int(row[regime_col])]])  # fmt: skip
+    return header, rows
+
+
+def regime_mesh(options: SweepOptions) -> str:
+    """The mesh whose regime is named in the table: the paper's s2-b1 when recorded."""
+    return "s2b[1]" if "s2b[1]" in options.meshes else options.meshes[0]
+
+
+def write_table(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f, quoting=csv.QUOTE_MINIMAL)
+        w.writerow(header)
+        for row in rows:
+            w.writerow([f"{v:.17g}" if isinstance(v, float) else v for v in row])
+    return path
+
+
+def run_study(base, combos: list[Combination], options: SweepOptions, out: str | Path = "results/study",
+              client=None, resume: bool = False) -> dict[str, Any]:  # fmt: skip
+    """Sweep every combination (each direction one task) and write study.csv + study.json."""
+    from .distributed import run_tasks
+    from .progress import Progress
+    from .results import write_metadata
+    from .sweep import fmu_model, run_direction
+
+    out = Path(out)
+    t0 = time.perf_counter()
+    designs = [c.design(base) for c in combos]  # all validated before any work starts
+    tasks = []
+    for c, design in zip(combos, designs):
+        model = fmu_model(design)
+        folder = str(out / "data" / c.key)
+        tasks += [(run_direction, (model, options, d), {"out": folder, "resume": resume})
+                  for d in options.directions]  # fmt: skip
+    bar = Progress(len(tasks), "study sweeps")
+    count = [0]
+
+    def on_done(i: int, result: Any) -> None:
+        count[0] += 1
+        bar.update(count[0])
+
+    results = run_tasks(tasks, client, on_done)
+    bar.close()
+    header, rows = tidy_rows(combos, results, options)
+    table = write_table(out / "study.csv", header, rows)
+    from dataclasses import asdict
+
+    elapsed = time.perf_counter() - t0
+    write_metadata(out / "study.json", base, sweep=asdict(options),
+                   combinations=[{"key": c.key, "dimensionless": dict(c.dimensionless), "si": dict(c.si)}
+                                 for c in combos],
+                   fmu_model_hash=results[0]["model_hash"] if results else None,
+                   rows=len(rows), columns=header, regime_mesh=regime_mesh(options), elapsed_s=elapsed,
+                   units={"dimensionless": "b, e_m, e_a in b_d; C_k -", "si": "design fields, SI",
+                          "omega": "w / w_d", "mesh statistics": "delta / b_d"},
+                   codes={"direction": DIRECTION_CODES, "status": STATUS_CODES, "regime": REGIME_CODES},
+                   dask=None if client is None else str(client.scheduler_info().get("address")))  # fmt: skip
+    return {"table": str(table), "rows": len(rows), "combinations": len(combos), "elapsed_s": elapsed}
+
+
+__all__ = ["Combination", "combinations", "parse_grid", "run_study", "tidy_rows", "write_table"]
