@@ -50,6 +50,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .bench_hbm import run_hbm_benchmark
 
         report["hbm"] = run_hbm_benchmark()
+    if not args.no_sweep:
+        from .bench_sweep import run_sweep_benchmark
+
+        report["sweep"] = run_sweep_benchmark()
     json.dump(report, sys.stdout, indent=2)
     print()
     return 0
@@ -269,6 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--periods", type=int, default=100, help="mesh periods to integrate")
     p.add_argument("--no-fmu", action="store_true", help="skip the FMU benchmark")
     p.add_argument("--no-hbm", action="store_true", help="skip the HBM benchmark (about 2 minutes)")
+    p.add_argument("--no-sweep", action="store_true", help="skip the FMU sweep benchmark (about 1 minute)")
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)

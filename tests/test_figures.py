@@ -1,0 +1,69 @@
+"""The figures module through the real FMU, on small cases: a Fig. 8 time history with its
+labels, PNGs and CSV; Fig. 4 (linear analytic curve, FMU sweeps, HBM) on a narrow Omega range."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from gearset.presets import preset
+from harness.figures import FigureOptions, fig8_case, run_figures, save_fig8, study_points
+from harness.results import read_csv
+from harness.sweep import fmu_model
+
+
+def test_study_points_share_the_base_design():
+    points = study_points(("fig4", "fig5", "fig6", "fig7"))
+    assert len(points) == 7 and points[0] == (2.0, 0.25, 2.0)
+
+
+def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
+    from gearset.presets import with_dimensionless
+
+    options = FigureOptions(settle_periods=20, history_periods=40, samples_per_period=32)
+    model = fmu_model(with_dimensionless(preset("ravigneaux_reference"), backlash=2.0))
+    case = fig8_case(model, 2.0, 1.5, options)
+    assert len(case["delta"]) == 40 * 32
+    assert case["regime"] in ("no_impact", "single_sided_impact", "double_sided_impact")
+    assert case["label"].startswith("period-") or case["label"] in ("aperiodic", "not_settled")
+    (summary,) = save_fig8(tmp_path, [case])
+    assert summary["regime"] == case["regime"] and summary["label"] == case["label"]
+    data = read_csv(tmp_path / summary["csv"])
+    assert set(data) == {"time", "delta_bar", "delta_bar_rate"}
+    assert np.allclose(data["delta_bar"], case["delta"])
+    assert (tmp_path / "fig8_time.png").stat().st_size > 0 and (
+        tmp_path / "fig8_phase.png"
+    ).stat().st_size > 0
+
+
+def test_fig4_narrow_range_overlays_linear_sweeps_and_hbm(tmp_path):
+    options = FigureOptions(omega_min=1.2, omega_max=1.3, step=0.05, hbm_budget_s=2.0, figures=("fig4",))
+    result = run_figures(preset("ravigneaux_reference"), options, tmp_path)
+    assert set(result["figures"]) == {"fig4"}
+    for name in (
+        "fig4.png",
+        "fig4_sweeps.csv",
+        "fig4_hbm.csv",
+        "fig4_linear.csv",
+        "fig4.json",
+        "figures.json",
+    ):
+        assert (tmp_path / name).exists(), name
+    sweeps = read_csv(tmp_path / "fig4_sweeps.csv")
+    assert len(sweeps["omega"]) == 6  # 3 Omega values, up and down
+    linear = read_csv(tmp_path / "fig4_linear.csv")
+    assert np.all(linear["amplitude"] > 0)
+    summary = json.loads((tmp_path / "fig4.json").read_text())
+    assert len(summary["curves"]) == 1 and len(summary["curves"][0]["hbm_runs"]) == 2
+    assert read_csv(tmp_path / "fig4_hbm.csv")["omega"].size > 0
+
+
+@pytest.mark.parametrize("command", ["figures", "study"])
+def test_new_commands_have_help(command, capsys):
+    from harness.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"])
+    assert exc.value.code == 0 and "usage" in capsys.readouterr().out

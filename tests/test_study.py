@@ -1,0 +1,57 @@
+"""The study command through the real FMU: a 2 x 1 grid on a narrow Omega range gives one tidy
+table (one row per combination x Omega x direction) with parameters, statistics and labels."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from harness.cli import main
+from harness.study import combinations, parse_grid
+
+
+def test_combinations_cross_dimensionless_and_si_values():
+    combos = combinations({"b": [1.0, 2.0], "ck": [0.25], "ea": None}, parse_grid(["damping_ratio=0.05,0.1"]))
+    assert len(combos) == 4
+    assert {c.key for c in combos} == {
+        f"b{b}_ck0.25_damping_ratio={z}" for b in (1, 2) for z in ("0.05", "0.1")
+    }
+
+
+def test_study_writes_a_tidy_table(tmp_path, capsys):
+    out = tmp_path / "study"
+    args = ["study", "--serial", "--b", "1", "2", "--ck", "0.25", "--omega-min", "0.9", "--omega-max", "1.0",
+            "--omega-step", "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40",
+            "--out", str(out)]  # fmt: skip
+    assert main(args) == 0
+    with (out / "study.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    # 2 combinations x 3 Omega values x 2 directions
+    assert len(rows) == 12
+    for column in ("combination", "b", "ck", "direction_name", "omega", "status", "order",
+                   "s2b[1].amplitude", "s2b[1].h1", "s2b[1].regime", "label", "regime_name"):  # fmt: skip
+        assert column in rows[0]
+    assert {(r["b"], r["direction_name"]) for r in rows} == {
+        (b, d) for b in ("1", "2") for d in ("up", "down")
+    }
+    assert sorted({float(r["omega"]) for r in rows}) == pytest.approx([0.9, 0.95, 1.0])
+    assert all(r["label"].startswith("period-") or r["label"] in ("aperiodic", "not_settled") for r in rows)
+    assert all(r["regime_name"].endswith("impact") for r in rows)
+    meta = json.loads((out / "study.json").read_text())
+    assert meta["rows"] == 12 and len(meta["combinations"]) == 2 and meta["regime_mesh"] == "s2b[1]"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--b", "-1"], "backlash"),
+        (["--grid", "damping_ratio"], "KEY=V1"),
+        (["--grid", "nope=1,2"], "no such"),
+    ],
+)
+def test_study_bad_input_is_exit_2(args, message, tmp_path, capsys):
+    assert main(["study", "--serial", "--out", str(tmp_path), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and message in err
