@@ -37,8 +37,14 @@ UNITS = {
     "N/m": ({"kg": 1, "s": -2}, {}),
     "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, {}),
     "N.m.s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, {}),
+    "J": ({"kg": 1, "m": 2, "s": -2}, {"kJ": 1e-3}),
+    "kg": ({"kg": 1}, {}),
+    "m2": ({"m": 2}, {}),
+    "m/s": ({"m": 1, "s": -1}, {"km/h": 3.6}),
 }
-DISPLAY_UNIT = {"rad/s": "rpm"}
+DISPLAY_UNIT = {"rad/s": "rpm", "m/s": "km/h"}
+#: units the gear FMU's modelDescription defines even where no variable uses them
+REQUIRED_UNITS = ("rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz")
 
 
 def _interface():
@@ -93,10 +99,10 @@ kinematics. See the project README for every value and its source.</p>
 """
 
 
-def complete_model_description(xml_text: str, iface) -> str:
-    """Add UnitDefinitions, unit/displayUnit on every Real, and ModelStructure/InitialUnknowns."""
+def complete_model_description(xml_text: str, units: dict[str, str], required: tuple[str, ...] = ()) -> str:
+    """Add UnitDefinitions, unit/displayUnit on every Real (``units``: name -> unit, "" for 1),
+    and ModelStructure/InitialUnknowns: what pythonfmu 0.7.0 leaves out."""
     root = ET.fromstring(xml_text)
-    units = {v.name: v.unit for v in iface.all_variables()}
     used = set()
     variables = root.find("ModelVariables")
     unknowns = []
@@ -109,29 +115,28 @@ def complete_model_description(xml_text: str, iface) -> str:
                 real.set("displayUnit", DISPLAY_UNIT[unit])
             used.add(unit)
         causality, initial = sv.get("causality"), sv.get("initial")
-        if causality == "output" or (causality == "calculatedParameter"):
-            if causality == "calculatedParameter" or initial in (None, "approx", "calculated"):
-                unknowns.append(index)
+        if causality == "calculatedParameter" or (
+            causality == "output" and initial in (None, "approx", "calculated")
+        ):
+            unknowns.append(index)
     unit_defs = ET.Element("UnitDefinitions")
-    for name in sorted(used | {"rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz"}):
+    for name in sorted(used | set(required)):
         base, display = UNITS[name]
         unit = ET.SubElement(unit_defs, "Unit", name=name)
         if base:
             ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in base.items()})
         for dname, factor in display.items():
             ET.SubElement(unit, "DisplayUnit", name=dname, factor=repr(factor))
-    children = list(root)
-    position = [c.tag for c in children].index("CoSimulation") + 1
+    position = [c.tag for c in root].index("CoSimulation") + 1
     root.insert(position, unit_defs)
-    structure = root.find("ModelStructure")
-    initial = ET.SubElement(structure, "InitialUnknowns")
+    initial = ET.SubElement(root.find("ModelStructure"), "InitialUnknowns")
     for index in unknowns:
         ET.SubElement(initial, "Unknown", index=str(index))
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def _rewrite_member(fmu: Path, member: str, text: str) -> None:
+def rewrite_member(fmu: Path, member: str, text: str) -> None:
     temp = fmu.with_suffix(".tmp")
     with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(temp, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():
@@ -182,7 +187,9 @@ def build(out: Path = DEFAULT_OUT) -> Path:
         built = _run_pythonfmu_builder(tmp, docs)
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
-        _rewrite_member(built, "modelDescription.xml", complete_model_description(xml_text, iface))
+        units = {v.name: v.unit for v in iface.all_variables()}
+        completed = complete_model_description(xml_text, units, REQUIRED_UNITS)
+        rewrite_member(built, "modelDescription.xml", completed)
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built, out)
     with zipfile.ZipFile(out) as z:

@@ -13,34 +13,16 @@ import importlib.util
 import shutil
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
+sys.path.insert(0, str(ROOT))
+from build_fmu import complete_model_description, rewrite_member  # noqa: E402  (one completion for all FMUs)
+
 DEFAULT_OUT = ROOT / "build" / "drivetrain"
 SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
-
-#: unit -> SI base-unit exponents, display units {name: factor}
-UNITS = {
-    "rad": ({"rad": 1}, {"deg": 57.29577951308232}),
-    "rad/s": ({"rad": 1, "s": -1}, {"rpm": 9.549296585513721}),
-    "rad/s2": ({"rad": 1, "s": -2}, {}),
-    "N.m": ({"kg": 1, "m": 2, "s": -2}, {}),
-    "N.m.s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, {}),
-    "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, {}),
-    "J": ({"kg": 1, "m": 2, "s": -2}, {"kJ": 1e-3}),
-    "kg.m2": ({"kg": 1, "m": 2}, {}),
-    "kg": ({"kg": 1}, {}),
-    "kg/m3": ({"kg": 1, "m": -3}, {}),
-    "m": ({"m": 1}, {}),
-    "m2": ({"m": 2}, {}),
-    "m/s": ({"m": 1, "s": -1}, {"km/h": 3.6}),
-    "s": ({"s": 1}, {}),
-    "1": ({}, {}),
-}
-DISPLAY_UNIT = {"rad/s": "rpm", "m/s": "km/h"}
 
 
 def _slave_units(name: str) -> dict[str, str]:
@@ -49,46 +31,6 @@ def _slave_units(name: str) -> dict[str, str]:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module.UNITS
-
-
-def complete_model_description(xml_text: str, units: dict[str, str]) -> str:
-    """Add UnitDefinitions, unit (and displayUnit) on every Real, and InitialUnknowns: what
-    pythonfmu 0.7.0 leaves out, so that fmpy validation passes."""
-    root = ET.fromstring(xml_text)
-    used, unknowns = set(), []
-    for index, sv in enumerate(root.find("ModelVariables").findall("ScalarVariable"), start=1):
-        real = sv.find("Real")
-        if real is not None:
-            unit = units[sv.get("name")]
-            real.set("unit", unit)
-            if unit in DISPLAY_UNIT:
-                real.set("displayUnit", DISPLAY_UNIT[unit])
-            used.add(unit)
-        if sv.get("causality") == "output" and sv.get("initial") in (None, "approx", "calculated"):
-            unknowns.append(index)
-    unit_defs = ET.Element("UnitDefinitions")
-    for name in sorted(used):
-        base, display = UNITS[name]
-        unit = ET.SubElement(unit_defs, "Unit", name=name)
-        if base:
-            ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in base.items()})
-        for dname, factor in display.items():
-            ET.SubElement(unit, "DisplayUnit", name=dname, factor=repr(factor))
-    position = [c.tag for c in root].index("CoSimulation") + 1
-    root.insert(position, unit_defs)
-    initial = ET.SubElement(root.find("ModelStructure"), "InitialUnknowns")
-    for index in unknowns:
-        ET.SubElement(initial, "Unknown", index=str(index))
-    ET.indent(root)
-    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
-
-
-def _rewrite_member(fmu: Path, member: str, text: str) -> None:
-    temp = fmu.with_suffix(".tmp")
-    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(temp, "w", zipfile.ZIP_DEFLATED) as dst:
-        for item in src.infolist():
-            dst.writestr(item, text.encode() if item.filename == member else src.read(item.filename))
-    temp.replace(fmu)
 
 
 def build_slave(name: str, out_dir: Path) -> Path:
@@ -110,7 +52,7 @@ def build_slave(name: str, out_dir: Path) -> Path:
         built = Path(result.stdout.strip().splitlines()[-1])
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
-        _rewrite_member(
+        rewrite_member(
             built, "modelDescription.xml", complete_model_description(xml_text, _slave_units(name))
         )
         target = out_dir / f"{name}.fmu"
