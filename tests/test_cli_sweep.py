@@ -7,7 +7,9 @@ import pytest
 from harness.cli import main
 
 
-@pytest.mark.parametrize("command", ["build", "sweep", "compare", "hbm", "params", "bench", "demo"])
+@pytest.mark.parametrize(
+    "command", ["build", "sweep", "compare", "hbm", "params", "bench", "demo", "figures", "study", "drivetrain"]
+)
 def test_every_command_has_help(command, capsys):
     with pytest.raises(SystemExit) as exc:
         main([command, "--help"])
