@@ -7,9 +7,10 @@ import pytest
 from harness.cli import main
 
 
-@pytest.mark.parametrize(
-    "command", ["build", "sweep", "compare", "hbm", "params", "bench", "demo", "figures", "study", "drivetrain"]
-)
+COMMANDS = ["build", "sweep", "compare", "hbm", "params", "bench", "demo", "figures", "study", "drivetrain"]
+
+
+@pytest.mark.parametrize("command", COMMANDS)
 def test_every_command_has_help(command, capsys):
     with pytest.raises(SystemExit) as exc:
         main([command, "--help"])
