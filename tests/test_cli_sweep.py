@@ -6,7 +6,6 @@ import pytest
 
 from harness.cli import main
 
-
 COMMANDS = ["build", "sweep", "compare", "hbm", "params", "bench", "demo", "figures", "study", "drivetrain"]
 
 
