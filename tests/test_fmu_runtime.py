@@ -280,3 +280,11 @@ def test_torque_inputs_default_to_the_parameters_load_case(extracted):  # noqa: 
     inst.initialize({"load.input_torque": 300.0, "input_flange.tau": 10.0})  # an explicit input wins
     assert inst.get(["input_flange.shaft_torque"])[0] == 10.0
     inst.free()
+
+
+def test_structural_planet_count_cannot_change(extracted):  # noqa: F811
+    inst = extracted.instance()
+    inst.initialize({"geometry.n_planets": 4})
+    assert "geometry.n_planets = 4" in inst.get(["status_message"])[0]
+    assert inst.step(1e-5) == FMI_DISCARD
+    inst.free()

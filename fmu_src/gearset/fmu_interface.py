@@ -180,6 +180,13 @@ def build_model_inputs(values: dict[str, Any]) -> tuple[RavigneauxDesign, CoSimC
                 config[head][tail] = value
             else:
                 config[head] = value
+    if design_changes.get("n_planets", REFERENCE.n_planets) != REFERENCE.n_planets:
+        from .errors import ParameterError
+
+        raise ParameterError([
+            f"geometry.n_planets = {design_changes['n_planets']!r}: structural; this FMU declares outputs "
+            f"for {REFERENCE.n_planets} planet pairs (rebuild the FMU for another count)"
+        ], "FMU parameters")  # fmt: skip
     design = dataclasses.replace(REFERENCE, **design_changes)
     cfg = CoSimConfig(
         input_flange=Flange(**config["input_flange"]),
