@@ -62,4 +62,23 @@ def run_tasks(
     return results
 
 
-__all__ = ["dask_client", "run_tasks"]
+def run_tasks_with_progress(
+    tasks: Iterable[tuple[Callable[..., Any], tuple, dict]], client, label: str
+) -> list[Any]:
+    """run_tasks with a progress bar counting finished tasks."""
+    from .progress import Progress
+
+    tasks = list(tasks)
+    bar = Progress(len(tasks), label)
+    done = [0]
+
+    def on_done(i: int, result: Any) -> None:
+        done[0] += 1
+        bar.update(done[0])
+
+    results = run_tasks(tasks, client, on_done)
+    bar.close()
+    return results
+
+
+__all__ = ["dask_client", "run_tasks", "run_tasks_with_progress"]

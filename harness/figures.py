@@ -266,22 +266,13 @@ def _tasks(base, options: FigureOptions, out: Path):
 def run_figures(base, options: FigureOptions = FigureOptions(), out: str | Path = "results/figures",
                 client=None) -> dict[str, Any]:  # fmt: skip
     """Run every task (serially or on a Dask client) and write the figures and their data."""
-    from .distributed import run_tasks
-    from .progress import Progress
+    from .distributed import run_tasks_with_progress
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     tasks, what, designs = _tasks(base, options, out)
-    bar = Progress(len(tasks), "figure tasks")
-    done = [0]
-
-    def on_done(i: int, result: Any) -> None:
-        done[0] += 1
-        bar.update(done[0])
-
-    results = run_tasks(tasks, client, on_done)
-    bar.close()
+    results = run_tasks_with_progress(tasks, client, "figure tasks")
     t_tasks = time.perf_counter() - t0
     curves = _collect(results, what, designs, options.sweep_options())
     summaries = _write_figures(base, options, out, curves, results, what)

@@ -117,8 +117,7 @@ def write_table(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
 def run_study(base, combos: list[Combination], options: SweepOptions, out: str | Path = "results/study",
               client=None, resume: bool = False) -> dict[str, Any]:  # fmt: skip
     """Sweep every combination (each direction one task) and write study.csv + study.json."""
-    from .distributed import run_tasks
-    from .progress import Progress
+    from .distributed import run_tasks_with_progress
     from .results import write_metadata
     from .sweep import fmu_model, run_direction
 
@@ -131,15 +130,7 @@ def run_study(base, combos: list[Combination], options: SweepOptions, out: str |
         folder = str(out / "data" / c.key)
         tasks += [(run_direction, (model, options, d), {"out": folder, "resume": resume})
                   for d in options.directions]  # fmt: skip
-    bar = Progress(len(tasks), "study sweeps")
-    count = [0]
-
-    def on_done(i: int, result: Any) -> None:
-        count[0] += 1
-        bar.update(count[0])
-
-    results = run_tasks(tasks, client, on_done)
-    bar.close()
+    results = run_tasks_with_progress(tasks, client, "study sweeps")
     header, rows = tidy_rows(combos, results, options)
     table = write_table(out / "study.csv", header, rows)
     from dataclasses import asdict
