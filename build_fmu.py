@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import html
+import json
 import shutil
 import subprocess
 import sys
@@ -146,35 +147,43 @@ def rewrite_member(fmu: Path, member: str, text: str) -> None:
 
 
 _BUILDER = """
-import sys
-from pathlib import Path
+import json, sys
 from pythonfmu.builder import FmuBuilder
-slave, tmp, docs = sys.argv[1:4]
-built = FmuBuilder.build_FMU(
-    slave, dest=Path(tmp) / "out", project_files=[Path(tmp) / "gearset", Path(tmp) / "requirements.txt"],
-    documentation_folder=docs, needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
-    canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-)
-print(built)
+spec = json.loads(sys.argv[1])
+print(FmuBuilder.build_FMU(spec.pop("script"), **spec))
 """
 
 
-def _run_pythonfmu_builder(tmp: Path, docs: Path) -> Path:
+def run_pythonfmu_builder(script: Path, dest: Path, project_files=(), documentation_folder=None,
+                          **options: bool) -> Path:  # fmt: skip
     """Run pythonfmu's builder in a fresh interpreter: a process that has run a pythonfmu FMU has
     that FMU's bundled pythonfmu (which has no binaries) first on sys.path, and building with it
     silently produces an FMU without binaries."""
-    result = subprocess.run(
-        [sys.executable, "-c", _BUILDER, str(SLAVE), str(tmp), str(docs)],
-        capture_output=True, text=True, cwd=str(HERE),
-    )  # fmt: skip
+    spec = {"script": str(script), "dest": str(dest), "project_files": [str(p) for p in project_files],
+            "documentation_folder": None if documentation_folder is None else str(documentation_folder),
+            **options}  # fmt: skip
+    result = subprocess.run([sys.executable, "-c", _BUILDER, json.dumps(spec)],
+                            capture_output=True, text=True, cwd=str(HERE))  # fmt: skip
     if result.returncode != 0:
-        raise SystemExit(f"pythonfmu build failed:\n{result.stderr}")
+        raise SystemExit(f"pythonfmu build of {script} failed:\n{result.stderr}")
     return Path(result.stdout.strip().splitlines()[-1])
 
 
-def build(out: Path = DEFAULT_OUT) -> Path:
+def check_fmu(path: Path) -> None:
+    """Fail unless the FMU carries its linux64 binary and fmpy's validation finds no problem."""
     from fmpy.validation import validate_fmu
 
+    with zipfile.ZipFile(path) as z:
+        if not any(n.startswith("binaries/linux64/") and n.endswith(".so") for n in z.namelist()):
+            raise SystemExit(f"{path} has no linux64 binary: pythonfmu's builder did not bundle it")
+    problems = validate_fmu(str(path))
+    if problems:
+        raise SystemExit(
+            f"fmpy validate found problems in {path}:\n" + "\n".join(f"  - {p}" for p in problems)
+        )
+
+
+def build(out: Path = DEFAULT_OUT) -> Path:
     iface, report = _interface()
     out = Path(out)
     with tempfile.TemporaryDirectory(prefix="ravigneaux_fmu_") as tmp:
@@ -184,7 +193,11 @@ def build(out: Path = DEFAULT_OUT) -> Path:
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text(documentation_html(iface, report))
-        built = _run_pythonfmu_builder(tmp, docs)
+        built = run_pythonfmu_builder(
+            SLAVE, tmp / "out", [tmp / "gearset", tmp / "requirements.txt"], docs,
+            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
+            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+        )  # fmt: skip
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
         units = {v.name: v.unit for v in iface.all_variables()}
@@ -192,12 +205,7 @@ def build(out: Path = DEFAULT_OUT) -> Path:
         rewrite_member(built, "modelDescription.xml", completed)
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built, out)
-    with zipfile.ZipFile(out) as z:
-        if not any(n.startswith("binaries/linux64/") and n.endswith(".so") for n in z.namelist()):
-            raise SystemExit(f"{out} has no linux64 binary: pythonfmu's builder did not bundle it")
-    problems = validate_fmu(str(out))
-    if problems:
-        raise SystemExit("fmpy validate found problems:\n" + "\n".join(f"  - {p}" for p in problems))
+    check_fmu(out)
     return out
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 sys.path.insert(0, str(ROOT))
-from build_fmu import complete_model_description, rewrite_member  # noqa: E402  (one completion for all FMUs)
+from build_fmu import check_fmu, complete_model_description, rewrite_member, run_pythonfmu_builder  # noqa: E402  (one completion for all FMUs)
 
 DEFAULT_OUT = ROOT / "build" / "drivetrain"
 SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
@@ -35,21 +35,10 @@ def _slave_units(name: str) -> dict[str, str]:
 
 def build_slave(name: str, out_dir: Path) -> Path:
     """One pythonfmu slave of this folder as a validated FMU in ``out_dir``."""
-    import subprocess
-    import sys
-
-    from fmpy.validation import validate_fmu
-
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
-        # a fresh interpreter: after running a pythonfmu FMU in-process, the FMU's bundled
-        # pythonfmu (without binaries) shadows the installed one and builds FMUs without binaries
-        code = ("import sys; from pythonfmu.builder import FmuBuilder; print(FmuBuilder.build_FMU("
-                "sys.argv[1], dest=sys.argv[2], needsExecutionTool=True, "
-                "canHandleVariableCommunicationStepSize=True))")  # fmt: skip
-        result = subprocess.run([sys.executable, "-c", code, str(HERE / f"{name}.py"), tmp],
-                                capture_output=True, text=True, check=True)  # fmt: skip
-        built = Path(result.stdout.strip().splitlines()[-1])
+        built = run_pythonfmu_builder(HERE / f"{name}.py", Path(tmp), needsExecutionTool=True,
+                                      canHandleVariableCommunicationStepSize=True)  # fmt: skip
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
         rewrite_member(
@@ -57,11 +46,7 @@ def build_slave(name: str, out_dir: Path) -> Path:
         )
         target = out_dir / f"{name}.fmu"
         shutil.copy2(built, target)
-    problems = validate_fmu(str(target))
-    if problems:
-        raise SystemExit(
-            f"fmpy validate found problems in {target}:\n" + "\n".join(f"  - {p}" for p in problems)
-        )
+    check_fmu(target)
     return target
 
 
