@@ -25,7 +25,7 @@ class HbmSpec:
     budget_s: wall-time budget per continuation, s (the run stops there and says so).
     ends: continuations started at 'low' (omega_min, tracing up) and/or 'high' (omega_max,
     tracing down), so a branch that stalls on one side still leaves the other side covered.
-    step / max_step: arclength steps. stability: Hill stability per point. mesh: mesh compared."""
+    step / max_step: arclength steps. stability: Floquet stability per point. mesh: mesh compared."""
 
     method: str = "df"
     harmonics: int = 1

@@ -128,7 +128,7 @@ def test_unbalanced_mean_torque_is_rejected():
     with pytest.raises(gearset.ParameterError, match="equilibrium"):
         gearset.assemble(design.network())
     system = gearset.assemble(design.network(), require_equilibrium=False)
-    with pytest.raises(ValueError, match="not in equilibrium"):
+    with pytest.raises(ValueError, match="equilibrium"):
         GearHarmonicBalance(system)
 
 

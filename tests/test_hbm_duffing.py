@@ -1,4 +1,4 @@
-"""The generic machinery (Newton, arclength continuation, Hill stability, fold detection) on a
+"""The generic machinery (Newton, arclength continuation, Floquet stability, fold detection) on a
 problem defined here: the hardening Duffing oscillator
 
     x'' + 2 zeta x' + x + gamma x^3 = F cos(Omega t)
@@ -11,11 +11,12 @@ the folds the middle branch is the unstable one (e.g. Nayfeh & Mook, Nonlinear O
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
 from harness.hbm.continuation import MIN_STEP, Arclength, correct
 from harness.hbm.fourier import FourierBasis
 from harness.hbm.options import ContinuationOptions
-from harness.hbm.problem import HillMatrices, Linearisation
+from harness.hbm.problem import Linearisation, Monodromy
 from harness.hbm.stability import FOLD, detect, floquet
 
 ZETA, GAMMA, FORCE = 0.05, 0.1, 0.5
@@ -44,10 +45,19 @@ class Duffing:
     def residual(self, x: np.ndarray, lam: float) -> np.ndarray:
         return self.linearise(x, lam).residual
 
-    def hill_matrices(self, x: np.ndarray, lam: float) -> HillMatrices:
-        eye = np.eye(self.b.size)
-        d1 = 2 * lam * self.b.derivative + 2 * ZETA * eye
-        return HillMatrices(self.linearise(x, lam).jacobian, d1, eye, lam, 1)
+    def monodromy(self, x: np.ndarray, lam: float) -> Monodromy:
+        """The variational equation y'' + 2 zeta y' + (1 + 3 gamma x(t)^2) y = 0 along the HB
+        orbit, integrated over one period by scipy."""
+        h = np.arange(1, self.b.harmonics + 1)
+
+        def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            xt = x[0] + x[1::2] @ np.cos(h * lam * t) + x[2::2] @ np.sin(h * lam * t)
+            p = y.reshape(2, 2)
+            return np.array([p[1], -2 * ZETA * p[1] - (1 + 3 * GAMMA * xt**2) * p[0]]).ravel()
+
+        period = 2 * np.pi / lam
+        sol = solve_ivp(rhs, (0, period), np.eye(2).ravel(), rtol=1e-10, atol=1e-12)
+        return Monodromy(sol.y[:, -1].reshape(2, 2), period)
 
 
 def amplitudes_squared(omega: float) -> np.ndarray:
@@ -88,7 +98,7 @@ def test_duffing_frequency_response_folds_and_stability():
 
     folds_ref = analytic_folds()
     assert len(folds_ref) == 2
-    stab = [floquet(problem.hill_matrices(p.x, p.lam)) for p in points]
+    stab = [floquet(problem.monodromy(p.x, p.lam)) for p in points]
     found = detect(lam, [p.tangent for p in points], stab, [p.arclength for p in points])
     folds = sorted(b.lam for b in found if b.kind == FOLD)
     assert len(folds) == 2
@@ -101,6 +111,10 @@ def test_duffing_frequency_response_folds_and_stability():
             continue  # the test function passes through zero at the folds
         which = int(np.argmin(np.abs(roots - a)))
         assert abs(roots[which] - a) <= 1e-6 * roots.max()
+        if min(abs(p.lam - w) for w in folds_ref) < 0.03:
+            # the exact monodromy of the H = 1 orbit loses stability about 0.025 from the H = 1
+            # fold (its third harmonic is missing); the verdict is checked outside that window
+            continue
         if len(roots) == 3 and which == 1:
             assert not f.stable, f"middle branch at Omega = {p.lam:.4f} should be unstable"
             checked["middle"] += 1

@@ -29,7 +29,7 @@ def test_amplitudes_converge_in_harmonics(te):
     cont = Arclength(h10, h10.static_guess(), 0.5, (0.5, 1.2), ContinuationOptions(step=0.05))
     worst, compared = 0.0, 0
     for pt in cont:
-        if not floquet(h10.hill_matrices(pt.x, pt.lam)).stable:
+        if not floquet(h10.monodromy(pt.x, pt.lam)).stable:
             continue
         if abs(pt.tangent[-1]) < 0.02:
             # at a fold: the H = 20 fold lies a little elsewhere, so a fixed-Omega solve there

@@ -2,7 +2,7 @@
 integration, at small TE (e_a = 0.2; b = 2, C_k = 0.25, e_m = 0.4) where the motion is period-1
 over part of the range. Each time run is checked to be period-1 (Poincare spread) in the test;
 the HBM solution is reached by hopping from that run's harmonics, so both describe the same
-branch, and must be Hill-stable."""
+branch, and must be stable (Floquet multipliers inside the unit circle)."""
 
 from __future__ import annotations
 
@@ -50,7 +50,7 @@ def test_reference_set_amplitudes_match_time_integration():
         x0 = problem.from_time_signal(rec[-per_period - 1 : -1, : system.n_dof])
         pt = correct(problem, x0, float(omega))
         assert pt.converged, (omega, pt.message)
-        assert floquet(problem.hill_matrices(pt.x, pt.lam)).stable, omega
+        assert floquet(problem.monodromy(pt.x, pt.lam)).stable, omega
         amp = summarise(problem, pt.x, pt.lam).amplitude / length
         err = float(np.max(np.abs(amp - amp_ti) / amp_ti))
         assert err <= 0.01, (omega, amp, amp_ti)

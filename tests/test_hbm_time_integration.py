@@ -64,7 +64,7 @@ def test_amplitudes_match_time_integration_both_directions(time_sweeps, harmonic
     compared = {"up": 0, "down": 0}
     worst = 0.0
     x = problem.static_guess()
-    stable = lambda x, lam: floquet(problem.hill_matrices(x, lam)).stable  # noqa: E731
+    stable = lambda x, lam: floquet(problem.monodromy(x, lam)).stable  # noqa: E731
     for name, grid in (("up", GRID), ("down", GRID[::-1])):
         points = sweep(problem, x, grid, jump=ContinuationOptions(), accept=stable)
         x = points[-1].x
@@ -72,7 +72,7 @@ def test_amplitudes_match_time_integration_both_directions(time_sweeps, harmonic
             amp_ti, lo, hi, spread = time_sweeps[name][float(pt.lam)]
             assert spread < 1e-6, f"time response at Omega = {pt.lam} is not period-1"
             assert pt.converged, pt.message
-            if not floquet(problem.hill_matrices(pt.x, pt.lam)).stable:
+            if not floquet(problem.monodromy(pt.x, pt.lam)).stable:
                 continue
             m = summarise(problem, pt.x, pt.lam)
             amp = m.amplitude[0] / problem.scales.length
@@ -127,6 +127,6 @@ def test_branch_hopping_from_a_time_simulation():
     first = result.points[0]
     assert first.converged and first.omega == omega
     assert abs(first.meshes.amplitude[0] - amp_ti) <= 0.01 * amp_ti
-    assert {p.branch for p in result.points} == {0, 1}
+    assert {p.branch for p in result.points} == {0}  # one branch, traced both ways
     assert result.status == "reached_end"
     assert min(p.omega for p in result.points) == 0.6 and max(p.omega for p in result.points) == 0.95

@@ -131,6 +131,16 @@ def phase_rate(v: np.ndarray, omega: float, d: KernelData) -> float:
 
 
 @register_jitable
+def mesh_stiffness(row: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray) -> float:
+    """k(phi) = k_m + sum_h KC_h cos(h phi) + KS_h sin(h phi) of one KernelData.mesh row, N/m."""
+    n_h = cos_b.shape[0]
+    km = row[MESH_KM]
+    for h in range(n_h):
+        km += row[MESH_HARMONICS + h] * cos_b[h] + row[MESH_HARMONICS + n_h + h] * sin_b[h]
+    return km
+
+
+@register_jitable
 def mesh_state(
     q: np.ndarray,
     v: np.ndarray,
@@ -146,14 +156,13 @@ def mesh_state(
     """Per mesh: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the dynamic
     mesh force k f(delta) + c delta' (N). The single definition of the mesh force."""
     n_h = cos_b.shape[0]
-    kc, ks, ec, es = MESH_HARMONICS, MESH_HARMONICS + n_h, MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
+    ec, es = MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
     for m in range(d[D_MESH].shape[0]):
         row = d[D_MESH][m]
-        km = row[MESH_KM]
+        km = mesh_stiffness(row, cos_b, sin_b)
         e = row[MESH_EM]
         de = 0.0
         for h in range(n_h):
-            km += row[kc + h] * cos_b[h] + row[ks + h] * sin_b[h]
             e += row[ec + h] * cos_b[h] + row[es + h] * sin_b[h]
             de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
         x = -e
@@ -315,6 +324,92 @@ def mesh_history(
 
 
 @register_jitable
+def variational_rhs(
+    phi: float,
+    p: np.ndarray,
+    slopes: np.ndarray,
+    d: KernelData,
+    cos_b: np.ndarray,
+    sin_b: np.ndarray,
+    kd: np.ndarray,
+    gen: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """d/dt of perturbations p (2n x k columns of [dq, dq']) of a trajectory at mesh phase phi.
+
+    This is the state derivative of ``rhs`` with the force of ``mesh_state``: d F / d delta =
+    k(phi) f'(delta) with the contact slope f' given per mesh in ``slopes`` (1 in contact, 0 in
+    the gap), and d F / d delta' = c. The mesh phase is prescribed (it does not depend on the
+    state), so the phase row of the Jacobian is zero and left out."""
+    n = d[D_MINV].shape[0]
+    n_h = cos_b.shape[0]
+    ksup = DOF_HARMONICS + 2 * n_h
+    phase_basis(phi, cos_b, sin_b)
+    for m in range(d[D_MESH].shape[0]):
+        kd[m] = mesh_stiffness(d[D_MESH][m], cos_b, sin_b) * slopes[m]
+    for col in range(p.shape[1]):
+        for i in range(n):
+            gen[i] = -d[D_DOF][i, ksup] * p[i, col] - d[D_DOF][i, ksup + 1] * p[n + i, col]
+        for m in range(d[D_MESH].shape[0]):
+            x = 0.0
+            xd = 0.0
+            for j in range(d[D_GIDX].shape[1]):
+                x += d[D_GVAL][m, j] * p[d[D_GIDX][m, j], col]
+                xd += d[D_GVAL][m, j] * p[n + d[D_GIDX][m, j], col]
+            f = kd[m] * x + d[D_MESH][m, MESH_C] * xd
+            for j in range(d[D_GIDX].shape[1]):
+                gen[d[D_GIDX][m, j]] -= d[D_GVAL][m, j] * f
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += d[D_MINV][i, j] * gen[j]
+            out[i, col] = p[n + i, col]
+            out[n + i, col] = acc
+
+
+@register_jitable
+def propagate_variations(
+    p: np.ndarray, times: np.ndarray, slopes: np.ndarray, omega: float, d: KernelData
+) -> None:
+    """Advance perturbations p (2n x k) in place along a trajectory with prescribed mesh phase
+    phi = omega t: one RK4 step on each interval [times[i], times[i + 1]], with the contact slopes
+    slopes[i] (n_mesh) held over the interval. Put every contact switch on an interval boundary:
+    the slope is then constant inside each interval and the result is fourth-order accurate."""
+    n_h = n_harmonics(d)
+    n_m = d[D_MESH].shape[0]
+    cos_b = np.zeros(n_h)
+    sin_b = np.zeros(n_h)
+    kd = np.zeros(n_m)
+    gen = np.zeros(d[D_MINV].shape[0])
+    k1 = np.zeros_like(p)
+    k2 = np.zeros_like(p)
+    k3 = np.zeros_like(p)
+    k4 = np.zeros_like(p)
+    tmp = np.zeros_like(p)
+    rows, cols = p.shape
+    for s in range(times.shape[0] - 1):
+        t = times[s]
+        dt = times[s + 1] - t
+        sl = slopes[s]
+        variational_rhs(omega * t, p, sl, d, cos_b, sin_b, kd, gen, k1)
+        for i in range(rows):
+            for j in range(cols):
+                tmp[i, j] = p[i, j] + 0.5 * dt * k1[i, j]
+        variational_rhs(omega * (t + 0.5 * dt), tmp, sl, d, cos_b, sin_b, kd, gen, k2)
+        for i in range(rows):
+            for j in range(cols):
+                tmp[i, j] = p[i, j] + 0.5 * dt * k2[i, j]
+        variational_rhs(omega * (t + 0.5 * dt), tmp, sl, d, cos_b, sin_b, kd, gen, k3)
+        for i in range(rows):
+            for j in range(cols):
+                tmp[i, j] = p[i, j] + dt * k3[i, j]
+        variational_rhs(omega * (t + dt), tmp, sl, d, cos_b, sin_b, kd, gen, k4)
+        for i in range(rows):
+            for j in range(cols):
+                p[i, j] += dt / 6.0 * (k1[i, j] + 2.0 * k2[i, j] + 2.0 * k3[i, j] + k4[i, j])
+
+
+@register_jitable
 def cosim_advance(
     y: np.ndarray,
     t0: float,
@@ -365,7 +460,10 @@ def _compiled(fn):
 
 
 _ENTRY_POINTS = {
-    "python": {"run_rk4": run_rk4, "mesh_history": mesh_history, "rhs": rhs, "cosim_advance": cosim_advance}
+    "python": {
+        "run_rk4": run_rk4, "mesh_history": mesh_history, "rhs": rhs, "cosim_advance": cosim_advance,
+        "propagate_variations": propagate_variations,
+    }
 }
 if HAVE_NUMBA:
     _ENTRY_POINTS["numba"] = {name: _compiled(fn) for name, fn in _ENTRY_POINTS["python"].items()}
@@ -387,6 +485,11 @@ def entry_point(name: str, backend: str | None = None):
 def contact_slope(delta: np.ndarray, half_backlash: np.ndarray) -> np.ndarray:
     """Vectorised dead_zone_slope: 1.0 where the mesh is in contact, 0.0 in the gap."""
     return (np.abs(delta) > half_backlash).astype(np.float64)
+
+
+def dead_zone_array(delta: np.ndarray, half_backlash: np.ndarray) -> np.ndarray:
+    """Vectorised dead_zone: delta minus its clip to the gap [-b/2, b/2] (broadcasts)."""
+    return delta - np.clip(delta, -half_backlash, half_backlash)
 
 
 def contact_state(delta: np.ndarray, half_backlash: np.ndarray) -> np.ndarray:

@@ -37,6 +37,7 @@ class Simulator:
         self.args = tuple(self.data)  # what the compiled entry points take (see kernel.D_MINV)
         self._run = entry_point("run_rk4", backend)
         self._history = entry_point("mesh_history", backend)
+        self._variations = entry_point("propagate_variations", backend)
 
     @cached_property
     def highest_natural_frequency(self) -> float:
@@ -141,6 +142,21 @@ class Simulator:
         out = tuple(np.zeros(shape) for _ in range(4))
         self._history(states, float(mesh_frequency), self.args, *out)
         return out
+
+    def propagate_variations(
+        self, perturbations: np.ndarray, times: np.ndarray, slopes: np.ndarray, mesh_frequency: float
+    ) -> np.ndarray:
+        """Perturbations (2n x k columns of [dq rad, dq' rad/s]) carried along a trajectory with
+        prescribed mesh phase phi = w t by the variational equation of the model: one RK4 step per
+        interval of ``times`` (s), with the contact slopes ``slopes`` (intervals x n_mesh, 1 in
+        contact, 0 in the gap) held over each interval. Returns the propagated copy."""
+        p = np.array(perturbations, dtype=np.float64, order="C", copy=True)
+        times = np.ascontiguousarray(times, dtype=np.float64)
+        slopes = np.ascontiguousarray(slopes, dtype=np.float64)
+        if slopes.shape != (times.size - 1, self.system.n_mesh):
+            raise ValueError(f"slopes must be {(times.size - 1, self.system.n_mesh)}, got {slopes.shape}")
+        self._variations(p, times, slopes, float(mesh_frequency), self.args)
+        return p
 
 
 @dataclass(frozen=True, eq=False)

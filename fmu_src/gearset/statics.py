@@ -8,13 +8,11 @@ import numpy as np
 
 from .assembly import GearSystem
 from .errors import SimulationError
-from .kernel import dead_zone, dead_zone_slope
+from .kernel import contact_slope, dead_zone_array
 
 
 def _dead_zone_vec(delta: np.ndarray, hb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    f = np.array([dead_zone(x, h) for x, h in zip(delta, hb)])
-    s = np.array([dead_zone_slope(x, h) for x, h in zip(delta, hb)])
-    return f, s
+    return dead_zone_array(delta, hb), contact_slope(delta, hb)
 
 
 def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarray:

@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="tangent turn per step (rad) the step control aims at (continuation)")  # fmt: skip
     g.add_argument("--max-omega-step", type=float, default=0.02, help="largest Omega change per step")
     g.add_argument("--max-points", type=int, default=5000, help="stop a branch after this many points")
-    g.add_argument("--no-stability", action="store_true", help="skip Hill's method")
+    g.add_argument("--no-stability", action="store_true", help="skip the Floquet stability (monodromy) per point")
     g.add_argument("--out", default="results/hbm", help="output folder")
     for name, what in (("b", "backlash"), ("ck", "stiffness ratio C_k"), ("em", "mean TE"),
                        ("ea", "TE amplitude")):  # fmt: skip

@@ -20,6 +20,9 @@ from .problem import Problem
 REACHED_END = "reached_end"
 MIN_STEP = "min_step"  # corrector failed at the minimum step: the branch ends there
 MAX_POINTS = "max_points"
+MAX_ARCLENGTH = "max_arclength"
+CLOSED = "closed"  # the branch came back to its start (an isola, or a loop through images)
+REJOINED = "rejoined"  # a symmetry-breaking branch returned to the symmetric solutions
 START_FAILED = "start_failed"
 RUNNING = "running"
 
@@ -66,6 +69,36 @@ def tangent(problem: Problem, x: np.ndarray, lam: float, previous: np.ndarray) -
     return t / np.linalg.norm(t)
 
 
+def correct_on_hyperplane(
+    problem: Problem, z: np.ndarray, t: np.ndarray, ds: float, options: NewtonOptions = NewtonOptions()
+) -> tuple[np.ndarray, int, float, np.ndarray] | None:
+    """Pseudo-arclength corrector: Newton on R(x, lam) = 0, t . (z' - z - ds t) = 0 from the
+    predictor z + ds t (z = [x, lam]). Returns the solution, the iterations, the residual norm and
+    the new unit tangent (oriented along t), or None if Newton fails."""
+    pred = z + ds * t
+
+    def fun(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lin = problem.linearise(y[:-1], y[-1])
+        r = np.append(lin.residual, t @ (y - pred))
+        jac = np.vstack([np.column_stack([lin.jacobian, lin.parameter_derivative]), t])
+        return r, jac
+
+    res = solve(fun, pred, options)
+    if not res.converged:
+        return None
+    # the last bordered Jacobian [dR/dx, dR/dlam; t] is at the solution: its solve with e_n
+    # is the new tangent (oriented along t), so no extra evaluation of the model is needed
+    rhs = np.zeros(z.size)
+    rhs[-1] = 1.0
+    try:
+        if res.jacobian is None:  # Broyden keeps no Jacobian
+            raise np.linalg.LinAlgError
+        t_new = np.linalg.solve(res.jacobian, rhs)
+    except np.linalg.LinAlgError:
+        t_new = tangent(problem, res.x[:-1], res.x[-1], t)
+    return res.x, res.iterations, res.residual_norm, t_new / np.linalg.norm(t_new)
+
+
 class Arclength:
     """Pseudo-arclength continuation as an iterator of converged Points.
 
@@ -75,11 +108,21 @@ class Arclength:
     status MIN_STEP (that point is never yielded). When lam leaves [lam_min, lam_max] the
     branch is closed with a point corrected exactly at the bound (status REACHED_END).
     After iteration, ``status`` and ``message`` say why it ended.
+
+    start_tangent: begin along this direction in (x, lam) instead of the tangent at the start,
+        from a start that is already a solution (it is not corrected again): a branch switch.
+    equivalents: points (x) that stand for the same solution as the start, e.g. its time
+        shifts; coming back to the start or one of them ends the branch with status CLOSED.
+    symmetry_breaking: maps x to the part that breaks a symmetry (e.g. the subharmonics of a
+        period-n solution). When its projection on the start's part changes sign, the branch has
+        passed through a symmetric solution and ends there with status REJOINED.
     """
 
     def __init__(
         self, problem: Problem, x0: np.ndarray, lam0: float, lam_range: tuple[float, float],
         options: ContinuationOptions = ContinuationOptions(), direction: int = 1,
+        start_tangent: np.ndarray | None = None, equivalents: Sequence[np.ndarray] = (),
+        symmetry_breaking: Callable[[np.ndarray], np.ndarray] | None = None,
     ) -> None:  # fmt: skip
         if not lam_range[0] < lam_range[1]:
             check_range(*lam_range)
@@ -91,37 +134,56 @@ class Arclength:
         self.lam_range = lam_range
         self.options = options
         self.direction = direction
+        self.start_tangent = None if start_tangent is None else np.asarray(start_tangent, dtype=float)
+        self.equivalents = [np.asarray(e, dtype=float) for e in equivalents]
+        self.symmetry_breaking = symmetry_breaking
         self.status = RUNNING
         self.message = ""
+        self.last_step: tuple[np.ndarray, np.ndarray] | None = None
 
     def _end(self, status: str, message: str) -> None:
         self.status, self.message = status, message
 
-    def __iter__(self) -> Iterator[Point]:
-        opt, p = self.options, self.problem
-        lo, hi = self.lam_range
+    def _start(self) -> tuple[Point | None, np.ndarray]:
+        p, opt = self.problem, self.options
+        if self.start_tangent is not None:
+            t = self.start_tangent / np.linalg.norm(self.start_tangent)
+            return Point(self.x0.copy(), self.lam0, True, 0, 0.0, tangent=t, arclength=0.0), t
         # the start may be far from the branch (a static guess): allow a full Newton budget
         start_opt = dataclasses.replace(opt.newton, max_iterations=max(30, opt.newton.max_iterations))
         start = correct(p, self.x0, self.lam0, start_opt)
         if not start.converged:
             self._end(START_FAILED, f"start point at lam = {self.lam0:g}: {start.message}")
-            return
-        n = p.size
-        seed = np.zeros(n + 1)
+            return None, np.zeros(0)
+        seed = np.zeros(p.size + 1)
         seed[-1] = self.direction
         t = tangent(p, start.x, start.lam, seed)
+        pt = Point(start.x, start.lam, True, start.iterations, start.residual_norm, tangent=t, arclength=0.0)
+        return pt, t
+
+    def __iter__(self) -> Iterator[Point]:
+        opt, p = self.options, self.problem
+        lo, hi = self.lam_range
+        start, t = self._start()
+        if start is None:
+            return
         z = np.append(start.x, start.lam)
         s = 0.0
-        yield Point(start.x, start.lam, True, start.iterations, start.residual_norm, tangent=t, arclength=s)
+        yield start
+        starts = [z] + [np.append(e, start.lam) for e in self.equivalents]
+        breaking = self._breaking_reference(start)
         ds = opt.step
         count = 1
         while True:
             if count >= opt.max_points:
                 self._end(MAX_POINTS, f"stopped after {count} points")
                 return
+            if s >= opt.max_arclength:
+                self._end(MAX_ARCLENGTH, f"stopped after arclength {s:.6g}")
+                return
             # a flat stretch of the curve must still be sampled in lam
             ds = min(ds, opt.max_parameter_step / max(abs(t[-1]), 1e-12))
-            res = self._corrector(z, t, ds)
+            res = correct_on_hyperplane(p, z, t, ds, opt.newton)
             if res is None:
                 ds *= 0.5
                 if ds < opt.min_step:
@@ -142,41 +204,31 @@ class Arclength:
                 bound = hi if lam_new > hi else lo
                 yield from self._close(z, z_new, bound, s)
                 return
-            s += float(np.linalg.norm(z_new - z))
+            step = float(np.linalg.norm(z_new - z))
+            if s > 2.0 * step and _passes_near(z, z_new, starts):
+                self.last_step = (z, z_new)
+                self._end(CLOSED, f"the branch closed on itself at lam = {lam_new:.6g} (arclength {s:.6g})")
+                return
+            if breaking is not None and float(breaking @ self.symmetry_breaking(z_new[:-1])) < 0:
+                self.last_step = (z, z_new)
+                self._end(REJOINED, f"returned to the symmetric solutions near lam = {lam_new:.6g}")
+                return
+            s += step
             z, t = z_new, t_new
             count += 1
             yield Point(z[:-1].copy(), float(z[-1]), True, iters, norm, tangent=t, arclength=s)
             grow = min(opt.target_iterations / max(iters, 1), opt.target_angle / max(angle, 1e-9))
             ds = float(np.clip(ds * np.clip(grow, 0.5, 2.0), opt.min_step, opt.max_step))
 
-    def _corrector(
-        self, z: np.ndarray, t: np.ndarray, ds: float
-    ) -> tuple[np.ndarray, int, float, np.ndarray] | None:
-        """Newton on the pseudo-arclength hyperplane from the predictor z + ds t. Returns the
-        solution, iterations, residual norm and the new unit tangent, or None on failure."""
-        pred = z + ds * t
-        p = self.problem
-
-        def fun(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            lin = p.linearise(y[:-1], y[-1])
-            r = np.append(lin.residual, t @ (y - pred))
-            jac = np.vstack([np.column_stack([lin.jacobian, lin.parameter_derivative]), t])
-            return r, jac
-
-        res = solve(fun, pred, self.options.newton)
-        if not res.converged:
+    def _breaking_reference(self, start: Point) -> np.ndarray | None:
+        """The start's symmetry-breaking part (or the start tangent's, at a branch point)."""
+        if self.symmetry_breaking is None:
             return None
-        # the last bordered Jacobian [dR/dx, dR/dlam; t] is at the solution: its solve with e_n
-        # is the new tangent (oriented along t), so no extra evaluation of the model is needed
-        rhs = np.zeros(z.size)
-        rhs[-1] = 1.0
-        try:
-            if res.jacobian is None:  # Broyden keeps no Jacobian
-                raise np.linalg.LinAlgError
-            t_new = np.linalg.solve(res.jacobian, rhs)
-        except np.linalg.LinAlgError:
-            t_new = tangent(p, res.x[:-1], res.x[-1], t)
-        return res.x, res.iterations, res.residual_norm, t_new / np.linalg.norm(t_new)
+        ref = self.symmetry_breaking(start.x)
+        if not np.any(ref) and start.tangent is not None:
+            ref = self.symmetry_breaking(start.tangent[:-1])
+        norm = float(np.linalg.norm(ref))
+        return ref / norm if norm > 0 else None
 
     def _close(self, z: np.ndarray, z_new: np.ndarray, bound: float, s: float) -> Iterator[Point]:
         """Correct at lam = bound from the secant interpolation between z and z_new."""
@@ -190,6 +242,17 @@ class Arclength:
             self._end(REACHED_END, f"reached lam = {bound:g}")
         else:
             self._end(REACHED_END, f"left the range at lam = {z_new[-1]:.6g}; the bound: {end.message}")
+
+
+def _passes_near(z: np.ndarray, z_new: np.ndarray, targets: Sequence[np.ndarray]) -> bool:
+    """Whether the step from z to z_new passes within a quarter of its length of a target."""
+    seg = z_new - z
+    length2 = float(seg @ seg)
+    for target in targets:
+        f = float(np.clip((target - z) @ seg / length2, 0.0, 1.0)) if length2 > 0 else 0.0
+        if np.linalg.norm(z + f * seg - target) <= 0.25 * np.sqrt(length2):
+            return True
+    return False
 
 
 def iter_sweep(
@@ -267,13 +330,12 @@ def refine_fold(
     best = after.lam if abs(f_hi) < abs(f_lo) else before.lam
     if not (hi > 0 and f_lo * f_hi < 0):
         return float(best)
-    dummy = Arclength(problem, before.x, before.lam, (-np.inf, np.inf), options)
     side = 0
     for _ in range(iterations):
         mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
         if not lo < mid < hi:
             mid = 0.5 * (lo + hi)
-        res = dummy._corrector(z0, t0, mid)
+        res = correct_on_hyperplane(problem, z0, t0, mid, options.newton)
         if res is None:
             hi, side = mid, 0  # the corrector fails beyond the fold: treat as the far side
             continue

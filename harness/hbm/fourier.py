@@ -58,12 +58,7 @@ class FourierBasis:
     @cached_property
     def synthesis(self) -> np.ndarray:
         """Gamma (N x (2H+1)): samples = Gamma @ c."""
-        g = np.empty((self.samples, self.size))
-        g[:, 0] = 1.0
-        for h in range(1, self.harmonics + 1):
-            g[:, 2 * h - 1] = np.cos(h * self.phases)
-            g[:, 2 * h] = np.sin(h * self.phases)
-        return g
+        return synthesis_at(self.harmonics, self.phases)
 
     @cached_property
     def analysis(self) -> np.ndarray:
@@ -75,11 +70,7 @@ class FourierBasis:
     @cached_property
     def derivative(self) -> np.ndarray:
         """D ((2H+1) x (2H+1)): coefficients of dx/dtheta = D @ c."""
-        d = np.zeros((self.size, self.size))
-        for h in range(1, self.harmonics + 1):
-            d[2 * h - 1, 2 * h] = h  # a_h' = h b_h
-            d[2 * h, 2 * h - 1] = -h  # b_h' = -h a_h
-        return d
+        return derivative_matrix(self.harmonics)
 
     def to_time(self, coefficients: np.ndarray) -> np.ndarray:
         """Samples (N x n) of coefficient rows (n x (2H+1))."""
@@ -92,6 +83,26 @@ class FourierBasis:
     def harmonic_index(self, h: int) -> tuple[int, int]:
         """Positions of (a_h, b_h) in a coordinate's coefficient vector (h >= 1)."""
         return 2 * h - 1, 2 * h
+
+
+def synthesis_at(harmonics: int, phases: np.ndarray) -> np.ndarray:
+    """Rows [1, cos theta, sin theta, ..., cos H theta, sin H theta] at arbitrary phases (rad)."""
+    theta = np.asarray(phases, dtype=float)
+    g = np.empty((theta.size, n_coefficients(harmonics)))
+    g[:, 0] = 1.0
+    for h in range(1, harmonics + 1):
+        g[:, 2 * h - 1] = np.cos(h * theta)
+        g[:, 2 * h] = np.sin(h * theta)
+    return g
+
+
+def derivative_matrix(harmonics: int) -> np.ndarray:
+    """D ((2H+1) x (2H+1)): coefficients of dx/dtheta = D @ c."""
+    d = np.zeros((n_coefficients(harmonics),) * 2)
+    for h in range(1, harmonics + 1):
+        d[2 * h - 1, 2 * h] = h  # a_h' = h b_h
+        d[2 * h, 2 * h - 1] = -h  # b_h' = -h a_h
+    return d
 
 
 def coefficient_labels(harmonics: int) -> list[str]:

@@ -6,9 +6,27 @@ The system (SI, prescribed mesh phase phi = w t):
 
 with q = E a (E = system.elastic_basis, M-orthogonal to the rigid-body modes, so the rigid
 coordinate is exactly decoupled and set to zero). Unknowns are the Fourier coefficients of a
-in the layout of ``fourier`` (coordinate-major). The mesh force F is never written here: AFT
-evaluates it in the time domain with the model's ``Simulator.mesh_history``; the DF method uses
-the paper's describing functions. M, G, k, c, e and T all come from the assembled GearSystem.
+in the layout of ``fourier`` (coordinate-major), in the base phase theta = w t / n of a
+period-n solution (period n 2 pi / w; the mesh phase is phi = n theta). ``period = 1`` is the
+ordinary response; H harmonics of the mesh frequency are n H harmonics of the base.
+
+The mesh force F is never written here: AFT evaluates it in the time domain with the model's
+``Simulator.mesh_history``; the DF method uses the paper's describing functions. M, G, k, c, e
+and T all come from the assembled GearSystem.
+
+AFT quadrature. The discrete Fourier projection of the samples is the trapezoidal rule. The
+elastic force k f(delta) has a kink where the mesh enters or leaves the gap, and the plain rule
+then jumps whenever a sample crosses a contact boundary: the residual is only piecewise smooth
+in the unknowns and continuation sees spurious zig-zag folds. On every sample interval whose
+contact state changes, the elastic force is therefore integrated as the linear interpolant
+through the crossing (where the elastic force is zero), the crossing found by linear
+interpolation of delta. The residual becomes continuously differentiable, with an analytic
+Jacobian; on intervals without a change it is the plain rule.
+
+Stability. Floquet multipliers are the eigenvalues of the monodromy matrix of the model's
+variational equation (``Simulator.propagate_variations``), integrated along the harmonic-balance
+orbit over one period with every contact switch of that orbit placed on the time grid. For the
+piecewise-linear mesh force this is exact up to the RK4 truncation of the smooth pieces.
 
 Scaling (what Newton and continuation see): x = a / x_scale with x_scale = b_d / ||G E||_2 (rad),
 R = residual / r_scale with r_scale = max(k_m) b_d ||G E||_2 (N m), parameter Omega = w / w_d.
@@ -16,39 +34,58 @@ R = residual / r_scale with r_scale = max(k_m) b_d ||G E||_2 (N m), parameter Om
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 
 import gearset
-from gearset import GearSystem
-from gearset.kernel import contact_slope
+from gearset import GearSystem, StepPolicy
+from gearset.kernel import contact_slope, dead_zone_array
 
 from .describing import dead_zone_harmonics
-from .fourier import FourierBasis
+from .fourier import FourierBasis, synthesis_at
 from .options import HarmonicOptions
-from .problem import HillMatrices, Linearisation
+from .problem import Linearisation, Monodromy
+
+#: Steps of the variational equation: per mesh period and per period of the highest natural
+#: frequency (a step refinement in the tests shows multipliers converged to ~1e-8 with these).
+VARIATIONAL_STEPS = StepPolicy(steps_per_mesh_period=128, steps_per_natural_period=96)
+
+#: Regula-falsi iterations that locate a contact switch of the orbit between two grid phases.
+SWITCH_ITERATIONS = 8
+
+
+@functools.cache
+def _basis(harmonics: int, samples: int) -> FourierBasis:
+    """Shared per (H, N): the synthesis matrix is built once."""
+    return FourierBasis(harmonics, samples)
 
 
 class GearHarmonicBalance:
-    """R(x, Omega) of one assembled gear system, with analytic dR/dx and dR/dOmega."""
+    """R(x, Omega) of one assembled gear system, with analytic dR/dx and dR/dOmega.
 
-    def __init__(self, system: GearSystem, options: HarmonicOptions = HarmonicOptions()) -> None:
+    period: n of a period-n solution (the base frequency is the mesh frequency / n).
+    """
+
+    def __init__(
+        self, system: GearSystem, options: HarmonicOptions = HarmonicOptions(), period: int = 1
+    ) -> None:
         if np.any(system.rolling_vector):
             raise ValueError(
                 "harmonic balance needs a prescribed mesh phase (excitation='prescribed'); the "
                 "rolling mode makes the period depend on the solution"
             )
-        rigid = system.rigid_modes
-        if rigid.shape[1] and np.abs(rigid.T @ system.torque_mean).max() > 1e-9 * max(
-            1.0, float(np.abs(system.torque_mean).max())
-        ):
-            raise ValueError(
-                "mean torques are not in equilibrium over the rigid-body mode(s): the mean "
-                "(0th-harmonic) equations have no solution"
-            )
+        if not (isinstance(period, int) and period >= 1):
+            raise ValueError(f"period must be an integer >= 1, got {period!r}")
+        if options.method == "df" and period != 1:
+            raise ValueError("the describing-function method has period-1 solutions only")
+        gearset.assembly.check_equilibrium(system)
         self.system = system
         self.options = options
         self.method = options.method
-        self.basis = FourierBasis(options.harmonics, options.n_samples)
+        self.period = period
+        self.basis = _basis(period * options.harmonics, period * options.n_samples)
         self.simulator = gearset.Simulator(system)
         self.scales = gearset.scales(system.network)
         e = system.elastic_basis
@@ -63,18 +100,14 @@ class GearHarmonicBalance:
         self.r_scale = float(system.mean_stiffness.max()) * self.scales.length * gnorm
         self.load = self._load()
         b = self.basis
-        nh = b.size
-        eye = np.eye(nh)
+        eye = np.eye(b.size)
         d = b.derivative
         self._mass_op = np.kron(self.me, d @ d)
         self._support_damping_op = np.kron(self.ce, d)
         self._support_stiffness_op = np.kron(self.ke, eye)
-        self._hill_mass = np.kron(self.me, eye)
-        mesh_damping = self.ge.T @ (system.damping[:, None] * self.ge)
-        self._hill_damping_static = np.kron(self.ce + mesh_damping, eye)
-        self._hill_gyro = np.kron(self.me, d)
         n = self.n_elastic
         self._mesh_outer = (self.ge[:, :, None] * self.ge[:, None, :]).reshape(-1, n * n)
+        self._kinks = bool(np.any(system.half_backlash > 0))
 
     # ------------------------------------------------------------------ layout
     @property
@@ -83,7 +116,12 @@ class GearHarmonicBalance:
 
     @property
     def harmonics(self) -> int:
+        """Harmonics of the base frequency (n H for period n)."""
         return self.basis.harmonics
+
+    def with_period(self, period: int) -> GearHarmonicBalance:
+        """The same system and options for period-``period`` solutions."""
+        return GearHarmonicBalance(self.system, self.options, period)
 
     def coefficients(self, x: np.ndarray) -> np.ndarray:
         """Elastic coefficient rows (n_e x (2H+1)), rad, of the scaled unknowns x."""
@@ -100,33 +138,89 @@ class GearHarmonicBalance:
         """w (rad/s) of the dimensionless Omega."""
         return self.scales.frequency_from_dimensionless(omega)
 
+    def period_seconds(self, omega: float) -> float:
+        """Period of a solution of this problem, n 2 pi / w, s."""
+        return self.period * 2.0 * math.pi / self.mesh_frequency(omega)
+
     def _load(self) -> np.ndarray:
         """E^T T(phi) as coefficient rows (n_e x (2H+1)), N m (orders above H are dropped)."""
         s = self.system
         t = np.zeros((s.n_dof, self.basis.size))
         t[:, 0] = s.torque_mean
-        for h in range(1, min(self.harmonics, s.n_harmonics) + 1):
-            i, j = self.basis.harmonic_index(h)
+        for h in range(1, min(self.options.harmonics, s.n_harmonics) + 1):
+            i, j = self.basis.harmonic_index(h * self.period)
             t[:, i] = s.torque_cos[:, h - 1]
             t[:, j] = s.torque_sin[:, h - 1]
         return self.elastic_basis.T @ t
 
+    # ------------------------------------------------------------------ periods and symmetry
+    def convert(self, x: np.ndarray, source: GearHarmonicBalance) -> np.ndarray:
+        """Scaled unknowns of this problem for the solution ``x`` of ``source`` (whose period
+        divides this one's): base harmonic h there is harmonic h n / m here."""
+        if self.period % source.period:
+            raise ValueError(f"period {source.period} does not divide period {self.period}")
+        ratio = self.period // source.period
+        c_in = source.coefficients(x)
+        out = np.zeros((self.n_elastic, self.basis.size))
+        out[:, 0] = c_in[:, 0]
+        for h in range(1, min(source.harmonics, self.harmonics // ratio) + 1):
+            out[:, 2 * h * ratio - 1 : 2 * h * ratio + 1] = c_in[:, 2 * h - 1 : 2 * h + 1]
+        return self.pack(out)
+
+    def subharmonic_mask(self, parent: int = 1) -> np.ndarray:
+        """True at the unknowns of base harmonics a period-``parent`` solution lacks (parent
+        divides the period): the part of x that breaks the parent's symmetry."""
+        step = self.period // parent
+        h = np.concatenate([[0], np.repeat(np.arange(1, self.harmonics + 1), 2)])
+        return np.tile(h % step != 0, self.n_elastic)
+
+    def shifted(self, x: np.ndarray, mesh_periods: int = 1) -> np.ndarray:
+        """The same motion ``mesh_periods`` mesh periods later (a solution too, since the
+        excitation repeats every mesh period): base harmonic h turns by h 2 pi k / n."""
+        c = self.coefficients(x).copy()
+        beta = 2.0 * math.pi * mesh_periods / self.period
+        for h in range(1, self.harmonics + 1):
+            a, b = c[:, 2 * h - 1].copy(), c[:, 2 * h].copy()
+            ch, sh = math.cos(h * beta), math.sin(h * beta)
+            c[:, 2 * h - 1] = a * ch + b * sh
+            c[:, 2 * h] = b * ch - a * sh
+        return self.pack(c)
+
+    def images(self, x: np.ndarray) -> list[np.ndarray]:
+        """The period - 1 other time shifts of ``x`` by whole mesh periods."""
+        return [self.shifted(x, k) for k in range(1, self.period)]
+
     # ------------------------------------------------------------------ time domain
+    def _states(self, qc: np.ndarray, w: float, gam: np.ndarray, phases: np.ndarray) -> np.ndarray:
+        """Kernel states [q, q', phi] at base phases (rows of ``gam`` = synthesis there)."""
+        q = gam @ qc.T
+        v = (w / self.period) * gam @ (qc @ self.basis.derivative.T).T
+        return np.column_stack([q, v, self.period * phases])
+
     def states(self, coefficients: np.ndarray, w: float, basis: FourierBasis | None = None) -> np.ndarray:
         """Kernel states [q, q', phi] (N x (2n+1)) of elastic coefficient rows at w (rad/s)."""
         b = basis or self.basis
-        qc = self.elastic_basis @ coefficients
-        gam = b.synthesis
-        q = gam @ qc.T
-        v = w * gam @ (qc @ b.derivative.T).T
-        return np.column_stack([q, v, b.phases])
+        return self._states(self.elastic_basis @ coefficients, w, b.synthesis, b.phases)
+
+    def states_at(self, coefficients: np.ndarray, w: float, phases: np.ndarray) -> np.ndarray:
+        """Kernel states at arbitrary base phases theta (rad)."""
+        phases = np.asarray(phases, dtype=float)
+        gam = synthesis_at(self.harmonics, phases)
+        return self._states(self.elastic_basis @ coefficients, w, gam, phases)
+
+    def deflection_at(self, x: np.ndarray, omega: float, phases: np.ndarray) -> np.ndarray:
+        """Mesh deflections G q - e (samples x n_mesh, m) of a solution at base phases (rad)."""
+        w = self.mesh_frequency(omega)
+        return self.simulator.mesh_history(self.states_at(self.coefficients(x), w, phases), w)[0]
 
     # ------------------------------------------------------------------ residual
     def linear_operator(self, w: float) -> np.ndarray:
-        return w * w * self._mass_op + w * self._support_damping_op + self._support_stiffness_op
+        wb = w / self.period
+        return wb * wb * self._mass_op + wb * self._support_damping_op + self._support_stiffness_op
 
     def linearise(self, x: np.ndarray, omega: float) -> Linearisation:
         w = self.mesh_frequency(omega)
+        wb = w / self.period
         a = self.coefficients(x)
         if self.method == "aft":
             fh, blocks, dfw = self._aft(a, w)
@@ -136,7 +230,8 @@ class GearHarmonicBalance:
         lin_op = self.linear_operator(w)
         r = lin_op @ a.ravel() + (g.T @ fh - self.load).ravel()
         jac = lin_op + self._mesh_jacobian(blocks)
-        dw = (2 * w * self._mass_op + self._support_damping_op) @ a.ravel() + (g.T @ dfw).ravel()
+        dw = (2 * wb * self._mass_op + self._support_damping_op) @ a.ravel() / self.period
+        dw += (g.T @ dfw).ravel()
         return Linearisation(
             r / self.r_scale,
             jac * (self.x_scale / self.r_scale),
@@ -157,13 +252,29 @@ class GearHarmonicBalance:
         """Mesh-force harmonics (n_mesh x nh, N), their per-mesh coefficient Jacobians
         (n_mesh x nh x nh, N/m) and d(force harmonics)/dw (n_mesh x nh), from the model."""
         b = self.basis
+        hb = self.system.half_backlash
         delta, ddelta, k, force = self.simulator.mesh_history(self.states(a, w), w)
-        slope = k * contact_slope(delta, self.system.half_backlash)  # N/m, samples x n_mesh
-        fh = (b.analysis @ force).T
+        slope = k * contact_slope(delta, hb)  # d force / d delta, N/m (samples x n_mesh)
+        p, gam = b.analysis, b.synthesis
+        if self._kinks:
+            elastic = k * dead_zone_array(delta, hb)
+            weight, d_self, d_next, d_prev = _kink_quadrature(delta, hb)
+            force = force - (1.0 - weight) * elastic
+            slope = slope * weight + elastic * d_self
+        fh = (p @ force).T
         # P diag(slope_m) Gamma per mesh as one batched product (n_mesh x nh x N @ N x nh)
-        blocks = (b.analysis[None, :, :] * slope.T[:, None, :]) @ b.synthesis
-        blocks += (w * self.system.damping)[:, None, None] * b.derivative
-        dfw = (b.analysis @ (self.system.damping * ddelta / w)).T  # delta' is proportional to w
+        blocks = (p[None, :, :] * slope.T[:, None, :]) @ gam
+        if self._kinks:
+            n_s = b.samples
+            for coupling, shift in ((elastic * d_next, 1), (elastic * d_prev, -1)):
+                s_idx, m_idx = np.nonzero(coupling)
+                if s_idx.size:
+                    terms = coupling[s_idx, m_idx][:, None, None] * (
+                        p[:, s_idx].T[:, :, None] * gam[(s_idx + shift) % n_s][:, None, :]
+                    )
+                    np.add.at(blocks, m_idx, terms)
+        blocks += ((w / self.period) * self.system.damping)[:, None, None] * b.derivative
+        dfw = (p @ (self.system.damping * ddelta / w)).T  # delta' is proportional to w
         return fh, blocks, dfw
 
     def _describing(self, a: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -188,19 +299,59 @@ class GearHarmonicBalance:
         return fh, blocks, dfw
 
     # ------------------------------------------------------------------ stability
-    def hill_matrices(self, x: np.ndarray, omega: float) -> HillMatrices:
+    def monodromy(self, x: np.ndarray, omega: float) -> Monodromy:
+        """Monodromy matrix (2 n_e x 2 n_e, elastic [a, a']) of the orbit x at Omega."""
         w = self.mesh_frequency(omega)
-        lin = self.linearise(x, omega)
-        scale = self.x_scale / self.r_scale
-        return HillMatrices(
-            jacobian=lin.jacobian,
-            damping=(2 * w * self._hill_gyro + self._hill_damping_static) * scale,
-            mass=self._hill_mass * scale,
-            frequency=w,
-            n_coordinates=self.n_elastic,
-        )
+        wb = w / self.period
+        period = self.period_seconds(omega)
+        per_mesh_period = math.ceil(2 * math.pi / w / self.simulator.max_step(w, VARIATIONAL_STEPS))
+        steps = self.period * max(1, per_mesh_period)
+        grid = 2.0 * math.pi * np.arange(steps + 1) / steps
+        nodes = np.union1d(grid, self._contact_switches(x, omega, grid))
+        slopes = contact_slope(self.deflection_at(x, omega, 0.5 * (nodes[:-1] + nodes[1:])),
+                               self.system.half_backlash)  # fmt: skip
+        e = self.elastic_basis
+        n, ne = e.shape
+        start = np.zeros((2 * n, 2 * ne))
+        start[:n, :ne] = e
+        start[n:, ne:] = e
+        end = self.simulator.propagate_variations(start, nodes / wb, slopes, w)
+        matrix = np.vstack([e.T @ end[:n], e.T @ end[n:]])
+        return Monodromy(matrix, period)
 
-    # ------------------------------------------------------------------ starting point
+    def _contact_switches(self, x: np.ndarray, omega: float, grid: np.ndarray) -> np.ndarray:
+        """Base phases (rad) where the orbit's deflection crosses +b/2 or -b/2 on some mesh:
+        bracketed on ``grid`` (which ends at 2 pi), refined by Illinois regula falsi."""
+        hb = self.system.half_backlash
+        if not np.any(hb > 0):
+            return np.zeros(0)
+        delta = self.deflection_at(x, omega, grid[:-1])
+        roots = []
+        for level in (hb, -hb):
+            g = delta - level
+            g_next = np.roll(g, -1, axis=0)
+            s_idx, m_idx = np.nonzero((np.sign(g) != np.sign(g_next)) & (hb > 0))
+            if not s_idx.size:
+                continue
+            lo, hi = grid[s_idx], grid[s_idx + 1]
+            f_lo, f_hi = g[s_idx, m_idx], g_next[s_idx, m_idx]
+            side = np.zeros(s_idx.size)
+            mid = 0.5 * (lo + hi)
+            for _ in range(SWITCH_ITERATIONS):
+                denom = np.where(f_hi != f_lo, f_hi - f_lo, 1.0)
+                mid = np.clip((lo * f_hi - hi * f_lo) / denom, lo, hi)
+                f_mid = self.deflection_at(x, omega, mid)[np.arange(mid.size), m_idx] - level[m_idx]
+                left = np.sign(f_mid) == np.sign(f_lo)
+                lo, f_lo = np.where(left, mid, lo), np.where(left, f_mid, f_lo)
+                hi, f_hi = np.where(left, hi, mid), np.where(left, f_hi, f_mid)
+                # Illinois: halve the value at the end that stayed put twice in a row
+                f_hi = np.where(left & (side == 1), 0.5 * f_hi, f_hi)
+                f_lo = np.where(~left & (side == -1), 0.5 * f_lo, f_lo)
+                side = np.where(left, 1, -1)
+            roots.append(mid)
+        return np.concatenate(roots) if roots else np.zeros(0)
+
+    # ------------------------------------------------------------------ starting points
     def static_guess(self) -> np.ndarray:
         """Scaled unknowns of the static equilibrium (mean only, no harmonics)."""
         q = gearset.static_equilibrium(self.system)
@@ -210,7 +361,35 @@ class GearHarmonicBalance:
 
     def from_time_signal(self, rotations: np.ndarray) -> np.ndarray:
         """Scaled unknowns from one period of rotations q (N_t x n, uniformly sampled over
-        exactly one period starting at phi = 0 mod 2 pi): branch hopping from a simulation."""
+        exactly ``period`` mesh periods starting at phi = 0 mod 2 pi): branch hopping from a
+        simulation."""
         rot = np.asarray(rotations, dtype=float)
         b = FourierBasis(self.harmonics, rot.shape[0])
         return self.pack(b.to_frequency(rot @ self.elastic_basis))
+
+
+def _kink_quadrature(
+    delta: np.ndarray, half_backlash: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Quadrature weights of the elastic force samples and their derivatives (samples x n_mesh).
+
+    Each sample s in contact owns half of each neighbouring interval. Where the neighbour o is in
+    another contact state, only the fraction alpha = f(delta_s) / (delta_s - delta_o) of that
+    interval (up to the linearly interpolated crossing) carries force, as a triangle. Returns the
+    weight w_s = (alpha_left + alpha_right) / 2 (1 without a switch), d w_s / d delta_s, and
+    d w_s / d delta_{s+1}, d w_s / d delta_{s-1}."""
+    state = np.sign(delta) * (np.abs(delta) > half_backlash)
+    has_gap = half_backlash > 0  # without a gap the force is linear through zero: no kink
+    f = dead_zone_array(delta, half_backlash)
+    weight = np.zeros_like(delta)
+    d_self = np.zeros_like(delta)
+    neighbour = []
+    for shift in (-1, 1):  # roll by -1: the next sample; by +1: the previous one
+        other = np.roll(delta, shift, axis=0)
+        switch = (state != np.roll(state, shift, axis=0)) & (state != 0) & has_gap
+        gap = np.where(switch, delta - other, 1.0)
+        alpha = np.where(switch, f / gap, 1.0)
+        weight += 0.5 * alpha
+        d_self += np.where(switch, 0.5 * (1.0 - alpha) / gap, 0.0)
+        neighbour.append(np.where(switch, 0.5 * alpha / gap, 0.0))
+    return weight, d_self, neighbour[0], neighbour[1]

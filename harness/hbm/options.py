@@ -74,6 +74,7 @@ class ContinuationOptions:
         point density: long straight stretches are crossed in a few steps, folds get many.
     max_parameter_step: largest change of lam per step (a flat curve still gets points).
     max_points: stop after this many converged points (status 'max_points').
+    max_arclength: stop once the branch is this long in (x, lam) (status 'max_arclength').
     """
 
     step: float = 0.02
@@ -83,6 +84,7 @@ class ContinuationOptions:
     target_angle: float = 0.12
     max_parameter_step: float = 0.02
     max_points: int = 5000
+    max_arclength: float = math.inf
     newton: NewtonOptions = NewtonOptions(max_iterations=12)
 
     def __post_init__(self) -> None:
@@ -92,6 +94,8 @@ class ContinuationOptions:
             )
         if self.target_iterations < 1 or self.max_points < 1:
             raise ValueError("target_iterations and max_points must be >= 1")
+        if not self.max_arclength > 0:
+            raise ValueError(f"max_arclength must be positive, got {self.max_arclength}")
         if not (0 < self.target_angle < 1.0 and self.max_parameter_step > 0):
             raise ValueError("need 0 < target_angle < 1 rad and max_parameter_step > 0")
 

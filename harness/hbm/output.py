@@ -44,8 +44,9 @@ class PointRecord:
 
     omega: dimensionless mesh frequency. converged / iterations / residual_norm / status /
     message: the corrector's report. rotation: q coefficients (n x (2H+1)), rad. meshes: per-mesh
-    summary (None if not converged). stability: Hill result (None if not computed).
+    summary (None if not converged). stability: Floquet result (None if not computed).
     branch: branch (continuation) or sweep direction index. arclength: along the branch.
+    period: n of a period-n solution (it repeats after n mesh periods).
     """
 
     omega: float
@@ -59,6 +60,7 @@ class PointRecord:
     stability: Floquet | None
     branch: int = 0
     arclength: float = math.nan
+    period: int = 1
 
     @property
     def label(self) -> str:
@@ -75,7 +77,8 @@ def _reconstruction_basis(harmonics: int, samples: int) -> FourierBasis:
 
 def summarise(problem: GearHarmonicBalance, x: np.ndarray, omega: float) -> MeshSummary:
     """Mesh statistics of a solution, evaluated with the model's mesh_history."""
-    basis = _reconstruction_basis(problem.harmonics, max(RECONSTRUCTION_SAMPLES, problem.basis.samples))
+    samples = max(RECONSTRUCTION_SAMPLES * problem.period, problem.basis.samples)
+    basis = _reconstruction_basis(problem.harmonics, samples)
     w = problem.mesh_frequency(omega)
     delta = problem.simulator.mesh_history(problem.states(problem.coefficients(x), w, basis), w)[0]
     lo, hi = delta.min(axis=0), delta.max(axis=0)
@@ -94,13 +97,16 @@ def record(
         rotation=problem.rotation_coefficients(point.x) if conv else None,
         meshes=summarise(problem, point.x, point.lam) if conv else None,
         stability=stability if conv else None, branch=branch, arclength=point.arclength,
+        period=problem.period,
     )  # fmt: skip
 
 
 def column_names(problem: GearHarmonicBalance) -> list[str]:
+    """Columns of the problem's CSV. Coefficients are per harmonic of the base frequency, the
+    mesh frequency / period (so a1 of a period-2 file is the half-order subharmonic)."""
     s = problem.system
     labels = coefficient_labels(problem.harmonics)
-    names = ["omega", "omega_rad_per_s", "branch", "arclength", "converged", "iterations",
+    names = ["omega", "omega_rad_per_s", "branch", "period", "arclength", "converged", "iterations",
              "residual_norm", "stable", "max_multiplier"]  # fmt: skip
     for m in s.mesh_names:
         names += [f"{m}.{q}" for q in ("mean", "min", "max", "amplitude", "regime")]
@@ -115,7 +121,8 @@ def row(problem: GearHarmonicBalance, rec: PointRecord) -> list[float]:
     s = problem.system
     nh = problem.basis.size
     stab = rec.stability
-    out = [rec.omega, problem.mesh_frequency(rec.omega), rec.branch, rec.arclength, float(rec.converged),
+    out = [rec.omega, problem.mesh_frequency(rec.omega), rec.branch, rec.period, rec.arclength,
+           float(rec.converged),
            rec.iterations, rec.residual_norm, math.nan if stab is None else float(stab.stable),
            math.nan if stab is None else stab.max_modulus]  # fmt: skip
     m = rec.meshes

@@ -1,7 +1,7 @@
-"""The contract between mechanics and the numerical machinery (Newton, continuation, Hill).
+"""The contract between mechanics and the numerical machinery (Newton, continuation, stability).
 
 Continuation and stability know nothing of gears: any object with this interface will do (the
-tests drive them with a Duffing oscillator defined in the test file).
+tests drive them with a Duffing oscillator and a closed curve defined in the test files).
 """
 
 from __future__ import annotations
@@ -25,20 +25,15 @@ class Linearisation:
 
 
 @dataclass(frozen=True, eq=False)
-class HillMatrices:
-    """Coefficients of the Hill quadratic eigenproblem (J + lambda D1 + lambda^2 D2) v = 0.
+class Monodromy:
+    """State transition matrix of the linearised motion over one period of a periodic solution.
 
-    jacobian: dR/dx at the solution. damping: D1. mass: D2 (same scaling as jacobian).
-    frequency: fundamental angular frequency w of the periodic solution, in 1/(time unit of
-        lambda), so multipliers are exp(lambda 2 pi / w).
-    n_coordinates: number of physical coordinates (the Floquet exponents kept are 2 n).
+    matrix: (2n x 2n) for n coordinates and their rates. period: the solution's period, in the
+    problem's time unit (the Floquet exponents are log(multiplier) / period).
     """
 
-    jacobian: np.ndarray
-    damping: np.ndarray
-    mass: np.ndarray
-    frequency: float
-    n_coordinates: int
+    matrix: np.ndarray
+    period: float
 
 
 class Problem(Protocol):
@@ -53,6 +48,6 @@ class Problem(Protocol):
 
 
 class PeriodicProblem(Problem, Protocol):
-    """A harmonic-balance problem that can also give its Hill matrices."""
+    """A harmonic-balance problem whose solutions are periodic orbits with a monodromy matrix."""
 
-    def hill_matrices(self, x: np.ndarray, lam: float) -> HillMatrices: ...
+    def monodromy(self, x: np.ndarray, lam: float) -> Monodromy: ...

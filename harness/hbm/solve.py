@@ -1,20 +1,33 @@
 """Frequency-response driver: continuation or sweeps of a GearHarmonicBalance over an Omega
-range, with Hill stability per point and bifurcations, written to files as it goes."""
+range, with Floquet stability per point, bifurcations and the period-doubling branches,
+handed to a callback point by point (the CLI writes them to files as it goes)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .continuation import REACHED_END, Arclength, Point, correct, iter_sweep, refine_fold
+from .branching import BranchStart, locate_period_doubling, simulate_steady_state, switch_at_doubling
+from .continuation import (
+    CLOSED,
+    REACHED_END,
+    REJOINED,
+    START_FAILED,
+    Arclength,
+    Point,
+    correct,
+    iter_sweep,
+    refine_fold,
+)
 from .fourier import resize
 from .gear_problem import GearHarmonicBalance
 from .options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, check_range
 from .output import PointRecord, record
-from .stability import FOLD, Bifurcation, detect, floquet
+from .stability import FOLD, PERIOD_DOUBLING, Bifurcation, detect, floquet
 from .threads import single_threaded_blas
 
 UP, DOWN = 0, 1  # sweep branch indices
@@ -24,13 +37,20 @@ UP, DOWN = 0, 1  # sweep branch indices
 class ResponseOptions:
     """omega_min / omega_max: dimensionless range (w / w_d). mode: 'continuation' (whole
     multivalued curve) or 'sweep' (natural-parameter stepping up then down, warm-started).
-    sweep_step: Omega increment of a sweep. stability: run Hill's method per point."""
+    sweep_step: Omega increment of a sweep. stability: Floquet multipliers per point.
+    doublings: levels of period-doubling cascade to follow in continuation mode (0: none; 1:
+    switch onto the period-2 branch at every period doubling of a period-1 branch; 2: also
+    period 4 from period 2, ...). Needs stability. max_branches: at most this many branches in
+    all (the first included): with ``continuation.max_points`` a budget in points that makes the
+    run end by rule."""
 
     omega_min: float = 0.1
     omega_max: float = 2.0
     mode: str = "continuation"
     sweep_step: float = 0.01
     stability: bool = True
+    doublings: int = 0
+    max_branches: int = 8
     continuation: ContinuationOptions = field(default_factory=ContinuationOptions)
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
@@ -40,22 +60,41 @@ class ResponseOptions:
             raise ValueError(f"unknown mode {self.mode!r}; choose from {', '.join(MODES)}")
         if not self.sweep_step > 0:
             raise ValueError(f"sweep_step must be positive, got {self.sweep_step}")
+        if self.doublings < 0 or self.max_branches < 1:
+            raise ValueError(f"need doublings >= 0 and max_branches >= 1, got {self.doublings}, "
+                             f"{self.max_branches}")  # fmt: skip
+        if self.doublings and not self.stability:
+            raise ValueError("following period doublings needs stability (the multipliers find them)")
 
     def sweep_grid(self) -> np.ndarray:
         n = max(2, int(math.floor((self.omega_max - self.omega_min) / self.sweep_step + 1e-9)) + 1)
         return np.linspace(self.omega_min, self.omega_min + (n - 1) * self.sweep_step, n)
 
 
+@dataclass(frozen=True)
+class BranchSummary:
+    """One traced branch: index, period, how it started and how it ended."""
+
+    index: int
+    period: int
+    origin: str
+    status: str
+    message: str
+    points: int
+
+
 @dataclass(frozen=True, eq=False)
 class FrequencyResponse:
     """points: every attempt, in computation order. bifurcations: per branch (continuation:
     folds, period doubling, Neimark-Sacker; sweep: the latter two). status / message: how the
-    run ended (continuation: the branch end state, e.g. 'reached_end' or 'min_step')."""
+    first branch ended (continuation: e.g. 'reached_end', 'closed' or 'min_step'); branches:
+    every branch traced."""
 
     points: tuple[PointRecord, ...]
     bifurcations: tuple[Bifurcation, ...]
     status: str
     message: str
+    branches: tuple[BranchSummary, ...] = ()
 
     def converged(self) -> list[PointRecord]:
         return [p for p in self.points if p.converged]
@@ -66,100 +105,170 @@ class FrequencyResponse:
 
 def frequency_response(
     problem: GearHarmonicBalance, options: ResponseOptions = ResponseOptions(),
-    start: np.ndarray | None = None, start_omega: float | None = None,
+    start: np.ndarray | BranchStart | None = None, start_omega: float | None = None,
     on_point: Callable[[PointRecord], None] | None = None,
 ) -> FrequencyResponse:  # fmt: skip
     """Trace the response. ``start`` (scaled unknowns, e.g. from ``from_time_signal``) at
-    ``start_omega`` hops onto a given branch; by default the static state at omega_min.
-    Dense linear algebra runs single-threaded (see ``threads``)."""
+    ``start_omega`` hops onto a given branch, traced both ways; a ``BranchStart`` (e.g. from a
+    simulated period-n state) carries its own problem and Omega. By default the static state at
+    omega_min. Dense linear algebra runs single-threaded (see ``threads``)."""
     with single_threaded_blas():
-        return _frequency_response(problem, options, start, start_omega, on_point)
+        return _Tracer(problem, options, on_point).run(start, start_omega)
 
 
-def _frequency_response(
-    problem: GearHarmonicBalance, options: ResponseOptions, start: np.ndarray | None,
-    start_omega: float | None, on_point: Callable[[PointRecord], None] | None,
-) -> FrequencyResponse:  # fmt: skip
-    x0 = _default_start(problem, options) if start is None else np.asarray(start, dtype=float)
-    lam0 = options.omega_min if start_omega is None else float(start_omega)
-    records: list[PointRecord] = []
-    raw: list[Point] = []
+class _Tracer:
+    """Traces branches one after another, numbering them, and switches at period doublings."""
 
-    def keep(pt: Point, branch: int) -> None:
-        stab = floquet(problem.hill_matrices(pt.x, pt.lam)) if (options.stability and pt.converged) else None
+    def __init__(
+        self, problem: GearHarmonicBalance, options: ResponseOptions,
+        on_point: Callable[[PointRecord], None] | None,
+    ) -> None:  # fmt: skip
+        self.problem, self.options, self.on_point = problem, options, on_point
+        self.records: list[PointRecord] = []
+        self.bifurcations: list[Bifurcation] = []
+        self.branches: list[BranchSummary] = []
+        self.rejoined: list[tuple[int, float, float]] = []  # (period, lam range of the last step)
+
+    def keep(self, problem: GearHarmonicBalance, pt: Point, branch: int) -> PointRecord:
+        stab = floquet(problem.monodromy(pt.x, pt.lam)) if (self.options.stability and pt.converged) else None
         rec = record(problem, pt, stab, branch)
-        records.append(rec)
-        raw.append(pt)
-        if on_point is not None:
-            on_point(rec)
+        self.records.append(rec)
+        if self.on_point is not None:
+            self.on_point(rec)
+        return rec
 
-    bifs: list[Bifurcation] = []
-    if options.mode == "continuation":
-        statuses = []
-        # from a point inside the range, trace both ways so the whole branch is covered
-        directions = (1,) if start is None else (1, -1)
-        for branch, direction in enumerate(directions):
-            cont = Arclength(problem, x0, lam0, (options.omega_min, options.omega_max),
-                             options.continuation, direction)  # fmt: skip
-            n0 = len(records)
-            for pt in _skip_first(cont, branch > 0):
-                keep(pt, branch)
+    def run(self, start: np.ndarray | BranchStart | None, start_omega: float | None) -> FrequencyResponse:
+        opt, problem = self.options, self.problem
+        if opt.mode == "sweep":
+            return self._sweeps(start)
+        if isinstance(start, BranchStart):
+            starts = [start]
+        elif start is None:
+            starts = [self._bound_start(opt.omega_min, 1)]
+        else:
+            lam0 = opt.omega_min if start_omega is None else float(start_omega)
+            starts = [BranchStart(problem, np.asarray(start, dtype=float), lam0, None, 1, "given start")]
+        pending = [(b, 0) for b in starts]
+        while pending and len(self.branches) < opt.max_branches:
+            begin, level = pending.pop(0)
+            found = self._trace(begin)
+            if level < opt.doublings:
+                pending += [(b, level + 1) for b in found if not _covered(b, self.rejoined)]
+            if start is None and len(self.branches) == 1 and not self._reached(opt.omega_max):
+                # the branch from omega_min closed or turned back: trace down from omega_max too
+                pending.insert(0, (self._bound_start(opt.omega_max, -1), 0))
+        first_branch = self.branches[0]
+        return FrequencyResponse(tuple(self.records), tuple(self.bifurcations), first_branch.status,
+                                 first_branch.message, tuple(self.branches))  # fmt: skip
+
+    def _bound_start(self, omega: float, direction: int) -> BranchStart:
+        where = "omega_min" if direction > 0 else "omega_max"
+        x0 = _default_start(self.problem, omega, self.options.newton)
+        return BranchStart(self.problem, x0, omega, None, 1, f"static state at {where}", (direction,))
+
+    def _reached(self, omega: float) -> bool:
+        return any(r.converged and r.period == 1 and abs(r.omega - omega) <= 1e-12 * abs(omega)
+                   for r in self.records)  # fmt: skip
+
+    def _trace(self, begin: BranchStart) -> list[BranchStart]:
+        """Trace one branch (both ways from an interior start); return the period-doubling
+        branch starts found on it."""
+        opt, prob = self.options, begin.problem
+        index = len(self.branches)
+        mask = prob.subharmonic_mask(begin.parent) if prob.period > 1 else None
+        symmetry = (lambda x: x[mask]) if mask is not None else None  # noqa: E731
+        equivalents = prob.images(begin.x) if begin.tangent is None else []
+        statuses: list[tuple[str, str]] = []
+        parts: list[tuple[list[Point], list[int]]] = []
+        for k, direction in enumerate(begin.directions):
+            cont = Arclength(prob, begin.x, begin.lam, (opt.omega_min, opt.omega_max), opt.continuation,
+                             direction, start_tangent=begin.tangent, equivalents=equivalents,
+                             symmetry_breaking=symmetry)  # fmt: skip
+            part, where = [], []
+            for i, pt in enumerate(cont):
+                if i == 0 and (k > 0 or begin.tangent is not None):
+                    continue  # the way back starts from the same point; a switch point is not new
+                self.keep(prob, pt, index)
+                part.append(pt)
+                where.append(len(self.records) - 1)
             statuses.append((cont.status, cont.message))
-            bifs += [_refined(problem, b, raw, options) for b in _bifurcations(records[n0:], raw[n0:], n0)]
-        bad = [s for s in statuses if s[0] != REACHED_END]
+            parts.append((part, where))
+            if cont.status == REJOINED and cont.last_step is not None:
+                self.rejoined.append((prob.period, *sorted(z[-1] for z in cont.last_step)))
+            if cont.status in (CLOSED, START_FAILED):
+                break
+        raw, where = parts[0]
+        if len(parts) == 2:  # in arclength order along the first way: the way back reversed first
+            back = [dataclasses.replace(p, tangent=-p.tangent, arclength=-p.arclength) for p in parts[1][0]]
+            raw, where = back[::-1] + raw, parts[1][1][::-1] + where
+        bad = [st for st in statuses if st[0] != REACHED_END]
         status, message = bad[0] if bad else statuses[0]
-        return FrequencyResponse(tuple(records), tuple(bifs), status, message)
-    grid = options.sweep_grid()
-    accept = (lambda x, lam: floquet(problem.hill_matrices(x, lam)).stable) if options.stability else None
-    x_start = x0
-    for branch, lams in ((UP, grid), (DOWN, grid[::-1])):
-        n0 = len(records)
-        # the down sweep starts where the up sweep ended, as a physical sweep would
-        for pt in iter_sweep(
-            problem, x_start, lams, options.newton, jump=options.continuation, accept=accept
-        ):
-            keep(pt, branch)
-            x_start = pt.x if pt.converged else x_start
-        bifs += _bifurcations(records[n0:], raw[n0:], n0, with_folds=False)
-    failed = sum(not r.converged for r in records)
-    status = "ok" if not failed else "some_points_failed"
-    return FrequencyResponse(tuple(records), tuple(bifs), status, f"{failed} of {len(records)} points failed")
+        self.branches.append(BranchSummary(index, prob.period, begin.origin, status, message, len(raw)))
+        recs = [self.records[i] for i in where]
+        out = []
+        for b in _bifurcations(recs, raw, 0):
+            i = b.index
+            if b.kind == FOLD and i + 1 < len(raw):
+                b = Bifurcation(FOLD, refine_fold(prob, raw[i], raw[i + 1], opt.continuation), i)
+            elif b.kind == PERIOD_DOUBLING and i + 1 < len(raw):
+                at = locate_period_doubling(prob, raw[i], raw[i + 1], opt.continuation)
+                b = Bifurcation(PERIOD_DOUBLING, at.lam, i)
+                if opt.doublings:
+                    out.append(switch_at_doubling(prob, at))
+            self.bifurcations.append(Bifurcation(b.kind, b.lam, where[b.index], index, prob.period))
+        return out
+
+    def _sweeps(self, start: np.ndarray | BranchStart | None) -> FrequencyResponse:
+        opt, problem = self.options, self.problem
+        grid = opt.sweep_grid()
+        accept = (lambda x, lam: floquet(problem.monodromy(x, lam)).stable) if opt.stability else None
+        x_start = (
+            _default_start(problem, opt.omega_min, opt.newton)
+            if start is None
+            else np.asarray(start, dtype=float)
+        )
+        raw: list[Point] = []
+        for branch, lams in ((UP, grid), (DOWN, grid[::-1])):
+            n0 = len(self.records)
+            # the down sweep starts where the up sweep ended, as a physical sweep would
+            for pt in iter_sweep(problem, x_start, lams, opt.newton, jump=opt.continuation, accept=accept):
+                self.keep(problem, pt, branch)
+                raw.append(pt)
+                x_start = pt.x if pt.converged else x_start
+            self.bifurcations.extend(_bifurcations(self.records[n0:], raw[n0:], n0, with_folds=False))
+        failed = sum(not r.converged for r in self.records)
+        status = "ok" if not failed else "some_points_failed"
+        return FrequencyResponse(tuple(self.records), tuple(self.bifurcations), status,
+                                 f"{failed} of {len(self.records)} points failed")  # fmt: skip
 
 
-def _default_start(problem: GearHarmonicBalance, options: ResponseOptions) -> np.ndarray:
-    """Static state, improved by a single-harmonic solve at omega_min when H > 1: Newton from
-    the bare static guess can fail where many harmonics and impacts interact."""
-    if problem.harmonics == 1:
-        return problem.static_guess()
-    one = GearHarmonicBalance(problem.system, HarmonicOptions(harmonics=1))
-    pt = correct(one, one.static_guess(), options.omega_min, options.newton)
-    if not pt.converged:
-        return problem.static_guess()
-    return problem.pack(resize(one.coefficients(pt.x), problem.harmonics))
+def _covered(start: BranchStart, rejoined: list[tuple[int, float, float]]) -> bool:
+    """A period doubling where an already traced doubled branch came back: the same branch.
+    (The doubled branch rejoins where its harmonic balance is singular, which differs from the
+    multiplier's crossing of -1 by the truncation error: hence the tolerance.)"""
+    tol = 1e-3 * max(1.0, abs(start.lam))
+    return any(p == start.problem.period and lo - tol <= start.lam <= hi + tol for p, lo, hi in rejoined)
 
 
-def _refined(
-    problem: GearHarmonicBalance, b: Bifurcation, raw: list[Point], options: ResponseOptions
-) -> Bifurcation:
-    """Folds are localised by bisection along the branch (the parabola estimate is only a start)."""
-    if b.kind != FOLD or b.index + 1 >= len(raw):
-        return b
-    return Bifurcation(
-        FOLD, refine_fold(problem, raw[b.index], raw[b.index + 1], options.continuation), b.index
-    )
-
-
-def _skip_first(points: Iterator[Point], skip: bool) -> Iterator[Point]:
-    """The second direction starts from the same corrected point: do not store it twice."""
-    for i, pt in enumerate(points):
-        if i == 0 and skip:
-            continue
-        yield pt
+def _default_start(problem: GearHarmonicBalance, omega: float, newton: NewtonOptions) -> np.ndarray:
+    """A solution guess at Omega: the static state, improved by a single-harmonic solve when
+    H > 1 (Newton from the bare static guess can fail where many harmonics and impacts
+    interact), or else the harmonics of a simulated steady state."""
+    guess = problem.static_guess()
+    if problem.harmonics > 1:
+        one = GearHarmonicBalance(problem.system, HarmonicOptions(harmonics=1))
+        pt = correct(one, one.static_guess(), omega, newton)
+        if pt.converged:
+            guess = problem.pack(resize(one.coefficients(pt.x), problem.harmonics))
+    if correct(problem, guess, omega, newton).converged:
+        return guess
+    return problem.from_time_signal(simulate_steady_state(problem, omega, 1).rotations)
 
 
 def _bifurcations(
     recs: list[PointRecord], pts: list[Point], offset: int, with_folds: bool = True
 ) -> list[Bifurcation]:
+    """Bifurcations between consecutive converged points, one record per crossing."""
     ok = [i for i, r in enumerate(recs) if r.converged]
     if len(ok) < 2:
         return []

@@ -1,10 +1,11 @@
-"""Hill's method for the Floquet exponents of a harmonic-balance solution, and detection of
+"""Floquet multipliers of a periodic solution from its monodromy matrix, and detection of
 folds, period doubling and Neimark-Sacker points along a branch. Mechanics-free.
 
-Selection of the exponents: the Hill eigenproblem (J + lambda D1 + lambda^2 D2) v = 0 of size
-n (2H+1) returns every Floquet exponent repeated at lambda + i k w. We keep the 2 n_coordinates
-eigenvalues with the smallest |Im lambda| (the standard choice closest to the real axis; e.g.
-Moore 2005, Peletan et al. 2013). Multipliers are exp(lambda T), T = 2 pi / w.
+The multipliers are the eigenvalues of the monodromy matrix, so each one is counted once and
+a real multiplier stays real: a period doubling shows as a real multiplier leaving the unit
+circle through -1, a fold through +1, a Neimark-Sacker point as a complex pair. (Hill's method
+returns every exponent repeated at lambda + i k w and needs a selection, which fails exactly at
+a period doubling, where two copies tie at Im lambda = +-w/2.)
 """
 
 from __future__ import annotations
@@ -13,11 +14,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
-from .problem import HillMatrices
+from .problem import Monodromy
 
-#: A multiplier counts as unstable above 1 + this (Hill truncation leaves small errors).
+#: A multiplier counts as unstable above 1 + this (the monodromy's integration error is smaller).
 MULTIPLIER_TOLERANCE = 1e-6
 
 FOLD = "fold"
@@ -40,31 +40,26 @@ class Floquet:
         return "stable" if self.stable else "unstable"
 
 
-def floquet(h: HillMatrices) -> Floquet:
-    """Floquet exponents and multipliers from the Hill matrices (first-order companion form)."""
-    n = h.jacobian.shape[0]
-    # eigenvalues only (no eigenvectors): this solve dominates the cost of a stable/unstable label
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -h.jacobian
-    a[n:, n:] = -h.damping
-    a[n:] = np.linalg.solve(h.mass, a[n:])
-    lam = scipy.linalg.eigvals(a, overwrite_a=True, check_finite=False)
-    keep = np.argsort(np.abs(lam.imag), kind="stable")[: 2 * h.n_coordinates]
-    exps = lam[keep]
-    mult = np.exp(exps * (2 * np.pi / h.frequency))
-    mod = float(np.abs(mult).max())
+def floquet(monodromy: Monodromy) -> Floquet:
+    """Multipliers (eigenvalues of the monodromy matrix) and exponents log(mu) / T."""
+    mult = np.linalg.eigvals(monodromy.matrix)
+    with np.errstate(divide="ignore"):
+        exps = np.log(mult.astype(complex)) / monodromy.period
+    mod = float(np.abs(mult).max()) if mult.size else 0.0
     return Floquet(exps, mult, mod, mod <= 1.0 + MULTIPLIER_TOLERANCE)
 
 
 @dataclass(frozen=True)
 class Bifurcation:
     """kind: FOLD, PERIOD_DOUBLING or NEIMARK_SACKER. lam: localised parameter value.
-    index: the branch point after which it lies (between index and index + 1)."""
+    index: the point after which it lies (between index and the next point along the branch).
+    branch / period: the branch it lies on and that branch's period (set by the driver)."""
 
     kind: str
     lam: float
     index: int
+    branch: int = 0
+    period: int = 1
 
 
 def detect(

@@ -1,6 +1,6 @@
 """Single-threaded BLAS/LAPACK for the harmonic-balance driver.
 
-The dense problems here are small (Jacobians up to a few hundred rows, the Hill companion matrix
+The dense problems here are small (Jacobians up to a few hundred rows, eigenvalue problems
 twice that). For such sizes OpenBLAS's threading costs more than it gains, and on a loaded
 2-core machine it is far worse: measured here, a 336 x 336 eigenvalue solve took 0.41 s with
 2 threads and 0.10 s with 1, a 169 x 169 linear solve 11 ms and 1 ms. ``single_threaded_blas``

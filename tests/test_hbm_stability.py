@@ -1,0 +1,288 @@
+"""Floquet stability from the monodromy matrix, period doubling and period-n branches, checked
+against independent references: Liouville's identity, a monodromy found by scipy from the
+model's own right-hand side, the damped Mathieu equation's first instability tongue, and time
+integration of the model.
+
+Main case: the 1-DOF backlash oscillator (spur pair, b = 1) driven by torque ripple of 1.5 times
+the mean load, damping ratio 0.03. Over Omega 0.8..1.6 its period-1 branch loses stability at a
+period doubling near 1.26; the period-2 branch born there is stable down to about 1.0, where it
+doubles again."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import gearset
+from gearset.kernel import entry_point, workspace
+from gearset.presets import preset, with_dimensionless
+from harness.hbm.branching import simulate_steady_state, start_from_simulation
+from harness.hbm.continuation import CLOSED, Arclength, correct
+from harness.hbm.gear_problem import GearHarmonicBalance
+from harness.hbm.options import ContinuationOptions, HarmonicOptions
+from harness.hbm.output import summarise
+from harness.hbm.problem import Linearisation
+from harness.hbm.solve import ResponseOptions, frequency_response
+from harness.hbm.stability import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING, floquet
+
+RANGE = (0.8, 1.6)
+
+
+@pytest.fixture(scope="module")
+def oscillator(backlash_oscillator):
+    system = backlash_oscillator()
+    problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=20))
+    result = frequency_response(
+        problem, ResponseOptions(*RANGE, doublings=1, continuation=ContinuationOptions(max_points=1500))
+    )
+    return system, problem, result
+
+
+def liouville_product(problem: GearHarmonicBalance, omega: float) -> float:
+    """exp(integral of tr A over one period): tr A = -tr(M_e^-1 C_e) for viscous damping,
+    from the system matrices alone."""
+    e = problem.elastic_basis
+    s = problem.system
+    me, ce = e.T @ s.mass @ e, e.T @ s.damping_matrix() @ e
+    return math.exp(-np.trace(np.linalg.solve(me, ce)) * problem.period_seconds(omega))
+
+
+def scipy_monodromy(problem: GearHarmonicBalance, x: np.ndarray, omega: float) -> np.ndarray:
+    """Monodromy in elastic coordinates by central differences of the flow of the model's
+    right-hand side (the compiled kernel ``rhs``), each run integrated by scipy's DOP853 from
+    the harmonic-balance state over one period."""
+    sim, s = problem.simulator, problem.system
+    w = problem.mesh_frequency(omega)
+    rhs, work = entry_point("rhs"), workspace(sim.data)
+    zeros, out = np.zeros(s.n_dof), np.zeros(2 * s.n_dof + 1)
+
+    def f(t: float, y: np.ndarray) -> np.ndarray:
+        rhs(t, np.ascontiguousarray(y), w, zeros, zeros, 0.0, sim.args, work, out)
+        return out.copy()
+
+    y0 = problem.states_at(problem.coefficients(x), w, np.zeros(1))[0]
+    e, n = problem.elastic_basis, s.n_dof
+    project = np.linalg.solve(e.T @ s.mass @ e, e.T @ s.mass)  # M-orthogonal onto the elastic part
+    ne = e.shape[1]
+    scale = np.concatenate([np.full(ne, problem.x_scale), np.full(ne, problem.x_scale * w)])
+    phi = np.zeros((2 * ne, 2 * ne))
+    for j in range(2 * ne):
+        ends = []
+        for sign in (1.0, -1.0):
+            y = y0.copy()
+            eps = sign * 1e-5 * scale[j]
+            if j < ne:
+                y[:n] += eps * e[:, j]
+            else:
+                y[n : 2 * n] += eps * e[:, j - ne]
+            sol = solve_ivp(
+                f, (0.0, problem.period_seconds(omega)), y, method="DOP853", rtol=1e-11, atol=1e-30
+            )
+            yt = sol.y[:, -1]
+            ends.append(np.concatenate([project @ yt[:n], project @ yt[n : 2 * n]]))
+        phi[:, j] = (ends[0] - ends[1]) / (2e-5 * scale[j])
+    return phi
+
+
+def test_liouville_identity_on_the_oscillator(oscillator):
+    _, problem, result = oscillator
+    periods = {r.period for r in result.converged()}
+    assert periods == {1, 2}
+    worst = 0.0
+    for rec in result.converged():
+        expected = liouville_product(problem.with_period(rec.period), rec.omega)
+        got = np.prod(rec.stability.multipliers).real
+        worst = max(worst, abs(got / expected - 1))
+    assert worst < 1e-6, worst
+    print(f"Liouville, 1-DOF: worst relative error {worst:.2e} over {len(result.converged())} points")
+
+
+def test_liouville_identity_on_the_reference_set():
+    design = with_dimensionless(preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25,
+                                te_mean=0.4, te_amplitude=0.2)  # fmt: skip
+    problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=8))
+    result = frequency_response(
+        problem, ResponseOptions(0.45, 0.7, continuation=ContinuationOptions(max_points=40))
+    )
+    worst = 0.0
+    for rec in result.converged():
+        got = np.prod(rec.stability.multipliers).real
+        worst = max(worst, abs(got / liouville_product(problem, rec.omega) - 1))
+    assert len(result.converged()) >= 10
+    # RK4 of the variational equation at 96 steps per period of the highest natural frequency
+    assert worst < 1e-4, worst
+    print(f"Liouville, reference set: worst relative error {worst:.2e}")
+
+
+def test_monodromy_converges_under_step_refinement(oscillator, monkeypatch):
+    """Halving the variational step shrinks the multiplier error about 16-fold (RK4 with every
+    contact switch on the grid): the integration, not a modelling error, sets the accuracy."""
+    import harness.hbm.gear_problem as gp
+
+    _, problem, result = oscillator
+    rec = next(r for r in result.converged() if r.period == 1 and r.omega > 1.3)
+    x = problem.pack(np.linalg.lstsq(problem.elastic_basis, rec.rotation, rcond=None)[0])
+    mus = []
+    for per_mesh in (16, 32, 64, 512):
+        monkeypatch.setattr(gp, "VARIATIONAL_STEPS", gearset.StepPolicy(per_mesh, 8))
+        mus.append(np.sort_complex(floquet(problem.monodromy(x, rec.omega)).multipliers))
+    e1, e2, e3 = (np.abs(m - mus[-1]).max() for m in mus[:3])
+    assert e2 < e1 / 10 and e3 < e2 / 10, (e1, e2, e3)
+
+
+def test_labels_agree_with_a_scipy_monodromy(oscillator):
+    _, problem, result = oscillator
+    points = result.converged()[::3]
+    compared = agree = 0
+    worst = 0.0
+    for rec in points:
+        prob = problem.with_period(rec.period)
+        x = prob.pack(np.linalg.lstsq(prob.elastic_basis, rec.rotation, rcond=None)[0])
+        reference = np.linalg.eigvals(scipy_monodromy(prob, x, rec.omega))
+        if abs(np.abs(reference).max() - 1.0) < 0.03:
+            continue
+        compared += 1
+        agree += rec.stability.stable == bool(np.abs(reference).max() < 1.0)
+        # the two runs follow slightly different orbits (H = 20 truncation moves the contact
+        # switches), so the multipliers agree to that order (1e-4 typically, 1e-2 at the
+        # hardest impacts), not to the integration error; a wrong selection is off by O(1)
+        mu = np.sort_complex(rec.stability.multipliers)
+        worst = max(worst, float(np.abs(mu - np.sort_complex(reference)).max()))
+    assert compared >= 30
+    assert agree >= 0.99 * compared, (agree, compared)
+    assert worst < 1.5e-2, worst
+    print(f"labels: {agree} of {compared} agree with the scipy monodromy; multipliers within {worst:.2e}")
+
+
+def test_a_one_dof_system_reports_no_neimark_sacker_point(oscillator):
+    _, _, result = oscillator
+    kinds = {b.kind for b in result.bifurcations}
+    assert PERIOD_DOUBLING in kinds and FOLD in kinds
+    assert NEIMARK_SACKER not in kinds
+    for rec in result.converged():
+        mu = rec.stability.multipliers
+        assert not np.any((np.abs(mu.imag) > 0) & (np.abs(mu) > 1.0)), (rec.omega, mu)
+
+
+def test_period_doubling_unstable_points_leave_period_one(oscillator):
+    """Integrated from the harmonic-balance state, a period-1 solution labelled unstable through
+    -1 does not repeat after one mesh period but settles into a period-2 motion."""
+    system, problem, result = oscillator
+    pd = max(b.lam for b in result.bifurcations if b.kind == PERIOD_DOUBLING and b.period == 1)
+    cases = [r for r in result.converged() if r.period == 1 and not r.stability.stable
+             and pd - 0.1 < r.omega < pd - 0.02]  # fmt: skip
+    assert cases
+    for rec in cases[:: max(1, len(cases) // 3)]:
+        mu = rec.stability.multipliers
+        assert mu[np.argmax(np.abs(mu))].real < -1.0  # unstable through -1, not through +1
+        x = problem.pack(np.linalg.lstsq(problem.elastic_basis, rec.rotation, rcond=None)[0])
+        y0 = problem.states_at(problem.coefficients(x), problem.mesh_frequency(rec.omega), np.zeros(1))[0]
+        ti = simulate_steady_state(problem, rec.omega, 1, settle_periods=300, y0=y0)
+        assert ti.spread > 1e-2, (rec.omega, ti.spread)
+        ti2 = simulate_steady_state(problem, rec.omega, 2, settle_periods=0, y0=ti.state)
+        assert ti2.spread < 1e-6, (rec.omega, ti2.spread)
+
+
+def test_period_two_branch_matches_time_integration(oscillator):
+    _, problem, result = oscillator
+    doubled = problem.with_period(2)
+    stable = [r for r in result.converged() if r.period == 2 and r.stability.stable]
+    assert len(stable) >= 10
+    for rec in stable[:: max(1, len(stable) // 5)]:
+        x = doubled.pack(np.linalg.lstsq(doubled.elastic_basis, rec.rotation, rcond=None)[0])
+        y0 = doubled.states_at(doubled.coefficients(x), doubled.mesh_frequency(rec.omega), np.zeros(1))[0]
+        ti = simulate_steady_state(doubled, rec.omega, 2, settle_periods=600, y0=y0)
+        assert ti.spread < 1e-6
+        amp_ti = 0.5 * np.ptp(ti.deflection[:, 0])
+        assert abs(rec.meshes.amplitude[0] - amp_ti) <= 0.01 * amp_ti, (
+            rec.omega,
+            rec.meshes.amplitude[0],
+            amp_ti,
+        )
+
+
+def test_period_two_at_omega_1_6_on_the_paper_base_study():
+    """The paper's base study (b = 2, C_k = 0.25, e_a = 2) is period-2 at Omega = 1.6 in time
+    integration. The period-2 harmonic balance started from it matches its amplitude within 1 %;
+    the period-1 solution there does not."""
+    design = with_dimensionless(preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25,
+                                te_mean=0.4, te_amplitude=2.0)  # fmt: skip
+    problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=10))
+    start, ti = start_from_simulation(problem, 1.6, 2, settle_periods=1000)
+    assert ti.spread < 1e-6  # period-2 (an aperiodic motion spreads by O(1))
+    pt = correct(start.problem, start.x, 1.6)
+    assert pt.converged, pt.message
+    k = problem.system.mesh_index("s2b[1]")
+    amp_ti = 0.5 * np.ptp(ti.deflection[:, k])
+    amp2 = summarise(start.problem, pt.x, 1.6).amplitude[k]
+    assert abs(amp2 - amp_ti) <= 0.01 * amp_ti, (amp2, amp_ti)
+    sub = start.problem.subharmonic_mask()
+    assert np.abs(pt.x[sub]).max() > 1e-2 * np.abs(pt.x).max()  # really period-2
+    # once per mesh period the motion alternates between two states; the period-2 balance has
+    # both (a period-1 solution has one value there and cannot match both)
+    half = len(ti.rotations) // 2
+    poincare_ti = ti.deflection[[0, half], k]
+    assert abs(poincare_ti[1] - poincare_ti[0]) > 0.05 * amp_ti
+    poincare_hbm = start.problem.deflection_at(pt.x, 1.6, np.array([0.0, np.pi]))[:, k]
+    assert np.abs(poincare_hbm - poincare_ti).max() <= 0.01 * amp_ti, (poincare_hbm, poincare_ti)
+    print(f"Omega 1.6: amplitude time integration {amp_ti / 50e-6:.4f} b_d, period-2 HBM {amp2 / 50e-6:.4f}")
+
+
+def mathieu_boundaries(epsilon: float, zeta: float) -> tuple[float, float]:
+    """First-order boundaries of the principal (period-doubling) tongue of
+    x'' + 2 zeta x' + (1 + epsilon cos(Omega t)) x = 0: Omega^2 / 4 = 1 -+ sqrt(epsilon^2/4 - 4 zeta^2)."""
+    r = math.sqrt(epsilon**2 / 4 - 4 * zeta**2)
+    return 2 * math.sqrt(1 - r), 2 * math.sqrt(1 + r)
+
+
+def test_mathieu_tongue_of_a_spur_pair_without_backlash(backlash_oscillator):
+    epsilon, zeta = 0.1, 0.01
+    system = backlash_oscillator(backlash=0.0, ripple=0.0, damping_ratio=zeta, te_amplitude=0.1,
+                                 stiffness_ratio=epsilon)  # fmt: skip
+    problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=6))
+    result = frequency_response(problem, ResponseOptions(1.8, 2.2))
+    doublings = sorted(b.lam for b in result.bifurcations if b.kind == PERIOD_DOUBLING)
+    lo, hi = mathieu_boundaries(epsilon, zeta)
+    assert len(doublings) == 2, doublings
+    assert abs(doublings[0] - lo) <= 0.01 * lo and abs(doublings[1] - hi) <= 0.01 * hi, (doublings, lo, hi)
+    inside = [r for r in result.converged() if lo + 0.01 < r.omega < hi - 0.01]
+    assert inside and not any(r.stability.stable for r in inside)
+    print(f"Mathieu tongue: found {doublings}, first-order theory {lo:.5f}, {hi:.5f}")
+
+
+def test_fold_set_does_not_depend_on_the_sample_count():
+    design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.1)
+    system = gearset.assemble(design.network())
+    folds = []
+    for samples in (320, 1280):
+        problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=10, samples=samples))
+        result = frequency_response(problem, ResponseOptions(0.5, 1.0, stability=False))
+        folds.append(sorted(b.lam for b in result.bifurcations if b.kind == FOLD))
+    assert len(folds[0]) == len(folds[1]) == 2
+    assert np.abs(np.subtract(*folds)).max() <= 1e-4, folds
+
+
+class Circle:
+    """R = x^2 + (lam - 1)^2 - 1/4: a closed solution curve (an isola) in (x, lam)."""
+
+    size = 1
+
+    def linearise(self, x: np.ndarray, lam: float) -> Linearisation:
+        return Linearisation(np.array([x[0] ** 2 + (lam - 1) ** 2 - 0.25]), np.array([[2 * x[0]]]),
+                             np.array([2 * (lam - 1)]))  # fmt: skip
+
+    def residual(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return self.linearise(x, lam).residual
+
+
+def test_a_closed_branch_ends_with_status_closed():
+    cont = Arclength(
+        Circle(), np.array([0.5]), 1.0, (0.0, 2.0), ContinuationOptions(step=0.05, max_step=0.05)
+    )
+    points = list(cont)
+    assert cont.status == CLOSED
+    assert abs(points[-1].arclength - math.pi) < 0.1  # once round (2 pi r), not twice
+    assert min(p.lam for p in points) < 0.52 and max(p.lam for p in points) > 1.48
