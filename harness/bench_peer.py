@@ -245,5 +245,82 @@ def pyharm_backlash_curve(zeta: float, half_gap: float, force_mean: float, force
     }
 
 
+def oscillator_system(zeta: float, half_gap: float, force_mean: float, force_amplitude: float):
+    """The same oscillator in our model: the spur pair preset (one elastic coordinate, the mesh
+    deflection delta) with backlash 2 h b_d, damping ratio zeta, and torques whose mesh force is
+    k b_d (f_m + f_a cos phi), the ripple balanced on both gears so the rigid-body mode is not
+    driven. Then x = delta / b_d, tau = w_d t and Omega = w / w_d as in the case above."""
+    import dataclasses
+
+    import gearset
+    from gearset.harmonics import Harmonic
+    from gearset.network import ExternalTorque
+    from gearset.presets import preset
+
+    design = dataclasses.replace(preset("spur_pair"), damping_ratio=zeta)
+    design = dataclasses.replace(design, backlash=2 * half_gap * design.length_scale)
+    net = design.network()
+    g1, g2 = net.member("g1"), net.member("g2")
+    force = design.stiffness * design.length_scale  # N per unit of x
+    t1_mean, t1_amp = force_mean * force * g1.base_radius, force_amplitude * force * g1.base_radius
+    ratio = g2.base_radius / g1.base_radius  # T2 / T1 doing no work on the rigid-body mode
+    torques = (
+        ExternalTorque("g1", t1_mean, (Harmonic(1, t1_amp),)),
+        ExternalTorque("g2", ratio * t1_mean, (Harmonic(1, ratio * t1_amp),)),
+    )
+    return gearset.assemble(dataclasses.replace(net, torques=torques))
+
+
+def project_backlash_curve(zeta: float, half_gap: float, force_mean: float, force_amplitude: float,
+                           omega_min: float, omega_max: float, harmonics: int = 20) -> dict:  # fmt: skip
+    """The same curve by our solver (AFT, N = 32 H, pseudo-arclength continuation from both
+    ends) with Floquet stability at every point; timed after a warm-up evaluation."""
+    from .hbm.gear_problem import GearHarmonicBalance
+    from .hbm.options import HarmonicOptions
+    from .hbm.solve import ResponseOptions, frequency_response
+    from .hbm.stability import FOLD
+
+    problem = GearHarmonicBalance(oscillator_system(zeta, half_gap, force_mean, force_amplitude),
+                                  HarmonicOptions(harmonics=harmonics))  # fmt: skip
+    x = problem.static_guess()
+    problem.linearise(x, omega_min)  # compile / load the kernels outside the timing
+    problem.monodromy(x, omega_min)
+    t0 = time.perf_counter()
+    result = frequency_response(problem, ResponseOptions(omega_min, omega_max))
+    seconds = time.perf_counter() - t0
+    conv = result.converged()
+    return {
+        "seconds": round(seconds, 4),
+        "points": len(result.points),
+        "seconds_per_point": round(seconds / max(len(result.points), 1), 6),
+        "folds": sorted(b.lam for b in result.bifurcations if b.kind == FOLD),
+        "stable_points": sum(p.stability.stable for p in conv),
+        "status": result.status,
+    }
+
+
+def run_peer_benchmark(case: dict[str, float] = CASE, harmonics: int = 20) -> dict:
+    """Ours (with stability) against pyHarm (without) on the same curve, in the same run. Goal:
+    speedup >= 2 with the folds agreeing to 1e-3."""
+    if not pyharm_available():
+        return {"skipped": "pyHarm is not installed: pip install -e '.[bench]'"}
+    ours = project_backlash_curve(**case, harmonics=harmonics)
+    peer = pyharm_backlash_curve(**case, harmonics=harmonics)
+    diff = (max(abs(a - b) for a, b in zip(sorted(ours["folds"]), sorted(peer["folds"])))
+            if len(ours["folds"]) == len(peer["folds"]) and ours["folds"] else None)  # fmt: skip
+    return {
+        "case": case | {"harmonics": harmonics},
+        "project_seconds": ours["seconds"],
+        "pyharm_seconds": peer["seconds"],
+        "speedup": round(peer["seconds"] / ours["seconds"], 3),
+        "max_fold_difference": diff,
+        "project_folds": ours["folds"],
+        "pyharm_folds": peer["folds"],
+        "project": {k: v for k, v in ours.items() if k != "folds"},
+        "pyharm": {k: peer[k] for k in ("points", "seconds_per_point", "rejected", "status", "options")},
+        "goals": {"speedup": 2.0, "max_fold_difference": 1e-3},
+    }
+
+
 if __name__ == "__main__":
-    print(json.dumps(pyharm_backlash_curve(**CASE)))
+    print(json.dumps(run_peer_benchmark(), indent=2))

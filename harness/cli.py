@@ -48,8 +48,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     report = run_benchmarks(periods=args.periods, fmu=not args.no_fmu)
     if not args.no_hbm:
         from .bench_hbm import run_hbm_benchmark
+        from .bench_peer import run_peer_benchmark
 
         report["hbm"] = run_hbm_benchmark()
+        report["hbm_peer"] = run_peer_benchmark()
+        if "skipped" in report["hbm_peer"]:
+            print(f"bench: hbm_peer skipped: {report['hbm_peer']['skipped']}", file=sys.stderr)
     if not args.no_sweep:
         from .bench_sweep import run_sweep_benchmark
 

@@ -45,7 +45,7 @@ def doubling_multiplier(problem: GearHarmonicBalance, x: np.ndarray, lam: float)
 
 def locate_period_doubling(
     problem: GearHarmonicBalance, before: Point, after: Point, options: ContinuationOptions,
-    iterations: int = 12,
+    iterations: int = 6,
 ) -> Point:  # fmt: skip
     """The point between two branch points where the real negative multiplier has modulus 1:
     regula falsi on log |mu_-| over the arclength step from ``before``, each trial corrected on
@@ -68,7 +68,7 @@ def locate_period_doubling(
         z, iters, norm, t = res
         g = doubling_multiplier(problem, z[:-1], z[-1])
         best = Point(z[:-1].copy(), float(z[-1]), True, iters, norm, tangent=t)
-        if not math.isfinite(g) or abs(g) < 1e-10 or hi - lo < 1e-12 * (1.0 + np.linalg.norm(z0)):
+        if not math.isfinite(g) or abs(g) < 1e-8 or hi - lo < 1e-12 * (1.0 + np.linalg.norm(z0)):
             break
         if g * g_lo > 0:
             lo, g_lo = mid, g

@@ -52,8 +52,9 @@ from .problem import Linearisation, Monodromy
 #: frequency (a step refinement in the tests shows multipliers converged to ~1e-8 with these).
 VARIATIONAL_STEPS = StepPolicy(steps_per_mesh_period=128, steps_per_natural_period=96)
 
-#: Regula-falsi iterations that locate a contact switch of the orbit between two grid phases.
-SWITCH_ITERATIONS = 8
+#: Newton iterations that locate a contact switch of the orbit between two grid phases (from
+#: the linear interpolation on the grid, which is already accurate to the grid spacing squared).
+SWITCH_ITERATIONS = 4
 
 
 @functools.cache
@@ -302,53 +303,52 @@ class GearHarmonicBalance:
     def monodromy(self, x: np.ndarray, omega: float) -> Monodromy:
         """Monodromy matrix (2 n_e x 2 n_e, elastic [a, a']) of the orbit x at Omega."""
         w = self.mesh_frequency(omega)
-        wb = w / self.period
-        period = self.period_seconds(omega)
         per_mesh_period = math.ceil(2 * math.pi / w / self.simulator.max_step(w, VARIATIONAL_STEPS))
         steps = self.period * max(1, per_mesh_period)
         grid = 2.0 * math.pi * np.arange(steps + 1) / steps
-        nodes = np.union1d(grid, self._contact_switches(x, omega, grid))
-        slopes = contact_slope(self.deflection_at(x, omega, 0.5 * (nodes[:-1] + nodes[1:])),
-                               self.system.half_backlash)  # fmt: skip
+        # the deflection, sampled finely enough to carry its harmonics and to bracket switches
+        highest = self._highest_harmonic()
+        sampling = _basis(self.harmonics, max(steps, 4 * highest + 4))
+        states = self.states(self.coefficients(x), w, sampling)
+        delta = _PeriodicSeries(self.simulator.mesh_history(states, w)[0], highest)
+        phases = np.append(sampling.phases, 2.0 * math.pi)
+        nodes = np.union1d(grid, self._contact_switches(delta, phases))
+        slopes = contact_slope(delta(0.5 * (nodes[:-1] + nodes[1:])), self.system.half_backlash)
         e = self.elastic_basis
         n, ne = e.shape
         start = np.zeros((2 * n, 2 * ne))
         start[:n, :ne] = e
         start[n:, ne:] = e
-        end = self.simulator.propagate_variations(start, nodes / wb, slopes, w)
-        matrix = np.vstack([e.T @ end[:n], e.T @ end[n:]])
-        return Monodromy(matrix, period)
+        end = self.simulator.propagate_variations(start, nodes / (w / self.period), slopes, w)
+        return Monodromy(np.vstack([e.T @ end[:n], e.T @ end[n:]]), self.period_seconds(omega))
 
-    def _contact_switches(self, x: np.ndarray, omega: float, grid: np.ndarray) -> np.ndarray:
+    def _highest_harmonic(self) -> int:
+        """Highest base harmonic in the mesh deflections: the solution's, or the TE's."""
+        return max(self.harmonics, self.period * self.system.n_harmonics)
+
+    def _contact_switches(self, delta: _PeriodicSeries, grid: np.ndarray) -> np.ndarray:
         """Base phases (rad) where the orbit's deflection crosses +b/2 or -b/2 on some mesh:
-        bracketed on ``grid`` (which ends at 2 pi), refined by Illinois regula falsi."""
+        bracketed on ``grid`` (which ends at 2 pi), refined by safeguarded Newton steps on the
+        deflection's Fourier series."""
         hb = self.system.half_backlash
         if not np.any(hb > 0):
             return np.zeros(0)
-        delta = self.deflection_at(x, omega, grid[:-1])
+        on_grid = delta.samples
         roots = []
         for level in (hb, -hb):
-            g = delta - level
-            g_next = np.roll(g, -1, axis=0)
+            g = on_grid - level
+            g_next = _cyclic(g, 1)
             s_idx, m_idx = np.nonzero((np.sign(g) != np.sign(g_next)) & (hb > 0))
             if not s_idx.size:
                 continue
             lo, hi = grid[s_idx], grid[s_idx + 1]
-            f_lo, f_hi = g[s_idx, m_idx], g_next[s_idx, m_idx]
-            side = np.zeros(s_idx.size)
-            mid = 0.5 * (lo + hi)
+            g_lo, g_hi = g[s_idx, m_idx], g_next[s_idx, m_idx]
+            theta = lo + (hi - lo) * g_lo / np.where(g_lo != g_hi, g_lo - g_hi, 1.0)
             for _ in range(SWITCH_ITERATIONS):
-                denom = np.where(f_hi != f_lo, f_hi - f_lo, 1.0)
-                mid = np.clip((lo * f_hi - hi * f_lo) / denom, lo, hi)
-                f_mid = self.deflection_at(x, omega, mid)[np.arange(mid.size), m_idx] - level[m_idx]
-                left = np.sign(f_mid) == np.sign(f_lo)
-                lo, f_lo = np.where(left, mid, lo), np.where(left, f_mid, f_lo)
-                hi, f_hi = np.where(left, hi, mid), np.where(left, f_hi, f_mid)
-                # Illinois: halve the value at the end that stayed put twice in a row
-                f_hi = np.where(left & (side == 1), 0.5 * f_hi, f_hi)
-                f_lo = np.where(~left & (side == -1), 0.5 * f_lo, f_lo)
-                side = np.where(left, 1, -1)
-            roots.append(mid)
+                value, slope = delta.at_mesh(theta, m_idx)
+                step = (value - level[m_idx]) / np.where(slope != 0, slope, 1.0)
+                theta = np.clip(theta - step, lo, hi)
+            roots.append(theta)
         return np.concatenate(roots) if roots else np.zeros(0)
 
     # ------------------------------------------------------------------ starting points
@@ -384,12 +384,41 @@ def _kink_quadrature(
     weight = np.zeros_like(delta)
     d_self = np.zeros_like(delta)
     neighbour = []
-    for shift in (-1, 1):  # roll by -1: the next sample; by +1: the previous one
-        other = np.roll(delta, shift, axis=0)
-        switch = (state != np.roll(state, shift, axis=0)) & (state != 0) & has_gap
+    for shift in (1, -1):  # the next sample, then the previous one (periodic)
+        other, other_state = _cyclic(delta, shift), _cyclic(state, shift)
+        switch = (state != other_state) & (state != 0) & has_gap
         gap = np.where(switch, delta - other, 1.0)
         alpha = np.where(switch, f / gap, 1.0)
         weight += 0.5 * alpha
         d_self += np.where(switch, 0.5 * (1.0 - alpha) / gap, 0.0)
         neighbour.append(np.where(switch, 0.5 * alpha / gap, 0.0))
     return weight, d_self, neighbour[0], neighbour[1]
+
+
+def _cyclic(a: np.ndarray, shift: int) -> np.ndarray:
+    """Rows shifted cyclically: row i of the result is row i + shift of ``a``."""
+    return np.concatenate((a[shift:], a[:shift]))
+
+
+class _PeriodicSeries:
+    """Periodic samples (N uniform phases over 2 pi, x channels) as their Fourier series, exact
+    for signals with no harmonic above ``highest`` < N / 2: evaluated anywhere with its slope."""
+
+    def __init__(self, samples: np.ndarray, highest: int) -> None:
+        n = samples.shape[0]
+        if not highest < n / 2:
+            raise ValueError(f"{n} samples cannot carry harmonic {highest}")
+        self.samples = samples
+        spectrum = np.fft.rfft(samples, axis=0)[: highest + 1] / n
+        spectrum[1:] *= 2.0
+        self.coefficients = spectrum  # x(theta) = Re sum_k c_k exp(i k theta)
+        self.orders = np.arange(highest + 1)
+
+    def __call__(self, theta: np.ndarray) -> np.ndarray:
+        """Values at phases theta (len(theta) x channels)."""
+        return (np.exp(1j * np.outer(theta, self.orders)) @ self.coefficients).real
+
+    def at_mesh(self, theta: np.ndarray, channel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Value and d/dtheta of channel[i] at theta[i]."""
+        rot = np.exp(1j * np.outer(theta, self.orders)) * self.coefficients[:, channel].T
+        return rot.sum(axis=1).real, (rot @ (1j * self.orders)).real

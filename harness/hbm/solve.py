@@ -151,9 +151,11 @@ class _Tracer:
         pending = [(b, 0) for b in starts]
         while pending and len(self.branches) < opt.max_branches:
             begin, level = pending.pop(0)
+            if _covered(begin, self.rejoined):
+                continue
             found = self._trace(begin)
             if level < opt.doublings:
-                pending += [(b, level + 1) for b in found if not _covered(b, self.rejoined)]
+                pending += [(b, level + 1) for b in found]
             if start is None and len(self.branches) == 1 and not self._reached(opt.omega_max):
                 # the branch from omega_min closed or turned back: trace down from omega_max too
                 pending.insert(0, (self._bound_start(opt.omega_max, -1), 0))
