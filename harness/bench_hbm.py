@@ -166,7 +166,9 @@ def time_brute_force(frequencies: int = 100, settle_periods: int = 150, record_p
     }
 
 
-def run_hbm_benchmark(h10_max_points: int = 800, sweep_frequencies: int = 100, settle_periods: int = 150) -> dict:
+def run_hbm_benchmark(
+    h10_max_points: int = 800, sweep_frequencies: int = 100, settle_periods: int = 150
+) -> dict:
     """All timings, keyed as reported: ``df``, ``h10`` (with ``whole_range`` and ``seconds``),
     ``fold_cascade`` (the measured reason when the H = 10 curve cannot be covered) and
     ``brute_force``. Goal for ``h10``: the whole range with stability in 60 s."""
