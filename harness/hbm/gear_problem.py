@@ -365,7 +365,9 @@ class GearHarmonicBalance:
         simulation."""
         rot = np.asarray(rotations, dtype=float)
         b = FourierBasis(self.harmonics, rot.shape[0])
-        return self.pack(b.to_frequency(rot @ self.elastic_basis))
+        # M-orthogonal projection: any rigid-body motion in the signal drops out exactly
+        project = np.linalg.solve(self.me, self.elastic_basis.T @ self.system.mass)
+        return self.pack(b.to_frequency(rot @ project.T))
 
 
 def _kink_quadrature(

@@ -73,7 +73,9 @@ class ResponseOptions:
 
 @dataclass(frozen=True)
 class BranchSummary:
-    """One traced branch: index, period, how it started and how it ended."""
+    """One traced branch: index, period, how it started and how it ended. records: indices of
+    its points in ``FrequencyResponse.points`` in arclength order, and arclengths: theirs
+    (signed, 0 at the start, negative on the way back from an interior start)."""
 
     index: int
     period: int
@@ -81,6 +83,8 @@ class BranchSummary:
     status: str
     message: str
     points: int
+    records: tuple[int, ...] = ()
+    arclengths: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,7 +209,8 @@ class _Tracer:
             raw, where = back[::-1] + raw, parts[1][1][::-1] + where
         bad = [st for st in statuses if st[0] != REACHED_END]
         status, message = bad[0] if bad else statuses[0]
-        self.branches.append(BranchSummary(index, prob.period, begin.origin, status, message, len(raw)))
+        self.branches.append(BranchSummary(index, prob.period, begin.origin, status, message, len(raw),
+                                           tuple(where), tuple(p.arclength for p in raw)))  # fmt: skip
         recs = [self.records[i] for i in where]
         out = []
         for b in _bifurcations(recs, raw, 0):
@@ -217,7 +222,8 @@ class _Tracer:
                 b = Bifurcation(PERIOD_DOUBLING, at.lam, i)
                 if opt.doublings:
                     out.append(switch_at_doubling(prob, at))
-            self.bifurcations.append(Bifurcation(b.kind, b.lam, where[b.index], index, prob.period))
+            self.bifurcations.append(Bifurcation(b.kind, b.lam, where[b.index], index, prob.period,
+                                                 raw[b.index].arclength))  # fmt: skip
         return out
 
     def _sweeps(self, start: np.ndarray | BranchStart | None) -> FrequencyResponse:

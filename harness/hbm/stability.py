@@ -53,13 +53,15 @@ def floquet(monodromy: Monodromy) -> Floquet:
 class Bifurcation:
     """kind: FOLD, PERIOD_DOUBLING or NEIMARK_SACKER. lam: localised parameter value.
     index: the point after which it lies (between index and the next point along the branch).
-    branch / period: the branch it lies on and that branch's period (set by the driver)."""
+    branch / period: the branch it lies on and that branch's period; arclength: that of the
+    point before it along the branch (set by the driver)."""
 
     kind: str
     lam: float
     index: int
     branch: int = 0
     period: int = 1
+    arclength: float = float("nan")
 
 
 def detect(

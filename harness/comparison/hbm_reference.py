@@ -1,0 +1,177 @@
+"""The harmonic-balance reference of a comparison, as typed results.
+
+Two kinds of branches, all with Floquet stability and all ending by rule (points, not seconds):
+
+- from the ends of the Omega range (and the period-doubling branches found on them);
+- seeded by the FMU itself: every steady FMU point (period n <= ``max_period``) is corrected
+  into the period-n harmonic balance from its own state (its projection). A projection that
+  lies on no branch traced so far starts a new branch, traced both ways, so the branch a sweep
+  was on is in the reference even where the global curve is a fold cascade.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import gearset
+
+from ..hbm.branching import BranchStart
+from ..hbm.continuation import correct
+from ..hbm.gear_problem import GearHarmonicBalance
+from ..hbm.options import ContinuationOptions, HarmonicOptions
+from ..hbm.output import summarise
+from ..hbm.solve import FrequencyResponse, ResponseOptions, frequency_response
+from ..hbm.stability import floquet
+from .types import Bifurcation, HbmBranch, HbmPoint, HbmReference, Projection
+
+
+@dataclass(frozen=True)
+class ReferenceSpec:
+    """harmonics: H per mesh frequency (period-n branches get n H base harmonics).
+    max_points: points per branch from the range ends. seeded_points: per branch traced from
+    an FMU state. max_seeded_branches: branches traced from FMU states at most. doublings:
+    period-doubling levels followed from the range-end branches. max_period: FMU steady states
+    of a longer period are not projected. on_branch: a projection lies on a traced branch when
+    its rotation harmonics differ from the branch's (interpolated at its Omega, any time shift)
+    by less than this fraction. mesh: the mesh whose amplitude is compared."""
+
+    harmonics: int = 5
+    max_points: int = 300
+    seeded_points: int = 150
+    max_seeded_branches: int = 12
+    doublings: int = 1
+    max_period: int = 4
+    on_branch: float = 0.02
+    mesh: str = "s2b[1]"
+
+    def __post_init__(self) -> None:
+        problems = []
+        if self.harmonics < 1:
+            problems.append(f"harmonics = {self.harmonics}: must be >= 1")
+        for name in ("max_points", "seeded_points", "max_period"):
+            if getattr(self, name) < 1:
+                problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
+        if self.max_seeded_branches < 0 or self.doublings < 0:
+            problems.append("max_seeded_branches and doublings must be >= 0")
+        if not 0 < self.on_branch < 1:
+            problems.append(f"on_branch = {self.on_branch}: must lie in (0, 1)")
+        if problems:
+            raise ValueError("; ".join(problems))
+
+
+@dataclass(frozen=True)
+class Seed:
+    """A steady FMU state: sweep direction and index, Omega, period n, and the model's state
+    [q, q', phi] (SI) at the end of the point, on a whole mesh period."""
+
+    direction: str
+    index: int
+    omega: float
+    period: int
+    state: tuple[float, ...]
+
+
+class _Traced:
+    """Branches traced so far, with the rotation harmonics needed to place a projection."""
+
+    def __init__(self, mesh: int, b_d: float) -> None:
+        self.mesh, self.b_d = mesh, b_d
+        self.branches: list[HbmBranch] = []
+        self.rotations: dict[int, list[np.ndarray]] = {}
+        self.points = 0
+
+    def add(self, result: FrequencyResponse) -> list[int]:
+        """Add every branch of a response; return their new indices."""
+        added = []
+        for b in result.branches:
+            index = len(self.branches)
+            recs = [result.points[i] for i in b.records]
+            pts = tuple(HbmPoint(r.omega, float(r.meshes.amplitude[self.mesh] / self.b_d),
+                                 None if r.stability is None else bool(r.stability.stable), s)
+                        for r, s in zip(recs, b.arclengths))  # fmt: skip
+            bifs = tuple(Bifurcation(f.kind, f.lam, f.arclength) for f in result.bifurcations
+                         if f.branch == b.index)  # fmt: skip
+            self.branches.append(HbmBranch(index, b.period, b.origin, b.status, pts, bifs))
+            self.rotations[index] = [r.rotation for r in recs]
+            self.points += len(recs)
+            added.append(index)
+        return added
+
+    def locate(
+        self, problem: GearHarmonicBalance, x: np.ndarray, omega: float, tol: float
+    ) -> tuple[int, float] | None:
+        """(branch, arclength) of a traced branch of the same period through solution x."""
+        candidates = [problem.rotation_coefficients(y) for y in [x, *problem.images(x)]]
+        scale = max(float(np.linalg.norm(candidates[0])), 1e-300)
+        best = None
+        for b in self.branches:
+            if b.period != problem.period:
+                continue
+            rot = self.rotations[b.index]
+            for k, (p, q) in enumerate(zip(b.points, b.points[1:])):
+                lo, hi = sorted((p.omega, q.omega))
+                if not (lo <= omega <= hi and hi > lo):
+                    continue
+                f = (omega - p.omega) / (q.omega - p.omega)
+                on = rot[k] + f * (rot[k + 1] - rot[k])
+                gap = min(float(np.linalg.norm(c - on)) for c in candidates) / scale
+                if gap < tol and (best is None or gap < best[0]):
+                    best = (gap, b.index, p.arclength + f * (q.arclength - p.arclength))
+        return None if best is None else (best[1], best[2])
+
+
+def run_reference(
+    design, omega_min: float, omega_max: float, spec: ReferenceSpec = ReferenceSpec(), seeds: tuple[Seed, ...] = ()
+) -> HbmReference:  # fmt: skip
+    """The reference for one design over [omega_min, omega_max] (see the module docstring)."""
+    system = gearset.assemble(design.network())
+    base = GearHarmonicBalance(system, HarmonicOptions(harmonics=spec.harmonics))
+    traced = _Traced(system.mesh_index(spec.mesh), base.scales.length)
+    global_options = ResponseOptions(omega_min, omega_max, doublings=spec.doublings, max_branches=2 + 2 * spec.doublings,
+                                     continuation=ContinuationOptions(max_points=spec.max_points))  # fmt: skip
+    traced.add(frequency_response(base, global_options))
+    seeded_options = ResponseOptions(omega_min, omega_max, max_branches=1,
+                                     continuation=ContinuationOptions(max_points=spec.seeded_points))  # fmt: skip
+    problems = {1: base}
+    projections, seeded, skipped = [], 0, 0
+    for seed in sorted(seeds, key=lambda s: (s.direction, s.index)):
+        if seed.period > spec.max_period:
+            skipped += 1
+            continue
+        problem = problems.setdefault(seed.period, base.with_period(seed.period))
+        pt = correct(problem, seed_unknowns(problem, seed), seed.omega)
+        if not pt.converged:
+            projections.append(Projection(seed.direction, seed.index, seed.omega, seed.period, False))
+            continue
+        place = traced.locate(problem, pt.x, seed.omega, spec.on_branch)
+        if place is None and seeded < spec.max_seeded_branches:
+            start = BranchStart(problem, pt.x, seed.omega, None, 1,
+                                f"FMU {seed.direction} sweep point at Omega {seed.omega:g}")  # fmt: skip
+            index = traced.add(frequency_response(problem, seeded_options, start=start))[0]
+            seeded += 1
+            place = (index, 0.0)
+        amplitude = summarise(problem, pt.x, seed.omega).amplitude[traced.mesh] / traced.b_d
+        stable = bool(floquet(problem.monodromy(pt.x, seed.omega)).stable)
+        branch, arclength = place if place is not None else (None, math.nan)
+        projections.append(Projection(seed.direction, seed.index, seed.omega, seed.period, True,
+                                      float(amplitude), stable, branch, arclength))  # fmt: skip
+    work = {"points": traced.points, "seeded_branches": seeded, "seeds": len(seeds),
+            "seeds_above_max_period": skipped}  # fmt: skip
+    return HbmReference(spec.harmonics, tuple(traced.branches), tuple(projections), work)
+
+
+def seed_unknowns(problem: GearHarmonicBalance, seed: Seed) -> np.ndarray:
+    """Harmonic-balance unknowns of a seed: the model integrated from its state over ``period``
+    mesh periods with the kernel, sampled uniformly and projected on the harmonics."""
+    sim = problem.simulator
+    w = problem.mesh_frequency(seed.omega)
+    samples = problem.basis.samples
+    per_step = max(1, math.ceil(problem.period_seconds(seed.omega) / samples / sim.max_step(w)))
+    dt = problem.period_seconds(seed.omega) / (samples * per_step)
+    y = np.array(seed.state, dtype=float)
+    y[-1] = 0.0  # the state is taken on a whole mesh period
+    _, rec = sim.advance(y, 0.0, samples * per_step, dt, w, record_every=per_step)
+    return problem.from_time_signal(rec[:-1, : problem.system.n_dof])
