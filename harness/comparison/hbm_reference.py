@@ -89,11 +89,18 @@ class _Traced:
         for b in result.branches:
             index = len(self.branches)
             recs = [result.points[i] for i in b.records]
-            pts = tuple(HbmPoint(r.omega, float(r.meshes.amplitude[self.mesh] / self.b_d),
-                                 None if r.stability is None else bool(r.stability.stable), s)
-                        for r, s in zip(recs, b.arclengths))  # fmt: skip
-            bifs = tuple(Bifurcation(f.kind, f.lam, f.arclength) for f in result.bifurcations
-                         if f.branch == b.index)  # fmt: skip
+            pts = tuple(
+                HbmPoint(
+                    r.omega,
+                    float(r.meshes.amplitude[self.mesh] / self.b_d),
+                    None if r.stability is None else bool(r.stability.stable),
+                    s,
+                )
+                for r, s in zip(recs, b.arclengths)
+            )
+            bifs = tuple(
+                Bifurcation(f.kind, f.lam, f.arclength) for f in result.bifurcations if f.branch == b.index
+            )
             self.branches.append(HbmBranch(index, b.period, b.origin, b.status, pts, bifs))
             self.rotations[index] = [r.rotation for r in recs]
             self.points += len(recs)
@@ -124,17 +131,27 @@ class _Traced:
 
 
 def run_reference(
-    design, omega_min: float, omega_max: float, spec: ReferenceSpec = ReferenceSpec(), seeds: tuple[Seed, ...] = ()
-) -> HbmReference:  # fmt: skip
+    design,
+    omega_min: float,
+    omega_max: float,
+    spec: ReferenceSpec = ReferenceSpec(),
+    seeds: tuple[Seed, ...] = (),
+) -> HbmReference:
     """The reference for one design over [omega_min, omega_max] (see the module docstring)."""
     system = gearset.assemble(design.network())
     base = GearHarmonicBalance(system, HarmonicOptions(harmonics=spec.harmonics))
     traced = _Traced(system.mesh_index(spec.mesh), base.scales.length)
-    global_options = ResponseOptions(omega_min, omega_max, doublings=spec.doublings, max_branches=2 + 2 * spec.doublings,
-                                     continuation=ContinuationOptions(max_points=spec.max_points))  # fmt: skip
+    global_options = ResponseOptions(
+        omega_min,
+        omega_max,
+        doublings=spec.doublings,
+        max_branches=2 + 2 * spec.doublings,
+        continuation=ContinuationOptions(max_points=spec.max_points),
+    )
     traced.add(frequency_response(base, global_options))
-    seeded_options = ResponseOptions(omega_min, omega_max, max_branches=1,
-                                     continuation=ContinuationOptions(max_points=spec.seeded_points))  # fmt: skip
+    seeded_options = ResponseOptions(
+        omega_min, omega_max, max_branches=1, continuation=ContinuationOptions(max_points=spec.seeded_points)
+    )
     problems = {1: base}
     projections, seeded, skipped = [], 0, 0
     for seed in sorted(seeds, key=lambda s: (s.direction, s.index)):
@@ -148,18 +165,39 @@ def run_reference(
             continue
         place = traced.locate(problem, pt.x, seed.omega, spec.on_branch)
         if place is None and seeded < spec.max_seeded_branches:
-            start = BranchStart(problem, pt.x, seed.omega, None, 1,
-                                f"FMU {seed.direction} sweep point at Omega {seed.omega:g}")  # fmt: skip
+            start = BranchStart(
+                problem,
+                pt.x,
+                seed.omega,
+                None,
+                1,
+                f"FMU {seed.direction} sweep point at Omega {seed.omega:g}",
+            )
             index = traced.add(frequency_response(problem, seeded_options, start=start))[0]
             seeded += 1
             place = (index, 0.0)
         amplitude = summarise(problem, pt.x, seed.omega).amplitude[traced.mesh] / traced.b_d
         stable = bool(floquet(problem.monodromy(pt.x, seed.omega)).stable)
         branch, arclength = place if place is not None else (None, math.nan)
-        projections.append(Projection(seed.direction, seed.index, seed.omega, seed.period, True,
-                                      float(amplitude), stable, branch, arclength))  # fmt: skip
-    work = {"points": traced.points, "seeded_branches": seeded, "seeds": len(seeds),
-            "seeds_above_max_period": skipped}  # fmt: skip
+        projections.append(
+            Projection(
+                seed.direction,
+                seed.index,
+                seed.omega,
+                seed.period,
+                True,
+                float(amplitude),
+                stable,
+                branch,
+                arclength,
+            )
+        )
+    work = {
+        "points": traced.points,
+        "seeded_branches": seeded,
+        "seeds": len(seeds),
+        "seeds_above_max_period": skipped,
+    }
     return HbmReference(spec.harmonics, tuple(traced.branches), tuple(projections), work)
 
 

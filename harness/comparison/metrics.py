@@ -46,9 +46,14 @@ def solutions_at(branches: tuple[HbmBranch, ...], omega: float) -> list[dict[str
             lo, hi = sorted((p.omega, q.omega))
             if lo <= omega <= hi and hi > lo:
                 f = (omega - p.omega) / (q.omega - p.omega)
-                out.append({"amplitude": p.amplitude + f * (q.amplitude - p.amplitude),
-                            "stable": bool(p.stable and q.stable), "period": b.period,
-                            "branch": b.index})  # fmt: skip
+                out.append(
+                    {
+                        "amplitude": p.amplitude + f * (q.amplitude - p.amplitude),
+                        "stable": bool(p.stable and q.stable),
+                        "period": b.period,
+                        "branch": b.index,
+                    }
+                )
     return out
 
 
@@ -87,9 +92,17 @@ def compare(
         proj = reference.projection(p.direction, p.index)
         if proj is None or not proj.converged:
             continue
-        errors.append({"direction": p.direction, "omega": p.omega, "period": p.order, "fmu": p.amplitude,
-                       "hbm": proj.amplitude, "branch": proj.branch,
-                       "relative": abs(p.amplitude - proj.amplitude) / max(abs(proj.amplitude), 1e-12)})  # fmt: skip
+        errors.append(
+            {
+                "direction": p.direction,
+                "omega": p.omega,
+                "period": p.order,
+                "fmu": p.amplitude,
+                "hbm": proj.amplitude,
+                "branch": proj.branch,
+                "relative": abs(p.amplitude - proj.amplitude) / max(abs(proj.amplitude), 1e-12),
+            }
+        )
     jumps, used = [], set()
     for direction, pts in sweeps.items():
         others = [q for d, q in sweeps.items() if d != direction]
@@ -104,8 +117,14 @@ def compare(
             if p.status == APERIODIC:
                 stable = [s for s in solutions_at(reference.branches, p.omega) if s["stable"]]
                 if stable:
-                    coexisting.append({"direction": p.direction, "omega": p.omega, "fmu": p.amplitude,
-                                       "stable_hbm": [s["amplitude"] for s in stable]})  # fmt: skip
+                    coexisting.append(
+                        {
+                            "direction": p.direction,
+                            "omega": p.omega,
+                            "fmu": p.amplitude,
+                            "stable_hbm": [s["amplitude"] for s in stable],
+                        }
+                    )
     rel = np.array([e["relative"] for e in errors])
     n_points = sum(len(p) for p in sweeps.values())
     return {
@@ -114,14 +133,14 @@ def compare(
             "branches": len(reference.branches),
             "periods": sorted({b.period for b in reference.branches}),
             **reference.work,
-        },  # fmt: skip
+        },
         "points": {
             "all": n_points,
             "steady": len(steady),
             "steady_with_hbm": len(errors),
             "not_settled": sum(p.status == "not_settled" for pts in sweeps.values() for p in pts),
             "aperiodic": sum(p.status == APERIODIC for pts in sweeps.values() for p in pts),
-        },  # fmt: skip
+        },
         "amplitude_error": {
             "median_relative": float(np.median(rel)) if rel.size else math.nan,
             "max_relative": float(rel.max()) if rel.size else math.nan,
@@ -135,12 +154,20 @@ def compare(
     }
 
 
-def _match_jump(direction: str, a: SweepPoint, b: SweepPoint, reference: HbmReference,
-                used: set[tuple[int, float]]) -> dict[str, Any]:  # fmt: skip
+def _match_jump(
+    direction: str, a: SweepPoint, b: SweepPoint, reference: HbmReference, used: set[tuple[int, float]]
+) -> dict[str, Any]:
     """A jump and the fold it is matched to (None with a reason if there is none)."""
-    out = {"direction": direction, "omega_from": a.omega, "omega_to": b.omega,
-           "amplitude_from": a.amplitude, "amplitude_to": b.amplitude, "matched_fold": None,
-           "branch": None, "reason": ""}  # fmt: skip
+    out = {
+        "direction": direction,
+        "omega_from": a.omega,
+        "omega_to": b.omega,
+        "amplitude_from": a.amplitude,
+        "amplitude_to": b.amplitude,
+        "matched_fold": None,
+        "branch": None,
+        "reason": "",
+    }
     proj = reference.projection(direction, a.index) if a.steady else None
     if proj is None or proj.branch is None:
         out["reason"] = (
@@ -151,8 +178,11 @@ def _match_jump(direction: str, a: SweepPoint, b: SweepPoint, reference: HbmRefe
         return out
     out["branch"] = proj.branch
     lo, hi = sorted((a.omega, b.omega))
-    folds = [f for f in reference.branch(proj.branch).folds
-             if lo <= f.omega <= hi and (proj.branch, f.omega) not in used]  # fmt: skip
+    folds = [
+        f
+        for f in reference.branch(proj.branch).folds
+        if lo <= f.omega <= hi and (proj.branch, f.omega) not in used
+    ]
     if not folds:
         out["reason"] = f"no fold of branch {proj.branch} between Omega {lo:g} and {hi:g}"
         return out
@@ -163,8 +193,9 @@ def _match_jump(direction: str, a: SweepPoint, b: SweepPoint, reference: HbmRefe
     return out
 
 
-def _crossed_folds(direction: str, points: list[SweepPoint], reference: HbmReference,
-                   jumped: set[tuple[str, float]]) -> list[dict[str, Any]]:  # fmt: skip
+def _crossed_folds(
+    direction: str, points: list[SweepPoint], reference: HbmReference, jumped: set[tuple[str, float]]
+) -> list[dict[str, Any]]:
     """Folds of a branch lying between two neighbouring sweep points that both sit, stable, on
     that branch (between them along the branch), where the sweep did not jump: a stable piece
     ends there, so the sweep cannot have stayed on the branch."""
@@ -180,6 +211,12 @@ def _crossed_folds(direction: str, points: list[SweepPoint], reference: HbmRefer
             continue
         for f in reference.branch(pa.branch).folds:
             if lo < f.arclength < hi:
-                out.append({"direction": direction, "omega": f.omega, "branch": pa.branch,
-                            "between": [a.omega, b.omega]})  # fmt: skip
+                out.append(
+                    {
+                        "direction": direction,
+                        "omega": f.omega,
+                        "branch": pa.branch,
+                        "between": [a.omega, b.omega],
+                    }
+                )
     return out
