@@ -190,11 +190,13 @@ def build(out: Path = DEFAULT_OUT) -> Path:
         tmp = Path(tmp)
         shutil.copytree(PACKAGE, tmp / "gearset", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
         (tmp / "requirements.txt").write_text("numpy>=1.26\nscipy>=1.11\nnumba>=0.59\n")
+        # names the machine-wide copy of the package that keeps numba's compiled kernel
+        (tmp / "model_hash.txt").write_text(report.model_hash() + "\n")
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text(documentation_html(iface, report))
         built = run_pythonfmu_builder(
-            SLAVE, tmp / "out", [tmp / "gearset", tmp / "requirements.txt"], docs,
+            SLAVE, tmp / "out", [tmp / "gearset", tmp / "requirements.txt", tmp / "model_hash.txt"], docs,
             needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
             canGetAndSetFMUstate=True, canSerializeFMUstate=True,
         )  # fmt: skip

@@ -1,43 +1,138 @@
 """FMI 2.0 co-simulation slave of the Ravigneaux gear set (pythonfmu).
 
 It only declares variables and steps: the variable list, the parameter mapping and all physics
-come from the bundled ``gearset`` package, which is loaded from this FMU's resources under a
-unique module name, so a ``gearset`` the host already imported can never stand in for it.
+come from the bundled ``gearset`` package, which is loaded under a unique module name, so a
+``gearset`` the host already imported can never stand in for it.
+
+No call from the master may raise: pythonfmu 0.7.0 turns an exception into fmi2Fatal and then
+releases its Python references twice when the master frees the instance, which corrupts the
+host's heap. Every entry point therefore logs the reason as an error and carries on.
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import importlib.util
+import json
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 _KINDS = {"Real": Real, "Integer": Integer, "String": String}
+_MODULE = "ravigneaux_fmu_gearset"
+#: a communication point this close to the FMU's time (relative to the larger of the time and
+#: the step) is the FMU's time: masters accumulate t += h with rounding
+_TIME_TOLERANCE = 1e-9
+
+
+def cache_root() -> Path:
+    """Where per-model-hash copies of the package (and numba's compiled kernel) live."""
+    if os.environ.get("RAVIGNEAUX_FMU_CACHE"):
+        return Path(os.environ["RAVIGNEAUX_FMU_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "ravigneaux-fmu"
+
+
+def _stable_copy(bundled: Path, digest: str) -> Path:
+    """The bundled package copied once into a folder named by its model hash: numba caches the
+    compiled kernel next to the sources, so every fresh extraction of the same model reuses it.
+    The bundled folder itself if the cache cannot be written."""
+    target = cache_root() / digest[:16]
+    try:
+        if not (target / "gearset" / "__init__.py").exists():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            staging = Path(tempfile.mkdtemp(prefix=".copy-", dir=target.parent))
+            shutil.copytree(bundled, staging / "gearset", ignore=shutil.ignore_patterns("__pycache__"))
+            try:
+                os.rename(staging, target)  # atomic; another process may have won the race
+            except OSError:
+                shutil.rmtree(staging, ignore_errors=True)
+        return target / "gearset"
+    except OSError:
+        return bundled
+
+
+def _import_package(package: Path):
+    loaded = sys.modules.get(_MODULE)
+    if loaded is not None and Path(loaded.__file__).resolve().parent == package.resolve():
+        return loaded
+    for key in [k for k in sys.modules if k == _MODULE or k.startswith(_MODULE + ".")]:
+        del sys.modules[key]  # another copy of this FMU: never mix its submodules in
+    spec = importlib.util.spec_from_file_location(
+        _MODULE, package / "__init__.py", submodule_search_locations=[str(package)]
+    )
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[_MODULE] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 def _load_bundled_model(resources=None):
-    """Import resources/gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's).
+    """Import the bundled gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's),
+    from its per-hash cache copy when that copy hashes to the bundled model.
 
     ``resources`` is this instance's resources folder: pythonfmu keeps the first import of this
     slave module, whose own folder may be another (by now deleted) extraction of the FMU."""
-    name = "ravigneaux_fmu_gearset"
     here = Path(resources) if resources and Path(resources, "gearset").is_dir() else Path(__file__).parent
-    package = here.resolve() / "gearset"
-    loaded = sys.modules.get(name)
-    if loaded is not None and Path(loaded.__file__).resolve().parent == package:
-        return loaded
-    for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
-        del sys.modules[key]  # another extraction of this FMU: never mix its submodules in
-    spec = importlib.util.spec_from_file_location(
-        name, package / "__init__.py", submodule_search_locations=[str(package)]
-    )
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    bundled = here.resolve() / "gearset"
+    stamp = here / "model_hash.txt"
+    digest = stamp.read_text().strip() if stamp.exists() else ""
+    if digest:
+        module = _import_package(_stable_copy(bundled, digest))
+        if module.report.model_hash() == digest:
+            return module
+    return _import_package(bundled)
+
+
+def _pin_library(resources, model_identifier: str) -> None:
+    """Keep this FMU's shared library mapped until the process exits. Masters dlclose it after
+    fmi2FreeInstance; its unload handler then tears down pythonfmu's interpreter state while
+    Python still holds objects made through it, which crashed hosts at exit. With
+    RTLD_NODELETE the unload is deferred to process exit, as for a master that never unloads."""
+    if not sys.platform.startswith("linux") or not resources:
+        return
+    library = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
+    try:
+        ctypes.CDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD | os.RTLD_NODELETE)
+    except OSError:
+        pass  # not loaded from there (another master layout): nothing to pin
+
+
+def _guarded(fallback):
+    """Run an FMI entry point; any exception is logged as an error and ``fallback(self, *args)``
+    is returned instead, so the master gets an answer and the instance stays usable."""
+
+    def decorate(method):
+        @functools.wraps(method)
+        def wrapper(self, *args):
+            try:
+                return method(self, *args)
+            except Exception as exc:  # noqa: BLE001 - an exception here would be fmi2Fatal
+                self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+                return fallback(self, *args)
+
+        return wrapper
+
+    return decorate
+
+
+def _nothing(self, *args):
+    return None
+
+
+def _no_step(self, *args):
+    return False
+
+
+def _unusable_state(self, *args):
+    return {"unusable": "the state could not be saved (see the logged error)"}
 
 
 class RavigneauxGearset(Fmi2Slave):
@@ -46,6 +141,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _pin_library(self.resources, type(self).__name__)
         gs = _load_bundled_model(self.resources)
         self._gs = gs
         self._iface = gs.fmu_interface
@@ -55,6 +151,8 @@ class RavigneauxGearset(Fmi2Slave):
         self._problems = []
         self._explicit = set()  # inputs and parameters the master has set
         self._dirty = False
+        self._initialised = False
+        self._fixed = {v.name for v in self._iface.parameters() if v.variability == "fixed"}
         self._hash = gs.report.model_hash()
         slave_source = Path(gs.__file__).parent.parent / "RavigneauxGearset.py"
         extra = slave_source.read_bytes() if slave_source.exists() else Path(__file__).read_bytes()
@@ -63,6 +161,8 @@ class RavigneauxGearset(Fmi2Slave):
         self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
         for var in self._iface.all_variables():
             self._declare(var)
+        if not gs.kernel.HAVE_NUMBA:
+            self.log(gs.kernel.INTERPRETED_WARNING, Fmi2Status.warning)
 
     def _declare(self, var):
         causality = getattr(Fmi2Causality, var.causality)
@@ -88,6 +188,12 @@ class RavigneauxGearset(Fmi2Slave):
         self.register_variable(_KINDS[var.kind](name, **kwargs))
 
     def _set(self, name, value):
+        if self._initialised and name in self._fixed:
+            self.log(
+                f"set {name} = {value!r} rejected: a fixed parameter cannot change after initialisation "
+                f"(it stays {self._values[name]!r}; reset the instance to change it)", Fmi2Status.error,
+            )  # fmt: skip
+            return
         self._values[name] = value
         self._explicit.add(name)
         if self._model is None:
@@ -103,14 +209,81 @@ class RavigneauxGearset(Fmi2Slave):
             return self._model.output_torque_static
         return self._iface.parameters()[-1].start
 
+    # --- values by reference: a master's mistake is logged and skipped ------------------------
+    def _variables(self, call, vrs, kind):
+        """The variables behind ``vrs``; None (and a logged error) for an unknown reference or a
+        variable of another type."""
+        out = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None:
+                self.log(f"{call}: value reference {vr} is unknown (this FMU has 0..{len(self.vars) - 1})",
+                         Fmi2Status.error)  # fmt: skip
+            elif not isinstance(var, kind):
+                self.log(f"{call}: value reference {vr} ({var.name}) is a {type(var).__name__}, "
+                         f"not a {kind.__name__}; ignored", Fmi2Status.error)  # fmt: skip
+                var = None
+            out.append(var)
+        return out
+
+    def _get(self, call, vrs, kind, default, convert):
+        values = []
+        for var in self._variables(call, vrs, kind):
+            try:
+                values.append(default if var is None else convert(var.getter()))
+            except Exception as exc:  # noqa: BLE001 - one bad read must not be fmi2Fatal
+                self.log(f"{call}: {var.name} could not be read: {exc}", Fmi2Status.error)
+                values.append(default)
+        return values  # always one value per reference: the wrapper reads exactly that many
+
+    def _put(self, call, vrs, values, kind):
+        for var, value in zip(self._variables(call, vrs, kind), values):
+            if var is None:
+                continue
+            if var.setter is None:
+                self.log(f"{call}: {var.name} is a {var.causality.name} and cannot be set; ignored",
+                         Fmi2Status.error)  # fmt: skip
+                continue
+            var.setter(value)
+
+    def get_real(self, vrs):
+        return self._get("fmi2GetReal", vrs, Real, 0.0, float)
+
+    def get_integer(self, vrs):
+        return self._get("fmi2GetInteger", vrs, Integer, 0, int)
+
+    def get_boolean(self, vrs):
+        return self._get("fmi2GetBoolean", vrs, Boolean, False, bool)
+
+    def get_string(self, vrs):
+        return self._get("fmi2GetString", vrs, String, "", str)
+
+    @_guarded(_nothing)
+    def set_real(self, vrs, values):
+        self._put("fmi2SetReal", vrs, values, Real)
+
+    @_guarded(_nothing)
+    def set_integer(self, vrs, values):
+        self._put("fmi2SetInteger", vrs, values, Integer)
+
+    @_guarded(_nothing)
+    def set_boolean(self, vrs, values):
+        self._put("fmi2SetBoolean", vrs, values, Boolean)
+
+    @_guarded(_nothing)
+    def set_string(self, vrs, values):
+        self._put("fmi2SetString", vrs, values, String)
+
     # --- lifecycle -----------------------------------------------------------------------------
+    @_guarded(_nothing)
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
-    # pythonfmu 0.7.0 turns any exception into fmi2Fatal, and a master that then calls
-    # fmi2FreeInstance (as masters do) corrupts the host process. So no callback raises: bad
-    # parameters are logged as errors here, and every doStep then returns fmi2Discard.
+    # Bad parameters are logged as errors here (pythonfmu offers no fmi2Error), and every doStep
+    # then returns fmi2Discard.
+    @_guarded(_nothing)
     def exit_initialization_mode(self):
+        self._initialised = True
         self._model = self._new_model()
         if self._model is None:
             return
@@ -118,7 +291,7 @@ class RavigneauxGearset(Fmi2Slave):
             self._push_inputs()
             self._model.initialize(getattr(self, "_start_time", 0.0))
             self._readers = self._model.readers()
-        except Exception as exc:  # noqa: BLE001 - never let an exception reach pythonfmu
+        except Exception as exc:  # noqa: BLE001 - reported like a parameter problem
             self._fail([f"initialisation failed: {exc}"])
 
     def _fail(self, problems):
@@ -146,16 +319,26 @@ class RavigneauxGearset(Fmi2Slave):
         for name, attribute in self._iface.INPUT_ATTRIBUTES.items():
             setattr(self._model, attribute, float(self._values[name]))
 
+    @_guarded(_nothing)
     def terminate(self):
         # the getters are closures over self: break the cycles so the instance is freed while
-        # the host still has this FMU's library loaded (a later garbage collection after the
-        # library is unloaded could otherwise crash the host)
+        # the host still has this FMU's library loaded
         self._readers, self._model = {}, None
 
+    @_guarded(_no_step)
     def do_step(self, current_time, step_size):
         if self._model is None:
             reason = "; ".join(self._problems) or "not initialised"
             self.log(f"doStep refused: invalid parameters: {reason}", Fmi2Status.discard)
+            return False
+        now = self._model.time
+        if abs(current_time - now) > _TIME_TOLERANCE * max(abs(now), abs(step_size)):
+            side = "behind" if current_time < now else "ahead of"
+            self.log(
+                f"doStep refused: currentCommunicationPoint = {current_time!r} s is {side} the FMU's "
+                f"time {now!r} s; continue from the last communication point, or restore a saved "
+                "state first", Fmi2Status.discard,
+            )  # fmt: skip
             return False
         if self._dirty:
             previous = self._model
@@ -176,20 +359,68 @@ class RavigneauxGearset(Fmi2Slave):
         return True
 
     # --- saved state: parameters, inputs and the complete integrator state ----------------------
+    @_guarded(_unusable_state)
     def _get_fmu_state(self):
         model = None if self._model is None else self._model.get_state()
         return {"values": dict(self._values), "model": model, "dirty": self._dirty,
-                "explicit": sorted(self._explicit)}  # fmt: skip
+                "explicit": sorted(self._explicit), "initialised": self._initialised}  # fmt: skip
 
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        try:
+            return json.dumps(state, allow_nan=True).encode("utf-8")
+        except Exception as exc:  # noqa: BLE001 - becomes a state that set_fmu_state rejects
+            return json.dumps({"unusable": f"could not be serialised: {exc}"}).encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        try:
+            data = json.loads(bytes(state).decode("utf-8"))
+        except Exception as exc:  # noqa: BLE001 - truncated or corrupt bytes
+            return {"unusable": f"truncated or corrupt ({type(exc).__name__}: {exc})"}
+        return data if isinstance(data, dict) else {"unusable": "not a saved state of this FMU"}
+
+    @_guarded(_nothing)
     def _set_fmu_state(self, state):
+        problem = _state_problem(state, set(self._values))
+        if problem:
+            self.log(f"fmi2SetFMUstate: saved state rejected, {problem}; the instance keeps its state",
+                     Fmi2Status.error)  # fmt: skip
+            return
+        kept = (self._values, self._explicit, self._model, self._readers, self._dirty, self._initialised,
+                self._problems)  # fmt: skip
+        try:
+            self._restore(state)
+        except Exception as exc:  # noqa: BLE001 - a state that does not fit this model
+            (self._values, self._explicit, self._model, self._readers, self._dirty, self._initialised,
+             self._problems) = kept  # fmt: skip
+            self.log(f"fmi2SetFMUstate: saved state rejected ({type(exc).__name__}: {exc}); the "
+                     "instance keeps its state", Fmi2Status.error)  # fmt: skip
+
+    def _restore(self, state):
         self._values = dict(state["values"])
         self._explicit = set(state.get("explicit", ()))
+        self._initialised = bool(state.get("initialised", state["model"] is not None))
         if state["model"] is None:
             self._model, self._readers = None, {}
             return
-        self._model = self._new_model()
-        if self._model is None:
-            return
-        self._model.set_state(state["model"])
-        self._dirty = state["dirty"]
+        model = self._new_model()
+        if model is None:
+            raise ValueError("its parameters are invalid: " + "; ".join(self._problems))
+        model.set_state(state["model"])
+        self._model, self._dirty = model, bool(state["dirty"])
         self._readers = self._model.readers()
+
+
+def _state_problem(state, names: set) -> str:
+    """Why ``state`` cannot be a saved state of this FMU ('' if it can be)."""
+    if not isinstance(state, dict):
+        return "not a saved state of this FMU"
+    if "unusable" in state:
+        return str(state["unusable"])
+    missing = [k for k in ("values", "model", "dirty") if k not in state]
+    if missing:
+        return f"not a saved state of this FMU (no {', '.join(missing)})"
+    if not isinstance(state["values"], dict) or set(state["values"]) != names:
+        return "its variable values do not belong to this FMU"
+    return ""

@@ -319,6 +319,15 @@ class CoSimModel:
         }  # fmt: skip
 
     def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a ``get_state`` result. Raises ValueError (nothing changed) if it does not fit
+        this model: the compiled kernel does not check array sizes."""
+        size = 2 * self.system.n_dof + 1
+        for key in ("y", "y_out"):
+            values = np.asarray(state[key], dtype=np.float64)
+            if values.shape != (size,) or not np.all(np.isfinite(values)):
+                raise ValueError(f"saved state {key} must be {size} finite numbers")
+        if len(state["inputs"]) != 7:
+            raise ValueError("saved state inputs must be 7 numbers")
         self.y = np.array(state["y"], dtype=np.float64)
         for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
             setattr(self, key, float(state[key]))

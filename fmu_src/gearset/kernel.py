@@ -20,15 +20,22 @@ try:  # numba is optional: the interpreted path gives the same answer, only slow
     from numba.extending import register_jitable
 
     HAVE_NUMBA = os.environ.get("GEARSET_DISABLE_NUMBA", "") != "1"
+    _WHY_INTERPRETED = "numba is disabled (GEARSET_DISABLE_NUMBA=1)"
 except ImportError:  # pragma: no cover - exercised on machines without numba
     numba = None
     HAVE_NUMBA = False
+    _WHY_INTERPRETED = "numba is not installed (pip install numba)"
 
     def register_jitable(*args, **kwargs):  # type: ignore[no-redef]
         return args[0] if args and callable(args[0]) else (lambda fn: fn)
 
 
 from .assembly import GearSystem
+
+#: what users are told once when the kernel runs interpreted
+INTERPRETED_WARNING = (
+    f"{_WHY_INTERPRETED}: the time-domain kernel runs interpreted, about 80x slower than compiled"
+)
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
