@@ -220,8 +220,8 @@ class RavigneauxGearset(Fmi2Slave):
                 self.log(f"{call}: value reference {vr} is unknown (this FMU has 0..{len(self.vars) - 1})",
                          Fmi2Status.error)  # fmt: skip
             elif not isinstance(var, kind):
-                self.log(f"{call}: value reference {vr} ({var.name}) is a {type(var).__name__}, "
-                         f"not a {kind.__name__}; ignored", Fmi2Status.error)  # fmt: skip
+                self.log(f"{call}: value reference {vr} ({var.name}) is of type {type(var).__name__}, "
+                         f"not {kind.__name__}; ignored", Fmi2Status.error)  # fmt: skip
                 var = None
             out.append(var)
         return out
@@ -241,7 +241,7 @@ class RavigneauxGearset(Fmi2Slave):
             if var is None:
                 continue
             if var.setter is None:
-                self.log(f"{call}: {var.name} is a {var.causality.name} and cannot be set; ignored",
+                self.log(f"{call}: {var.name} (causality {var.causality.name}) cannot be set; ignored",
                          Fmi2Status.error)  # fmt: skip
                 continue
             var.setter(value)

@@ -9,6 +9,7 @@ import resource
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -90,7 +91,8 @@ def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):  # no
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["hash"] == model_hash()  # the bundled copy is this source tree
-    assert report["file"].startswith(str(extracted.unzip_dir))
+    # the FMU's own copy (its per-hash cache copy, or the extraction), never the source tree's
+    assert not report["file"].startswith(str(Path(model_hash.__code__.co_filename).parent))
     assert report["impostor_kept"]
 
 
