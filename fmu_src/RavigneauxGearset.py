@@ -11,6 +11,7 @@ host's heap. Every entry point therefore logs the reason as an error and carries
 
 from __future__ import annotations
 
+import _thread
 import ctypes
 import functools
 import importlib.util
@@ -107,13 +108,17 @@ def _pin_library(resources, model_identifier: str) -> None:
 
 def _guarded(fallback):
     """Run an FMI entry point; any exception is logged as an error and ``fallback(self, *args)``
-    is returned instead, so the master gets an answer and the instance stays usable."""
+    is returned instead, so the master gets an answer and the instance stays usable. A Ctrl-C
+    that lands in here is handed back to the host, to be raised once this call has returned."""
 
     def decorate(method):
         @functools.wraps(method)
         def wrapper(self, *args):
             try:
                 return method(self, *args)
+            except KeyboardInterrupt:
+                _thread.interrupt_main()
+                return fallback(self, *args)
             except Exception as exc:  # noqa: BLE001 - an exception here would be fmi2Fatal
                 self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
                 return fallback(self, *args)
@@ -246,15 +251,19 @@ class RavigneauxGearset(Fmi2Slave):
                 continue
             var.setter(value)
 
+    @_guarded(lambda self, vrs: [0.0] * len(vrs))
     def get_real(self, vrs):
         return self._get("fmi2GetReal", vrs, Real, 0.0, float)
 
+    @_guarded(lambda self, vrs: [0] * len(vrs))
     def get_integer(self, vrs):
         return self._get("fmi2GetInteger", vrs, Integer, 0, int)
 
+    @_guarded(lambda self, vrs: [False] * len(vrs))
     def get_boolean(self, vrs):
         return self._get("fmi2GetBoolean", vrs, Boolean, False, bool)
 
+    @_guarded(lambda self, vrs: [""] * len(vrs))
     def get_string(self, vrs):
         return self._get("fmi2GetString", vrs, String, "", str)
 

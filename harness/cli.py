@@ -6,11 +6,26 @@ import argparse
 import json
 import sys
 
+from .cli_checks import (
+    MAX_POINTS,
+    check_budget,
+    check_hbm_options,
+    check_output_folder,
+    check_point_count,
+    check_workers,
+    interrupted_message,
+)
+
 
 def _design(args: argparse.Namespace):
+    from gearset.errors import ParameterError
     from gearset.params_io import apply_overrides, load_design
-    from gearset.presets import preset
+    from gearset.presets import PRESETS, preset
 
+    if not args.params and args.preset not in PRESETS:
+        raise ParameterError(
+            [f"--preset {args.preset!r} is unknown; choose from {', '.join(PRESETS)}"], "preset"
+        )
     design = load_design(args.params) if args.params else preset(args.preset)
     return apply_overrides(design, args.set or [])
 
@@ -19,7 +34,8 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="ravigneaux_reference", help="named parameter set")
     p.add_argument("--params", help="parameter JSON file (instead of --preset)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a design field in SI units (m, N/m, ...), e.g. backlash=1e-4")  # fmt: skip
+                   help="override a design parameter in SI units, by its design field or its FMU name: "
+                        "backlash=1e-4 or mesh.backlash=1e-4")  # fmt: skip
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -111,6 +127,8 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
     g.add_argument("--tolerance", type=float, default=1e-3, help="steady-state tolerance, in b_d")
     g.add_argument("--max-order", type=int, default=8, help="largest n tried for period-n motion")
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
+    g.add_argument("--force", action="store_true", help=f"allow more than {MAX_POINTS} points per direction")
     g.add_argument("--out", default=out, help="output folder")
     g = p.add_argument_group("parallel work")
     g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
@@ -121,6 +139,9 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
 def _sweep_options(args: argparse.Namespace):
     from .steady import SteadyOptions
     from .sweep import ALL_MESHES, PLANET_1_MESHES, SweepOptions
+
+    check_workers(args)
+    check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
 
     try:
         steady = SteadyOptions(samples_per_period=args.samples_per_period, tolerance=args.tolerance,
@@ -156,16 +177,14 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from .distributed import run_tasks
     from .results import write_metadata
     from .sweep import fmu_model, run_direction, sweep_metadata
 
     design = _study_design(args)
     options = _sweep_options(args)
+    out = check_output_folder(args.out, args.resume, args.overwrite)
     model = fmu_model(design)
-    out = Path(args.out)
     from .compare import _FileProgress
     from .sweep import csv_path
 
@@ -194,6 +213,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     design = _study_design(args)
     options = _sweep_options(args)
+    check_hbm_options(args.hbm_method, args.hbm_harmonics)
+    check_budget("--hbm-budget", args.hbm_budget)
+    check_output_folder(args.out, args.resume, args.overwrite)
     spec = HbmSpec(method=args.hbm_method, harmonics=args.hbm_harmonics, budget_s=args.hbm_budget)
     with _client(args) as client:
         result = run_compare(design, options, spec, args.out, client, resume=args.resume)
@@ -208,6 +230,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def cmd_figures(args: argparse.Namespace) -> int:
     from .figures import FigureOptions, run_figures
 
+    check_workers(args)
+    check_budget("--hbm-budget", args.hbm_budget)
+    check_point_count(args.omega_min, args.omega_max, args.omega_step, force=False)
+    check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
     figures = tuple(args.figure or FigureOptions.figures)
     options = FigureOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
                             hbm_budget_s=args.hbm_budget, figures=figures)  # fmt: skip
@@ -229,6 +255,7 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--figure", action="append", choices=("fig4", "fig5", "fig6", "fig7", "fig8"),
                    help="make only this figure (repeatable; default all)")  # fmt: skip
     g.add_argument("--out", default="results/figures", help="output folder")
+    g.add_argument("--overwrite", action="store_true", help="replace the figures already in --out")
     g = p.add_argument_group("parallel work")
     g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
     g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
@@ -240,8 +267,10 @@ def cmd_study(args: argparse.Namespace) -> int:
 
     values = {"b": args.b, "ck": args.ck, "em": args.em, "ea": args.ea}
     combos = combinations(values, parse_grid(args.grid))
+    design, options = _design(args), _sweep_options(args)
+    check_output_folder(args.out, args.resume, args.overwrite)
     with _client(args) as client:
-        result = run_study(_design(args), combos, _sweep_options(args), args.out, client, resume=args.resume)
+        result = run_study(design, combos, options, args.out, client, resume=args.resume)
     print(json.dumps(result, indent=2))
     return 0
 
@@ -329,10 +358,19 @@ def _add_hbm_options(p: argparse.ArgumentParser) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     from gearset.errors import ParameterError, SimulationError
+    from gearset.kernel import HAVE_NUMBA, INTERPRETED_WARNING
 
     args = build_parser().parse_args(argv)
+    if not HAVE_NUMBA:
+        print(f"warning: {INTERPRETED_WARNING}", file=sys.stderr)
     try:
         return args.func(args)
-    except (ParameterError, SimulationError) as exc:
+    except ParameterError as exc:
+        print(f"error: invalid {exc.context}: {'; '.join(exc.problems)}", file=sys.stderr)
+        return 2
+    except SimulationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(interrupted_message(getattr(args, "out", None), hasattr(args, "resume")), file=sys.stderr)
+        return 130

@@ -268,12 +268,26 @@ def _write_header(path: Path, names: list[str]) -> None:
     path.write_text(",".join(f'"{n}"' for n in names) + "\n")
 
 
+def _complete_text(path: Path) -> str:
+    """The file up to its last newline: a last line without one was cut mid-write."""
+    text = path.read_text()
+    return text[: text.rfind("\n") + 1]
+
+
+def _drop_torn_row(path: Path) -> None:
+    """Cut a last line that has no newline, so the next append starts a row of its own."""
+    size = len(_complete_text(path).encode())
+    if size != path.stat().st_size:
+        with path.open("r+b") as f:
+            f.truncate(size)
+
+
 def _done_rows(path: Path, width: int) -> list[list[float]]:
     """Complete rows of a direction file (a torn last line from a kill is dropped)."""
     if not path.exists():
         return []
     rows = []
-    lines = path.read_text().split("\n")[1:]
+    lines = _complete_text(path).split("\n")[1:]
     for line in lines:
         parts = line.split(",")
         if len(parts) == width:
@@ -310,6 +324,9 @@ def run_direction(
         if resume and path.exists():
             if not sig_file.exists() or sig_file.read_text() != signature:
                 raise ResumeError([f"{path} was written with other parameters or options"], "resume")
+            _drop_torn_row(path)  # the point it held is restored from the checkpoint or recomputed
+            if path.stat().st_size == 0:  # even the header was cut
+                _write_header(path, names)
             rows = _done_rows(path, len(names))
             if ckpt.exists():
                 saved = json.loads(ckpt.read_text())

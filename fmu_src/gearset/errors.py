@@ -8,6 +8,7 @@ class ParameterError(ValueError):
 
     def __init__(self, problems: list[str], context: str = "parameters") -> None:
         self.problems = list(problems)
+        self.context = context
         lines = "\n".join(f"  - {p}" for p in self.problems)
         super().__init__(f"invalid {context} ({len(self.problems)} problem(s)):\n{lines}")
 

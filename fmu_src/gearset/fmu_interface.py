@@ -104,6 +104,12 @@ def parameters() -> list[Variable]:
     return out
 
 
+def design_field_names() -> dict[str, str]:
+    """FMU parameter name -> RavigneauxDesign field (``mesh.backlash`` -> ``backlash``), for every
+    parameter that sets the design (the others configure the co-simulation)."""
+    return {v.name: v.target.partition(".")[2] for v in parameters() if v.target.startswith("design.")}
+
+
 def inputs() -> list[Variable]:
     w_d = scales(REFERENCE.network()).frequency
     static = dict((t.member, t.mean) for t in REFERENCE.network().torques)

@@ -31,6 +31,11 @@ def design_from_dict(data: dict[str, Any]) -> MeshStudy:
     if problems:
         raise ParameterError(problems, "parameter file")
     values = data.get("parameters", {})
+    if not isinstance(values, dict):
+        raise ParameterError([f"parameters = {values!r}: must be a JSON object"], "parameter file")
+    values, problems = _field_names(cls, values)
+    if problems:
+        raise ParameterError(problems, "parameter file")
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - known)
     if unknown:
@@ -44,7 +49,45 @@ def save_design(design: MeshStudy, path: str | Path) -> None:
 
 
 def load_design(path: str | Path) -> MeshStudy:
-    return design_from_dict(json.loads(Path(path).read_text()))
+    """The design in a parameter file; a missing, unreadable, empty, malformed or non-object file
+    is a ParameterError that names the file and what is wrong with it."""
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError([f"{path}: cannot be read ({getattr(exc, 'strerror', None) or exc})"],
+                             "parameter file") from exc  # fmt: skip
+    if not text.strip():
+        raise ParameterError([f"{path}: the file is empty"], "parameter file")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ParameterError([f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"],
+                             "parameter file") from exc  # fmt: skip
+    if not isinstance(data, dict):
+        kind = type(data).__name__
+        raise ParameterError([f"{path}: must hold a JSON object, not a JSON {kind}"], "parameter file")
+    return design_from_dict(data)
+
+
+def _field_names(cls: type, values: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """``values`` keyed by design field, with the FMU's structured names (``mesh.backlash``)
+    translated; FMU names that configure the co-simulation rather than the design are problems."""
+    if "." not in "".join(values):
+        return values, []
+    from .fmu_interface import design_field_names
+    from .presets import RavigneauxDesign
+
+    fields = design_field_names() if issubclass(cls, RavigneauxDesign) else {}
+    out, problems = {}, []
+    for key, value in values.items():
+        if key in fields:
+            out[fields[key]] = value
+        elif "." in key:
+            problems.append(f"{key!r}: not a design parameter of {cls.__name__} (FMU names known here: "
+                            f"{', '.join(fields) or 'none'})")  # fmt: skip
+        else:
+            out[key] = value
+    return out, problems
 
 
 def _parse(text: str, annotation: Any) -> Any:
@@ -79,6 +122,12 @@ def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
     for item in assignments:
         key, sep, text = item.partition("=")
         key = key.strip()
+        if sep and "." in key:  # an FMU name, e.g. mesh.backlash
+            translated, wrong = _field_names(type(design), {key: text})
+            problems += wrong
+            if wrong:
+                continue
+            key = next(iter(translated))
         if not sep:
             problems.append(f"{item!r}: expected key=value")
         elif key not in fields:

@@ -1,0 +1,99 @@
+"""Checks of command-line input made before any work starts, so a mistake costs one `error:`
+line (exit code 2) and never a run's results: output folders, worker counts, point counts and
+the HBM options."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+from pathlib import Path
+
+from gearset.errors import ParameterError
+
+#: sweep points per direction beyond which a run must be asked for with --force
+MAX_POINTS = 5000
+
+
+def check_output_folder(out: str | Path, resume: bool = False, overwrite: bool = False,
+                        can_resume: bool = True) -> Path:  # fmt: skip
+    """The output folder, created if needed. Refused: a path that is a file or cannot be
+    written, both --resume and --overwrite, and a folder that already holds files unless one of
+    them says what to do with those files."""
+    out = Path(out)
+    if resume and overwrite:
+        raise ParameterError(["--resume and --overwrite exclude each other: continue or replace"], "options")
+    if out.exists() and not out.is_dir():
+        raise ParameterError([f"--out {out} is a file, not a folder"], "output folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise ParameterError(
+            [f"--out {out} cannot be written ({exc.strerror or exc})"], "output folder"
+        ) from exc
+    held = [p for p in out.iterdir() if not p.name.startswith(".")]
+    if held and not (resume or overwrite):
+        hint = "--resume to continue them or --overwrite" if can_resume else "--overwrite"
+        problem = (f"--out {out} already holds results ({len(held)} files, e.g. {held[0].name}); "
+                   f"pass {hint} to replace them, or choose another --out")  # fmt: skip
+        raise ParameterError([problem], "output folder")
+    return out
+
+
+def check_workers(args: argparse.Namespace) -> None:
+    workers = getattr(args, "workers", None)
+    if workers is not None and workers < 1:
+        raise ParameterError([f"--workers {workers}: must be at least 1 (or use --serial)"], "options")
+
+
+def points_per_direction(omega_min: float, omega_max: float, step: float) -> int:
+    """How many Omega points a sweep grid holds (without building it)."""
+    return max(2, int(math.floor((omega_max - omega_min) / step + 1e-9)) + 1)
+
+
+def check_point_count(omega_min: float, omega_max: float, step: float, force: bool) -> None:
+    if not (math.isfinite(omega_min) and math.isfinite(omega_max) and step > 0 and math.isfinite(step)):
+        return  # the sweep options report these themselves
+    n = points_per_direction(omega_min, omega_max, step)
+    if n > MAX_POINTS and not force:
+        problem = (f"--omega-step {step:g} plans {n} points per direction (more than {MAX_POINTS}); "
+                   "choose a larger step, or pass --force to run them")  # fmt: skip
+        raise ParameterError([problem], "sweep options")
+
+
+def check_budget(name: str, seconds: float) -> None:
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise ParameterError([f"{name} {seconds:g}: must be a positive number of seconds"], "options")
+
+
+def check_hbm_options(method: str, harmonics: int) -> None:
+    """The reference solver's own option check, run before the sweeps."""
+    from .hbm.options import HarmonicOptions
+
+    try:
+        HarmonicOptions(method=method, harmonics=harmonics)
+    except ValueError as exc:
+        raise ParameterError(
+            [f"--hbm-method {method} --hbm-harmonics {harmonics}: {exc}"], "HBM options"
+        ) from exc
+
+
+def saved_points(out: str | Path) -> int:
+    """Complete sweep rows (newline-terminated, header excluded) in the CSV files under ``out``."""
+    total = 0
+    for path in Path(out).rglob("sweep_*.csv"):
+        try:
+            total += max(0, path.read_bytes().count(b"\n") - 1)
+        except OSError:
+            continue
+    return total
+
+
+def interrupted_message(out: str | Path | None, can_resume: bool) -> str:
+    """The one line printed for Ctrl-C."""
+    if out is None or not Path(out).is_dir():
+        return "interrupted: nothing was saved"
+    again = "; re-run the same command with --resume to continue" if can_resume else ""
+    return f"interrupted: {saved_points(out)} points saved in {out}{again}"
