@@ -36,7 +36,8 @@ def check_output_folder(out: str | Path, resume: bool = False, overwrite: bool =
     held = [p for p in out.iterdir() if not p.name.startswith(".")]
     if held and not (resume or overwrite):
         hint = "--resume to continue them or --overwrite" if can_resume else "--overwrite"
-        problem = (f"--out {out} already holds results ({len(held)} {"entry" if len(held) == 1 else "entries"}, e.g. {held[0].name}); "
+        count = f"{len(held)} {'entry' if len(held) == 1 else 'entries'}"
+        problem = (f"--out {out} already holds results ({count}, e.g. {held[0].name}); "
                    f"pass {hint} to replace them, or choose another --out")  # fmt: skip
         raise ParameterError([problem], "output folder")
     return out
