@@ -18,8 +18,10 @@ import importlib.util
 import json
 import os
 import shutil
+import signal
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
@@ -106,6 +108,34 @@ def _pin_library(resources, model_identifier: str) -> None:
         pass  # not loaded from there (another master layout): nothing to pin
 
 
+def _inside_this_fmu(frame) -> bool:
+    while frame is not None:
+        if frame.f_globals.get("__name__", "").split(".")[0] in (__name__, _MODULE):
+            return True
+        frame = frame.f_back
+    return False
+
+
+#: a Ctrl-C that arrived inside an FMI call, to be passed on to the host when the call returns
+_PENDING_CTRL_C = threading.Event()
+
+
+def _ctrl_c_outside_this_fmu(signum, frame):
+    """SIGINT handler: a KeyboardInterrupt raised inside an FMI call would make pythonfmu return
+    fmi2Fatal, so inside one it is deferred until the call has returned to the host."""
+    if _inside_this_fmu(frame):
+        _PENDING_CTRL_C.set()
+        return
+    raise KeyboardInterrupt
+
+
+def _keep_ctrl_c_out() -> None:
+    """Install that handler, unless the host has its own (or this is not the main thread)."""
+    if threading.current_thread() is threading.main_thread():
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, _ctrl_c_outside_this_fmu)
+
+
 def _guarded(fallback):
     """Run an FMI entry point; any exception is logged as an error and ``fallback(self, *args)``
     is returned instead, so the master gets an answer and the instance stays usable. A Ctrl-C
@@ -122,6 +152,12 @@ def _guarded(fallback):
             except Exception as exc:  # noqa: BLE001 - an exception here would be fmi2Fatal
                 self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
                 return fallback(self, *args)
+            finally:
+                if _PENDING_CTRL_C.is_set():
+                    _PENDING_CTRL_C.clear()
+                    # signal it again a moment later, when the host is most likely running its
+                    # own code (if not, it is deferred again, and again signalled later)
+                    threading.Timer(0.02, _thread.interrupt_main).start()
 
         return wrapper
 
@@ -147,6 +183,7 @@ class RavigneauxGearset(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         _pin_library(self.resources, type(self).__name__)
+        _keep_ctrl_c_out()
         gs = _load_bundled_model(self.resources)
         self._gs = gs
         self._iface = gs.fmu_interface
