@@ -62,6 +62,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
     report = run_benchmarks(periods=args.periods, fmu=not args.no_fmu)
+    if not args.no_fmu:
+        from .bench_startup import run_startup_benchmark
+
+        report["fmu_startup"] = run_startup_benchmark()
     if not args.no_hbm:
         from .bench_hbm import run_hbm_benchmark
 

@@ -395,26 +395,28 @@ def run_compare(
     """Up/down FMU sweeps and the HBM continuations as independent tasks (serially, or on a Dask
     client), then the metrics table, the overlay figure and the files in ``out``."""
     from .distributed import run_tasks
+    from .job_phases import JobPhases
     from .results import write_metadata
-    from .sweep import csv_path, fmu_model, load_sweep, run_direction, sweep_metadata
+    from .sweep import fmu_model, load_sweep, prepare_kernel, run_direction, sweep_metadata
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    phases = JobPhases(sweep_options, spec, out, progress)
+    phases.start_fmu()
     model = fmu_model(design)
+    prepare_kernel(model)
     lo, hi = sweep_options.omega_min, sweep_options.omega_max
     tasks = [
         (run_direction, (model, sweep_options, d), {"out": str(out), "resume": resume})
         for d in sweep_options.directions
     ]
     tasks += [(run_hbm, (design, lo, hi, spec, end), {}) for end in spec.ends]
-    total = len(sweep_options.grid()) * len(sweep_options.directions)
-    watcher = _FileProgress([csv_path(out, d) for d in sweep_options.directions], total) if progress else None
+    phases.start_sweeps()
     try:
-        results = run_tasks(tasks, client)
+        results = run_tasks(tasks, client, phases.task_done)
     finally:
-        if watcher:
-            watcher.stop()
+        phases.stop()
     n_dir = len(sweep_options.directions)
     sweep_result = {
         "model_hash": results[0]["model_hash"],

@@ -23,13 +23,14 @@ class Progress:
 
     def line(self) -> str:
         elapsed = time.perf_counter() - self.t0
-        rate = self.done / elapsed if elapsed > 0 else 0.0
-        eta = (self.total - self.done) / rate if rate > 0 else float("nan")
         width = 24
         filled = int(width * self.done / max(self.total, 1))
         bar = "#" * filled + "." * (width - filled)
-        return (f"[{bar}] {self.done}/{self.total} {self.label}, {elapsed:.0f} s, "
-                f"{rate:.2f}/s, ETA {eta:.0f} s")  # fmt: skip
+        head = f"[{bar}] {self.done}/{self.total} {self.label}, {elapsed:.0f} s"
+        if self.done == 0:  # no rate yet, so no ETA to tell
+            return head
+        rate = self.done / elapsed
+        return f"{head}, {rate:.2f}/s, ETA {(self.total - self.done) / rate:.0f} s"
 
     def update(self, done: int) -> None:
         finished = done >= self.total and self.done < self.total
@@ -49,3 +50,46 @@ class Progress:
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()
+
+
+class Ticker:
+    """Refreshes a Progress line every ``interval_s`` while work that reports rarely runs, so a
+    long phase never looks stalled."""
+
+    def __init__(self, bar: Progress, interval_s: float = 5.0) -> None:
+        import threading
+
+        self.bar = bar
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, args=(interval_s,), daemon=True)
+        self.thread.start()
+
+    def _run(self, interval_s: float) -> None:
+        while not self._stop.wait(interval_s):
+            self.bar.update(self.bar.done)
+
+    def stop(self) -> None:
+        self._stop.set()
+        self.thread.join()
+
+
+class Phases:
+    """Numbered phase lines on stderr: ``[1/3] FMU build and kernel compile ...`` when a phase
+    starts and ``... done in 6.1 s`` when it ends."""
+
+    def __init__(self, names: list[str], stream: TextIO | None = None) -> None:
+        self.names = names
+        self.stream = stream if stream is not None else sys.stderr
+        self.index, self.t0 = -1, 0.0
+
+    def _say(self, text: str) -> None:
+        self.stream.write(f"[{self.index + 1}/{len(self.names)}] {self.names[self.index]}: {text}\n")
+        self.stream.flush()
+
+    def start(self, detail: str = "") -> None:
+        self.index += 1
+        self.t0 = time.perf_counter()
+        self._say(detail or "started")
+
+    def finish(self, detail: str = "") -> None:
+        self._say(f"done in {time.perf_counter() - self.t0:.1f} s" + (f" ({detail})" if detail else ""))

@@ -169,6 +169,19 @@ def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | Non
                     0.5 * design.backlash / sc.length)  # fmt: skip
 
 
+def prepare_kernel(model: FmuModel) -> None:
+    """Instantiate the FMU here once: its numba kernel is compiled (or loaded) and cached per
+    model hash, so worker processes load it instead of each compiling it."""
+    from .fmu_runner import ExtractedFmu
+
+    inst = ExtractedFmu(model.fmu, model.unzip_dir).instance("prepare", logging=False)
+    try:
+        inst.initialize(model.start_values)
+        inst.step(1e-6)
+    finally:
+        inst.free()
+
+
 # --- one point ----------------------------------------------------------------------------------
 class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
@@ -458,6 +471,6 @@ def sweep_metadata(options: SweepOptions, model: FmuModel, result: dict[str, Any
 
 __all__ = [
     "ALL_MESHES", "DIRECTIONS", "DOWN", "INDEPENDENT", "UP", "FmuModel", "ResumeError", "SweepOptions",
-    "column_names", "fmu_model", "fmu_start_values", "load_sweep", "rows_to_columns", "run_direction",
-    "run_sweep", "sweep_metadata", "time_history",
+    "column_names", "fmu_model", "fmu_start_values", "load_sweep", "prepare_kernel", "rows_to_columns",
+    "run_direction", "run_sweep", "sweep_metadata", "time_history",
 ]  # fmt: skip

@@ -149,3 +149,21 @@ def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one
     second = _fresh_process(script, RAVIGNEAUX_FMU_CACHE=str(cache))
     assert second["hash"] == model_hash()
     assert Path(second["file"]).is_relative_to(extracted.unzip_dir)  # the bundled copy instead
+
+
+def test_cli_says_when_the_kernel_runs_interpreted():
+    run = subprocess.run([sys.executable, "-m", "harness", "params"], capture_output=True, text=True,
+                         env=os.environ | {"GEARSET_DISABLE_NUMBA": "1"}, check=True)  # fmt: skip
+    warnings = [line for line in run.stderr.splitlines() if line.startswith("warning:")]
+    assert len(warnings) == 1 and "interpreted, about 80x slower" in warnings[0]
+
+
+@pytest.mark.slow
+def test_300_fresh_host_processes_exit_cleanly(built_fmu):  # noqa: F811
+    """Valid runs, invalid parameters and a master's mistakes, each in a fresh fmpy process that
+    frees the instance and unloads the library: none may abort or crash."""
+    from harness.bench_host_safety import count_aborts
+
+    report = count_aborts(built_fmu, processes=300)
+    print(f"{report['not_clean']} of {report['processes']} processes did not exit cleanly")
+    assert report["not_clean"] == 0, report["failures"]
