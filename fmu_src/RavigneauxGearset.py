@@ -11,6 +11,7 @@ host's heap. Every entry point therefore logs the reason as an error and carries
 
 from __future__ import annotations
 
+import _ctypes
 import _thread
 import ctypes
 import functools
@@ -94,18 +95,29 @@ def _load_bundled_model(resources=None):
     return _import_package(bundled)
 
 
-def _pin_library(resources, model_identifier: str) -> None:
-    """Keep this FMU's shared library mapped until the process exits. Masters dlclose it after
-    fmi2FreeInstance; its unload handler then tears down pythonfmu's interpreter state while
-    Python still holds objects made through it, which crashed hosts at exit. With
-    RTLD_NODELETE the unload is deferred to process exit, as for a master that never unloads."""
-    if not sys.platform.startswith("linux") or not resources:
-        return
+def _release_interpreter_handle(resources, model_identifier: str) -> None:
+    """Make unloading this FMU's library harmless to a Python host.
+
+    pythonfmu 0.7.0 keeps a handle on the interpreter in a static shared_ptr and releases it
+    twice when its library is unloaded (at dlclose, or at exit): the static destructor frees it,
+    then the library's unload handler assigns nullptr to the destroyed pointer, which decrements
+    a count inside the freed block. That block is a glibc free-list node by then; once it sits
+    in the unsorted bin the decrement breaks the list, and the host aborts, "corrupted
+    double-linked list". In a host that runs its own Python the handle owns nothing (pythonfmu
+    only finalises an interpreter it started), so it is released here, once, through the
+    library's own finalizePythonInterpreter: nothing is left to release twice at unload."""
+    if not sys.orig_argv or not sys.platform.startswith("linux") or not resources:
+        return  # pythonfmu started this interpreter: its handle must live until unload
     library = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
-    try:
-        ctypes.CDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD | os.RTLD_NODELETE)
+    try:  # PyDLL keeps the GIL: the call must not race another thread's instantiation
+        lib = ctypes.PyDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
     except OSError:
-        pass  # not loaded from there (another master layout): nothing to pin
+        return  # not loaded from there (another master layout): leave it
+    try:
+        lib.finalizePythonInterpreter.restype = None
+        lib.finalizePythonInterpreter()
+    finally:
+        _ctypes.dlclose(lib._handle)  # the master alone decides when the library is unloaded
 
 
 def _inside_this_fmu(frame) -> bool:
@@ -182,7 +194,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        _pin_library(self.resources, type(self).__name__)
+        _release_interpreter_handle(self.resources, type(self).__name__)
         _keep_ctrl_c_out()
         gs = _load_bundled_model(self.resources)
         self._gs = gs

@@ -111,6 +111,9 @@ def _study_design(args: argparse.Namespace):
     design = with_dimensionless(_design(args), backlash=args.b, stiffness_ratio=args.ck, te_mean=args.em,
                                 te_amplitude=args.ea)  # fmt: skip
     design.network()  # validate now: one clear message for out-of-range values
+    from .sweep import fmu_start_values
+
+    fmu_start_values(design)  # and one for a design the FMU does not model
     return design
 
 
