@@ -1,43 +1,191 @@
 """FMI 2.0 co-simulation slave of the Ravigneaux gear set (pythonfmu).
 
 It only declares variables and steps: the variable list, the parameter mapping and all physics
-come from the bundled ``gearset`` package, which is loaded from this FMU's resources under a
-unique module name, so a ``gearset`` the host already imported can never stand in for it.
+come from the bundled ``gearset`` package, which is loaded under a unique module name, so a
+``gearset`` the host already imported can never stand in for it.
+
+No call from the master may raise: pythonfmu 0.7.0 turns an exception into fmi2Fatal and then
+releases its Python references twice when the master frees the instance, which corrupts the
+host's heap. Every entry point therefore logs the reason as an error and carries on.
 """
 
 from __future__ import annotations
 
+import _ctypes
+import _thread
+import ctypes
+import functools
 import importlib.util
+import json
+import os
+import shutil
+import signal
 import sys
+import tempfile
+import threading
 from pathlib import Path
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 _KINDS = {"Real": Real, "Integer": Integer, "String": String}
+_MODULE = "ravigneaux_fmu_gearset"
+#: a communication point this close to the FMU's time (relative to the larger of the time and
+#: the step) is the FMU's time: masters accumulate t += h with rounding
+_TIME_TOLERANCE = 1e-9
+
+
+def cache_root() -> Path:
+    """Where per-model-hash copies of the package (and numba's compiled kernel) live."""
+    if os.environ.get("RAVIGNEAUX_FMU_CACHE"):
+        return Path(os.environ["RAVIGNEAUX_FMU_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "ravigneaux-fmu"
+
+
+def _stable_copy(bundled: Path, digest: str) -> Path:
+    """The bundled package copied once into a folder named by its model hash: numba caches the
+    compiled kernel next to the sources, so every fresh extraction of the same model reuses it.
+    The bundled folder itself if the cache cannot be written."""
+    target = cache_root() / digest[:16]
+    try:
+        if not (target / "gearset" / "__init__.py").exists():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            staging = Path(tempfile.mkdtemp(prefix=".copy-", dir=target.parent))
+            shutil.copytree(bundled, staging / "gearset", ignore=shutil.ignore_patterns("__pycache__"))
+            try:
+                os.rename(staging, target)  # atomic; another process may have won the race
+            except OSError:
+                shutil.rmtree(staging, ignore_errors=True)
+        return target / "gearset"
+    except OSError:
+        return bundled
+
+
+def _import_package(package: Path):
+    loaded = sys.modules.get(_MODULE)
+    if loaded is not None and Path(loaded.__file__).resolve().parent == package.resolve():
+        return loaded
+    for key in [k for k in sys.modules if k == _MODULE or k.startswith(_MODULE + ".")]:
+        del sys.modules[key]  # another copy of this FMU: never mix its submodules in
+    spec = importlib.util.spec_from_file_location(
+        _MODULE, package / "__init__.py", submodule_search_locations=[str(package)]
+    )
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[_MODULE] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 def _load_bundled_model(resources=None):
-    """Import resources/gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's).
+    """Import the bundled gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's),
+    from its per-hash cache copy when that copy hashes to the bundled model.
 
     ``resources`` is this instance's resources folder: pythonfmu keeps the first import of this
     slave module, whose own folder may be another (by now deleted) extraction of the FMU."""
-    name = "ravigneaux_fmu_gearset"
     here = Path(resources) if resources and Path(resources, "gearset").is_dir() else Path(__file__).parent
-    package = here.resolve() / "gearset"
-    loaded = sys.modules.get(name)
-    if loaded is not None and Path(loaded.__file__).resolve().parent == package:
-        return loaded
-    for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
-        del sys.modules[key]  # another extraction of this FMU: never mix its submodules in
-    spec = importlib.util.spec_from_file_location(
-        name, package / "__init__.py", submodule_search_locations=[str(package)]
-    )
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    bundled = here.resolve() / "gearset"
+    stamp = here / "model_hash.txt"
+    digest = stamp.read_text().strip() if stamp.exists() else ""
+    if digest:
+        module = _import_package(_stable_copy(bundled, digest))
+        if module.report.model_hash() == digest:
+            return module
+    return _import_package(bundled)
+
+
+def _release_interpreter_handle(resources, model_identifier: str) -> None:
+    """Make unloading this FMU's library harmless to a Python host.
+
+    pythonfmu 0.7.0 keeps a handle on the interpreter in a static shared_ptr and releases it
+    twice when its library is unloaded (at dlclose, or at exit): the static destructor frees it,
+    then the library's unload handler assigns nullptr to the destroyed pointer, which decrements
+    a count inside the freed block. That block is a glibc free-list node by then; once it sits
+    in the unsorted bin the decrement breaks the list, and the host aborts, "corrupted
+    double-linked list". In a host that runs its own Python the handle owns nothing (pythonfmu
+    only finalises an interpreter it started), so it is released here, once, through the
+    library's own finalizePythonInterpreter: nothing is left to release twice at unload."""
+    if not sys.orig_argv or not sys.platform.startswith("linux") or not resources:
+        return  # pythonfmu started this interpreter: its handle must live until unload
+    library = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
+    try:  # PyDLL keeps the GIL: the call must not race another thread's instantiation
+        lib = ctypes.PyDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
+    except OSError:
+        return  # not loaded from there (another master layout): leave it
+    try:
+        lib.finalizePythonInterpreter.restype = None
+        lib.finalizePythonInterpreter()
+    finally:
+        _ctypes.dlclose(lib._handle)  # the master alone decides when the library is unloaded
+
+
+def _inside_this_fmu(frame) -> bool:
+    while frame is not None:
+        if frame.f_globals.get("__name__", "").split(".")[0] in (__name__, _MODULE):
+            return True
+        frame = frame.f_back
+    return False
+
+
+#: a Ctrl-C that arrived inside an FMI call, to be passed on to the host when the call returns
+_PENDING_CTRL_C = threading.Event()
+
+
+def _ctrl_c_outside_this_fmu(signum, frame):
+    """SIGINT handler: a KeyboardInterrupt raised inside an FMI call would make pythonfmu return
+    fmi2Fatal, so inside one it is deferred until the call has returned to the host."""
+    if _inside_this_fmu(frame):
+        _PENDING_CTRL_C.set()
+        return
+    raise KeyboardInterrupt
+
+
+def _keep_ctrl_c_out() -> None:
+    """Install that handler, unless the host has its own (or this is not the main thread)."""
+    if threading.current_thread() is threading.main_thread():
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, _ctrl_c_outside_this_fmu)
+
+
+def _guarded(fallback):
+    """Run an FMI entry point; any exception is logged as an error and ``fallback(self, *args)``
+    is returned instead, so the master gets an answer and the instance stays usable. A Ctrl-C
+    that lands in here is handed back to the host, to be raised once this call has returned."""
+
+    def decorate(method):
+        @functools.wraps(method)
+        def wrapper(self, *args):
+            try:
+                return method(self, *args)
+            except KeyboardInterrupt:
+                _thread.interrupt_main()
+                return fallback(self, *args)
+            except Exception as exc:  # noqa: BLE001 - an exception here would be fmi2Fatal
+                self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+                return fallback(self, *args)
+            finally:
+                if _PENDING_CTRL_C.is_set():
+                    _PENDING_CTRL_C.clear()
+                    # signal it again a moment later, when the host is most likely running its
+                    # own code (if not, it is deferred again, and again signalled later)
+                    threading.Timer(0.02, _thread.interrupt_main).start()
+
+        return wrapper
+
+    return decorate
+
+
+def _nothing(self, *args):
+    return None
+
+
+def _no_step(self, *args):
+    return False
+
+
+def _unusable_state(self, *args):
+    return {"unusable": "the state could not be saved (see the logged error)"}
 
 
 class RavigneauxGearset(Fmi2Slave):
@@ -46,6 +194,8 @@ class RavigneauxGearset(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _release_interpreter_handle(self.resources, type(self).__name__)
+        _keep_ctrl_c_out()
         gs = _load_bundled_model(self.resources)
         self._gs = gs
         self._iface = gs.fmu_interface
@@ -55,6 +205,8 @@ class RavigneauxGearset(Fmi2Slave):
         self._problems = []
         self._explicit = set()  # inputs and parameters the master has set
         self._dirty = False
+        self._initialised = False
+        self._fixed = {v.name for v in self._iface.parameters() if v.variability == "fixed"}
         self._hash = gs.report.model_hash()
         slave_source = Path(gs.__file__).parent.parent / "RavigneauxGearset.py"
         extra = slave_source.read_bytes() if slave_source.exists() else Path(__file__).read_bytes()
@@ -63,6 +215,8 @@ class RavigneauxGearset(Fmi2Slave):
         self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
         for var in self._iface.all_variables():
             self._declare(var)
+        if not gs.kernel.HAVE_NUMBA:
+            self.log(gs.kernel.INTERPRETED_WARNING, Fmi2Status.warning)
 
     def _declare(self, var):
         causality = getattr(Fmi2Causality, var.causality)
@@ -88,6 +242,12 @@ class RavigneauxGearset(Fmi2Slave):
         self.register_variable(_KINDS[var.kind](name, **kwargs))
 
     def _set(self, name, value):
+        if self._initialised and name in self._fixed:
+            self.log(
+                f"set {name} = {value!r} rejected: a fixed parameter cannot change after initialisation "
+                f"(it stays {self._values[name]!r}; reset the instance to change it)", Fmi2Status.error,
+            )  # fmt: skip
+            return
         self._values[name] = value
         self._explicit.add(name)
         if self._model is None:
@@ -103,14 +263,85 @@ class RavigneauxGearset(Fmi2Slave):
             return self._model.output_torque_static
         return self._iface.parameters()[-1].start
 
+    # --- values by reference: a master's mistake is logged and skipped ------------------------
+    def _variables(self, call, vrs, kind):
+        """The variables behind ``vrs``; None (and a logged error) for an unknown reference or a
+        variable of another type."""
+        out = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None:
+                self.log(f"{call}: value reference {vr} is unknown (this FMU has 0..{len(self.vars) - 1})",
+                         Fmi2Status.error)  # fmt: skip
+            elif not isinstance(var, kind):
+                self.log(f"{call}: value reference {vr} ({var.name}) is of type {type(var).__name__}, "
+                         f"not {kind.__name__}; ignored", Fmi2Status.error)  # fmt: skip
+                var = None
+            out.append(var)
+        return out
+
+    def _get(self, call, vrs, kind, default, convert):
+        values = []
+        for var in self._variables(call, vrs, kind):
+            try:
+                values.append(default if var is None else convert(var.getter()))
+            except Exception as exc:  # noqa: BLE001 - one bad read must not be fmi2Fatal
+                self.log(f"{call}: {var.name} could not be read: {exc}", Fmi2Status.error)
+                values.append(default)
+        return values  # always one value per reference: the wrapper reads exactly that many
+
+    def _put(self, call, vrs, values, kind):
+        for var, value in zip(self._variables(call, vrs, kind), values):
+            if var is None:
+                continue
+            if var.setter is None:
+                self.log(f"{call}: {var.name} (causality {var.causality.name}) cannot be set; ignored",
+                         Fmi2Status.error)  # fmt: skip
+                continue
+            var.setter(value)
+
+    @_guarded(lambda self, vrs: [0.0] * len(vrs))
+    def get_real(self, vrs):
+        return self._get("fmi2GetReal", vrs, Real, 0.0, float)
+
+    @_guarded(lambda self, vrs: [0] * len(vrs))
+    def get_integer(self, vrs):
+        return self._get("fmi2GetInteger", vrs, Integer, 0, int)
+
+    @_guarded(lambda self, vrs: [False] * len(vrs))
+    def get_boolean(self, vrs):
+        return self._get("fmi2GetBoolean", vrs, Boolean, False, bool)
+
+    @_guarded(lambda self, vrs: [""] * len(vrs))
+    def get_string(self, vrs):
+        return self._get("fmi2GetString", vrs, String, "", str)
+
+    @_guarded(_nothing)
+    def set_real(self, vrs, values):
+        self._put("fmi2SetReal", vrs, values, Real)
+
+    @_guarded(_nothing)
+    def set_integer(self, vrs, values):
+        self._put("fmi2SetInteger", vrs, values, Integer)
+
+    @_guarded(_nothing)
+    def set_boolean(self, vrs, values):
+        self._put("fmi2SetBoolean", vrs, values, Boolean)
+
+    @_guarded(_nothing)
+    def set_string(self, vrs, values):
+        self._put("fmi2SetString", vrs, values, String)
+
     # --- lifecycle -----------------------------------------------------------------------------
+    @_guarded(_nothing)
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
-    # pythonfmu 0.7.0 turns any exception into fmi2Fatal, and a master that then calls
-    # fmi2FreeInstance (as masters do) corrupts the host process. So no callback raises: bad
-    # parameters are logged as errors here, and every doStep then returns fmi2Discard.
+    # Bad parameters are logged as errors here (pythonfmu offers no fmi2Error), and every doStep
+    # then returns fmi2Discard.
+    @_guarded(_nothing)
     def exit_initialization_mode(self):
+        self._initialised = True
         self._model = self._new_model()
         if self._model is None:
             return
@@ -118,7 +349,7 @@ class RavigneauxGearset(Fmi2Slave):
             self._push_inputs()
             self._model.initialize(getattr(self, "_start_time", 0.0))
             self._readers = self._model.readers()
-        except Exception as exc:  # noqa: BLE001 - never let an exception reach pythonfmu
+        except Exception as exc:  # noqa: BLE001 - reported like a parameter problem
             self._fail([f"initialisation failed: {exc}"])
 
     def _fail(self, problems):
@@ -146,16 +377,26 @@ class RavigneauxGearset(Fmi2Slave):
         for name, attribute in self._iface.INPUT_ATTRIBUTES.items():
             setattr(self._model, attribute, float(self._values[name]))
 
+    @_guarded(_nothing)
     def terminate(self):
         # the getters are closures over self: break the cycles so the instance is freed while
-        # the host still has this FMU's library loaded (a later garbage collection after the
-        # library is unloaded could otherwise crash the host)
+        # the host still has this FMU's library loaded
         self._readers, self._model = {}, None
 
+    @_guarded(_no_step)
     def do_step(self, current_time, step_size):
         if self._model is None:
             reason = "; ".join(self._problems) or "not initialised"
             self.log(f"doStep refused: invalid parameters: {reason}", Fmi2Status.discard)
+            return False
+        now = self._model.time
+        if abs(current_time - now) > _TIME_TOLERANCE * max(abs(now), abs(step_size)):
+            side = "behind" if current_time < now else "ahead of"
+            self.log(
+                f"doStep refused: currentCommunicationPoint = {current_time!r} s is {side} the FMU's "
+                f"time {now!r} s; continue from the last communication point, or restore a saved "
+                "state first", Fmi2Status.discard,
+            )  # fmt: skip
             return False
         if self._dirty:
             previous = self._model
@@ -176,20 +417,68 @@ class RavigneauxGearset(Fmi2Slave):
         return True
 
     # --- saved state: parameters, inputs and the complete integrator state ----------------------
+    @_guarded(_unusable_state)
     def _get_fmu_state(self):
         model = None if self._model is None else self._model.get_state()
         return {"values": dict(self._values), "model": model, "dirty": self._dirty,
-                "explicit": sorted(self._explicit)}  # fmt: skip
+                "explicit": sorted(self._explicit), "initialised": self._initialised}  # fmt: skip
 
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        try:
+            return json.dumps(state, allow_nan=True).encode("utf-8")
+        except Exception as exc:  # noqa: BLE001 - becomes a state that set_fmu_state rejects
+            return json.dumps({"unusable": f"could not be serialised: {exc}"}).encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        try:
+            data = json.loads(bytes(state).decode("utf-8"))
+        except Exception as exc:  # noqa: BLE001 - truncated or corrupt bytes
+            return {"unusable": f"truncated or corrupt ({type(exc).__name__}: {exc})"}
+        return data if isinstance(data, dict) else {"unusable": "not a saved state of this FMU"}
+
+    @_guarded(_nothing)
     def _set_fmu_state(self, state):
+        problem = _state_problem(state, set(self._values))
+        if problem:
+            self.log(f"fmi2SetFMUstate: saved state rejected, {problem}; the instance keeps its state",
+                     Fmi2Status.error)  # fmt: skip
+            return
+        kept = (self._values, self._explicit, self._model, self._readers, self._dirty, self._initialised,
+                self._problems)  # fmt: skip
+        try:
+            self._restore(state)
+        except Exception as exc:  # noqa: BLE001 - a state that does not fit this model
+            (self._values, self._explicit, self._model, self._readers, self._dirty, self._initialised,
+             self._problems) = kept  # fmt: skip
+            self.log(f"fmi2SetFMUstate: saved state rejected ({type(exc).__name__}: {exc}); the "
+                     "instance keeps its state", Fmi2Status.error)  # fmt: skip
+
+    def _restore(self, state):
         self._values = dict(state["values"])
         self._explicit = set(state.get("explicit", ()))
+        self._initialised = bool(state.get("initialised", state["model"] is not None))
         if state["model"] is None:
             self._model, self._readers = None, {}
             return
-        self._model = self._new_model()
-        if self._model is None:
-            return
-        self._model.set_state(state["model"])
-        self._dirty = state["dirty"]
+        model = self._new_model()
+        if model is None:
+            raise ValueError("its parameters are invalid: " + "; ".join(self._problems))
+        model.set_state(state["model"])
+        self._model, self._dirty = model, bool(state["dirty"])
         self._readers = self._model.readers()
+
+
+def _state_problem(state, names: set) -> str:
+    """Why ``state`` cannot be a saved state of this FMU ('' if it can be)."""
+    if not isinstance(state, dict):
+        return "not a saved state of this FMU"
+    if "unusable" in state:
+        return str(state["unusable"])
+    missing = [k for k in ("values", "model", "dirty") if k not in state]
+    if missing:
+        return f"not a saved state of this FMU (no {', '.join(missing)})"
+    if not isinstance(state["values"], dict) or set(state["values"]) != names:
+        return "its variable values do not belong to this FMU"
+    return ""

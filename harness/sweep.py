@@ -169,6 +169,19 @@ def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | Non
                     0.5 * design.backlash / sc.length)  # fmt: skip
 
 
+def prepare_kernel(model: FmuModel) -> None:
+    """Instantiate the FMU here once: its numba kernel is compiled (or loaded) and cached per
+    model hash, so worker processes load it instead of each compiling it."""
+    from .fmu_runner import ExtractedFmu
+
+    inst = ExtractedFmu(model.fmu, model.unzip_dir).instance("prepare", logging=False)
+    try:
+        inst.initialize(model.start_values)
+        inst.step(1e-6)
+    finally:
+        inst.free()
+
+
 # --- one point ----------------------------------------------------------------------------------
 class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
@@ -268,12 +281,26 @@ def _write_header(path: Path, names: list[str]) -> None:
     path.write_text(",".join(f'"{n}"' for n in names) + "\n")
 
 
+def _complete_text(path: Path) -> str:
+    """The file up to its last newline: a last line without one was cut mid-write."""
+    text = path.read_text()
+    return text[: text.rfind("\n") + 1]
+
+
+def _drop_torn_row(path: Path) -> None:
+    """Cut a last line that has no newline, so the next append starts a row of its own."""
+    size = len(_complete_text(path).encode())
+    if size != path.stat().st_size:
+        with path.open("r+b") as f:
+            f.truncate(size)
+
+
 def _done_rows(path: Path, width: int) -> list[list[float]]:
     """Complete rows of a direction file (a torn last line from a kill is dropped)."""
     if not path.exists():
         return []
     rows = []
-    lines = path.read_text().split("\n")[1:]
+    lines = _complete_text(path).split("\n")[1:]
     for line in lines:
         parts = line.split(",")
         if len(parts) == width:
@@ -310,6 +337,9 @@ def run_direction(
         if resume and path.exists():
             if not sig_file.exists() or sig_file.read_text() != signature:
                 raise ResumeError([f"{path} was written with other parameters or options"], "resume")
+            _drop_torn_row(path)  # the point it held is restored from the checkpoint or recomputed
+            if path.stat().st_size == 0:  # even the header was cut
+                _write_header(path, names)
             rows = _done_rows(path, len(names))
             if ckpt.exists():
                 saved = json.loads(ckpt.read_text())
@@ -441,6 +471,6 @@ def sweep_metadata(options: SweepOptions, model: FmuModel, result: dict[str, Any
 
 __all__ = [
     "ALL_MESHES", "DIRECTIONS", "DOWN", "INDEPENDENT", "UP", "FmuModel", "ResumeError", "SweepOptions",
-    "column_names", "fmu_model", "fmu_start_values", "load_sweep", "rows_to_columns", "run_direction",
-    "run_sweep", "sweep_metadata", "time_history",
+    "column_names", "fmu_model", "fmu_start_values", "load_sweep", "prepare_kernel", "rows_to_columns",
+    "run_direction", "run_sweep", "sweep_metadata", "time_history",
 ]  # fmt: skip
