@@ -158,9 +158,9 @@ def cmd_build(args: argparse.Namespace) -> int:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .distributed import run_tasks
+    from .point_stream import DirectionJob, run_directions
     from .results import write_metadata
-    from .sweep import fmu_model, run_direction, sweep_metadata
+    from .sweep import fmu_model, sweep_metadata
 
     design = _study_design(args)
     options = _sweep_options(args)
@@ -169,13 +169,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .compare import _FileProgress
     from .sweep import csv_path
 
-    tasks = [(run_direction, (model, options, d), {"out": str(out), "resume": args.resume})
-             for d in options.directions]  # fmt: skip
+    jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
     watcher = _FileProgress([csv_path(out, d) for d in options.directions],
                             len(options.grid()) * len(options.directions))  # fmt: skip
     try:
         with _client(args) as client:
-            results = run_tasks(tasks, client)
+            results = run_directions(jobs, client, args.resume)
     finally:
         watcher.stop()
     summary = {"model_hash": results[0]["model_hash"],

@@ -2,7 +2,8 @@
 
 The default is a local cluster of worker *processes* (one thread each): the FMU's Python model
 runs in its host interpreter, so threads would only queue on the GIL. ``scheduler`` connects to
-an existing cluster instead (``tcp://HOST:PORT``); its workers must see the FMU path.
+an existing cluster instead (``tcp://HOST:PORT``), checked first (``harness.cluster_check``);
+sweeps ship the FMU to its workers (``harness.point_stream``), which need only the package.
 Each task is a pure function of its arguments, so serial and Dask runs give identical results.
 """
 
@@ -15,11 +16,14 @@ from typing import Any
 
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int = 2):
-    """A Dask client: a fresh local process cluster, or one connected to ``scheduler``."""
+    """A Dask client: a fresh local process cluster, or one connected to ``scheduler`` (raises
+    ClusterError within seconds when that cluster cannot serve)."""
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        client = Client(scheduler)
+        from .cluster_check import connect
+
+        client = connect(scheduler)
         try:
             yield client
         finally:

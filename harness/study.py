@@ -1,6 +1,6 @@
 """Parameter-grid studies: every combination of dimensionless values (b, C_k, e_m, e_a) and SI
-field values is swept through the FMU (up and down, or independent points), the combinations'
-sweep directions running as independent Dask tasks, into one tidy table ``study.csv``: one row
+field values is swept through the FMU (up and down, or independent points), the points running
+as Dask tasks (``harness.point_stream``), into one tidy table ``study.csv``: one row
 per combination x Omega x direction with the per-point statistics, the steady-state label and
 the impact regime of the s2-b1 mesh (the paper's; else the first recorded mesh).
 ``study.json`` holds the metadata.
@@ -116,21 +116,21 @@ def write_table(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
 
 def run_study(base, combos: list[Combination], options: SweepOptions, out: str | Path = "results/study",
               client=None, resume: bool = False) -> dict[str, Any]:  # fmt: skip
-    """Sweep every combination (each direction one task) and write study.csv + study.json."""
-    from .distributed import run_tasks_with_progress
+    """Sweep every combination (each point one task on Dask; the client writes every file) and
+    write study.csv + study.json."""
+    from .point_stream import DirectionJob, run_directions
+    from .progress import Progress
     from .results import write_metadata
-    from .sweep import fmu_model, run_direction
+    from .sweep import fmu_model
 
     out = Path(out)
     t0 = time.perf_counter()
     designs = [c.design(base) for c in combos]  # all validated before any work starts
-    tasks = []
-    for c, design in zip(combos, designs):
-        model = fmu_model(design)
-        folder = str(out / "data" / c.key)
-        tasks += [(run_direction, (model, options, d), {"out": folder, "resume": resume})
-                  for d in options.directions]  # fmt: skip
-    results = run_tasks_with_progress(tasks, client, "study sweeps")
+    jobs = [DirectionJob(fmu_model(design), options, d, str(out / "data" / c.key))
+            for c, design in zip(combos, designs) for d in options.directions]  # fmt: skip
+    bar = Progress(len(jobs) * len(options.grid()), "study points")
+    results = run_directions(jobs, client, resume, on_point=lambda row: bar.advance())
+    bar.close()
     header, rows = tidy_rows(combos, results, options)
     table = write_table(out / "study.csv", header, rows)
     from dataclasses import asdict

@@ -13,11 +13,9 @@ omega dimensionless (w / w_d), omega_rad_per_s rad/s, mesh statistics in b_d (de
 
 from __future__ import annotations
 
-import base64
 import hashlib
 import json
 import math
-import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -38,6 +36,7 @@ from .steady import (
     period_stats,
     window,
 )
+from .sweep_files import DirectionFiles, ResumeError, csv_path, done_rows
 
 UP, DOWN, INDEPENDENT = "up", "down", "independent"
 DIRECTIONS = (UP, DOWN, INDEPENDENT)
@@ -116,13 +115,16 @@ def column_names(options: SweepOptions) -> list[str]:
 @dataclass(frozen=True)
 class FmuModel:
     """What a worker needs to run the FMU for one design: fmu / unzip_dir paths, FMU start
-    values (SI, by FMU name), w_d (rad/s) and b/2 in b_d (for the impact regime)."""
+    values (SI, by FMU name), w_d (rad/s) and b/2 in b_d (for the impact regime).
+    ``fmu_sha256`` names an FMU shipped to the workers (``harness.fmu_shipping``); its paths
+    are then empty and each worker runs its own extracted copy."""
 
     fmu: str
     unzip_dir: str
     start_values: dict[str, Any]
     w_d: float
     half_backlash: float
+    fmu_sha256: str = ""
 
     def signature(self, options: SweepOptions) -> str:
         """Hash of everything that determines the results (for resume consistency)."""
@@ -174,10 +176,11 @@ class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
 
     def __init__(self, model: FmuModel, options: SweepOptions) -> None:
+        from .fmu_cache import local_fmu
         from .fmu_runner import ExtractedFmu
 
         self.model, self.options = model, options
-        self.fmu = ExtractedFmu(model.fmu, model.unzip_dir)
+        self.fmu = ExtractedFmu(*local_fmu(model))
         self.inst = self.fmu.instance("sweep", logging=False)
         self.refs = self.inst.real_references([f"{m}.delta_bar" for m in options.meshes])
 
@@ -247,47 +250,6 @@ class _Runner:
         self.inst.free()
 
 
-# --- files --------------------------------------------------------------------------------------
-def csv_path(out: str | Path, direction: str) -> Path:
-    return Path(out) / f"sweep_{direction}.csv"
-
-
-def _checkpoint_path(out: str | Path, direction: str) -> Path:
-    return Path(out) / f".sweep_{direction}.checkpoint.json"
-
-
-def _append(path: Path, values: list[float]) -> None:
-    with path.open("a") as f:
-        f.write(",".join(f"{float(v):.17g}" for v in values) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
-
-
-def _write_header(path: Path, names: list[str]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(",".join(f'"{n}"' for n in names) + "\n")
-
-
-def _done_rows(path: Path, width: int) -> list[list[float]]:
-    """Complete rows of a direction file (a torn last line from a kill is dropped)."""
-    if not path.exists():
-        return []
-    rows = []
-    lines = path.read_text().split("\n")[1:]
-    for line in lines:
-        parts = line.split(",")
-        if len(parts) == width:
-            try:
-                rows.append([float(v) for v in parts])
-            except ValueError:
-                continue
-    return rows
-
-
-class ResumeError(ParameterError):
-    """The files in the output folder belong to a different run."""
-
-
 # --- one direction ------------------------------------------------------------------------------
 def run_direction(
     model: FmuModel, options: SweepOptions, direction: str, out: str | Path | None = None,
@@ -297,64 +259,40 @@ def run_direction(
 
     With ``out``, rows are appended to ``sweep_<direction>.csv`` as they finish (and the FMU
     state checkpointed for stepped sweeps); ``resume`` continues from those files. Returns
-    {"rows", "model_hash", "elapsed_s", "resumed_points"}."""
-    names = column_names(options)
+    {"direction", "rows", "model_hash", "elapsed_s", "resumed_points"}."""
     omegas = options.omegas(direction)
-    signature = model.signature(options)
-    rows: list[list[float]] = []
-    blob, t_state = None, 0.0
-    path = csv_path(out, direction) if out is not None else None
-    if path is not None:
-        ckpt = _checkpoint_path(out, direction)
-        sig_file = Path(out) / f".sweep_{direction}.signature"
-        if resume and path.exists():
-            if not sig_file.exists() or sig_file.read_text() != signature:
-                raise ResumeError([f"{path} was written with other parameters or options"], "resume")
-            rows = _done_rows(path, len(names))
-            if ckpt.exists():
-                saved = json.loads(ckpt.read_text())
-                # killed between the checkpoint and the CSV append: the row is in the checkpoint
-                if saved["index"] == len(rows):
-                    _append(path, saved["row"])
-                    rows.append(saved["row"])
-                if saved["index"] == len(rows) - 1:
-                    blob, t_state = base64.b64decode(saved["state"]), saved["time"]
-            if rows and options.mode == "stepped" and blob is None:
-                raise ResumeError([f"{path} has points but no matching FMU checkpoint"], "resume")
-        else:
-            _write_header(path, names)
-            ckpt.unlink(missing_ok=True)
-            sig_file.write_text(signature)
-    resumed = len(rows)
+    stepped = options.mode == "stepped"
+    files = None if out is None else direction_files(model, options, direction, out, resume)
+    missing = files.missing if files else list(range(len(omegas)))
+    state = files.state if files else None
     t0 = time.perf_counter()
     runner = _Runner(model, options)
     try:
-        runner.start(float(omegas[min(resumed, len(omegas) - 1)]))
-        if blob is not None:
-            runner.restore(blob, t_state)
-        for index in range(resumed, len(omegas)):
-            if direction == INDEPENDENT and index > resumed:
+        runner.start(float(omegas[missing[0] if missing else -1]))
+        if state is not None:
+            runner.restore(*state)
+        rows = []
+        for k, index in enumerate(missing):
+            if direction == INDEPENDENT and k > 0:
                 runner.restart(float(omegas[index]))
             row = runner.point(float(omegas[index]), direction, index)
-            if path is not None:
-                if options.mode == "stepped":
-                    # checkpoint first, with the row inside it: a kill between the two writes
-                    # loses nothing (resume appends the row from the checkpoint)
-                    state, t = runner.checkpoint()
-                    payload = {"signature": signature, "index": index, "time": t, "row": row,
-                               "state": base64.b64encode(state).decode()}  # fmt: skip
-                    tmp = ckpt.with_suffix(".tmp")
-                    tmp.write_text(json.dumps(payload))
-                    os.replace(tmp, ckpt)
-                _append(path, row)
+            if files is not None:
+                files.record(index, row, runner.checkpoint() if stepped else None)
             rows.append(row)
             if on_point is not None:
                 on_point(row)
         model_hash = runner.model_hash()
     finally:
         runner.free()
-    return {"direction": direction, "rows": rows, "model_hash": model_hash,
-            "elapsed_s": time.perf_counter() - t0, "resumed_points": resumed}  # fmt: skip
+    return {"direction": direction, "rows": files.sorted_rows() if files else rows, "model_hash": model_hash,
+            "elapsed_s": time.perf_counter() - t0, "resumed_points": len(omegas) - len(missing)}  # fmt: skip
+
+
+def direction_files(model: FmuModel, options: SweepOptions, direction: str, out: str | Path,
+                    resume: bool) -> DirectionFiles:  # fmt: skip
+    """The files of one direction in ``out``, new or resumed."""
+    return DirectionFiles(out, direction, column_names(options), len(options.omegas(direction)),
+                          model.signature(options), options.mode == "stepped", resume)  # fmt: skip
 
 
 def rows_to_columns(rows: list[list[float]], options: SweepOptions) -> dict[str, np.ndarray]:
@@ -365,9 +303,11 @@ def rows_to_columns(rows: list[list[float]], options: SweepOptions) -> dict[str,
 
 def load_sweep(out: str | Path, options: SweepOptions) -> dict[str, dict[str, np.ndarray]]:
     """Per-direction columns from a sweep folder."""
-    width = len(column_names(options))
-    return {d: rows_to_columns(_done_rows(csv_path(out, d), width), options) for d in options.directions
-            if csv_path(out, d).exists()}  # fmt: skip
+    names = column_names(options)
+    index = names.index("index")
+    paths = {d: csv_path(out, d) for d in options.directions}
+    rows = {d: done_rows(p, len(names)) for d, p in paths.items() if p.exists()}
+    return {d: rows_to_columns(sorted(r, key=lambda row: row[index]), options) for d, r in rows.items()}
 
 
 # --- time histories -----------------------------------------------------------------------------
@@ -377,9 +317,10 @@ def time_history(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """Response from rest at one Omega through the FMU: (tau = w_d t, delta_bar, its rate
     d delta_bar / d tau) over the last ``keep_periods`` periods after ``settle_periods``."""
+    from .fmu_cache import local_fmu
     from .fmu_runner import ExtractedFmu
 
-    inst = ExtractedFmu(model.fmu, model.unzip_dir).instance("history", logging=False)
+    inst = ExtractedFmu(*local_fmu(model)).instance("history", logging=False)
     try:
         w = omega * model.w_d
         inst.initialize(model.start_values | {"mesh_frequency": w})

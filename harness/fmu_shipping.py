@@ -1,0 +1,45 @@
+"""The FMU travels with the work to the workers of a remote Dask cluster.
+
+The client reads the FMU file and registers a worker plugin that carries its bytes. The scheduler
+keeps the plugin and hands it to every worker, also to one that joins or restarts later (after a
+lost worker), which installs it in its own cache folder (``harness.fmu_cache``). A worker never
+reads the client's files; it needs only the installed package.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from . import fmu_cache
+
+
+class FmuPlugin(WorkerPlugin):
+    """Carries one FMU's bytes to every worker and installs it there at worker start."""
+
+    def __init__(self, data: bytes, sha256: str) -> None:
+        self.data, self.sha256 = data, sha256
+        self.name = plugin_name(sha256)
+
+    def setup(self, worker=None) -> None:
+        t0 = time.perf_counter()
+        fmu_cache.SHIPPED[self.sha256] = fmu_cache.install_fmu(self.data, self.sha256)
+        fmu_cache.EXTRACT_SECONDS[self.sha256] = time.perf_counter() - t0
+
+
+def plugin_name(sha256: str) -> str:
+    return f"ravigneaux-fmu-{sha256[:16]}"
+
+
+def ship_fmu(client, fmu: str | Path) -> str:
+    """Register the FMU file with the cluster (once per content) and return its sha256, by which
+    workers find their own copy."""
+    data = Path(fmu).read_bytes()
+    sha = fmu_cache.sha256_of(data)
+    client.register_plugin(FmuPlugin(data, sha), name=plugin_name(sha), idempotent=True)
+    return sha
+
+
+__all__ = ["FmuPlugin", "plugin_name", "ship_fmu"]

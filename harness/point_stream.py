@@ -1,0 +1,149 @@
+"""Sweep directions on Dask, one task per point; the client writes every file.
+
+Each stepped direction is a chain of point tasks (``harness.point_tasks``): the client submits
+point i+1 with the FMU state that point i returned, after writing point i's row and checkpoint.
+So every finished point is on disk before the next is awaited, an interrupted run resumes from
+the same files as a serial one, and a point lost with its worker is rerun by Dask from the
+same state, giving the same row. Independent points are all submitted at once and written in
+the order they finish (resume matches them by index). Chains of different directions and
+parameter sets run side by side, as many at once as there are chains.
+
+On a remote cluster (a client without a local cluster) the FMU is shipped to the workers first.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .sweep import INDEPENDENT, FmuModel, SweepOptions, column_names, direction_files, run_direction
+
+
+@dataclass(frozen=True)
+class DirectionJob:
+    """One sweep direction of one model, with the folder its files go to (None: no files)."""
+
+    model: FmuModel
+    options: SweepOptions
+    direction: str
+    out: str | None = None
+
+
+def run_directions(
+    jobs: list[DirectionJob], client=None, resume: bool = False,
+    on_point: Callable[[list[float]], None] | None = None,
+) -> list[dict[str, Any]]:  # fmt: skip
+    """Run every job, in this process (client None) or as point tasks on ``client``. Results in
+    job order, as ``run_direction`` returns them."""
+    if client is None:
+        return [run_direction(j.model, j.options, j.direction, j.out, resume, on_point) for j in jobs]
+    return _Stream(client, jobs, resume, on_point).run()
+
+
+def worker_models(client, models: list[FmuModel]) -> list[FmuModel]:
+    """The models as the workers run them: a remote cluster gets each FMU file shipped once."""
+    if getattr(client, "cluster", None) is not None:  # a local cluster sees this filesystem
+        return models
+    from .fmu_shipping import ship_fmu
+
+    shas: dict[str, str] = {}
+    for m in models:
+        if m.fmu not in shas:
+            shas[m.fmu] = ship_fmu(client, m.fmu)
+    return [dataclasses.replace(m, fmu="", unzip_dir="", fmu_sha256=shas[m.fmu]) for m in models]
+
+
+class _Chain:
+    """Client-side bookkeeping of one job: its files, rows, the next point to submit."""
+
+    def __init__(self, job: DirectionJob, model: FmuModel, key: str, resume: bool) -> None:
+        self.job, self.model, self.key = job, model, key
+        self.count = len(job.options.omegas(job.direction))
+        self.files = None
+        self.rows: list[list[float]] = []
+        self.state = None
+        self.todo = list(range(self.count))
+        if job.out is not None:
+            self.files = direction_files(job.model, job.options, job.direction, job.out, resume)
+            self.state, self.todo = self.files.state, list(self.files.missing)
+        self.resumed = self.count - len(self.todo)
+        self.model_hash: str | None = None
+        self.t0 = time.perf_counter()
+        self.elapsed = 0.0
+
+    @property
+    def independent(self) -> bool:
+        return self.job.direction == INDEPENDENT
+
+    def record(self, index: int, result: dict[str, Any]) -> None:
+        if self.files is not None:
+            self.files.record(index, result["row"], result["state"])
+        else:
+            self.rows.append(result["row"])
+        self.state, self.model_hash = result["state"], result["model_hash"]
+        self.elapsed = time.perf_counter() - self.t0
+
+    def result(self) -> dict[str, Any]:
+        index = column_names(self.job.options).index("index")
+        rows = self.files.sorted_rows() if self.files else sorted(self.rows, key=lambda r: r[index])
+        return {"direction": self.job.direction, "rows": rows, "model_hash": self.model_hash,
+                "elapsed_s": self.elapsed, "resumed_points": self.resumed}  # fmt: skip
+
+
+class _Stream:
+    def __init__(self, client, jobs: list[DirectionJob], resume: bool,
+                 on_point: Callable[[list[float]], None] | None) -> None:  # fmt: skip
+        self.client, self.on_point = client, on_point
+        models = worker_models(client, [j.model for j in jobs])
+        token = uuid.uuid4().hex[:12]  # a worker never continues an instance of another run
+        self.chains = [_Chain(j, m, f"{token}-{i}", resume) for i, (j, m) in enumerate(zip(jobs, models))]
+        self.pending: dict[str, tuple[_Chain, int, Any]] = {}  # key -> (chain, index, future)
+
+    def _submit(self, chain: _Chain, index: int, state) -> Any:
+        from .point_tasks import run_point
+
+        fut = self.client.submit(run_point, chain.model, chain.job.options, chain.job.direction, index, state,
+                                 chain.key, pure=False, key=f"point-{chain.key}-{index}")  # fmt: skip
+        self.pending[fut.key] = (chain, index, fut)
+        return fut
+
+    def run(self) -> list[dict[str, Any]]:
+        from dask.distributed import as_completed
+
+        futures = []
+        for chain in self.chains:
+            if chain.independent:
+                futures += [self._submit(chain, i, None) for i in chain.todo]
+            elif chain.todo:
+                futures.append(self._submit(chain, chain.todo.pop(0), chain.state))
+        stream = as_completed(futures)
+        try:
+            for fut in stream:
+                chain, index, _ = self.pending.pop(fut.key)
+                result = fut.result()
+                chain.record(index, result)  # on disk before the next point is awaited
+                if self.on_point is not None:
+                    self.on_point(result["row"])
+                if not chain.independent and chain.todo:
+                    stream.add(self._submit(chain, chain.todo.pop(0), result["state"]))
+        finally:
+            if self.pending:  # an error: stop what is still queued or running
+                self.client.cancel([f for _, _, f in self.pending.values()])
+        self._fill_model_hashes()
+        return [c.result() for c in self.chains]
+
+    def _fill_model_hashes(self) -> None:
+        """A direction resumed with nothing left to run still reports the FMU's model hash."""
+        from .point_tasks import fmu_model_hash
+
+        for chain in self.chains:
+            if chain.model_hash is None:
+                chain.model_hash = self.client.submit(fmu_model_hash, chain.model, chain.job.options,
+                                                      pure=False).result()  # fmt: skip
+
+
+__all__ = ["DirectionJob", "run_directions", "worker_models"]

@@ -1,0 +1,98 @@
+"""One sweep point as a Dask task, run on a worker.
+
+A stepped sweep is a chain: point i starts from the FMU state point i-1 ended in. The task gets
+that state as bytes and returns its row with the state after it, so any worker can run the next
+point, and a point lost with its worker is simply run again from the same state (restoring a
+serialized FMU state continues bit for bit). The worker keeps the instance of a chain's last
+point: when the next point of that chain lands on the same worker, it continues in that instance
+instead of restoring (the same state, without the instantiation cost).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import OrderedDict
+from typing import Any
+
+from .sweep import INDEPENDENT, FmuModel, SweepOptions, _Runner
+from .sweep_files import State
+
+#: chain key -> (runner, index of the point it ran last); a few per worker process
+_RUNNERS: OrderedDict[str, tuple[_Runner, int]] = OrderedDict()
+_MAX_RUNNERS = 8
+_LOCK = threading.Lock()
+
+
+def _take(chain: str, index: int, independent: bool) -> _Runner | None:
+    with _LOCK:
+        entry = _RUNNERS.pop(chain, None)
+    if entry is None:
+        return None
+    runner, last = entry
+    if independent or last == index - 1:
+        return runner
+    runner.free()  # the chain went on elsewhere: this instance's state is stale
+    return None
+
+
+def _keep(chain: str, runner: _Runner, index: int) -> None:
+    with _LOCK:
+        _RUNNERS[chain] = (runner, index)
+        evicted = _RUNNERS.popitem(last=False)[1][0] if len(_RUNNERS) > _MAX_RUNNERS else None
+    if evicted is not None:
+        evicted.free()
+
+
+def _worker_address() -> str | None:
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return None
+
+
+def run_point(model: FmuModel, options: SweepOptions, direction: str, index: int, state: State | None,
+              chain: str) -> dict[str, Any]:  # fmt: skip
+    """Point ``index`` of ``direction``, from ``state`` (None: from rest). ``chain`` names the
+    sequence this point belongs to (unique per run and direction). Returns {"row", "state"
+    (after the point, stepped sweeps), "model_hash", "setup_s", "worker"}."""
+    independent = direction == INDEPENDENT
+    omega = float(options.omegas(direction)[index])
+    t0 = time.perf_counter()
+    runner = _take(chain, index, independent)
+    if runner is None:
+        runner = _Runner(model, options)
+        runner.start(omega)
+        if state is not None:
+            runner.restore(*state)
+    elif independent:
+        runner.restart(omega)
+    setup = time.perf_counter() - t0
+    try:
+        row = runner.point(omega, direction, index)
+        after = None if independent else runner.checkpoint()
+        model_hash = runner.model_hash()
+    except BaseException:
+        runner.free()
+        raise
+    if independent or index < len(options.omegas(direction)) - 1:
+        _keep(chain, runner, index)
+    else:
+        runner.free()  # the chain's last point
+    return {"row": row, "state": after, "model_hash": model_hash, "setup_s": setup,
+            "worker": _worker_address()}  # fmt: skip
+
+
+def fmu_model_hash(model: FmuModel, options: SweepOptions) -> str:
+    """The model hash the FMU reports on a worker (for a direction that had nothing left to run)."""
+    runner = _Runner(model, options)
+    try:
+        runner.start(options.omega_min)
+        return runner.model_hash()
+    finally:
+        runner.free()
+
+
+__all__ = ["fmu_model_hash", "run_point"]
