@@ -19,6 +19,8 @@ from . import fmu_cache
 class FmuPlugin(WorkerPlugin):
     """Carries one FMU's bytes to every worker and installs it there at worker start."""
 
+    idempotent = True  # registered once per FMU content: a second run does not send it again
+
     def __init__(self, data: bytes, sha256: str) -> None:
         self.data, self.sha256 = data, sha256
         self.name = plugin_name(sha256)
@@ -38,7 +40,7 @@ def ship_fmu(client, fmu: str | Path) -> str:
     workers find their own copy."""
     data = Path(fmu).read_bytes()
     sha = fmu_cache.sha256_of(data)
-    client.register_plugin(FmuPlugin(data, sha), name=plugin_name(sha), idempotent=True)
+    client.register_plugin(FmuPlugin(data, sha), name=plugin_name(sha))
     return sha
 
 

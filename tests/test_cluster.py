@@ -1,0 +1,130 @@
+"""Sweeps and studies on a Dask cluster started as a user starts one (``dask scheduler`` and two
+``dask worker`` processes, each with its own folder and HOME): the FMU is shipped to the
+workers, the client writes every file, and the results equal the serial run's row for row.
+A cluster that cannot serve gives one ``error:`` line and exit code 2."""
+
+from __future__ import annotations
+
+import csv
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main
+from harness.dask_processes import DaskProcesses
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = ["study", "--b", "1", "2", "--ck", "0.25", "--omega-min", "0.9", "--omega-max", "1.0", "--omega-step",
+         "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40"]  # fmt: skip
+SWEEP = ["sweep", "--ea", "0.8", "--ck", "0", "--set", "input_torque=1500", "--omega-min", "0.30", "--omega-max",
+         "0.36", "--mesh", "s2b[1]", "--max-periods", "60"]  # fmt: skip
+#: wall time per point differs by nature; every other column must match exactly
+VARYING = ("elapsed_s",)
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as f:
+        return [{k: v for k, v in row.items() if k not in VARYING} for row in csv.DictReader(f)]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    with DaskProcesses(tmp_path_factory.mktemp("cluster"), workers=2) as procs:
+        procs.wait_for_workers(2)
+        yield procs
+
+
+@pytest.fixture(scope="module")
+def serial_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial") / "study"
+    assert main([*STUDY, "--serial", "--out", str(out)]) == 0
+    return out
+
+
+def test_study_on_the_cluster_equals_the_serial_run(cluster, serial_study, tmp_path):
+    out = tmp_path / "study"
+    assert main([*STUDY, "--scheduler", cluster.address, "--out", str(out)]) == 0
+    serial, remote = read_rows(serial_study / "study.csv"), read_rows(out / "study.csv")
+    assert len(serial) == 12  # 2 combinations x 3 Omega x 2 directions
+    assert remote == serial
+    # the client wrote the raw files; each worker ran the FMU from its own cache in its HOME
+    for combo in ("b1_ck0.25", "b2_ck0.25"):
+        for d in ("up", "down"):
+            assert read_rows(out / "data" / combo / f"sweep_{d}.csv") == read_rows(
+                serial_study / "data" / combo / f"sweep_{d}.csv"
+            )
+    for home in cluster.homes():
+        shipped = list((home / ".cache" / "ravigneaux-fmu").glob("*/RavigneauxGearset.fmu"))
+        assert len(shipped) == 1, home
+
+
+def test_sweep_on_the_cluster_equals_the_serial_run(cluster, tmp_path):
+    assert main([*SWEEP, "--serial", "--out", str(tmp_path / "serial")]) == 0
+    assert main([*SWEEP, "--scheduler", cluster.address, "--out", str(tmp_path / "remote")]) == 0
+    for d in ("up", "down"):
+        serial = read_rows(tmp_path / "serial" / f"sweep_{d}.csv")
+        assert len(serial) == 4
+        assert read_rows(tmp_path / "remote" / f"sweep_{d}.csv") == serial
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    # a generous timeout only guards against a hang; the cluster checks give up within seconds
+    return subprocess.run([sys.executable, "-m", "harness", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)  # fmt: skip
+
+
+def _one_error_line(proc: subprocess.CompletedProcess, message: str) -> None:
+    assert proc.returncode == 2, proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr
+    assert message in lines[0], lines[0]
+
+
+def test_unreachable_scheduler_is_one_error_line(tmp_path):
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = _cli(*STUDY, "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path))
+    _one_error_line(proc, f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}")
+
+
+def bare_python(folder: Path, extra_path: Path | None = None) -> str:
+    """An interpreter that sees this environment's libraries (Dask, numpy, ...) but not the
+    project's editable install, whose path hook is only read from a real site directory.
+    ``extra_path`` is put in front (a different copy of the package)."""
+    import site
+
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(folder)], check=True)
+    lib = next((folder / "lib").glob("python3*")) / "site-packages"
+    paths = [str(extra_path)] if extra_path else []
+    (lib / "project_libraries.pth").write_text("\n".join([*paths, *site.getsitepackages()]) + "\n")
+    return str(folder / "bin" / "python")
+
+
+def test_worker_without_the_package_is_one_error_line(tmp_path):
+    python = bare_python(tmp_path / "venv")
+    check = subprocess.run([python, "-c", "import harness"], capture_output=True, text=True, cwd=tmp_path)
+    assert "No module named 'harness'" in check.stderr  # the worker really lacks the package
+    with DaskProcesses(tmp_path / "cluster", workers=1, python=python) as procs:
+        procs.wait_for_workers(1)
+        proc = _cli(*STUDY, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
+    _one_error_line(proc, "cannot run the harness")
+    assert "No module named 'harness'" in proc.stderr
+
+
+def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
+    import shutil
+
+    copy = tmp_path / "other"
+    for package in ("harness", "fmu_src/gearset"):
+        shutil.copytree(ROOT / package, copy / Path(package).name, ignore=shutil.ignore_patterns("__pycache__"))
+    steady = copy / "harness" / "steady.py"
+    steady.write_text(steady.read_text() + "\n# a local edit on the worker\n")
+    python = bare_python(tmp_path / "venv", extra_path=copy)
+    with DaskProcesses(tmp_path / "cluster", workers=1, python=python) as procs:
+        procs.wait_for_workers(1)
+        proc = _cli(*STUDY, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
+    _one_error_line(proc, "differs from the client: harness sources")
