@@ -19,8 +19,8 @@ from harness.dask_processes import DaskProcesses
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ["study", "--b", "1", "2", "--ck", "0.25", "--omega-min", "0.9", "--omega-max", "1.0", "--omega-step",
          "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40"]  # fmt: skip
-SWEEP = ["sweep", "--ea", "0.8", "--ck", "0", "--set", "input_torque=1500", "--omega-min", "0.30", "--omega-max",
-         "0.36", "--mesh", "s2b[1]", "--max-periods", "60"]  # fmt: skip
+SWEEP = ["sweep", "--ea", "0.8", "--ck", "0", "--set", "input_torque=1500", "--omega-min", "0.30",
+         "--omega-max", "0.36", "--mesh", "s2b[1]", "--max-periods", "60"]  # fmt: skip
 #: wall time per point differs by nature; every other column must match exactly
 VARYING = ("elapsed_s",)
 
@@ -120,7 +120,8 @@ def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
 
     copy = tmp_path / "other"
     for package in ("harness", "fmu_src/gearset"):
-        shutil.copytree(ROOT / package, copy / Path(package).name, ignore=shutil.ignore_patterns("__pycache__"))
+        shutil.copytree(ROOT / package, copy / Path(package).name,
+                        ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
     steady = copy / "harness" / "steady.py"
     steady.write_text(steady.read_text() + "\n# a local edit on the worker\n")
     python = bare_python(tmp_path / "venv", extra_path=copy)
