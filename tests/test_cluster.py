@@ -6,9 +6,12 @@ A cluster that cannot serve gives one ``error:`` line and exit code 2."""
 from __future__ import annotations
 
 import csv
+import os
+import signal
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -129,3 +132,79 @@ def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
         procs.wait_for_workers(1)
         proc = _cli(*STUDY, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
     _one_error_line(proc, "differs from the client: harness sources")
+
+
+# A longer grid for the interruption tests: 2 combinations x 7 Omega x 2 directions = 28 points.
+LONG_STUDY = [*STUDY[:STUDY.index("--omega-min")], "--omega-min", "0.8", "--omega-max", "1.1", "--omega-step",
+              "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def serial_long_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial_long") / "study"
+    assert main([*LONG_STUDY, "--serial", "--out", str(out)]) == 0
+    return out
+
+
+def _points_on_disk(out: Path) -> int:
+    return sum(max(0, p.read_text().count("\n") - 1) for p in out.glob("data/*/sweep_*.csv"))
+
+
+def _start_study(address: str, out: Path, *extra: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "harness", *LONG_STUDY, "--scheduler", address, "--out",
+                             str(out), *extra], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+
+
+def _wait_for_points(out: Path, proc: subprocess.Popen, n: int) -> int:
+    deadline = time.monotonic() + 120
+    while _points_on_disk(out) < n:
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+    return _points_on_disk(out)
+
+
+def _assert_same_study(out: Path, serial: Path) -> None:
+    rows = read_rows(out / "study.csv")
+    assert rows == read_rows(serial / "study.csv")
+    keys = [(r["combination"], r["direction_name"], r["index"]) for r in rows]
+    assert len(keys) == len(set(keys)) == 28  # every point once
+    for raw in out.glob("data/*/sweep_*.csv"):
+        indices = [r["index"] for r in read_rows(raw)]
+        assert sorted(indices, key=float) == indices and len(set(indices)) == 7, raw
+
+
+def test_a_worker_killed_mid_study_loses_nothing(cluster, serial_long_study, tmp_path):
+    from dask.distributed import Client
+
+    with Client(cluster.address, timeout=30) as client:
+        pids = client.run(os.getpid)  # worker address -> process id (the nanny restarts a killed one)
+    out = tmp_path / "study"
+    proc = _start_study(cluster.address, out)
+    at_kill = _wait_for_points(out, proc, 6)
+    os.kill(next(iter(pids.values())), signal.SIGKILL)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    assert at_kill < 28, "the worker was killed before the study finished"
+    _assert_same_study(out, serial_long_study)
+    with Client(cluster.address, timeout=30) as client:
+        client.wait_for_workers(2, timeout=60)
+        assert set(client.run(os.getpid).values()) != set(pids.values())  # one worker process was replaced
+
+
+def test_an_interrupted_cluster_study_resumes(cluster, serial_long_study, tmp_path):
+    out = tmp_path / "study"
+    proc = _start_study(cluster.address, out)
+    _wait_for_points(out, proc, 8)
+    proc.send_signal(signal.SIGKILL)  # the client dies: only what is on disk survives
+    proc.wait()
+    before = {p.name + p.parent.name: p.read_text().splitlines() for p in out.glob("data/*/sweep_*.csv")}
+    assert 8 <= sum(len(v) - 1 for v in before.values()) < 28
+    resumed = _start_study(cluster.address, out, "--resume")
+    _, err = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, err
+    _assert_same_study(out, serial_long_study)
+    for p in out.glob("data/*/sweep_*.csv"):  # finished points were not redone
+        lines = p.read_text().splitlines()
+        assert lines[: len(before[p.name + p.parent.name]) - 1] == before[p.name + p.parent.name][:-1]
