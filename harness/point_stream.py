@@ -121,10 +121,12 @@ class _Stream:
             elif chain.todo:
                 futures.append(self._submit(chain, chain.todo.pop(0), chain.state))
         stream = as_completed(futures)
+        del futures
         try:
             for fut in stream:
                 chain, index, _ = self.pending.pop(fut.key)
                 result = fut.result()
+                fut.release()  # the result is here: a lost worker must not make Dask recompute it
                 chain.record(index, result)  # on disk before the next point is awaited
                 if self.on_point is not None:
                     self.on_point(result["row"])
