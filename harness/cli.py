@@ -54,6 +54,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .bench_sweep import run_sweep_benchmark
 
         report["sweep"] = run_sweep_benchmark()
+    if not args.no_cluster:
+        from .bench_cluster import run_cluster_benchmark
+
+        report["cluster"] = run_cluster_benchmark()
     json.dump(report, sys.stdout, indent=2)
     print()
     return 0
@@ -273,6 +277,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-fmu", action="store_true", help="skip the FMU benchmark")
     p.add_argument("--no-hbm", action="store_true", help="skip the HBM benchmark (about 2 minutes)")
     p.add_argument("--no-sweep", action="store_true", help="skip the FMU sweep benchmark (about 1 minute)")
+    p.add_argument("--no-cluster", action="store_true",
+                   help="skip the benchmark on a separately started Dask cluster (1-2 minutes)")  # fmt: skip
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)

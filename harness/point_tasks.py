@@ -22,6 +22,8 @@ from .sweep_files import State
 _RUNNERS: OrderedDict[str, tuple[_Runner, int]] = OrderedDict()
 _MAX_RUNNERS = 8
 _LOCK = threading.Lock()
+#: how this worker process started its points: in the chain's kept instance, or a new one
+STARTS = {"continued": 0, "new_instance": 0}
 
 
 def _take(chain: str, index: int, independent: bool) -> _Runner | None:
@@ -62,6 +64,7 @@ def run_point(model: FmuModel, options: SweepOptions, direction: str, index: int
     omega = float(options.omegas(direction)[index])
     t0 = time.perf_counter()
     runner = _take(chain, index, independent)
+    STARTS["new_instance" if runner is None else "continued"] += 1
     if runner is None:
         runner = _Runner(model, options)
         runner.start(omega)
