@@ -1,8 +1,12 @@
-"""Serial and Dask (two local worker processes on loopback) give identical sweep results."""
+"""Serial and Dask (two local worker processes on loopback) give identical sweep results, with one
+task per direction and with one task per point (the client writing the files)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
+import pytest
 
 from harness.distributed import dask_client, run_tasks
 from harness.steady import SteadyOptions
@@ -26,3 +30,28 @@ def test_serial_and_dask_are_identical():
         assert a.shape == b.shape == (4, b.shape[1])
         assert np.array_equal(np.delete(a, elapsed, axis=1), np.delete(b, elapsed, axis=1))
         assert s["model_hash"] == d["model_hash"]
+
+
+@pytest.mark.parametrize("mode", ["stepped", "independent"])
+def test_point_tasks_equal_the_serial_sweep(mode, tmp_path):
+    from harness.point_stream import DirectionJob, run_directions
+    from harness.sweep import load_sweep
+
+    options = dataclasses.replace(OPTIONS, mode=mode)
+    model = fmu_model(jump_design())
+
+    def jobs(folder: str) -> list[DirectionJob]:
+        return [DirectionJob(model, options, d, str(tmp_path / folder)) for d in options.directions]
+
+    serial = run_directions(jobs("s"))
+    with dask_client(workers=2) as client:
+        dask = run_directions(jobs("d"), client)
+    elapsed = 10
+    for s, d in zip(serial, dask):
+        a, b = np.array(s["rows"]), np.array(d["rows"])
+        assert a.shape == b.shape == (4, b.shape[1])
+        assert np.array_equal(np.delete(a, elapsed, axis=1), np.delete(b, elapsed, axis=1))
+        assert s["model_hash"] == d["model_hash"]
+    on_disk = load_sweep(tmp_path / "d", options)  # the client wrote every point once
+    for d in options.directions:
+        assert list(on_disk[d]["index"]) == [0, 1, 2, 3]
