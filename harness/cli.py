@@ -174,13 +174,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import csv_path
 
     jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
-    watcher = _FileProgress([csv_path(out, d) for d in options.directions],
-                            len(options.grid()) * len(options.directions))  # fmt: skip
-    try:
-        with _client(args) as client:
+    with _client(args) as client:  # a cluster that cannot serve fails here, before any output
+        watcher = _FileProgress([csv_path(out, d) for d in options.directions],
+                                len(options.grid()) * len(options.directions))  # fmt: skip
+        try:
             results = run_directions(jobs, client, args.resume)
-    finally:
-        watcher.stop()
+        finally:
+            watcher.stop()
     summary = {"model_hash": results[0]["model_hash"],
                "elapsed_s": {r["direction"]: r["elapsed_s"] for r in results},
                "resumed_points": {r["direction"]: r["resumed_points"] for r in results}}  # fmt: skip

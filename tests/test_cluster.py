@@ -86,11 +86,12 @@ def _one_error_line(proc: subprocess.CompletedProcess, message: str) -> None:
     assert message in lines[0], lines[0]
 
 
-def test_unreachable_scheduler_is_one_error_line(tmp_path):
+@pytest.mark.parametrize("command", [STUDY, SWEEP])
+def test_unreachable_scheduler_is_one_error_line(command, tmp_path):
     with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    proc = _cli(*STUDY, "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path))
+    proc = _cli(*command, "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path))
     _one_error_line(proc, f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}")
 
 
