@@ -86,17 +86,19 @@ class DaskProcesses:
             client.wait_for_workers(n, timeout=self.timeout)
 
     def __exit__(self, *exc) -> None:
-        for proc in [*self.workers, self.scheduler]:
-            if proc is not None and proc.poll() is None:
-                proc.send_signal(signal.SIGTERM)
-        for proc in [*self.workers, self.scheduler]:
-            if proc is None:
-                continue
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+        # workers first: a worker whose scheduler is gone waits to reconnect before it stops
+        for group in (self.workers, [self.scheduler]):
+            for proc in group:
+                if proc is not None and proc.poll() is None:
+                    proc.send_signal(signal.SIGTERM)
+            for proc in group:
+                if proc is None:
+                    continue
+                try:
+                    proc.wait(timeout=15)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
 
 
 __all__ = ["DaskProcesses", "dask_command"]
