@@ -13,7 +13,7 @@ client) with 1 and then 2 worker processes in the same run, and the per-task ove
   continued in the chain's kept instance or needed a new one (restored from the shipped state).
 
 The machine's load average is reported with each run: other processes on the 2 cores change
-the 2-worker figure most.
+the 2-worker figure most; the workers' CPU time per point does not depend on them.
 """
 
 from __future__ import annotations
@@ -62,10 +62,11 @@ def _timed_sweep(client, model, options, out: Path) -> dict[str, Any]:
     from .point_stream import DirectionJob, run_directions
 
     jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
-    before = _sum_starts(client)
+    before, cpu0 = _sum_starts(client), sum(client.run(time.process_time).values())
     t0 = time.perf_counter()
     results = run_directions(jobs, client)
     seconds = time.perf_counter() - t0
+    cpu = sum(client.run(time.process_time).values()) - cpu0
     starts = {k: v - before.get(k, 0) for k, v in _sum_starts(client).items()}
     points = sum(len(r["rows"]) for r in results)
     stepping = sum(row[10] for r in results for row in r["rows"])
@@ -74,6 +75,8 @@ def _timed_sweep(client, model, options, out: Path) -> dict[str, Any]:
             "points_per_second": round(points / seconds, 3),
             # wall time per point times the workers, minus the stepping: what a point costs besides
             "overhead_per_point_s": round((seconds * workers - stepping) / points, 4),
+            # CPU time the workers spent per point: what 2 cores could do unloaded
+            "worker_cpu_per_point_s": round(cpu / points, 4),
             "points_started": starts, "load_average_1min": round(os.getloadavg()[0], 2)}  # fmt: skip
 
 
