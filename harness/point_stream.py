@@ -103,11 +103,15 @@ class _Stream:
         self.chains = [_Chain(j, m, f"{token}-{i}", resume) for i, (j, m) in enumerate(zip(jobs, models))]
         self.pending: dict[str, tuple[_Chain, int, Any]] = {}  # key -> (chain, index, future)
 
-    def _submit(self, chain: _Chain, index: int, state) -> Any:
+    def _submit(self, chain: _Chain, index: int, state, worker: str | None = None) -> Any:
         from .point_tasks import run_point
 
-        fut = self.client.submit(run_point, chain.model, chain.job.options, chain.job.direction, index, state,
-                                 chain.key, pure=False, key=f"point-{chain.key}-{index}")  # fmt: skip
+        # prefer the worker that ran the chain's last point (it keeps that instance); another
+        # worker may still take or steal the task, e.g. when that one is gone
+        where = {} if worker is None else {"workers": [worker], "allow_other_workers": True}
+        job = chain.job
+        fut = self.client.submit(run_point, chain.model, job.options, job.direction, index, state, chain.key,
+                                 pure=False, key=f"point-{chain.key}-{index}", **where)  # fmt: skip
         self.pending[fut.key] = (chain, index, fut)
         return fut
 
@@ -131,7 +135,7 @@ class _Stream:
                 if self.on_point is not None:
                     self.on_point(result["row"])
                 if not chain.independent and chain.todo:
-                    stream.add(self._submit(chain, chain.todo.pop(0), result["state"]))
+                    stream.add(self._submit(chain, chain.todo.pop(0), result["state"], result["worker"]))
         finally:
             if self.pending:  # an error: stop what is still queued or running
                 self.client.cancel([f for _, _, f in self.pending.values()])
