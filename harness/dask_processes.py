@@ -23,11 +23,13 @@ def dask_command(*args: str) -> list[str]:
 class DaskProcesses:
     """Context manager: scheduler on 127.0.0.1 plus ``workers`` worker processes under ``root``.
 
-    ``python`` runs the workers (default: this interpreter); ``worker_env`` adds variables."""
+    ``python`` runs the workers (default: this interpreter); ``worker_env`` adds variables;
+    ``nanny=False`` starts workers that are not restarted when they die."""
 
     def __init__(self, root: str | Path, workers: int = 2, python: str | None = None,
-                 worker_env: dict[str, str] | None = None, timeout_s: float = 60.0) -> None:  # fmt: skip
-        self.root = Path(root)
+                 worker_env: dict[str, str] | None = None, timeout_s: float = 60.0,
+                 nanny: bool = True) -> None:  # fmt: skip
+        self.root, self.nanny = Path(root), nanny
         self.python, self.worker_env, self.timeout = python, worker_env or {}, timeout_s
         self.n_workers = workers
         self.scheduler: subprocess.Popen | None = None
@@ -69,10 +71,10 @@ class DaskProcesses:
             cmd = [self.python, "-m", "distributed.cli.dask_worker"]
         else:
             cmd = dask_command("worker")
+        cmd += [self.address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard", "--local-directory",
+                str(folder / "scratch"), *([] if self.nanny else ["--no-nanny"])]  # fmt: skip
         log = (folder / "worker.log").open("w")
-        proc = subprocess.Popen([*cmd, self.address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
-                                 "--local-directory", str(folder / "scratch")],
-                                cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT)  # fmt: skip
+        proc = subprocess.Popen(cmd, cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT)
         self.workers.append(proc)
         return proc
 

@@ -22,6 +22,9 @@ from typing import Any
 
 from .sweep import INDEPENDENT, FmuModel, SweepOptions, column_names, direction_files, run_direction
 
+#: seconds between checks that the cluster still has workers while points are running
+_POLL_S = 2.0
+
 
 @dataclass(frozen=True)
 class DirectionJob:
@@ -116,31 +119,47 @@ class _Stream:
         return fut
 
     def run(self) -> list[dict[str, Any]]:
-        from dask.distributed import as_completed
-
-        futures = []
         for chain in self.chains:
-            if chain.independent:
-                futures += [self._submit(chain, i, None) for i in chain.todo]
-            elif chain.todo:
-                futures.append(self._submit(chain, chain.todo.pop(0), chain.state))
-        stream = as_completed(futures)
-        del futures
+            for index in chain.todo if chain.independent else chain.todo[:1]:
+                self._submit(chain, index, None if chain.independent else chain.state)
+            if not chain.independent:
+                chain.todo = chain.todo[1:]
         try:
-            for fut in stream:
-                chain, index, _ = self.pending.pop(fut.key)
-                result = fut.result()
-                fut.release()  # the result is here: a lost worker must not make Dask recompute it
-                chain.record(index, result)  # on disk before the next point is awaited
-                if self.on_point is not None:
-                    self.on_point(result["row"])
-                if not chain.independent and chain.todo:
-                    stream.add(self._submit(chain, chain.todo.pop(0), result["state"], result["worker"]))
+            while self.pending:
+                for fut in self._next_done():
+                    chain, index, _ = self.pending.pop(fut.key)
+                    result = fut.result()
+                    fut.release()  # the result is here: a lost worker must not make Dask recompute it
+                    chain.record(index, result)  # on disk before the next point is awaited
+                    if self.on_point is not None:
+                        self.on_point(result["row"])
+                    if not chain.independent and chain.todo:
+                        self._submit(chain, chain.todo.pop(0), result["state"], result["worker"])
         finally:
             if self.pending:  # an error: stop what is still queued or running
                 self.client.cancel([f for _, _, f in self.pending.values()])
         self._fill_model_hashes()
         return [c.result() for c in self.chains]
+
+    def _next_done(self) -> set:
+        """Finished futures; ClusterError when the cluster has had no worker for a while (a lost
+        worker that is not replaced would otherwise leave the run waiting for ever)."""
+        from dask.distributed import wait
+
+        from .cluster_check import WORKER_TIMEOUT_S, ClusterError
+
+        without_workers = 0.0
+        while True:
+            try:
+                done, _ = wait([f for _, _, f in self.pending.values()], timeout=_POLL_S,
+                               return_when="FIRST_COMPLETED")  # fmt: skip
+                return done
+            except TimeoutError:
+                pass
+            without_workers = 0.0 if self.client.scheduler_info()["workers"] else without_workers + _POLL_S
+            if without_workers >= WORKER_TIMEOUT_S:
+                raise ClusterError(f"every worker of the Dask cluster at {self.client.scheduler.address} is "
+                                   "gone; finished points are on disk (--resume continues)")  # fmt: skip
 
     def _fill_model_hashes(self) -> None:
         """A direction resumed with nothing left to run still reports the FMU's model hash."""

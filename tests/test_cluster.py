@@ -209,3 +209,19 @@ def test_an_interrupted_cluster_study_resumes(cluster, serial_long_study, tmp_pa
     for p in out.glob("data/*/sweep_*.csv"):  # finished points were not redone
         lines = p.read_text().splitlines()
         assert lines[: len(before[p.name + p.parent.name]) - 1] == before[p.name + p.parent.name][:-1]
+
+
+@pytest.mark.slow
+def test_losing_every_worker_is_one_error_line_and_the_run_resumes(serial_long_study, tmp_path):
+    with DaskProcesses(tmp_path / "cluster", workers=1, nanny=False) as procs:  # nothing restarts it
+        procs.wait_for_workers(1)
+        out = tmp_path / "study"
+        proc = _start_study(procs.address, out)
+        _wait_for_points(out, proc, 4)
+        procs.workers[0].send_signal(signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert proc.returncode == 2 and len(errors) == 1 and "every worker" in errors[0], err
+    assert "Traceback" not in err
+    assert main([*LONG_STUDY, "--serial", "--resume", "--out", str(out)]) == 0
+    _assert_same_study(out, serial_long_study)
