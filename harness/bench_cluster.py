@@ -80,9 +80,17 @@ def _timed_sweep(client, model, options, out: Path) -> dict[str, Any]:
             "points_started": starts, "load_average_1min": round(os.getloadavg()[0], 2)}  # fmt: skip
 
 
-def run_cluster_benchmark() -> dict[str, Any]:
-    """Points per second with 1 and 2 worker processes of a separately started cluster, and the
-    overheads (see the module docstring)."""
+def _best(client, model, options, out: Path, repeats: int) -> dict[str, Any]:
+    """The fastest of ``repeats`` timed sweeps (other processes on the machine only slow a run
+    down), with every run's points per second."""
+    runs = [_timed_sweep(client, model, options, out / str(i)) for i in range(repeats)]
+    best = max(runs, key=lambda r: r["points_per_second"])
+    return best | {"points_per_second_of_each_run": [r["points_per_second"] for r in runs]}
+
+
+def run_cluster_benchmark(repeats: int = 2) -> dict[str, Any]:
+    """Points per second with 1 and 2 worker processes of a separately started cluster (best of
+    ``repeats`` runs each), and the overheads (see the module docstring)."""
     from .bench_sweep import STEP, _setup
     from .cluster_check import connect
     from .dask_processes import DaskProcesses
@@ -105,13 +113,13 @@ def run_cluster_benchmark() -> dict[str, Any]:
                 cold = _first_point(client, shipped, options, "cold")
                 client.restart()  # new worker process, same HOME: the compiled kernel is cached
                 warm = _first_point(client, shipped, options, "warm")
-                one = _timed_sweep(client, model, options, Path(tmp) / "one")
+                one = _best(client, model, options, Path(tmp) / "one", repeats)
                 procs.add_worker()
                 client.wait_for_workers(2, timeout=60)
                 # the new worker installs the FMU and compiles on its first point: not timed
                 for address in client.scheduler_info()["workers"]:
                     _first_point(client, shipped, options, f"warmup-{address}", address)
-                two = _timed_sweep(client, model, options, Path(tmp) / "two")
+                two = _best(client, model, options, Path(tmp) / "two", repeats)
             finally:
                 client.close()
     return {
