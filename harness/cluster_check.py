@@ -1,6 +1,7 @@
 """Can this Dask cluster serve? Connect with a deadline, wait a little for workers, and check that
 every worker runs the same package and numerical libraries as the client: a difference there can
 change results, so it is an error, not a warning. Each problem is one ``ClusterError`` line.
+A worker that joins later is checked by the FMU plugin when it arrives (``harness.fmu_shipping``).
 """
 
 from __future__ import annotations
@@ -71,16 +72,40 @@ def check_workers(client) -> None:
     theirs = client.run(fingerprint, on_error="return")
     problems = []
     for address, fp in sorted(theirs.items()):
-        if isinstance(fp, Exception):
-            problems.append(f"Dask worker {address} cannot run the harness ({fp}); install the package "
-                            "there (pip install ravigneaux-fmu, the same version as the client)")  # fmt: skip
-            continue
-        diff = [f"{k} {fp.get(k)} (client {v})" for k, v in mine.items() if fp.get(k) != v]
-        if diff:
-            problems.append(f"Dask worker {address} differs from the client: {', '.join(diff)}")
+        problem = cannot_run(fp, address) if isinstance(fp, Exception) else differences(address, fp, mine)
+        if problem:
+            problems.append(problem)
     if problems:
         more = f" (and {len(problems) - 1} more worker(s))" if len(problems) > 1 else ""
         raise ClusterError(problems[0] + more)
 
 
-__all__ = ["ClusterError", "check_workers", "connect", "fingerprint"]
+def lacks_package(exc: BaseException) -> bool:
+    """An error from a worker without the package (Dask may pass it on as a plain Exception)."""
+    text = str(exc)
+    return isinstance(exc, ImportError) or any(
+        f"No module named '{m}" in text for m in ("harness", "gearset")
+    )
+
+
+def cannot_run(exc: BaseException, worker: str | None = None) -> str:
+    who = f"Dask worker {worker}" if worker else "a Dask worker"
+    return (f"{who} cannot run the harness ({exc}); install the package there "
+            "(pip install ravigneaux-fmu, the same version as the client)")  # fmt: skip
+
+
+def differences(worker: str, theirs: dict[str, str], mine: dict[str, str]) -> str | None:
+    """What differs between a worker's fingerprint and the client's, as one sentence (or None)."""
+    diff = [f"{k} {theirs.get(k)} (client {v})" for k, v in mine.items() if theirs.get(k) != v]
+    return f"Dask worker {worker} differs from the client: {', '.join(diff)}" if diff else None
+
+
+__all__ = [
+    "ClusterError",
+    "cannot_run",
+    "check_workers",
+    "connect",
+    "differences",
+    "fingerprint",
+    "lacks_package",
+]

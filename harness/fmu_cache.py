@@ -17,6 +17,8 @@ FMU_NAME = "RavigneauxGearset.fmu"
 SHIPPED: dict[str, tuple[str, str]] = {}
 #: sha256 -> seconds the plugin took on this worker to write and extract the FMU
 EXTRACT_SECONDS: dict[str, float] = {}
+#: sha256 -> why this worker refused the FMU (it differs from the client)
+REFUSED: dict[str, str] = {}
 
 
 def worker_cache_dir() -> Path:
@@ -56,6 +58,10 @@ def local_fmu(model) -> tuple[str, str]:
     shipped FMU."""
     if not model.fmu_sha256:
         return model.fmu, model.unzip_dir
+    if model.fmu_sha256 in REFUSED:
+        from .cluster_check import ClusterError
+
+        raise ClusterError(REFUSED[model.fmu_sha256])
     if model.fmu_sha256 in SHIPPED:
         return SHIPPED[model.fmu_sha256]
     folder = worker_cache_dir() / model.fmu_sha256

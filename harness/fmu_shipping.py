@@ -17,15 +17,24 @@ from . import fmu_cache
 
 
 class FmuPlugin(WorkerPlugin):
-    """Carries one FMU's bytes to every worker and installs it there at worker start."""
+    """Carries one FMU's bytes to every worker and installs it there at worker start. It also
+    carries the client's fingerprint: a worker that differs (one that joined after the check
+    at connection) refuses the FMU, and its tasks fail with that reason."""
 
     idempotent = True  # registered once per FMU content: a second run does not send it again
 
-    def __init__(self, data: bytes, sha256: str) -> None:
-        self.data, self.sha256 = data, sha256
+    def __init__(self, data: bytes, sha256: str, client_fingerprint: dict[str, str]) -> None:
+        self.data, self.sha256, self.client_fingerprint = data, sha256, client_fingerprint
         self.name = plugin_name(sha256)
 
     def setup(self, worker=None) -> None:
+        from .cluster_check import differences, fingerprint
+
+        address = getattr(worker, "address", "here")
+        problem = differences(address, fingerprint(), self.client_fingerprint)
+        if problem:
+            fmu_cache.REFUSED[self.sha256] = problem
+            return
         t0 = time.perf_counter()
         fmu_cache.SHIPPED[self.sha256] = fmu_cache.install_fmu(self.data, self.sha256)
         fmu_cache.EXTRACT_SECONDS[self.sha256] = time.perf_counter() - t0
@@ -38,9 +47,16 @@ def plugin_name(sha256: str) -> str:
 def ship_fmu(client, fmu: str | Path) -> str:
     """Register the FMU file with the cluster (once per content) and return its sha256, by which
     workers find their own copy."""
+    from .cluster_check import ClusterError, cannot_run, fingerprint, lacks_package
+
     data = Path(fmu).read_bytes()
     sha = fmu_cache.sha256_of(data)
-    client.register_plugin(FmuPlugin(data, sha), name=plugin_name(sha))
+    try:
+        client.register_plugin(FmuPlugin(data, sha, fingerprint()), name=plugin_name(sha))
+    except Exception as exc:  # a worker without the package cannot even load the plugin
+        if lacks_package(exc):
+            raise ClusterError(cannot_run(exc)) from None
+        raise
     return sha
 
 

@@ -97,6 +97,13 @@ class _Chain:
                 "elapsed_s": self.elapsed, "resumed_points": self.resumed}  # fmt: skip
 
 
+def _raise_if_package_missing(exc: Exception) -> None:
+    from .cluster_check import ClusterError, cannot_run, lacks_package
+
+    if lacks_package(exc):  # a worker without the package joined after the check
+        raise ClusterError(cannot_run(exc)) from None
+
+
 class _Stream:
     def __init__(self, client, jobs: list[DirectionJob], resume: bool,
                  on_point: Callable[[list[float]], None] | None) -> None:  # fmt: skip
@@ -128,7 +135,11 @@ class _Stream:
             while self.pending:
                 for fut in self._next_done():
                     chain, index, _ = self.pending.pop(fut.key)
-                    result = fut.result()
+                    try:
+                        result = fut.result()
+                    except Exception as exc:
+                        _raise_if_package_missing(exc)
+                        raise
                     fut.release()  # the result is here: a lost worker must not make Dask recompute it
                     chain.record(index, result)  # on disk before the next point is awaited
                     if self.on_point is not None:

@@ -119,7 +119,8 @@ def test_worker_without_the_package_is_one_error_line(tmp_path):
     assert "No module named 'harness'" in proc.stderr
 
 
-def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
+def other_sources_python(tmp_path: Path) -> str:
+    """An interpreter that runs a copy of the package with one local edit in the harness."""
     import shutil
 
     copy = tmp_path / "other"
@@ -128,11 +129,36 @@ def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
                         ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
     steady = copy / "harness" / "steady.py"
     steady.write_text(steady.read_text() + "\n# a local edit on the worker\n")
-    python = bare_python(tmp_path / "venv", extra_path=copy)
-    with DaskProcesses(tmp_path / "cluster", workers=1, python=python) as procs:
+    return bare_python(tmp_path / "venv", extra_path=copy)
+
+
+def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
+    with DaskProcesses(tmp_path / "cluster", workers=1, python=other_sources_python(tmp_path)) as procs:
         procs.wait_for_workers(1)
         proc = _cli(*STUDY, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
     _one_error_line(proc, "differs from the client: harness sources")
+
+
+@pytest.mark.parametrize("kind", ["other sources", "no package"])
+def test_a_worker_that_joins_after_the_check_is_refused(kind, tmp_path):
+    from dask.distributed import Client
+
+    from harness.cluster_check import ClusterError
+    from harness.point_stream import DirectionJob, run_directions
+    from harness.sweep import SweepOptions, fmu_model
+
+    from .test_sweep import jump_design
+
+    if kind == "other sources":
+        python, message = other_sources_python(tmp_path), "differs from the client: harness sources"
+    else:
+        python, message = bare_python(tmp_path / "venv"), "cannot run the harness"
+    job = DirectionJob(fmu_model(jump_design()), SweepOptions(omega_min=0.3, omega_max=0.32), "up")
+    with DaskProcesses(tmp_path / "cluster", workers=1, python=python) as procs:
+        procs.wait_for_workers(1)
+        with Client(procs.address, timeout=30) as client:  # no check at connection: as if it joined later
+            with pytest.raises(ClusterError, match=message):
+                run_directions([job], client)
 
 
 # A longer grid for the interruption tests: 2 combinations x 7 Omega x 2 directions = 28 points.
