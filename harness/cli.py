@@ -78,6 +78,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .bench_sweep import run_sweep_benchmark
 
         report["sweep"] = run_sweep_benchmark()
+    if not args.no_cluster:
+        from .bench_cluster import run_cluster_benchmark
+
+        report["cluster"] = run_cluster_benchmark()
     json.dump(report, sys.stdout, indent=2)
     print()
     return 0
@@ -188,9 +192,9 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from .distributed import run_tasks
+    from .point_stream import DirectionJob, run_directions
     from .results import write_metadata
-    from .sweep import fmu_model, run_direction, sweep_metadata
+    from .sweep import fmu_model, sweep_metadata
 
     design = _study_design(args)
     options = _sweep_options(args)
@@ -199,15 +203,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .compare import _FileProgress
     from .sweep import csv_path
 
-    tasks = [(run_direction, (model, options, d), {"out": str(out), "resume": args.resume})
-             for d in options.directions]  # fmt: skip
-    watcher = _FileProgress([csv_path(out, d) for d in options.directions],
-                            len(options.grid()) * len(options.directions))  # fmt: skip
-    try:
-        with _client(args) as client:
-            results = run_tasks(tasks, client)
-    finally:
-        watcher.stop()
+    jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
+    with _client(args) as client:  # a cluster that cannot serve fails here, before any output
+        watcher = _FileProgress([csv_path(out, d) for d in options.directions],
+                                len(options.grid()) * len(options.directions))  # fmt: skip
+        try:
+            results = run_directions(jobs, client, args.resume)
+        finally:
+            watcher.stop()
     summary = {"model_hash": results[0]["model_hash"],
                "elapsed_s": {r["direction"]: r["elapsed_s"] for r in results},
                "resumed_points": {r["direction"]: r["resumed_points"] for r in results}}  # fmt: skip
@@ -314,6 +317,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-fmu", action="store_true", help="skip the FMU benchmark")
     p.add_argument("--no-hbm", action="store_true", help="skip the HBM benchmark (about 2 minutes)")
     p.add_argument("--no-sweep", action="store_true", help="skip the FMU sweep benchmark (about 1 minute)")
+    p.add_argument("--no-cluster", action="store_true",
+                   help="skip the benchmark on a separately started Dask cluster (1-2 minutes)")  # fmt: skip
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
