@@ -8,8 +8,6 @@ import sys
 
 from .cli_checks import (
     MAX_POINTS,
-    check_budget,
-    check_hbm_options,
     check_output_folder,
     check_point_count,
     check_workers,
@@ -33,9 +31,13 @@ def _design(args: argparse.Namespace):
 def _add_design_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="ravigneaux_reference", help="named parameter set")
     p.add_argument("--params", help="parameter JSON file (instead of --preset)")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a design parameter in SI units, by its design field or its FMU name: "
-                        "backlash=1e-4 or mesh.backlash=1e-4")  # fmt: skip
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a design parameter in SI units, by its design field or its FMU name: "
+        "backlash=1e-4 or mesh.backlash=1e-4",
+    )
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -108,16 +110,21 @@ def cmd_hbm(args: argparse.Namespace) -> int:
 
 def _add_study_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("dimensionless study values (the paper's; lengths in b_d, override --set)")
-    for name, what in (("b", "backlash b"), ("ck", "stiffness ratio C_k"), ("em", "mean TE e_m"),
-                       ("ea", "TE amplitude e_a")):  # fmt: skip
+    for name, what in (
+        ("b", "backlash b"),
+        ("ck", "stiffness ratio C_k"),
+        ("em", "mean TE e_m"),
+        ("ea", "TE amplitude e_a"),
+    ):
         g.add_argument(f"--{name}", type=float, default=None, help=f"dimensionless {what}")
 
 
 def _study_design(args: argparse.Namespace):
     from gearset.presets import with_dimensionless
 
-    design = with_dimensionless(_design(args), backlash=args.b, stiffness_ratio=args.ck, te_mean=args.em,
-                                te_amplitude=args.ea)  # fmt: skip
+    design = with_dimensionless(
+        _design(args), backlash=args.b, stiffness_ratio=args.ck, te_mean=args.em, te_amplitude=args.ea
+    )
     design.network()  # validate now: one clear message for out-of-range values
     from .sweep import fmu_start_values
 
@@ -159,16 +166,26 @@ def _sweep_options(args: argparse.Namespace):
     check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
 
     try:
-        steady = SteadyOptions(samples_per_period=args.samples_per_period, tolerance=args.tolerance,
-                               min_periods=args.min_periods, max_periods=args.max_periods,
-                               max_order=args.max_order)  # fmt: skip
+        steady = SteadyOptions(
+            samples_per_period=args.samples_per_period,
+            tolerance=args.tolerance,
+            min_periods=args.min_periods,
+            max_periods=args.max_periods,
+            max_order=args.max_order,
+        )
     except ValueError as exc:
         from gearset.errors import ParameterError
 
         raise ParameterError([str(exc)], "steady-state options") from exc
     meshes = (ALL_MESHES if args.mesh == ["all"] else tuple(args.mesh)) if args.mesh else PLANET_1_MESHES
-    return SweepOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
-                        mode=args.mode, meshes=meshes, steady=steady)  # fmt: skip
+    return SweepOptions(
+        omega_min=args.omega_min,
+        omega_max=args.omega_max,
+        step=args.omega_step,
+        mode=args.mode,
+        meshes=meshes,
+        steady=steady,
+    )
 
 
 def _client(args: argparse.Namespace):
@@ -200,57 +217,113 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     options = _sweep_options(args)
     out = check_output_folder(args.out, args.resume, args.overwrite)
     model = fmu_model(design)
-    from .compare import _FileProgress
+    from .progress import FileProgress
     from .sweep import csv_path
 
     jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
     with _client(args) as client:  # a cluster that cannot serve fails here, before any output
-        watcher = _FileProgress([csv_path(out, d) for d in options.directions],
-                                len(options.grid()) * len(options.directions))  # fmt: skip
+        watcher = FileProgress(
+            [csv_path(out, d) for d in options.directions], len(options.grid()) * len(options.directions)
+        )
         try:
             results = run_directions(jobs, client, args.resume)
         finally:
             watcher.stop()
-    summary = {"model_hash": results[0]["model_hash"],
-               "elapsed_s": {r["direction"]: r["elapsed_s"] for r in results},
-               "resumed_points": {r["direction"]: r["resumed_points"] for r in results}}  # fmt: skip
+    summary = {
+        "model_hash": results[0]["model_hash"],
+        "elapsed_s": {r["direction"]: r["elapsed_s"] for r in results},
+        "resumed_points": {r["direction"]: r["resumed_points"] for r in results},
+    }
     write_metadata(out / "sweep.json", design, **sweep_metadata(options, model, summary))
     print(json.dumps(summary | {"out": str(out)}, indent=2))
     return 0
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    import time
+    import dataclasses
 
-    from .compare import HbmSpec, run_compare
+    from gearset.errors import ParameterError
 
-    t0 = time.perf_counter()
-    design = _study_design(args)
-    options = _sweep_options(args)
-    check_hbm_options(args.hbm_method, args.hbm_harmonics)
-    check_budget("--hbm-budget", args.hbm_budget)
+    from .comparison.hbm_reference import ReferenceSpec
+    from .comparison.job import CompareOptions, run_compare
+    from .comparison.studies import STUDIES
+
+    check_workers(args)
+    names = tuple(args.study or STUDIES)
+    unknown = [n for n in names if n not in STUDIES]
+    if unknown:
+        raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
+    try:
+        spec = dataclasses.replace(
+            ReferenceSpec(),
+            harmonics=args.hbm_harmonics,
+            max_points=args.hbm_points,
+            seeded_points=args.hbm_points,
+        )
+        options = CompareOptions(studies=names, step=args.omega_step, reference=spec)
+    except ValueError as exc:
+        raise ParameterError(
+            [f"--hbm-harmonics / --hbm-points / --omega-step: {exc}"], "compare options"
+        ) from exc
+    if args.omega_step is not None:
+        for n in names:
+            check_point_count(STUDIES[n].omega_min, STUDIES[n].omega_max, args.omega_step, args.force)
     check_output_folder(args.out, args.resume, args.overwrite)
-    spec = HbmSpec(method=args.hbm_method, harmonics=args.hbm_harmonics, budget_s=args.hbm_budget)
     with _client(args) as client:
-        result = run_compare(design, options, spec, args.out, client, resume=args.resume)
+        result = run_compare(options, args.out, client, resume=args.resume)
     print(result["table"])
+    t = result["timings_s"]
     print(
-        f"wrote {result['out']}/ (compare.png, sweep_*.csv, hbm_branch.csv, metrics.txt/json, compare.json)"
+        f"wrote {result['out']}/ (summary.txt/json; per study: compare.png, sweep_*.csv, hbm_*.csv, "
+        f"metrics.txt/json, compare.json)"
     )
-    print(f"total wall time {time.perf_counter() - t0:.1f} s")
+    print("time: " + ", ".join(f"{k} {v:.1f} s" for k, v in t.items()))
     return 0
 
 
+def _add_compare_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("compare")
+    g.add_argument(
+        "--study",
+        action="append",
+        metavar="NAME",
+        help="paper (the paper's base study) or showcase (ours); repeatable, default both",
+    )
+    g.add_argument(
+        "--omega-step", type=float, default=None, help="Omega step of the sweeps (default: the study's)"
+    )
+    g.add_argument("--force", action="store_true", help=f"allow more than {MAX_POINTS} points per direction")
+    g.add_argument(
+        "--hbm-harmonics", type=int, default=5, help="harmonics H of the HBM reference (>= 5 advised)"
+    )
+    g.add_argument("--hbm-points", type=int, default=300, help="points per HBM branch at most")
+    g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
+    g.add_argument("--out", default="results/compare", help="output folder")
+    g = p.add_argument_group("parallel work")
+    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
+    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+
+
 def cmd_figures(args: argparse.Namespace) -> int:
+    from gearset.errors import ParameterError
+
     from .figures import FigureOptions, run_figures
 
     check_workers(args)
-    check_budget("--hbm-budget", args.hbm_budget)
+    if args.hbm_points < 1:
+        raise ParameterError([f"--hbm-points {args.hbm_points}: must be >= 1"], "figures options")
     check_point_count(args.omega_min, args.omega_max, args.omega_step, force=False)
     check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
     figures = tuple(args.figure or FigureOptions.figures)
-    options = FigureOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
-                            hbm_budget_s=args.hbm_budget, figures=figures)  # fmt: skip
+    options = FigureOptions(
+        omega_min=args.omega_min,
+        omega_max=args.omega_max,
+        step=args.omega_step,
+        hbm_points=args.hbm_points,
+        figures=figures,
+    )
     with _client(args) as client:
         result = run_figures(_design(args), options, args.out, client)
     for case in result["figures"].get("fig8", []):
@@ -265,9 +338,13 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--omega-min", type=float, default=0.05, help="dimensionless Omega_min of the sweeps")
     g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
     g.add_argument("--omega-step", type=float, default=0.025, help="Omega step (main job: 0.02)")
-    g.add_argument("--hbm-budget", type=float, default=20.0, help="wall-time budget per HBM continuation, s")
-    g.add_argument("--figure", action="append", choices=("fig4", "fig5", "fig6", "fig7", "fig8"),
-                   help="make only this figure (repeatable; default all)")  # fmt: skip
+    g.add_argument("--hbm-points", type=int, default=200, help="points per HBM branch at most")
+    g.add_argument(
+        "--figure",
+        action="append",
+        choices=("fig4", "fig5", "fig6", "fig7", "fig8"),
+        help="make only this figure (repeatable; default all)",
+    )
     g.add_argument("--out", default="results/figures", help="output folder")
     g.add_argument("--overwrite", action="store_true", help="replace the figures already in --out")
     g = p.add_argument_group("parallel work")
@@ -291,18 +368,19 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (crossed; dimensionless values in b_d, applied after --set)")
-    for name, what in (("b", "backlash b"), ("ck", "stiffness ratio C_k"), ("em", "mean TE e_m"),
-                       ("ea", "TE amplitude e_a")):  # fmt: skip
+    for name, what in (
+        ("b", "backlash b"),
+        ("ck", "stiffness ratio C_k"),
+        ("em", "mean TE e_m"),
+        ("ea", "TE amplitude e_a"),
+    ):
         g.add_argument(f"--{name}", type=float, nargs="+", default=None, help=f"dimensionless {what} values")
-    g.add_argument("--grid", action="append", metavar="KEY=V1,V2,...",
-                   help="SI design-field values to cross, e.g. damping_ratio=0.05,0.1")  # fmt: skip
-
-
-def _add_compare_hbm_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("harmonic-balance reference")
-    g.add_argument("--hbm-method", default="df", help="df (paper's describing functions) or aft")
-    g.add_argument("--hbm-harmonics", type=int, default=1, help="harmonics H (1 for df)")
-    g.add_argument("--hbm-budget", type=float, default=30.0, help="wall-time budget per HBM continuation, s")
+    g.add_argument(
+        "--grid",
+        action="append",
+        metavar="KEY=V1,V2,...",
+        help="SI design-field values to cross, e.g. damping_ratio=0.05,0.1",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -317,8 +395,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-fmu", action="store_true", help="skip the FMU benchmark")
     p.add_argument("--no-hbm", action="store_true", help="skip the HBM benchmark (about 2 minutes)")
     p.add_argument("--no-sweep", action="store_true", help="skip the FMU sweep benchmark (about 1 minute)")
-    p.add_argument("--no-cluster", action="store_true",
-                   help="skip the benchmark on a separately started Dask cluster (1-2 minutes)")  # fmt: skip
+    p.add_argument(
+        "--no-cluster",
+        action="store_true",
+        help="skip the benchmark on a separately started Dask cluster (1-2 minutes)",
+    )
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
@@ -337,12 +418,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_study_options(p)
     _add_sweep_options(p, "results/sweep")
     p.set_defaults(func=cmd_sweep)
-    p = sub.add_parser("compare", help="the main job: FMU up/down sweeps against the HBM, figure + metrics")
-    _add_design_options(p)
-    _add_study_options(p)
-    _add_sweep_options(p, "results/compare")
-    _add_compare_hbm_options(p)
-    p.set_defaults(func=cmd_compare)  # the reference preset carries b=2, C_k=0.25, e_m=0.4, e_a=2
+    p = sub.add_parser(
+        "compare",
+        help="the main job: FMU sweeps of the paper's and the showcase study against "
+        "the seeded multi-harmonic HBM, figures and metrics",
+    )
+    _add_compare_options(p)
+    p.set_defaults(func=cmd_compare)
     p = sub.add_parser("figures", help="the paper's Figs. 4-8 for the reference set: FMU sweeps and HBM")
     _add_design_options(p)
     _add_figures_options(p)

@@ -64,11 +64,6 @@ def check_point_count(omega_min: float, omega_max: float, step: float, force: bo
         raise ParameterError([problem], "sweep options")
 
 
-def check_budget(name: str, seconds: float) -> None:
-    if not (math.isfinite(seconds) and seconds > 0):
-        raise ParameterError([f"{name} {seconds:g}: must be a positive number of seconds"], "options")
-
-
 def check_hbm_options(method: str, harmonics: int) -> None:
     """The reference solver's own option check, run before the sweeps."""
     from .hbm.options import HarmonicOptions

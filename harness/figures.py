@@ -1,12 +1,12 @@
 """The paper's studies regenerated for the reference set: Figs. 4-7 (FMU up/down sweeps over the
 HBM branches) and Fig. 8 (FMU time histories and phase portraits of delta_s2b1).
 
-Every distinct design (b, C_k, e_a) is swept once, up and down, and traced once by the HBM (from
-both ends of the range); the figures share those curves (b = 2, C_k = 0.25, e_a = 2 appears in
-Figs. 4-7). All sweeps, HBM runs and time histories are independent tasks for
+Every distinct design (b, C_k, e_a) is swept once, up and down, then given its harmonic-balance
+reference (H = 5, branches from the range ends and from every steady sweep point, a point budget
+per branch); the figures share those curves (b = 2, C_k = 0.25, e_a = 2 appears in Figs. 4-7).
+The sweeps and time histories, then the references, are independent tasks for
 ``harness.distributed.run_tasks``. The Omega step is coarser than the main job's (0.025 against
-0.02 by default) and the HBM budget shorter, so the command fits in about 10 minutes on 2 cores.
-Amplitudes: half peak-to-peak of delta_s2b1 in b_d; Omega = w / w_d.
+0.02 by default). Amplitudes: half peak-to-peak of delta_s2b1 in b_d; Omega = w / w_d.
 """
 
 from __future__ import annotations
@@ -21,10 +21,21 @@ from typing import Any
 
 import numpy as np
 
-from .compare import HbmSpec, metrics, plot_overlay, run_hbm
+from .comparison.hbm_reference import ReferenceSpec, run_reference
+from .comparison.job import model_state_size, points_and_seeds
+from .comparison.metrics import compare
+from .comparison.plots import overlay
 from .results import write_csv, write_metadata
 from .steady import SteadyOptions, detect
-from .sweep import DIRECTION_CODES, REGIME_CODES, SweepOptions, fmu_model, run_direction, time_history
+from .sweep import (
+    DIRECTION_CODES,
+    REGIME_CODES,
+    SweepOptions,
+    fmu_model,
+    load_sweep,
+    run_direction,
+    time_history,
+)
 
 MESH = "s2b[1]"
 #: (b, C_k, e_a): the reference set's base study (the paper's Figs. 5-7 share it)
@@ -41,14 +52,16 @@ FIG8_CASES = ((1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5), (4
 @dataclass(frozen=True)
 class FigureOptions:
     """omega_min / omega_max / step: the sweeps' Omega grid (coarser than the main job's).
-    hbm_budget_s: wall-time budget per HBM continuation. figures: which of fig4..fig8 to make.
+    hbm_harmonics / hbm_points: the HBM reference's H and points per branch. figures: which of
+    fig4..fig8 to make.
     fig8_cases: (b, Omega) pairs. settle_periods / history_periods / samples_per_period: Fig. 8
     time histories (the steady-state detector looks at the last ``history_periods``)."""
 
     omega_min: float = 0.05
     omega_max: float = 2.0
     step: float = 0.025
-    hbm_budget_s: float = 20.0
+    hbm_harmonics: int = 5
+    hbm_points: int = 200
     figures: tuple[str, ...] = ("fig4", "fig5", "fig6", "fig7", "fig8")
     fig8_cases: tuple[tuple[float, float], ...] = FIG8_CASES
     settle_periods: int = 260
@@ -56,9 +69,24 @@ class FigureOptions:
     samples_per_period: int = 64
     steady: SteadyOptions = field(default_factory=lambda: SteadyOptions(max_periods=120))
 
-    def sweep_options(self) -> SweepOptions:
-        return SweepOptions(omega_min=self.omega_min, omega_max=self.omega_max, step=self.step,
-                            meshes=(MESH,), steady=self.steady)  # fmt: skip
+    def sweep_options(self, state_size: int = 0) -> SweepOptions:
+        return SweepOptions(
+            omega_min=self.omega_min,
+            omega_max=self.omega_max,
+            step=self.step,
+            meshes=(MESH,),
+            steady=self.steady,
+            state_size=state_size,
+        )
+
+    def reference_spec(self) -> ReferenceSpec:
+        return ReferenceSpec(
+            harmonics=self.hbm_harmonics,
+            max_points=self.hbm_points,
+            seeded_points=self.hbm_points,
+            max_seeded_branches=6,
+            mesh=MESH,
+        )
 
 
 def _key(b: float, ck: float, ea: float) -> str:
@@ -100,9 +128,19 @@ def fig8_case(model, b: float, omega: float, options: FigureOptions) -> dict[str
     verdict = detect(delta, st)
     last = slice(-5 * spp, None)  # the statistics and the figure use the last five periods
     lo, hi = float(delta[last].min()), float(delta[last].max())
-    return {"b": b, "omega": omega, "spp": spp, "tau": tau, "delta": delta, "rate": rate,
-            "label": verdict.label, "residual": verdict.residual, "min": lo, "max": hi,
-            "regime": impact_regime(lo, hi, model.half_backlash)}  # fmt: skip
+    return {
+        "b": b,
+        "omega": omega,
+        "spp": spp,
+        "tau": tau,
+        "delta": delta,
+        "rate": rate,
+        "label": verdict.label,
+        "residual": verdict.residual,
+        "min": lo,
+        "max": hi,
+        "regime": impact_regime(lo, hi, model.half_backlash),
+    }
 
 
 def save_fig8(out: Path, cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -112,8 +150,9 @@ def save_fig8(out: Path, cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
     for c in cases:
         name = f"fig8_b{c['b']:g}_Omega{c['omega']:g}.csv"
         write_csv(out / name, {"time": c["tau"], "delta_bar": c["delta"], "delta_bar_rate": c["rate"]})
-        summaries.append({k: c[k] for k in ("b", "omega", "label", "residual", "min", "max", "regime")}
-                         | {"csv": name})  # fmt: skip
+        summaries.append(
+            {k: c[k] for k in ("b", "omega", "label", "residual", "min", "max", "regime")} | {"csv": name}
+        )
     _plot_fig8(out / "fig8_time.png", cases, phase=False)
     _plot_fig8(out / "fig8_phase.png", cases, phase=True)
     return summaries
@@ -166,18 +205,14 @@ def linear_curve(design, omegas: np.ndarray) -> np.ndarray:
     )
 
 
-def _sweep_columns(rows: list[list[float]], options: SweepOptions) -> dict[str, np.ndarray]:
-    from .sweep import rows_to_columns
-
-    return rows_to_columns(rows, options)
-
-
 def _curve_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     """One tidy table of the sweep points of a figure's curves (value, direction, Omega, ...)."""
-    cols: dict[str, list[float]] = {k: [] for k in (label, "direction", "omega", "amplitude", "mean", "min",
-                                                   "max", "status", "order", "regime")}  # fmt: skip
+    cols: dict[str, list[float]] = {
+        k: []
+        for k in (label, "direction", "omega", "amplitude", "mean", "min", "max", "status", "order", "regime")
+    }
     for v, curve in zip(values, curves):
-        for d, c in curve["sweeps"].items():
+        for d, c in curve["columns"].items():
             n = len(c["omega"])
             cols[label] += [v] * n
             cols["direction"] += [DIRECTION_CODES[d]] * n
@@ -189,24 +224,46 @@ def _curve_table(label: str, values: list[float], curves: list[dict[str, Any]]) 
 
 
 def _hbm_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
-    rows = [[v, i, *p] for v, curve in zip(values, curves) for i, run in enumerate(curve["hbm"])
-            for p in run["points"]]  # fmt: skip
-    data = np.array(rows, dtype=float).reshape(-1, 10)
-    names = [label, "run", "omega", "branch", "arclength", "stable", "mean", "min", "max", "amplitude"]
+    rows = [
+        [
+            v,
+            b.index,
+            b.period,
+            p.omega,
+            p.arclength,
+            np.nan if p.stable is None else float(p.stable),
+            p.amplitude,
+        ]
+        for v, curve in zip(values, curves)
+        for b in curve["reference"].branches
+        for p in b.points
+    ]
+    data = np.array(rows, dtype=float).reshape(-1, 7)
+    names = [label, "branch", "period", "omega", "arclength", "stable", "amplitude"]
     return {n: data[:, i] for i, n in enumerate(names)}
 
 
 def _curve_summary(curve: dict[str, Any]) -> dict[str, Any]:
     m = curve["metrics"]
-    return {"hbm_folds": m["hbm_folds"], "sweep_jumps": m["jumps"],
-            "amplitude_error": {k: v for k, v in m["amplitude_error"].items() if k != "points"},
-            "non_period_1": m["non_period_1"]["counts"],
-            "hbm_runs": [{k: r[k] for k in ("end", "status", "message", "elapsed_s", "omega_covered")}
-                         for r in curve["hbm"]]}  # fmt: skip
+    ref = curve["reference"]
+    return {
+        "hbm_folds": sorted(f.omega for b in ref.branches for f in b.folds),
+        "sweep_jumps": m["jumps"],
+        "amplitude_error": {k: v for k, v in m["amplitude_error"].items() if k != "points"},
+        "points": m["points"],
+        "aperiodic_with_stable_hbm": m["aperiodic_with_stable_hbm"]["count"],
+        "hbm": m["hbm"],
+    }
 
 
-def save_response_figure(out: Path, fig: str, label: str, values: list[float], curves: list[dict[str, Any]],
-                         linear: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, Any]:  # fmt: skip
+def save_response_figure(
+    out: Path,
+    fig: str,
+    label: str,
+    values: list[float],
+    curves: list[dict[str, Any]],
+    linear: tuple[np.ndarray, np.ndarray] | None = None,
+) -> dict[str, Any]:
     """PNG (one panel per curve, FMU sweeps over the HBM), the sweep and HBM tables as CSV and
     a JSON summary (folds, jumps, amplitude errors per curve)."""
     import matplotlib
@@ -214,15 +271,15 @@ def save_response_figure(out: Path, fig: str, label: str, values: list[float], c
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig_, axes = plt.subplots(1, len(curves), figsize=(5.5 * len(curves), 4.2), squeeze=False)
+    fig_, axes = plt.subplots(1, len(curves), figsize=(5.5 * len(curves), 4.6), squeeze=False)
     for ax, curve in zip(axes.flat, curves):
-        plot_overlay(None, curve["sweeps"], curve["hbm"], MESH, curve["title"], ax=ax)
+        overlay(ax, curve["sweeps"], curve["reference"], f"{MESH} half peak-to-peak / b_d")
+        ax.set_title(curve["title"], fontsize=8)
+        ax.set_xlabel("Omega = w / w_d")
     if linear is not None:
         ax = axes.flat[0]
         ax.plot(linear[0], linear[1], "g-", lw=1.2, label="linear (b = 0, C_k = 0), analytic")
-        ax.set_ylim(0, max(6.0, 1.2 * float(np.nanmax([c["sweeps"]["up"][f"{MESH}.amplitude"].max()
-                                                        for c in curves]))))  # fmt: skip
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6, ncol=2, loc="upper left")
     fig_.tight_layout()
     fig_.savefig(out / f"{fig}.png", dpi=110)
     plt.close(fig_)
@@ -230,30 +287,35 @@ def save_response_figure(out: Path, fig: str, label: str, values: list[float], c
     write_csv(out / f"{fig}_hbm.csv", _hbm_table(label, values, curves))
     if linear is not None:
         write_csv(out / f"{fig}_linear.csv", {"omega": linear[0], "amplitude": linear[1]})
-    summary = {"figure": fig, "varied": label, "values": values,
-               "curves": [_curve_summary(c) | {label: v} for v, c in zip(values, curves)]}  # fmt: skip
+    summary = {
+        "figure": fig,
+        "varied": label,
+        "values": values,
+        "curves": [_curve_summary(c) | {label: v} for v, c in zip(values, curves)],
+    }
     (out / f"{fig}.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     return summary
 
 
 # --- the command --------------------------------------------------------------------------------
-def _tasks(base, options: FigureOptions, out: Path):
-    """(tasks, what each is): sweeps up/down and HBM low/high per design, then Fig. 8 cases."""
-    from .compare import _title
+def _title(design) -> str:
+    b_d = design.length_scale
+    return (
+        f"b = {design.backlash / b_d:g}, C_k = {design.stiffness_ratio:g}, e_m = {design.te_mean / b_d:g}, "
+        f"e_a = {design.te_amplitude / b_d:g}"
+    )
 
-    sweep_opt = options.sweep_options()
-    spec = HbmSpec(budget_s=options.hbm_budget_s, mesh=MESH)
+
+def _tasks(base, options: FigureOptions, out: Path):
+    """(tasks, what each is, designs): sweeps up/down per design, then Fig. 8 cases."""
+    sweep_opt = options.sweep_options(model_state_size(base))
     tasks, what, designs = [], [], {}
     for p in study_points(options.figures):
         design = _design(base, *p)
         model = fmu_model(design)
-        designs[p] = (design, _title(design))
-        folder = str(out / "data" / _key(*p))
-        for end in spec.ends:  # the HBM first: the longest tasks start first
-            tasks.append((run_hbm, (design, options.omega_min, options.omega_max, spec, end), {}))
-            what.append(("hbm", p))
+        designs[p] = (design, _title(design), out / "data" / _key(*p))
         for d in sweep_opt.directions:
-            tasks.append((run_direction, (model, sweep_opt, d), {"out": folder}))
+            tasks.append((run_direction, (model, sweep_opt, d), {"out": str(designs[p][2])}))
             what.append(("sweep", p))
     if "fig8" in options.figures:
         for b, omega in options.fig8_cases:
@@ -263,8 +325,9 @@ def _tasks(base, options: FigureOptions, out: Path):
     return tasks, what, designs
 
 
-def run_figures(base, options: FigureOptions = FigureOptions(), out: str | Path = "results/figures",
-                client=None) -> dict[str, Any]:  # fmt: skip
+def run_figures(
+    base, options: FigureOptions = FigureOptions(), out: str | Path = "results/figures", client=None
+) -> dict[str, Any]:
     """Run every task (serially or on a Dask client) and write the figures and their data."""
     from .distributed import run_tasks_with_progress
 
@@ -272,33 +335,46 @@ def run_figures(base, options: FigureOptions = FigureOptions(), out: str | Path 
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     tasks, what, designs = _tasks(base, options, out)
-    results = run_tasks_with_progress(tasks, client, "figure tasks")
+    results = run_tasks_with_progress(tasks, client, "figure sweeps and time histories")
+    sweep_opt = options.sweep_options(model_state_size(base))
+    loaded = {p: points_and_seeds(folder, sweep_opt, MESH) for p, (_, _, folder) in designs.items()}
+    spec = options.reference_spec()
+    ref_tasks = [
+        (run_reference, (designs[p][0], options.omega_min, options.omega_max, spec, tuple(loaded[p][1])), {})
+        for p in designs
+    ]
+    references = dict(zip(designs, run_tasks_with_progress(ref_tasks, client, "HBM references")))
     t_tasks = time.perf_counter() - t0
-    curves = _collect(results, what, designs, options.sweep_options())
+    curves = {
+        p: {
+            "sweeps": loaded[p][0],
+            "reference": references[p],
+            "title": designs[p][1],
+            "columns": load_sweep(designs[p][2], sweep_opt),
+            "metrics": compare(loaded[p][0], references[p]),
+        }
+        for p in designs
+    }
     summaries = _write_figures(base, options, out, curves, results, what)
     elapsed = time.perf_counter() - t0
-    write_metadata(out / "figures.json", base, figures=summaries, options=dataclasses.asdict(options),
-                   mesh=MESH, units={"omega": "w / w_d", "amplitude": "half peak-to-peak delta / b_d",
-                                     "time": "tau = w_d t", "codes": {"direction": DIRECTION_CODES,
-                                                                      "regime": REGIME_CODES}},
-                   tasks=len(tasks), tasks_s=t_tasks, elapsed_s=elapsed,
-                   dask=None if client is None else str(client.scheduler_info().get("address")))  # fmt: skip
+    write_metadata(
+        out / "figures.json",
+        base,
+        figures=summaries,
+        options=dataclasses.asdict(options),
+        mesh=MESH,
+        units={
+            "omega": "w / w_d",
+            "amplitude": "half peak-to-peak delta / b_d",
+            "time": "tau = w_d t",
+            "codes": {"direction": DIRECTION_CODES, "regime": REGIME_CODES},
+        },
+        tasks=len(tasks) + len(ref_tasks),
+        tasks_s=t_tasks,
+        elapsed_s=elapsed,
+        dask=None if client is None else str(client.scheduler_info().get("address")),
+    )
     return {"out": str(out), "elapsed_s": elapsed, "figures": summaries}
-
-
-def _collect(results, what, designs, sweep_opt: SweepOptions) -> dict[tuple, dict[str, Any]]:
-    curves: dict[tuple, dict[str, Any]] = {}
-    for (kind, p), r in zip(what, results):
-        if kind == "fig8":
-            continue
-        c = curves.setdefault(p, {"sweeps": {}, "hbm": [], "title": designs[p][1]})
-        if kind == "hbm":
-            c["hbm"].append(r)
-        else:
-            c["sweeps"][r["direction"]] = _sweep_columns(r["rows"], sweep_opt)
-    for c in curves.values():
-        c["metrics"] = metrics(c["sweeps"], c["hbm"], MESH)
-    return curves
 
 
 def _write_figures(base, options: FigureOptions, out: Path, curves, results, what) -> dict[str, Any]:
@@ -309,8 +385,10 @@ def _write_figures(base, options: FigureOptions, out: Path, curves, results, wha
         summaries["fig4"] = save_response_figure(out, "fig4", "b", [BASE[0]], [curves[BASE]], linear=lin)
     for fig, (label, values) in STUDIES.items():
         if fig in options.figures:
-            keys = [{"b": (v, *BASE[1:]), "ck": (BASE[0], v, BASE[2]), "ea": (*BASE[:2], v)}[label]
-                    for v in values]  # fmt: skip
+            keys = [
+                {"b": (v, *BASE[1:]), "ck": (BASE[0], v, BASE[2]), "ea": (*BASE[:2], v)}[label]
+                for v in values
+            ]
             summaries[fig] = save_response_figure(out, fig, label, list(values), [curves[k] for k in keys])
     cases = [r for (kind, _), r in zip(what, results) if kind == "fig8"]
     if cases:
@@ -318,5 +396,12 @@ def _write_figures(base, options: FigureOptions, out: Path, curves, results, wha
     return summaries
 
 
-__all__ = ["FIG8_CASES", "FigureOptions", "fig8_case", "linear_curve", "run_figures", "save_fig8",
-           "study_points"]  # fmt: skip
+__all__ = [
+    "FIG8_CASES",
+    "FigureOptions",
+    "fig8_case",
+    "linear_curve",
+    "run_figures",
+    "save_fig8",
+    "study_points",
+]

@@ -93,3 +93,35 @@ class Phases:
 
     def finish(self, detail: str = "") -> None:
         self._say(f"done in {time.perf_counter() - self.t0:.1f} s" + (f" ({detail})" if detail else ""))
+
+
+class FileProgress:
+    """Progress from the rows that tasks append to CSV files (a header line each), polled in a
+    thread: the same whether the tasks run here or in worker processes."""
+
+    def __init__(self, paths: list, total: int, label: str = "points") -> None:
+        import threading
+
+        self.paths, self.bar = paths, Progress(total, label)
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _count(self) -> int:
+        n = 0
+        for p in self.paths:
+            try:
+                n += max(0, p.read_text().count("\n") - 1)
+            except FileNotFoundError:
+                pass
+        return n
+
+    def _run(self) -> None:
+        while not self._stop.wait(0.5):
+            self.bar.update(self._count())
+
+    def stop(self) -> None:
+        self._stop.set()
+        self.thread.join()
+        self.bar.done = self._count()
+        self.bar.close()

@@ -58,7 +58,10 @@ class SweepOptions:
     """omega_min / omega_max: dimensionless range (w / w_d). step: Omega increment.
     mode: 'stepped' (warm-started up and down sweeps) or 'independent' (reset per point).
     meshes: FMU mesh names recorded, watched by the detector and summarised (default planet 1).
-    harmonics: DFT harmonic amplitudes kept per mesh. steady: settling and detection options."""
+    harmonics: DFT harmonic amplitudes kept per mesh. steady: settling and detection options.
+    poincare_samples: last once-per-mesh-period deflections kept per mesh (the Poincare section).
+    state_size: entries of the model's state [q, q', phi] at each point's end kept in the row
+    (0: none; 2 n + 1 for n coordinates, what harmonic balance needs to start from the point)."""
 
     omega_min: float = 0.1
     omega_max: float = 2.0
@@ -67,6 +70,8 @@ class SweepOptions:
     meshes: tuple[str, ...] = PLANET_1_MESHES
     harmonics: int = 4
     steady: SteadyOptions = field(default_factory=SteadyOptions)
+    poincare_samples: int = 8
+    state_size: int = 0
 
     def __post_init__(self) -> None:
         problems = []
@@ -86,6 +91,9 @@ class SweepOptions:
             problems.append(f"meshes {unknown or '(none)'}: choose from {', '.join(ALL_MESHES)}")
         if self.harmonics < 1:
             problems.append(f"harmonics = {self.harmonics}: must be >= 1")
+        if self.poincare_samples < 0 or self.state_size < 0:
+            problems.append(f"poincare_samples = {self.poincare_samples}, state_size = {self.state_size}: "
+                            "must be >= 0")  # fmt: skip
         if problems:
             raise ParameterError(problems, "sweep options")
 
@@ -108,7 +116,19 @@ def column_names(options: SweepOptions) -> list[str]:
         names += [f"{m}.{s}" for s in STATS]
         names += [f"{m}.h{h}" for h in range(1, options.harmonics + 1)]
         names.append(f"{m}.regime")
-    return names
+    for m in options.meshes:
+        names += poincare_names(m, options)
+    return names + [f"state.{i}" for i in range(options.state_size)]
+
+
+def poincare_names(mesh: str, options: SweepOptions) -> list[str]:
+    """Columns of a mesh's once-per-period deflections, oldest first."""
+    return [f"{mesh}.poincare.{j}" for j in range(1, options.poincare_samples + 1)]
+
+
+def state_names(columns: dict[str, np.ndarray]) -> list[str]:
+    """The state columns of a loaded sweep, in order."""
+    return sorted((c for c in columns if c.startswith("state.")), key=lambda c: int(c.split(".")[1]))
 
 
 # --- the model behind the FMU ------------------------------------------------------------------
@@ -232,7 +252,21 @@ class _Runner:
             s = period_stats(win[:, k], spp, opt.harmonics, self.model.half_backlash)
             row += [s.mean, s.minimum, s.maximum, s.amplitude, s.rms, s.rms_ac, *s.harmonics]
             row.append(REGIME_CODES[s.regime])
-        return row
+        n_p = opt.poincare_samples
+        for k in range(len(self.refs)):
+            section = record[spp - 1 :: spp, k][-n_p:] if n_p else record[:0, k]
+            row += [math.nan] * (n_p - len(section)) + section.tolist()
+        return row + self.kernel_state()
+
+    def kernel_state(self) -> list[float]:
+        """The model's state at the current time (``state_size`` entries, NaN if it differs)."""
+        from gearset.cosim import saved_kernel_state
+
+        size = self.options.state_size
+        if not size:
+            return []
+        state = saved_kernel_state(self.checkpoint()[0])
+        return state if len(state) == size else [math.nan] * size
 
     def checkpoint(self) -> tuple[bytes, float]:
         state = self.inst.get_state()

@@ -21,7 +21,8 @@ def _cases(tmp):
     (tmp / "full" / "sweep_up.csv").write_text('"omega"\n0.5\n')
     out = ["--out", str(tmp / "out")]
     return [
-        ("unknown preset", ["compare", "--preset", "nope", *out], "--preset 'nope' is unknown"),
+        ("unknown preset", ["sweep", "--preset", "nope", *out], "--preset 'nope' is unknown"),
+        ("unknown study", ["compare", "--study", "nope", *out], "--study nope"),
         ("params missing", ["sweep", "--params", str(tmp / "missing.json"), *out], "cannot be read"),
         ("params empty", ["sweep", "--params", str(tmp / "empty.json"), *out], "the file is empty"),
         ("params malformed", ["sweep", "--params", str(tmp / "broken.json"), *out], "not valid JSON"),
@@ -31,17 +32,17 @@ def _cases(tmp):
         ("out holds results", ["compare", *QUICK, "--out", str(tmp / "full")], "--resume"),
         ("resume and overwrite", ["sweep", *QUICK, "--resume", "--overwrite", *out], "exclude each other"),
         ("hbm harmonics 0", ["compare", "--hbm-harmonics", "0", *out], "harmonics must be >= 1"),
-        ("hbm method misspelt", ["compare", "--hbm-method", "dff", *out], "unknown method 'dff'"),
+        ("hbm method misspelt", ["hbm", "--method", "dff", *out], "unknown method 'dff'"),
         ("workers 0", ["compare", "--workers", "0", *out], "--workers 0"),
         ("workers negative", ["study", "--workers", "-3", *out], "--workers -3"),
         ("omega step too fine", ["sweep", "--omega-step", "1e-9", *out], "pass --force"),
-        ("negative budget", ["compare", "--hbm-budget", "-5", *out], "--hbm-budget -5"),
-        ("negative figures budget", ["figures", "--hbm-budget", "-1", *out], "--hbm-budget -1"),
+        ("negative budget", ["compare", "--hbm-points", "-5", *out], "max_points = -5"),
+        ("negative figures budget", ["figures", "--hbm-points", "-1", *out], "--hbm-points -1"),
         ("fmu name of no design field", ["sweep", "--set", "input_flange.mode=motion", *out], "not a design"),
     ]  # fmt: skip
 
 
-N_CASES = 17
+N_CASES = 18
 
 
 @pytest.fixture(scope="module")

@@ -56,8 +56,17 @@ def kernel_sweep(d) -> tuple[dict[str, list[SweepPoint]], list[Seed]]:
             x = np.concatenate(chunks)
             last = x[-spp * max(verdict.order, 1) :]
             status = PERIODIC if verdict.settled else verdict.label
-            points.append(SweepPoint(direction, index, float(omega), status, verdict.order,
-                                     0.5 * float(np.ptp(last)), tuple(x[spp - 1 :: spp][-8:])))  # fmt: skip
+            points.append(
+                SweepPoint(
+                    direction,
+                    index,
+                    float(omega),
+                    status,
+                    verdict.order,
+                    0.5 * float(np.ptp(last)),
+                    tuple(x[spp - 1 :: spp][-8:]),
+                )
+            )
             if verdict.settled:
                 seeds.append(Seed(direction, index, float(omega), verdict.order, tuple(y)))
         sweeps[direction] = points
@@ -98,8 +107,10 @@ def test_seeded_branches_reproduce_the_state_they_started_from(case):
 def test_a_missing_fold_leaves_a_jump_unmatched(case):
     sweeps, _, ref = case
     upper = max(f.omega for b in ref.branches for f in b.folds)
-    branches = tuple(dataclasses.replace(b, bifurcations=tuple(f for f in b.bifurcations if f.omega != upper))
-                     for b in ref.branches)  # fmt: skip
+    branches = tuple(
+        dataclasses.replace(b, bifurcations=tuple(f for f in b.bifurcations if f.omega != upper))
+        for b in ref.branches
+    )
     m = compare(sweeps, dataclasses.replace(ref, branches=branches))
     assert m["unmatched_jumps"] == 1
     lost = next(j for j in m["jumps"] if j["matched_fold"] is None)

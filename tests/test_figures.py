@@ -39,7 +39,7 @@ def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
 
 
 def test_fig4_narrow_range_overlays_linear_sweeps_and_hbm(tmp_path):
-    options = FigureOptions(omega_min=1.2, omega_max=1.3, step=0.05, hbm_budget_s=2.0, figures=("fig4",))
+    options = FigureOptions(omega_min=1.2, omega_max=1.3, step=0.05, hbm_points=60, figures=("fig4",))
     result = run_figures(preset("ravigneaux_reference"), options, tmp_path)
     assert set(result["figures"]) == {"fig4"}
     for name in (

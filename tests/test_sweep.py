@@ -30,8 +30,9 @@ def jump_design():
     return dataclasses.replace(d, input_torque=1500.0)
 
 
-JUMP_OPTIONS = SweepOptions(omega_min=0.28, omega_max=0.40, step=0.02, meshes=("s2b[1]",),
-                            steady=SteadyOptions(max_periods=120))  # fmt: skip
+JUMP_OPTIONS = SweepOptions(
+    omega_min=0.28, omega_max=0.40, step=0.02, meshes=("s2b[1]",), steady=SteadyOptions(max_periods=120)
+)
 
 
 def cli(*args: str, **kw) -> subprocess.CompletedProcess:
@@ -40,10 +41,24 @@ def cli(*args: str, **kw) -> subprocess.CompletedProcess:
 
 def test_resume_after_kill_redoes_and_loses_nothing(tmp_path):
     out = tmp_path / "sweep"
-    args = ["sweep", "--serial", *JUMP_SET, "--omega-min", "0.28", "--omega-max", "0.40", "--mesh", "s2b[1]",
-            "--max-periods", "120", "--out", str(out)]  # fmt: skip
-    proc = subprocess.Popen([PY, "-m", "harness", *args], cwd=ROOT, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)  # fmt: skip
+    args = [
+        "sweep",
+        "--serial",
+        *JUMP_SET,
+        "--omega-min",
+        "0.28",
+        "--omega-max",
+        "0.40",
+        "--mesh",
+        "s2b[1]",
+        "--max-periods",
+        "120",
+        "--out",
+        str(out),
+    ]
+    proc = subprocess.Popen(
+        [PY, "-m", "harness", *args], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     up = out / "sweep_up.csv"
     deadline = time.time() + 60
     while time.time() < deadline and (not up.exists() or up.read_text().count("\n") < 4):
@@ -62,8 +77,10 @@ def test_resume_after_kill_redoes_and_loses_nothing(tmp_path):
     # the resumed sweep continues from the checkpointed FMU state: same as an uninterrupted run
     straight = run_direction(fmu_model(jump_design()), JUMP_OPTIONS, "up")["rows"]
     keep = [i for i, n in enumerate(load_sweep_names()) if n not in ("elapsed_s",)]
-    assert np.array_equal(np.array(straight)[:, keep], np.column_stack([rows["up"][n] for n in
-                          np.array(load_sweep_names())[keep]]))  # fmt: skip
+    assert np.array_equal(
+        np.array(straight)[:, keep],
+        np.column_stack([rows["up"][n] for n in np.array(load_sweep_names())[keep]]),
+    )
 
 
 def load_sweep_names() -> list[str]:
@@ -73,27 +90,29 @@ def load_sweep_names() -> list[str]:
 
 
 def test_hysteresis_through_the_fmu_agrees_with_the_hbm(tmp_path):
-    from harness.compare import HbmSpec, MetricOptions, run_compare
+    """The stepped FMU sweeps over a softening jump against the HBM seeded by their own steady
+    states: every jump matched to a fold of the branch the sweep was on, amplitudes within 1 %."""
+    from harness.comparison.hbm_reference import ReferenceSpec, run_reference
+    from harness.comparison.job import model_state_size, points_and_seeds
+    from harness.comparison.metrics import compare
 
-    spec = HbmSpec(budget_s=20.0, ends=("low", "high"))
-    r = run_compare(jump_design(), JUMP_OPTIONS, spec, tmp_path, progress=False,
-                    metric_options=MetricOptions(jump_threshold=0.5, fold_window=0.05))  # fmt: skip
-    up, down = r["sweeps"]["up"], r["sweeps"]["down"]
-    a_up, a_down = up["s2b[1].amplitude"], down["s2b[1].amplitude"][::-1]
+    options = dataclasses.replace(JUMP_OPTIONS, state_size=model_state_size(jump_design()))
+    model = fmu_model(jump_design())
+    for d in options.directions:
+        run_direction(model, options, d, tmp_path)
+    sweeps, seeds = points_and_seeds(tmp_path, options, "s2b[1]")
+    up, down = ({p.omega: p.amplitude for p in sweeps[d]} for d in ("up", "down"))
     # hysteresis: at 0.32-0.34 the down sweep stays on the large-amplitude branch
-    om = up["omega"]
-    both = (om > 0.31) & (om < 0.35)
-    assert np.all(a_down[both] > a_up[both] + 1.0)
-    jumps = r["metrics"]["jumps"]
-    assert any(j["direction"] == "up" and j["amplitude_change"] > 1 for j in jumps)
-    assert any(j["direction"] == "down" and j["amplitude_change"] < -1 for j in jumps)
-    # stated agreement: every sweep jump within 0.05 of an HBM fold (+ half the step), and the
-    # period-1 amplitudes: median within 0.05 b_d of a coexisting stable HBM solution and at least
-    # three quarters of them within 0.05 b_d (the single-harmonic HBM misses some impact branches)
-    assert jumps and all(j["matched"] for j in jumps), r["table"]
-    err = r["metrics"]["amplitude_error"]
-    assert err["points_with_stable_hbm"] >= 6
-    assert err["median_abs_b_d"] < 0.05, r["table"]
-    close = [abs(p["error"]) < 0.05 for p in err["points"]]
-    assert sum(close) >= 0.75 * len(close), r["table"]
-    assert (tmp_path / "compare.png").stat().st_size > 10000
+    assert all(down[w] > up[w] + 1.0 for w in (0.32, 0.34))
+    assert len(seeds) == sum(p.steady for pts in sweeps.values() for p in pts) >= 10
+    ref = run_reference(
+        jump_design(), options.omega_min, options.omega_max, ReferenceSpec(harmonics=8), tuple(seeds)
+    )
+    m = compare(sweeps, ref)
+    jumps = m["jumps"]
+    assert {j["direction"] for j in jumps} == {"up", "down"}, jumps
+    assert m["unmatched_jumps"] == 0, jumps
+    for j in jumps:  # the fold lies between the two sweep points of its jump
+        assert min(j["omega_from"], j["omega_to"]) <= j["matched_fold"] <= max(j["omega_from"], j["omega_to"])
+    assert m["points"]["steady_with_hbm"] == m["points"]["steady"]
+    assert m["amplitude_error"]["median_relative"] < 0.01, m["amplitude_error"]

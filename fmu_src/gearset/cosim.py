@@ -318,6 +318,11 @@ class CoSimModel:
                        self.input_speed, self.output_angle, self.output_speed],
         }  # fmt: skip
 
+    @staticmethod
+    def kernel_state_of(state: dict[str, Any]) -> list[float]:
+        """The kernel state [q, q', phi] at the communication time in a ``get_state`` dict."""
+        return list(state["y_out"])
+
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a ``get_state`` result. Raises ValueError (nothing changed) if it does not fit
         this model: the compiled kernel does not check array sizes."""
@@ -335,3 +340,13 @@ class CoSimModel:
         (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
          self.input_speed, self.output_angle, self.output_speed) = inputs  # fmt: skip
         self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
+
+
+def saved_kernel_state(saved: bytes) -> list[float]:
+    """The kernel state [q, q', phi] in a serialized FMU state of the gear-set FMU (JSON, the
+    slave's state with the co-simulation model's ``get_state`` under "model"); [] if the
+    instance had no model yet."""
+    import json
+
+    model = json.loads(saved.decode("utf-8")).get("model")
+    return CoSimModel.kernel_state_of(model) if model else []

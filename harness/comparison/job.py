@@ -10,6 +10,7 @@ timings). ``<out>/summary.json`` and ``summary.txt`` put the studies side by sid
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import time
@@ -19,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from ..progress import FileProgress, Phases
 from .hbm_reference import ReferenceSpec, Seed, run_reference
 from .metrics import MetricOptions, compare
 from .plots import comparison_figure
@@ -45,11 +47,31 @@ class CompareOptions:
             raise ValueError(f"step must be positive, got {self.step}")
 
 
-def sweep_options(s: Study, step: float | None, mesh: str):
+def model_state_size(design) -> int:
+    """Entries of the model's state [q, q', phi] for a design: 2 n + 1."""
+    from gearset import assemble
+
+    return 2 * assemble(design.network()).n_dof + 1
+
+
+def sweep_options(s: Study, step: float | None, mesh: str, design):
+    """Stepped sweeps of the study, recording the compared mesh first and the model's state."""
+    from ..steady import SteadyOptions
     from ..sweep import PLANET_1_MESHES, SweepOptions
 
     meshes = (mesh, *[m for m in PLANET_1_MESHES if m != mesh])
-    return SweepOptions(omega_min=s.omega_min, omega_max=s.omega_max, step=step or s.step, meshes=meshes)
+    size = model_state_size(design)
+    # a tighter steady-state tolerance than a plain sweep's: the showcase's amplitudes go down
+    # to 1e-3 b_d, and near a fold the motion settles slowly
+    steady = SteadyOptions(tolerance=1e-4, max_periods=300)
+    return SweepOptions(
+        omega_min=s.omega_min,
+        omega_max=s.omega_max,
+        step=step or s.step,
+        meshes=meshes,
+        steady=steady,
+        state_size=size,
+    )
 
 
 def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[SweepPoint]], list[Seed]]:
@@ -59,14 +81,25 @@ def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[Swee
     status_names = {v: k for k, v in STATUS_CODES.items()}
     sweeps, seeds = {}, []
     for direction, cols in load_sweep(out, options).items():
-        states = [c for c in state_names(cols)]
+        states = state_names(cols)
         pts = []
         for i in range(len(cols["omega"])):
             status = status_names[int(cols["status"][i])]
             order = int(cols["order"][i])
-            poincare = tuple(float(cols[c][i]) for c in poincare_names(mesh, options) if math.isfinite(cols[c][i]))
-            pts.append(SweepPoint(direction, int(cols["index"][i]), float(cols["omega"][i]), status, order,
-                                  float(cols[f"{mesh}.amplitude"][i]), poincare))  # fmt: skip
+            poincare = tuple(
+                float(cols[c][i]) for c in poincare_names(mesh, options) if math.isfinite(cols[c][i])
+            )
+            pts.append(
+                SweepPoint(
+                    direction,
+                    int(cols["index"][i]),
+                    float(cols["omega"][i]),
+                    status,
+                    order,
+                    float(cols[f"{mesh}.amplitude"][i]),
+                    poincare,
+                )
+            )
             state = tuple(float(cols[c][i]) for c in states)
             if status == PERIODIC and states and all(math.isfinite(v) for v in state):
                 seeds.append(Seed(direction, int(cols["index"][i]), float(cols["omega"][i]), order, state))
@@ -75,9 +108,12 @@ def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[Swee
 
 
 def run_compare(
-    options: CompareOptions = CompareOptions(), out: str | Path = "results/compare", client=None,
-    resume: bool = False, progress: bool = True,
-) -> dict[str, Any]:  # fmt: skip
+    options: CompareOptions = CompareOptions(),
+    out: str | Path = "results/compare",
+    client=None,
+    resume: bool = False,
+    progress: bool = True,
+) -> dict[str, Any]:
     """Every study's sweeps (as parallel tasks), then every study's reference, then the files."""
     from ..distributed import run_tasks
     from ..sweep import csv_path, fmu_model, run_direction
@@ -90,43 +126,62 @@ def run_compare(
     for name in options.studies:
         s = study(name)
         design = s.design()
-        sopt = sweep_options(s, options.step, mesh)
+        sopt = sweep_options(s, options.step, mesh, design)
         plan[name] = (s, design, sopt, out / name)
-    _say(progress, "compare: building / loading the FMU")
+    phases = Phases(
+        ["FMU build and kernel compile", "FMU sweeps", "harmonic-balance reference", "metrics and figures"],
+        stream=None if progress else io.StringIO(),
+    )
+    phases.start("building the FMU if its sources changed")
     models = {name: fmu_model(design) for name, (_, design, _, _) in plan.items()}
     timings["fmu"] = time.perf_counter() - t0
+    phases.finish()
     tasks, files, total = [], [], 0
     for name, (_, _, sopt, folder) in plan.items():
         for d in sopt.directions:
             tasks.append((run_direction, (models[name], sopt, d), {"out": str(folder), "resume": resume}))
             files.append(csv_path(folder, d))
         total += len(sopt.grid()) * len(sopt.directions)
-    _say(progress, f"compare: FMU sweeps, {total} points over {len(plan)} studies")
+    phases.start(f"{total} points up and down over {len(plan)} studies: {', '.join(plan)}")
     t1 = time.perf_counter()
-    watcher = _FileWatcher(files, total, "FMU sweep points") if progress else None
+    watcher = FileProgress(files, total, "FMU sweep points") if progress else None
     try:
         sweep_results = run_tasks(tasks, client)
     finally:
         if watcher:
             watcher.stop()
     timings["sweeps"] = time.perf_counter() - t1
+    phases.finish()
     loaded = {name: points_and_seeds(folder, sopt, mesh) for name, (_, _, sopt, folder) in plan.items()}
     seeds_total = sum(len(seeds) for _, seeds in loaded.values())
-    _say(progress, f"compare: harmonic balance H = {options.reference.harmonics}, {seeds_total} FMU steady "
-                   f"states to project")  # fmt: skip
+    phases.start(
+        f"H = {options.reference.harmonics}, branches from the range ends and from {seeds_total} "
+        f"steady FMU states, at most {options.reference.max_points} points per branch"
+    )
     t2 = time.perf_counter()
-    ref_tasks = [(run_reference, (design, s.omega_min, s.omega_max, options.reference, tuple(loaded[name][1])), {})
-                 for name, (s, design, _, _) in plan.items()]  # fmt: skip
+    ref_tasks = [
+        (run_reference, (design, s.omega_min, s.omega_max, options.reference, tuple(loaded[name][1])), {})
+        for name, (s, design, _, _) in plan.items()
+    ]
     references = dict(zip(plan, run_tasks(ref_tasks, client)))
     timings["hbm"] = time.perf_counter() - t2
+    phases.finish(
+        ", ".join(
+            f"{n}: {len(r.branches)} branches, {r.work['points']} points" for n, r in references.items()
+        )
+    )
+    phases.start()
     t3 = time.perf_counter()
     summary = {}
     for k, (name, (s, design, sopt, folder)) in enumerate(plan.items()):
         sweeps = loaded[name][0]
         m = compare(sweeps, references[name], options.metrics)
         runs = sweep_results[k * len(sopt.directions) : (k + 1) * len(sopt.directions)]
-        summary[name] = _write_study(folder, s, design, sopt, models[name], runs, sweeps, references[name], m)
+        summary[name] = _write_study(
+            folder, s, design, sopt, models[name], runs, sweeps, references[name], m, options.reference
+        )
     timings["metrics_and_plots"] = time.perf_counter() - t3
+    phases.finish()
     timings["total"] = time.perf_counter() - t0
     table = format_summary(summary)
     out.mkdir(parents=True, exist_ok=True)
@@ -135,54 +190,102 @@ def run_compare(
     return {"summary": summary, "table": table, "timings_s": timings, "out": str(out)}
 
 
-def _write_study(folder: Path, s: Study, design, sopt, model, runs, sweeps, ref: HbmReference, m) -> dict:
+def _write_study(
+    folder: Path, s: Study, design, sopt, model, runs, sweeps, ref: HbmReference, m: dict, spec: ReferenceSpec
+) -> dict:
     from gearset import assemble, static_equilibrium
     from gearset.presets.reference import dominant_resonances
 
     from ..results import write_csv, write_metadata
     from ..sweep import sweep_metadata
 
-    mesh = ref.branches and sopt.meshes[0]
+    mesh = sopt.meshes[0]
     (folder / "metrics.json").write_text(json.dumps(m, indent=2, default=float) + "\n")
     (folder / "metrics.txt").write_text(format_metrics(s, m) + "\n")
-    rows = [(b.index, b.period, p.omega, p.amplitude, np.nan if p.stable is None else float(p.stable), p.arclength)
-            for b in ref.branches for p in b.points]  # fmt: skip
+    rows = [
+        (
+            b.index,
+            b.period,
+            p.omega,
+            p.amplitude,
+            np.nan if p.stable is None else float(p.stable),
+            p.arclength,
+        )
+        for b in ref.branches
+        for p in b.points
+    ]
     cols = ("branch", "period", "omega", "amplitude", "stable", "arclength")
     write_csv(folder / "hbm_branches.csv", {c: np.array([r[i] for r in rows]) for i, c in enumerate(cols)})
     pcols = ("omega", "period", "converged", "amplitude", "stable", "branch", "arclength")
-    proj = [(p.omega, p.period, float(p.converged), p.amplitude, np.nan if p.stable is None else float(p.stable),
-             np.nan if p.branch is None else p.branch, p.arclength) for p in ref.projections]  # fmt: skip
-    write_csv(folder / "hbm_projections.csv", {c: np.array([r[i] for r in proj]) for i, c in enumerate(pcols)})
+    proj = [
+        (
+            p.omega,
+            p.period,
+            float(p.converged),
+            p.amplitude,
+            np.nan if p.stable is None else float(p.stable),
+            np.nan if p.branch is None else p.branch,
+            p.arclength,
+        )
+        for p in ref.projections
+    ]
+    write_csv(
+        folder / "hbm_projections.csv", {c: np.array([r[i] for r in proj]) for i, c in enumerate(pcols)}
+    )
     system = assemble(design.network())
     k = system.mesh_index(mesh)
     b_d = design.length_scale
     hb = system.half_backlash[k] / b_d
     static = abs(float((system.mesh_matrix @ static_equilibrium(system) - system.te_mean)[k])) / b_d
-    levels = {f"contact loss (A = static deflection - b/2 = {static - hb:.3g})": static - hb,
-              f"double-sided impacts (A = static + b/2 = {static + hb:.3g})": static + hb}  # fmt: skip
+    levels = {
+        f"contact loss (A = static deflection - b/2 = {static - hb:.3g})": static - hb,
+        f"double-sided impacts (A = static + b/2 = {static + hb:.3g})": static + hb,
+    }
     resonances = tuple(float(w) for w in dominant_resonances(design))
     comparison_figure(folder / "compare.png", sweeps, ref, s.label(), mesh, hb, levels, resonances)
-    sweep_result = {"model_hash": runs[0]["model_hash"], "elapsed_s": {r["direction"]: r["elapsed_s"] for r in runs},
-                    "resumed_points": {r["direction"]: r["resumed_points"] for r in runs}}  # fmt: skip
-    write_metadata(folder / "compare.json", design, study=asdict(s), **sweep_metadata(sopt, model, sweep_result),
-                   hbm={"spec": asdict(ReferenceSpec()) | {}, "work": ref.work,
-                        "branches": [{"index": b.index, "period": b.period, "origin": b.origin, "status": b.status,
-                                      "points": len(b.points)} for b in ref.branches]})  # fmt: skip
+    sweep_result = {
+        "model_hash": runs[0]["model_hash"],
+        "elapsed_s": {r["direction"]: r["elapsed_s"] for r in runs},
+        "resumed_points": {r["direction"]: r["resumed_points"] for r in runs},
+    }
+    write_metadata(
+        folder / "compare.json",
+        design,
+        study=asdict(s),
+        **sweep_metadata(sopt, model, sweep_result),
+        hbm={
+            "spec": asdict(spec),
+            "work": ref.work,
+            "branches": [
+                {
+                    "index": b.index,
+                    "period": b.period,
+                    "origin": b.origin,
+                    "status": b.status,
+                    "points": len(b.points),
+                }
+                for b in ref.branches
+            ],
+        },
+    )
     return _headline(m)
 
 
 def _headline(m: dict) -> dict:
     jumps = m["jumps"]
     return {
-        "points": m["points"]["all"], "steady": m["points"]["steady"],
+        "points": m["points"]["all"],
+        "steady": m["points"]["steady"],
         "steady_with_hbm": m["points"]["steady_with_hbm"],
         "median_relative_error": m["amplitude_error"]["median_relative"],
         "max_relative_error": m["amplitude_error"]["max_relative"],
-        "jumps": len(jumps), "jumps_matched": len(jumps) - m["unmatched_jumps"],
+        "jumps": len(jumps),
+        "jumps_matched": len(jumps) - m["unmatched_jumps"],
         "unmatched_branch_ends": len(m["unmatched_branch_ends"]),
         "aperiodic_with_stable_hbm": m["aperiodic_with_stable_hbm"]["count"],
-        "hbm_branches": m["hbm"]["branches"], "hbm_periods": m["hbm"]["periods"],
-    }  # fmt: skip
+        "hbm_branches": m["hbm"]["branches"],
+        "hbm_periods": m["hbm"]["periods"],
+    }
 
 
 def format_metrics(s: Study, m: dict) -> str:
@@ -190,70 +293,39 @@ def format_metrics(s: Study, m: dict) -> str:
     p, a = m["points"], m["amplitude_error"]
     lines = [
         s.label(),
-        f"FMU points {p['all']}: steady {p['steady']}, not settled {p['not_settled']}, aperiodic {p['aperiodic']}",
+        f"FMU points {p['all']}: steady {p['steady']}, not settled {p['not_settled']}, "
+        f"aperiodic {p['aperiodic']}",
         f"HBM H = {m['hbm']['harmonics']}: {m['hbm']['branches']} branches of periods {m['hbm']['periods']}",
         f"amplitude error over {p['steady_with_hbm']} steady points with an HBM solution: median "
         f"{100 * a['median_relative']:.3g} %, max {100 * a['max_relative']:.3g} %",
         f"jumps: {len(m['jumps'])}, unmatched {m['unmatched_jumps']}; unmatched branch ends "
-        f"{len(m['unmatched_branch_ends'])}",
+        f"{len(m['unmatched_branch_ends'])}; jumps from unsteady motion "
+        f"{len(m['jumps_from_unsteady_motion'])}",
     ]
     for j in m["jumps"]:
         fold = "no fold" if j["matched_fold"] is None else f"fold at {j['matched_fold']:.4f}"
-        lines.append(f"  {j['direction']:>4s} {j['omega_from']:.3f} -> {j['omega_to']:.3f}: {fold}"
-                     + (f" ({j['reason']})" if j["reason"] else ""))  # fmt: skip
-    lines.append(f"aperiodic FMU points with a stable HBM solution (coexisting attractors): "
-                 f"{m['aperiodic_with_stable_hbm']['count']}")  # fmt: skip
+        lines.append(
+            f"  {j['direction']:>4s} {j['omega_from']:.3f} -> {j['omega_to']:.3f}: {fold}"
+            + (f" ({j['reason']})" if j["reason"] else "")
+        )
+    lines.append(
+        f"aperiodic FMU points with a stable HBM solution (coexisting attractors): "
+        f"{m['aperiodic_with_stable_hbm']['count']}"
+    )
     return "\n".join(lines)
 
 
 def format_summary(summary: dict[str, dict]) -> str:
     """The studies side by side."""
-    head = (f"{'study':<10s} {'points':>6s} {'steady':>6s} {'w/ HBM':>6s} {'median err':>10s} {'max err':>8s} "
-            f"{'jumps matched':>13s} {'aperiodic w/ stable HBM':>23s}")  # fmt: skip
+    head = (
+        f"{'study':<10s} {'points':>6s} {'steady':>6s} {'w/ HBM':>6s} {'median err':>10s} {'max err':>8s} "
+        f"{'jumps matched':>13s} {'aperiodic w/ stable HBM':>23s}"
+    )
     lines = [head]
     for name, h in summary.items():
-        lines.append(f"{name:<10s} {h['points']:>6d} {h['steady']:>6d} {h['steady_with_hbm']:>6d} "
-                     f"{100 * h['median_relative_error']:>9.3g}% {100 * h['max_relative_error']:>7.3g}% "
-                     f"{h['jumps_matched']:>6d} of {h['jumps']:<4d} {h['aperiodic_with_stable_hbm']:>23d}")  # fmt: skip
+        lines.append(
+            f"{name:<10s} {h['points']:>6d} {h['steady']:>6d} {h['steady_with_hbm']:>6d} "
+            f"{100 * h['median_relative_error']:>9.3g}% {100 * h['max_relative_error']:>7.3g}% "
+            f"{h['jumps_matched']:>6d} of {h['jumps']:<4d} {h['aperiodic_with_stable_hbm']:>23d}"
+        )
     return "\n".join(lines)
-
-
-def _say(progress: bool, text: str) -> None:
-    if progress:
-        import sys
-
-        print(text, file=sys.stderr, flush=True)
-
-
-class _FileWatcher:
-    """Progress from the rows the sweep tasks append to their CSV files (the same whether the
-    tasks run here or in worker processes)."""
-
-    def __init__(self, paths: list[Path], total: int, label: str) -> None:
-        import threading
-
-        from ..progress import Progress
-
-        self.paths, self.bar = paths, Progress(total, label)
-        self._stop = threading.Event()
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
-
-    def _count(self) -> int:
-        n = 0
-        for p in self.paths:
-            try:
-                n += max(0, p.read_text().count("\n") - 1)
-            except FileNotFoundError:
-                pass
-        return n
-
-    def _run(self) -> None:
-        while not self._stop.wait(0.5):
-            self.bar.update(self._count())
-
-    def stop(self) -> None:
-        self._stop.set()
-        self.thread.join()
-        self.bar.done = self._count()
-        self.bar.close()

@@ -3,12 +3,14 @@
 - Amplitude error: every steady FMU point against the harmonic-balance solution of the same
   period corrected from that point's own state (its projection), relative to the HBM amplitude.
 - Jumps: consecutive sweep points whose amplitudes differ by more than ``jump_relative`` of the
-  larger (and ``jump_absolute``), at the edge of a hysteresis: at one of the two frequencies
-  the other sweep direction found a different amplitude (a steep but single-valued resonance
-  flank is no jump). Each is matched, one to one, to a fold on the branch the sweep was on
-  before the jump, lying between the two sweep points (so within one sweep step).
-  A jump without such a fold is unmatched; so is a fold that the sweep crossed on one branch
-  without jumping (an unmatched stable-branch end).
+  larger (and ``jump_absolute``) and by more than twice the neighbouring steps' changes, at the
+  edge of a hysteresis: at one of the two frequencies the other sweep direction found a
+  different amplitude (a steep but single-valued resonance flank is no jump). Each is matched,
+  one to one, to a fold on the branch the sweep was on before the jump, lying between the two
+  sweep points (so within one sweep step). A jump without such a fold is unmatched; so is a fold
+  that ends a stable piece the sweep was on without a jump there (an unmatched stable-branch
+  end). A jump from a point that is not steady has no branch to leave: it is listed apart, as a
+  change of attractor.
 - Coexisting attractors: aperiodic FMU points where a stable HBM solution exists.
 """
 
@@ -26,12 +28,15 @@ from .types import APERIODIC, HbmBranch, HbmReference, SweepPoint
 @dataclass(frozen=True)
 class MetricOptions:
     """jump_relative / jump_absolute: a change of amplitude between neighbouring sweep points
-    larger than both jump_relative x the larger amplitude and jump_absolute (b_d) is a jump,
-    if the sweep directions differ there by more than hysteresis_relative x the larger
-    amplitude plus hysteresis_absolute (b_d) at one of its two frequencies."""
+    larger than both jump_relative x the larger amplitude and jump_absolute (b_d) is a jump, if
+    it is also ``discontinuity`` times the changes of the neighbouring steps (a steep stretch of
+    a branch changes smoothly) and the sweep directions differ by more than
+    hysteresis_relative x the larger amplitude plus hysteresis_absolute (b_d) at one of its two
+    frequencies."""
 
     jump_relative: float = 0.2
     jump_absolute: float = 0.02
+    discontinuity: float = 2.0
     hysteresis_relative: float = 0.05
     hysteresis_absolute: float = 0.005
 
@@ -71,13 +76,16 @@ def sweep_jumps(
         tol = options.hysteresis_relative * max(p.amplitude, q) + options.hysteresis_absolute
         return abs(p.amplitude - q) > tol
 
+    amp = [p.amplitude for p in points]
+    steps = [abs(y - x) for x, y in zip(amp, amp[1:])]
     out = []
-    for a, b in zip(points, points[1:]):
-        change = abs(b.amplitude - a.amplitude)
+    for i, (a, b) in enumerate(zip(points, points[1:])):
+        change = steps[i]
         big = change > options.jump_absolute and change > options.jump_relative * max(
             a.amplitude, b.amplitude
         )
-        if big and (hysteretic(a) or hysteretic(b)):
+        around = max(steps[i - 1] if i > 0 else 0.0, steps[i + 1] if i + 1 < len(steps) else 0.0)
+        if big and change > options.discontinuity * around and (hysteretic(a) or hysteretic(b)):
             out.append((a, b))
     return out
 
@@ -103,14 +111,28 @@ def compare(
                 "relative": abs(p.amplitude - proj.amplitude) / max(abs(proj.amplitude), 1e-12),
             }
         )
-    jumps, used = [], set()
+    jumps, unsteady, used = [], [], set()
     for direction, pts in sweeps.items():
         others = [q for d, q in sweeps.items() if d != direction]
         for a, b in sweep_jumps(pts, options, others[0] if others else None):
-            jumps.append(_match_jump(direction, a, b, reference, used))
+            if a.steady:
+                jumps.append(_match_jump(direction, a, b, reference, used))
+            else:  # no branch to leave: a change of attractor, not a fold jump
+                unsteady.append(
+                    {
+                        "direction": direction,
+                        "omega_from": a.omega,
+                        "omega_to": b.omega,
+                        "status_from": a.status,
+                        "amplitude_from": a.amplitude,
+                        "amplitude_to": b.amplitude,
+                    }
+                )
     ends = []
     for direction, pts in sweeps.items():
-        ends += _crossed_folds(direction, pts, reference, {(j["direction"], j["omega_from"]) for j in jumps})
+        ends += _crossed_folds(
+            direction, pts, reference, {(j["direction"], j["omega_from"]) for j in jumps}, options
+        )
     coexisting = []
     for pts in sweeps.values():
         for p in pts:
@@ -148,6 +170,7 @@ def compare(
         },
         "jumps": jumps,
         "unmatched_jumps": sum(j["matched_fold"] is None for j in jumps),
+        "jumps_from_unsteady_motion": unsteady,
         "unmatched_branch_ends": ends,
         "aperiodic_with_stable_hbm": {"count": len(coexisting), "points": coexisting},
         "options": asdict(options),
@@ -194,23 +217,34 @@ def _match_jump(
 
 
 def _crossed_folds(
-    direction: str, points: list[SweepPoint], reference: HbmReference, jumped: set[tuple[str, float]]
+    direction: str,
+    points: list[SweepPoint],
+    reference: HbmReference,
+    jumped: set[tuple[str, float]],
+    options: MetricOptions,
 ) -> list[dict[str, Any]]:
-    """Folds of a branch lying between two neighbouring sweep points that both sit, stable, on
-    that branch (between them along the branch), where the sweep did not jump: a stable piece
-    ends there, so the sweep cannot have stayed on the branch."""
+    """Folds that end a stable piece the sweep was on without the sweep jumping: two neighbouring
+    steady points sit, stable, on one branch, and a fold between them along the branch lies
+    outside their Omega interval, so the sweep left the piece before it ended. (A loop of folds
+    narrower than the sweep step, lying inside the interval, can be stepped over unnoticed.)"""
     out = []
     for a, b in zip(points, points[1:]):
         if not (a.steady and b.steady) or (direction, a.omega) in jumped:
             continue
         pa, pb = reference.projection(direction, a.index), reference.projection(direction, b.index)
-        if pa is None or pb is None or pa.branch is None or pa.branch != pb.branch:
+        if (
+            pa is None
+            or pb is None
+            or pa.branch is None
+            or pa.branch != pb.branch
+            or not (pa.stable and pb.stable)
+        ):
             continue
-        lo, hi = sorted((pa.arclength, pb.arclength))
-        if not (pa.stable and pb.stable):
-            continue
+        s_lo, s_hi = sorted((pa.arclength, pb.arclength))
+        om_lo, om_hi = sorted((a.omega, b.omega))
+        tol = 1e-9 * max(1.0, om_hi)
         for f in reference.branch(pa.branch).folds:
-            if lo < f.arclength < hi:
+            if s_lo < f.arclength < s_hi and not om_lo - tol <= f.omega <= om_hi + tol:
                 out.append(
                     {
                         "direction": direction,
