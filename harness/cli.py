@@ -309,27 +309,33 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
 def cmd_figures(args: argparse.Namespace) -> int:
     from gearset.errors import ParameterError
 
-    from .figures import FigureOptions, run_figures
+    from .comparison.studies import STUDIES
+    from .figures import FigureOptions, plan, run_figures
 
     check_workers(args)
     if args.hbm_points < 1:
         raise ParameterError([f"--hbm-points {args.hbm_points}: must be >= 1"], "figures options")
+    names = tuple(args.study or STUDIES)
+    unknown = [n for n in names if n not in STUDIES]
+    if unknown:
+        raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
     check_point_count(args.omega_min, args.omega_max, args.omega_step, force=False)
     check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
     figures = tuple(args.figure or FigureOptions.figures)
-    options = FigureOptions(
-        omega_min=args.omega_min,
-        omega_max=args.omega_max,
-        step=args.omega_step,
-        hbm_points=args.hbm_points,
-        figures=figures,
-    )
+    options = FigureOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
+                            hbm_points=args.hbm_points, studies=names, figures=figures)
+    print(plan(options), file=sys.stderr)
     with _client(args) as client:
-        result = run_figures(_design(args), options, args.out, client)
-    for case in result["figures"].get("fig8", []):
-        print(f"Fig. 8 b = {case['b']:g}, Omega = {case['omega']:g}: {case['regime']}, {case['label']}")
-    made = ", ".join(result["figures"])
-    print(f"wrote {result['out']}/ ({made}); total wall time {result['elapsed_s']:.1f} s")
+        result = run_figures(options, args.out, client)
+    for name, figs in result["figures"].items():
+        for case in figs.get("fig8", []):
+            print(f"{name}: Fig. 8 b = {case['b']:g}, Omega = {case['omega']:g}: {case['regime']}, "
+                  f"{case['label']}")
+    for row in result["claims"]:
+        verdicts = ", ".join(f"{n}: {'yes' if row[n]['holds'] else 'no'}" for n in names)
+        print(f"claim: {row['claim']}: {verdicts}")
+    print(f"wrote {result['out']}/ (per study: figures, CSV, JSON; claims.json, claims.md); "
+          f"total wall time {result['elapsed_s']:.1f} s")
     return 0
 
 
@@ -339,6 +345,8 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
     g.add_argument("--omega-step", type=float, default=0.025, help="Omega step (main job: 0.02)")
     g.add_argument("--hbm-points", type=int, default=200, help="points per HBM branch at most")
+    g.add_argument("--study", action="append", metavar="NAME",
+                   help="paper or showcase: whose parameter families to make (repeatable, default both)")
     g.add_argument(
         "--figure",
         action="append",

@@ -13,8 +13,7 @@ from gearset.presets import with_dimensionless
 from .postprocess import impact_regime, poincare_spread
 from .results import write_csv, write_metadata
 
-FIG8_CASES = [(1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5),
-              (4, 0.55), (4, 0.88), (4, 1.5)]  # fmt: skip
+FIG8_CASES = [(1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5), (4, 0.55), (4, 0.88), (4, 1.5)]
 MESH = "s2b[1]"
 
 
@@ -33,11 +32,13 @@ def run_case(design, backlash: float, omega: float, settle: int = 300, keep: int
     once = delta[::spp][-40:]
     hb = system.half_backlash[k] / sc.length
     summary = {
-        "b": backlash, "Omega": omega, "min": float(delta[window].min()),
+        "b": backlash,
+        "Omega": omega,
+        "min": float(delta[window].min()),
         "max": float(delta[window].max()),
         "regime": impact_regime(delta[window].min(), delta[window].max(), hb),
         "poincare_spread_last_40_periods": poincare_spread(once),
-    }  # fmt: skip
+    }
     return traj.times[window] * sc.frequency, delta[window], summary
 
 
@@ -54,8 +55,14 @@ def run_demo(design, out: str, omegas: list[float] | None = None) -> list[dict]:
             f"b = {b:g}, Omega = {omega:g}: delta_bar in [{summary['min']:.3f}, {summary['max']:.3f}], "
             f"{summary['regime']}, Poincare spread {summary['poincare_spread_last_40_periods']:.2g}"
         )
-    write_metadata(folder / "demo.json", dataclasses.replace(design), mesh=MESH, cases=summaries,
-                   time_unit="tau = w_d t", deflection_unit="delta / b_d")  # fmt: skip
+    write_metadata(
+        folder / "demo.json",
+        dataclasses.replace(design),
+        mesh=MESH,
+        cases=summaries,
+        time_unit="tau = w_d t",
+        deflection_unit="delta / b_d",
+    )
     _plot(folder / "demo.png", curves)
     print(f"wrote {folder}/")
     return summaries
@@ -72,12 +79,19 @@ def _plot(path: Path, curves) -> None:
     rows = math.ceil(n / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.8 * rows), squeeze=False)
     for ax, (b, omega, tau, delta) in zip(axes.flat, curves):
-        ax.plot(tau - tau[0], delta, lw=0.8)
-        for level in (b / 2, -b / 2):
-            ax.axhline(level, color="grey", lw=0.5, ls="--")
-        ax.set_title(f"b = {b:g}, Omega = {omega:g}", fontsize=9)
-        ax.set_xlabel("tau")
+        periods = (tau - tau[0]) * omega / (2 * math.pi)  # tau = w_d t, so w t / 2 pi = Omega tau / 2 pi
+        ax.plot(periods, delta, lw=0.8, label="delta_s2b1")
+        for k, level in enumerate((b / 2, -b / 2)):
+            ax.axhline(
+                level, color="grey", lw=0.5, ls="--", label="contact boundaries +-b/2" if k == 0 else None
+            )
+        ax.set_title(
+            f"b = {b:g}, Omega = {omega:g}: the last {periods[-1]:.0f} mesh periods of the steady state",
+            fontsize=8,
+        )
+        ax.set_xlabel("time in mesh periods (w t / 2 pi)")
         ax.set_ylabel("delta_s2b1 / b_d")
+        ax.legend(fontsize=6, loc="upper right")
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     fig.tight_layout()

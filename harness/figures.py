@@ -38,22 +38,31 @@ from .sweep import (
 )
 
 MESH = "s2b[1]"
-#: (b, C_k, e_a): the reference set's base study (the paper's Figs. 5-7 share it)
-BASE = (2.0, 0.25, 2.0)
-#: figure -> (parameter varied, values); the others stay at BASE
-STUDIES: dict[str, tuple[str, tuple[float, ...]]] = {
-    "fig5": ("b", (1.0, 2.0, 4.0)),
-    "fig6": ("ck", (0.0, 0.25, 0.5)),
-    "fig7": ("ea", (0.2, 1.0, 2.0)),
-}
 FIG8_CASES = ((1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5), (4, 0.55), (4, 0.88), (4, 1.5))
+
+
+def base_point(study) -> tuple[float, float, float]:
+    """(b, C_k, e_a) of a study's base design."""
+    d = study.dimensionless
+    return (d["backlash"], d["stiffness_ratio"], d["te_amplitude"])
+
+
+def families(study) -> dict[str, tuple[str, tuple[float, ...]]]:
+    """figure -> (parameter varied, values), the others at the study's base: the paper's b and
+    C_k values, and e_a at 0.1, 0.5 and 1 times the base's (the paper's 0.2, 1, 2)."""
+    ea = base_point(study)[2]
+    return {
+        "fig5": ("b", (1.0, 2.0, 4.0)),
+        "fig6": ("ck", (0.0, 0.25, 0.5)),
+        "fig7": ("ea", (round(0.1 * ea, 12), round(0.5 * ea, 12), ea)),
+    }
 
 
 @dataclass(frozen=True)
 class FigureOptions:
     """omega_min / omega_max / step: the sweeps' Omega grid (coarser than the main job's).
-    hbm_harmonics / hbm_points: the HBM reference's H and points per branch. figures: which of
-    fig4..fig8 to make.
+    hbm_harmonics / hbm_points: the HBM reference's H and points per branch. studies: the
+    studies (``comparison.studies``) whose families are made. figures: which of fig4..fig8.
     fig8_cases: (b, Omega) pairs. settle_periods / history_periods / samples_per_period: Fig. 8
     time histories (the steady-state detector looks at the last ``history_periods``)."""
 
@@ -62,6 +71,7 @@ class FigureOptions:
     step: float = 0.025
     hbm_harmonics: int = 5
     hbm_points: int = 200
+    studies: tuple[str, ...] = ("paper", "showcase")
     figures: tuple[str, ...] = ("fig4", "fig5", "fig6", "fig7", "fig8")
     fig8_cases: tuple[tuple[float, float], ...] = FIG8_CASES
     settle_periods: int = 260
@@ -93,15 +103,14 @@ def _key(b: float, ck: float, ea: float) -> str:
     return f"b{b:g}_ck{ck:g}_ea{ea:g}"
 
 
-def study_points(figures: tuple[str, ...]) -> list[tuple[float, float, float]]:
-    """The distinct (b, C_k, e_a) designs the frequency-response figures need."""
-    points = []
-    if "fig4" in figures:
-        points.append(BASE)
-    for fig, (name, values) in STUDIES.items():
+def study_points(study, figures: tuple[str, ...]) -> list[tuple[float, float, float]]:
+    """The distinct (b, C_k, e_a) designs a study's frequency-response figures need."""
+    base = base_point(study)
+    points = [base] if "fig4" in figures else []
+    for fig, (name, values) in families(study).items():
         if fig in figures:
             for v in values:
-                b, ck, ea = BASE
+                b, ck, ea = base
                 p = {"b": (v, ck, ea), "ck": (b, v, ea), "ea": (b, ck, v)}[name]
                 if p not in points:
                     points.append(p)
@@ -306,60 +315,108 @@ def _title(design) -> str:
     )
 
 
-def _tasks(base, options: FigureOptions, out: Path):
-    """(tasks, what each is, designs): sweeps up/down per design, then Fig. 8 cases."""
-    sweep_opt = options.sweep_options(model_state_size(base))
+def _tasks(options: FigureOptions, out: Path):
+    """(tasks, what each is, designs): sweeps up/down per design of every study, then the
+    Fig. 8 cases; designs: (study, (b, C_k, e_a)) -> (design, title, data folder)."""
+    from .comparison.studies import study
+
     tasks, what, designs = [], [], {}
-    for p in study_points(options.figures):
-        design = _design(base, *p)
-        model = fmu_model(design)
-        designs[p] = (design, _title(design), out / "data" / _key(*p))
-        for d in sweep_opt.directions:
-            tasks.append((run_direction, (model, sweep_opt, d), {"out": str(designs[p][2])}))
-            what.append(("sweep", p))
-    if "fig8" in options.figures:
-        for b, omega in options.fig8_cases:
-            model = fmu_model(_design(base, float(b)))
-            tasks.append((fig8_case, (model, float(b), float(omega), options), {}))
-            what.append(("fig8", (b, omega)))
+    for name in options.studies:
+        st = study(name)
+        base = st.design()
+        sweep_opt = options.sweep_options(model_state_size(base))
+        for p in study_points(st, options.figures):
+            design = _design(base, *p)
+            model = fmu_model(design)
+            designs[name, p] = (design, _title(design), out / name / "data" / _key(*p))
+            for d in sweep_opt.directions:
+                tasks.append((run_direction, (model, sweep_opt, d), {"out": str(designs[name, p][2])}))
+                what.append(("sweep", (name, p)))
+        if "fig8" in options.figures:
+            for b, omega in options.fig8_cases:
+                model = fmu_model(_design(base, float(b)))
+                tasks.append((fig8_case, (model, float(b), float(omega), options), {}))
+                what.append(("fig8", (name, b, omega)))
     return tasks, what, designs
 
 
+def plan(options: FigureOptions) -> str:
+    """What a run covers, said before it starts."""
+    from .comparison.studies import study
+
+    n_designs = sum(len(study_points(study(n), options.figures)) for n in options.studies)
+    n_points = n_designs * 2 * len(options.sweep_options().grid())
+    cases = len(options.fig8_cases) * len(options.studies) if "fig8" in options.figures else 0
+    return (
+        f"figures: {', '.join(options.figures)} for {', '.join(options.studies)}: {n_designs} designs "
+        f"swept up and down over Omega {options.omega_min:g}..{options.omega_max:g} step {options.step:g} "
+        f"({n_points} FMU points), {cases} Fig. 8 time histories, an HBM reference per design "
+        f"(H = {options.hbm_harmonics}, at most {options.hbm_points} points per branch), then claims.json"
+    )
+
+
 def run_figures(
-    base, options: FigureOptions = FigureOptions(), out: str | Path = "results/figures", client=None
+    options: FigureOptions = FigureOptions(), out: str | Path = "results/figures", client=None
 ) -> dict[str, Any]:
-    """Run every task (serially or on a Dask client) and write the figures and their data."""
+    """Run every task (serially or on a Dask client) and write the figures, their data and the
+    paper's claims evaluated on each study."""
+    from gearset.presets.reference import dominant_resonances
+
+    from .comparison import claims as claims_mod
+    from .comparison.studies import study
     from .distributed import run_tasks_with_progress
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    tasks, what, designs = _tasks(base, options, out)
+    tasks, what, designs = _tasks(options, out)
     results = run_tasks_with_progress(tasks, client, "figure sweeps and time histories")
-    sweep_opt = options.sweep_options(model_state_size(base))
-    loaded = {p: points_and_seeds(folder, sweep_opt, MESH) for p, (_, _, folder) in designs.items()}
     spec = options.reference_spec()
-    ref_tasks = [
-        (run_reference, (designs[p][0], options.omega_min, options.omega_max, spec, tuple(loaded[p][1])), {})
-        for p in designs
-    ]
+    loaded, ref_tasks = {}, []
+    for key, (design, _, folder) in designs.items():
+        loaded[key] = points_and_seeds(folder, options.sweep_options(model_state_size(design)), MESH)
+        ref_tasks.append(
+            (run_reference, (design, options.omega_min, options.omega_max, spec, tuple(loaded[key][1])), {})
+        )
     references = dict(zip(designs, run_tasks_with_progress(ref_tasks, client, "HBM references")))
     t_tasks = time.perf_counter() - t0
-    curves = {
-        p: {
-            "sweeps": loaded[p][0],
-            "reference": references[p],
-            "title": designs[p][1],
-            "columns": load_sweep(designs[p][2], sweep_opt),
-            "metrics": compare(loaded[p][0], references[p]),
+    summaries, data = {}, {}
+    for name in options.studies:
+        st = study(name)
+        curves = {
+            p: {
+                "sweeps": loaded[name, p][0],
+                "reference": references[name, p],
+                "title": designs[name, p][1],
+                "columns": load_sweep(
+                    designs[name, p][2], options.sweep_options(model_state_size(designs[name, p][0]))
+                ),
+                "metrics": compare(loaded[name, p][0], references[name, p]),
+            }
+            for (n, p) in designs
+            if n == name
         }
-        for p in designs
-    }
-    summaries = _write_figures(base, options, out, curves, results, what)
+        cases = [r for (kind, key), r in zip(what, results) if kind == "fig8" and key[0] == name]
+        folder = out / name
+        folder.mkdir(parents=True, exist_ok=True)
+        summaries[name] = _write_figures(st, options, folder, curves, cases)
+        fams = {
+            label: [(v, curves[_point(st, label, v)]["sweeps"]) for v in values]
+            for fig, (label, values) in families(st).items()
+            if fig in options.figures
+        }
+        fig8 = {(float(c["b"]), float(c["omega"])): c["regime"] for c in cases}
+        data[name] = claims_mod.FigureData(
+            fams, tuple(float(w) for w in dominant_resonances(st.design())), fig8, options.step
+        )
+    rows = claims_mod.evaluate(data) if set(options.figures) >= {"fig5", "fig6", "fig7", "fig8"} else []
+    if rows:
+        (out / "claims.json").write_text(json.dumps(rows, indent=2, default=float) + "\n")
+        (out / "claims.md").write_text(claims_mod.markdown(rows, list(options.studies)) + "\n")
     elapsed = time.perf_counter() - t0
     write_metadata(
         out / "figures.json",
-        base,
+        None,
         figures=summaries,
         options=dataclasses.asdict(options),
         mesh=MESH,
@@ -374,23 +431,25 @@ def run_figures(
         elapsed_s=elapsed,
         dask=None if client is None else str(client.scheduler_info().get("address")),
     )
-    return {"out": str(out), "elapsed_s": elapsed, "figures": summaries}
+    return {"out": str(out), "elapsed_s": elapsed, "figures": summaries, "claims": rows}
 
 
-def _write_figures(base, options: FigureOptions, out: Path, curves, results, what) -> dict[str, Any]:
+def _point(st, label: str, v: float) -> tuple[float, float, float]:
+    b, ck, ea = base_point(st)
+    return {"b": (v, ck, ea), "ck": (b, v, ea), "ea": (b, ck, v)}[label]
+
+
+def _write_figures(st, options: FigureOptions, out: Path, curves, cases) -> dict[str, Any]:
     summaries: dict[str, Any] = {}
+    base = base_point(st)
     if "fig4" in options.figures:
         om = np.linspace(options.omega_min, options.omega_max, 400)
-        lin = (om, linear_curve(_design(base, *BASE), om))
-        summaries["fig4"] = save_response_figure(out, "fig4", "b", [BASE[0]], [curves[BASE]], linear=lin)
-    for fig, (label, values) in STUDIES.items():
+        lin = (om, linear_curve(_design(st.design(), *base), om))
+        summaries["fig4"] = save_response_figure(out, "fig4", "b", [base[0]], [curves[base]], linear=lin)
+    for fig, (label, values) in families(st).items():
         if fig in options.figures:
-            keys = [
-                {"b": (v, *BASE[1:]), "ck": (BASE[0], v, BASE[2]), "ea": (*BASE[:2], v)}[label]
-                for v in values
-            ]
+            keys = [_point(st, label, v) for v in values]
             summaries[fig] = save_response_figure(out, fig, label, list(values), [curves[k] for k in keys])
-    cases = [r for (kind, _), r in zip(what, results) if kind == "fig8"]
     if cases:
         summaries["fig8"] = save_fig8(out, cases)
     return summaries

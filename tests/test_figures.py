@@ -14,9 +14,16 @@ from harness.results import read_csv
 from harness.sweep import fmu_model
 
 
-def test_study_points_share_the_base_design():
-    points = study_points(("fig4", "fig5", "fig6", "fig7"))
-    assert len(points) == 7 and points[0] == (2.0, 0.25, 2.0)
+def test_study_points_are_the_papers_families_around_each_base():
+    from harness.comparison.studies import study
+
+    points = study_points(study("paper"), ("fig4", "fig5", "fig6", "fig7"))
+    # the paper's Figs. 5-7: b = 1, 2, 4; C_k = 0, 0.25, 0.5; e_a = 0.2, 1, 2 around (2, 0.25, 2)
+    expected = {(2.0, 0.25, 2.0), (1.0, 0.25, 2.0), (4.0, 0.25, 2.0), (2.0, 0.0, 2.0), (2.0, 0.5, 2.0),
+                (2.0, 0.25, 0.2), (2.0, 0.25, 1.0)}  # fmt: skip
+    assert points[0] == (2.0, 0.25, 2.0) and set(points) == expected
+    show = set(study_points(study("showcase"), ("fig7",)))
+    assert show == {(2.0, 0.05, 0.006), (2.0, 0.05, 0.03), (2.0, 0.05, 0.06)}
 
 
 def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
@@ -39,16 +46,19 @@ def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
 
 
 def test_fig4_narrow_range_overlays_linear_sweeps_and_hbm(tmp_path):
-    options = FigureOptions(omega_min=1.2, omega_max=1.3, step=0.05, hbm_points=60, figures=("fig4",))
-    result = run_figures(preset("ravigneaux_reference"), options, tmp_path)
-    assert set(result["figures"]) == {"fig4"}
+    options = FigureOptions(omega_min=1.2, omega_max=1.3, step=0.05, hbm_points=60, figures=("fig4",),
+                            studies=("paper",))  # fmt: skip
+    result = run_figures(options, tmp_path)
+    assert set(result["figures"]["paper"]) == {"fig4"}
+    assert result["claims"] == []  # the claims need Figs. 5-8
+    assert (tmp_path / "figures.json").exists()
+    tmp_path = tmp_path / "paper"
     for name in (
         "fig4.png",
         "fig4_sweeps.csv",
         "fig4_hbm.csv",
         "fig4_linear.csv",
         "fig4.json",
-        "figures.json",
     ):
         assert (tmp_path / name).exists(), name
     sweeps = read_csv(tmp_path / "fig4_sweeps.csv")
@@ -56,7 +66,7 @@ def test_fig4_narrow_range_overlays_linear_sweeps_and_hbm(tmp_path):
     linear = read_csv(tmp_path / "fig4_linear.csv")
     assert np.all(linear["amplitude"] > 0)
     summary = json.loads((tmp_path / "fig4.json").read_text())
-    assert len(summary["curves"]) == 1 and len(summary["curves"][0]["hbm_runs"]) == 2
+    assert len(summary["curves"]) == 1 and summary["curves"][0]["hbm"]["harmonics"] == 5
     assert read_csv(tmp_path / "fig4_hbm.csv")["omega"].size > 0
 
 

@@ -40,9 +40,9 @@ class ReferenceSpec:
 
     harmonics: int = 5
     max_points: int = 300
-    seeded_points: int = 150
-    max_seeded_branches: int = 12
-    doublings: int = 1
+    seeded_points: int = 100
+    max_seeded_branches: int = 8
+    doublings: int = 0
     max_period: int = 4
     on_branch: float = 0.02
     mesh: str = "s2b[1]"
@@ -144,13 +144,18 @@ def run_reference(
     global_options = ResponseOptions(
         omega_min,
         omega_max,
+        locate_doublings=spec.doublings > 0,
         doublings=spec.doublings,
         max_branches=2 + 2 * spec.doublings,
         continuation=ContinuationOptions(max_points=spec.max_points),
     )
     traced.add(frequency_response(base, global_options))
     seeded_options = ResponseOptions(
-        omega_min, omega_max, max_branches=1, continuation=ContinuationOptions(max_points=spec.seeded_points)
+        omega_min,
+        omega_max,
+        max_branches=1,
+        locate_doublings=False,
+        continuation=ContinuationOptions(max_points=spec.seeded_points),
     )
     problems = {1: base}
     projections, seeded, skipped = [], 0, 0

@@ -40,7 +40,9 @@ class ResponseOptions:
     sweep_step: Omega increment of a sweep. stability: Floquet multipliers per point.
     doublings: levels of period-doubling cascade to follow in continuation mode (0: none; 1:
     switch onto the period-2 branch at every period doubling of a period-1 branch; 2: also
-    period 4 from period 2, ...). Needs stability. max_branches: at most this many branches in
+    period 4 from period 2, ...). Needs stability. locate_doublings: localise each period
+    doubling on the branch (always when following them; otherwise the crossing of -1 is
+    interpolated between the two points around it). max_branches: at most this many branches in
     all (the first included): with ``continuation.max_points`` a budget in points that makes the
     run end by rule."""
 
@@ -50,6 +52,7 @@ class ResponseOptions:
     sweep_step: float = 0.01
     stability: bool = True
     doublings: int = 0
+    locate_doublings: bool = True
     max_branches: int = 8
     continuation: ContinuationOptions = field(default_factory=ContinuationOptions)
     newton: NewtonOptions = field(default_factory=NewtonOptions)
@@ -63,6 +66,8 @@ class ResponseOptions:
         if self.doublings < 0 or self.max_branches < 1:
             raise ValueError(f"need doublings >= 0 and max_branches >= 1, got {self.doublings}, "
                              f"{self.max_branches}")  # fmt: skip
+        if self.doublings and not self.locate_doublings:
+            raise ValueError("following period doublings needs them localised (locate_doublings)")
         if self.doublings and not self.stability:
             raise ValueError("following period doublings needs stability (the multipliers find them)")
 
@@ -217,7 +222,7 @@ class _Tracer:
             i = b.index
             if b.kind == FOLD and i + 1 < len(raw):
                 b = Bifurcation(FOLD, refine_fold(prob, raw[i], raw[i + 1], opt.continuation), i)
-            elif b.kind == PERIOD_DOUBLING and i + 1 < len(raw):
+            elif b.kind == PERIOD_DOUBLING and i + 1 < len(raw) and opt.locate_doublings:
                 at = locate_period_doubling(prob, raw[i], raw[i + 1], opt.continuation)
                 b = Bifurcation(PERIOD_DOUBLING, at.lam, i)
                 if opt.doublings:
