@@ -97,8 +97,8 @@ def test_unreachable_scheduler_is_one_error_line(command, tmp_path):
 
 def bare_python(folder: Path, extra_path: Path | None = None) -> str:
     """An interpreter that sees this environment's libraries (Dask, numpy, ...) but not the
-    project's editable install, whose path hook is only read from a real site directory.
-    ``extra_path`` is put in front (a different copy of the package)."""
+    project's editable install (``pip install -e``, as ``.ci/run`` does), whose path hook is only
+    read from a real site directory. ``extra_path`` is put in front (another copy of the package)."""
     import site
 
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(folder)], check=True)
