@@ -6,7 +6,7 @@ So every finished point is on disk before the next is awaited, an interrupted ru
 the same files as a serial one, and a point lost with its worker is rerun by Dask from the
 same state, giving the same row. Independent points are all submitted at once and written in
 the order they finish (resume matches them by index). Chains of different directions and
-parameter sets run side by side, as many at once as there are chains.
+parameter sets run side by side, two per worker at a time.
 
 On a remote cluster (a client without a local cluster) the FMU is shipped to the workers first.
 """
@@ -24,6 +24,9 @@ from .sweep import INDEPENDENT, FmuModel, SweepOptions, column_names, direction_
 
 #: seconds between checks that the cluster still has workers while points are running
 _POLL_S = 2.0
+#: chains running at once per worker (more wait): enough to keep a worker busy while the client
+#: writes a result, few enough that the worker keeps every running chain's instance
+_CHAINS_PER_WORKER = 2
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,7 @@ class _Chain:
             self.state, self.todo = self.files.state, list(self.files.missing)
         self.resumed = self.count - len(self.todo)
         self.model_hash: str | None = None
+        self.in_flight = 0
         self.t0 = time.perf_counter()
         self.elapsed = 0.0
 
@@ -123,18 +127,32 @@ class _Stream:
         fut = self.client.submit(run_point, chain.model, job.options, job.direction, index, state, chain.key,
                                  pure=False, key=f"point-{chain.key}-{index}", **where)  # fmt: skip
         self.pending[fut.key] = (chain, index, fut)
+        chain.in_flight += 1
         return fut
 
+    def _start_chains(self) -> None:
+        """Start waiting chains while fewer than _CHAINS_PER_WORKER per worker are running: each
+        worker then keeps the instances of its few chains, and a grid's combinations finish
+        one after another rather than all at the end."""
+        limit = _CHAINS_PER_WORKER * max(1, len(self.client.scheduler_info()["workers"]))
+        while self.waiting and self.running < limit:
+            chain = self.waiting.pop(0)
+            self.running += 1
+            if chain.independent:
+                for index in chain.todo:
+                    self._submit(chain, index, None)
+            else:
+                self._submit(chain, chain.todo.pop(0), chain.state)
+
     def run(self) -> list[dict[str, Any]]:
-        for chain in self.chains:
-            for index in chain.todo if chain.independent else chain.todo[:1]:
-                self._submit(chain, index, None if chain.independent else chain.state)
-            if not chain.independent:
-                chain.todo = chain.todo[1:]
+        self.waiting = [c for c in self.chains if c.todo]
+        self.running = 0
+        self._start_chains()
         try:
             while self.pending:
                 for fut in self._next_done():
                     chain, index, _ = self.pending.pop(fut.key)
+                    chain.in_flight -= 1
                     try:
                         result = fut.result()
                     except Exception as exc:
@@ -146,6 +164,9 @@ class _Stream:
                         self.on_point(result["row"])
                     if not chain.independent and chain.todo:
                         self._submit(chain, chain.todo.pop(0), result["state"], result["worker"])
+                    elif chain.in_flight == 0:  # the chain is done
+                        self.running -= 1
+                        self._start_chains()
         finally:
             if self.pending:  # an error: stop what is still queued or running
                 self.client.cancel([f for _, _, f in self.pending.values()])

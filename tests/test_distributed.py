@@ -34,24 +34,32 @@ def test_serial_and_dask_are_identical():
 
 @pytest.mark.parametrize("mode", ["stepped", "independent"])
 def test_point_tasks_equal_the_serial_sweep(mode, tmp_path):
+    """Two designs: with one worker, the stepped sweep's four chains run two at a time."""
     from harness.point_stream import DirectionJob, run_directions
     from harness.sweep import load_sweep
 
     options = dataclasses.replace(OPTIONS, mode=mode)
-    model = fmu_model(jump_design())
+    designs = {"a": jump_design(), "b": dataclasses.replace(jump_design(), damping_ratio=0.08)}
+    models = {k: fmu_model(d) for k, d in designs.items()}
 
     def jobs(folder: str) -> list[DirectionJob]:
-        return [DirectionJob(model, options, d, str(tmp_path / folder)) for d in options.directions]
+        return [DirectionJob(m, options, d, str(tmp_path / folder / k)) for k, m in models.items()
+                for d in options.directions]  # fmt: skip
 
     serial = run_directions(jobs("s"))
-    with dask_client(workers=2) as client:
+    with dask_client(workers=1) as client:
         dask = run_directions(jobs("d"), client)
     elapsed = 10
+    assert len(dask) == 2 * len(options.directions)
     for s, d in zip(serial, dask):
         a, b = np.array(s["rows"]), np.array(d["rows"])
         assert a.shape == b.shape == (4, b.shape[1])
         assert np.array_equal(np.delete(a, elapsed, axis=1), np.delete(b, elapsed, axis=1))
         assert s["model_hash"] == d["model_hash"]
-    on_disk = load_sweep(tmp_path / "d", options)  # the client wrote every point once
-    for d in options.directions:
-        assert list(on_disk[d]["index"]) == [0, 1, 2, 3]
+    n = len(options.directions)
+    first, second = (np.delete(np.array(serial[i]["rows"]), elapsed, axis=1) for i in (0, n))
+    assert not np.array_equal(first, second)  # two designs, two responses
+    for k in models:  # the client wrote every point once
+        on_disk = load_sweep(tmp_path / "d" / k, options)
+        for d in options.directions:
+            assert list(on_disk[d]["index"]) == [0, 1, 2, 3]
