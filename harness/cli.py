@@ -253,6 +253,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     unknown = [n for n in names if n not in STUDIES]
     if unknown:
         raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
+    for flag, value in (("--hbm-harmonics", args.hbm_harmonics), ("--hbm-points", args.hbm_points)):
+        if value < 1:
+            raise ParameterError([f"{flag} {value}: must be >= 1"], "compare options")
     try:
         spec = dataclasses.replace(
             ReferenceSpec(),
