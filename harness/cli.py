@@ -297,7 +297,7 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--force", action="store_true", help=f"allow more than {MAX_POINTS} points per direction")
     g.add_argument(
-        "--hbm-harmonics", type=int, default=5, help="harmonics H of the HBM reference (>= 5 advised)"
+        "--hbm-harmonics", type=int, default=8, help="harmonics H of the HBM reference (>= 5 advised)"
     )
     g.add_argument("--hbm-points", type=int, default=300, help="points per HBM branch at most")
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")

@@ -38,7 +38,7 @@ class ReferenceSpec:
     its rotation harmonics differ from the branch's (interpolated at its Omega, any time shift)
     by less than this fraction. mesh: the mesh whose amplitude is compared."""
 
-    harmonics: int = 5
+    harmonics: int = 8
     max_points: int = 300
     seeded_points: int = 100
     max_seeded_branches: int = 8

@@ -1,7 +1,8 @@
 """Metrics of an FMU sweep against the harmonic-balance reference, built to say no.
 
 - Amplitude error: every steady FMU point against the harmonic-balance solution of the same
-  period corrected from that point's own state (its projection), relative to the HBM amplitude.
+  period corrected from that point's own state (its projection), relative to the HBM amplitude
+  or, where that is smaller (an antiresonance), to ``amplitude_floor``.
 - Jumps: consecutive sweep points whose amplitudes differ by more than ``jump_relative`` of the
   larger (and ``jump_absolute``) and by more than twice the neighbouring steps' changes, at the
   edge of a hysteresis: at one of the two frequencies the other sweep direction found a
@@ -32,8 +33,10 @@ class MetricOptions:
     it is also ``discontinuity`` times the changes of the neighbouring steps (a steep stretch of
     a branch changes smoothly) and the sweep directions differ by more than
     hysteresis_relative x the larger amplitude plus hysteresis_absolute (b_d) at one of its two
-    frequencies."""
+    frequencies. amplitude_floor: smallest amplitude (b_d) a relative error is taken against
+    (1e-3 b_d is 50 nm for b_d = 50 um, the size of the sweeps' steady-state tolerance)."""
 
+    amplitude_floor: float = 1e-3
     jump_relative: float = 0.2
     jump_absolute: float = 0.02
     discontinuity: float = 2.0
@@ -108,7 +111,8 @@ def compare(
                 "fmu": p.amplitude,
                 "hbm": proj.amplitude,
                 "branch": proj.branch,
-                "relative": abs(p.amplitude - proj.amplitude) / max(abs(proj.amplitude), 1e-12),
+                "relative": abs(p.amplitude - proj.amplitude)
+                / max(abs(proj.amplitude), options.amplitude_floor),
             }
         )
     jumps, unsteady, used = [], [], set()
