@@ -95,19 +95,18 @@ def _load_bundled_model(resources=None):
     return _import_package(bundled)
 
 
-def _release_interpreter_handle(resources, model_identifier: str) -> None:
-    """Make unloading this FMU's library harmless to a Python host.
-
-    pythonfmu 0.7.0 keeps a handle on the interpreter in a static shared_ptr and releases it
+def _make_unload_harmless(resources, model_identifier: str) -> None:
+    """pythonfmu 0.7.0 keeps a handle on the interpreter in a static shared_ptr and releases it
     twice when its library is unloaded (at dlclose, or at exit): the static destructor frees it,
     then the library's unload handler assigns nullptr to the destroyed pointer, which decrements
     a count inside the freed block. That block is a glibc free-list node by then; once it sits
     in the unsorted bin the decrement breaks the list, and the host aborts, "corrupted
     double-linked list". In a host that runs its own Python the handle owns nothing (pythonfmu
     only finalises an interpreter it started), so it is released here, once, through the
-    library's own finalizePythonInterpreter: nothing is left to release twice at unload."""
+    library's own finalizePythonInterpreter, and the unload finds nothing to release. (In a
+    host without Python the handle owns the interpreter and must live until the unload.)"""
     if not sys.orig_argv or not sys.platform.startswith("linux") or not resources:
-        return  # pythonfmu started this interpreter: its handle must live until unload
+        return
     library = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
     try:  # PyDLL keeps the GIL: the call must not race another thread's instantiation
         lib = ctypes.PyDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
@@ -142,10 +141,14 @@ def _ctrl_c_outside_this_fmu(signum, frame):
 
 
 def _keep_ctrl_c_out() -> None:
-    """Install that handler, unless the host has its own (or this is not the main thread)."""
-    if threading.current_thread() is threading.main_thread():
-        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-            signal.signal(signal.SIGINT, _ctrl_c_outside_this_fmu)
+    """Install that handler in a Python host whose SIGINT handler is Python's default; a host
+    with its own handler, or one that embeds the interpreter, keeps its signal policy."""
+    if not sys.orig_argv or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        return
+    try:
+        signal.signal(signal.SIGINT, _ctrl_c_outside_this_fmu)
+    except ValueError:
+        pass  # not the interpreter's main thread: signals are not this thread's to handle
 
 
 def _guarded(fallback):
@@ -194,7 +197,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        _release_interpreter_handle(self.resources, type(self).__name__)
+        _make_unload_harmless(self.resources, type(self).__name__)
         _keep_ctrl_c_out()
         gs = _load_bundled_model(self.resources)
         self._gs = gs

@@ -83,7 +83,9 @@ def count_aborts(fmu: str | Path, processes: int = 300, parallel: int = 2) -> di
         "processes": processes,
         "scenarios": {s: jobs.count(s) for s in SCENARIOS},
         "not_clean": len(failed),
+        "not_clean_by_scenario": {s: sum(r["scenario"] == s for r in failed) for s in SCENARIOS},
         "aborts_134": sum(r["returncode"] in (134, -6) for r in failed),
+        "crashes_139": sum(r["returncode"] in (139, -11) for r in failed),
         "failures": failed[:10],
     }
 
