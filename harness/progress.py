@@ -20,6 +20,7 @@ class Progress:
         self.t0 = time.perf_counter()
         self.last = -1e9
         self.done = 0
+        self.shown = -1
 
     def line(self) -> str:
         elapsed = time.perf_counter() - self.t0
@@ -37,7 +38,7 @@ class Progress:
         self.done = done
         now = time.perf_counter()
         if now - self.last >= self.interval and done < self.total or finished or self.last == -1e9:
-            self.last = now
+            self.last, self.shown = now, done
             self.stream.write(("\r" if self.tty else "") + self.line() + ("" if self.tty else "\n"))
             self.stream.flush()
 
@@ -45,8 +46,9 @@ class Progress:
         self.update(self.done + n)
 
     def close(self) -> None:
-        self.last = -1e9
-        self.update(self.done)
+        if self.shown != self.done:  # the last line already shows the final count otherwise
+            self.last = -1e9
+            self.update(self.done)
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()
