@@ -162,7 +162,7 @@ def _guarded(fallback):
             try:
                 return method(self, *args)
             except KeyboardInterrupt:
-                _thread.interrupt_main()
+                _PENDING_CTRL_C.set()  # passed on to the host below, once this call returns
                 return fallback(self, *args)
             except Exception as exc:  # noqa: BLE001 - an exception here would be fmi2Fatal
                 self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
@@ -211,9 +211,12 @@ class RavigneauxGearset(Fmi2Slave):
         self._initialised = False
         self._fixed = {v.name for v in self._iface.parameters() if v.variability == "fixed"}
         self._hash = gs.report.model_hash()
-        slave_source = Path(gs.__file__).parent.parent / "RavigneauxGearset.py"
-        extra = slave_source.read_bytes() if slave_source.exists() else Path(__file__).read_bytes()
-        self.guid = gs.report.model_uuid(extra)  # same sources, same GUID
+        # the slave's source next to the package (at build time), else this instance's copy: the
+        # first-imported module's own file may belong to an extraction deleted since
+        folders = (Path(gs.__file__).parent.parent, Path(self.resources or ""), Path(__file__).parent)
+        sources = [f / "RavigneauxGearset.py" for f in folders]
+        source = next((p for p in sources if p.is_file()), None)
+        self.guid = gs.report.model_uuid(source.read_bytes() if source else b"")  # same sources, same GUID
         period = 2 * 3.141592653589793 / self._iface.inputs()[0].start
         self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
         for var in self._iface.all_variables():

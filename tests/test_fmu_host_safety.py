@@ -167,3 +167,16 @@ def test_300_fresh_host_processes_exit_cleanly(built_fmu):  # noqa: F811
     report = count_aborts(built_fmu, processes=300)
     print(f"{report['not_clean']} of {report['processes']} processes did not exit cleanly")
     assert report["not_clean"] == 0, report["failures"]
+
+
+def test_simulate_fmu_twice_in_one_process_with_fresh_extractions(built_fmu):  # noqa: F811
+    """fmpy deletes each extraction after its run, while pythonfmu keeps the first import of the
+    slave module: the second run must not depend on the first one's (deleted) files."""
+    report = _fresh_process(f"""
+        import json
+        from fmpy import simulate_fmu
+        rows = [len(simulate_fmu({str(built_fmu)!r}, stop_time=1e-4, output_interval=1e-5,
+                                 output=["s1.w"])) for _ in range(3)]
+        print(json.dumps(rows))
+    """)  # fmt: skip
+    assert report == [11, 11, 11]
