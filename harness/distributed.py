@@ -32,7 +32,7 @@ def dask_client(scheduler: str | None = None, workers: int = 2):
         # workers' warnings (e.g. tasks cancelled when a run is stopped) are not the user's
         # business; their errors still show
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None,
+                               host="127.0.0.1", dashboard_address=":0",  # any free port: no clash
                                silence_logs=logging.ERROR)  # fmt: skip
     client = Client(cluster)
     try:
