@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ..progress import FileProgress, Phases
+from ..progress import FileProgress, Phases, Progress
 from .hbm_reference import ReferenceSpec, Seed, run_reference
 from .metrics import MetricOptions, compare
 from .plots import comparison_figure
@@ -163,7 +163,9 @@ def run_compare(
         (run_reference, (design, s.omega_min, s.omega_max, options.reference, tuple(loaded[name][1])), {})
         for name, (s, design, _, _) in plan.items()
     ]
-    references = dict(zip(plan, run_tasks(ref_tasks, client)))
+    bar = Progress(len(ref_tasks), "HBM references", stream=None if progress else io.StringIO())
+    references = dict(zip(plan, run_tasks(ref_tasks, client, on_done=lambda i, r: bar.advance())))
+    bar.close()
     timings["hbm"] = time.perf_counter() - t2
     phases.finish(
         ", ".join(
