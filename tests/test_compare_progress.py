@@ -8,14 +8,33 @@ import sys
 
 def test_compare_labels_its_phases_and_shows_progress(tmp_path):
     run = subprocess.run(
-        [sys.executable, "-m", "harness", "compare", "--serial", "--study", "showcase", "--omega-step", "0.35",
-         "--hbm-points", "40", "--out", str(tmp_path / "job")],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "harness",
+            "compare",
+            "--serial",
+            "--study",
+            "showcase",
+            "--omega-step",
+            "0.35",
+            "--hbm-points",
+            "40",
+            "--out",
+            str(tmp_path / "job"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert run.returncode == 0, run.stderr
     lines = run.stderr.splitlines()
-    labels = ("[1/4] FMU build and kernel compile:", "[2/4] FMU sweeps: 10 points", "[3/4] harmonic-balance reference:",
-              "[4/4] metrics and figures:")  # fmt: skip
+    labels = (
+        "[1/4] FMU build and kernel compile:",
+        "[2/4] FMU sweeps: 10 points",
+        "[3/4] harmonic-balance reference:",
+        "[4/4] metrics and figures:",
+    )
     starts = [next(i for i, line in enumerate(lines) if line.startswith(label)) for label in labels]
     assert starts == sorted(starts)
     sweep_progress = [line for line in lines[starts[1] : starts[2]] if "FMU sweep points" in line]
