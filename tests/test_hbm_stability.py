@@ -286,3 +286,22 @@ def test_a_closed_branch_ends_with_status_closed():
     assert cont.status == CLOSED
     assert abs(points[-1].arclength - math.pi) < 0.1  # once round (2 pi r), not twice
     assert min(p.lam for p in points) < 0.52 and max(p.lam for p in points) > 1.48
+
+
+def test_no_cluster_of_spurious_folds_on_the_reference_set():
+    """On the paper's base study at H = 5 and N = 160 the plain AFT rule put six folds within
+    0.0004 of Omega = 0.121 (sample points crossing the dead zone's kink); the corrected rule
+    finds one there, as N = 640 does, and no fold is recorded twice."""
+    design = with_dimensionless(preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25,
+                                te_mean=0.4, te_amplitude=2.0)  # fmt: skip
+    system = gearset.assemble(design.network())
+    found = []
+    for samples in (160, 640):
+        problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=5, samples=samples))
+        options = ResponseOptions(0.1, 0.2, stability=False, max_branches=1,
+                                  continuation=ContinuationOptions(max_points=250))  # fmt: skip
+        folds = [b.lam for b in frequency_response(problem, options).bifurcations if b.kind == FOLD]
+        assert len(folds) == len(set(np.round(folds, 9)))
+        found.append(sorted(f for f in folds if abs(f - 0.1206) < 0.001))
+    assert len(found[0]) == len(found[1]) == 1, found
+    assert abs(found[0][0] - found[1][0]) < 1e-4

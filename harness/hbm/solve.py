@@ -217,7 +217,7 @@ class _Tracer:
         self.branches.append(BranchSummary(index, prob.period, begin.origin, status, message, len(raw),
                                            tuple(where), tuple(p.arclength for p in raw)))  # fmt: skip
         recs = [self.records[i] for i in where]
-        out = []
+        out, seen = [], []
         for b in _bifurcations(recs, raw, 0):
             i = b.index
             if b.kind == FOLD and i + 1 < len(raw):
@@ -227,6 +227,11 @@ class _Tracer:
                 b = Bifurcation(PERIOD_DOUBLING, at.lam, i)
                 if opt.doublings:
                     out.append(switch_at_doubling(prob, at))
+            # two crossings localised onto one point (a fold pair closer than the corrector's
+            # accuracy) are one bifurcation, recorded once
+            if any(k == b.kind and abs(lam - b.lam) <= 1e-9 * max(1.0, abs(lam)) for k, lam in seen):
+                continue
+            seen.append((b.kind, b.lam))
             self.bifurcations.append(Bifurcation(b.kind, b.lam, where[b.index], index, prob.period,
                                                  raw[b.index].arclength))  # fmt: skip
         return out
