@@ -206,7 +206,7 @@ def evaluate(studies: dict[str, FigureData]) -> list[dict[str, Any]]:
     """One row per claim: the paper's value, what each study measured, and whether it holds."""
     rows = []
     for text, paper, measure in CLAIMS:
-        row = {"claim": text, "paper": _jsonable(paper)}
+        row = {"claim": text, "paper_says": _jsonable(paper)}
         for name, data in studies.items():
             row[name] = measure(data)
         rows.append(row)
@@ -227,7 +227,7 @@ def markdown(rows: list[dict[str, Any]], studies: list[str]) -> str:
     sep = "|" + "---|" * (2 + 2 * len(studies))
     lines = [head, sep]
     for r in rows:
-        cells = [r["claim"], _short(r["paper"])]
+        cells = [r["claim"], _short(r["paper_says"])]
         for s in studies:
             cells += [_short(r[s]["measured"]), "yes" if r[s]["holds"] else "no"]
         lines.append("| " + " | ".join(cells) + " |")
