@@ -222,7 +222,7 @@ def _jsonable(value):
 def markdown(rows: list[dict[str, Any]], studies: list[str]) -> str:
     """The claims as a Markdown table (what the README shows)."""
     head = (
-        "| the paper says | paper's value | " + " | ".join(f"{s}: measured | holds" for s in studies) + " |"
+        "| the paper says | its value | " + " | ".join(f"{s} study: measured | holds" for s in studies) + " |"
     )
     sep = "|" + "---|" * (2 + 2 * len(studies))
     lines = [head, sep]
