@@ -29,9 +29,19 @@ def test_every_command_has_help(command, capsys):
         (["--preset", "spur_pair"], "Ravigneaux set only"),
     ],
 )
-@pytest.mark.parametrize("command", ["sweep", "compare"])
-def test_bad_input_is_one_message_and_exit_2(command, args, message, capsys, tmp_path):
-    assert main([command, "--serial", "--out", str(tmp_path), *args]) == 2
+def test_bad_input_is_one_message_and_exit_2(args, message, capsys, tmp_path):
+    assert main(["sweep", "--serial", "--out", str(tmp_path), *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and message in err
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [(["--study", "nope"], "--study nope"), (["--omega-step", "0"], "step must be positive"),
+     (["--hbm-points", "0"], "--hbm-points 0")],
+)  # fmt: skip
+def test_compare_bad_input_is_one_message_and_exit_2(args, message, capsys, tmp_path):
+    assert main(["compare", "--serial", "--out", str(tmp_path), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and message in err and "Traceback" not in err
