@@ -4,9 +4,9 @@
   period corrected from that point's own state (its projection), relative to the HBM amplitude
   or, where that is smaller (an antiresonance), to ``amplitude_floor``.
 - Jumps: consecutive sweep points whose amplitudes differ by more than ``jump_relative`` of the
-  larger (and ``jump_absolute``) and by more than twice the neighbouring steps' changes, at the
-  edge of a hysteresis: at one of the two frequencies the other sweep direction found a
-  different amplitude (a steep but single-valued resonance flank is no jump). Each is matched,
+  larger (and ``jump_absolute``) where the sweep leaves a hysteresis: before the jump the other
+  sweep direction found a different amplitude, after it the same (a steep flank of a branch,
+  single-valued or inside the hysteresis, is no jump). Each is matched,
   one to one, to a fold on the branch the sweep was on before the jump, lying between the two
   sweep points (so within one sweep step). A jump without such a fold is unmatched; so is a fold
   that ends a stable piece the sweep was on without a jump there (an unmatched stable-branch
@@ -30,16 +30,14 @@ from .types import APERIODIC, HbmBranch, HbmReference, SweepPoint
 class MetricOptions:
     """jump_relative / jump_absolute: a change of amplitude between neighbouring sweep points
     larger than both jump_relative x the larger amplitude and jump_absolute (b_d) is a jump, if
-    it is also ``discontinuity`` times the changes of the neighbouring steps (a steep stretch of
-    a branch changes smoothly) and the sweep directions differ by more than
-    hysteresis_relative x the larger amplitude plus hysteresis_absolute (b_d) at one of its two
-    frequencies. amplitude_floor: smallest amplitude (b_d) a relative error is taken against
-    (1e-3 b_d is 50 nm for b_d = 50 um, the size of the sweeps' steady-state tolerance)."""
+    the sweep directions differ (by more than hysteresis_relative x the larger amplitude plus
+    hysteresis_absolute, b_d) before it and agree after it. amplitude_floor: smallest amplitude
+    (b_d) a relative error is taken against (1e-3 b_d is 50 nm for b_d = 50 um, the size of the
+    sweeps' steady-state tolerance)."""
 
     amplitude_floor: float = 1e-3
     jump_relative: float = 0.2
     jump_absolute: float = 0.02
-    discontinuity: float = 2.0
     hysteresis_relative: float = 0.05
     hysteresis_absolute: float = 0.005
 
@@ -68,27 +66,26 @@ def solutions_at(branches: tuple[HbmBranch, ...], omega: float) -> list[dict[str
 def sweep_jumps(
     points: list[SweepPoint], options: MetricOptions, other: list[SweepPoint] | None = None
 ) -> list[tuple[SweepPoint, SweepPoint]]:
-    """Neighbouring points of one sweep direction (in sweep order) with an amplitude jump at
-    the edge of a hysteresis against the ``other`` direction (not checked without it)."""
+    """Neighbouring points of one sweep direction (in sweep order) with an amplitude jump that
+    leaves a hysteresis: before it the ``other`` direction found a different amplitude, after it
+    the same one (the sweep fell onto the branch the other direction was on). Without ``other``
+    every large change counts."""
     there = {round(p.omega, 9): p.amplitude for p in other or []}
 
-    def hysteretic(p: SweepPoint) -> bool:
+    def differs(p: SweepPoint) -> bool:
         q = there.get(round(p.omega, 9))
         if q is None:
-            return other is None
+            return False
         tol = options.hysteresis_relative * max(p.amplitude, q) + options.hysteresis_absolute
         return abs(p.amplitude - q) > tol
 
-    amp = [p.amplitude for p in points]
-    steps = [abs(y - x) for x, y in zip(amp, amp[1:])]
     out = []
-    for i, (a, b) in enumerate(zip(points, points[1:])):
-        change = steps[i]
+    for a, b in zip(points, points[1:]):
+        change = abs(b.amplitude - a.amplitude)
         big = change > options.jump_absolute and change > options.jump_relative * max(
             a.amplitude, b.amplitude
         )
-        around = max(steps[i - 1] if i > 0 else 0.0, steps[i + 1] if i + 1 < len(steps) else 0.0)
-        if big and change > options.discontinuity * around and (hysteretic(a) or hysteretic(b)):
+        if big and (other is None or (differs(a) and not differs(b))):
             out.append((a, b))
     return out
 
