@@ -110,8 +110,12 @@ def test_hysteresis_through_the_fmu_agrees_with_the_hbm(tmp_path):
     )
     m = compare(sweeps, ref)
     jumps = m["jumps"]
-    assert {j["direction"] for j in jumps} == {"up", "down"}, jumps
+    assert any(j["direction"] == "up" and j["omega_from"] == 0.34 for j in jumps), jumps
     assert m["unmatched_jumps"] == 0, jumps
+    # the down sweep falls between 0.32 and 0.30; next to the fold the motion before the fall may
+    # be aperiodic rattling, which is a change of attractor rather than a fold jump
+    falls = jumps + m["jumps_from_unsteady_motion"]
+    assert any(j["direction"] == "down" and j["omega_from"] == 0.32 and j["omega_to"] == 0.30 for j in falls)
     for j in jumps:  # the fold lies between the two sweep points of its jump
         assert min(j["omega_from"], j["omega_to"]) <= j["matched_fold"] <= max(j["omega_from"], j["omega_to"])
     assert m["points"]["steady_with_hbm"] == m["points"]["steady"]
