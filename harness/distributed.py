@@ -33,11 +33,12 @@ def dask_client(scheduler: str | None = None, workers: int = 2):
             client.close()
         return
     with _workers_ignore_ctrl_c():
-        # workers' warnings (e.g. tasks cancelled when a run is stopped) are not the user's
-        # business; their errors still show
+        # the workers' own logs (tasks cancelled when a run is stopped, a heartbeat that finds
+        # the scheduler gone at Ctrl-C) are not the user's business: a task's error reaches the
+        # client through its future, with its traceback
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=":0",  # any free port: no clash
-                               silence_logs=logging.ERROR)  # fmt: skip
+                               silence_logs=logging.CRITICAL)  # fmt: skip
     client = Client(cluster)
     try:
         yield client
