@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .comparison.hbm_reference import ReferenceSpec, run_reference
+from .comparison.hbm_reference import ReferenceSpec, branch_table, run_reference
 from .comparison.job import model_state_size, points_and_seeds
 from .comparison.metrics import compare
 from .comparison.plots import overlay
@@ -233,23 +233,10 @@ def _curve_table(label: str, values: list[float], curves: list[dict[str, Any]]) 
 
 
 def _hbm_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
-    rows = [
-        [
-            v,
-            b.index,
-            b.period,
-            p.omega,
-            p.arclength,
-            np.nan if p.stable is None else float(p.stable),
-            p.amplitude,
-        ]
-        for v, curve in zip(values, curves)
-        for b in curve["reference"].branches
-        for p in b.points
-    ]
-    data = np.array(rows, dtype=float).reshape(-1, 7)
-    names = [label, "branch", "period", "omega", "arclength", "stable", "amplitude"]
-    return {n: data[:, i] for i, n in enumerate(names)}
+    """The curves' HBM branch tables stacked, with the varied value as the first column."""
+    tables = [branch_table(curve["reference"]) for curve in curves]
+    out = {label: np.concatenate([np.full(t["omega"].size, v) for v, t in zip(values, tables)])}
+    return out | {k: np.concatenate([t[k] for t in tables]) for k in tables[0]}
 
 
 def _curve_summary(curve: dict[str, Any]) -> dict[str, Any]:

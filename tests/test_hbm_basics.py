@@ -173,3 +173,16 @@ def test_a_branch_that_cannot_continue_ends_with_an_explicit_status():
     assert len(points) == 1 and points[0].converged  # only the corrected start point
     assert cont.status == MIN_STEP
     assert "minimum step" in cont.message and "0.6" in cont.message
+
+
+def test_weighted_harmonic_products_equal_the_direct_sum():
+    """P diag(w) Gamma from the weights' Fourier sums equals the N-long product, for any N."""
+    from harness.hbm.fourier import FourierBasis
+    from harness.hbm.gear_problem import weighted_products
+
+    rng = np.random.default_rng(1)
+    for harmonics, samples in ((3, 7), (5, 160), (20, 640)):
+        b = FourierBasis(harmonics, samples)
+        w = rng.random((samples, 3))
+        direct = (b.analysis[None] * w.T[:, None, :]) @ b.synthesis
+        assert np.abs(weighted_products(w, harmonics) - direct).max() < 1e-13

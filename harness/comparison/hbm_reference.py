@@ -218,3 +218,22 @@ def seed_unknowns(problem: GearHarmonicBalance, seed: Seed) -> np.ndarray:
     y[-1] = 0.0  # the state is taken on a whole mesh period
     _, rec = sim.advance(y, 0.0, samples * per_step, dt, w, record_every=per_step)
     return problem.from_time_signal(rec[:-1, : problem.system.n_dof])
+
+
+def branch_table(reference: HbmReference) -> dict[str, np.ndarray]:
+    """The reference's branch points as CSV columns: branch, period, omega, amplitude (b_d),
+    stable (1/0, NaN if not computed), arclength."""
+    rows = [
+        (
+            b.index,
+            b.period,
+            p.omega,
+            p.amplitude,
+            np.nan if p.stable is None else float(p.stable),
+            p.arclength,
+        )
+        for b in reference.branches
+        for p in b.points
+    ]
+    names = ("branch", "period", "omega", "amplitude", "stable", "arclength")
+    return {n: np.array([r[i] for r in rows], dtype=float) for i, n in enumerate(names)}

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..progress import FileProgress, Phases, Progress
-from .hbm_reference import ReferenceSpec, Seed, run_reference
+from .hbm_reference import ReferenceSpec, Seed, branch_table, run_reference
 from .metrics import MetricOptions, compare
 from .plots import comparison_figure
 from .studies import Study, study
@@ -204,20 +204,7 @@ def _write_study(
     mesh = sopt.meshes[0]
     (folder / "metrics.json").write_text(json.dumps(m, indent=2, default=float) + "\n")
     (folder / "metrics.txt").write_text(format_metrics(s, m) + "\n")
-    rows = [
-        (
-            b.index,
-            b.period,
-            p.omega,
-            p.amplitude,
-            np.nan if p.stable is None else float(p.stable),
-            p.arclength,
-        )
-        for b in ref.branches
-        for p in b.points
-    ]
-    cols = ("branch", "period", "omega", "amplitude", "stable", "arclength")
-    write_csv(folder / "hbm_branches.csv", {c: np.array([r[i] for r in rows]) for i, c in enumerate(cols)})
+    write_csv(folder / "hbm_branches.csv", branch_table(ref))
     pcols = ("omega", "period", "converged", "amplitude", "stable", "branch", "arclength")
     proj = [
         (

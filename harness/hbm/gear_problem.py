@@ -263,8 +263,7 @@ class GearHarmonicBalance:
             force = force - (1.0 - weight) * elastic
             slope = slope * weight + elastic * d_self
         fh = (p @ force).T
-        # P diag(slope_m) Gamma per mesh as one batched product (n_mesh x nh x N @ N x nh)
-        blocks = (p[None, :, :] * slope.T[:, None, :]) @ gam
+        blocks = weighted_products(slope, b.harmonics)  # P diag(slope_m) Gamma per mesh
         if self._kinks:
             n_s = b.samples
             for coupling, shift in ((elastic * d_next, 1), (elastic * d_prev, -1)):
@@ -395,6 +394,35 @@ def _kink_quadrature(
         d_self += np.where(switch, 0.5 * (1.0 - alpha) / gap, 0.0)
         neighbour.append(np.where(switch, 0.5 * alpha / gap, 0.0))
     return weight, d_self, neighbour[0], neighbour[1]
+
+
+def weighted_products(weights: np.ndarray, harmonics: int) -> np.ndarray:
+    """P diag(w_m) Gamma (nh x nh) for each column w_m of ``weights`` (N uniform samples x m).
+
+    The entries are discrete sums of w times products of two harmonics, and a product of two
+    harmonics is a sum of two (cos j cos k = [cos (j-k) + cos (j+k)] / 2, and so on), so every
+    entry is a sum of two of the weights' own discrete Fourier sums of order |j -+ k| <= 2H:
+    one FFT per column instead of an N-long product per entry (exact, for any N)."""
+    n = weights.shape[0]
+    spectrum = np.fft.fft(weights, axis=0)[np.arange(2 * harmonics + 1) % n] / n  # (2H+1) x m
+    c, s = spectrum.real, -spectrum.imag  # (1/N) sum w cos(m theta), (1/N) sum w sin(m theta)
+    h = np.arange(1, harmonics + 1)
+    j, k = np.meshgrid(h, h, indexing="ij")
+    diff = j - k
+    c_minus, c_plus = c[np.abs(diff)], c[j + k]
+    s_plus, s_minus = s[j + k], np.sign(diff)[..., None] * s[np.abs(diff)]  # S_{j-k}, odd in j - k
+    nh = 2 * harmonics + 1
+    out = np.empty((weights.shape[1], nh, nh))
+    out[:, 0, 0] = c[0]
+    out[:, 0, 1::2] = c[1 : harmonics + 1].T
+    out[:, 0, 2::2] = s[1 : harmonics + 1].T
+    out[:, 1::2, 0] = 2 * c[1 : harmonics + 1].T
+    out[:, 2::2, 0] = 2 * s[1 : harmonics + 1].T
+    out[:, 1::2, 1::2] = np.moveaxis(c_minus + c_plus, -1, 0)  # cos j cos k
+    out[:, 1::2, 2::2] = np.moveaxis(s_plus - s_minus, -1, 0)  # cos j sin k: S_{j+k} + S_{k-j}
+    out[:, 2::2, 1::2] = np.moveaxis(s_plus + s_minus, -1, 0)  # sin j cos k: S_{j+k} + S_{j-k}
+    out[:, 2::2, 2::2] = np.moveaxis(c_minus - c_plus, -1, 0)  # sin j sin k
+    return out
 
 
 def _cyclic(a: np.ndarray, shift: int) -> np.ndarray:
