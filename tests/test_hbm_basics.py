@@ -161,13 +161,16 @@ def test_more_invalid_options_raise_clear_errors():
 
 
 def test_a_branch_that_cannot_continue_ends_with_an_explicit_status():
-    """A corrector allowed a single iteration fails at every step size: the branch must end
-    with status 'min_step' and its message, and the failed point is never yielded."""
+    """A corrector allowed a single iteration and asked for a last step below 1e-12 fails at
+    every step size: the branch must end with status 'min_step' and its message, and the failed
+    point is never yielded."""
     from harness.hbm.continuation import MIN_STEP, Arclength
 
     design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.1)
     problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=3))
-    opts = ContinuationOptions(step=0.02, min_step=0.005, newton=NewtonOptions(max_iterations=1))
+    opts = ContinuationOptions(
+        step=0.02, min_step=0.005, newton=NewtonOptions(max_iterations=1, step_tolerance=1e-12)
+    )
     cont = Arclength(problem, problem.static_guess(), 0.6, (0.6, 0.9), opts)
     points = list(cont)
     assert len(points) == 1 and points[0].converged  # only the corrected start point

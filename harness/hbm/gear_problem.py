@@ -396,6 +396,14 @@ def _kink_quadrature(
     return weight, d_self, neighbour[0], neighbour[1]
 
 
+@functools.cache
+def _harmonic_pairs(harmonics: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """|j - k|, j + k and sign(j - k) for harmonics j, k = 1..H (H x H each)."""
+    h = np.arange(1, harmonics + 1)
+    j, k = np.meshgrid(h, h, indexing="ij")
+    return np.abs(j - k), j + k, np.sign(j - k)
+
+
 def weighted_products(weights: np.ndarray, harmonics: int) -> np.ndarray:
     """P diag(w_m) Gamma (nh x nh) for each column w_m of ``weights`` (N uniform samples x m).
 
@@ -406,11 +414,9 @@ def weighted_products(weights: np.ndarray, harmonics: int) -> np.ndarray:
     n = weights.shape[0]
     spectrum = np.fft.fft(weights, axis=0)[np.arange(2 * harmonics + 1) % n] / n  # (2H+1) x m
     c, s = spectrum.real, -spectrum.imag  # (1/N) sum w cos(m theta), (1/N) sum w sin(m theta)
-    h = np.arange(1, harmonics + 1)
-    j, k = np.meshgrid(h, h, indexing="ij")
-    diff = j - k
-    c_minus, c_plus = c[np.abs(diff)], c[j + k]
-    s_plus, s_minus = s[j + k], np.sign(diff)[..., None] * s[np.abs(diff)]  # S_{j-k}, odd in j - k
+    absdiff, total, sign = _harmonic_pairs(harmonics)
+    c_minus, c_plus = c[absdiff], c[total]
+    s_plus, s_minus = s[total], sign[..., None] * s[absdiff]  # S_{j-k}, odd in j - k
     nh = 2 * harmonics + 1
     out = np.empty((weights.shape[1], nh, nh))
     out[:, 0, 0] = c[0]

@@ -21,7 +21,7 @@ class NewtonOptions:
 
     method: str = "newton"
     tolerance: float = 1e-9
-    step_tolerance: float = 1e-7
+    step_tolerance: float = 1e-5
     max_iterations: int = 30
     max_step: float = 2.0
     line_search: int = 8
