@@ -261,7 +261,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             ReferenceSpec(),
             harmonics=args.hbm_harmonics,
             max_points=args.hbm_points,
-            seeded_points=args.hbm_points,
+            seeded_points=max(1, args.hbm_points // 2),
         )
         options = CompareOptions(studies=names, step=args.omega_step, reference=spec)
     except ValueError as exc:
@@ -299,7 +299,12 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--hbm-harmonics", type=int, default=8, help="harmonics H of the HBM reference (>= 5 advised)"
     )
-    g.add_argument("--hbm-points", type=int, default=300, help="points per HBM branch at most")
+    g.add_argument(
+        "--hbm-points",
+        type=int,
+        default=150,
+        help="points per HBM branch from the range ends at most (half that per seeded branch)",
+    )
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     g.add_argument("--out", default="results/compare", help="output folder")
@@ -325,20 +330,30 @@ def cmd_figures(args: argparse.Namespace) -> int:
     check_point_count(args.omega_min, args.omega_max, args.omega_step, force=False)
     check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
     figures = tuple(args.figure or FigureOptions.figures)
-    options = FigureOptions(omega_min=args.omega_min, omega_max=args.omega_max, step=args.omega_step,
-                            hbm_points=args.hbm_points, studies=names, figures=figures)
+    options = FigureOptions(
+        omega_min=args.omega_min,
+        omega_max=args.omega_max,
+        step=args.omega_step,
+        hbm_points=args.hbm_points,
+        studies=names,
+        figures=figures,
+    )
     print(plan(options), file=sys.stderr)
     with _client(args) as client:
         result = run_figures(options, args.out, client)
     for name, figs in result["figures"].items():
         for case in figs.get("fig8", []):
-            print(f"{name}: Fig. 8 b = {case['b']:g}, Omega = {case['omega']:g}: {case['regime']}, "
-                  f"{case['label']}")
+            print(
+                f"{name}: Fig. 8 b = {case['b']:g}, Omega = {case['omega']:g}: {case['regime']}, "
+                f"{case['label']}"
+            )
     for row in result["claims"]:
         verdicts = ", ".join(f"{n}: {'yes' if row[n]['holds'] else 'no'}" for n in names)
         print(f"claim: {row['claim']}: {verdicts}")
-    print(f"wrote {result['out']}/ (per study: figures, CSV, JSON; claims.json, claims.md); "
-          f"total wall time {result['elapsed_s']:.1f} s")
+    print(
+        f"wrote {result['out']}/ (per study: figures, CSV, JSON; claims.json, claims.md); "
+        f"total wall time {result['elapsed_s']:.1f} s"
+    )
     return 0
 
 
@@ -348,8 +363,12 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
     g.add_argument("--omega-step", type=float, default=0.025, help="Omega step (main job: 0.02)")
     g.add_argument("--hbm-points", type=int, default=200, help="points per HBM branch at most")
-    g.add_argument("--study", action="append", metavar="NAME",
-                   help="paper or showcase: whose parameter families to make (repeatable, default both)")
+    g.add_argument(
+        "--study",
+        action="append",
+        metavar="NAME",
+        help="paper or showcase: whose parameter families to make (repeatable, default both)",
+    )
     g.add_argument(
         "--figure",
         action="append",

@@ -39,8 +39,8 @@ class ReferenceSpec:
     by less than this fraction. mesh: the mesh whose amplitude is compared."""
 
     harmonics: int = 8
-    max_points: int = 300
-    seeded_points: int = 100
+    max_points: int = 150
+    seeded_points: int = 75
     max_seeded_branches: int = 8
     doublings: int = 0
     max_period: int = 4
