@@ -127,7 +127,7 @@ def overlay(
         )
     ax.set_ylabel(ylabel)
     ax.set_yscale("log")
-    ax.legend(fontsize=6, ncol=2, loc="upper left")
+    ax.legend(fontsize=6, ncol=2, loc="lower right", framealpha=0.8)
 
 
 def bifurcation_diagram(ax, sweeps: dict[str, list[SweepPoint]], half_backlash: float, ylabel: str) -> None:
