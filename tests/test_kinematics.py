@@ -81,7 +81,7 @@ def test_null_space_sizes():
     assert ring_fixed.rigid_modes.shape[1] == 1
     free = dataclasses.replace(D.network(), fixed=(), torques=())
     assert assemble(free, require_equilibrium=False).rigid_modes.shape[1] == 2
-    # and the 12 x 10 mesh map has rank 8, as the physics notes state
+    # and the 12 x 10 mesh map has rank 8 (the 12 deflections are not independent)
     import numpy as np
 
     assert np.linalg.matrix_rank(assemble(free, require_equilibrium=False).mesh_matrix) == 8

@@ -17,7 +17,8 @@ from functools import cached_property
 import numpy as np
 
 #: Default samples per harmonic in AFT: the dead zone has a kink, so its Fourier coefficients
-#: converge slowly with the sample count (see physics notes, N >= 32 H).
+#: converge slowly with the sample count (N >= 32 H; the kink correction of the AFT rule
+#: makes the fold set independent of N well below that).
 SAMPLES_PER_HARMONIC = 32
 
 
