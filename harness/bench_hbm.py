@@ -78,10 +78,8 @@ def time_describing_function() -> dict:
     )
 
 
-def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True) -> dict:
-    """(b) H-harmonic AFT with continuation from both ends of the range and (by default) Floquet
-    stability at every point, within a budget of ``max_points`` per branch."""
-    from .hbm.cli import covered
+def _traced(harmonics: int, max_points: int, stability: bool, branches: int):
+    """(problem, response, seconds) of an AFT continuation over the case's range."""
     from .hbm.gear_problem import GearHarmonicBalance
     from .hbm.options import ContinuationOptions, HarmonicOptions
     from .hbm.solve import ResponseOptions, frequency_response
@@ -89,13 +87,22 @@ def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True)
     problem = GearHarmonicBalance(_system(), HarmonicOptions(harmonics=harmonics))
     options = ResponseOptions(
         omega_min=CASE["omega_min"], omega_max=CASE["omega_max"], stability=stability,
-        continuation=ContinuationOptions(max_points=max_points), max_branches=2,
+        continuation=ContinuationOptions(max_points=max_points), max_branches=branches,
     )  # fmt: skip
     t0 = time.perf_counter()
     result = frequency_response(problem, options)
+    return problem, result, time.perf_counter() - t0
+
+
+def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True) -> dict:
+    """(b) H-harmonic AFT with continuation from both ends of the range and (by default) Floquet
+    stability at every point, within a budget of ``max_points`` per branch."""
+    from .hbm.cli import covered
+
+    problem, result, seconds = _traced(harmonics, max_points, stability, branches=2)
     out = {"method": f"aft H = {harmonics}, N = {problem.basis.samples}, pseudo-arclength from both ends"
            + (", Floquet stability per point" if stability else ""), "max_points": max_points}  # fmt: skip
-    out |= _summary(result, time.perf_counter() - t0)
+    out |= _summary(result, seconds)
     spans = covered(result, 1)
     out["covered"] = spans
     out["whole_range"] = len(spans) == 1 and spans[0] == [CASE["omega_min"], CASE["omega_max"]]
@@ -106,19 +113,9 @@ def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True)
 def fold_cascade(harmonics: int = 10, max_points: int = 6000) -> dict:
     """Why the H = 10 branch from Omega_min does not reach far: trace it alone (no stability)
     until it ends by rule, and count its folds per 0.01 of Omega."""
-    from .hbm.gear_problem import GearHarmonicBalance
-    from .hbm.options import ContinuationOptions, HarmonicOptions
-    from .hbm.solve import ResponseOptions, frequency_response
     from .hbm.stability import FOLD
 
-    problem = GearHarmonicBalance(_system(), HarmonicOptions(harmonics=harmonics))
-    options = ResponseOptions(
-        omega_min=CASE["omega_min"], omega_max=CASE["omega_max"], stability=False,
-        continuation=ContinuationOptions(max_points=max_points), max_branches=1,
-    )  # fmt: skip
-    t0 = time.perf_counter()
-    result = frequency_response(problem, options)
-    seconds = time.perf_counter() - t0
+    _, result, seconds = _traced(harmonics, max_points, stability=False, branches=1)
     omegas = [p.omega for p in result.converged()]
     folds = [b.lam for b in result.bifurcations if b.kind == FOLD]
     span = max(omegas) - min(omegas) if omegas else 0.0

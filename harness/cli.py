@@ -152,10 +152,7 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
     g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     g.add_argument("--force", action="store_true", help=f"allow more than {MAX_POINTS} points per direction")
     g.add_argument("--out", default=out, help="output folder")
-    g = p.add_argument_group("parallel work")
-    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
-    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
-    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+    _add_parallel_options(p)
 
 
 def _sweep_options(args: argparse.Namespace):
@@ -284,6 +281,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_parallel_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("parallel work")
+    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
+    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+
+
 def _add_compare_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("compare")
     g.add_argument(
@@ -308,10 +312,7 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     g.add_argument("--out", default="results/compare", help="output folder")
-    g = p.add_argument_group("parallel work")
-    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
-    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
-    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+    _add_parallel_options(p)
 
 
 def cmd_figures(args: argparse.Namespace) -> int:
@@ -377,10 +378,7 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--out", default="results/figures", help="output folder")
     g.add_argument("--overwrite", action="store_true", help="replace the figures already in --out")
-    g = p.add_argument_group("parallel work")
-    g.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
-    g.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
-    g.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask cluster")
+    _add_parallel_options(p)
 
 
 def cmd_study(args: argparse.Namespace) -> int:
