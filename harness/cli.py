@@ -236,6 +236,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study_names(args: argparse.Namespace) -> tuple[str, ...]:
+    """The --study names (default: every study), each checked."""
+    from gearset.errors import ParameterError
+
+    from .comparison.studies import STUDIES
+
+    names = tuple(args.study or STUDIES)
+    unknown = [n for n in names if n not in STUDIES]
+    if unknown:
+        raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
+    return names
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     import dataclasses
 
@@ -246,10 +259,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from .comparison.studies import STUDIES
 
     check_workers(args)
-    names = tuple(args.study or STUDIES)
-    unknown = [n for n in names if n not in STUDIES]
-    if unknown:
-        raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
+    names = _study_names(args)
     for flag, value in (("--hbm-harmonics", args.hbm_harmonics), ("--hbm-points", args.hbm_points)):
         if value < 1:
             raise ParameterError([f"{flag} {value}: must be >= 1"], "compare options")
@@ -318,16 +328,12 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
 def cmd_figures(args: argparse.Namespace) -> int:
     from gearset.errors import ParameterError
 
-    from .comparison.studies import STUDIES
     from .figures import FigureOptions, plan, run_figures
 
     check_workers(args)
     if args.hbm_points < 1:
         raise ParameterError([f"--hbm-points {args.hbm_points}: must be >= 1"], "figures options")
-    names = tuple(args.study or STUDIES)
-    unknown = [n for n in names if n not in STUDIES]
-    if unknown:
-        raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
+    names = _study_names(args)
     check_point_count(args.omega_min, args.omega_max, args.omega_step, force=False)
     check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
     figures = tuple(args.figure or FigureOptions.figures)
