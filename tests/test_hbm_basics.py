@@ -189,3 +189,13 @@ def test_weighted_harmonic_products_equal_the_direct_sum():
         w = rng.random((samples, 3))
         direct = (b.analysis[None] * w.T[:, None, :]) @ b.synthesis
         assert np.abs(weighted_products(w, harmonics) - direct).max() < 1e-13
+
+
+def test_vectorised_dead_zone_equals_the_kernels_scalar_one():
+    from gearset.kernel import contact_slope, dead_zone, dead_zone_array, dead_zone_slope
+
+    rng = np.random.default_rng(2)
+    delta, half = rng.normal(size=200), np.abs(rng.normal(size=200))
+    half[:10] = 0.0
+    assert np.array_equal(dead_zone_array(delta, half), [dead_zone(d, h) for d, h in zip(delta, half)])
+    assert np.array_equal(contact_slope(delta, half), [dead_zone_slope(d, h) for d, h in zip(delta, half)])

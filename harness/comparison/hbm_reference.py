@@ -207,15 +207,21 @@ def run_reference(
 
 
 def seed_unknowns(problem: GearHarmonicBalance, seed: Seed) -> np.ndarray:
-    """Harmonic-balance unknowns of a seed: the model integrated from its state over ``period``
-    mesh periods with the kernel, sampled uniformly and projected on the harmonics."""
+    """Harmonic-balance unknowns of a seed: the model integrated with the kernel from its state
+    to the next whole mesh period (phase a multiple of 2 pi, where the balance's phase 0 is),
+    then over ``period`` mesh periods, sampled uniformly and projected on the harmonics."""
     sim = problem.simulator
     w = problem.mesh_frequency(seed.omega)
     samples = problem.basis.samples
     per_step = max(1, math.ceil(problem.period_seconds(seed.omega) / samples / sim.max_step(w)))
     dt = problem.period_seconds(seed.omega) / (samples * per_step)
     y = np.array(seed.state, dtype=float)
-    y[-1] = 0.0  # the state is taken on a whole mesh period
+    # the mesh phase advances at w (prescribed mode): run the rest of the current mesh period
+    lag = (-y[-1]) % (2.0 * math.pi) / w
+    if lag > 1e-12 * problem.period_seconds(seed.omega):
+        n = max(1, math.ceil(lag / sim.max_step(w)))
+        y, _ = sim.advance(y, 0.0, n, lag / n, w)
+    y[-1] = 0.0  # a multiple of 2 pi up to rounding: the excitation repeats from here
     _, rec = sim.advance(y, 0.0, samples * per_step, dt, w, record_every=per_step)
     return problem.from_time_signal(rec[:-1, : problem.system.n_dof])
 
