@@ -21,9 +21,10 @@ from scipy.integrate import solve_ivp
 from gearset import Simulator, assemble, scales
 from gearset.kernel import HAVE_NUMBA, entry_point, workspace
 from gearset.presets import preset, with_dimensionless
+from gearset.presets.reference import PAPER_BASE_STUDY
 
 OMEGA = 0.6
-STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
+STUDY = PAPER_BASE_STUDY
 
 
 def _amplitudes(sim: Simulator, states: np.ndarray, w: float) -> np.ndarray:

@@ -25,19 +25,17 @@ import time
 
 import numpy as np
 
+from gearset.presets.reference import PAPER_BASE_STUDY
+
 #: The benchmark case: dimensionless study values and range.
-CASE = {"preset": "ravigneaux_reference", "backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4,
-        "te_amplitude": 2.0, "omega_min": 0.1, "omega_max": 2.0}  # fmt: skip
+CASE = {"preset": "ravigneaux_reference", **PAPER_BASE_STUDY, "omega_min": 0.1, "omega_max": 2.0}
 
 
 def _system():
     import gearset
     from gearset.presets import preset, with_dimensionless
 
-    design = with_dimensionless(
-        preset(CASE["preset"]), backlash=CASE["backlash"], stiffness_ratio=CASE["stiffness_ratio"],
-        te_mean=CASE["te_mean"], te_amplitude=CASE["te_amplitude"],
-    )  # fmt: skip
+    design = with_dimensionless(preset(CASE["preset"]), **PAPER_BASE_STUDY)
     return gearset.assemble(design.network())
 
 

@@ -9,11 +9,11 @@ from pathlib import Path
 
 from gearset import Simulator, StepPolicy, assemble, scales
 from gearset.presets import with_dimensionless
+from gearset.presets.reference import PAPER_FIG8_CASES
 
 from .postprocess import impact_regime, poincare_spread
 from .results import write_csv, write_metadata
 
-FIG8_CASES = [(1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5), (4, 0.55), (4, 0.88), (4, 1.5)]
 MESH = "s2b[1]"
 
 
@@ -43,7 +43,7 @@ def run_case(design, backlash: float, omega: float, settle: int = 300, keep: int
 
 
 def run_demo(design, out: str, omegas: list[float] | None = None) -> list[dict]:
-    cases = FIG8_CASES if not omegas else [(design.backlash / design.length_scale, o) for o in omegas]
+    cases = PAPER_FIG8_CASES if not omegas else [(design.backlash / design.length_scale, o) for o in omegas]
     folder = Path(out)
     summaries, curves = [], []
     for b, omega in cases:
@@ -99,4 +99,4 @@ def _plot(path: Path, curves) -> None:
     plt.close(fig)
 
 
-__all__ = ["FIG8_CASES", "run_case", "run_demo"]
+__all__ = ["run_case", "run_demo"]

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from gearset.presets.reference import PAPER_FIG8_CASES
+
 from .comparison.hbm_reference import ReferenceSpec, branch_table, run_reference
 from .comparison.job import model_state_size, points_and_seeds
 from .comparison.metrics import compare
@@ -38,7 +40,6 @@ from .sweep import (
 )
 
 MESH = "s2b[1]"
-FIG8_CASES = ((1, 0.65), (1, 0.95), (1, 1.5), (2, 0.52), (2, 0.95), (2, 1.5), (4, 0.55), (4, 0.88), (4, 1.5))
 
 
 def base_point(study) -> tuple[float, float, float]:
@@ -73,7 +74,7 @@ class FigureOptions:
     hbm_points: int = 200
     studies: tuple[str, ...] = ("paper", "showcase")
     figures: tuple[str, ...] = ("fig4", "fig5", "fig6", "fig7", "fig8")
-    fig8_cases: tuple[tuple[float, float], ...] = FIG8_CASES
+    fig8_cases: tuple[tuple[float, float], ...] = PAPER_FIG8_CASES
     settle_periods: int = 260
     history_periods: int = 40
     samples_per_period: int = 64
@@ -443,7 +444,6 @@ def _write_figures(st, options: FigureOptions, out: Path, curves, cases) -> dict
 
 
 __all__ = [
-    "FIG8_CASES",
     "FigureOptions",
     "fig8_case",
     "linear_curve",

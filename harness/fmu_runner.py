@@ -192,10 +192,6 @@ class FmuInstance:
         self.slave.freeLibrary()
 
 
-def temporary_unzip_dir() -> Path:
-    return Path(tempfile.mkdtemp(prefix="ravigneaux_fmu_"))
-
-
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_FMU = ROOT / "build" / "RavigneauxGearset.fmu"
 

@@ -7,6 +7,8 @@ import numpy as np
 NO_IMPACT = "no_impact"
 SINGLE_SIDED = "single_sided_impact"
 DOUBLE_SIDED = "double_sided_impact"
+#: the regime columns of the sweep and HBM tables
+REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 
 
 def impact_regime(minimum: float, maximum: float, half_backlash: float) -> str:
@@ -24,5 +26,3 @@ def poincare_spread(samples_once_per_period: np.ndarray) -> float:
     return float(np.ptp(samples_once_per_period))
 
 
-def half_peak_to_peak(signal: np.ndarray, axis: int = 0) -> np.ndarray:
-    return 0.5 * (signal.max(axis=axis) - signal.min(axis=axis))

@@ -26,7 +26,7 @@ import numpy as np
 
 from gearset.errors import ParameterError
 
-from .postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
+from .postprocess import REGIME_CODES
 from .steady import (
     APERIODIC,
     NOT_SETTLED,
@@ -47,7 +47,6 @@ ALL_MESHES = tuple(f"{k}[{n}]" for n in (1, 2, 3) for k in MESH_KINDS)
 #: One mesh of each kind, on planet 1: with in-phase mesh phasing the other planets' meshes
 #: carry the same deflection, and each recorded output costs the FMU about half a doStep.
 PLANET_1_MESHES = tuple(f"{k}[1]" for k in MESH_KINDS)
-REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}  # as the HBM's CSV
 #: status column: 1 period-n (steady), 0 a transient cut off at max_periods, -1 aperiodic
 STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1}
 STATS = ("mean", "min", "max", "amplitude", "rms", "rms_ac")

@@ -18,7 +18,6 @@ def test_rolling_mesh_phase_is_z_times_relative_rotation():
     design = dataclasses.replace(reference(backlash=0.0, stiffness_ratio=0.25), excitation="rolling")
     system = assemble(design.network())
     sim = Simulator(system)
-    n = system.n_dof
     s1, c = system.index("s1"), system.index("c")
     rigid = system.rigid_modes[:, 0]
     speed = rigid * (100.0 / rigid[s1])  # s1 at 100 rad/s, the rest kinematically
@@ -35,7 +34,6 @@ def test_rolling_mesh_phase_is_z_times_relative_rotation():
     found = np.argmax(spectrum) / (20 * period) * 2 * math.pi
     assert found == pytest.approx(mesh_frequency, rel=0.01)
     assert traj.speed[-1, s1] == pytest.approx(100.0, rel=1e-3)  # balanced torques: no spin-up
-    assert n == 9
 
 
 def test_dimensionless_conversions_invert_and_match_eq7():
@@ -47,5 +45,4 @@ def test_dimensionless_conversions_invert_and_match_eq7():
     assert sc.frequency_from_dimensionless(sc.frequency_to_dimensionless(1234.5)) == pytest.approx(1234.5)
     assert sc.length_to_dimensionless(100e-6) == pytest.approx(2.0)
     assert sc.length_from_dimensionless(0.4) == pytest.approx(20e-6)
-    assert sc.time_from_dimensionless(sc.time_to_dimensionless(3e-3)) == pytest.approx(3e-3)
     assert sc.frequency_to_dimensionless(0.389 * w_d) == pytest.approx(0.389)

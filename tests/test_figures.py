@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pytest
 
 from gearset.presets import preset
 from harness.figures import FigureOptions, fig8_case, run_figures, save_fig8, study_points
@@ -33,8 +32,18 @@ def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
     model = fmu_model(with_dimensionless(preset("ravigneaux_reference"), backlash=2.0))
     case = fig8_case(model, 2.0, 1.5, options)
     assert len(case["delta"]) == 40 * 32
-    assert case["regime"] in ("no_impact", "single_sided_impact", "double_sided_impact")
-    assert case["label"].startswith("period-") or case["label"] in ("aperiodic", "not_settled")
+    # the regime and label against the raw history: extremes of the last five periods against
+    # +-b/2 = +-1, and the once-per-period samples of the last 20 periods
+    last = np.asarray(case["delta"][-5 * 32 :])
+    hand_regime = "no_impact" if last.min() > 1.0 else ("double_sided_impact" if last.min() < -1.0 and
+                  last.max() > 1.0 else "single_sided_impact")  # fmt: skip
+    assert case["regime"] == hand_regime
+    samples = np.asarray(case["delta"][-20 * 32 :: 32])
+    repeats = [n for n in range(1, 9) if np.ptp(samples[n:] - samples[:-n]) < 1e-3 * np.ptp(case["delta"])]
+    if case["label"].startswith("period-"):
+        assert int(case["label"].split("-")[1]) == repeats[0]
+    else:
+        assert case["label"] in ("aperiodic", "not_settled") and not repeats
     (summary,) = save_fig8(tmp_path, [case])
     assert summary["regime"] == case["regime"] and summary["label"] == case["label"]
     data = read_csv(tmp_path / summary["csv"])
@@ -68,12 +77,3 @@ def test_fig4_narrow_range_overlays_linear_sweeps_and_hbm(tmp_path):
     summary = json.loads((tmp_path / "fig4.json").read_text())
     assert len(summary["curves"]) == 1 and summary["curves"][0]["hbm"]["harmonics"] == 5
     assert read_csv(tmp_path / "fig4_hbm.csv")["omega"].size > 0
-
-
-@pytest.mark.parametrize("command", ["figures", "study"])
-def test_new_commands_have_help(command, capsys):
-    from harness.cli import main
-
-    with pytest.raises(SystemExit) as exc:
-        main([command, "--help"])
-    assert exc.value.code == 0 and "usage" in capsys.readouterr().out

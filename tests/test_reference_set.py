@@ -34,12 +34,23 @@ def test_geometry_closes():
     assert d.n_planets == 3 and not d.problems()
 
 
-def test_paper_values_are_used():
-    d = REF
-    assert (d.k_s1a, d.k_s2b, d.k_ab, d.k_rb) == (5.028e8, 4.809e8, 4.015e8, 2.529e8)
-    assert d.input_torque == 150.0 and d.length_scale == 50e-6
-    assert d.backlash == pytest.approx(2 * 50e-6) and d.stiffness_ratio == 0.25
-    assert d.te_amplitude == pytest.approx(2 * 50e-6) and d.te_mean == pytest.approx(0.4 * 50e-6)
+def test_assembled_equations_carry_the_papers_base_study():
+    """Table 2's stiffnesses and the base study (b = 2, C_k = 0.25, e_m = 0.4, e_a = 2 with b_d =
+    50 um, T_s1 = 150 N m) reach every mesh of the assembled equations the kernel integrates."""
+    system = assemble(REF.network())
+    paper_k = {"s1a": 5.028e8, "s2b": 4.809e8, "ab": 4.015e8, "rb": 2.529e8}
+    kinds = [name.split("[")[0] for name in system.mesh_names]
+    assert sorted(set(kinds)) == sorted(paper_k) and len(kinds) == 4 * 3
+    b_d = 50e-6
+    for m, kind in enumerate(kinds):
+        assert system.mean_stiffness[m] == pytest.approx(paper_k[kind], rel=1e-12)
+        assert system.half_backlash[m] == pytest.approx(2 * b_d / 2, rel=1e-12)
+        assert system.te_mean[m] == pytest.approx(0.4 * b_d, rel=1e-12)
+        assert np.hypot(system.te_cos[m, 0], system.te_sin[m, 0]) == pytest.approx(2 * b_d, rel=1e-12)
+        k_first = np.hypot(system.stiffness_cos[m, 0], system.stiffness_sin[m, 0])
+        assert k_first == pytest.approx(0.25 * paper_k[kind], rel=1e-12)
+    assert system.torque_mean[system.index("s1")] == pytest.approx(150.0)
+    assert scales(system.network).length == b_d
 
 
 def _peaks_of_response_curve(design) -> list[tuple[float, float]]:

@@ -37,8 +37,13 @@ def test_study_writes_a_tidy_table(tmp_path, capsys):
         (b, d) for b in ("1", "2") for d in ("up", "down")
     }
     assert sorted({float(r["omega"]) for r in rows}) == pytest.approx([0.9, 0.95, 1.0])
-    assert all(r["label"].startswith("period-") or r["label"] in ("aperiodic", "not_settled") for r in rows)
-    assert all(r["regime_name"].endswith("impact") for r in rows)
+    for r in rows:  # the named regime against the row's own extremes and +-b/2 (b_d units)
+        lo, hi, half = float(r["s2b[1].min"]), float(r["s2b[1].max"]), float(r["b"]) / 2
+        named = "no_impact" if lo > half else ("double_sided_impact" if hi > half and lo < -half
+                 else "single_sided_impact")  # fmt: skip
+        assert r["regime_name"] == named
+        assert r["label"] == (f"period-{int(float(r['order']))}" if r["status"] == "1" else
+                              {"0": "not_settled", "-1": "aperiodic"}[r["status"]])  # fmt: skip
     meta = json.loads((out / "study.json").read_text())
     assert meta["rows"] == 12 and len(meta["combinations"]) == 2 and meta["regime_mesh"] == "s2b[1]"
 

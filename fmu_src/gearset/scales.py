@@ -2,7 +2,7 @@
 
 b_d (m) is the characteristic length; w_d = sqrt(k_m (r_i^2/I_i + r_j^2/I_j)) (rad/s) is the
 characteristic frequency of the reference mesh (s1-a in the Ravigneaux set). Omega = w / w_d
-with w the mesh frequency in rad/s, and tau = w_d t.
+with w the mesh frequency in rad/s.
 """
 
 from __future__ import annotations
@@ -33,23 +33,6 @@ class Scales:
 
     def frequency_from_dimensionless(self, omega_bar: float) -> float:
         return omega_bar * self.frequency
-
-    # time: tau = w_d t
-    def time_to_dimensionless(self, seconds: float) -> float:
-        return seconds * self.frequency
-
-    def time_from_dimensionless(self, tau: float) -> float:
-        return tau / self.frequency
-
-    # eq. 7b, kept for comparison with the paper (its I stay dimensional)
-    def stiffness_to_dimensionless(self, newton_per_m: float) -> float:
-        return newton_per_m / self.frequency**2
-
-    def damping_to_dimensionless(self, newton_s_per_m: float) -> float:
-        return newton_s_per_m / self.frequency
-
-    def torque_to_dimensionless(self, newton_m: float) -> float:
-        return newton_m / (self.length * self.frequency**2)
 
 
 def characteristic_frequency(network: GearNetwork) -> float:

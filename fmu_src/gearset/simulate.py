@@ -43,10 +43,6 @@ class Simulator:
     def highest_natural_frequency(self) -> float:
         return highest_natural_frequency(self.system)
 
-    @property
-    def n_state(self) -> int:
-        return 2 * self.system.n_dof + 1
-
     def max_step(self, mesh_frequency: float, policy: StepPolicy = StepPolicy()) -> float:
         """Largest internal step (s) allowed by both the mesh period and the natural periods."""
         bound = 2 * math.pi / (policy.steps_per_natural_period * self.highest_natural_frequency)

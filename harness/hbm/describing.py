@@ -19,19 +19,6 @@ import numpy as np
 _SMALL = 1e-12
 
 
-def g_function(mu: np.ndarray) -> np.ndarray:
-    """Eq. 10d."""
-    m = np.clip(mu, -1.0, 1.0)
-    inside = (2.0 / np.pi) * (m * np.arcsin(m) + np.sqrt(1.0 - m * m))
-    return np.where(np.abs(mu) <= 1.0, inside, np.abs(mu))
-
-
-def h_function(mu: np.ndarray) -> np.ndarray:
-    """Eq. 10e."""
-    m = np.clip(mu, -1.0, 1.0)
-    return (2.0 / np.pi) * (np.arcsin(m) + m * np.sqrt(1.0 - m * m))
-
-
 def _g_h_and_slopes(mu: np.ndarray) -> tuple[np.ndarray, ...]:
     """G, G', G - mu G', H, H' of eqs. 10d-e in one pass, branch-free (this runs in every
     residual evaluation of the DF method, for arrays of a dozen meshes, so the cost is the

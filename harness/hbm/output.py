@@ -11,14 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, impact_regime
+from harness.postprocess import REGIME_CODES, impact_regime
 
 from .continuation import Point
 from .fourier import FourierBasis, coefficient_labels
 from .gear_problem import GearHarmonicBalance
 from .stability import Floquet
-
-REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}
 
 #: Samples used to reconstruct a periodic solution for min / max (at least the AFT's N).
 RECONSTRUCTION_SAMPLES = 1024

@@ -47,7 +47,3 @@ class Problem(Protocol):
     def residual(self, x: np.ndarray, lam: float) -> np.ndarray: ...
 
 
-class PeriodicProblem(Problem, Protocol):
-    """A harmonic-balance problem whose solutions are periodic orbits with a monodromy matrix."""
-
-    def monodromy(self, x: np.ndarray, lam: float) -> Monodromy: ...

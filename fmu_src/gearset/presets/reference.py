@@ -24,6 +24,12 @@ from .ravigneaux import RavigneauxDesign
 PAPER_RESONANCES = (0.389, 1.287)
 #: The paper's base study (Sect. 4): b = 2, C_k = 0.25, e_m = 0.4, e_a = 2 (dimensionless).
 PAPER_BASE_STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
+#: The paper's Fig. 8 cases: (b, Omega), dimensionless, three per backlash.
+PAPER_FIG8_CASES = (
+    (1, 0.65), (1, 0.95), (1, 1.5),
+    (2, 0.52), (2, 0.95), (2, 1.5),
+    (4, 0.55), (4, 0.88), (4, 1.5),
+)  # fmt: skip
 
 
 def dominant_resonances(design: RavigneauxDesign) -> np.ndarray:
@@ -52,12 +58,6 @@ def calibrate_lumped_inertias(
     start = np.log([max(design.shaft_inertia_s1, 1e-6), design.carrier_inertia])
     fit = least_squares(residual, start, xtol=1e-12, ftol=1e-12)
     return with_inertias(fit.x)
-
-
-#: Calibrated values (kg m^2), from calibrate_lumped_inertias(RavigneauxDesign(...)) with the
-#: gear data below; tests re-run the calibration and check both the values and the resonances.
-CALIBRATED_SHAFT_INERTIA_S1 = RavigneauxDesign.shaft_inertia_s1  # 9.793e-4
-CALIBRATED_CARRIER_INERTIA = RavigneauxDesign.carrier_inertia  # 0.013565
 
 
 def reference_gear_data() -> RavigneauxDesign:
