@@ -92,8 +92,6 @@ def _field_names(cls: type, values: dict[str, Any]) -> tuple[dict[str, Any], lis
 
 def _parse(text: str, annotation: Any) -> Any:
     """Parse ``text`` as the field type (int, float, str, bool, or Optional of those)."""
-    if isinstance(annotation, str):
-        annotation = eval(annotation, {"float": float, "int": int, "str": str, "bool": bool})  # noqa: S307
     args = typing.get_args(annotation)
     if isinstance(annotation, types.UnionType) or typing.get_origin(annotation) is typing.Union:
         if text.strip().lower() in ("none", "null", ""):
@@ -118,6 +116,7 @@ def _parse(text: str, annotation: Any) -> Any:
 def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
     """Apply ``key=value`` assignments to a design; all bad ones are reported together."""
     fields = {f.name: f for f in dataclasses.fields(design)}
+    hints = typing.get_type_hints(type(design))  # resolves the postponed annotations
     changes, problems = {}, []
     for item in assignments:
         key, sep, text = item.partition("=")
@@ -135,7 +134,7 @@ def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
                             f"(known: {', '.join(fields)})")  # fmt: skip
         else:
             try:
-                changes[key] = _parse(text.strip(), fields[key].type)
+                changes[key] = _parse(text.strip(), hints[key])
             except (ValueError, StopIteration) as exc:
                 problems.append(f"{key} = {text!r}: {exc}")
     if problems:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import Point, correct_on_hyperplane
+from .continuation import Point, localise_on_arclength
 from .gear_problem import GearHarmonicBalance
 from .options import ContinuationOptions
 from .stability import floquet
@@ -47,34 +47,13 @@ def locate_period_doubling(
     problem: GearHarmonicBalance, before: Point, after: Point, options: ContinuationOptions,
     iterations: int = 6,
 ) -> Point:  # fmt: skip
-    """The point between two branch points where the real negative multiplier has modulus 1:
-    regula falsi on log |mu_-| over the arclength step from ``before``, each trial corrected on
-    the pseudo-arclength hyperplane."""
-    z0 = np.append(before.x, before.lam)
-    t0 = before.tangent
-    lo, hi = 0.0, float(t0 @ (np.append(after.x, after.lam) - z0))
-    g_lo = doubling_multiplier(problem, before.x, before.lam)
-    g_hi = doubling_multiplier(problem, after.x, after.lam)
-    best = after if abs(g_hi) < abs(g_lo) else before
-    if not (hi > 0 and math.isfinite(g_lo) and math.isfinite(g_hi) and g_lo * g_hi < 0):
-        return best
-    for _ in range(iterations):
-        mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-        if not lo < mid < hi:
-            mid = 0.5 * (lo + hi)
-        res = correct_on_hyperplane(problem, z0, t0, mid, options.newton)
-        if res is None:
-            break
-        z, iters, norm, t = res
-        g = doubling_multiplier(problem, z[:-1], z[-1])
-        best = Point(z[:-1].copy(), float(z[-1]), True, iters, norm, tangent=t)
-        if not math.isfinite(g) or abs(g) < 1e-8 or hi - lo < 1e-12 * (1.0 + np.linalg.norm(z0)):
-            break
-        if g * g_lo > 0:
-            lo, g_lo = mid, g
-        else:
-            hi, g_hi = mid, g
-    return best
+    """The point between two branch points where the real negative multiplier has modulus 1
+    (log |mu_-| changes sign)."""
+
+    def log_modulus(z: np.ndarray, _tangent: np.ndarray) -> float:
+        return doubling_multiplier(problem, z[:-1], z[-1])
+
+    return localise_on_arclength(problem, before, after, log_modulus, options, iterations, tolerance=1e-8)
 
 
 def switch_at_doubling(problem: GearHarmonicBalance, point: Point) -> BranchStart:

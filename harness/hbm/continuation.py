@@ -7,6 +7,7 @@ in the problem's scaled units (order one), so the arclength weights both alike.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
@@ -313,23 +314,23 @@ def sweep(
     return list(iter_sweep(problem, x0, lams, options, fallback, jump, accept))
 
 
-def refine_fold(
-    problem: Problem, before: Point, after: Point, options: ContinuationOptions = ContinuationOptions(),
-    iterations: int = 30,
-) -> float:  # fmt: skip
-    """Localise a turning point between two branch points whose tangents have opposite
-    dlam/ds: regula falsi (Illinois variant) on dlam/ds as a function of the arclength step s
-    from ``before``, each trial corrected on the pseudo-arclength hyperplane. lam is quadratic
-    in s at a fold, so a few iterations give lam to near machine precision; bisection needed
-    ~30 correctors per fold, which on a branch with hundreds of folds dominated the run."""
+def localise_on_arclength(
+    problem: Problem, before: Point, after: Point, indicator: Callable[[np.ndarray, np.ndarray], float],
+    options: ContinuationOptions = ContinuationOptions(), iterations: int = 30, tolerance: float = 1e-10,
+) -> Point:  # fmt: skip
+    """The branch point between ``before`` and ``after`` where ``indicator(z, tangent)`` (z = [x,
+    lam]) changes sign: regula falsi (Illinois variant) on the arclength step s from ``before``,
+    each trial corrected on the pseudo-arclength hyperplane. A failed corrector counts as the
+    far side (it fails beyond a fold). Returns the end point with the smaller |indicator| when
+    the ends do not bracket a sign change."""
     z0 = np.append(before.x, before.lam)
     t0 = before.tangent
-    lo, f_lo = 0.0, float(t0[-1])
+    lo, f_lo = 0.0, indicator(z0, t0)
     hi = float(t0 @ (np.append(after.x, after.lam) - z0))  # ``after`` in the same coordinate
-    f_hi = float(after.tangent[-1])
-    best = after.lam if abs(f_hi) < abs(f_lo) else before.lam
-    if not (hi > 0 and f_lo * f_hi < 0):
-        return float(best)
+    f_hi = indicator(np.append(after.x, after.lam), after.tangent)
+    best = after if abs(f_hi) < abs(f_lo) else before
+    if not (hi > 0 and math.isfinite(f_lo) and math.isfinite(f_hi) and f_lo * f_hi < 0):
+        return best
     side = 0
     for _ in range(iterations):
         mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
@@ -337,12 +338,12 @@ def refine_fold(
             mid = 0.5 * (lo + hi)
         res = correct_on_hyperplane(problem, z0, t0, mid, options.newton)
         if res is None:
-            hi, side = mid, 0  # the corrector fails beyond the fold: treat as the far side
+            hi, side = mid, 0
             continue
-        z, t = res[0], res[3]
-        f = float(t[-1])
-        best = float(z[-1])
-        if abs(f) < 1e-10 or hi - lo < 1e-12 * (1.0 + np.linalg.norm(z0)):
+        z, iters, norm, t = res
+        f = indicator(z, t)
+        best = Point(z[:-1].copy(), float(z[-1]), True, iters, norm, tangent=t)
+        if not math.isfinite(f) or abs(f) < tolerance or hi - lo < 1e-12 * (1.0 + np.linalg.norm(z0)):
             break
         if f * f_lo > 0:
             lo, f_lo = mid, f
@@ -353,3 +354,13 @@ def refine_fold(
             f_lo *= 0.5 if side == 1 else 1.0
             side = 1
     return best
+
+
+def refine_fold(
+    problem: Problem, before: Point, after: Point, options: ContinuationOptions = ContinuationOptions(),
+    iterations: int = 30,
+) -> float:  # fmt: skip
+    """The parameter of the turning point between two branch points whose tangents have opposite
+    dlam/ds. lam is quadratic in s at a fold, so a few regula-falsi steps give lam to near
+    machine precision (bisection needed ~30 correctors per fold)."""
+    return localise_on_arclength(problem, before, after, lambda z, t: float(t[-1]), options, iterations).lam
