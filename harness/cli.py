@@ -90,7 +90,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_drivetrain(args: argparse.Namespace) -> int:
-    from .drivetrain_cli import run
+    from .drivetrain.cli import run
 
     return run(args)
 
@@ -442,10 +442,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
     p = sub.add_parser("build", help="build the FMU if it is missing or older than its sources")
     p.add_argument("--out", help="output folder (default build/)")
-    p.add_argument("--preset", default="ravigneaux_reference", help="unused: the FMU carries every parameter")
-    p.add_argument(
-        "--set", action="append", metavar="KEY=VALUE", help="unused (parameters are set at run time)"
-    )
     p.set_defaults(func=cmd_build)
     p = sub.add_parser("sweep", help="stepped-sine (or independent-point) FMU frequency sweep")
     _add_design_options(p)
@@ -473,7 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_hbm_options(p)
     p.set_defaults(func=cmd_hbm)
     p = sub.add_parser("drivetrain", help="engine - gear set - vehicle run-up (SSP) and its order analysis")
-    from .drivetrain_cli import add_arguments as add_drivetrain_arguments
+    from .drivetrain.cli import add_arguments as add_drivetrain_arguments
 
     add_drivetrain_arguments(p)
     p.set_defaults(func=cmd_drivetrain)
@@ -481,10 +477,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_hbm_options(p: argparse.ArgumentParser) -> None:
-    try:
-        from .hbm.cli import add_arguments
-    except ImportError:  # the solver package is not there yet
-        return
+    from .hbm.cli import add_arguments
+
     add_arguments(p)
 
 

@@ -1,5 +1,5 @@
 """The drivetrain SSP (engine -> gear set in rolling mode -> vehicle) in libcosim, Ecos and
-fmpy's SSP runner: the masters agree, power balances, and the mesh frequency follows z (w_s1 - w_c)."""
+fmpy: the masters agree, power balances, and the mesh frequency follows z (w_s1 - w_c)."""
 
 from __future__ import annotations
 
@@ -21,16 +21,16 @@ FEEDTHROUGH = ("gear.input_flange.shaft_torque", "gear.output_flange.shaft_torqu
 
 @pytest.fixture(scope="module")
 def ssp(tmp_path_factory) -> Path:
-    sys.path.insert(0, str(ROOT / "examples" / "drivetrain"))
-    import build
+    from harness.drivetrain.fmus import build
 
-    return build.build(tmp_path_factory.mktemp("drivetrain"), dt.SHORT)["ssp"]
+    return build(tmp_path_factory.mktemp("drivetrain"), dt.SHORT)["ssp"]
 
 
 RUNNER = """
-import sys, numpy as np
+import sys, tempfile, numpy as np
 from harness import drivetrain as dt
-r = dt.MASTERS[sys.argv[1]](sys.argv[2], dt.SHORT)
+with tempfile.TemporaryDirectory() as extract_to:
+    r = dt.run(sys.argv[1], sys.argv[2], dt.SHORT, extract_to)
 np.savez(sys.argv[3], **r)
 """
 
@@ -88,12 +88,10 @@ def test_mesh_frequency_follows_the_motion(runs):
 def test_run_up_crosses_the_resonances_where_predicted(tmp_path):
     """The full run-up (about 1.5 min in libcosim): the mesh-order track of the mesh force peaks
     where the mesh order meets the first in-phase gear mode, within 2 %."""
-    from harness.drivetrain_cli import analyse
+    from harness.drivetrain.cli import analyse
+    from harness.drivetrain.fmus import build
 
-    sys.path.insert(0, str(ROOT / "examples" / "drivetrain"))
-    import build
-
-    paths = build.build(tmp_path / "fmus", dt.RUN_UP)
+    paths = build(tmp_path / "fmus", dt.RUN_UP)
     target = tmp_path / "run_up.npz"
     runner = RUNNER.replace("dt.SHORT", "dt.RUN_UP")
     subprocess.run(
@@ -110,3 +108,22 @@ def test_run_up_crosses_the_resonances_where_predicted(tmp_path):
     )
     assert abs(summary["energy_balance"]["relative_residual"]) < 2e-3
     assert (tmp_path / "out" / "campbell.png").stat().st_size > 10_000
+
+
+def test_ssd_validates_and_reads_back_as_the_same_system(ssp, tmp_path):
+    """fmpy's SSD reader validates the written file against the SSP 1.0 schema; reading it back
+    gives every component's start values (String ones included), outputs and connections."""
+    from fmpy.ssp.ssd import read_ssd
+
+    from harness.fmi.ssp import read_ssp
+
+    ssd = read_ssd(str(ssp), validate=True)
+    assert {c.name for c in ssd.system.elements} == {"engine", "gear", "vehicle"}
+    back = read_ssp(ssp, tmp_path)
+    expected = dt.system(dt.SHORT, {c.fmu.stem: c.fmu for c in back.components})
+    assert back.connections == expected.connections
+    for got, want in zip(back.components, expected.components):
+        assert (got.name, got.outputs) == (want.name, want.outputs)
+        assert got.start_values == want.start_values
+        assert got.fmu.read_bytes()[:4] == b"PK\x03\x04"
+    assert back.component("gear").start_values["excitation.mode"] == "rolling"

@@ -4,21 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.masters import Scenario, run_isolated
+from harness.fmi.masters import run_isolated
 
 from .fmu_fixtures import RATTLING, built_fmu, relative_difference  # noqa: F401
 
-SCENARIO = Scenario(
-    step_ns=10_000,  # 1e-5 s, about 1/33 of a mesh period; libcosim needs whole nanoseconds
-    steps=300,
-    outputs=("s2b[1].delta", "s1a[2].force", "ab[3].delta_bar", "s1.w", "c.a", "mesh_phase"),
-    start_values={**RATTLING, "mesh_frequency": 19000.0},
-)
+STEP_NS = 10_000  # 1e-5 s, about 1/33 of a mesh period; libcosim needs whole nanoseconds
+STEPS = 300
+OUTPUTS = ("s2b[1].delta", "s1a[2].force", "ab[3].delta_bar", "s1.w", "c.a", "mesh_phase")
+START = {**RATTLING, "mesh_frequency": 19000.0}
 
 
 def test_fmpy_libcosim_and_ecos_agree(built_fmu, tmp_path):  # noqa: F811
     # each master in its own process (they load separate copies of the pythonfmu binary)
-    results = {m: run_isolated(m, built_fmu, SCENARIO, tmp_path) for m in ("fmpy", "libcosim", "ecos")}
+    results = {
+        m: run_isolated(m, built_fmu, STEP_NS, STEPS, OUTPUTS, START, tmp_path)
+        for m in ("fmpy", "libcosim", "ecos")
+    }
     reference = results["fmpy"]
     assert np.ptp(reference[:, 1]) > 1e-4  # the scenario rattles through the 100 um backlash
     for name in ("libcosim", "ecos"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.order_analysis import find_orders, order_spectrum, order_track, waterfall
+from harness.drivetrain.order_analysis import find_orders, order_spectrum, order_track, waterfall
 
 
 def _run_up(orders_amplitudes, t_end=2.0, fs=20000.0):

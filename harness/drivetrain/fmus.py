@@ -1,7 +1,8 @@
-"""Build the drivetrain example: the engine and vehicle FMUs (pythonfmu, with units and
-ModelStructure/InitialUnknowns added and fmpy-validated), the gear-set FMU, and the SSP.
+"""Build the drivetrain example: the engine and vehicle FMUs from the slaves in
+examples/drivetrain/ (pythonfmu, with units and ModelStructure/InitialUnknowns added and
+fmpy-validated), the gear-set FMU, and the SSP.
 
-    python examples/drivetrain/build.py [--out build/drivetrain]
+    python -m harness.drivetrain.fmus [--out build/drivetrain]
 
 Writes DrivetrainEngine.fmu, DrivetrainVehicle.fmu, RavigneauxGearset.fmu and Drivetrain.ssp.
 """
@@ -11,15 +12,15 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import shutil
-import sys
 import tempfile
 import zipfile
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
-sys.path.insert(0, str(ROOT))
-from build_fmu import check_fmu, complete_model_description, rewrite_member, run_pythonfmu_builder  # noqa: E402  (one completion for all FMUs)
+from ..fmu_runner import ROOT, build_tools, ensure_fmu
+from .setup import RUN_UP
+from .system import write_ssp
+
+HERE = ROOT / "examples" / "drivetrain"
 
 DEFAULT_OUT = ROOT / "build" / "drivetrain"
 SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
@@ -37,25 +38,21 @@ def build_slave(name: str, out_dir: Path) -> Path:
     """One pythonfmu slave of this folder as a validated FMU in ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
-        built = run_pythonfmu_builder(HERE / f"{name}.py", Path(tmp), needsExecutionTool=True,
+        tools = build_tools()
+        built = tools.run_pythonfmu_builder(HERE / f"{name}.py", Path(tmp), needsExecutionTool=True,
                                       canHandleVariableCommunicationStepSize=True)  # fmt: skip
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
-        rewrite_member(
-            built, "modelDescription.xml", complete_model_description(xml_text, _slave_units(name))
-        )
+        completed = tools.complete_model_description(xml_text, _slave_units(name))
+        tools.rewrite_member(built, "modelDescription.xml", completed)
         target = out_dir / f"{name}.fmu"
         shutil.copy2(built, target)
-    check_fmu(target)
+    tools.check_fmu(target)
     return target
 
 
 def build(out_dir: Path = DEFAULT_OUT, setup=None) -> dict[str, Path]:
     """All three FMUs and the SSP (for ``setup``, default: the run-up) in ``out_dir``."""
-    sys.path.insert(0, str(ROOT))
-    from harness.drivetrain import RUN_UP, write_ssp
-    from harness.fmu_runner import ensure_fmu
-
     out_dir = Path(out_dir)
     paths = {name: build_slave(name, out_dir) for name in SLAVES}
     gear = out_dir / "RavigneauxGearset.fmu"

@@ -10,23 +10,24 @@ from typing import Any
 
 import numpy as np
 
+from .system import MASTERS
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--master", choices=("libcosim", "ecos", "fmpy"), default="libcosim")
+    parser.add_argument("--master", choices=MASTERS, default="libcosim")
     parser.add_argument("--out", type=Path, default=Path("results/drivetrain"), help="output folder")
     parser.add_argument(
         "--build-dir", type=Path, default=None, help="FMU/SSP folder (default build/drivetrain)"
     )
     parser.add_argument("--stop-time", type=float, default=None, help="override the run-up's stop time, s")
-    parser.add_argument("--compare", action="store_true", help="also run the short run in all masters")
 
 
 def analyse(records: dict[str, np.ndarray], setup: Any, out: Path) -> dict[str, Any]:
     """Campbell diagram of the s1-a1 mesh force and the output shaft torque, order tracks at the
     mesh orders and the engine order, and the mesh-frequency check; all written to ``out``."""
-    from . import drivetrain as dt
+    from .. import drivetrain as dt
+    from ..results import write_csv, write_metadata
     from .order_analysis import order_track, plot_campbell, waterfall
-    from .results import write_csv, write_metadata
 
     kin = dt.kinematics(setup)
     t, speed = records["time"], records["engine.w"]
@@ -66,19 +67,17 @@ def analyse(records: dict[str, np.ndarray], setup: Any, out: Path) -> dict[str, 
 
 def run(args: argparse.Namespace) -> int:
     import json
-    import sys
+    import tempfile
     import time
 
-    from . import drivetrain as dt
-
-    root = Path(__file__).resolve().parents[1]
-    sys.path.insert(0, str(root / "examples" / "drivetrain"))
-    import build  # examples/drivetrain/build.py
+    from .. import drivetrain as dt
+    from .fmus import DEFAULT_OUT, build
 
     setup = dt.RUN_UP if args.stop_time is None else dataclasses.replace(dt.RUN_UP, stop_time=args.stop_time)
-    paths = build.build(args.build_dir or build.DEFAULT_OUT, setup)
+    paths = build(args.build_dir or DEFAULT_OUT, setup)
     start = time.perf_counter()
-    records = dt.MASTERS[args.master](paths["ssp"], setup)
+    with tempfile.TemporaryDirectory(prefix="drivetrain_ssp_") as extract_to:
+        records = dt.run(args.master, paths["ssp"], setup, extract_to)
     print(f"{args.master}: {setup.steps} steps in {time.perf_counter() - start:.1f} s")
     summary = analyse(records, setup, args.out)
     print(json.dumps({k: summary[k] for k in ("mesh_frequency_check", "energy_balance", "peak_speeds_rad_s")},
