@@ -11,13 +11,13 @@ per combination as it does for ``sweep``).
 
 from __future__ import annotations
 
-import csv
 import itertools
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .results import CsvAppender
 from .steady import NOT_SETTLED, period_label
 from .sweep import DIRECTION_CODES, REGIME_CODES, STATUS_CODES, SweepOptions, column_names
 
@@ -105,13 +105,10 @@ def regime_mesh(options: SweepOptions) -> str:
 
 
 def write_table(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
-        w = csv.writer(f, quoting=csv.QUOTE_MINIMAL)
-        w.writerow(header)
-        for row in rows:
-            w.writerow([f"{v:.17g}" if isinstance(v, float) else v for v in row])
-    return path
+    table = CsvAppender(path, header)
+    for row in rows:
+        table.append(row)
+    return table.path
 
 
 def run_study(base, combos: list[Combination], options: SweepOptions, out: str | Path = "results/study",

@@ -27,6 +27,7 @@ import numpy as np
 from gearset.errors import ParameterError
 
 from .postprocess import REGIME_CODES
+from .results import complete_rows
 from .steady import (
     APERIODIC,
     NOT_SETTLED,
@@ -36,7 +37,7 @@ from .steady import (
     period_stats,
     window,
 )
-from .sweep_files import DirectionFiles, ResumeError, csv_path, done_rows
+from .sweep_files import DirectionFiles, ResumeError, csv_path
 
 UP, DOWN, INDEPENDENT = "up", "down", "independent"
 DIRECTIONS = (UP, DOWN, INDEPENDENT)
@@ -339,7 +340,7 @@ def load_sweep(out: str | Path, options: SweepOptions) -> dict[str, dict[str, np
     names = column_names(options)
     index = names.index("index")
     paths = {d: csv_path(out, d) for d in options.directions}
-    rows = {d: done_rows(p, len(names)) for d, p in paths.items() if p.exists()}
+    rows = {d: complete_rows(p, len(names)) for d, p in paths.items() if p.exists()}
     return {d: rows_to_columns(sorted(r, key=lambda row: row[index]), options) for d, r in rows.items()}
 
 

@@ -16,6 +16,8 @@ from pathlib import Path
 
 from gearset.errors import ParameterError
 
+from .results import CsvAppender
+
 
 class ResumeError(ParameterError):
     """The files in the output folder belong to a different run."""
@@ -27,47 +29,6 @@ def csv_path(out: str | Path, direction: str) -> Path:
 
 def _checkpoint_path(out: str | Path, direction: str) -> Path:
     return Path(out) / f".sweep_{direction}.checkpoint.json"
-
-
-def _append(path: Path, values: list[float]) -> None:
-    with path.open("a") as f:
-        f.write(",".join(f"{float(v):.17g}" for v in values) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
-
-
-def _write_header(path: Path, names: list[str]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(",".join(f'"{n}"' for n in names) + "\n")
-
-
-def _complete_text(path: Path) -> str:
-    """The file up to its last newline: a last line without one was cut mid-write."""
-    text = path.read_text()
-    return text[: text.rfind("\n") + 1]
-
-
-def _drop_torn_row(path: Path) -> None:
-    """Cut a last line that has no newline, so the next append starts a row of its own."""
-    size = len(_complete_text(path).encode())
-    if size != path.stat().st_size:
-        with path.open("r+b") as f:
-            f.truncate(size)
-
-
-def done_rows(path: Path, width: int) -> list[list[float]]:
-    """Complete rows of a direction file (a torn last line from a kill is dropped)."""
-    if not path.exists():
-        return []
-    rows = []
-    for line in _complete_text(path).split("\n")[1:]:
-        parts = line.split(",")
-        if len(parts) == width:
-            try:
-                rows.append([float(v) for v in parts])
-            except ValueError:
-                continue
-    return rows
 
 
 #: FMU state after a point: (serialized FMU state, FMU time)
@@ -87,28 +48,25 @@ class DirectionFiles:
         self.checkpoint = _checkpoint_path(out, direction)
         self.signature, self.stepped = signature, stepped
         self.index_column = names.index("index")
-        self.rows: list[list[float]] = []
         self.state: State | None = None
         sig_file = Path(out) / f".sweep_{direction}.signature"
-        if resume and self.path.exists():
-            if not sig_file.exists() or sig_file.read_text() != signature:
-                raise ResumeError([f"{self.path} was written with other parameters or options"], "resume")
-            _drop_torn_row(self.path)  # the point it held is restored from the checkpoint or recomputed
-            if self.path.stat().st_size == 0:  # even the header was cut
-                _write_header(self.path, names)
-            self.rows = done_rows(self.path, len(names))
+        resuming = resume and self.path.exists()
+        if resuming and (not sig_file.exists() or sig_file.read_text() != signature):
+            raise ResumeError([f"{self.path} was written with other parameters or options"], "resume")
+        # a torn last row is dropped: its point is restored from the checkpoint or recomputed
+        self.table = CsvAppender(self.path, names, resume=resuming)
+        self.rows = self.table.rows
+        if resuming:
             if self.checkpoint.exists():
                 saved = json.loads(self.checkpoint.read_text())
                 # killed between the checkpoint and the CSV append: the row is in the checkpoint
                 if saved["index"] == len(self.rows):
-                    _append(self.path, saved["row"])
-                    self.rows.append(saved["row"])
+                    self.table.append(saved["row"])
                 if saved["index"] == len(self.rows) - 1:
                     self.state = (base64.b64decode(saved["state"]), saved["time"])
             if self.rows and stepped and self.state is None:
                 raise ResumeError([f"{self.path} has points but no matching FMU checkpoint"], "resume")
         else:
-            _write_header(self.path, names)
             self.checkpoint.unlink(missing_ok=True)
             sig_file.write_text(signature)
         done = {int(r[self.index_column]) for r in self.rows}
@@ -124,11 +82,10 @@ class DirectionFiles:
             tmp = self.checkpoint.with_suffix(".tmp")
             tmp.write_text(json.dumps(payload))
             os.replace(tmp, self.checkpoint)
-        _append(self.path, row)
-        self.rows.append(row)
+        self.table.append(row)
 
     def sorted_rows(self) -> list[list[float]]:
         return sorted(self.rows, key=lambda r: r[self.index_column])
 
 
-__all__ = ["DirectionFiles", "ResumeError", "State", "csv_path", "done_rows"]
+__all__ = ["DirectionFiles", "ResumeError", "State", "csv_path"]

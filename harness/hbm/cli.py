@@ -120,12 +120,12 @@ def run(args: argparse.Namespace, design) -> int:
     import gearset
     from gearset.presets import with_dimensionless
     from harness.progress import Progress
-    from harness.results import write_metadata
+    from harness.results import CsvAppender, write_metadata
 
     from .branching import start_from_simulation
     from .gear_problem import GearHarmonicBalance
     from .options import ContinuationOptions, HarmonicOptions, NewtonOptions
-    from .output import REGIME_CODES, CsvAppender, column_names, row
+    from .output import REGIME_CODES, column_names, row
     from .solve import ResponseOptions, frequency_response
 
     try:

@@ -7,7 +7,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -132,21 +131,3 @@ def row(problem: GearHarmonicBalance, rec: PointRecord) -> list[float]:
     out += [math.nan] * (s.n_mesh * nh) if m is None else m.harmonics.ravel().tolist()
     out += [math.nan] * (s.n_dof * nh) if rec.rotation is None else rec.rotation.ravel().tolist()
     return out
-
-
-class CsvAppender:
-    """CSV in the format of harness.results.write_csv (quoted header, %.17g), one row appended
-    and flushed per point so a long run loses nothing."""
-
-    def __init__(self, path: str | Path, names: list[str]) -> None:
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.width = len(names)
-        with self.path.open("w") as f:
-            f.write(",".join(f'"{n}"' for n in names) + "\n")
-
-    def append(self, values: list[float]) -> None:
-        if len(values) != self.width:
-            raise ValueError(f"row has {len(values)} values, header has {self.width}")
-        with self.path.open("a") as f:
-            f.write(",".join(f"{float(v):.17g}" for v in values) + "\n")
