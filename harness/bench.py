@@ -1,6 +1,6 @@
 """Benchmarks, reported as ratios against baselines measured in the same run.
 
-Case (issue: physics core): the reference set at Omega = 0.6 with the paper's base study
+Case: the reference set at Omega = 0.6 with the paper's base study
 (b = 2, C_k = 0.25, e_m = 0.4, e_a = 2, dimensionless), integrated for ``periods`` mesh periods
 from static equilibrium. Our fixed-step RK4 kernel is timed against scipy's solve_ivp (RK45,
 rtol 1e-6) on the same right-hand side: once with the compiled RHS (the fair baseline: only the
@@ -165,7 +165,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
 
 
 def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
-    """The issue's case (the paper's base study at Omega = 0.6), and the same set with a
+    """The paper's base study at Omega = 0.6, and the same set with a
     small TE (e_a = 0.2), whose response is periodic so that amplitudes can be compared; and
     the base case through the FMU."""
     return {
