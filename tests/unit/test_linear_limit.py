@@ -9,7 +9,7 @@ import pytest
 
 from gearset import forced_response
 
-from .conftest import fundamental
+from ..support import fundamental
 
 SAMPLES = 64
 

@@ -7,8 +7,6 @@ import numpy as np
 
 from harness import drivetrain as dt
 
-from .fmu_fixtures import built_fmu, extracted  # noqa: F401
-
 STUDY = {
     "mesh.backlash": 5e-5,
     "mesh.te_amplitude": 5e-6,
@@ -17,7 +15,7 @@ STUDY = {
 }
 
 
-def test_rolling_at_constant_speed_matches_prescribed(extracted):  # noqa: F811
+def test_rolling_at_constant_speed_matches_prescribed(extracted):
     """Torque flanges with the static torques: the set turns at its initial 600 rad/s. Rolling
     mode's mesh frequency is then z (w_s1 - w_c); prescribed mode gets that value. After 400 mesh
     periods the s1-a1 dynamic deflection agrees to 3 % rms of its fluctuation: what differs is

@@ -12,22 +12,18 @@ from pathlib import Path
 
 import numpy as np
 
-from gearset.presets import preset, with_dimensionless
 from harness.steady import SteadyOptions
 from harness.sweep import SweepOptions, fmu_model, load_sweep, run_direction
 
-ROOT = Path(__file__).resolve().parents[1]
+from ..support import jump_design
+
+ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
 
 # A clean softening jump through the real FMU (found with the FMU sweep itself): loaded ten
 # times the reference torque so the static mesh deflection clears the gap, TE 0.8 b_d, C_k = 0.
 # The up sweep jumps up between Omega 0.34 and 0.36, the down sweep falls between 0.32 and 0.30.
 JUMP_SET = ["--ea", "0.8", "--ck", "0", "--set", "input_torque=1500"]
-
-
-def jump_design():
-    d = with_dimensionless(preset("ravigneaux_reference"), te_amplitude=0.8, stiffness_ratio=0.0)
-    return dataclasses.replace(d, input_torque=1500.0)
 
 
 JUMP_OPTIONS = SweepOptions(

@@ -8,9 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu_fixtures import built_fmu  # noqa: F401
-
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 
 def _example() -> str:
@@ -20,7 +18,7 @@ def _example() -> str:
     return match.group(1)
 
 
-def test_readme_fmpy_example_runs(built_fmu, capsys):  # noqa: F811
+def test_readme_fmpy_example_runs(built_fmu, capsys):
     code = _example().replace('"build/RavigneauxGearset.fmu"', repr(str(built_fmu)))
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102

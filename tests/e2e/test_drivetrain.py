@@ -12,7 +12,7 @@ import pytest
 
 from harness import drivetrain as dt
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MASTERS = ("libcosim", "ecos", "fmpy")
 #: outputs that depend directly on the gear's inputs: Ecos reads them after it has already passed
 #: the new inputs on, fmpy and libcosim before, so they differ by one step's input change

@@ -12,7 +12,7 @@ from scipy.integrate import simpson
 
 from gearset import Simulator, StepPolicy, assemble, scales
 
-from .conftest import reference
+from ..support import reference
 
 
 def _energy(system, states: np.ndarray) -> np.ndarray:

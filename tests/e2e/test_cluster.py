@@ -19,7 +19,7 @@ import pytest
 from harness.cli import main
 from harness.dask_processes import DaskProcesses
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 STUDY = ["study", "--b", "1", "2", "--ck", "0.25", "--omega-min", "0.9", "--omega-max", "1.0", "--omega-step",
          "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40"]  # fmt: skip
 SWEEP = ["sweep", "--ea", "0.8", "--ck", "0", "--set", "input_torque=1500", "--omega-min", "0.30",
@@ -147,7 +147,7 @@ def test_a_worker_that_joins_after_the_check_is_refused(kind, tmp_path):
     from harness.point_stream import DirectionJob, run_directions
     from harness.sweep import SweepOptions, fmu_model
 
-    from .test_sweep import jump_design
+    from ..support import jump_design
 
     if kind == "other sources":
         python, message = other_sources_python(tmp_path), "differs from the client: harness sources"

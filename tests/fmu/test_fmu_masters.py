@@ -6,7 +6,7 @@ import numpy as np
 
 from harness.fmi.masters import run_isolated
 
-from .fmu_fixtures import RATTLING, built_fmu, relative_difference  # noqa: F401
+from ..support import RATTLING, relative_difference
 
 STEP_NS = 10_000  # 1e-5 s, about 1/33 of a mesh period; libcosim needs whole nanoseconds
 STEPS = 300
@@ -14,7 +14,7 @@ OUTPUTS = ("s2b[1].delta", "s1a[2].force", "ab[3].delta_bar", "s1.w", "c.a", "me
 START = {**RATTLING, "mesh_frequency": 19000.0}
 
 
-def test_fmpy_libcosim_and_ecos_agree(built_fmu, tmp_path):  # noqa: F811
+def test_fmpy_libcosim_and_ecos_agree(built_fmu, tmp_path):
     # each master in its own process (they load separate copies of the pythonfmu binary)
     results = {
         m: run_isolated(m, built_fmu, STEP_NS, STEPS, OUTPUTS, START, tmp_path)

@@ -10,7 +10,7 @@ import pytest
 from gearset import Simulator, assemble, scales
 from gearset.kernel import BACKENDS
 
-from .conftest import reference
+from ..support import reference
 
 
 def _smooth_case():

@@ -8,19 +8,17 @@ import zipfile
 
 from fmpy.validation import validate_fmu
 
-from .fmu_fixtures import built_fmu  # noqa: F401
-
 
 def _xml(fmu) -> ET.Element:
     with zipfile.ZipFile(fmu) as z:
         return ET.fromstring(z.read("modelDescription.xml"))
 
 
-def test_fmpy_validate_finds_no_problems(built_fmu):  # noqa: F811
+def test_fmpy_validate_finds_no_problems(built_fmu):
     assert validate_fmu(str(built_fmu)) == []
 
 
-def test_model_description_is_complete(built_fmu):  # noqa: F811
+def test_model_description_is_complete(built_fmu):
     root = _xml(built_fmu)
     cs = root.find("CoSimulation").attrib
     for flag in ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate", "canSerializeFMUstate"):
@@ -53,7 +51,7 @@ def test_model_description_is_complete(built_fmu):  # noqa: F811
     assert {"mesh.backlash", "mesh.stiffness_ratio", "mesh.te_amplitude", "mesh.damping_ratio"} <= tunable
 
 
-def test_documentation_and_requirements_are_bundled(built_fmu):  # noqa: F811
+def test_documentation_and_requirements_are_bundled(built_fmu):
     with zipfile.ZipFile(built_fmu) as z:
         docs = z.read("documentation/index.html").decode()
         requirements = z.read("resources/requirements.txt").decode()
@@ -66,7 +64,7 @@ def test_documentation_and_requirements_are_bundled(built_fmu):  # noqa: F811
     assert "resources/gearset/kernel.py" in names and not any("__pycache__" in n for n in names)
 
 
-def test_building_twice_gives_the_same_model_description(built_fmu, tmp_path):  # noqa: F811
+def test_building_twice_gives_the_same_model_description(built_fmu, tmp_path):
     import build_fmu
 
     again = build_fmu.build(tmp_path / "again.fmu")

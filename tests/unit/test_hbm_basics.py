@@ -17,7 +17,7 @@ from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import ContinuationOptions, HarmonicOptions, NewtonOptions
 from harness.hbm.solve import ResponseOptions
 
-from .conftest import reference
+from ..support import reference
 
 
 def test_fourier_round_trip_and_derivative():

@@ -19,10 +19,10 @@ from gearset.fmu_interface import build_model_inputs
 from gearset.report import model_hash
 from harness.fmu_runner import FMI_DISCARD, FMI_OK
 
-from .fmu_fixtures import OUTPUTS, RATTLING, built_fmu, extracted, mesh_period, relative_difference  # noqa: F401
+from ..support import OUTPUTS, RATTLING, mesh_period, relative_difference
 
 
-def _run(extracted, start_values, periods, per_period, outputs=OUTPUTS):  # noqa: F811
+def _run(extracted, start_values, periods, per_period, outputs=OUTPUTS):
     inst = extracted.instance()
     inst.initialize(start_values)
     period = mesh_period(inst)
@@ -31,7 +31,7 @@ def _run(extracted, start_values, periods, per_period, outputs=OUTPUTS):  # noqa
     return rows, period
 
 
-def test_fmu_equals_in_process_model(extracted):  # noqa: F811
+def test_fmu_equals_in_process_model(extracted):
     rows, period = _run(extracted, RATTLING, 5, 32)
     values = {name: RATTLING.get(name) for name in RATTLING}
     design, config = build_model_inputs(values)
@@ -53,7 +53,7 @@ def test_fmu_equals_in_process_model(extracted):  # noqa: F811
     assert np.ptp(rows[:, OUTPUTS.index("s2b[1].delta") + 1]) > 2 * 50e-6
 
 
-def test_results_do_not_depend_on_the_communication_step(extracted):  # noqa: F811
+def test_results_do_not_depend_on_the_communication_step(extracted):
     results = {}
     for per_period in (256, 32, 4, 1):
         rows, _ = _run(extracted, RATTLING, 4, per_period)
@@ -63,7 +63,7 @@ def test_results_do_not_depend_on_the_communication_step(extracted):  # noqa: F8
         assert relative_difference(results[per_period][:, 1:], results[256][:, 1:]) < 1e-6
 
 
-def test_any_positive_step_is_accepted(extracted):  # noqa: F811
+def test_any_positive_step_is_accepted(extracted):
     inst = extracted.instance()
     inst.initialize(RATTLING)
     period = mesh_period(inst)
@@ -73,7 +73,7 @@ def test_any_positive_step_is_accepted(extracted):  # noqa: F811
     inst.free()
 
 
-def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):  # noqa: F811
+def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):
     script = textwrap.dedent(f"""
         import json, sys, types
         impostor = types.ModuleType("gearset")
@@ -96,7 +96,7 @@ def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):  # no
     assert report["impostor_kept"]
 
 
-def test_invalid_parameters_are_logged_and_every_step_is_refused(extracted):  # noqa: F811
+def test_invalid_parameters_are_logged_and_every_step_is_refused(extracted):
     import gc
 
     inst = extracted.instance()
@@ -116,7 +116,7 @@ def test_invalid_parameters_are_logged_and_every_step_is_refused(extracted):  # 
         gc.collect()
 
 
-def test_simulate_fmu_shows_the_parameter_problems(built_fmu):  # noqa: F811
+def test_simulate_fmu_shows_the_parameter_problems(built_fmu):
     from fmpy import simulate_fmu
 
     seen = []
@@ -130,7 +130,7 @@ def test_simulate_fmu_shows_the_parameter_problems(built_fmu):  # noqa: F811
     assert any(status == 2 and "doStep refused" in text for status, text in seen)
 
 
-def test_nan_input_is_discarded_and_the_instance_recovers(extracted):  # noqa: F811
+def test_nan_input_is_discarded_and_the_instance_recovers(extracted):
     names = ["s2b[1].delta", "s1.w", "mesh_phase"]
     inst = extracted.instance()
     inst.initialize(RATTLING)
@@ -155,7 +155,7 @@ def test_nan_input_is_discarded_and_the_instance_recovers(extracted):  # noqa: F
     assert np.array_equal(np.array(recovered), reference)
 
 
-def test_saved_state_continues_bit_for_bit(extracted):  # noqa: F811
+def test_saved_state_continues_bit_for_bit(extracted):
     names = ["s2b[1].delta", "s1.w", "ab[2].force", "mesh_phase"]
     inst = extracted.instance()
     inst.initialize(RATTLING)
@@ -187,7 +187,7 @@ def test_saved_state_continues_bit_for_bit(extracted):  # noqa: F811
     assert np.array_equal(first, third)
 
 
-def test_instances_are_independent_and_reset_works(extracted):  # noqa: F811
+def test_instances_are_independent_and_reset_works(extracted):
     names = ["s2b[1].delta", "c.w"]
     solo_a = _run(extracted, RATTLING, 2, 8, names)[0]
     solo_b = _run(extracted, {"mesh.backlash": 0.0}, 2, 8, names)[0]
@@ -215,7 +215,7 @@ def test_instances_are_independent_and_reset_works(extracted):  # noqa: F811
     b.free()
 
 
-def test_200_instantiate_free_cycles_keep_memory_bounded(extracted):  # noqa: F811
+def test_200_instantiate_free_cycles_keep_memory_bounded(extracted):
     def cycle():
         inst = extracted.instance()
         inst.initialize({})
@@ -232,7 +232,7 @@ def test_200_instantiate_free_cycles_keep_memory_bounded(extracted):  # noqa: F8
     assert growth_mb < 50
 
 
-def test_simulate_fmu_with_inputs_and_start_values(built_fmu):  # noqa: F811
+def test_simulate_fmu_with_inputs_and_start_values(built_fmu):
     from fmpy import simulate_fmu
 
     w0 = 19000.0
@@ -252,7 +252,7 @@ def test_simulate_fmu_with_inputs_and_start_values(built_fmu):  # noqa: F811
     assert phase[-1] == pytest.approx(w0 * 6 * period + 1.5 * w0 * 6 * period, rel=2e-3)
 
 
-def test_motion_driven_input_flange_carries_the_static_torque(extracted):  # noqa: F811
+def test_motion_driven_input_flange_carries_the_static_torque(extracted):
     """A speed-controlled input: the shaft turns s1 at 100 rad/s against the output torque;
     in steady state the mean shaft torque is the one equilibrium requires (150 N m)."""
     inst = extracted.instance()
@@ -271,7 +271,7 @@ def test_motion_driven_input_flange_carries_the_static_torque(extracted):  # noq
     assert last[:, 3].mean() == pytest.approx(100.0 / (1 - 75 / 18), rel=1e-3)
 
 
-def test_torque_inputs_default_to_the_parameters_load_case(extracted):  # noqa: F811
+def test_torque_inputs_default_to_the_parameters_load_case(extracted):
     inst = extracted.instance()
     inst.initialize({"load.input_torque": 300.0})
     tau_in, tau_out, static_out = inst.get(["input_flange.shaft_torque", "output_flange.shaft_torque",
@@ -284,7 +284,7 @@ def test_torque_inputs_default_to_the_parameters_load_case(extracted):  # noqa: 
     inst.free()
 
 
-def test_structural_planet_count_cannot_change(extracted):  # noqa: F811
+def test_structural_planet_count_cannot_change(extracted):
     inst = extracted.instance()
     inst.initialize({"geometry.n_planets": 4})
     assert "geometry.n_planets = 4" in inst.get(["status_message"])[0]

@@ -12,7 +12,7 @@ from harness.distributed import dask_client, run_tasks
 from harness.steady import SteadyOptions
 from harness.sweep import SweepOptions, fmu_model, run_direction
 
-from .test_sweep import jump_design
+from ..support import jump_design
 
 OPTIONS = SweepOptions(omega_min=0.30, omega_max=0.36, step=0.02, meshes=("s2b[1]",),
                        steady=SteadyOptions(max_periods=60))  # fmt: skip

@@ -16,7 +16,7 @@ import pytest
 from gearset.report import model_hash
 from harness.fmu_runner import FMI_DISCARD, FMI_ERROR, FMI_OK
 
-from .fmu_fixtures import RATTLING, built_fmu, extracted, mesh_period  # noqa: F401
+from ..support import RATTLING, mesh_period
 
 NAMES = ["s2b[1].delta", "s1.w", "mesh_phase"]
 
@@ -33,7 +33,7 @@ def _steps(inst, n: int, h: float) -> np.ndarray:
     return np.array(out)
 
 
-def _clean_run(extracted, n: int) -> np.ndarray:  # noqa: F811
+def _clean_run(extracted, n: int) -> np.ndarray:
     inst = extracted.instance("clean")
     inst.initialize(RATTLING)
     rows = _steps(inst, n, mesh_period(inst) / 8)
@@ -41,7 +41,7 @@ def _clean_run(extracted, n: int) -> np.ndarray:  # noqa: F811
     return rows
 
 
-def test_master_mistakes_are_logged_errors_and_change_nothing(extracted):  # noqa: F811
+def test_master_mistakes_are_logged_errors_and_change_nothing(extracted):
     inst = extracted.instance()
     inst.initialize(RATTLING)
     h = mesh_period(inst) / 8
@@ -76,7 +76,7 @@ def test_master_mistakes_are_logged_errors_and_change_nothing(extracted):  # noq
     assert np.array_equal(np.vstack([first, second]), _clean_run(extracted, 16))
 
 
-def test_fixed_parameter_after_initialisation_is_refused(extracted):  # noqa: F811
+def test_fixed_parameter_after_initialisation_is_refused(extracted):
     inst = extracted.instance()
     inst.initialize(RATTLING)
     h = mesh_period(inst) / 8
@@ -94,7 +94,7 @@ def test_fixed_parameter_after_initialisation_is_refused(extracted):  # noqa: F8
 
 
 @pytest.mark.parametrize("offset", [-1.0, 1.0], ids=["behind", "ahead"])
-def test_do_step_at_a_time_other_than_the_fmu_s_is_refused(extracted, offset):  # noqa: F811
+def test_do_step_at_a_time_other_than_the_fmu_s_is_refused(extracted, offset):
     inst = extracted.instance()
     inst.initialize(RATTLING)
     h = mesh_period(inst) / 8
@@ -116,7 +116,7 @@ def _fresh_process(script: str, **env: str) -> dict:
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
-def test_interpreted_kernel_is_announced_once(extracted):  # noqa: F811
+def test_interpreted_kernel_is_announced_once(extracted):
     report = _fresh_process(f"""
         import json
         from harness.fmu_runner import ExtractedFmu
@@ -130,7 +130,7 @@ def test_interpreted_kernel_is_announced_once(extracted):  # noqa: F811
     assert "interpreted, about 80x slower" in warnings[0] and "GEARSET_DISABLE_NUMBA" in warnings[0]
 
 
-def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one(extracted, tmp_path):  # noqa: F811
+def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one(extracted, tmp_path):
     script = f"""
         import json, sys
         from harness.fmu_runner import ExtractedFmu
@@ -159,7 +159,7 @@ def test_cli_says_when_the_kernel_runs_interpreted():
 
 
 @pytest.mark.slow
-def test_300_fresh_host_processes_exit_cleanly(built_fmu):  # noqa: F811
+def test_300_fresh_host_processes_exit_cleanly(built_fmu):
     """Valid runs, invalid parameters and a master's mistakes, each in a fresh fmpy process that
     frees the instance and unloads the library: none may abort or crash."""
     from harness.bench_host_safety import count_aborts
@@ -169,7 +169,7 @@ def test_300_fresh_host_processes_exit_cleanly(built_fmu):  # noqa: F811
     assert report["not_clean"] == 0, report["failures"]
 
 
-def test_simulate_fmu_twice_in_one_process_with_fresh_extractions(built_fmu):  # noqa: F811
+def test_simulate_fmu_twice_in_one_process_with_fresh_extractions(built_fmu):
     """fmpy deletes each extraction after its run, while pythonfmu keeps the first import of the
     slave module: the second run must not depend on the first one's (deleted) files."""
     report = _fresh_process(f"""

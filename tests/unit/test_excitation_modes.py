@@ -11,7 +11,7 @@ import pytest
 from gearset import Simulator, assemble, scales
 from gearset.presets import preset
 
-from .conftest import reference
+from ..support import reference
 
 
 def test_rolling_mesh_phase_is_z_times_relative_rotation():
