@@ -87,21 +87,20 @@ def test_analytic_jacobian_matches_finite_differences(method, harmonics):
     design = with_dimensionless(preset("spur_pair"), backlash=1.0, stiffness_ratio=0.2, te_amplitude=0.3)
     system = gearset.assemble(_balanced_torque_harmonics(design, 15.0, 0.3))
     problem = GearHarmonicBalance(system, HarmonicOptions(method=method, harmonics=harmonics))
-    rng = np.random.default_rng(3)
-    x = problem.static_guess() + rng.normal(scale=0.6, size=problem.size)
-    lin = problem.linearise(x, 0.85)
-    jac, dlam = _jacobian_fd(problem, x, 0.85)
-    assert np.abs(lin.jacobian - jac).max() <= 1e-6 * np.abs(jac).max()
-    assert np.abs(lin.parameter_derivative - dlam).max() <= 1e-6 * np.abs(dlam).max()
+    _assert_jacobian_matches_differences(problem, seed=3, scale=0.6, lam=0.85)
 
 
 def test_jacobian_on_the_reference_set():
     design = reference(backlash=2.0, stiffness_ratio=0.25, te_mean=0.4, te_amplitude=2.0)
     problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=2))
-    rng = np.random.default_rng(4)
-    x = problem.static_guess() + rng.normal(scale=0.5, size=problem.size)
-    lin = problem.linearise(x, 0.6)
-    jac, dlam = _jacobian_fd(problem, x, 0.6)
+    _assert_jacobian_matches_differences(problem, seed=4, scale=0.5, lam=0.6)
+
+
+def _assert_jacobian_matches_differences(problem, seed: int, scale: float, lam: float) -> None:
+    """The analytic Jacobian and parameter derivative at a random point equal central differences."""
+    x = problem.static_guess() + np.random.default_rng(seed).normal(scale=scale, size=problem.size)
+    lin = problem.linearise(x, lam)
+    jac, dlam = _jacobian_fd(problem, x, lam)
     assert np.abs(lin.jacobian - jac).max() <= 1e-6 * np.abs(jac).max()
     assert np.abs(lin.parameter_derivative - dlam).max() <= 1e-6 * np.abs(dlam).max()
 

@@ -7,16 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from harness import steady
 from harness.postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
-from harness.steady import (
-    APERIODIC,
-    NOT_SETTLED,
-    SteadyOptions,
-    detect,
-    once_per_period_spread,
-    period_stats,
-    window,
-)
+from harness.steady import APERIODIC, NOT_SETTLED, SteadyOptions, detect
 
 SPP = 32
 OPTS = SteadyOptions(samples_per_period=SPP, max_order=6)
@@ -32,7 +25,7 @@ def test_period_1_with_harmonics():
     x = 0.3 + np.sin(2 * np.pi * t) + 0.2 * np.cos(4 * np.pi * t + 0.4)
     v = detect(x, OPTS)
     assert (v.label, v.order, v.settled) == ("period-1", 1, True)
-    s = period_stats(window(x, SPP, v.order, 8), SPP, harmonics=4)
+    s = steady.period_stats(steady.window(x, SPP, v.order, 8), SPP, harmonics=4)
     assert s.mean == pytest.approx(0.3, abs=1e-12)
     assert s.harmonics[:2] == pytest.approx((1.0, 0.2), abs=1e-12)
     assert s.harmonics[2:] == pytest.approx((0.0, 0.0), abs=1e-12)
@@ -45,8 +38,9 @@ def test_period_2_is_found_and_not_mistaken_for_period_1():
     x = np.sin(2 * np.pi * t) + 0.5 * np.sin(np.pi * t + 0.3)
     v = detect(x, OPTS)
     assert (v.label, v.order) == ("period-2", 2)
-    assert window(x, SPP, 2, 7).size == 8 * SPP  # whole two-period cycles
-    assert once_per_period_spread(x, SPP, 20) == pytest.approx(math.sin(0.3), rel=1e-9)  # +-0.5 sin 0.3
+    assert steady.window(x, SPP, 2, 7).size == 8 * SPP  # whole two-period cycles
+    # +-0.5 sin 0.3
+    assert steady.once_per_period_spread(x, SPP, 20) == pytest.approx(math.sin(0.3), rel=1e-9)
 
 
 def test_period_3_subharmonic():
@@ -122,7 +116,7 @@ def test_multichannel_record_needs_every_channel_periodic():
 def test_regime_and_amplitude_of_analytic_signals(mean, amplitude, regime):
     t = times(4)
     x = mean + amplitude * np.cos(2 * np.pi * t)
-    s = period_stats(x, SPP, harmonics=2, half_backlash=1.0)
+    s = steady.period_stats(x, SPP, harmonics=2, half_backlash=1.0)
     assert s.regime == regime
     assert s.amplitude == pytest.approx(amplitude, rel=1e-12)
     assert (s.minimum, s.maximum) == pytest.approx((mean - amplitude, mean + amplitude), rel=1e-12)
