@@ -10,15 +10,16 @@ torque in, motion out.
 ``shaft_torque`` is the torque the shaft applies to the driven side (connect the gear FMU's
 ``input_flange.shaft_torque``); the engine feels its reaction, hence the minus sign. Inputs are
 held over a communication step; the slave integrates with RK4 substeps of at most
-``solver.max_step``. Work and energy integrals are states, so power balances are exact to the
-integrator.
+``solver.max_step`` (inertia_slave.py). Work and energy integrals are states, so power
+balances are exact to the integrator.
 """
 
 from __future__ import annotations
 
 import math
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from inertia_slave import InertiaSlave
+from pythonfmu import Fmi2Causality, Fmi2Variability, Integer
 from pythonfmu.enums import Fmi2Initial
 
 #: unit of every Real variable (build.py writes them into the modelDescription)
@@ -32,7 +33,7 @@ UNITS = {
 }  # fmt: skip
 
 
-class DrivetrainEngine(Fmi2Slave):
+class DrivetrainEngine(InertiaSlave):
     author = "ravigneaux-fmu examples"
     description = "Engine / e-motor: inertia, PI speed governor on a ramp, firing-order torque ripple"
 
@@ -49,19 +50,9 @@ class DrivetrainEngine(Fmi2Slave):
         self.torque_max = 600.0
         self.ripple_order = 2.0
         self.ripple_amplitude = 0.25
-        self.max_step = 5e-5
-        self.shaft_torque = 0.0
-        self.y = [
-            0.0,
-            self.speed_start,
-            self.torque_start,
-            0.0,
-            0.0,
-        ]  # phi, w, PI integral (N m), work, shaft work
-        self.started = False
         self.status = 0
-        f, t, c = Fmi2Variability.fixed, Fmi2Variability.tunable, Fmi2Variability.continuous
-        par, inp, out = Fmi2Causality.parameter, Fmi2Causality.input, Fmi2Causality.output
+        self._limited = 0
+        f, t = Fmi2Variability.fixed, Fmi2Variability.tunable
         params = [
             ("inertia", "inertia", f, "rotor / crank + flywheel inertia"),
             ("speed.start", "speed_start", f, "speed at t = 0 and at the start of the ramp"),
@@ -76,18 +67,10 @@ class DrivetrainEngine(Fmi2Slave):
             ("ripple.amplitude", "ripple_amplitude", t, "ripple amplitude / mean torque"),
             ("solver.max_step", "max_step", f, "largest internal RK4 step"),
         ]
-        for name, attr, variability, text in params:
-            self.register_variable(Real(name, causality=par, variability=variability, start=getattr(self, attr),  # noqa: E501
-                                        description=text, getter=lambda a=attr: getattr(self, a),
-                                        setter=lambda v, a=attr: self._set_parameter(a, v)))  # fmt: skip
-        self.register_variable(Real("shaft_torque", causality=inp, variability=c, start=0.0,
-                                    description="torque the shaft applies to the driven side; the engine feels -shaft_torque",  # noqa: E501
-                                    getter=lambda: self.shaft_torque,
-                                    setter=lambda v: setattr(self, "shaft_torque", float(v))))  # fmt: skip
         outputs = [
             ("phi", lambda: self.y[0], "engine angle (drives the shaft's near end)"),
             ("w", lambda: self.y[1], "engine speed"),
-            ("a", lambda: self._derivative(self.time_now, self.y)[1], "engine angular acceleration"),
+            ("a", lambda: self.derivative(self.time_now, self.y)[1], "engine angular acceleration"),
             ("torque", lambda: self._torque(self.time_now, self.y)[0], "engine torque incl. ripple"),
             ("torque_mean", lambda: self._torque(self.time_now, self.y)[1], "governor (mean) torque"),
             ("speed_reference", lambda: self._reference(self.time_now), "governor speed reference"),
@@ -95,15 +78,18 @@ class DrivetrainEngine(Fmi2Slave):
             ("shaft_work", lambda: self.y[4], "work delivered into the shaft since t = 0"),
             ("kinetic_energy", lambda: 0.5 * self.inertia * self.y[1] ** 2, "kinetic energy of the inertia"),
         ]
-        for name, getter, text in outputs:
-            self.register_variable(Real(name, causality=out, variability=c, initial=Fmi2Initial.calculated,
-                                        description=text, getter=getter))  # fmt: skip
-        self.register_variable(Integer("torque_limited", causality=out, variability=Fmi2Variability.discrete,
-                                       initial=Fmi2Initial.calculated, getter=lambda: self.status,
-                                       description="1 if the mean torque sat at a limit during the last step"))  # fmt: skip  # noqa: E501
-        self.time_now = 0.0
+        shaft = "torque the shaft applies to the driven side; the engine feels -shaft_torque"
+        self.declare(params, shaft, outputs)
+        self.register_variable(
+            Integer("torque_limited", causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
+                    initial=Fmi2Initial.calculated, getter=lambda: self.status,
+                    description="1 if the mean torque sat at a limit during the last step")
+        )  # fmt: skip
 
     # --- model ---------------------------------------------------------------------------------
+    def start_state(self):
+        return [0.0, self.speed_start, self.torque_start, 0.0, 0.0]  # phi, w, PI integral (N m), works
+
     def _reference(self, t):
         if self.ramp_duration <= 0:
             return self.speed_end if t >= self.ramp_start_time else self.speed_start
@@ -116,7 +102,7 @@ class DrivetrainEngine(Fmi2Slave):
         mean = min(max(y[2] + self.kp * error, 0.0), self.torque_max)
         return mean * (1.0 + self.ripple_amplitude * math.cos(self.ripple_order * y[0])), mean
 
-    def _derivative(self, t, y):
+    def derivative(self, t, y):
         torque, mean = self._torque(t, y)
         error = self._reference(t) - y[1]
         unlimited = y[2] + self.kp * error
@@ -127,33 +113,16 @@ class DrivetrainEngine(Fmi2Slave):
         return [y[1], (torque - self.shaft_torque) / self.inertia, integrate * self.ki * error,
                 torque * y[1], self.shaft_torque * y[1]]  # fmt: skip
 
-    # --- FMI -----------------------------------------------------------------------------------
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self.time_now = float(start_time)
+    def valid(self):
+        return self.inertia > 0
 
-    def _set_parameter(self, attr, value):
-        setattr(self, attr, float(value))
-        if not self.started:  # outputs read before the first step show the start state
-            self.y = [0.0, self.speed_start, self.torque_start, 0.0, 0.0]
+    def after_substep(self, t, y):
+        mean = self._torque(t, y)[1]
+        self._limited |= int(mean <= 0.0 or mean >= self.torque_max)
 
     def do_step(self, current_time, step_size):
-        if not (self.inertia > 0 and step_size > 0 and math.isfinite(self.shaft_torque)):
-            return False
-        n = max(1, math.ceil(step_size / self.max_step - 1e-9))
-        h = step_size / n
-        t, y = float(current_time), list(self.y)
-        limited = 0
-        for _ in range(n):
-            k1 = self._derivative(t, y)
-            k2 = self._derivative(t + h / 2, [a + h / 2 * b for a, b in zip(y, k1)])
-            k3 = self._derivative(t + h / 2, [a + h / 2 * b for a, b in zip(y, k2)])
-            k4 = self._derivative(t + h, [a + h * b for a, b in zip(y, k3)])
-            y = [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
-            t += h
-            mean = self._torque(t, y)[1]
-            limited |= int(mean <= 0.0 or mean >= self.torque_max)
-        if not all(math.isfinite(v) for v in y):
-            return False
-        self.y, self.time_now, self.status = y, current_time + step_size, limited
-        self.started = True
-        return True
+        self._limited = 0
+        ok = super().do_step(current_time, step_size)
+        if ok:
+            self.status = self._limited
+        return ok

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
-from pythonfmu.enums import Fmi2Initial
+from inertia_slave import InertiaSlave
+from pythonfmu import Fmi2Variability
 
 GRAVITY = 9.80665  # m/s^2
 
@@ -33,7 +33,7 @@ UNITS = {
 }  # fmt: skip
 
 
-class DrivetrainVehicle(Fmi2Slave):
+class DrivetrainVehicle(InertiaSlave):
     author = "ravigneaux-fmu examples"
     description = (
         "Vehicle load: output-shaft inertia, final drive, reflected wheel inertia and mass, road load"
@@ -51,13 +51,7 @@ class DrivetrainVehicle(Fmi2Slave):
         self.drag_area = 0.7
         self.speed_epsilon = 0.1
         self.speed_start = 0.0
-        self.max_step = 5e-5
-        self.shaft_torque = 0.0
-        self.y = [0.0, 0.0, 0.0, 0.0]  # phi, w, road work, shaft work
-        self.started = False
-        self.time_now = 0.0
-        f, t, c = Fmi2Variability.fixed, Fmi2Variability.tunable, Fmi2Variability.continuous
-        par, inp, out = Fmi2Causality.parameter, Fmi2Causality.input, Fmi2Causality.output
+        f, t = Fmi2Variability.fixed, Fmi2Variability.tunable
         params = [
             (
                 "shaft_inertia",
@@ -76,18 +70,10 @@ class DrivetrainVehicle(Fmi2Slave):
             ("speed.start", "speed_start", f, "shaft speed at t = 0"),
             ("solver.max_step", "max_step", f, "largest internal RK4 step"),
         ]
-        for name, attr, variability, text in params:
-            self.register_variable(Real(name, causality=par, variability=variability, start=getattr(self, attr),  # noqa: E501
-                                        description=text, getter=lambda a=attr: getattr(self, a),
-                                        setter=lambda v, a=attr: self._set_parameter(a, v)))  # fmt: skip
-        self.register_variable(Real("shaft_torque", causality=inp, variability=c, start=0.0,
-                                    description="torque the shaft applies to the driving member; the vehicle feels -shaft_torque",  # noqa: E501
-                                    getter=lambda: self.shaft_torque,
-                                    setter=lambda v: setattr(self, "shaft_torque", float(v))))  # fmt: skip
         outputs = [
             ("phi", lambda: self.y[0], "shaft angle (drives the shaft's far end)"),
             ("w", lambda: self.y[1], "shaft speed"),
-            ("a", lambda: self._derivative(self.y)[1], "shaft angular acceleration"),
+            ("a", lambda: self.derivative(self.time_now, self.y)[1], "shaft angular acceleration"),
             ("vehicle_speed", lambda: self.wheel_radius * self.y[1] / self.ratio, "vehicle speed"),
             ("road_torque", lambda: self._road_torque(self.y[1]), "road load reflected to the shaft"),
             ("road_work", lambda: self.y[2], "work done against the road load since t = 0"),
@@ -95,11 +81,13 @@ class DrivetrainVehicle(Fmi2Slave):
             ("kinetic_energy", lambda: 0.5 * self.equivalent_inertia() * self.y[1] ** 2, "kinetic energy"),
             ("equivalent_inertia", self.equivalent_inertia, "all inertia and mass reflected to the shaft"),
         ]
-        for name, getter, text in outputs:
-            self.register_variable(Real(name, causality=out, variability=c, initial=Fmi2Initial.calculated,
-                                        description=text, getter=getter))  # fmt: skip
+        shaft = "torque the shaft applies to the driving member; the vehicle feels -shaft_torque"
+        self.declare(params, shaft, outputs)
 
     # --- model ---------------------------------------------------------------------------------
+    def start_state(self):
+        return [0.0, self.speed_start, 0.0, 0.0]  # phi, w, road work, shaft work
+
     def equivalent_inertia(self):
         return self.shaft_inertia + (self.wheel_inertia + self.mass * self.wheel_radius**2) / self.ratio**2
 
@@ -111,7 +99,7 @@ class DrivetrainVehicle(Fmi2Slave):
         )
         return force * self.wheel_radius / self.ratio
 
-    def _derivative(self, y):
+    def derivative(self, t, y):
         road = self._road_torque(y[1])
         return [
             y[1],
@@ -120,29 +108,5 @@ class DrivetrainVehicle(Fmi2Slave):
             -self.shaft_torque * y[1],
         ]
 
-    def _set_parameter(self, attr, value):
-        setattr(self, attr, float(value))
-        if not self.started:  # outputs read before the first step show the start state
-            self.y = [0.0, self.speed_start, 0.0, 0.0]
-
-    # --- FMI -----------------------------------------------------------------------------------
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self.time_now = float(start_time)
-
-    def do_step(self, current_time, step_size):
-        ok = self.ratio != 0 and self.equivalent_inertia() > 0 and step_size > 0
-        if not (ok and math.isfinite(self.shaft_torque)):
-            return False
-        n = max(1, math.ceil(step_size / self.max_step - 1e-9))
-        h = step_size / n
-        y = list(self.y)
-        for _ in range(n):
-            k1 = self._derivative(y)
-            k2 = self._derivative([a + h / 2 * b for a, b in zip(y, k1)])
-            k3 = self._derivative([a + h / 2 * b for a, b in zip(y, k2)])
-            k4 = self._derivative([a + h * b for a, b in zip(y, k3)])
-            y = [a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
-        if not all(math.isfinite(v) for v in y):
-            return False
-        self.y, self.time_now, self.started = y, current_time + step_size, True
-        return True
+    def valid(self):
+        return self.ratio != 0 and self.equivalent_inertia() > 0

@@ -10,7 +10,7 @@ Writes DrivetrainEngine.fmu, DrivetrainVehicle.fmu, RavigneauxGearset.fmu and Dr
 from __future__ import annotations
 
 import argparse
-import importlib.util
+import ast
 import shutil
 import tempfile
 import zipfile
@@ -27,11 +27,13 @@ SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
 
 
 def _slave_units(name: str) -> dict[str, str]:
-    """The slave script's UNITS table (imported by path under a build-only module name)."""
-    spec = importlib.util.spec_from_file_location(f"_drivetrain_build_{name}", HERE / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.UNITS
+    """The slave script's UNITS table, read as a literal (the script imports pythonfmu and its
+    base module, which only the FMU's resources provide)."""
+    tree = ast.parse((HERE / f"{name}.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "UNITS" for t in node.targets):
+            return ast.literal_eval(node.value)
+    raise ValueError(f"{name}.py defines no UNITS table")
 
 
 def build_slave(name: str, out_dir: Path) -> Path:
@@ -39,8 +41,13 @@ def build_slave(name: str, out_dir: Path) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
         tools = build_tools()
-        built = tools.run_pythonfmu_builder(HERE / f"{name}.py", Path(tmp), needsExecutionTool=True,
-                                      canHandleVariableCommunicationStepSize=True)  # fmt: skip
+        built = tools.run_pythonfmu_builder(
+            HERE / f"{name}.py",
+            Path(tmp),
+            [HERE / "inertia_slave.py"],
+            needsExecutionTool=True,
+            canHandleVariableCommunicationStepSize=True,
+        )
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
         completed = tools.complete_model_description(xml_text, _slave_units(name))
