@@ -108,14 +108,18 @@ def cmd_hbm(args: argparse.Namespace) -> int:
     return run(args, _design(args))
 
 
+#: the paper's dimensionless study values: option name and meaning
+STUDY_VALUES = (
+    ("b", "backlash b"),
+    ("ck", "stiffness ratio C_k"),
+    ("em", "mean TE e_m"),
+    ("ea", "TE amplitude e_a"),
+)
+
+
 def _add_study_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("dimensionless study values (the paper's; lengths in b_d, override --set)")
-    for name, what in (
-        ("b", "backlash b"),
-        ("ck", "stiffness ratio C_k"),
-        ("em", "mean TE e_m"),
-        ("ea", "TE amplitude e_a"),
-    ):
+    for name, what in STUDY_VALUES:
         g.add_argument(f"--{name}", type=float, default=None, help=f"dimensionless {what}")
 
 
@@ -402,12 +406,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (crossed; dimensionless values in b_d, applied after --set)")
-    for name, what in (
-        ("b", "backlash b"),
-        ("ck", "stiffness ratio C_k"),
-        ("em", "mean TE e_m"),
-        ("ea", "TE amplitude e_a"),
-    ):
+    for name, what in STUDY_VALUES:
         g.add_argument(f"--{name}", type=float, nargs="+", default=None, help=f"dimensionless {what} values")
     g.add_argument(
         "--grid",
@@ -466,6 +465,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     _add_design_options(p)
+    _add_study_options(p)
     _add_hbm_options(p)
     p.set_defaults(func=cmd_hbm)
     p = sub.add_parser("drivetrain", help="engine - gear set - vehicle run-up (SSP) and its order analysis")

@@ -69,13 +69,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--no-stability", action="store_true", help="skip the Floquet stability (monodromy) per point"
     )
     g.add_argument("--out", default="results/hbm", help="output folder")
-    for name, what in (
-        ("b", "backlash"),
-        ("ck", "stiffness ratio C_k"),
-        ("em", "mean TE"),
-        ("ea", "TE amplitude"),
-    ):
-        g.add_argument(f"--{name}", type=float, default=None, help=f"dimensionless {what} (paper's study)")
 
 
 def _plan(harmonic, response, start: str) -> str:
