@@ -181,23 +181,12 @@ class Trajectory:
     def _mesh(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         return self.simulator.mesh_history(self.states, self.mesh_frequency)
 
-    @property
-    def deflection(self) -> np.ndarray:
-        """Mesh deflection G q - e, m (samples x n_mesh)."""
-        return self._mesh[0]
-
-    @property
-    def deflection_rate(self) -> np.ndarray:
-        return self._mesh[1]
-
-    @property
-    def stiffness(self) -> np.ndarray:
-        return self._mesh[2]
-
-    @property
-    def force(self) -> np.ndarray:
-        """Dynamic mesh force k f(delta) + c delta', N."""
-        return self._mesh[3]
+    #: samples x n_mesh each: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the
+    #: dynamic mesh force k f(delta) + c delta' (N)
+    deflection = property(lambda self: self._mesh[0])
+    deflection_rate = property(lambda self: self._mesh[1])
+    stiffness = property(lambda self: self._mesh[2])
+    force = property(lambda self: self._mesh[3])
 
     @property
     def contact_state(self) -> np.ndarray:
