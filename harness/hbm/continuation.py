@@ -305,15 +305,6 @@ def _jump(
     return None
 
 
-def sweep(
-    problem: Problem, x0: np.ndarray, lams: Sequence[float], options: NewtonOptions = NewtonOptions(),
-    fallback: Callable[[float], np.ndarray] | None = None, jump: ContinuationOptions | None = None,
-    accept: Callable[[np.ndarray, float], bool] | None = None,
-) -> list[Point]:  # fmt: skip
-    """``iter_sweep`` collected into a list."""
-    return list(iter_sweep(problem, x0, lams, options, fallback, jump, accept))
-
-
 def localise_on_arclength(
     problem: Problem, before: Point, after: Point, indicator: Callable[[np.ndarray, np.ndarray], float],
     options: ContinuationOptions = ContinuationOptions(), iterations: int = 30, tolerance: float = 1e-10,

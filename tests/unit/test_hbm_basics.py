@@ -11,7 +11,7 @@ import pytest
 import gearset
 from gearset.harmonics import Harmonic
 from gearset.presets import preset, with_dimensionless
-from harness.hbm.continuation import correct, sweep
+from harness.hbm.continuation import correct, iter_sweep
 from harness.hbm.fourier import FourierBasis
 from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import ContinuationOptions, HarmonicOptions, NewtonOptions
@@ -140,7 +140,7 @@ def test_rolling_excitation_is_rejected():
 def test_non_convergence_is_reported_per_point():
     design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.1)
     problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=5))
-    pts = sweep(problem, problem.static_guess(), [0.6, 0.7], NewtonOptions(max_iterations=1))
+    pts = list(iter_sweep(problem, problem.static_guess(), [0.6, 0.7], NewtonOptions(max_iterations=1)))
     assert [p.converged for p in pts] == [False, False]
     assert all(p.status == "max_iterations" and "no convergence" in p.message for p in pts)
 

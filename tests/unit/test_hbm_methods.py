@@ -8,7 +8,7 @@ import pytest
 
 import gearset
 from gearset.presets import preset, with_dimensionless
-from harness.hbm.continuation import Arclength, correct, sweep
+from harness.hbm.continuation import Arclength, correct, iter_sweep
 from harness.hbm.fourier import resize
 from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import ContinuationOptions, HarmonicOptions, NewtonOptions
@@ -79,8 +79,10 @@ def test_broyden_sweep_finds_the_newton_solutions():
     system = spur(1.0, 0.1, ck=0.2)
     df = GearHarmonicBalance(system, HarmonicOptions(method="df", harmonics=1))
     grid = np.arange(0.5, 1.5, 0.02)
-    newton = sweep(df, df.static_guess(), grid)
-    broyden = sweep(df, df.static_guess(), grid, NewtonOptions(method="broyden", max_iterations=100))
+    newton = list(iter_sweep(df, df.static_guess(), grid))
+    broyden = list(
+        iter_sweep(df, df.static_guess(), grid, NewtonOptions(method="broyden", max_iterations=100))
+    )
     both = [(n, b) for n, b in zip(newton, broyden) if n.converged and b.converged]
     assert len(both) >= 0.9 * len(grid)
     for n, b in both:

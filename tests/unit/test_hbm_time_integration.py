@@ -14,7 +14,7 @@ import pytest
 
 import gearset
 from gearset.presets import preset, with_dimensionless
-from harness.hbm.continuation import sweep
+from harness.hbm.continuation import iter_sweep
 from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import ContinuationOptions, HarmonicOptions
 from harness.hbm.output import summarise
@@ -66,7 +66,7 @@ def test_amplitudes_match_time_integration_both_directions(time_sweeps, harmonic
     x = problem.static_guess()
     stable = lambda x, lam: floquet(problem.monodromy(x, lam)).stable  # noqa: E731
     for name, grid in (("up", GRID), ("down", GRID[::-1])):
-        points = sweep(problem, x, grid, jump=ContinuationOptions(), accept=stable)
+        points = list(iter_sweep(problem, x, grid, jump=ContinuationOptions(), accept=stable))
         x = points[-1].x
         for pt in points:
             amp_ti, lo, hi, spread = time_sweeps[name][float(pt.lam)]
