@@ -32,6 +32,8 @@ class GearSystem:
     mean_stiffness: k_m per mesh, N/m.
     stiffness_cos / stiffness_sin: k(phi) = k_m + sum_h KC[:,h] cos(h phi) + KS[:,h] sin(h phi), N/m.
     damping: c per mesh (eq. 3b), N s/m.
+    contact_damping: per mesh 1.0 where the damping acts in contact only (``contact`` model),
+        0.0 where it is viscous everywhere.
     half_backlash: b/2 per mesh, m.
     te_mean, te_cos, te_sin: e(phi), m, like the stiffness.
     torque_mean, torque_cos, torque_sin: T(phi), N m, per coordinate.
@@ -48,6 +50,7 @@ class GearSystem:
     stiffness_cos: np.ndarray
     stiffness_sin: np.ndarray
     damping: np.ndarray
+    contact_damping: np.ndarray
     half_backlash: np.ndarray
     te_mean: np.ndarray
     te_cos: np.ndarray
@@ -166,7 +169,8 @@ def assemble(network: GearNetwork, require_equilibrium: bool = True) -> GearSyst
         mean_stiffness=km,
         stiffness_cos=kc,
         stiffness_sin=ks,
-        damping=np.array([mesh_damping(m, by_name) for m in meshes]),
+        damping=np.array([mesh_damping(m, by_name, rigid_members(network)) for m in meshes]),
+        contact_damping=np.array([float(m.damping_model == "contact") for m in meshes]),
         half_backlash=np.array([0.5 * m.backlash for m in meshes]),
         te_mean=np.array([m.te_mean for m in meshes]),
         te_cos=ec,
@@ -232,9 +236,22 @@ def mesh_row(mesh: Mesh, by_name: dict[str, Member], col: dict[str, int]) -> np.
     ) + sign * mate.base_radius * relative_rotation_row(mate, mesh, by_name, col)
 
 
-def mesh_damping(mesh: Mesh, by_name: dict[str, Member]) -> float:
-    """Eq. 3b: c = 2 xi sqrt(k_m / (1/M_i + 1/M_j)) with M = I / r_b^2, N s/m."""
-    inv = sum(by_name[n].base_radius ** 2 / by_name[n].inertia for n in (mesh.gear, mesh.mate))
+def rigid_members(network: GearNetwork) -> frozenset[str]:
+    """Members that count as infinitely heavy in eq. 3b: the fixed ones under the ``rigid``
+    convention, none under the paper's ``own_inertia``."""
+    return frozenset(network.fixed) if network.fixed_member_damping == "rigid" else frozenset()
+
+
+def mesh_damping(mesh: Mesh, by_name: dict[str, Member], rigid: frozenset[str] = frozenset()) -> float:
+    """Eq. 3b: c = 2 xi sqrt(k_m / (1/M_i + 1/M_j)) with M = I / r_b^2, N s/m.
+
+    The paper applies it with each gear's own inertia, a fixed ring included, as if it were
+    free. A member in ``rigid`` (a fixed member under the ``rigid`` convention) has 1/M = 0: c is
+    then the critical damping of the free gear on ground. For the reference set's r-b meshes the
+    rigid ring gives 18.9 % more damping."""
+    inv = sum(by_name[n].base_radius ** 2 / by_name[n].inertia for n in (mesh.gear, mesh.mate) if n not in rigid)
+    if inv == 0.0:  # both members held: the mesh cannot move, its damping does nothing
+        return 0.0
     return 2.0 * mesh.damping_ratio * float(np.sqrt(mesh.stiffness / inv))
 
 

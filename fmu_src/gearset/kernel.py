@@ -46,7 +46,7 @@ class KernelData(NamedTuple):
     arrays because numba unboxes every array argument on each call.
 
     minv: M^-1. g_idx, g_val: G in row-sparse form, G[m, g_idx[m, j]] = g_val[m, j] (padded).
-    mesh: per mesh [k_m, c, b/2, e_m, KC(H), KS(H), EC(H), ES(H)].
+    mesh: per mesh [k_m, c, b/2, e_m, contact-only damping (1.0/0.0), KC(H), KS(H), EC(H), ES(H)].
     dof: per coordinate [T_m, TC(H), TS(H), k_support, c_support, d phi/dq (rolling)].
     """
 
@@ -63,7 +63,7 @@ class KernelData(NamedTuple):
 D_MINV, D_GIDX, D_GVAL, D_MESH, D_DOF = 0, 1, 2, 3, 4
 
 # column layout of KernelData.mesh and KernelData.dof (H = number of harmonics)
-MESH_KM, MESH_C, MESH_HB, MESH_EM, MESH_HARMONICS = 0, 1, 2, 3, 4
+MESH_KM, MESH_C, MESH_HB, MESH_EM, MESH_CONTACT_DAMPING, MESH_HARMONICS = 0, 1, 2, 3, 4, 5
 DOF_TM, DOF_HARMONICS = 0, 1
 
 
@@ -76,7 +76,7 @@ def kernel_data(system: GearSystem) -> KernelData:
     """The system's arrays in the kernel's packed, contiguous float64 layout."""
     s = system
     g_idx, g_val = _row_sparse(s.mesh_matrix)
-    mesh = np.column_stack([s.mean_stiffness, s.damping, s.half_backlash, s.te_mean,
+    mesh = np.column_stack([s.mean_stiffness, s.damping, s.half_backlash, s.te_mean, s.contact_damping,
                             s.stiffness_cos, s.stiffness_sin, s.te_cos, s.te_sin])  # fmt: skip
     dof = np.column_stack([s.torque_mean, s.torque_cos, s.torque_sin, s.support_stiffness,
                            s.support_damping, s.rolling_vector])  # fmt: skip
@@ -121,6 +121,33 @@ def dead_zone_slope(delta: float, half_gap: float) -> float:
 
 
 @register_jitable
+def mesh_force(delta: float, rate: float, k: float, c: float, half_gap: float, contact_only: float) -> float:
+    """The dynamic mesh force, N, from deflection (m), its rate (m/s), stiffness k (N/m) and
+    damping c (N s/m).
+
+    viscous (contact_only = 0, the paper's): k f(delta) + c delta', the damping acting in the
+    gap too. contact (contact_only = 1, Modelica's ElastoBacklash): zero in the gap; in contact,
+    with the elastic force F_k = k f(delta) and the damping force F_c = c delta', the force is
+    F_k + min(F_k, F_c) on the positive flank (max on the negative one) and zero where F_k + F_c
+    would pull. |damping part| <= |F_k|, so the force is continuous at the contact (F_k = 0
+    there) and never changes sign within a contact. Without backlash the mesh is bilateral and
+    both models are the viscous one, as in ElastoBacklash."""
+    elastic = k * dead_zone(delta, half_gap)
+    damper = c * rate
+    if contact_only == 0.0 or half_gap <= 0.0:
+        return elastic + damper
+    if delta > half_gap:
+        if elastic + damper <= 0.0:
+            return 0.0
+        return elastic + min(elastic, damper)
+    if delta < -half_gap:
+        if elastic + damper >= 0.0:
+            return 0.0
+        return elastic + max(elastic, damper)
+    return 0.0
+
+
+@register_jitable
 def phase_basis(phi: float, cos_b: np.ndarray, sin_b: np.ndarray) -> None:
     for h in range(cos_b.shape[0]):
         cos_b[h] = math.cos((h + 1) * phi)
@@ -161,7 +188,7 @@ def mesh_state(
     force: np.ndarray,
 ) -> None:
     """Per mesh: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the dynamic
-    mesh force k f(delta) + c delta' (N). The single definition of the mesh force."""
+    mesh force (N) of ``mesh_force``, the single definition of the mesh force."""
     n_h = cos_b.shape[0]
     ec, es = MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
     for m in range(d[D_MESH].shape[0]):
@@ -180,7 +207,7 @@ def mesh_state(
         delta[m] = x
         ddelta[m] = xd
         k[m] = km
-        force[m] = km * dead_zone(x, row[MESH_HB]) + row[MESH_C] * xd
+        force[m] = mesh_force(x, xd, km, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING])
 
 
 class Workspace(NamedTuple):
@@ -346,7 +373,8 @@ def variational_rhs(
 
     This is the state derivative of ``rhs`` with the force of ``mesh_state``: d F / d delta =
     k(phi) f'(delta) with the contact slope f' given per mesh in ``slopes`` (1 in contact, 0 in
-    the gap), and d F / d delta' = c. The mesh phase is prescribed (it does not depend on the
+    the gap), and d F / d delta' = c: the viscous damping model (the harmonic balance, its only
+    user, refuses the contact model). The mesh phase is prescribed (it does not depend on the
     state), so the phase row of the Jacobian is zero and left out."""
     n = d[D_MINV].shape[0]
     n_h = cos_b.shape[0]

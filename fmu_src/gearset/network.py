@@ -23,6 +23,10 @@ from .harmonics import Harmonic, series_minimum
 
 ExcitationMode = Literal["prescribed", "rolling"]
 EXCITATION_MODES = ("prescribed", "rolling")
+DampingModel = Literal["viscous", "contact"]
+DAMPING_MODELS = ("viscous", "contact")
+FixedMemberDamping = Literal["own_inertia", "rigid"]
+FIXED_MEMBER_DAMPING = ("own_inertia", "rigid")
 
 
 @dataclass(frozen=True)
@@ -67,6 +71,10 @@ class Mesh:
     te_harmonics: static transmission error harmonics (amplitudes in m).
     damping_ratio: xi of eq. 3b, c = 2 xi sqrt(k_m / (1/M_i + 1/M_j)), M = I / r_b^2.
     phase: mesh phase offset, rad of the mesh cycle; this mesh sees phi + phase.
+    damping_model: ``viscous`` (the paper's: c delta' acts in the gap too, F = k f(delta) +
+        c delta') or ``contact`` (Modelica's ElastoBacklash: no force in the gap; in contact the
+        damping force is limited to the elastic force, so F rises continuously from zero at the
+        contact and never pulls; see kernel.mesh_force).
     """
 
     name: str
@@ -80,6 +88,7 @@ class Mesh:
     te_harmonics: tuple[Harmonic, ...] = ()
     damping_ratio: float = 0.0
     phase: float = 0.0
+    damping_model: DampingModel = "viscous"
 
 
 @dataclass(frozen=True)
@@ -102,6 +111,9 @@ class GearNetwork:
     reference_mesh: the mesh that defines w_d (eq. 7) and the rolling mesh phase.
     length_scale: b_d of eq. 7, m.
     output_member: the member whose torque follows from equilibrium (used in error messages).
+    fixed_member_damping: the mass a fixed member contributes to the mesh damping of eq. 3b:
+        ``own_inertia`` (the paper's: its own I / r_b^2, as if it were free) or ``rigid``
+        (infinite: 1/M = 0, the damping of a gear meshing with ground).
     """
 
     name: str
@@ -113,6 +125,7 @@ class GearNetwork:
     reference_mesh: str = ""
     length_scale: float = 50e-6
     output_member: str | None = None
+    fixed_member_damping: FixedMemberDamping = "own_inertia"
     notes: tuple[str, ...] = field(default=(), compare=False)
 
     def member(self, name: str) -> Member:
@@ -163,6 +176,7 @@ class GearNetwork:
             for h in torque.harmonics:
                 _harmonic_problems(f"torque[{torque.member}].harmonic", h, p)
         p.one_of("excitation", self.excitation, EXCITATION_MODES)
+        p.one_of("fixed_member_damping", self.fixed_member_damping, FIXED_MEMBER_DAMPING)
         if self.reference_mesh and self.reference_mesh not in mesh_names:
             p.add(f"reference_mesh = {self.reference_mesh!r}: no such mesh")
         p.positive("length_scale", self.length_scale)
@@ -213,6 +227,7 @@ def _mesh_problems(mesh: Mesh, by_name: dict[str, Member], p: Problems) -> None:
     p.finite(f"mesh {n}.te_mean", mesh.te_mean)
     p.nonnegative(f"mesh {n}.damping_ratio", mesh.damping_ratio)
     p.finite(f"mesh {n}.phase", mesh.phase)
+    p.one_of(f"mesh {n}.damping_model", mesh.damping_model, DAMPING_MODELS)
     for h in mesh.stiffness_harmonics:
         _harmonic_problems(f"mesh {n}.stiffness_harmonic", h, p)
     for h in mesh.te_harmonics:

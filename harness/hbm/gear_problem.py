@@ -81,6 +81,7 @@ class GearHarmonicBalance:
             raise ValueError(f"period must be an integer >= 1, got {period!r}")
         if options.method == "df" and period != 1:
             raise ValueError("the describing-function method has period-1 solutions only")
+        _check_damping_model(system)
         gearset.assembly.check_equilibrium(system)
         self.system = system
         self.options = options
@@ -367,6 +368,21 @@ class GearHarmonicBalance:
         # M-orthogonal projection: any rigid-body motion in the signal drops out exactly
         project = np.linalg.solve(self.me, self.elastic_basis.T @ self.system.mass)
         return self.pack(b.to_frequency(rot @ project.T))
+
+
+def _check_damping_model(system: GearSystem) -> None:
+    """The AFT kink quadrature, the analytic Jacobian and the variational equation treat the
+    damping force as c delta' everywhere; the contact-only model (a force limited by the
+    elastic force, with a second kink where the limit switches) is not implemented here."""
+    contact = [name for name, flag in zip(system.mesh_names, system.contact_damping) if flag]
+    if contact:
+        from gearset.errors import ParameterError
+
+        raise ParameterError(
+            [f"mesh {name}.damping_model = 'contact': the harmonic balance supports the viscous mesh "
+             "damping only; use damping_model=viscous, or the time integration (FMU, sweep)" for name in contact],
+            "harmonic balance",
+        )  # fmt: skip
 
 
 def _kink_quadrature(

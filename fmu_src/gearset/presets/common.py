@@ -8,9 +8,11 @@ from dataclasses import dataclass
 
 from ..checks import Problems
 from ..harmonics import Harmonic
-from ..network import EXCITATION_MODES, Mesh
+from ..network import DAMPING_MODELS, EXCITATION_MODES, FIXED_MEMBER_DAMPING, Mesh
 
 STEEL_DENSITY = 7850.0  # kg/m^3
+#: harmonic orders of the mesh frequency that the torque ripple fields set
+RIPPLE_ORDERS = (1, 2)
 
 
 @dataclass(frozen=True)
@@ -26,6 +28,15 @@ class MeshStudy:
     damping_ratio: xi of eq. 3b, -.
     excitation: "prescribed" or "rolling" mesh phase.
     length_scale: b_d of eq. 7, m.
+    damping_model: "viscous" (the paper's: c delta' also in the backlash gap) or "contact"
+        (Modelica's ElastoBacklash: damping only in contact, without a force jump; see
+        kernel.mesh_force).
+    fixed_member_damping: mass of a fixed member in eq. 3b: "own_inertia" (the paper's) or
+        "rigid" (infinite; more damping on the meshes with the fixed member).
+    input_ripple_amplitude_h, input_ripple_phase_h (h = 1, 2): torque ripple on the input
+        member, N m and rad: a term A_h cos(h phi + phase_h) of the mesh phase phi added to the
+        input torque. output_ripple_amplitude_h, output_ripple_phase_h: the same on the output
+        member. Amplitudes may be negative (a phase of pi).
     """
 
     backlash: float = 0.0
@@ -37,6 +48,25 @@ class MeshStudy:
     damping_ratio: float = 0.05
     excitation: str = "prescribed"
     length_scale: float = 50e-6
+    damping_model: str = "viscous"
+    fixed_member_damping: str = "own_inertia"
+    input_ripple_amplitude_1: float = 0.0
+    input_ripple_phase_1: float = 0.0
+    input_ripple_amplitude_2: float = 0.0
+    input_ripple_phase_2: float = 0.0
+    output_ripple_amplitude_1: float = 0.0
+    output_ripple_phase_1: float = 0.0
+    output_ripple_amplitude_2: float = 0.0
+    output_ripple_phase_2: float = 0.0
+
+    def torque_ripple(self, role: str) -> tuple[Harmonic, ...]:
+        """The ripple harmonics on the ``input`` or ``output`` member (amplitudes in N m)."""
+        out = []
+        for h in RIPPLE_ORDERS:
+            amplitude = getattr(self, f"{role}_ripple_amplitude_{h}")
+            if amplitude:
+                out.append(Harmonic(h, amplitude, getattr(self, f"{role}_ripple_phase_{h}")))
+        return tuple(out)
 
     def study_problems(self, p: Problems) -> None:
         p.nonnegative("backlash", self.backlash)
@@ -53,6 +83,12 @@ class MeshStudy:
         p.nonnegative("damping_ratio", self.damping_ratio)
         p.one_of("excitation", self.excitation, EXCITATION_MODES)
         p.positive("length_scale", self.length_scale)
+        p.one_of("damping_model", self.damping_model, DAMPING_MODELS)
+        p.one_of("fixed_member_damping", self.fixed_member_damping, FIXED_MEMBER_DAMPING)
+        for role in ("input", "output"):
+            for h in RIPPLE_ORDERS:
+                p.finite(f"{role}_ripple_amplitude_{h}", getattr(self, f"{role}_ripple_amplitude_{h}"))
+                p.finite(f"{role}_ripple_phase_{h}", getattr(self, f"{role}_ripple_phase_{h}"))
 
     def mesh(
         self, name: str, gear: str, mate: str, stiffness: float, internal: bool = False,
@@ -64,6 +100,7 @@ class MeshStudy:
             name=name, gear=gear, mate=mate, stiffness=stiffness, internal=internal,
             stiffness_harmonics=k_h, backlash=self.backlash, te_mean=self.te_mean,
             te_harmonics=e_h, damping_ratio=self.damping_ratio, phase=phase,
+            damping_model=self.damping_model,
         )  # fmt: skip
 
 

@@ -101,11 +101,12 @@ class SimplePlanetaryDesign(MeshStudy):
             name="simple_planetary", members=tuple(members), meshes=tuple(meshes),
             fixed=(self.fixed,), excitation=self.excitation, reference_mesh="sp[1]",
             length_scale=self.length_scale, output_member=self.output_member,
+            fixed_member_damping=self.fixed_member_damping,
         )  # fmt: skip
         out = self.output_torque
         if out is None:
             out = equilibrium_output_torque(net, self.input_member, self.output_member,
                                             self.input_torque)  # fmt: skip
-        torques = (ExternalTorque(self.input_member, self.input_torque),
-                   ExternalTorque(self.output_member, out))  # fmt: skip
+        torques = (ExternalTorque(self.input_member, self.input_torque, self.torque_ripple("input")),
+                   ExternalTorque(self.output_member, out, self.torque_ripple("output")))  # fmt: skip
         return dataclasses.replace(net, torques=torques)

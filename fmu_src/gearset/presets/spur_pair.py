@@ -21,6 +21,7 @@ class SpurPairDesign(MeshStudy):
     shaft_inertia_1, shaft_inertia_2: inertia lumped on each shaft, kg m^2.
     stiffness: mean mesh stiffness, N/m.
     input_torque: on g1, N m. output_torque: on g2, N m (None: from equilibrium).
+    The input member is g1, the output member g2 (for the torque ripple fields).
     """
 
     z_1: int = 25
@@ -67,5 +68,6 @@ class SpurPairDesign(MeshStudy):
         out = self.output_torque
         if out is None:
             out = equilibrium_output_torque(net, "g1", "g2", self.input_torque)
-        torques = (ExternalTorque("g1", self.input_torque), ExternalTorque("g2", out))
+        torques = (ExternalTorque("g1", self.input_torque, self.torque_ripple("input")),
+                   ExternalTorque("g2", out, self.torque_ripple("output")))  # fmt: skip
         return dataclasses.replace(net, torques=torques)
