@@ -1,13 +1,18 @@
 """Build build/RavigneauxGearset.fmu with pythonfmu, complete its modelDescription (units,
 ModelStructure/InitialUnknowns) and validate it with fmpy; any problem fails the build.
 
-    python build_fmu.py [--out build/RavigneauxGearset.fmu]
+    python build_fmu.py [--out build/RavigneauxGearset.fmu] [--planets N] [--set KEY=VALUE ...]
+
+--planets N declares the outputs of N planet pairs (4N meshes) and makes N the default of
+geometry.n_planets; --set changes the defaults of design parameters (field or FMU names), e.g.
+``--planets 4 --set z_s1=19`` (the reference tooth counts cannot be assembled with 4 planets).
 """
 
 from __future__ import annotations
 
 import argparse
 import html
+import importlib.util
 import json
 import shutil
 import subprocess
@@ -48,12 +53,67 @@ DISPLAY_UNIT = {"rad/s": "rpm", "m/s": "km/h"}
 REQUIRED_UNITS = ("rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz")
 
 
-def _interface():
+def _interface(package: Path | None = None):
+    """The variable list and report of the package at ``package`` (default: the sources), loaded
+    under its own module name so a copy with other build settings never mixes with the sources."""
     sys.path.insert(0, str(HERE / "fmu_src"))
-    import gearset.fmu_interface as iface
-    import gearset.report as report
+    if package is None:
+        import gearset.fmu_interface as iface
+        import gearset.report as report
 
-    return iface, report
+        return iface, report
+    name = "ravigneaux_fmu_build_copy"
+    for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
+        del sys.modules[key]
+    spec = importlib.util.spec_from_file_location(name, package / "__init__.py",
+                                                  submodule_search_locations=[str(package)])  # fmt: skip
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    importlib.import_module(f"{name}.fmu_interface")
+    return module.fmu_interface, module.report
+
+
+def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:
+    """The design defaults (field -> value) of an FMU for ``planets`` planet pairs with the
+    ``--set`` assignments applied; every problem of the resulting design is reported at once."""
+    sys.path.insert(0, str(HERE / "fmu_src"))
+    import dataclasses
+
+    from gearset.errors import ParameterError
+    from gearset.params_io import apply_overrides
+    from gearset.presets import RavigneauxDesign
+
+    problems = []
+    if not isinstance(planets, int) or planets < 1:
+        problems.append(f"--planets {planets!r}: must be an integer >= 1")
+    base = RavigneauxDesign()
+    try:
+        design = apply_overrides(dataclasses.replace(base, n_planets=planets), list(assignments))
+    except ParameterError as exc:
+        problems += exc.problems
+        design = None
+    if design is not None and not problems:
+        problems += design.problems()
+        if design.n_planets != planets:
+            problems.append(f"n_planets = {design.n_planets}: set the planet count with --planets")
+    if problems:
+        raise SystemExit("cannot build the FMU:\n" + "\n".join(f"  - {p}" for p in problems))
+    return {f.name: getattr(design, f.name) for f in dataclasses.fields(design)
+            if f.name != "n_planets" and getattr(design, f.name) != getattr(base, f.name)}  # fmt: skip
+
+
+def write_build_settings(package: Path, planets: int, defaults: dict) -> None:
+    """Rewrite the copy's fmu_build.py with these settings (the sources keep theirs)."""
+    path = package / "fmu_build.py"
+    text = path.read_text()
+    head = text[: text.index("#: planet pairs N")]
+    path.write_text(
+        head + "#: planet pairs N the FMU's outputs are declared for\n"
+        f"N_PLANETS = {planets!r}\n"
+        "#: design fields (RavigneauxDesign) whose defaults the FMU's parameters start from, besides N\n"
+        f"DESIGN_DEFAULTS: dict = {defaults!r}\n"
+    )
 
 
 def documentation_html(iface, report) -> str:
@@ -183,12 +243,19 @@ def check_fmu(path: Path) -> None:
         )
 
 
-def build(out: Path = DEFAULT_OUT) -> Path:
-    iface, report = _interface()
+def build(out: Path = DEFAULT_OUT, planets: int = 3, assignments: tuple[str, ...] = ()) -> Path:
+    """Build and validate the FMU for ``planets`` planet pairs with the design defaults changed by
+    ``assignments`` (``key=value``, as ``--set``)."""
+    defaults = build_settings(planets, tuple(assignments))
     out = Path(out)
     with tempfile.TemporaryDirectory(prefix="ravigneaux_fmu_") as tmp:
         tmp = Path(tmp)
         shutil.copytree(PACKAGE, tmp / "gearset", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        if planets != 3 or defaults:  # the default FMU keeps the sources' file, and their hash
+            write_build_settings(tmp / "gearset", planets, defaults)
+        iface, report = _interface(tmp / "gearset")
+        for cache in list((tmp / "gearset").rglob("__pycache__")):  # written by that import
+            shutil.rmtree(cache)
         (tmp / "requirements.txt").write_text("numpy>=1.26\nscipy>=1.11\nnumba>=0.59\n")
         # names the machine-wide copy of the package that keeps numba's compiled kernel
         (tmp / "model_hash.txt").write_text(report.model_hash() + "\n")
@@ -216,8 +283,11 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU file to write")
+    parser.add_argument("--planets", type=int, default=3, help="planet pairs N the outputs are declared for")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="default of a design parameter (field or FMU name), e.g. z_s1=19")  # fmt: skip
     args = parser.parse_args(argv)
-    path = build(args.out)
+    path = build(args.out, args.planets, tuple(args.set))
     print(f"built and validated {path} (fmpy validate: no problems)")
     return 0
 

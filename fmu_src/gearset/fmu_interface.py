@@ -12,11 +12,14 @@ from dataclasses import dataclass
 from typing import Any
 
 from .cosim import CoSimConfig, Flange
+from .fmu_build import DESIGN_DEFAULTS, N_PLANETS
+from .presets.common import RIPPLE_ORDERS
 from .presets.ravigneaux import CENTRAL, RavigneauxDesign
 from .scales import scales
 from .simulate import StepPolicy
 
-REFERENCE = RavigneauxDesign()
+#: the design the FMU's parameters start from: the reference gear data, for the build's planet count
+REFERENCE = dataclasses.replace(RavigneauxDesign(), n_planets=N_PLANETS, **DESIGN_DEFAULTS)
 
 
 @dataclass(frozen=True)
@@ -79,6 +82,8 @@ def parameters() -> list[Variable]:
         _p("mesh.te_amplitude", "Real", t, "m", "first-harmonic static transmission error amplitude", "design.te_amplitude"),
         _p("mesh.te_phase", "Real", t, "rad", "phase of the TE harmonic", "design.te_phase"),
         _p("mesh.damping_ratio", "Real", t, "1", "mesh damping ratio xi (paper eq. 3b)", "design.damping_ratio"),
+        _p("mesh.damping_model", "String", g, "", "mesh damping: viscous (paper's, also in the gap) or contact (ElastoBacklash: only in contact, no force jump)", "design.damping_model"),
+        _p("mesh.fixed_member_damping", "String", g, "", "mass of the fixed member in eq. 3b: own_inertia (paper's) or rigid (infinite)", "design.fixed_member_damping"),
         _p("mesh.phasing", "String", g, "", "planet mesh phasing: in_phase or sequential", "design.mesh_phasing"),
         _p("mesh.length_scale", "Real", g, "m", "characteristic length b_d of the dimensionless outputs", "design.length_scale"),
         _p("excitation.mode", "String", g, "", "mesh phase: prescribed (from mesh_frequency) or rolling (from the motion)", "design.excitation"),
@@ -86,6 +91,7 @@ def parameters() -> list[Variable]:
         _p("load.input_member", "String", g, "", "input central member", "design.input_member"),
         _p("load.output_member", "String", g, "", "output central member", "design.output_member"),
         _p("load.input_torque", "Real", t, "N.m", "static input torque: the initial equilibrium and the reference load", "design.input_torque"),
+        *_ripple_parameters(),
         _p("input_flange.mode", "String", g, "", "torque: torque input; motion: angle and speed inputs through a shaft", "config.input_flange.mode"),
         _p("input_flange.shaft_stiffness", "Real", g, "N.m/rad", "shaft stiffness of a motion-driven input flange", "config.input_flange.shaft_stiffness"),
         _p("input_flange.shaft_damping", "Real", g, "N.m.s/rad", "shaft damping of a motion-driven input flange", "config.input_flange.shaft_damping"),
@@ -101,6 +107,17 @@ def parameters() -> list[Variable]:
     out.append(Variable("load.output_torque", "Real", "calculatedParameter", "fixed", "N.m",
                         "static output torque that balances load.input_torque (from the kinematics)",
                         static[REFERENCE.output_member]))  # fmt: skip
+    return out
+
+
+def _ripple_parameters() -> list[Variable]:
+    out = []
+    for role, member in (("input", "input member"), ("output", "output member")):
+        for h in RIPPLE_ORDERS:
+            out += [
+                _p(f"load.{role}_ripple_amplitude[{h}]", "Real", "tunable", "N.m", f"torque ripple on the {member}: amplitude A of A cos({h} phi + phase), phi the mesh phase", f"design.{role}_ripple_amplitude_{h}"),
+                _p(f"load.{role}_ripple_phase[{h}]", "Real", "tunable", "rad", f"phase of the order-{h} torque ripple on the {member}", f"design.{role}_ripple_phase_{h}"),
+            ]  # fmt: skip
     return out
 
 

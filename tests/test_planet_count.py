@@ -1,0 +1,72 @@
+"""FMUs built for N planet pairs (``build_fmu.py --planets N``), through fmpy, against the
+in-process time integration of the same design."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import build_fmu
+from gearset import Simulator, StepPolicy, assemble
+from gearset.presets import RavigneauxDesign
+from harness.fmu_runner import ExtractedFmu
+
+B_D = 50e-6
+#: the rattling scenario of the FMU tests: backlash, stiffness fluctuation and TE
+RATTLING = {"backlash": 2 * B_D, "te_amplitude": 2 * B_D, "stiffness_ratio": 0.25, "te_mean": 0.4 * B_D}
+#: the reference tooth counts do not assemble with 4 planets (z_r - z_s1 = 57); z_s1 = 19 does
+BUILD_SETTINGS = {3: (), 4: ("z_s1=19",)}
+
+
+def _in_process(design: RavigneauxDesign, w: float, periods: int) -> tuple[np.ndarray, list[str], float]:
+    """Mesh deflections (samples x 4N) at every internal step, the mesh names and the step."""
+    system = assemble(design.network())
+    sim = Simulator(system)
+    policy = StepPolicy()  # the FMU's solver.* defaults
+    period = 2 * math.pi / w
+    h_nat = 2 * math.pi / (policy.steps_per_natural_period * sim.highest_natural_frequency)
+    steps = max(policy.steps_per_mesh_period, math.ceil(period / h_nat - 1e-12))
+    traj = sim.run(periods * period, w, dt=period / steps)
+    return traj.deflection, list(system.mesh_names), period / steps
+
+
+@pytest.mark.parametrize("planets", [3, 4])
+def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
+    fmu = build_fmu.build(tmp_path / f"gearset{planets}.fmu", planets, BUILD_SETTINGS[planets])
+    extracted = ExtractedFmu(fmu, tmp_path / "unzip")
+    names = list(extracted.variables)
+    declared = sorted({n.split(".")[0] for n in names if n.endswith(".delta")})
+    assert len(declared) == 4 * planets and f"ab[{planets}]" in declared and f"ab[{planets + 1}]" not in declared
+
+    design = dataclasses.replace(RavigneauxDesign(), n_planets=planets, **RATTLING)
+    if planets == 4:
+        design = dataclasses.replace(design, z_s1=19)
+    inst = extracted.instance()
+    start = {f"mesh.{k}": v for k, v in RATTLING.items()}
+    inst.initialize(start)
+    assert inst.get(["geometry.n_planets"])[0] == planets
+    w = inst.get(["mesh_frequency"])[0]
+    expected, meshes, step = _in_process(design, w, periods=4)
+    assert set(meshes) == set(declared)
+    outputs = [f"{m}.delta" for m in meshes]
+    rows = inst.run((expected.shape[0] - 1) * step, step, outputs)
+    inst.free()
+    got = rows[:, 1:]
+    assert got.shape == expected.shape
+    scale = np.abs(expected).max()
+    assert np.max(np.abs(got - expected)) <= 1e-10 * scale
+    # not trivial: the meshes rattle through the backlash
+    assert np.ptp(got[:, meshes.index("s2b[1]")]) > 2 * B_D
+
+
+def test_build_refuses_a_planet_count_the_gear_data_cannot_assemble(tmp_path):
+    with pytest.raises(SystemExit) as info:
+        build_fmu.build(tmp_path / "bad.fmu", 4)
+    assert "z_r - z_s1 = 57 is not divisible by N" in str(info.value)
+    with pytest.raises(SystemExit) as info:
+        build_fmu.build(tmp_path / "bad.fmu", 0, ("z_nonsense=3",))
+    message = str(info.value)
+    assert "--planets 0" in message and "'z_nonsense': no such parameter" in message
