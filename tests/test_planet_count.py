@@ -19,6 +19,10 @@ B_D = 50e-6
 RATTLING = {"backlash": 2 * B_D, "te_amplitude": 2 * B_D, "stiffness_ratio": 0.25, "te_mean": 0.4 * B_D}
 #: the reference tooth counts do not assemble with 4 planets (z_r - z_s1 = 57); z_s1 = 19 does
 BUILD_SETTINGS = {3: (), 4: ("z_s1=19",)}
+#: torque ripple on both flanges (design field: FMU name, value in N m or rad)
+RIPPLE = {"input_ripple_amplitude_1": ("load.input_ripple_amplitude[1]", 20.0),
+          "input_ripple_phase_1": ("load.input_ripple_phase[1]", 0.7),
+          "output_ripple_amplitude_2": ("load.output_ripple_amplitude[2]", -15.0)}  # fmt: skip
 
 
 def _in_process(design: RavigneauxDesign, w: float, periods: int) -> tuple[np.ndarray, list[str], float]:
@@ -41,11 +45,12 @@ def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
     declared = sorted({n.split(".")[0] for n in names if n.endswith(".delta")})
     assert len(declared) == 4 * planets and f"ab[{planets}]" in declared and f"ab[{planets + 1}]" not in declared
 
-    design = dataclasses.replace(RavigneauxDesign(), n_planets=planets, **RATTLING)
+    ripple = {field: value for field, (_, value) in RIPPLE.items()}
+    design = dataclasses.replace(RavigneauxDesign(), n_planets=planets, **RATTLING, **ripple)
     if planets == 4:
         design = dataclasses.replace(design, z_s1=19)
     inst = extracted.instance()
-    start = {f"mesh.{k}": v for k, v in RATTLING.items()}
+    start = {f"mesh.{k}": v for k, v in RATTLING.items()} | dict(RIPPLE.values())
     inst.initialize(start)
     assert inst.get(["geometry.n_planets"])[0] == planets
     w = inst.get(["mesh_frequency"])[0]
@@ -58,8 +63,10 @@ def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
     assert got.shape == expected.shape
     scale = np.abs(expected).max()
     assert np.max(np.abs(got - expected)) <= 1e-10 * scale
-    # not trivial: the meshes rattle through the backlash
+    # not trivial: the meshes rattle through the backlash, and the ripple reached the FMU
     assert np.ptp(got[:, meshes.index("s2b[1]")]) > 2 * B_D
+    without_ripple, _, _ = _in_process(dataclasses.replace(design, **dict.fromkeys(ripple, 0.0)), w, periods=4)
+    assert np.max(np.abs(got - without_ripple)) > 1e-3 * scale
 
 
 def test_build_refuses_a_planet_count_the_gear_data_cannot_assemble(tmp_path):
