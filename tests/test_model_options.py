@@ -70,7 +70,11 @@ def test_torque_ripple_through_the_cli_matches_the_1dof_linear_response(tmp_path
         omegas.add(round(float(r["omega"]), 6))
     assert worst < 1e-6
     # the sweep crosses the resonance w^2 = s k, where the amplitude peaks
-    assert min(omegas) * scales(d.network()).frequency < math.sqrt(s * k) < max(omegas) * scales(d.network()).frequency
+    assert (
+        min(omegas) * scales(d.network()).frequency
+        < math.sqrt(s * k)
+        < max(omegas) * scales(d.network()).frequency
+    )
 
 
 def test_ripple_fields_validate_all_at_once():
@@ -85,12 +89,16 @@ def test_ripple_fields_validate_all_at_once():
 
 def test_new_parameters_appear_in_harness_params():
     done = subprocess.run(
-        [sys.executable, "-m", "harness", "params", "--preset", "ravigneaux", "--set", "mesh.damping_model=contact",
-         "--set", "load.output_ripple_amplitude[2]=7.5"],
+        [sys.executable, "-m", "harness", "params", "--preset", "ravigneaux",
+         "--set", "mesh.damping_model=contact", "--set", "load.output_ripple_amplitude[2]=7.5"],
         cwd=ROOT, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    lines = {line.split("=")[0].strip(): line.split("=", 1)[1].strip() for line in done.stdout.splitlines() if "=" in line}
+    lines = {
+        line.split("=")[0].strip(): line.split("=", 1)[1].strip()
+        for line in done.stdout.splitlines()
+        if "=" in line
+    }
     assert lines["damping_model"] == "contact" and lines["output_ripple_amplitude_2"] == "7.5"
     assert lines["fixed_member_damping"] == "own_inertia" and lines["input_ripple_phase_1"] == "0.0"
 
@@ -126,7 +134,9 @@ def test_contact_damping_is_elastobacklash_and_zero_in_the_gap():
     k, c = system.mean_stiffness[0], system.damping[0]
     state = traj.contact_state[:, 0]
     assert {-1, 0, 1} <= set(state.tolist())  # both flanks and the gap are visited
-    np.testing.assert_allclose(force, _elastobacklash(delta, rate, k, c, hb), rtol=0, atol=1e-9 * np.abs(force).max())
+    np.testing.assert_allclose(
+        force, _elastobacklash(delta, rate, k, c, hb), rtol=0, atol=1e-9 * np.abs(force).max()
+    )
     assert np.all(force[state == 0] == 0.0)  # no damping force while separated
     elastic = k * (delta - np.clip(delta, -hb, hb))
     assert np.all(np.abs(force) <= 2 * np.abs(elastic))  # so no jump where the contact starts
@@ -248,7 +258,9 @@ def test_identical_mean_te_is_absorbed_by_a_rotation(phasing):
     """G q0 = e_m 1 has a solution (the ones vector lies in the range of G), so q -> q + q0 maps
     every motion without mean TE onto one with it: the deflection G q - e does not change, with
     either phasing, through backlash and stiffness fluctuation alike."""
-    base = dataclasses.replace(reference(backlash=2.0, stiffness_ratio=0.25, te_amplitude=2.0), mesh_phasing=phasing)
+    base = dataclasses.replace(
+        reference(backlash=2.0, stiffness_ratio=0.25, te_amplitude=2.0), mesh_phasing=phasing
+    )
     without = _deflection(base.network())
     with_em = _deflection(with_dimensionless(base, te_mean=0.4).network())
     # rounding only: ~1e-20 m at the start, grown to ~1e-15 m by 20 periods of rattling
@@ -261,12 +273,16 @@ def test_mean_te_on_one_mesh_changes_the_response():
     (here 0.4 b_d on s2-b1 only; without backlash, whose static solver start would need it)."""
     base = reference(stiffness_ratio=0.25, te_amplitude=2.0)
     net = base.network()
-    meshes = tuple(dataclasses.replace(m, te_mean=0.4 * 50e-6) if m.name == "s2b[1]" else m for m in net.meshes)
+    meshes = tuple(
+        dataclasses.replace(m, te_mean=0.4 * 50e-6) if m.name == "s2b[1]" else m for m in net.meshes
+    )
     without = _deflection(net)
     with_em = _deflection(dataclasses.replace(net, meshes=meshes))
     assert np.abs(with_em - without).max() > 0.1 * 50e-6
 
 
 def test_overrides_accept_the_new_fmu_names():
-    d = apply_overrides(ravigneaux_reference(), ["mesh.fixed_member_damping=rigid", "load.input_ripple_phase[2]=0.5"])
+    d = apply_overrides(
+        ravigneaux_reference(), ["mesh.fixed_member_damping=rigid", "load.input_ripple_phase[2]=0.5"]
+    )
     assert (d.fixed_member_damping, d.input_ripple_phase_2) == ("rigid", 0.5)

@@ -43,7 +43,9 @@ def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
     extracted = ExtractedFmu(fmu, tmp_path / "unzip")
     names = list(extracted.variables)
     declared = sorted({n.split(".")[0] for n in names if n.endswith(".delta")})
-    assert len(declared) == 4 * planets and f"ab[{planets}]" in declared and f"ab[{planets + 1}]" not in declared
+    assert (
+        len(declared) == 4 * planets and f"ab[{planets}]" in declared and f"ab[{planets + 1}]" not in declared
+    )
 
     ripple = {field: value for field, (_, value) in RIPPLE.items()}
     design = dataclasses.replace(RavigneauxDesign(), n_planets=planets, **RATTLING, **ripple)
@@ -65,7 +67,9 @@ def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
     assert np.max(np.abs(got - expected)) <= 1e-10 * scale
     # not trivial: the meshes rattle through the backlash, and the ripple reached the FMU
     assert np.ptp(got[:, meshes.index("s2b[1]")]) > 2 * B_D
-    without_ripple, _, _ = _in_process(dataclasses.replace(design, **dict.fromkeys(ripple, 0.0)), w, periods=4)
+    without_ripple, _, _ = _in_process(
+        dataclasses.replace(design, **dict.fromkeys(ripple, 0.0)), w, periods=4
+    )
     assert np.max(np.abs(got - without_ripple)) > 1e-3 * scale
 
 
