@@ -182,7 +182,7 @@ class Trajectory:
         return self.simulator.mesh_history(self.states, self.mesh_frequency)
 
     #: samples x n_mesh each: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the
-    #: dynamic mesh force k f(delta) + c delta' (N)
+    #: dynamic mesh force of kernel.mesh_force (N; viscous: k f(delta) + c delta')
     deflection = property(lambda self: self._mesh[0])
     deflection_rate = property(lambda self: self._mesh[1])
     stiffness = property(lambda self: self._mesh[2])
