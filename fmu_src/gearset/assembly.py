@@ -16,7 +16,7 @@ import scipy.linalg
 
 from .checks import Problems
 from .harmonics import cos_sin_coefficients, max_order
-from .network import GearNetwork, Member, Mesh
+from .network import GearNetwork, Member, Mesh, inverse_mesh_mass
 
 #: Singular values below this fraction of the largest count as zero (rigid-body modes).
 NULL_TOLERANCE = 1e-10
@@ -249,9 +249,7 @@ def mesh_damping(mesh: Mesh, by_name: dict[str, Member], rigid: frozenset[str] =
     free. A member in ``rigid`` (a fixed member under the ``rigid`` convention) has 1/M = 0: c is
     then the critical damping of the free gear on ground. For the reference set's r-b meshes the
     rigid ring gives 18.9 % more damping."""
-    inv = sum(
-        by_name[n].base_radius ** 2 / by_name[n].inertia for n in (mesh.gear, mesh.mate) if n not in rigid
-    )
+    inv = inverse_mesh_mass(by_name[n] for n in (mesh.gear, mesh.mate) if n not in rigid)
     if inv == 0.0:  # both members held: the mesh cannot move, its damping does nothing
         return 0.0
     return 2.0 * mesh.damping_ratio * float(np.sqrt(mesh.stiffness / inv))

@@ -15,6 +15,7 @@ ground otherwise. Positive delta beyond half the backlash is contact on the "pos
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -248,3 +249,9 @@ def _harmonic_problems(name: str, h: Harmonic, p: Problems) -> None:
         p.add(f"{name}.order = {h.order!r}: must be an integer >= 1")
     p.finite(f"{name}[{h.order}].amplitude", h.amplitude)
     p.finite(f"{name}[{h.order}].phase", h.phase)
+
+
+def inverse_mesh_mass(members: Iterable[Member]) -> float:
+    """1/M_i + 1/M_j of eq. 3b, M = I / r_b^2 (1/kg): how easily the members move along the line
+    of action; w_d^2 = k_m times this for the reference mesh (eq. 7)."""
+    return sum(m.base_radius**2 / m.inertia for m in members)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .network import GearNetwork
+from .network import GearNetwork, inverse_mesh_mass
 
 
 @dataclass(frozen=True)
@@ -39,9 +39,7 @@ def characteristic_frequency(network: GearNetwork) -> float:
     """w_d of eq. 7 for the network's reference mesh, rad/s."""
     mesh = network.reference
     gear, mate = network.member(mesh.gear), network.member(mesh.mate)
-    return math.sqrt(
-        mesh.stiffness * (gear.base_radius**2 / gear.inertia + mate.base_radius**2 / mate.inertia)
-    )
+    return math.sqrt(mesh.stiffness * inverse_mesh_mass((gear, mate)))
 
 
 def scales(network: GearNetwork) -> Scales:

@@ -6,9 +6,17 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from ..assembly import equilibrium_output_torque
 from ..checks import Problems
 from ..harmonics import Harmonic
-from ..network import DAMPING_MODELS, EXCITATION_MODES, FIXED_MEMBER_DAMPING, Mesh
+from ..network import (
+    DAMPING_MODELS,
+    EXCITATION_MODES,
+    FIXED_MEMBER_DAMPING,
+    ExternalTorque,
+    GearNetwork,
+    Mesh,
+)
 
 STEEL_DENSITY = 7850.0  # kg/m^3
 #: harmonic orders of the mesh frequency that the torque ripple fields set
@@ -67,6 +75,17 @@ class MeshStudy:
             if amplitude:
                 out.append(Harmonic(h, amplitude, getattr(self, f"{role}_ripple_phase_{h}")))
         return tuple(out)
+
+    def with_load(self, network: GearNetwork, input_member: str, output_member: str) -> GearNetwork:
+        """The network with the design's load case: ``input_torque`` (N m) and the input ripple on
+        the input member, ``output_torque`` (by default the torque that balances the input) and
+        the output ripple on the output member."""
+        out = self.output_torque
+        if out is None:
+            out = equilibrium_output_torque(network, input_member, output_member, self.input_torque)
+        torques = (ExternalTorque(input_member, self.input_torque, self.torque_ripple("input")),
+                   ExternalTorque(output_member, out, self.torque_ripple("output")))  # fmt: skip
+        return dataclasses.replace(network, torques=torques)
 
     def study_problems(self, p: Problems) -> None:
         p.nonnegative("backlash", self.backlash)

@@ -13,9 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..assembly import equilibrium_output_torque
 from ..checks import Problems
-from ..network import ExternalTorque, GearNetwork, Member
+from ..network import GearNetwork, Member
 from .common import (
     STEEL_DENSITY,
     MeshStudy,
@@ -216,12 +215,4 @@ class RavigneauxDesign(MeshStudy):
             excitation=self.excitation, reference_mesh="s1a[1]", length_scale=self.length_scale,
             output_member=self.output_member, fixed_member_damping=self.fixed_member_damping,
         )  # fmt: skip
-        out = self.output_torque
-        if out is None:
-            out = equilibrium_output_torque(net, self.input_member, self.output_member,
-                                            self.input_torque)  # fmt: skip
-        torques = (ExternalTorque(self.input_member, self.input_torque, self.torque_ripple("input")),
-                   ExternalTorque(self.output_member, out, self.torque_ripple("output")))  # fmt: skip
-        import dataclasses
-
-        return dataclasses.replace(net, torques=torques)
+        return self.with_load(net, self.input_member, self.output_member)

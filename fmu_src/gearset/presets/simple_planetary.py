@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
-from ..assembly import equilibrium_output_torque
 from ..checks import Problems
-from ..network import ExternalTorque, GearNetwork, Member
+from ..network import GearNetwork, Member
 from .common import (
     MeshStudy,
     annulus_inertia,
@@ -103,10 +101,4 @@ class SimplePlanetaryDesign(MeshStudy):
             length_scale=self.length_scale, output_member=self.output_member,
             fixed_member_damping=self.fixed_member_damping,
         )  # fmt: skip
-        out = self.output_torque
-        if out is None:
-            out = equilibrium_output_torque(net, self.input_member, self.output_member,
-                                            self.input_torque)  # fmt: skip
-        torques = (ExternalTorque(self.input_member, self.input_torque, self.torque_ripple("input")),
-                   ExternalTorque(self.output_member, out, self.torque_ripple("output")))  # fmt: skip
-        return dataclasses.replace(net, torques=torques)
+        return self.with_load(net, self.input_member, self.output_member)

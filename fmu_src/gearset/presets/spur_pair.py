@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
-from ..assembly import equilibrium_output_torque
 from ..checks import Problems
-from ..network import ExternalTorque, GearNetwork, Member
+from ..network import GearNetwork, Member
 from .common import MeshStudy, base_radius, disk_inertia
 
 
@@ -65,9 +63,4 @@ class SpurPairDesign(MeshStudy):
             meshes=(self.mesh("g12", "g1", "g2", self.stiffness),), reference_mesh="g12",
             excitation=self.excitation, length_scale=self.length_scale, output_member="g2",
         )  # fmt: skip
-        out = self.output_torque
-        if out is None:
-            out = equilibrium_output_torque(net, "g1", "g2", self.input_torque)
-        torques = (ExternalTorque("g1", self.input_torque, self.torque_ripple("input")),
-                   ExternalTorque("g2", out, self.torque_ripple("output")))  # fmt: skip
-        return dataclasses.replace(net, torques=torques)
+        return self.with_load(net, "g1", "g2")
