@@ -95,6 +95,17 @@ def _load_bundled_model(resources=None):
     return _import_package(bundled)
 
 
+def _loaded_library(resources, model_identifier: str):
+    """This FMU's library, if the master loaded it from this instance's folder, else None."""
+    if not sys.platform.startswith("linux") or not resources:
+        return None
+    library = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
+    try:  # PyDLL keeps the GIL: a call must not race another thread's instantiation
+        return ctypes.PyDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
+    except OSError:
+        return None  # not loaded from there (another master layout): leave it
+
+
 def _make_unload_harmless(resources, model_identifier: str) -> None:
     """pythonfmu 0.7.0 keeps a handle on the interpreter in a static shared_ptr and releases it
     twice when its library is unloaded (at dlclose, or at exit): the static destructor frees it,
@@ -104,19 +115,45 @@ def _make_unload_harmless(resources, model_identifier: str) -> None:
     double-linked list". In a host that runs its own Python the handle owns nothing (pythonfmu
     only finalises an interpreter it started), so it is released here, once, through the
     library's own finalizePythonInterpreter, and the unload finds nothing to release. (In a
-    host without Python the handle owns the interpreter and must live until the unload.)"""
-    if not sys.orig_argv or not sys.platform.startswith("linux") or not resources:
+    host without Python the handle owns the interpreter: see _finalize_at_exit.)"""
+    if not sys.orig_argv:
         return
-    library = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
-    try:  # PyDLL keeps the GIL: the call must not race another thread's instantiation
-        lib = ctypes.PyDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
-    except OSError:
-        return  # not loaded from there (another master layout): leave it
+    lib = _loaded_library(resources, model_identifier)
+    if lib is None:
+        return
     try:
         lib.finalizePythonInterpreter.restype = None
         lib.finalizePythonInterpreter()
     finally:
         _ctypes.dlclose(lib._handle)  # the master alone decides when the library is unloaded
+
+
+#: the FMU libraries an exit handler points into (hosts without Python)
+_KEPT_LIBRARIES: list = []
+
+
+def _finalize_at_exit(resources, model_identifier: str) -> None:
+    """In a host without Python, pythonfmu's static handle owns the interpreter it started, and
+    its static destructor finalises it at exit, after the exit handlers of every library loaded
+    since, the C++ static destructors of extension modules among them: scipy's _uarray releases
+    Python objects there that Py_Finalize then releases again, and the host dies with a
+    segmentation fault (after that the double release above would abort it). So the library's
+    finalizePythonInterpreter is registered as an exit handler once the model's extension
+    modules are loaded. Exit handlers run last-registered first, so the interpreter is finalised
+    (on pythonfmu's own interpreter thread) while every library is intact, as in a Python host,
+    and the handle is empty when the static destructor and the unload handler run. Registering
+    again (every instance) is harmless: later calls find the handle empty. The reference on the
+    library is kept so the handler stays mapped; its GNU-unique symbols make it NODELETE anyway."""
+    if sys.orig_argv:
+        return
+    lib = _loaded_library(resources, model_identifier)
+    if lib is None:
+        return
+    libc = ctypes.CDLL(None)
+    libc.__cxa_atexit.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    libc.__cxa_atexit.restype = ctypes.c_int
+    libc.__cxa_atexit(ctypes.cast(lib.finalizePythonInterpreter, ctypes.c_void_p), None, None)
+    _KEPT_LIBRARIES.append(lib)
 
 
 def _inside_this_fmu(frame) -> bool:
@@ -200,6 +237,7 @@ class RavigneauxGearset(Fmi2Slave):
         _make_unload_harmless(self.resources, type(self).__name__)
         _keep_ctrl_c_out()
         gs = _load_bundled_model(self.resources)
+        _finalize_at_exit(self.resources, type(self).__name__)  # after the model's imports
         self._gs = gs
         self._iface = gs.fmu_interface
         self._values = {}
