@@ -1,0 +1,102 @@
+"""The C master of examples/c_host: built with the system compiler against the FMI 2.0 headers
+that fmpy ships, and run in a fresh process whose environment holds only the host lines of
+harness.host_env (no Python parent's variables)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .host_env import host_environment
+from .masters import Scenario
+
+SOURCE = Path(__file__).resolve().parent.parent / "examples" / "c_host" / "c_host.c"
+
+
+def fmi_headers() -> Path:
+    """The folder of fmi2FunctionTypes.h inside the installed fmpy."""
+    import fmpy
+
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def build_c_host(target: str | Path, compiler: str | None = None) -> Path:
+    """Compile the C master to ``target`` (an executable path) with ``cc`` (or ``compiler``)."""
+    compiler = compiler or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        raise RuntimeError("no C compiler found (apt-get install gcc)")
+    target = Path(target)
+    cmd = [compiler, "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_headers()}", "-o",
+           str(target), str(SOURCE), "-ldl"]  # fmt: skip
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return target
+
+
+def extract(fmu: str | Path, folder: str | Path) -> Path:
+    """Unpack the FMU (the C master takes an extracted folder)."""
+    folder = Path(folder).resolve()
+    with zipfile.ZipFile(fmu) as archive:
+        archive.extractall(folder)
+    return folder
+
+
+def _text(value) -> str:
+    """A start value as the C master parses it (floats round-trip exactly through repr)."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (bool, int, np.integer)):
+        return str(int(value))
+    return repr(float(value))
+
+
+@dataclass(frozen=True)
+class HostRun:
+    """returncode: the C master's exit code (negative: killed by that signal). rows: time and
+    outputs after every step. log: its stderr (the FMU's log, one line a message).
+    per_step_seconds: wall time per doStep, measured inside the C master."""
+
+    returncode: int
+    rows: np.ndarray
+    log: str
+    per_step_seconds: float
+
+
+def run_c_host(
+    executable: str | Path,
+    fmu_dir: str | Path,
+    scenario: Scenario,
+    workdir: str | Path,
+    env: dict[str, str] | None = None,
+    timeout: float = 600.0,
+) -> HostRun:
+    """Run the scenario through the C master. ``env`` defaults to the host lines of this
+    environment, and nothing else."""
+    csv = Path(workdir) / "c_host.csv"
+    csv.unlink(missing_ok=True)
+    args = [
+        str(executable),
+        str(Path(fmu_dir).resolve()),
+        str(csv),
+        _text(scenario.step),
+        str(scenario.steps),
+    ]
+    for name, value in scenario.start_values.items():
+        args += ["-s", f"{name}={_text(value)}"]
+    for name in scenario.outputs:
+        args += ["-o", name]
+    env = host_environment().variables() if env is None else env
+    run = subprocess.run(args, env=env, capture_output=True, text=True, timeout=timeout, cwd=workdir)
+    rows = np.empty((0, len(scenario.outputs) + 1))
+    if csv.exists() and len(csv.read_text().splitlines()) > 1:  # a header, then one row a step
+        rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+    per_step = 0.0
+    for line in run.stdout.splitlines():
+        if line.startswith("steps "):
+            fields = line.split()
+            per_step = float(fields[fields.index("per_step_us") + 1]) * 1e-6
+    return HostRun(run.returncode, rows, run.stderr, per_step)

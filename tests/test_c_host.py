@@ -1,0 +1,83 @@
+"""The FMU in a host without Python: the C master of examples/c_host, in a fresh process whose
+environment holds only the documented host lines, against fmpy on the same scenario."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.c_host import build_c_host, extract, run_c_host
+from harness.host_env import host_environment
+from harness.masters import Scenario, run_isolated
+
+from .fmu_fixtures import RATTLING, built_fmu, relative_difference  # noqa: F401
+
+SCENARIO = Scenario(
+    step_ns=10_000,
+    steps=300,
+    outputs=("s2b[1].delta", "s1a[2].force", "ab[3].delta_bar", "s1.w", "c.a", "mesh_phase"),
+    start_values={**RATTLING, "mesh_frequency": 19000.0},
+)
+UNLOADED = "unloaded the FMU library"  # the C master prints it after dlclose returned
+
+
+@pytest.fixture(scope="module")
+def c_host(tmp_path_factory):
+    if host_environment().problems:
+        pytest.fail(f"this environment cannot serve a host without Python: {host_environment().problems}")
+    return build_c_host(tmp_path_factory.mktemp("c_host") / "c_host")
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(built_fmu, tmp_path_factory):  # noqa: F811
+    return extract(built_fmu, tmp_path_factory.mktemp("c_host_fmu"))
+
+
+def test_c_host_agrees_with_fmpy_and_exits_cleanly(c_host, fmu_dir, built_fmu, tmp_path):  # noqa: F811
+    reference = run_isolated("fmpy", built_fmu, SCENARIO, tmp_path)
+    run = run_c_host(c_host, fmu_dir, SCENARIO, tmp_path)
+    assert run.returncode == 0, run.log
+    assert UNLOADED in run.log  # freed, unloaded with dlclose, then exited with 0
+    assert run.rows.shape == reference.shape
+    assert np.ptp(reference[:, 1]) > 1e-4  # the scenario rattles through the 100 um backlash
+    assert np.allclose(run.rows[:, 0], reference[:, 0], rtol=1e-15, atol=0)
+    difference = relative_difference(run.rows[:, 1:], reference[:, 1:])
+    print(f"C host vs fmpy: max relative difference {difference:.2e}, "
+          f"max abs {np.abs(run.rows[:, 1:] - reference[:, 1:]).max():.2e}")  # fmt: skip
+    assert difference < 1e-12
+    # the comparison can say no: a mesh frequency 1e-6 higher is visible at this tolerance
+    shifted = Scenario(SCENARIO.step_ns, SCENARIO.steps, SCENARIO.outputs,
+                       {**SCENARIO.start_values, "mesh_frequency": 19000.0 * (1 + 1e-6)})  # fmt: skip
+    other = run_c_host(c_host, fmu_dir, shifted, tmp_path)
+    assert other.returncode == 0, other.log
+    assert relative_difference(other.rows[:, 1:], reference[:, 1:]) > 1e-9
+
+
+def test_invalid_parameter_reaches_the_logger_and_discards(c_host, fmu_dir, tmp_path):
+    bad = Scenario(10_000, 5, ("s2b[1].delta",), {"mesh.backlash": -1e-4, "mesh.damping_ratio": -0.5})
+    run = run_c_host(c_host, fmu_dir, bad, tmp_path)
+    assert run.returncode == 3, run.log  # the C master's code for a non-OK FMI status, not a signal
+    errors = [line for line in run.log.splitlines() if line.startswith("[Error]")]
+    assert any("backlash" in line and "-0.0001" in line for line in errors), run.log
+    assert any("damping_ratio" in line for line in errors), run.log
+    assert "returned fmi2Discard" in run.log
+    assert len(run.rows) == 0  # no step was taken
+    assert UNLOADED in run.log
+
+
+def test_wrong_environment_is_a_logged_error_not_a_crash(c_host, fmu_dir, tmp_path):
+    env = host_environment().variables()
+    # a PYTHONPATH whose numpy does not import (as one from another Python version)
+    broken = tmp_path / "broken" / "numpy"
+    broken.mkdir(parents=True)
+    (broken / "__init__.py").write_text("raise ImportError('numpy built for another interpreter')\n")
+    wrong = {**env, "PYTHONPATH": f"{broken.parent}:{env['PYTHONPATH']}"}
+    run = run_c_host(c_host, fmu_dir, SCENARIO, tmp_path, env=wrong)
+    assert run.returncode == 3, run.log
+    assert "[Fatal]" in run.log and "numpy built for another interpreter" in run.log
+    # no libpython preloaded: the library cannot even be loaded, and the master says why
+    run = run_c_host(
+        c_host, fmu_dir, SCENARIO, tmp_path, env={k: v for k, v in env.items() if k != "LD_PRELOAD"}
+    )
+    assert run.returncode == 1, run.log
+    assert "undefined symbol" in run.log
