@@ -46,9 +46,8 @@ def _libpython() -> tuple[Path, list[str]]:
     name = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY") or ""
     library = libdir / name
     if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
-        return library, [
-            f"this Python ({sys.executable}) is built without a shared libpython: use one built with --enable-shared"
-        ]
+        problem = f"{sys.executable} has no shared libpython: use a Python built with --enable-shared"
+        return library, [problem]
     if not library.is_file():
         return library, [f"the shared libpython {library} does not exist"]
     return library, []
