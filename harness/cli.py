@@ -84,9 +84,24 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .bench_cluster import run_cluster_benchmark
 
         report["cluster"] = run_cluster_benchmark()
+    if not args.no_c_host:
+        from .bench_c_host import run_c_host_benchmark
+
+        report["c_host"] = run_c_host_benchmark()
     json.dump(report, sys.stdout, indent=2)
     print()
     return 0
+
+
+def cmd_host_env(args: argparse.Namespace) -> int:
+    from .host_env import host_environment
+
+    env = host_environment()
+    print("# environment for a host without Python (a C master, Simulink, Dymola, OpenModelica)")
+    print("\n".join(env.lines()))
+    for problem in env.problems:
+        print(f"error: {problem}", file=sys.stderr)
+    return 1 if env.problems else 0
 
 
 def cmd_drivetrain(args: argparse.Namespace) -> int:
@@ -434,12 +449,15 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="skip the benchmark on a separately started Dask cluster (1-2 minutes)",
     )
+    p.add_argument("--no-c-host", action="store_true", help="skip the C host against fmpy (about 20 s)")
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
     p.add_argument("--omega", type=float, action="append", help="dimensionless Omega")
     p.add_argument("--out", default="results/demo", help="output folder")
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("host-env", help="print the environment a host without Python needs for the FMU")
+    p.set_defaults(func=cmd_host_env)
     p = sub.add_parser("build", help="build the FMU if it is missing or older than its sources")
     p.add_argument("--out", help="output folder (default build/)")
     p.add_argument("--preset", default="ravigneaux_reference", help="unused: the FMU carries every parameter")
