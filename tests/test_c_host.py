@@ -3,6 +3,8 @@ environment holds only the documented host lines, against fmpy on the same scena
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -81,3 +83,27 @@ def test_wrong_environment_is_a_logged_error_not_a_crash(c_host, fmu_dir, tmp_pa
     )
     assert run.returncode == 1, run.log
     assert "undefined symbol" in run.log
+
+
+@pytest.mark.slow
+def test_pythonfmu_deploy_makes_an_environment_for_the_c_host(c_host, fmu_dir, built_fmu, tmp_path):  # noqa: F811
+    """`pythonfmu deploy` installs the FMU's resources/requirements.txt into a fresh virtual
+    environment, which then serves the C master alone (pip needs a package index)."""
+    import subprocess
+    import venv
+
+    scratch = tmp_path / "venv"
+    venv.create(scratch, with_pip=True)
+    python = scratch / "bin" / "python"
+    subprocess.run([python, "-m", "pip", "install", "-q", "pythonfmu==0.7.0"], check=True)
+    subprocess.run([scratch / "bin" / "pythonfmu", "deploy", "-f", built_fmu], check=True)
+    site_packages = subprocess.run([python, "-c", "import site; print(site.getsitepackages()[0])"],
+                                   check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+    for module in ("numpy", "scipy", "numba"):
+        assert any(Path(site_packages).glob(f"{module}-*.dist-info")), module
+    env = {**host_environment().variables(), "PYTHONPATH": site_packages}
+    reference = run_isolated("fmpy", built_fmu, SCENARIO, tmp_path)
+    run = run_c_host(c_host, fmu_dir, SCENARIO, tmp_path, env=env)
+    assert run.returncode == 0, run.log
+    assert "numba is not installed" not in run.log
+    assert relative_difference(run.rows[:, 1:], reference[:, 1:]) < 1e-12
