@@ -107,3 +107,22 @@ def test_pythonfmu_deploy_makes_an_environment_for_the_c_host(c_host, fmu_dir, b
     assert run.returncode == 0, run.log
     assert "numba is not installed" not in run.log
     assert relative_difference(run.rows[:, 1:], reference[:, 1:]) < 1e-12
+
+
+def test_host_env_command_prints_this_environment():
+    import subprocess
+    import sys
+
+    import numpy
+
+    run = subprocess.run([sys.executable, "-m", "harness", "host-env"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    lines = dict(line.removeprefix("export ").split("=", 1) for line in run.stdout.splitlines()
+                 if line.startswith("export "))  # fmt: skip
+    assert set(lines) == {"LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"}
+    version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    assert Path(lines["LD_PRELOAD"]).is_file() and Path(lines["LD_PRELOAD"]).name.startswith(
+        f"libpython{version}"
+    )
+    assert (Path(lines["PYTHONHOME"]) / "lib" / f"python{version}" / "os.py").is_file()
+    assert str(Path(numpy.__file__).parent.parent) in lines["PYTHONPATH"].split(":")
