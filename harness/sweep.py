@@ -26,7 +26,8 @@ import numpy as np
 
 from gearset.errors import ParameterError
 
-from .postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
+from .postprocess import REGIME_CODES
+from .results import complete_rows
 from .steady import (
     APERIODIC,
     NOT_SETTLED,
@@ -36,7 +37,7 @@ from .steady import (
     period_stats,
     window,
 )
-from .sweep_files import DirectionFiles, ResumeError, csv_path, done_rows
+from .sweep_files import DirectionFiles, ResumeError, csv_path
 
 UP, DOWN, INDEPENDENT = "up", "down", "independent"
 DIRECTIONS = (UP, DOWN, INDEPENDENT)
@@ -47,7 +48,6 @@ ALL_MESHES = tuple(f"{k}[{n}]" for n in (1, 2, 3) for k in MESH_KINDS)
 #: One mesh of each kind, on planet 1: with in-phase mesh phasing the other planets' meshes
 #: carry the same deflection, and each recorded output costs the FMU about half a doStep.
 PLANET_1_MESHES = tuple(f"{k}[1]" for k in MESH_KINDS)
-REGIME_CODES = {NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2}  # as the HBM's CSV
 #: status column: 1 period-n (steady), 0 a transient cut off at max_periods, -1 aperiodic
 STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1}
 STATS = ("mean", "min", "max", "amplitude", "rms", "rms_ac")
@@ -340,7 +340,7 @@ def load_sweep(out: str | Path, options: SweepOptions) -> dict[str, dict[str, np
     names = column_names(options)
     index = names.index("index")
     paths = {d: csv_path(out, d) for d in options.directions}
-    rows = {d: done_rows(p, len(names)) for d, p in paths.items() if p.exists()}
+    rows = {d: complete_rows(p, len(names)) for d, p in paths.items() if p.exists()}
     return {d: rows_to_columns(sorted(r, key=lambda row: row[index]), options) for d, r in rows.items()}
 
 

@@ -1,0 +1,84 @@
+"""Build the drivetrain example: the engine and vehicle FMUs from the slaves in
+examples/drivetrain/ (pythonfmu, with units and ModelStructure/InitialUnknowns added and
+fmpy-validated), the gear-set FMU, and the SSP.
+
+    python -m harness.drivetrain.fmus [--out build/drivetrain]
+
+Writes DrivetrainEngine.fmu, DrivetrainVehicle.fmu, RavigneauxGearset.fmu and Drivetrain.ssp.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+
+from ..fmu_runner import ROOT, build_tools, ensure_fmu
+from .setup import RUN_UP
+from .system import write_ssp
+
+HERE = ROOT / "examples" / "drivetrain"
+
+DEFAULT_OUT = ROOT / "build" / "drivetrain"
+SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
+
+
+def _slave_units(name: str) -> dict[str, str]:
+    """The slave script's UNITS table, read as a literal (the script imports pythonfmu and its
+    base module, which only the FMU's resources provide)."""
+    tree = ast.parse((HERE / f"{name}.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "UNITS" for t in node.targets):
+            return ast.literal_eval(node.value)
+    raise ValueError(f"{name}.py defines no UNITS table")
+
+
+def build_slave(name: str, out_dir: Path) -> Path:
+    """One pythonfmu slave of this folder as a validated FMU in ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
+        tools = build_tools()
+        built = tools.run_pythonfmu_builder(
+            HERE / f"{name}.py",
+            Path(tmp),
+            [HERE / "inertia_slave.py"],
+            needsExecutionTool=True,
+            canHandleVariableCommunicationStepSize=True,
+        )
+        with zipfile.ZipFile(built) as z:
+            xml_text = z.read("modelDescription.xml").decode()
+        completed = tools.complete_model_description(xml_text, _slave_units(name))
+        tools.rewrite_member(built, "modelDescription.xml", completed)
+        target = out_dir / f"{name}.fmu"
+        shutil.copy2(built, target)
+    tools.check_fmu(target)
+    return target
+
+
+def build(out_dir: Path = DEFAULT_OUT, setup=None) -> dict[str, Path]:
+    """All three FMUs and the SSP (for ``setup``, default: the run-up) in ``out_dir``."""
+    out_dir = Path(out_dir)
+    paths = {name: build_slave(name, out_dir) for name in SLAVES}
+    gear = out_dir / "RavigneauxGearset.fmu"
+    shutil.copy2(ensure_fmu(), gear)
+    paths["RavigneauxGearset"] = gear
+    paths["ssp"] = write_ssp(out_dir / "Drivetrain.ssp", setup or RUN_UP, paths)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
+    args = parser.parse_args(argv)
+    for name, path in build(args.out).items():
+        print(f"{name}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
