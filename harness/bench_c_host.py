@@ -12,15 +12,12 @@ import textwrap
 from pathlib import Path
 from typing import Any
 
-from .masters import Scenario
-
-SCENARIO = Scenario(
-    step_ns=10_000,
-    steps=3000,
-    outputs=("s2b[1].delta", "s1.w"),
-    start_values={"mesh.backlash": 1e-4, "mesh.te_amplitude": 1e-4, "mesh.stiffness_ratio": 0.25,
-                  "mesh.te_mean": 2e-5, "mesh_frequency": 19000.0},
-)  # fmt: skip
+STEP_NS = 10_000
+STEPS = 3000
+OUTPUTS = ("s2b[1].delta", "s1.w")
+#: the paper's base study (b = 2, C_k = 0.25, e_m = 0.4, e_a = 2 in b_d = 50 um), rattling
+START = {"mesh.backlash": 1e-4, "mesh.te_amplitude": 1e-4, "mesh.stiffness_ratio": 0.25, "mesh.te_mean": 2e-5,
+         "mesh_frequency": 19000.0}  # fmt: skip
 
 _FMPY_CHILD = textwrap.dedent("""
     import json, sys, time
@@ -50,9 +47,9 @@ _FMPY_CHILD = textwrap.dedent("""
 """)
 
 
-def _fmpy_per_step(fmu_dir: Path, scenario: Scenario) -> float:
-    spec = {"dir": str(fmu_dir), "step": scenario.step, "steps": scenario.steps,
-            "outputs": list(scenario.outputs), "start_values": scenario.start_values}  # fmt: skip
+def _fmpy_per_step(fmu_dir: Path) -> float:
+    spec = {"dir": str(fmu_dir), "step": STEP_NS * 1e-9, "steps": STEPS, "outputs": list(OUTPUTS),
+            "start_values": START}  # fmt: skip
     run = subprocess.run([sys.executable, "-c", _FMPY_CHILD, json.dumps(spec)], capture_output=True,
                          text=True, check=True)  # fmt: skip
     return json.loads(run.stdout.strip().splitlines()[-1])["per_step_seconds"]
@@ -60,7 +57,7 @@ def _fmpy_per_step(fmu_dir: Path, scenario: Scenario) -> float:
 
 def run_c_host_benchmark(fmu: Path | None = None, repeats: int = 3) -> dict[str, Any]:
     """Microseconds per doStep in the C master and in fmpy, and their ratio (C / fmpy)."""
-    from .c_host import build_c_host, extract, run_c_host
+    from .fmi.c_host import build_c_host, extract, run_c_host
     from .fmu_runner import ensure_fmu
 
     fmu = Path(fmu) if fmu else ensure_fmu()
@@ -70,13 +67,13 @@ def run_c_host_benchmark(fmu: Path | None = None, repeats: int = 3) -> dict[str,
         fmu_dir = extract(fmu, work / "fmu")
         c_times, exit_codes = [], []
         for _ in range(repeats):
-            run = run_c_host(executable, fmu_dir, SCENARIO, work)
+            run = run_c_host(executable, fmu_dir, STEP_NS, STEPS, OUTPUTS, START, work)
             exit_codes.append(run.returncode)
             c_times.append(run.per_step_seconds)
-        fmpy_times = [_fmpy_per_step(fmu_dir, SCENARIO) for _ in range(repeats)]
+        fmpy_times = [_fmpy_per_step(fmu_dir) for _ in range(repeats)]
     c_best, fmpy_best = min(c_times), min(fmpy_times)
     return {
-        "case": f"{SCENARIO.steps} doSteps of {SCENARIO.step:g} s, rattling base study, fresh processes",
+        "case": f"{STEPS} doSteps of {STEP_NS * 1e-9:g} s, rattling base study, fresh processes",
         "c_host_us_per_step": round(1e6 * c_best, 2),
         "fmpy_us_per_step": round(1e6 * fmpy_best, 2),
         "ratio_c_host_over_fmpy": round(c_best / fmpy_best, 3),

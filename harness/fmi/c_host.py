@@ -7,15 +7,15 @@ from __future__ import annotations
 import shutil
 import subprocess
 import zipfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .host_env import host_environment
-from .masters import Scenario
+from ..host_env import host_environment
 
-SOURCE = Path(__file__).resolve().parent.parent / "examples" / "c_host" / "c_host.c"
+SOURCE = Path(__file__).resolve().parents[2] / "examples" / "c_host" / "c_host.c"
 
 
 def fmi_headers() -> Path:
@@ -69,12 +69,16 @@ class HostRun:
 def run_c_host(
     executable: str | Path,
     fmu_dir: str | Path,
-    scenario: Scenario,
+    step_ns: int,
+    steps: int,
+    outputs: Sequence[str],
+    start_values: dict | None,
     workdir: str | Path,
     env: dict[str, str] | None = None,
     timeout: float = 600.0,
 ) -> HostRun:
-    """Run the scenario through the C master. ``env`` defaults to the host lines of this
+    """``steps`` communication steps of ``step_ns`` ns through the C master, as
+    harness.fmi.masters.run_isolated takes them. ``env`` defaults to the host lines of this
     environment, and nothing else."""
     csv = Path(workdir) / "c_host.csv"
     csv.unlink(missing_ok=True)
@@ -82,16 +86,16 @@ def run_c_host(
         str(executable),
         str(Path(fmu_dir).resolve()),
         str(csv),
-        _text(scenario.step),
-        str(scenario.steps),
+        _text(step_ns * 1e-9),
+        str(steps),
     ]
-    for name, value in scenario.start_values.items():
+    for name, value in (start_values or {}).items():
         args += ["-s", f"{name}={_text(value)}"]
-    for name in scenario.outputs:
+    for name in outputs:
         args += ["-o", name]
     env = host_environment().variables() if env is None else env
     run = subprocess.run(args, env=env, capture_output=True, text=True, timeout=timeout, cwd=workdir)
-    rows = np.empty((0, len(scenario.outputs) + 1))
+    rows = np.empty((0, len(outputs) + 1))
     if csv.exists() and len(csv.read_text().splitlines()) > 1:  # a header, then one row a step
         rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     per_step = 0.0

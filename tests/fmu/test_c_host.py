@@ -8,18 +8,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.c_host import build_c_host, extract, run_c_host
+from harness.fmi.c_host import build_c_host, extract, run_c_host
+from harness.fmi.masters import run_isolated
 from harness.host_env import host_environment
-from harness.masters import Scenario, run_isolated
 
-from .fmu_fixtures import RATTLING, built_fmu, relative_difference  # noqa: F401
+from ..support import RATTLING, relative_difference
 
-SCENARIO = Scenario(
-    step_ns=10_000,
-    steps=300,
-    outputs=("s2b[1].delta", "s1a[2].force", "ab[3].delta_bar", "s1.w", "c.a", "mesh_phase"),
-    start_values={**RATTLING, "mesh_frequency": 19000.0},
-)
+STEP_NS = 10_000  # the scenario of test_fmu_masters
+STEPS = 300
+OUTPUTS = ("s2b[1].delta", "s1a[2].force", "ab[3].delta_bar", "s1.w", "c.a", "mesh_phase")
+START = {**RATTLING, "mesh_frequency": 19000.0}
+SCENARIO = (STEP_NS, STEPS, OUTPUTS, START)
 UNLOADED = "unloaded the FMU library"  # the C master prints it after dlclose returned
 
 
@@ -31,13 +30,13 @@ def c_host(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(built_fmu, tmp_path_factory):  # noqa: F811
+def fmu_dir(built_fmu, tmp_path_factory):
     return extract(built_fmu, tmp_path_factory.mktemp("c_host_fmu"))
 
 
-def test_c_host_agrees_with_fmpy_and_exits_cleanly(c_host, fmu_dir, built_fmu, tmp_path):  # noqa: F811
-    reference = run_isolated("fmpy", built_fmu, SCENARIO, tmp_path)
-    run = run_c_host(c_host, fmu_dir, SCENARIO, tmp_path)
+def test_c_host_agrees_with_fmpy_and_exits_cleanly(c_host, fmu_dir, built_fmu, tmp_path):
+    reference = run_isolated("fmpy", built_fmu, *SCENARIO, tmp_path)
+    run = run_c_host(c_host, fmu_dir, *SCENARIO, tmp_path)
     assert run.returncode == 0, run.log
     assert UNLOADED in run.log  # freed, unloaded with dlclose, then exited with 0
     assert run.rows.shape == reference.shape
@@ -48,16 +47,15 @@ def test_c_host_agrees_with_fmpy_and_exits_cleanly(c_host, fmu_dir, built_fmu, t
           f"max abs {np.abs(run.rows[:, 1:] - reference[:, 1:]).max():.2e}")  # fmt: skip
     assert difference < 1e-12
     # the comparison can say no: a mesh frequency 1e-6 higher is visible at this tolerance
-    shifted = Scenario(SCENARIO.step_ns, SCENARIO.steps, SCENARIO.outputs,
-                       {**SCENARIO.start_values, "mesh_frequency": 19000.0 * (1 + 1e-6)})  # fmt: skip
-    other = run_c_host(c_host, fmu_dir, shifted, tmp_path)
+    shifted = {**START, "mesh_frequency": 19000.0 * (1 + 1e-6)}
+    other = run_c_host(c_host, fmu_dir, STEP_NS, STEPS, OUTPUTS, shifted, tmp_path)
     assert other.returncode == 0, other.log
     assert relative_difference(other.rows[:, 1:], reference[:, 1:]) > 1e-9
 
 
 def test_invalid_parameter_reaches_the_logger_and_discards(c_host, fmu_dir, tmp_path):
-    bad = Scenario(10_000, 5, ("s2b[1].delta",), {"mesh.backlash": -1e-4, "mesh.damping_ratio": -0.5})
-    run = run_c_host(c_host, fmu_dir, bad, tmp_path)
+    bad = {"mesh.backlash": -1e-4, "mesh.damping_ratio": -0.5}
+    run = run_c_host(c_host, fmu_dir, STEP_NS, 5, ("s2b[1].delta",), bad, tmp_path)
     assert run.returncode == 3, run.log  # the C master's code for a non-OK FMI status, not a signal
     errors = [line for line in run.log.splitlines() if line.startswith("[Error]")]
     assert any("backlash" in line and "-0.0001" in line for line in errors), run.log
@@ -74,19 +72,19 @@ def test_wrong_environment_is_a_logged_error_not_a_crash(c_host, fmu_dir, tmp_pa
     broken.mkdir(parents=True)
     (broken / "__init__.py").write_text("raise ImportError('numpy built for another interpreter')\n")
     wrong = {**env, "PYTHONPATH": f"{broken.parent}:{env['PYTHONPATH']}"}
-    run = run_c_host(c_host, fmu_dir, SCENARIO, tmp_path, env=wrong)
+    run = run_c_host(c_host, fmu_dir, *SCENARIO, tmp_path, env=wrong)
     assert run.returncode == 3, run.log
     assert "[Fatal]" in run.log and "numpy built for another interpreter" in run.log
     # no libpython preloaded: the library cannot even be loaded, and the master says why
     run = run_c_host(
-        c_host, fmu_dir, SCENARIO, tmp_path, env={k: v for k, v in env.items() if k != "LD_PRELOAD"}
+        c_host, fmu_dir, *SCENARIO, tmp_path, env={k: v for k, v in env.items() if k != "LD_PRELOAD"}
     )
     assert run.returncode == 1, run.log
     assert "undefined symbol" in run.log
 
 
 @pytest.mark.slow
-def test_pythonfmu_deploy_makes_an_environment_for_the_c_host(c_host, fmu_dir, built_fmu, tmp_path):  # noqa: F811
+def test_pythonfmu_deploy_makes_an_environment_for_the_c_host(c_host, fmu_dir, built_fmu, tmp_path):
     """`pythonfmu deploy` installs the FMU's resources/requirements.txt into a fresh virtual
     environment, which then serves the C master alone (pip needs a package index)."""
     import subprocess
@@ -102,8 +100,8 @@ def test_pythonfmu_deploy_makes_an_environment_for_the_c_host(c_host, fmu_dir, b
     for module in ("numpy", "scipy", "numba"):
         assert any(Path(site_packages).glob(f"{module}-*.dist-info")), module
     env = {**host_environment().variables(), "PYTHONPATH": site_packages}
-    reference = run_isolated("fmpy", built_fmu, SCENARIO, tmp_path)
-    run = run_c_host(c_host, fmu_dir, SCENARIO, tmp_path, env=env)
+    reference = run_isolated("fmpy", built_fmu, *SCENARIO, tmp_path)
+    run = run_c_host(c_host, fmu_dir, *SCENARIO, tmp_path, env=env)
     assert run.returncode == 0, run.log
     assert "numba is not installed" not in run.log
     assert relative_difference(run.rows[:, 1:], reference[:, 1:]) < 1e-12
