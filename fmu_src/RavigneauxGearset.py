@@ -156,6 +156,24 @@ def _finalize_at_exit(resources, model_identifier: str) -> None:
     _KEPT_LIBRARIES.append(lib)
 
 
+#: host threads whose Python thread state is kept (hosts without Python)
+_HOST_THREADS: set[int] = set()
+
+
+def _keep_host_thread_state() -> None:
+    """In a host without Python, pythonfmu enters Python through PyGILState_Ensure on a thread
+    that has no Python thread state, so every FMI call creates one and PyGILState_Release
+    deletes it again: about 13 us a call here, twice the cost of a doStep. One more
+    PyGILState_Ensure per host thread, never released, keeps that thread's state for the life of
+    the process (pythonfmu's release then only hands the GIL back); Py_Finalize clears it with
+    the interpreter. A Python host's threads have their own thread states already."""
+    thread = threading.get_ident()
+    if sys.orig_argv or thread in _HOST_THREADS:
+        return
+    _HOST_THREADS.add(thread)
+    ctypes.pythonapi.PyGILState_Ensure()
+
+
 def _inside_this_fmu(frame) -> bool:
     while frame is not None:
         if frame.f_globals.get("__name__", "").split(".")[0] in (__name__, _MODULE):
@@ -238,6 +256,7 @@ class RavigneauxGearset(Fmi2Slave):
         _keep_ctrl_c_out()
         gs = _load_bundled_model(self.resources)
         _finalize_at_exit(self.resources, type(self).__name__)  # after the model's imports
+        _keep_host_thread_state()
         self._gs = gs
         self._iface = gs.fmu_interface
         self._values = {}
@@ -429,6 +448,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     @_guarded(_no_step)
     def do_step(self, current_time, step_size):
+        _keep_host_thread_state()  # the master may step from another thread than it instantiated on
         if self._model is None:
             reason = "; ".join(self._problems) or "not initialised"
             self.log(f"doStep refused: invalid parameters: {reason}", Fmi2Status.discard)
