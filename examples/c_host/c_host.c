@@ -347,7 +347,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "error: dlclose: %s\n", dlerror());
         code = 1;
     }
-    fprintf(stderr, "unloaded the FMU library\n");
+    void *still_mapped = dlopen(path, RTLD_NOW | RTLD_NOLOAD);
+    fprintf(stderr, "unloaded the FMU library%s\n", still_mapped ? " (it stays mapped until exit: NODELETE)" : "");
+    if (still_mapped) dlclose(still_mapped);
     free(values);
     free(outputs);
     free(output_names);
