@@ -65,8 +65,9 @@ def _interface(package: Path | None = None):
     name = "ravigneaux_fmu_build_copy"
     for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
         del sys.modules[key]
-    spec = importlib.util.spec_from_file_location(name, package / "__init__.py",
-                                                  submodule_search_locations=[str(package)])  # fmt: skip
+    spec = importlib.util.spec_from_file_location(
+        name, package / "__init__.py", submodule_search_locations=[str(package)]
+    )
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
@@ -99,8 +100,11 @@ def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:
             problems.append(f"n_planets = {design.n_planets}: set the planet count with --planets")
     if problems:
         raise SystemExit("cannot build the FMU:\n" + "\n".join(f"  - {p}" for p in problems))
-    return {f.name: getattr(design, f.name) for f in dataclasses.fields(design)
-            if f.name != "n_planets" and getattr(design, f.name) != getattr(base, f.name)}  # fmt: skip
+    return {
+        f.name: getattr(design, f.name)
+        for f in dataclasses.fields(design)
+        if f.name != "n_planets" and getattr(design, f.name) != getattr(base, f.name)
+    }
 
 
 def write_build_settings(package: Path, planets: int, defaults: dict) -> None:
@@ -214,16 +218,22 @@ print(FmuBuilder.build_FMU(spec.pop("script"), **spec))
 """
 
 
-def run_pythonfmu_builder(script: Path, dest: Path, project_files=(), documentation_folder=None,
-                          **options: bool) -> Path:  # fmt: skip
+def run_pythonfmu_builder(
+    script: Path, dest: Path, project_files=(), documentation_folder=None, **options: bool
+) -> Path:
     """Run pythonfmu's builder in a fresh interpreter: a process that has run a pythonfmu FMU has
     that FMU's bundled pythonfmu (which has no binaries) first on sys.path, and building with it
     silently produces an FMU without binaries."""
-    spec = {"script": str(script), "dest": str(dest), "project_files": [str(p) for p in project_files],
-            "documentation_folder": None if documentation_folder is None else str(documentation_folder),
-            **options}  # fmt: skip
-    result = subprocess.run([sys.executable, "-c", _BUILDER, json.dumps(spec)],
-                            capture_output=True, text=True, cwd=str(HERE))  # fmt: skip
+    spec = {
+        "script": str(script),
+        "dest": str(dest),
+        "project_files": [str(p) for p in project_files],
+        "documentation_folder": None if documentation_folder is None else str(documentation_folder),
+        **options,
+    }
+    result = subprocess.run(
+        [sys.executable, "-c", _BUILDER, json.dumps(spec)], capture_output=True, text=True, cwd=str(HERE)
+    )
     if result.returncode != 0:
         raise SystemExit(f"pythonfmu build of {script} failed:\n{result.stderr}")
     return Path(result.stdout.strip().splitlines()[-1])
@@ -263,10 +273,15 @@ def build(out: Path = DEFAULT_OUT, planets: int = 3, assignments: tuple[str, ...
         docs.mkdir()
         (docs / "index.html").write_text(documentation_html(iface, report))
         built = run_pythonfmu_builder(
-            SLAVE, tmp / "out", [tmp / "gearset", tmp / "requirements.txt", tmp / "model_hash.txt"], docs,
-            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True,
-            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-        )  # fmt: skip
+            SLAVE,
+            tmp / "out",
+            [tmp / "gearset", tmp / "requirements.txt", tmp / "model_hash.txt"],
+            docs,
+            needsExecutionTool=True,
+            canHandleVariableCommunicationStepSize=True,
+            canGetAndSetFMUstate=True,
+            canSerializeFMUstate=True,
+        )
         with zipfile.ZipFile(built) as z:
             xml_text = z.read("modelDescription.xml").decode()
         units = {v.name: v.unit for v in iface.all_variables()}
@@ -284,8 +299,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU file to write")
     parser.add_argument("--planets", type=int, default=3, help="planet pairs N the outputs are declared for")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="default of a design parameter (field or FMU name), e.g. z_s1=19")  # fmt: skip
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="default of a design parameter (field or FMU name), e.g. z_s1=19",
+    )
     args = parser.parse_args(argv)
     path = build(args.out, args.planets, tuple(args.set))
     print(f"built and validated {path} (fmpy validate: no problems)")

@@ -16,8 +16,13 @@ STEP_NS = 10_000
 STEPS = 3000
 OUTPUTS = ("s2b[1].delta", "s1.w")
 #: the paper's base study (b = 2, C_k = 0.25, e_m = 0.4, e_a = 2 in b_d = 50 um), rattling
-START = {"mesh.backlash": 1e-4, "mesh.te_amplitude": 1e-4, "mesh.stiffness_ratio": 0.25, "mesh.te_mean": 2e-5,
-         "mesh_frequency": 19000.0}  # fmt: skip
+START = {
+    "mesh.backlash": 1e-4,
+    "mesh.te_amplitude": 1e-4,
+    "mesh.stiffness_ratio": 0.25,
+    "mesh.te_mean": 2e-5,
+    "mesh_frequency": 19000.0,
+}
 
 _FMPY_CHILD = textwrap.dedent("""
     import json, sys, time
@@ -48,10 +53,16 @@ _FMPY_CHILD = textwrap.dedent("""
 
 
 def _fmpy_per_step(fmu_dir: Path) -> float:
-    spec = {"dir": str(fmu_dir), "step": STEP_NS * 1e-9, "steps": STEPS, "outputs": list(OUTPUTS),
-            "start_values": START}  # fmt: skip
-    run = subprocess.run([sys.executable, "-c", _FMPY_CHILD, json.dumps(spec)], capture_output=True,
-                         text=True, check=True)  # fmt: skip
+    spec = {
+        "dir": str(fmu_dir),
+        "step": STEP_NS * 1e-9,
+        "steps": STEPS,
+        "outputs": list(OUTPUTS),
+        "start_values": START,
+    }
+    run = subprocess.run(
+        [sys.executable, "-c", _FMPY_CHILD, json.dumps(spec)], capture_output=True, text=True, check=True
+    )
     return json.loads(run.stdout.strip().splitlines()[-1])["per_step_seconds"]
 
 

@@ -50,12 +50,25 @@ def _first_point(client, model, options, chain: str, worker: str | None = None) 
     from .point_tasks import run_point
 
     t0 = time.perf_counter()
-    result = client.submit(run_point, model, options, "up", 0, None, chain, pure=False,
-                           workers=None if worker is None else [worker]).result()  # fmt: skip
+    result = client.submit(
+        run_point,
+        model,
+        options,
+        "up",
+        0,
+        None,
+        chain,
+        pure=False,
+        workers=None if worker is None else [worker],
+    ).result()
     wall = time.perf_counter() - t0
     elapsed = result["row"][10]  # elapsed_s: the FMU stepping of the point
-    return {"wall_s": round(wall, 3), "instance_setup_s": round(result["setup_s"], 3),
-            "stepping_s": round(elapsed, 3), "result_bytes": len(pickle.dumps(result))}  # fmt: skip
+    return {
+        "wall_s": round(wall, 3),
+        "instance_setup_s": round(result["setup_s"], 3),
+        "stepping_s": round(elapsed, 3),
+        "result_bytes": len(pickle.dumps(result)),
+    }
 
 
 def _timed_sweep(client, model, options, out: Path) -> dict[str, Any]:
@@ -71,13 +84,18 @@ def _timed_sweep(client, model, options, out: Path) -> dict[str, Any]:
     points = sum(len(r["rows"]) for r in results)
     stepping = sum(row[10] for r in results for row in r["rows"])
     workers = len(client.scheduler_info()["workers"])
-    return {"workers": workers, "points": points, "seconds": round(seconds, 3),
-            "points_per_second": round(points / seconds, 3),
-            # wall time per point times the workers, minus the stepping: what a point costs besides
-            "overhead_per_point_s": round((seconds * workers - stepping) / points, 4),
-            # CPU time the workers spent per point: what 2 cores could do unloaded
-            "worker_cpu_per_point_s": round(cpu / points, 4),
-            "points_started": starts, "load_average_1min": round(os.getloadavg()[0], 2)}  # fmt: skip
+    return {
+        "workers": workers,
+        "points": points,
+        "seconds": round(seconds, 3),
+        "points_per_second": round(points / seconds, 3),
+        # wall time per point times the workers, minus the stepping: what a point costs besides
+        "overhead_per_point_s": round((seconds * workers - stepping) / points, 4),
+        # CPU time the workers spent per point: what 2 cores could do unloaded
+        "worker_cpu_per_point_s": round(cpu / points, 4),
+        "points_started": starts,
+        "load_average_1min": round(os.getloadavg()[0], 2),
+    }
 
 
 def _best(client, model, options, out: Path, repeats: int) -> dict[str, Any]:
@@ -123,8 +141,11 @@ def run_cluster_benchmark(repeats: int = 2) -> dict[str, Any]:
             finally:
                 client.close()
     return {
-        "case": {"omega_step": STEP, "directions": list(options.directions),
-                 "note": "main job's curve (bench_sweep), one point per task, client writes the files"},
+        "case": {
+            "omega_step": STEP,
+            "directions": list(options.directions),
+            "note": "main job's curve (bench_sweep), one point per task, client writes the files",
+        },
         "cluster_startup_s": round(startup, 3),
         "fmu_bytes": Path(model.fmu).stat().st_size,
         "fmu_transfer_and_extraction_s": round(transfer, 3),
@@ -134,7 +155,7 @@ def run_cluster_benchmark(repeats: int = 2) -> dict[str, Any]:
         "one_worker": one,
         "two_workers": two,
         "scaling_2_over_1": round(two["points_per_second"] / one["points_per_second"], 3),
-    }  # fmt: skip
+    }
 
 
 __all__ = ["run_cluster_benchmark"]

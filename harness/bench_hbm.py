@@ -84,9 +84,12 @@ def _traced(harmonics: int, max_points: int, stability: bool, branches: int):
 
     problem = GearHarmonicBalance(_system(), HarmonicOptions(harmonics=harmonics))
     options = ResponseOptions(
-        omega_min=CASE["omega_min"], omega_max=CASE["omega_max"], stability=stability,
-        continuation=ContinuationOptions(max_points=max_points), max_branches=branches,
-    )  # fmt: skip
+        omega_min=CASE["omega_min"],
+        omega_max=CASE["omega_max"],
+        stability=stability,
+        continuation=ContinuationOptions(max_points=max_points),
+        max_branches=branches,
+    )
     t0 = time.perf_counter()
     result = frequency_response(problem, options)
     return problem, result, time.perf_counter() - t0
@@ -98,8 +101,11 @@ def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True)
     from .hbm.cli import covered
 
     problem, result, seconds = _traced(harmonics, max_points, stability, branches=2)
-    out = {"method": f"aft H = {harmonics}, N = {problem.basis.samples}, pseudo-arclength from both ends"
-           + (", Floquet stability per point" if stability else ""), "max_points": max_points}  # fmt: skip
+    out = {
+        "method": f"aft H = {harmonics}, N = {problem.basis.samples}, pseudo-arclength from both ends"
+        + (", Floquet stability per point" if stability else ""),
+        "max_points": max_points,
+    }
     out |= _summary(result, seconds)
     spans = covered(result, 1)
     out["covered"] = spans
@@ -118,10 +124,14 @@ def fold_cascade(harmonics: int = 10, max_points: int = 6000) -> dict:
     folds = [b.lam for b in result.bifurcations if b.kind == FOLD]
     span = max(omegas) - min(omegas) if omegas else 0.0
     return {
-        "seconds": round(seconds, 3), "points": len(result.points), "status": result.status,
-        "message": result.message, "omega_reached": [min(omegas), max(omegas)] if omegas else None,
-        "folds": len(folds), "folds_per_0.01_omega": round(len(folds) / max(span / 0.01, 1e-12), 2),
-    }  # fmt: skip
+        "seconds": round(seconds, 3),
+        "points": len(result.points),
+        "status": result.status,
+        "message": result.message,
+        "omega_reached": [min(omegas), max(omegas)] if omegas else None,
+        "folds": len(folds),
+        "folds_per_0.01_omega": round(len(folds) / max(span / 0.01, 1e-12), 2),
+    }
 
 
 def time_brute_force(frequencies: int = 100, settle_periods: int = 150, record_periods: int = 10) -> dict:

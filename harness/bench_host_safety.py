@@ -68,8 +68,12 @@ SCENARIOS = ("valid", "invalid", "mistakes")
 def _one(fmu: str, scenario: str) -> dict[str, Any]:
     run = subprocess.run([sys.executable, "-c", CHILD, fmu, scenario], capture_output=True, text=True)
     ok = run.returncode == 0 and run.stdout.strip().endswith("clean")
-    return {"scenario": scenario, "returncode": run.returncode, "ok": ok,
-            "stderr_tail": "" if ok else run.stderr[-400:]}  # fmt: skip
+    return {
+        "scenario": scenario,
+        "returncode": run.returncode,
+        "ok": ok,
+        "stderr_tail": "" if ok else run.stderr[-400:],
+    }
 
 
 def count_aborts(fmu: str | Path, processes: int = 300, parallel: int = 2) -> dict[str, Any]:

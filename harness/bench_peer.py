@@ -62,8 +62,14 @@ from typing import Any
 import numpy as np
 
 #: The default case (dimensionless): damping ratio, gap half width, mean and alternating force, range.
-CASE: dict[str, float] = {"zeta": 0.05, "half_gap": 0.5, "force_mean": 0.1, "force_amplitude": 0.03,
-                          "omega_min": 0.2, "omega_max": 1.0}  # fmt: skip
+CASE: dict[str, float] = {
+    "zeta": 0.05,
+    "half_gap": 0.5,
+    "force_mean": 0.1,
+    "force_amplitude": 0.03,
+    "omega_min": 0.2,
+    "omega_max": 1.0,
+}
 
 #: pyHarm continuation options: initial, smallest and largest arclength step (norm of the change of
 #: (harmonic coefficients, Omega)), predictor, corrector, nonlinear solver, step-size rule, stopper.
@@ -71,9 +77,16 @@ CASE: dict[str, float] = {"zeta": 0.05, "half_gap": 0.5, "force_mean": 0.1, "for
 #: localises agree within 5e-5 in Omega with those of a run at ds_max = 0.002 (where pyHarm's
 #: determinant test chatters at the jump-down fold: four extra turns within 5e-5 in Omega);
 #: ds_min = 1e-6 is only reached after repeated rejected steps (pyHarm then stops).
-CONTINUATION: dict[str, Any] = {"ds0": 0.01, "ds_min": 1e-6, "ds_max": 0.01, "predictor": "tangent",
-                                "corrector": "pseudo_arc_length", "solver": "scipyroot",
-                                "stepsizer": "acceptance", "stopper": "bounds"}  # fmt: skip
+CONTINUATION: dict[str, Any] = {
+    "ds0": 0.01,
+    "ds_min": 1e-6,
+    "ds_max": 0.01,
+    "predictor": "tangent",
+    "corrector": "pseudo_arc_length",
+    "solver": "scipyroot",
+    "stepsizer": "acceptance",
+    "stopper": "bounds",
+}
 
 #: Time samples per period for reconstructing x(tau) from the harmonics (amplitude, folds).
 RECONSTRUCTION_SAMPLES = 4096
@@ -102,12 +115,26 @@ def _quiet_logging() -> Iterator[None]:
         logging.disable(previous)
 
 
-def _pyharm_input(zeta: float, half_gap: float, force_mean: float, force_amplitude: float,
-                  omega_min: float, omega_max: float, harmonics: int, samples: int) -> dict:  # fmt: skip
+def _pyharm_input(
+    zeta: float,
+    half_gap: float,
+    force_mean: float,
+    force_amplitude: float,
+    omega_min: float,
+    omega_max: float,
+    harmonics: int,
+    samples: int,
+) -> dict:
     """The pyHarm input dictionary of the case (see the module docstring)."""
     ground = {"sub": [0]}  # one node of "sub"; pyHarm connects a single-node connector to the ground
-    frf = {"study": "frf", "puls_inf": omega_min, "puls_sup": omega_max, "sign_ds": 1, "verbose": False,
-           "predictor_options": {"verbose": False, "bifurcation_detect": True}} | CONTINUATION  # fmt: skip
+    frf = {
+        "study": "frf",
+        "puls_inf": omega_min,
+        "puls_sup": omega_max,
+        "sign_ds": 1,
+        "verbose": False,
+        "predictor_options": {"verbose": False, "bifurcation_detect": True},
+    } | CONTINUATION
     return {
         "export": {"status": False},
         "analysis": {"frf": frf},
@@ -153,8 +180,9 @@ def _synthesis(expl_dofs: Any, n: int) -> np.ndarray:
     return np.where(cosine, np.cos(harm * theta), np.sin(harm * theta))
 
 
-def _initial_guess(expl_dofs: Any, zeta: float, half_gap: float, force_mean: float, force_amplitude: float,
-                   omega: float) -> np.ndarray:  # fmt: skip
+def _initial_guess(
+    expl_dofs: Any, zeta: float, half_gap: float, force_mean: float, force_amplitude: float, omega: float
+) -> np.ndarray:
     """Harmonic coefficients of the in-contact linear response x = h + f_m + Re(X e^{i Omega tau})."""
     x = np.zeros(len(expl_dofs))
     harm = np.asarray(expl_dofs["harm"])
@@ -186,9 +214,16 @@ def _folds(states: np.ndarray) -> list[float]:
     return folds
 
 
-def pyharm_backlash_curve(zeta: float, half_gap: float, force_mean: float, force_amplitude: float,
-                          omega_min: float, omega_max: float, harmonics: int = 20,
-                          samples: int | None = None) -> dict:  # fmt: skip
+def pyharm_backlash_curve(
+    zeta: float,
+    half_gap: float,
+    force_mean: float,
+    force_amplitude: float,
+    omega_min: float,
+    omega_max: float,
+    harmonics: int = 20,
+    samples: int | None = None,
+) -> dict:
     """Frequency response of the backlash oscillator by pyHarm over [omega_min, omega_max].
 
     harmonics: H (harmonics 0..H). samples: AFT time samples per period (default 32 H).
@@ -210,8 +245,11 @@ def pyharm_backlash_curve(zeta: float, half_gap: float, force_mean: float, force
 
     n_samples = SAMPLES_PER_HARMONIC * harmonics if samples is None else samples
     with _quiet_logging(), single_threaded_blas():
-        maestro = Maestro(_pyharm_input(zeta, half_gap, force_mean, force_amplitude, omega_min, omega_max,
-                                        harmonics, n_samples))  # fmt: skip
+        maestro = Maestro(
+            _pyharm_input(
+                zeta, half_gap, force_mean, force_amplitude, omega_min, omega_max, harmonics, n_samples
+            )
+        )
         system = maestro.system
         edf = system.expl_dofs
         x0 = _initial_guess(edf, zeta, half_gap, force_mean, force_amplitude, omega_min)
@@ -271,8 +309,15 @@ def oscillator_system(zeta: float, half_gap: float, force_mean: float, force_amp
     return gearset.assemble(dataclasses.replace(net, torques=torques))
 
 
-def project_backlash_curve(zeta: float, half_gap: float, force_mean: float, force_amplitude: float,
-                           omega_min: float, omega_max: float, harmonics: int = 20) -> dict:  # fmt: skip
+def project_backlash_curve(
+    zeta: float,
+    half_gap: float,
+    force_mean: float,
+    force_amplitude: float,
+    omega_min: float,
+    omega_max: float,
+    harmonics: int = 20,
+) -> dict:
     """The same curve by our solver (AFT, N = 32 H, pseudo-arclength continuation from both
     ends) with Floquet stability at every point; timed after a warm-up evaluation."""
     from .hbm.gear_problem import GearHarmonicBalance
@@ -280,8 +325,9 @@ def project_backlash_curve(zeta: float, half_gap: float, force_mean: float, forc
     from .hbm.solve import ResponseOptions, frequency_response
     from .hbm.stability import FOLD
 
-    problem = GearHarmonicBalance(oscillator_system(zeta, half_gap, force_mean, force_amplitude),
-                                  HarmonicOptions(harmonics=harmonics))  # fmt: skip
+    problem = GearHarmonicBalance(
+        oscillator_system(zeta, half_gap, force_mean, force_amplitude), HarmonicOptions(harmonics=harmonics)
+    )
     x = problem.static_guess()
     problem.linearise(x, omega_min)  # compile / load the kernels outside the timing
     problem.monodromy(x, omega_min)
@@ -306,8 +352,11 @@ def run_peer_benchmark(case: dict[str, float] = CASE, harmonics: int = 20) -> di
         return {"skipped": "pyHarm is not installed: pip install -e '.[bench]'"}
     ours = project_backlash_curve(**case, harmonics=harmonics)
     peer = pyharm_backlash_curve(**case, harmonics=harmonics)
-    diff = (max(abs(a - b) for a, b in zip(sorted(ours["folds"]), sorted(peer["folds"])))
-            if len(ours["folds"]) == len(peer["folds"]) and ours["folds"] else None)  # fmt: skip
+    diff = (
+        max(abs(a - b) for a, b in zip(sorted(ours["folds"]), sorted(peer["folds"])))
+        if len(ours["folds"]) == len(peer["folds"]) and ours["folds"]
+        else None
+    )
     return {
         "case": case | {"harmonics": harmonics},
         "project_seconds": ours["seconds"],

@@ -36,8 +36,9 @@ _CHILD = textwrap.dedent("""
 
 def _fresh_process(fmu: Path, cache: Path) -> float:
     env = os.environ | {"RAVIGNEAUX_FMU_CACHE": str(cache)}
-    run = subprocess.run([sys.executable, "-c", _CHILD, str(fmu)], capture_output=True, text=True,
-                         env=env, check=True)  # fmt: skip
+    run = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(fmu)], capture_output=True, text=True, env=env, check=True
+    )
     return json.loads(run.stdout.strip().splitlines()[-1])["seconds"]
 
 

@@ -15,8 +15,9 @@ from gearset.errors import ParameterError
 MAX_POINTS = 5000
 
 
-def check_output_folder(out: str | Path, resume: bool = False, overwrite: bool = False,
-                        can_resume: bool = True) -> Path:  # fmt: skip
+def check_output_folder(
+    out: str | Path, resume: bool = False, overwrite: bool = False, can_resume: bool = True
+) -> Path:
     """The output folder, created if needed. Refused: a path that is a file or cannot be
     written, both --resume and --overwrite, and a folder that already holds files unless one of
     them says what to do with those files."""
@@ -37,8 +38,10 @@ def check_output_folder(out: str | Path, resume: bool = False, overwrite: bool =
     if held and not (resume or overwrite):
         hint = "--resume to continue them or --overwrite" if can_resume else "--overwrite"
         count = f"{len(held)} {'entry' if len(held) == 1 else 'entries'}"
-        problem = (f"--out {out} already holds results ({count}, e.g. {held[0].name}); "
-                   f"pass {hint} to replace them, or choose another --out")  # fmt: skip
+        problem = (
+            f"--out {out} already holds results ({count}, e.g. {held[0].name}); "
+            f"pass {hint} to replace them, or choose another --out"
+        )
         raise ParameterError([problem], "output folder")
     return out
 
@@ -59,8 +62,10 @@ def check_point_count(omega_min: float, omega_max: float, step: float, force: bo
         return  # the sweep options report these themselves
     n = points_per_direction(omega_min, omega_max, step)
     if n > MAX_POINTS and not force:
-        problem = (f"--omega-step {step:g} plans {n} points per direction (more than {MAX_POINTS}); "
-                   "choose a larger step, or pass --force to run them")  # fmt: skip
+        problem = (
+            f"--omega-step {step:g} plans {n} points per direction (more than {MAX_POINTS}); "
+            "choose a larger step, or pass --force to run them"
+        )
         raise ParameterError([problem], "sweep options")
 
 

@@ -44,8 +44,9 @@ def fingerprint() -> dict[str, str]:
     return out
 
 
-def connect(scheduler: str, connect_timeout: float = CONNECT_TIMEOUT_S,
-            worker_timeout: float = WORKER_TIMEOUT_S):  # fmt: skip
+def connect(
+    scheduler: str, connect_timeout: float = CONNECT_TIMEOUT_S, worker_timeout: float = WORKER_TIMEOUT_S
+):
     """A checked client of the cluster at ``scheduler``; ClusterError when it cannot serve."""
     from dask.distributed import Client
 
@@ -57,8 +58,9 @@ def connect(scheduler: str, connect_timeout: float = CONNECT_TIMEOUT_S,
         try:
             client.wait_for_workers(1, timeout=worker_timeout)
         except TimeoutError:
-            raise ClusterError(f"the Dask scheduler at {scheduler} has no workers "
-                               f"(waited {worker_timeout:g} s)") from None  # fmt: skip
+            raise ClusterError(
+                f"the Dask scheduler at {scheduler} has no workers (waited {worker_timeout:g} s)"
+            ) from None
         check_workers(client)
     except BaseException:
         client.close()
@@ -90,8 +92,10 @@ def lacks_package(exc: BaseException) -> bool:
 
 def cannot_run(exc: BaseException, worker: str | None = None) -> str:
     who = f"Dask worker {worker}" if worker else "a Dask worker"
-    return (f"{who} cannot run the harness ({exc}); install the package there "
-            "(pip install ravigneaux-fmu, the same version as the client)")  # fmt: skip
+    return (
+        f"{who} cannot run the harness ({exc}); install the package there "
+        "(pip install ravigneaux-fmu, the same version as the client)"
+    )
 
 
 def differences(worker: str, theirs: dict[str, str], mine: dict[str, str]) -> str | None:

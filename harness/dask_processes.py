@@ -26,9 +26,15 @@ class DaskProcesses:
     ``python`` runs the workers (default: this interpreter); ``worker_env`` adds variables;
     ``nanny=False`` starts workers that are not restarted when they die."""
 
-    def __init__(self, root: str | Path, workers: int = 2, python: str | None = None,
-                 worker_env: dict[str, str] | None = None, timeout_s: float = 60.0,
-                 nanny: bool = True) -> None:  # fmt: skip
+    def __init__(
+        self,
+        root: str | Path,
+        workers: int = 2,
+        python: str | None = None,
+        worker_env: dict[str, str] | None = None,
+        timeout_s: float = 60.0,
+        nanny: bool = True,
+    ) -> None:
         self.root, self.nanny = Path(root), nanny
         self.python, self.worker_env, self.timeout = python, worker_env or {}, timeout_s
         self.n_workers = workers
@@ -42,10 +48,20 @@ class DaskProcesses:
         info.unlink(missing_ok=True)
         log = (self.root / "scheduler.log").open("w")
         self.scheduler = subprocess.Popen(
-            dask_command("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                         "--scheduler-file", str(info)),
-            cwd=self.root, stdout=log, stderr=subprocess.STDOUT,
-        )  # fmt: skip
+            dask_command(
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(info),
+            ),
+            cwd=self.root,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
         deadline = time.monotonic() + self.timeout
         while not info.exists() or not info.read_text().strip():
             if time.monotonic() > deadline or self.scheduler.poll() is not None:
@@ -64,15 +80,27 @@ class DaskProcesses:
         folder = self.root / f"worker{i}"
         home = folder / "home"
         home.mkdir(parents=True, exist_ok=True)
-        env = {k: v for k, v in os.environ.items()
-               if k not in ("PYTHONPATH", "XDG_CACHE_HOME", "RAVIGNEAUX_FMU_CACHE")}  # fmt: skip
+        env = {
+            k: v
+            for k, v in os.environ.items()
+            if k not in ("PYTHONPATH", "XDG_CACHE_HOME", "RAVIGNEAUX_FMU_CACHE")
+        }
         env |= {"HOME": str(home), **self.worker_env}
         if self.python:
             cmd = [self.python, "-m", "distributed.cli.dask_worker"]
         else:
             cmd = dask_command("worker")
-        cmd += [self.address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard", "--local-directory",
-                str(folder / "scratch"), *([] if self.nanny else ["--no-nanny"])]  # fmt: skip
+        cmd += [
+            self.address,
+            "--nworkers",
+            "1",
+            "--nthreads",
+            "1",
+            "--no-dashboard",
+            "--local-directory",
+            str(folder / "scratch"),
+            *([] if self.nanny else ["--no-nanny"]),
+        ]
         log = (folder / "worker.log").open("w")
         proc = subprocess.Popen(cmd, cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT)
         self.workers.append(proc)

@@ -36,9 +36,14 @@ def dask_client(scheduler: str | None = None, workers: int = 2):
         # the workers' own logs (tasks cancelled when a run is stopped, a heartbeat that finds
         # the scheduler gone at Ctrl-C) are not the user's business: a task's error reaches the
         # client through its future, with its traceback
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=":0",  # any free port: no clash
-                               silence_logs=logging.CRITICAL)  # fmt: skip
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=":0",  # any free port: no clash
+            silence_logs=logging.CRITICAL,
+        )
     client = Client(cluster)
     try:
         yield client
@@ -66,9 +71,10 @@ def _workers_ignore_ctrl_c():
 
 
 def run_tasks(
-    tasks: Iterable[tuple[Callable[..., Any], tuple, dict]], client=None,
+    tasks: Iterable[tuple[Callable[..., Any], tuple, dict]],
+    client=None,
     on_done: Callable[[int, Any], None] | None = None,
-) -> list[Any]:  # fmt: skip
+) -> list[Any]:
     """Run (function, args, kwargs) tasks serially (client None) or on the Dask client; results
     in task order. ``on_done(index, result)`` is called as each finishes."""
     tasks = list(tasks)

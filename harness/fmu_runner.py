@@ -86,9 +86,11 @@ class FmuInstance:
         self.messages: list[LogMessage] = []
         md = fmu.description
         self.slave = FMU2Slave(
-            guid=md.guid, unzipDirectory=str(fmu.unzip_dir),
-            modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name,
-        )  # fmt: skip
+            guid=md.guid,
+            unzipDirectory=str(fmu.unzip_dir),
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)

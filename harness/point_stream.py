@@ -40,9 +40,11 @@ class DirectionJob:
 
 
 def run_directions(
-    jobs: list[DirectionJob], client=None, resume: bool = False,
+    jobs: list[DirectionJob],
+    client=None,
+    resume: bool = False,
     on_point: Callable[[list[float]], None] | None = None,
-) -> list[dict[str, Any]]:  # fmt: skip
+) -> list[dict[str, Any]]:
     """Run every job, in this process (client None) or as point tasks on ``client``. Results in
     job order, as ``run_direction`` returns them."""
     if client is None:
@@ -97,8 +99,13 @@ class _Chain:
     def result(self) -> dict[str, Any]:
         index = column_names(self.job.options).index("index")
         rows = self.files.sorted_rows() if self.files else sorted(self.rows, key=lambda r: r[index])
-        return {"direction": self.job.direction, "rows": rows, "model_hash": self.model_hash,
-                "elapsed_s": self.elapsed, "resumed_points": self.resumed}  # fmt: skip
+        return {
+            "direction": self.job.direction,
+            "rows": rows,
+            "model_hash": self.model_hash,
+            "elapsed_s": self.elapsed,
+            "resumed_points": self.resumed,
+        }
 
 
 def _raise_if_package_missing(exc: Exception) -> None:
@@ -109,8 +116,9 @@ def _raise_if_package_missing(exc: Exception) -> None:
 
 
 class _Stream:
-    def __init__(self, client, jobs: list[DirectionJob], resume: bool,
-                 on_point: Callable[[list[float]], None] | None) -> None:  # fmt: skip
+    def __init__(
+        self, client, jobs: list[DirectionJob], resume: bool, on_point: Callable[[list[float]], None] | None
+    ) -> None:
         self.client, self.on_point = client, on_point
         models = worker_models(client, [j.model for j in jobs])
         token = uuid.uuid4().hex[:12]  # a worker never continues an instance of another run
@@ -124,8 +132,18 @@ class _Stream:
         # worker may still take or steal the task, e.g. when that one is gone
         where = {} if worker is None else {"workers": [worker], "allow_other_workers": True}
         job = chain.job
-        fut = self.client.submit(run_point, chain.model, job.options, job.direction, index, state, chain.key,
-                                 pure=False, key=f"point-{chain.key}-{index}", **where)  # fmt: skip
+        fut = self.client.submit(
+            run_point,
+            chain.model,
+            job.options,
+            job.direction,
+            index,
+            state,
+            chain.key,
+            pure=False,
+            key=f"point-{chain.key}-{index}",
+            **where,
+        )
         self.pending[fut.key] = (chain, index, fut)
         chain.in_flight += 1
         return fut
@@ -183,15 +201,18 @@ class _Stream:
         without_workers = 0.0
         while True:
             try:
-                done, _ = wait([f for _, _, f in self.pending.values()], timeout=_POLL_S,
-                               return_when="FIRST_COMPLETED")  # fmt: skip
+                done, _ = wait(
+                    [f for _, _, f in self.pending.values()], timeout=_POLL_S, return_when="FIRST_COMPLETED"
+                )
                 return done
             except TimeoutError:
                 pass
             without_workers = 0.0 if self.client.scheduler_info()["workers"] else without_workers + _POLL_S
             if without_workers >= WORKER_TIMEOUT_S:
-                raise ClusterError(f"every worker of the Dask cluster at {self.client.scheduler.address} is "
-                                   "gone; finished points are on disk (--resume continues)")  # fmt: skip
+                raise ClusterError(
+                    f"every worker of the Dask cluster at {self.client.scheduler.address} is "
+                    "gone; finished points are on disk (--resume continues)"
+                )
 
     def _fill_model_hashes(self) -> None:
         """A direction resumed with nothing left to run still reports the FMU's model hash."""
@@ -199,8 +220,9 @@ class _Stream:
 
         for chain in self.chains:
             if chain.model_hash is None:
-                chain.model_hash = self.client.submit(fmu_model_hash, chain.model, chain.job.options,
-                                                      pure=False).result()  # fmt: skip
+                chain.model_hash = self.client.submit(
+                    fmu_model_hash, chain.model, chain.job.options, pure=False
+                ).result()
 
 
 __all__ = ["DirectionJob", "run_directions", "worker_models"]

@@ -55,8 +55,9 @@ def _worker_address() -> str | None:
         return None
 
 
-def run_point(model: FmuModel, options: SweepOptions, direction: str, index: int, state: State | None,
-              chain: str) -> dict[str, Any]:  # fmt: skip
+def run_point(
+    model: FmuModel, options: SweepOptions, direction: str, index: int, state: State | None, chain: str
+) -> dict[str, Any]:
     """Point ``index`` of ``direction``, from ``state`` (None: from rest). ``chain`` names the
     sequence this point belongs to (unique per run and direction). Returns {"row", "state"
     (after the point, stepped sweeps), "model_hash", "setup_s", "worker"}."""
@@ -84,8 +85,13 @@ def run_point(model: FmuModel, options: SweepOptions, direction: str, index: int
         _keep(chain, runner, index)
     else:
         runner.free()  # the chain's last point
-    return {"row": row, "state": after, "model_hash": model_hash, "setup_s": setup,
-            "worker": _worker_address()}  # fmt: skip
+    return {
+        "row": row,
+        "state": after,
+        "model_hash": model_hash,
+        "setup_s": setup,
+        "worker": _worker_address(),
+    }
 
 
 def fmu_model_hash(model: FmuModel, options: SweepOptions) -> str:

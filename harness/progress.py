@@ -11,8 +11,9 @@ from typing import TextIO
 class Progress:
     """Call ``update(done)`` as work finishes; ``close()`` prints the final line."""
 
-    def __init__(self, total: int, label: str = "points", stream: TextIO | None = None,
-                 interval_s: float = 5.0) -> None:  # fmt: skip
+    def __init__(
+        self, total: int, label: str = "points", stream: TextIO | None = None, interval_s: float = 5.0
+    ) -> None:
         self.total, self.label = total, label
         self.stream = stream if stream is not None else sys.stderr
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())

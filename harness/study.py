@@ -94,8 +94,17 @@ def tidy_rows(combos: list[Combination], results: list[dict[str, Any]], options:
         dim, si = dict(c.dimensionless), dict(c.si)
         for row in result["rows"]:
             label = _label(row[names.index("status")], row[names.index("order")])
-            rows.append([c.key, *[dim.get(k, "") for k in dim_names], *[si.get(k, "") for k in si_names],
-                         result["direction"], *row, label, _REGIMES[int(row[regime_col])]])  # fmt: skip
+            rows.append(
+                [
+                    c.key,
+                    *[dim.get(k, "") for k in dim_names],
+                    *[si.get(k, "") for k in si_names],
+                    result["direction"],
+                    *row,
+                    label,
+                    _REGIMES[int(row[regime_col])],
+                ]
+            )
     return header, rows
 
 
@@ -111,8 +120,14 @@ def write_table(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
     return table.path
 
 
-def run_study(base, combos: list[Combination], options: SweepOptions, out: str | Path = "results/study",
-              client=None, resume: bool = False) -> dict[str, Any]:  # fmt: skip
+def run_study(
+    base,
+    combos: list[Combination],
+    options: SweepOptions,
+    out: str | Path = "results/study",
+    client=None,
+    resume: bool = False,
+) -> dict[str, Any]:
     """Sweep every combination (each point one task on Dask; the client writes every file) and
     write study.csv + study.json."""
     from .point_stream import DirectionJob, run_directions
@@ -123,8 +138,11 @@ def run_study(base, combos: list[Combination], options: SweepOptions, out: str |
     out = Path(out)
     t0 = time.perf_counter()
     designs = [c.design(base) for c in combos]  # all validated before any work starts
-    jobs = [DirectionJob(fmu_model(design), options, d, str(out / "data" / c.key))
-            for c, design in zip(combos, designs) for d in options.directions]  # fmt: skip
+    jobs = [
+        DirectionJob(fmu_model(design), options, d, str(out / "data" / c.key))
+        for c, design in zip(combos, designs)
+        for d in options.directions
+    ]
     bar = Progress(len(jobs) * len(options.grid()), "study points")
     results = run_directions(jobs, client, resume, on_point=lambda row: bar.advance())
     bar.close()
@@ -133,15 +151,27 @@ def run_study(base, combos: list[Combination], options: SweepOptions, out: str |
     from dataclasses import asdict
 
     elapsed = time.perf_counter() - t0
-    write_metadata(out / "study.json", base, sweep=asdict(options),
-                   combinations=[{"key": c.key, "dimensionless": dict(c.dimensionless), "si": dict(c.si)}
-                                 for c in combos],
-                   fmu_model_hash=results[0]["model_hash"] if results else None,
-                   rows=len(rows), columns=header, regime_mesh=regime_mesh(options), elapsed_s=elapsed,
-                   units={"dimensionless": "b, e_m, e_a in b_d; C_k -", "si": "design fields, SI",
-                          "omega": "w / w_d", "mesh statistics": "delta / b_d"},
-                   codes={"direction": DIRECTION_CODES, "status": STATUS_CODES, "regime": REGIME_CODES},
-                   dask=None if client is None else str(client.scheduler_info().get("address")))  # fmt: skip
+    write_metadata(
+        out / "study.json",
+        base,
+        sweep=asdict(options),
+        combinations=[
+            {"key": c.key, "dimensionless": dict(c.dimensionless), "si": dict(c.si)} for c in combos
+        ],
+        fmu_model_hash=results[0]["model_hash"] if results else None,
+        rows=len(rows),
+        columns=header,
+        regime_mesh=regime_mesh(options),
+        elapsed_s=elapsed,
+        units={
+            "dimensionless": "b, e_m, e_a in b_d; C_k -",
+            "si": "design fields, SI",
+            "omega": "w / w_d",
+            "mesh statistics": "delta / b_d",
+        },
+        codes={"direction": DIRECTION_CODES, "status": STATUS_CODES, "regime": REGIME_CODES},
+        dask=None if client is None else str(client.scheduler_info().get("address")),
+    )
     return {"table": str(table), "rows": len(rows), "combinations": len(combos), "elapsed_s": elapsed}
 
 

@@ -42,8 +42,16 @@ class DirectionFiles:
     sweep from (None: start from rest), ``missing`` the point indices still to run.
     Independent points may finish in any order; they are matched by their index column."""
 
-    def __init__(self, out: str | Path, direction: str, names: list[str], count: int, signature: str,
-                 stepped: bool, resume: bool = False) -> None:  # fmt: skip
+    def __init__(
+        self,
+        out: str | Path,
+        direction: str,
+        names: list[str],
+        count: int,
+        signature: str,
+        stepped: bool,
+        resume: bool = False,
+    ) -> None:
         self.path = csv_path(out, direction)
         self.checkpoint = _checkpoint_path(out, direction)
         self.signature, self.stepped = signature, stepped
@@ -77,8 +85,13 @@ class DirectionFiles:
         it, so a kill between the two writes loses nothing (resume appends it)."""
         if self.stepped:
             blob, t = state
-            payload = {"signature": self.signature, "index": index, "time": t, "row": row,
-                       "state": base64.b64encode(blob).decode()}  # fmt: skip
+            payload = {
+                "signature": self.signature,
+                "index": index,
+                "time": t,
+                "row": row,
+                "state": base64.b64encode(blob).decode(),
+            }
             tmp = self.checkpoint.with_suffix(".tmp")
             tmp.write_text(json.dumps(payload))
             os.replace(tmp, self.checkpoint)

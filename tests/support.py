@@ -30,22 +30,32 @@ def fundamental(signal: np.ndarray, samples_per_period: int) -> np.ndarray:
     return 2.0 * spectrum[k]
 
 
-def backlash_oscillator_system(backlash: float = 1.0, ripple: float = 1.5, damping_ratio: float = 0.03,
-                         te_amplitude: float = 0.0, stiffness_ratio: float = 0.0):  # fmt: skip
+def backlash_oscillator_system(
+    backlash: float = 1.0,
+    ripple: float = 1.5,
+    damping_ratio: float = 0.03,
+    te_amplitude: float = 0.0,
+    stiffness_ratio: float = 0.0,
+):
     """The spur pair as a 1-DOF backlash oscillator (one elastic coordinate, the mesh deflection)
     driven by torque ripple at the mesh frequency: ``ripple`` times the mean input torque on g1,
     with the balancing ripple on g2, so the rigid-body mode stays at rest. Dimensionless b, e_a."""
     from gearset.harmonics import Harmonic
     from gearset.network import ExternalTorque
 
-    design = with_dimensionless(dataclasses.replace(preset("spur_pair"), damping_ratio=damping_ratio),
-                                backlash=backlash, te_amplitude=te_amplitude,
-                                stiffness_ratio=stiffness_ratio)  # fmt: skip
+    design = with_dimensionless(
+        dataclasses.replace(preset("spur_pair"), damping_ratio=damping_ratio),
+        backlash=backlash,
+        te_amplitude=te_amplitude,
+        stiffness_ratio=stiffness_ratio,
+    )
     net = design.network()
     t1, t2 = net.torques
     amp = ripple * t1.mean
-    torques = (ExternalTorque(t1.member, t1.mean, (Harmonic(1, amp),)),
-               ExternalTorque(t2.member, t2.mean, (Harmonic(1, amp * t2.mean / t1.mean),)))  # fmt: skip
+    torques = (
+        ExternalTorque(t1.member, t1.mean, (Harmonic(1, amp),)),
+        ExternalTorque(t2.member, t2.mean, (Harmonic(1, amp * t2.mean / t1.mean),)),
+    )
     return assemble(dataclasses.replace(net, torques=torques))
 
 
@@ -53,11 +63,27 @@ def mesh_period(instance) -> float:
     return 2 * math.pi / instance.get(["mesh_frequency"])[0]
 
 
-OUTPUTS = ["s1.phi", "s1.w", "s1.a", "s2.w", "c.w", "s2b[1].delta", "s2b[1].force", "s1a[2].delta",
-           "ab[3].force", "rb[1].delta_bar", "mesh_phase", "mesh_rate"]  # fmt: skip
+OUTPUTS = [
+    "s1.phi",
+    "s1.w",
+    "s1.a",
+    "s2.w",
+    "c.w",
+    "s2b[1].delta",
+    "s2b[1].force",
+    "s1a[2].delta",
+    "ab[3].force",
+    "rb[1].delta_bar",
+    "mesh_phase",
+    "mesh_rate",
+]
 
-RATTLING = {"mesh.backlash": 2 * 50e-6, "mesh.te_amplitude": 2 * 50e-6, "mesh.stiffness_ratio": 0.25,
-            "mesh.te_mean": 0.4 * 50e-6}  # fmt: skip
+RATTLING = {
+    "mesh.backlash": 2 * 50e-6,
+    "mesh.te_amplitude": 2 * 50e-6,
+    "mesh.stiffness_ratio": 0.25,
+    "mesh.te_mean": 0.4 * 50e-6,
+}
 
 
 def relative_difference(a: np.ndarray, b: np.ndarray) -> float:

@@ -24,13 +24,29 @@ from pythonfmu.enums import Fmi2Initial
 
 #: unit of every Real variable (build.py writes them into the modelDescription)
 UNITS = {
-    "inertia": "kg.m2", "speed.start": "rad/s", "speed.end": "rad/s", "ramp.start_time": "s",
-    "ramp.duration": "s", "governor.kp": "N.m.s/rad", "governor.ki": "N.m/rad", "torque.start": "N.m",
-    "torque.max": "N.m", "ripple.order": "1", "ripple.amplitude": "1", "solver.max_step": "s",
-    "shaft_torque": "N.m", "phi": "rad", "w": "rad/s", "a": "rad/s2", "torque": "N.m",
-    "torque_mean": "N.m", "speed_reference": "rad/s", "work": "J", "shaft_work": "J",
+    "inertia": "kg.m2",
+    "speed.start": "rad/s",
+    "speed.end": "rad/s",
+    "ramp.start_time": "s",
+    "ramp.duration": "s",
+    "governor.kp": "N.m.s/rad",
+    "governor.ki": "N.m/rad",
+    "torque.start": "N.m",
+    "torque.max": "N.m",
+    "ripple.order": "1",
+    "ripple.amplitude": "1",
+    "solver.max_step": "s",
+    "shaft_torque": "N.m",
+    "phi": "rad",
+    "w": "rad/s",
+    "a": "rad/s2",
+    "torque": "N.m",
+    "torque_mean": "N.m",
+    "speed_reference": "rad/s",
+    "work": "J",
+    "shaft_work": "J",
     "kinetic_energy": "J",
-}  # fmt: skip
+}
 
 
 class DrivetrainEngine(InertiaSlave):
@@ -81,10 +97,15 @@ class DrivetrainEngine(InertiaSlave):
         shaft = "torque the shaft applies to the driven side; the engine feels -shaft_torque"
         self.declare(params, shaft, outputs)
         self.register_variable(
-            Integer("torque_limited", causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
-                    initial=Fmi2Initial.calculated, getter=lambda: self.status,
-                    description="1 if the mean torque sat at a limit during the last step")
-        )  # fmt: skip
+            Integer(
+                "torque_limited",
+                causality=Fmi2Causality.output,
+                variability=Fmi2Variability.discrete,
+                initial=Fmi2Initial.calculated,
+                getter=lambda: self.status,
+                description="1 if the mean torque sat at a limit during the last step",
+            )
+        )
 
     # --- model ---------------------------------------------------------------------------------
     def start_state(self):
@@ -110,8 +131,13 @@ class DrivetrainEngine(InertiaSlave):
         integrate = (
             0.0 if (unlimited > self.torque_max and error > 0) or (unlimited < 0 and error < 0) else 1.0
         )
-        return [y[1], (torque - self.shaft_torque) / self.inertia, integrate * self.ki * error,
-                torque * y[1], self.shaft_torque * y[1]]  # fmt: skip
+        return [
+            y[1],
+            (torque - self.shaft_torque) / self.inertia,
+            integrate * self.ki * error,
+            torque * y[1],
+            self.shaft_torque * y[1],
+        ]
 
     def valid(self):
         return self.inertia > 0

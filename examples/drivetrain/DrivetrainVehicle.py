@@ -25,12 +25,28 @@ GRAVITY = 9.80665  # m/s^2
 
 #: unit of every Real variable (build.py writes them into the modelDescription)
 UNITS = {
-    "shaft_inertia": "kg.m2", "final_drive.ratio": "1", "wheel.inertia": "kg.m2", "wheel.radius": "m",
-    "mass": "kg", "road.rolling_coefficient": "1", "road.air_density": "kg/m3", "road.drag_area": "m2",
-    "road.speed_epsilon": "m/s", "speed.start": "rad/s", "solver.max_step": "s", "shaft_torque": "N.m",
-    "phi": "rad", "w": "rad/s", "a": "rad/s2", "vehicle_speed": "m/s", "road_torque": "N.m",
-    "road_work": "J", "shaft_work": "J", "kinetic_energy": "J", "equivalent_inertia": "kg.m2",
-}  # fmt: skip
+    "shaft_inertia": "kg.m2",
+    "final_drive.ratio": "1",
+    "wheel.inertia": "kg.m2",
+    "wheel.radius": "m",
+    "mass": "kg",
+    "road.rolling_coefficient": "1",
+    "road.air_density": "kg/m3",
+    "road.drag_area": "m2",
+    "road.speed_epsilon": "m/s",
+    "speed.start": "rad/s",
+    "solver.max_step": "s",
+    "shaft_torque": "N.m",
+    "phi": "rad",
+    "w": "rad/s",
+    "a": "rad/s2",
+    "vehicle_speed": "m/s",
+    "road_torque": "N.m",
+    "road_work": "J",
+    "shaft_work": "J",
+    "kinetic_energy": "J",
+    "equivalent_inertia": "kg.m2",
+}
 
 
 class DrivetrainVehicle(InertiaSlave):

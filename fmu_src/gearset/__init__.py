@@ -14,11 +14,28 @@ from .simulate import Simulator, StepPolicy, Trajectory
 from .statics import static_equilibrium
 
 __all__ = [
-    "ExternalTorque", "GearNetwork", "GearSystem", "Harmonic", "LinearResponse", "Member",
-    "Mesh", "Modes", "ParameterError", "Scales", "SimulationError", "Simulator", "StepPolicy",
-    "Trajectory", "assemble", "characteristic_frequency", "forced_response", "kinematic_speeds",
-    "modes", "scales", "static_equilibrium",
-]  # fmt: skip
+    "ExternalTorque",
+    "GearNetwork",
+    "GearSystem",
+    "Harmonic",
+    "LinearResponse",
+    "Member",
+    "Mesh",
+    "Modes",
+    "ParameterError",
+    "Scales",
+    "SimulationError",
+    "Simulator",
+    "StepPolicy",
+    "Trajectory",
+    "assemble",
+    "characteristic_frequency",
+    "forced_response",
+    "kinematic_speeds",
+    "modes",
+    "scales",
+    "static_equilibrium",
+]
 
 # co-simulation adapter, FMU variable list and reports (used by the FMU slave and the harness)
 from . import cosim, fmu_interface, report  # noqa: E402, F401

@@ -17,8 +17,12 @@ FORMAT = "ravigneaux-fmu/parameters/1"
 
 
 def design_to_dict(design: MeshStudy) -> dict[str, Any]:
-    return {"format": FORMAT, "design": type(design).__name__, "units": "SI",
-            "parameters": dataclasses.asdict(design)}  # fmt: skip
+    return {
+        "format": FORMAT,
+        "design": type(design).__name__,
+        "units": "SI",
+        "parameters": dataclasses.asdict(design),
+    }
 
 
 def design_from_dict(data: dict[str, Any]) -> MeshStudy:
@@ -39,8 +43,9 @@ def design_from_dict(data: dict[str, Any]) -> MeshStudy:
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - known)
     if unknown:
-        raise ParameterError([f"unknown parameter {k!r} for {cls.__name__}" for k in unknown],
-                             "parameter file")  # fmt: skip
+        raise ParameterError(
+            [f"unknown parameter {k!r} for {cls.__name__}" for k in unknown], "parameter file"
+        )
     return cls(**values)
 
 
@@ -54,15 +59,17 @@ def load_design(path: str | Path) -> MeshStudy:
     try:
         text = Path(path).read_text()
     except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError([f"{path}: cannot be read ({getattr(exc, 'strerror', None) or exc})"],
-                             "parameter file") from exc  # fmt: skip
+        raise ParameterError(
+            [f"{path}: cannot be read ({getattr(exc, 'strerror', None) or exc})"], "parameter file"
+        ) from exc
     if not text.strip():
         raise ParameterError([f"{path}: the file is empty"], "parameter file")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise ParameterError([f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"],
-                             "parameter file") from exc  # fmt: skip
+        raise ParameterError(
+            [f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"], "parameter file"
+        ) from exc
     if not isinstance(data, dict):
         kind = type(data).__name__
         raise ParameterError([f"{path}: must hold a JSON object, not a JSON {kind}"], "parameter file")
@@ -83,8 +90,10 @@ def _field_names(cls: type, values: dict[str, Any]) -> tuple[dict[str, Any], lis
         if key in fields:
             out[fields[key]] = value
         elif "." in key:
-            problems.append(f"{key!r}: not a design parameter of {cls.__name__} (FMU names known here: "
-                            f"{', '.join(fields) or 'none'})")  # fmt: skip
+            problems.append(
+                f"{key!r}: not a design parameter of {cls.__name__} (FMU names known here: "
+                f"{', '.join(fields) or 'none'})"
+            )
         else:
             out[key] = value
     return out, problems
@@ -130,8 +139,9 @@ def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
         if not sep:
             problems.append(f"{item!r}: expected key=value")
         elif key not in fields:
-            problems.append(f"{key!r}: no such parameter of {type(design).__name__} "
-                            f"(known: {', '.join(fields)})")  # fmt: skip
+            problems.append(
+                f"{key!r}: no such parameter of {type(design).__name__} (known: {', '.join(fields)})"
+            )
         else:
             try:
                 changes[key] = _parse(text.strip(), hints[key])

@@ -45,12 +45,19 @@ def describe(design: MeshStudy) -> dict[str, Any]:
         "backlash_m": (2 * system.half_backlash).tolist(),
         "te_mean_m": system.te_mean.tolist(),
         "te_first_harmonic_amplitude_m": np.hypot(system.te_cos[:, 0], system.te_sin[:, 0]).tolist(),
-        "stiffness_first_harmonic_amplitude_N_per_m":
-            np.hypot(system.stiffness_cos[:, 0], system.stiffness_sin[:, 0]).tolist(),
+        "stiffness_first_harmonic_amplitude_N_per_m": np.hypot(
+            system.stiffness_cos[:, 0], system.stiffness_sin[:, 0]
+        ).tolist(),
         "torques_N_m": {t.member: t.mean for t in network.torques},
-        "members": {m.name: {"inertia_kg_m2": m.inertia, "base_radius_m": m.base_radius,
-                             "teeth": m.teeth, "orbit_inertia_kg_m2": m.orbit_inertia}
-                    for m in network.members},
+        "members": {
+            m.name: {
+                "inertia_kg_m2": m.inertia,
+                "base_radius_m": m.base_radius,
+                "teeth": m.teeth,
+                "orbit_inertia_kg_m2": m.orbit_inertia,
+            }
+            for m in network.members
+        },
         "b_d_m": sc.length,
         "w_d_rad_per_s": sc.frequency,
         "rigid_body_modes": rigid,
@@ -59,7 +66,7 @@ def describe(design: MeshStudy) -> dict[str, Any]:
         "in_phase_excited": md.in_phase().tolist(),
         "in_phase_participation": md.in_phase_participation.tolist(),
         "model_hash": model_hash(),
-    }  # fmt: skip
+    }
     if rigid == 1:
         derived["kinematic_speed_ratios"] = kinematic_speeds(system, system.coordinates[0])
     return {**design_to_dict(design), "derived": derived}

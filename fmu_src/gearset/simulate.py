@@ -92,9 +92,17 @@ class Simulator:
                 f"invalid step: dt = {dt!r} s, mesh_frequency = {mesh_frequency!r} rad/s", t
             )
         status, step = self._run(
-            y, float(t), float(dt), int(n_steps), float(mesh_frequency), qb, vb, self.args,
-            max(1, int(record_every)), records,
-        )  # fmt: skip
+            y,
+            float(t),
+            float(dt),
+            int(n_steps),
+            float(mesh_frequency),
+            qb,
+            vb,
+            self.args,
+            max(1, int(record_every)),
+            records,
+        )
         if status != STATUS_OK:
             raise SimulationError(self._blow_up_message(y, t + step * dt), t + step * dt, "state")
         return y, records

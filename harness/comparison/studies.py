@@ -42,18 +42,23 @@ class Study:
     def label(self) -> str:
         d = self.dimensionless
         torque = f", T_s1 = {self.input_torque:g} N m" if self.input_torque is not None else ""
-        return (f"{self.title}: b = {d['backlash']:g}, C_k = {d['stiffness_ratio']:g}, "
-                f"e_m = {d['te_mean']:g}, e_a = {d['te_amplitude']:g}{torque}")  # fmt: skip
+        return (
+            f"{self.title}: b = {d['backlash']:g}, C_k = {d['stiffness_ratio']:g}, "
+            f"e_m = {d['te_mean']:g}, e_a = {d['te_amplitude']:g}{torque}"
+        )
 
 
 STUDIES: dict[str, Study] = {
     "paper": Study("paper", "the paper's base study", dict(PAPER_BASE_STUDY)),
     "showcase": Study(
-        "showcase", "showcase (ours)",
+        "showcase",
+        "showcase (ours)",
         {"backlash": 2.0, "stiffness_ratio": 0.05, "te_mean": 0.4, "te_amplitude": 0.06},
-        input_torque=200.0, omega_min=0.2, omega_max=1.6,
+        input_torque=200.0,
+        omega_min=0.2,
+        omega_max=1.6,
     ),
-}  # fmt: skip
+}
 
 
 def study(name: str) -> Study:

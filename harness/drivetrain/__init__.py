@@ -35,8 +35,28 @@ from .system import (
 )
 
 __all__ = [
-    "MASTERS", "RUN_UP", "SHORT", "SOURCES", "DrivetrainSetup", "EnergyBalance", "GearStudy", "Kinematics",
-    "Records", "energy_balance", "gear_design", "gear_meshes", "kinematics", "mesh_frequency_check",
-    "natural_frequencies", "parameters", "recorded", "recorded_names", "resonance_crossing_speeds", "run",
-    "start_torque", "system", "vehicle_inertia", "write_ssp",
-]  # fmt: skip
+    "MASTERS",
+    "RUN_UP",
+    "SHORT",
+    "SOURCES",
+    "DrivetrainSetup",
+    "EnergyBalance",
+    "GearStudy",
+    "Kinematics",
+    "Records",
+    "energy_balance",
+    "gear_design",
+    "gear_meshes",
+    "kinematics",
+    "mesh_frequency_check",
+    "natural_frequencies",
+    "parameters",
+    "recorded",
+    "recorded_names",
+    "resonance_crossing_speeds",
+    "run",
+    "start_torque",
+    "system",
+    "vehicle_inertia",
+    "write_ssp",
+]

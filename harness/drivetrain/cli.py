@@ -54,13 +54,18 @@ def analyse(records: dict[str, np.ndarray], setup: Any, out: Path) -> dict[str, 
     crossings = dt.resonance_crossing_speeds(wn[wn < 2 * np.pi * nyquist], list(orders.values()))
     check = dt.mesh_frequency_check(records, kin.z_s1)
     summary = {
-        "setup": dataclasses.asdict(setup), "power_flow": "ring fixed, s1 in, s2 out",
-        "ratio_s2_over_s1": kin.ratio, "mesh_order": kin.mesh_order, "orders": orders,
-        "natural_frequencies_rad_s": wn.tolist(), "crossing_speeds_rad_s": crossings,
-        "peak_speeds_rad_s": peaks, "mesh_frequency_check": check,
+        "setup": dataclasses.asdict(setup),
+        "power_flow": "ring fixed, s1 in, s2 out",
+        "ratio_s2_over_s1": kin.ratio,
+        "mesh_order": kin.mesh_order,
+        "orders": orders,
+        "natural_frequencies_rad_s": wn.tolist(),
+        "crossing_speeds_rad_s": crossings,
+        "peak_speeds_rad_s": peaks,
+        "mesh_frequency_check": check,
         "energy_balance": dataclasses.asdict(dt.energy_balance(records, setup)),
         "files": {"campbell": png.name, "order_tracks": "order_tracks.csv", "run_up": "run_up.csv"},
-    }  # fmt: skip
+    }
     write_metadata(out / "run_up.json", dt.gear_design(setup), **summary)
     return summary
 
@@ -80,8 +85,13 @@ def run(args: argparse.Namespace) -> int:
         records = dt.run(args.master, paths["ssp"], setup, extract_to)
     print(f"{args.master}: {setup.steps} steps in {time.perf_counter() - start:.1f} s")
     summary = analyse(records, setup, args.out)
-    print(json.dumps({k: summary[k] for k in ("mesh_frequency_check", "energy_balance", "peak_speeds_rad_s")},
-                     indent=2, default=float))  # fmt: skip
+    print(
+        json.dumps(
+            {k: summary[k] for k in ("mesh_frequency_check", "energy_balance", "peak_speeds_rad_s")},
+            indent=2,
+            default=float,
+        )
+    )
     print(f"wrote {args.out}/campbell.png, order_tracks.csv, run_up.csv, run_up.json")
     return 0
 

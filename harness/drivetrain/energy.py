@@ -63,5 +63,13 @@ def energy_balance(records: Records, setup: DrivetrainSetup) -> EnergyBalance:
     work = float(r["engine.work"][-1])
     road = float(r["vehicle.road_work"][-1])
     residual = work - road - kinetic[-1] - potential[-1] - shaft - mesh
-    return EnergyBalance(work, road, float(kinetic[-1]), float(potential[-1]), shaft, float(mesh), float(residual),  # noqa: E501
-                         float(residual / work))  # fmt: skip
+    return EnergyBalance(
+        work,
+        road,
+        float(kinetic[-1]),
+        float(potential[-1]),
+        shaft,
+        float(mesh),
+        float(residual),  # noqa: E501
+        float(residual / work),
+    )

@@ -94,8 +94,13 @@ def find_orders(
     return np.sort(np.array(found))
 
 
-def plot_campbell(path: str | Path, panels: list[tuple[str, Waterfall]], orders: dict[str, float],
-                  natural_frequencies: np.ndarray, f_max: float) -> Path:  # fmt: skip
+def plot_campbell(
+    path: str | Path,
+    panels: list[tuple[str, Waterfall]],
+    orders: dict[str, float],
+    natural_frequencies: np.ndarray,
+    f_max: float,
+) -> Path:
     """Waterfall panels (speed in rpm vs frequency in Hz, amplitude in dB) with the order rays,
     the natural frequencies (dashed) and their crossings (circles)."""
     import matplotlib
@@ -109,8 +114,9 @@ def plot_campbell(path: str | Path, panels: list[tuple[str, Waterfall]], orders:
         rpm = np.abs(wf.speeds) * 60 / (2 * np.pi)
         db = 20 * np.log10(np.maximum(wf.amplitude[:, keep], 1e-12))
         top = db.max()
-        mesh = ax.pcolormesh(rpm, wf.frequencies[keep], db.T, shading="nearest", cmap="viridis",
-                             vmin=top - 80, vmax=top)  # fmt: skip
+        mesh = ax.pcolormesh(
+            rpm, wf.frequencies[keep], db.T, shading="nearest", cmap="viridis", vmin=top - 80, vmax=top
+        )
         fig.colorbar(mesh, ax=ax, label="amplitude, dB re 1 (signal units)")
         speed_max = rpm.max()
         for fn in natural_frequencies:

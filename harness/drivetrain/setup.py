@@ -113,8 +113,14 @@ def gear_design(setup: DrivetrainSetup):
     from gearset.fmu_interface import REFERENCE
 
     g = setup.gear
-    return dataclasses.replace(REFERENCE, backlash=g.backlash, te_amplitude=g.te_amplitude, te_mean=g.te_mean,
-                               stiffness_ratio=g.stiffness_ratio, damping_ratio=g.damping_ratio)  # fmt: skip
+    return dataclasses.replace(
+        REFERENCE,
+        backlash=g.backlash,
+        te_amplitude=g.te_amplitude,
+        te_mean=g.te_mean,
+        stiffness_ratio=g.stiffness_ratio,
+        damping_ratio=g.damping_ratio,
+    )
 
 
 @dataclass(frozen=True)

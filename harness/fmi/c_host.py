@@ -31,8 +31,19 @@ def build_c_host(target: str | Path, compiler: str | None = None) -> Path:
     if compiler is None:
         raise RuntimeError("no C compiler found (apt-get install gcc)")
     target = Path(target)
-    cmd = [compiler, "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_headers()}", "-o",
-           str(target), str(SOURCE), "-ldl"]  # fmt: skip
+    cmd = [
+        compiler,
+        "-std=c11",
+        "-O2",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        f"-I{fmi_headers()}",
+        "-o",
+        str(target),
+        str(SOURCE),
+        "-ldl",
+    ]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return target
 

@@ -44,9 +44,12 @@ def doubling_multiplier(problem: GearHarmonicBalance, x: np.ndarray, lam: float)
 
 
 def locate_period_doubling(
-    problem: GearHarmonicBalance, before: Point, after: Point, options: ContinuationOptions,
+    problem: GearHarmonicBalance,
+    before: Point,
+    after: Point,
+    options: ContinuationOptions,
     iterations: int = 6,
-) -> Point:  # fmt: skip
+) -> Point:
     """The point between two branch points where the real negative multiplier has modulus 1
     (log |mu_-| changes sign)."""
 
@@ -86,9 +89,14 @@ class SimulatedState:
 
 
 def simulate_steady_state(
-    problem: GearHarmonicBalance, omega: float, period: int, settle_periods: int = 400,
-    checks: int = 8, y0: np.ndarray | None = None, samples_per_period: int = 256,
-) -> SimulatedState:  # fmt: skip
+    problem: GearHarmonicBalance,
+    omega: float,
+    period: int,
+    settle_periods: int = 400,
+    checks: int = 8,
+    y0: np.ndarray | None = None,
+    samples_per_period: int = 256,
+) -> SimulatedState:
     """Integrate the model with its kernel at Omega for ``settle_periods`` mesh periods (from
     static equilibrium, or ``y0``), then record ``checks`` repetitions of ``period`` periods."""
     sim = problem.simulator
@@ -109,9 +117,12 @@ def simulate_steady_state(
 
 
 def start_from_simulation(
-    problem: GearHarmonicBalance, omega: float, period: int, settle_periods: int = 400,
+    problem: GearHarmonicBalance,
+    omega: float,
+    period: int,
+    settle_periods: int = 400,
     y0: np.ndarray | None = None,
-) -> tuple[BranchStart, SimulatedState]:  # fmt: skip
+) -> tuple[BranchStart, SimulatedState]:
     """A period-``period`` branch start at Omega from the simulated steady state (the caller
     checks ``SimulatedState.spread`` to see whether the motion is period-n at all)."""
     target = problem.with_period(period)

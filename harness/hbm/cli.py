@@ -212,8 +212,10 @@ def run(args: argparse.Namespace, design) -> int:
         {"kind": b.kind, "omega": b.lam, "branch": b.branch, "period": b.period, "after_point": b.index}
         for b in result.bifurcations
     ]
-    branches = [{k: v for k, v in dataclasses.asdict(b).items() if k not in ("records", "arclengths")}
-                for b in result.branches]  # fmt: skip
+    branches = [
+        {k: v for k, v in dataclasses.asdict(b).items() if k not in ("records", "arclengths")}
+        for b in result.branches
+    ]
     write_metadata(
         out / "hbm.json",
         design,

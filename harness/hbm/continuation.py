@@ -120,11 +120,17 @@ class Arclength:
     """
 
     def __init__(
-        self, problem: Problem, x0: np.ndarray, lam0: float, lam_range: tuple[float, float],
-        options: ContinuationOptions = ContinuationOptions(), direction: int = 1,
-        start_tangent: np.ndarray | None = None, equivalents: Sequence[np.ndarray] = (),
+        self,
+        problem: Problem,
+        x0: np.ndarray,
+        lam0: float,
+        lam_range: tuple[float, float],
+        options: ContinuationOptions = ContinuationOptions(),
+        direction: int = 1,
+        start_tangent: np.ndarray | None = None,
+        equivalents: Sequence[np.ndarray] = (),
         symmetry_breaking: Callable[[np.ndarray], np.ndarray] | None = None,
-    ) -> None:  # fmt: skip
+    ) -> None:
         if not lam_range[0] < lam_range[1]:
             check_range(*lam_range)
         if direction not in (1, -1):
@@ -257,10 +263,14 @@ def _passes_near(z: np.ndarray, z_new: np.ndarray, targets: Sequence[np.ndarray]
 
 
 def iter_sweep(
-    problem: Problem, x0: np.ndarray, lams: Sequence[float], options: NewtonOptions = NewtonOptions(),
-    fallback: Callable[[float], np.ndarray] | None = None, jump: ContinuationOptions | None = None,
+    problem: Problem,
+    x0: np.ndarray,
+    lams: Sequence[float],
+    options: NewtonOptions = NewtonOptions(),
+    fallback: Callable[[float], np.ndarray] | None = None,
+    jump: ContinuationOptions | None = None,
     accept: Callable[[np.ndarray, float], bool] | None = None,
-) -> Iterator[Point]:  # fmt: skip
+) -> Iterator[Point]:
     """Natural-parameter stepping through ``lams`` in the given order, each solve warm-started
     from the last converged solution (what a slow physical sweep follows, jumps included).
 
@@ -287,9 +297,13 @@ def iter_sweep(
 
 
 def _jump(
-    problem: Problem, last: tuple[np.ndarray, float], lam: float, span: tuple[float, float],
-    options: ContinuationOptions, accept: Callable[[np.ndarray, float], bool] | None,
-) -> Point | None:  # fmt: skip
+    problem: Problem,
+    last: tuple[np.ndarray, float],
+    lam: float,
+    span: tuple[float, float],
+    options: ContinuationOptions,
+    accept: Callable[[np.ndarray, float], bool] | None,
+) -> Point | None:
     x_last, lam_last = last
     width = span[1] - span[0]
     lo, hi = span[0] - 0.05 * width, span[1] + 0.05 * width
@@ -306,9 +320,14 @@ def _jump(
 
 
 def localise_on_arclength(
-    problem: Problem, before: Point, after: Point, indicator: Callable[[np.ndarray, np.ndarray], float],
-    options: ContinuationOptions = ContinuationOptions(), iterations: int = 30, tolerance: float = 1e-10,
-) -> Point:  # fmt: skip
+    problem: Problem,
+    before: Point,
+    after: Point,
+    indicator: Callable[[np.ndarray, np.ndarray], float],
+    options: ContinuationOptions = ContinuationOptions(),
+    iterations: int = 30,
+    tolerance: float = 1e-10,
+) -> Point:
     """The branch point between ``before`` and ``after`` where ``indicator(z, tangent)`` (z = [x,
     lam]) changes sign: regula falsi (Illinois variant) on the arclength step s from ``before``,
     each trial corrected on the pseudo-arclength hyperplane. A failed corrector counts as the
@@ -348,9 +367,12 @@ def localise_on_arclength(
 
 
 def refine_fold(
-    problem: Problem, before: Point, after: Point, options: ContinuationOptions = ContinuationOptions(),
+    problem: Problem,
+    before: Point,
+    after: Point,
+    options: ContinuationOptions = ContinuationOptions(),
     iterations: int = 30,
-) -> float:  # fmt: skip
+) -> float:
     """The parameter of the turning point between two branch points whose tangents have opposite
     dlam/ds. lam is quadratic in s at a fold, so a few regula-falsi steps give lam to near
     machine precision (bisection needed ~30 correctors per fold)."""

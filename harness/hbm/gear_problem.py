@@ -379,11 +379,13 @@ def _check_damping_model(system: GearSystem) -> None:
         from gearset.errors import ParameterError
 
         raise ParameterError(
-            [f"mesh {name}.damping_model = 'contact': the harmonic balance supports the viscous "
-             "mesh damping only; use damping_model=viscous, or the time integration (FMU, sweep)"
-             for name in contact],
+            [
+                f"mesh {name}.damping_model = 'contact': the harmonic balance supports the viscous "
+                "mesh damping only; use damping_model=viscous, or the time integration (FMU, sweep)"
+                for name in contact
+            ],
             "harmonic balance",
-        )  # fmt: skip
+        )
 
 
 def _kink_quadrature(

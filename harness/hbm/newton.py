@@ -56,9 +56,14 @@ def solve(fun: System, x0: np.ndarray, options: NewtonOptions = NewtonOptions())
         ):
             return NewtonResult(x, True, it, norm, CONVERGED, "converged", jac)
     return NewtonResult(
-        x, False, options.max_iterations, norm, MAX_ITERATIONS,
-        f"no convergence in {options.max_iterations} iterations (|R| = {norm:.3g})", jac,
-    )  # fmt: skip
+        x,
+        False,
+        options.max_iterations,
+        norm,
+        MAX_ITERATIONS,
+        f"no convergence in {options.max_iterations} iterations (|R| = {norm:.3g})",
+        jac,
+    )
 
 
 def _line_search(
@@ -118,6 +123,10 @@ def _broyden(fun: System, x0: np.ndarray, options: NewtonOptions) -> NewtonResul
         ):
             return NewtonResult(x, True, it, norm, CONVERGED, "converged")
     return NewtonResult(
-        x, False, options.max_iterations, norm, MAX_ITERATIONS,
+        x,
+        False,
+        options.max_iterations,
+        norm,
+        MAX_ITERATIONS,
         f"Broyden: no convergence in {options.max_iterations} iterations (|R| = {norm:.3g})",
-    )  # fmt: skip
+    )

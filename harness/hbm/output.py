@@ -89,13 +89,19 @@ def record(
 ) -> PointRecord:
     conv = point.converged
     return PointRecord(
-        omega=point.lam, converged=conv, iterations=point.iterations,
-        residual_norm=point.residual_norm, status=point.status, message=point.message,
+        omega=point.lam,
+        converged=conv,
+        iterations=point.iterations,
+        residual_norm=point.residual_norm,
+        status=point.status,
+        message=point.message,
         rotation=problem.rotation_coefficients(point.x) if conv else None,
         meshes=summarise(problem, point.x, point.lam) if conv else None,
-        stability=stability if conv else None, branch=branch, arclength=point.arclength,
+        stability=stability if conv else None,
+        branch=branch,
+        arclength=point.arclength,
         period=problem.period,
-    )  # fmt: skip
+    )
 
 
 def column_names(problem: GearHarmonicBalance) -> list[str]:
@@ -103,8 +109,18 @@ def column_names(problem: GearHarmonicBalance) -> list[str]:
     mesh frequency / period (so a1 of a period-2 file is the half-order subharmonic)."""
     s = problem.system
     labels = coefficient_labels(problem.harmonics)
-    names = ["omega", "omega_rad_per_s", "branch", "period", "arclength", "converged", "iterations",
-             "residual_norm", "stable", "max_multiplier"]  # fmt: skip
+    names = [
+        "omega",
+        "omega_rad_per_s",
+        "branch",
+        "period",
+        "arclength",
+        "converged",
+        "iterations",
+        "residual_norm",
+        "stable",
+        "max_multiplier",
+    ]
     for m in s.mesh_names:
         names += [f"{m}.{q}" for q in ("mean", "min", "max", "amplitude", "regime")]
     for m in s.mesh_names:
@@ -118,10 +134,18 @@ def row(problem: GearHarmonicBalance, rec: PointRecord) -> list[float]:
     s = problem.system
     nh = problem.basis.size
     stab = rec.stability
-    out = [rec.omega, problem.mesh_frequency(rec.omega), rec.branch, rec.period, rec.arclength,
-           float(rec.converged),
-           rec.iterations, rec.residual_norm, math.nan if stab is None else float(stab.stable),
-           math.nan if stab is None else stab.max_modulus]  # fmt: skip
+    out = [
+        rec.omega,
+        problem.mesh_frequency(rec.omega),
+        rec.branch,
+        rec.period,
+        rec.arclength,
+        float(rec.converged),
+        rec.iterations,
+        rec.residual_norm,
+        math.nan if stab is None else float(stab.stable),
+        math.nan if stab is None else stab.max_modulus,
+    ]
     m = rec.meshes
     for k in range(s.n_mesh):
         if m is None:

@@ -64,8 +64,9 @@ class ResponseOptions:
         if not self.sweep_step > 0:
             raise ValueError(f"sweep_step must be positive, got {self.sweep_step}")
         if self.doublings < 0 or self.max_branches < 1:
-            raise ValueError(f"need doublings >= 0 and max_branches >= 1, got {self.doublings}, "
-                             f"{self.max_branches}")  # fmt: skip
+            raise ValueError(
+                f"need doublings >= 0 and max_branches >= 1, got {self.doublings}, {self.max_branches}"
+            )
         if self.doublings and not self.locate_doublings:
             raise ValueError("following period doublings needs them localised (locate_doublings)")
         if self.doublings and not self.stability:
@@ -113,10 +114,12 @@ class FrequencyResponse:
 
 
 def frequency_response(
-    problem: GearHarmonicBalance, options: ResponseOptions = ResponseOptions(),
-    start: np.ndarray | BranchStart | None = None, start_omega: float | None = None,
+    problem: GearHarmonicBalance,
+    options: ResponseOptions = ResponseOptions(),
+    start: np.ndarray | BranchStart | None = None,
+    start_omega: float | None = None,
     on_point: Callable[[PointRecord], None] | None = None,
-) -> FrequencyResponse:  # fmt: skip
+) -> FrequencyResponse:
     """Trace the response. ``start`` (scaled unknowns, e.g. from ``from_time_signal``) at
     ``start_omega`` hops onto a given branch, traced both ways; a ``BranchStart`` (e.g. from a
     simulated period-n state) carries its own problem and Omega. By default the static state at
@@ -129,9 +132,11 @@ class _Tracer:
     """Traces branches one after another, numbering them, and switches at period doublings."""
 
     def __init__(
-        self, problem: GearHarmonicBalance, options: ResponseOptions,
+        self,
+        problem: GearHarmonicBalance,
+        options: ResponseOptions,
         on_point: Callable[[PointRecord], None] | None,
-    ) -> None:  # fmt: skip
+    ) -> None:
         self.problem, self.options, self.on_point = problem, options, on_point
         self.records: list[PointRecord] = []
         self.bifurcations: list[Bifurcation] = []
@@ -169,8 +174,13 @@ class _Tracer:
                 # the branch from omega_min closed or turned back: trace down from omega_max too
                 pending.insert(0, (self._bound_start(opt.omega_max, -1), 0))
         first_branch = self.branches[0]
-        return FrequencyResponse(tuple(self.records), tuple(self.bifurcations), first_branch.status,
-                                 first_branch.message, tuple(self.branches))  # fmt: skip
+        return FrequencyResponse(
+            tuple(self.records),
+            tuple(self.bifurcations),
+            first_branch.status,
+            first_branch.message,
+            tuple(self.branches),
+        )
 
     def _bound_start(self, omega: float, direction: int) -> BranchStart:
         where = "omega_min" if direction > 0 else "omega_max"
@@ -178,8 +188,9 @@ class _Tracer:
         return BranchStart(self.problem, x0, omega, None, 1, f"static state at {where}", (direction,))
 
     def _reached(self, omega: float) -> bool:
-        return any(r.converged and r.period == 1 and abs(r.omega - omega) <= 1e-12 * abs(omega)
-                   for r in self.records)  # fmt: skip
+        return any(
+            r.converged and r.period == 1 and abs(r.omega - omega) <= 1e-12 * abs(omega) for r in self.records
+        )
 
     def _trace(self, begin: BranchStart) -> list[BranchStart]:
         """Trace one branch (both ways from an interior start); return the period-doubling
@@ -192,9 +203,17 @@ class _Tracer:
         statuses: list[tuple[str, str]] = []
         parts: list[tuple[list[Point], list[int]]] = []
         for k, direction in enumerate(begin.directions):
-            cont = Arclength(prob, begin.x, begin.lam, (opt.omega_min, opt.omega_max), opt.continuation,
-                             direction, start_tangent=begin.tangent, equivalents=equivalents,
-                             symmetry_breaking=symmetry)  # fmt: skip
+            cont = Arclength(
+                prob,
+                begin.x,
+                begin.lam,
+                (opt.omega_min, opt.omega_max),
+                opt.continuation,
+                direction,
+                start_tangent=begin.tangent,
+                equivalents=equivalents,
+                symmetry_breaking=symmetry,
+            )
             part, where = [], []
             for i, pt in enumerate(cont):
                 if i == 0 and (k > 0 or begin.tangent is not None):
@@ -214,8 +233,18 @@ class _Tracer:
             raw, where = back[::-1] + raw, parts[1][1][::-1] + where
         bad = [st for st in statuses if st[0] != REACHED_END]
         status, message = bad[0] if bad else statuses[0]
-        self.branches.append(BranchSummary(index, prob.period, begin.origin, status, message, len(raw),
-                                           tuple(where), tuple(p.arclength for p in raw)))  # fmt: skip
+        self.branches.append(
+            BranchSummary(
+                index,
+                prob.period,
+                begin.origin,
+                status,
+                message,
+                len(raw),
+                tuple(where),
+                tuple(p.arclength for p in raw),
+            )
+        )
         recs = [self.records[i] for i in where]
         out, seen = [], []
         for b in _bifurcations(recs, raw, 0):
@@ -232,8 +261,9 @@ class _Tracer:
             if any(k == b.kind and abs(lam - b.lam) <= 1e-9 * max(1.0, abs(lam)) for k, lam in seen):
                 continue
             seen.append((b.kind, b.lam))
-            self.bifurcations.append(Bifurcation(b.kind, b.lam, where[b.index], index, prob.period,
-                                                 raw[b.index].arclength))  # fmt: skip
+            self.bifurcations.append(
+                Bifurcation(b.kind, b.lam, where[b.index], index, prob.period, raw[b.index].arclength)
+            )
         return out
 
     def _sweeps(self, start: np.ndarray | BranchStart | None) -> FrequencyResponse:
@@ -256,8 +286,12 @@ class _Tracer:
             self.bifurcations.extend(_bifurcations(self.records[n0:], raw[n0:], n0, with_folds=False))
         failed = sum(not r.converged for r in self.records)
         status = "ok" if not failed else "some_points_failed"
-        return FrequencyResponse(tuple(self.records), tuple(self.bifurcations), status,
-                                 f"{failed} of {len(self.records)} points failed")  # fmt: skip
+        return FrequencyResponse(
+            tuple(self.records),
+            tuple(self.bifurcations),
+            status,
+            f"{failed} of {len(self.records)} points failed",
+        )
 
 
 def _covered(start: BranchStart, rejoined: list[tuple[int, float, float]]) -> bool:

@@ -65,9 +65,11 @@ class Bifurcation:
 
 
 def detect(
-    lams: Sequence[float], tangents: Sequence[np.ndarray] | None, stability: Sequence[Floquet],
+    lams: Sequence[float],
+    tangents: Sequence[np.ndarray] | None,
+    stability: Sequence[Floquet],
     arclengths: Sequence[float] | None = None,
-) -> list[Bifurcation]:  # fmt: skip
+) -> list[Bifurcation]:
     """Bifurcations between consecutive branch points.
 
     Folds: sign change of dlam/ds (the tangent's last component), localised at the vertex of the

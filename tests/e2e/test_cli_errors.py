@@ -39,7 +39,7 @@ def _cases(tmp):
         ("negative budget", ["compare", "--hbm-points", "-5", *out], "--hbm-points -5: must be >= 1"),
         ("negative figures budget", ["figures", "--hbm-points", "-1", *out], "--hbm-points -1"),
         ("fmu name of no design field", ["sweep", "--set", "input_flange.mode=motion", *out], "not a design"),
-    ]  # fmt: skip
+    ]
 
 
 N_CASES = 18

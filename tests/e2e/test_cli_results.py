@@ -15,8 +15,21 @@ import pytest
 
 from harness.results import read_csv
 
-SWEEP = ["-m", "harness", "sweep", "--omega-min", "0.5", "--omega-max", "0.9", "--omega-step", "0.02",
-         "--min-periods", "10", "--max-periods", "30"]  # fmt: skip
+SWEEP = [
+    "-m",
+    "harness",
+    "sweep",
+    "--omega-min",
+    "0.5",
+    "--omega-max",
+    "0.9",
+    "--omega-step",
+    "0.02",
+    "--min-periods",
+    "10",
+    "--max-periods",
+    "30",
+]
 
 
 def _rows(path: Path) -> int:
@@ -31,9 +44,14 @@ def _ctrl_c_as_in_a_terminal() -> None:
 def _interrupt_after_points(out: Path, extra: list[str], points: int = 2) -> subprocess.CompletedProcess:
     """Start a sweep in its own process group, press Ctrl-C (SIGINT to the group, as a terminal
     does) once ``points`` rows are written, and wait for it."""
-    proc = subprocess.Popen([sys.executable, *SWEEP, "--out", str(out), *extra], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=_ctrl_c_as_in_a_terminal)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, *SWEEP, "--out", str(out), *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=_ctrl_c_as_in_a_terminal,
+    )
     deadline = time.monotonic() + 240
     while sum(_rows(p) for p in out.glob("sweep_*.csv")) < points:
         assert proc.poll() is None, proc.communicate()
@@ -51,13 +69,18 @@ def test_ctrl_c_prints_one_line_with_the_saved_points(tmp_path, parallel):
     saved = sum(_rows(p) for p in out.glob("sweep_*.csv"))
     lines = [line for line in run.stderr.splitlines() if not line.startswith("[")]  # progress lines
     assert run.returncode == 130, run.stderr
-    assert lines == [f"interrupted: {saved} points saved in {out}; re-run the same command with --resume "
-                     "to continue"], run.stderr  # fmt: skip
+    assert lines == [
+        f"interrupted: {saved} points saved in {out}; re-run the same command with --resume to continue"
+    ], run.stderr
     for noise in ("Traceback", "KeyboardInterrupt", "distributed", "doStep status"):
         assert noise not in run.stderr
     if parallel == ["--serial"]:  # and the saved points are good: --resume completes the sweep
-        done = subprocess.run([sys.executable, *SWEEP, "--out", str(out), "--serial", "--resume"],
-                              capture_output=True, text=True, timeout=600)  # fmt: skip
+        done = subprocess.run(
+            [sys.executable, *SWEEP, "--out", str(out), "--serial", "--resume"],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         assert done.returncode == 0, done.stderr
         assert _rows(out / "sweep_up.csv") == _rows(out / "sweep_down.csv") == 21
 

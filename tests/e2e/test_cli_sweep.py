@@ -38,9 +38,12 @@ def test_bad_input_is_one_message_and_exit_2(args, message, capsys, tmp_path):
 
 @pytest.mark.parametrize(
     "args, message",
-    [(["--study", "nope"], "--study nope"), (["--omega-step", "0"], "step must be positive"),
-     (["--hbm-points", "0"], "--hbm-points 0")],
-)  # fmt: skip
+    [
+        (["--study", "nope"], "--study nope"),
+        (["--omega-step", "0"], "step must be positive"),
+        (["--hbm-points", "0"], "--hbm-points 0"),
+    ],
+)
 def test_compare_bad_input_is_one_message_and_exit_2(args, message, capsys, tmp_path):
     assert main(["compare", "--serial", "--out", str(tmp_path), *args]) == 2
     err = capsys.readouterr().err

@@ -20,10 +20,43 @@ from harness.cli import main
 from harness.dask_processes import DaskProcesses
 
 ROOT = Path(__file__).resolve().parents[2]
-STUDY = ["study", "--b", "1", "2", "--ck", "0.25", "--omega-min", "0.9", "--omega-max", "1.0", "--omega-step",
-         "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40"]  # fmt: skip
-SWEEP = ["sweep", "--ea", "0.8", "--ck", "0", "--set", "input_torque=1500", "--omega-min", "0.30",
-         "--omega-max", "0.36", "--mesh", "s2b[1]", "--max-periods", "60"]  # fmt: skip
+STUDY = [
+    "study",
+    "--b",
+    "1",
+    "2",
+    "--ck",
+    "0.25",
+    "--omega-min",
+    "0.9",
+    "--omega-max",
+    "1.0",
+    "--omega-step",
+    "0.05",
+    "--mesh",
+    "s2b[1]",
+    "--min-periods",
+    "10",
+    "--max-periods",
+    "40",
+]
+SWEEP = [
+    "sweep",
+    "--ea",
+    "0.8",
+    "--ck",
+    "0",
+    "--set",
+    "input_torque=1500",
+    "--omega-min",
+    "0.30",
+    "--omega-max",
+    "0.36",
+    "--mesh",
+    "s2b[1]",
+    "--max-periods",
+    "60",
+]
 #: wall time per point differs by nature; every other column must match exactly
 VARYING = ("elapsed_s",)
 
@@ -75,8 +108,9 @@ def test_sweep_on_the_cluster_equals_the_serial_run(cluster, tmp_path):
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
     # a generous timeout only guards against a hang; the cluster checks give up within seconds
-    return subprocess.run([sys.executable, "-m", "harness", *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=120)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "harness", *args], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
 
 
 def _one_error_line(proc: subprocess.CompletedProcess, message: str) -> None:
@@ -125,8 +159,9 @@ def other_sources_python(tmp_path: Path) -> str:
 
     copy = tmp_path / "other"
     for package in ("harness", "fmu_src/gearset"):
-        shutil.copytree(ROOT / package, copy / Path(package).name,
-                        ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+        shutil.copytree(
+            ROOT / package, copy / Path(package).name, ignore=shutil.ignore_patterns("__pycache__")
+        )
     steady = copy / "harness" / "steady.py"
     steady.write_text(steady.read_text() + "\n# a local edit on the worker\n")
     return bare_python(tmp_path / "venv", extra_path=copy)
@@ -162,8 +197,21 @@ def test_a_worker_that_joins_after_the_check_is_refused(kind, tmp_path):
 
 
 # A longer grid for the interruption tests: 2 combinations x 7 Omega x 2 directions = 28 points.
-LONG_STUDY = [*STUDY[:STUDY.index("--omega-min")], "--omega-min", "0.8", "--omega-max", "1.1", "--omega-step",
-              "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40"]  # fmt: skip
+LONG_STUDY = [
+    *STUDY[: STUDY.index("--omega-min")],
+    "--omega-min",
+    "0.8",
+    "--omega-max",
+    "1.1",
+    "--omega-step",
+    "0.05",
+    "--mesh",
+    "s2b[1]",
+    "--min-periods",
+    "10",
+    "--max-periods",
+    "40",
+]
 
 
 @pytest.fixture(scope="module")
@@ -178,9 +226,13 @@ def _points_on_disk(out: Path) -> int:
 
 
 def _start_study(address: str, out: Path, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "harness", *LONG_STUDY, "--scheduler", address, "--out",
-                             str(out), *extra], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True)  # fmt: skip
+    return subprocess.Popen(
+        [sys.executable, "-m", "harness", *LONG_STUDY, "--scheduler", address, "--out", str(out), *extra],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _wait_for_points(out: Path, proc: subprocess.Popen, n: int) -> int:

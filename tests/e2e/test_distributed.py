@@ -14,8 +14,9 @@ from harness.sweep import SweepOptions, fmu_model, run_direction
 
 from ..support import jump_design
 
-OPTIONS = SweepOptions(omega_min=0.30, omega_max=0.36, step=0.02, meshes=("s2b[1]",),
-                       steady=SteadyOptions(max_periods=60))  # fmt: skip
+OPTIONS = SweepOptions(
+    omega_min=0.30, omega_max=0.36, step=0.02, meshes=("s2b[1]",), steady=SteadyOptions(max_periods=60)
+)
 
 
 def test_serial_and_dask_are_identical():
@@ -43,8 +44,11 @@ def test_point_tasks_equal_the_serial_sweep(mode, tmp_path):
     models = {k: fmu_model(d) for k, d in designs.items()}
 
     def jobs(folder: str) -> list[DirectionJob]:
-        return [DirectionJob(m, options, d, str(tmp_path / folder / k)) for k, m in models.items()
-                for d in options.directions]  # fmt: skip
+        return [
+            DirectionJob(m, options, d, str(tmp_path / folder / k))
+            for k, m in models.items()
+            for d in options.directions
+        ]
 
     serial = run_directions(jobs("s"))
     with dask_client(workers=1) as client:

@@ -18,8 +18,15 @@ def test_study_points_are_the_papers_families_around_each_base():
 
     points = study_points(study("paper"), ("fig4", "fig5", "fig6", "fig7"))
     # the paper's Figs. 5-7: b = 1, 2, 4; C_k = 0, 0.25, 0.5; e_a = 0.2, 1, 2 around (2, 0.25, 2)
-    expected = {(2.0, 0.25, 2.0), (1.0, 0.25, 2.0), (4.0, 0.25, 2.0), (2.0, 0.0, 2.0), (2.0, 0.5, 2.0),
-                (2.0, 0.25, 0.2), (2.0, 0.25, 1.0)}  # fmt: skip
+    expected = {
+        (2.0, 0.25, 2.0),
+        (1.0, 0.25, 2.0),
+        (4.0, 0.25, 2.0),
+        (2.0, 0.0, 2.0),
+        (2.0, 0.5, 2.0),
+        (2.0, 0.25, 0.2),
+        (2.0, 0.25, 1.0),
+    }
     assert points[0] == (2.0, 0.25, 2.0) and set(points) == expected
     show = set(study_points(study("showcase"), ("fig7",)))
     assert show == {(2.0, 0.05, 0.006), (2.0, 0.05, 0.03), (2.0, 0.05, 0.06)}
@@ -35,8 +42,11 @@ def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
     # the regime and label against the raw history: extremes of the last five periods against
     # +-b/2 = +-1, and the once-per-period samples of the last 20 periods
     last = np.asarray(case["delta"][-5 * 32 :])
-    hand_regime = "no_impact" if last.min() > 1.0 else ("double_sided_impact" if last.min() < -1.0 and
-                  last.max() > 1.0 else "single_sided_impact")  # fmt: skip
+    hand_regime = (
+        "no_impact"
+        if last.min() > 1.0
+        else ("double_sided_impact" if last.min() < -1.0 and last.max() > 1.0 else "single_sided_impact")
+    )
     assert case["regime"] == hand_regime
     samples = np.asarray(case["delta"][-20 * 32 :: 32])
     repeats = [n for n in range(1, 9) if np.ptp(samples[n:] - samples[:-n]) < 1e-3 * np.ptp(case["delta"])]
@@ -55,8 +65,9 @@ def test_fig8_one_case_writes_data_figures_and_labels(tmp_path):
 
 
 def test_fig4_narrow_range_overlays_linear_sweeps_and_hbm(tmp_path):
-    options = FigureOptions(omega_min=1.2, omega_max=1.3, step=0.05, hbm_points=60, figures=("fig4",),
-                            studies=("paper",))  # fmt: skip
+    options = FigureOptions(
+        omega_min=1.2, omega_max=1.3, step=0.05, hbm_points=60, figures=("fig4",), studies=("paper",)
+    )
     result = run_figures(options, tmp_path)
     assert set(result["figures"]["paper"]) == {"fig4"}
     assert result["claims"] == []  # the claims need Figs. 5-8

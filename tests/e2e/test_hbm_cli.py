@@ -12,8 +12,23 @@ from harness.results import read_csv
 
 def test_continuation_writes_csv_and_metadata(tmp_path, capsys):
     out = tmp_path / "cont"
-    argv = ["hbm", "--preset", "spur_pair", "--b", "1", "--ea", "0.1", "--harmonics", "5",
-            "--omega-min", "0.6", "--omega-max", "0.95", "--out", str(out)]  # fmt: skip
+    argv = [
+        "hbm",
+        "--preset",
+        "spur_pair",
+        "--b",
+        "1",
+        "--ea",
+        "0.1",
+        "--harmonics",
+        "5",
+        "--omega-min",
+        "0.6",
+        "--omega-max",
+        "0.95",
+        "--out",
+        str(out),
+    ]
     assert main(argv) == 0
     cols = read_csv(out / "hbm.csv")
     meta = json.loads((out / "hbm.json").read_text())
@@ -37,8 +52,23 @@ def test_period_two_branch_from_a_simulated_state_of_the_paper_study(tmp_path):
     """At Omega = 1.6 the paper's base study moves with period 2: started there, the period-2
     branch goes to its own file, each row saying its period."""
     out = tmp_path / "p2"
-    argv = ["hbm", "--start-omega", "1.6", "--start-period", "2", "--omega-min", "1.55",
-            "--omega-max", "1.65", "--max-points", "60", "--doublings", "0", "--out", str(out)]  # fmt: skip
+    argv = [
+        "hbm",
+        "--start-omega",
+        "1.6",
+        "--start-period",
+        "2",
+        "--omega-min",
+        "1.55",
+        "--omega-max",
+        "1.65",
+        "--max-points",
+        "60",
+        "--doublings",
+        "0",
+        "--out",
+        str(out),
+    ]
     assert main(argv) in (0, 1)
     cols = read_csv(out / "hbm_period2.csv")
     meta = json.loads((out / "hbm.json").read_text())
@@ -52,9 +82,27 @@ def test_period_two_branch_from_a_simulated_state_of_the_paper_study(tmp_path):
 
 def test_sweep_mode_with_describing_functions(tmp_path):
     out = tmp_path / "sweep"
-    argv = ["hbm", "--preset", "spur_pair", "--b", "1", "--ea", "0.1", "--method", "df",
-            "--mode", "sweep", "--sweep-step", "0.05", "--omega-min", "0.5", "--omega-max", "1.0",
-            "--out", str(out)]  # fmt: skip
+    argv = [
+        "hbm",
+        "--preset",
+        "spur_pair",
+        "--b",
+        "1",
+        "--ea",
+        "0.1",
+        "--method",
+        "df",
+        "--mode",
+        "sweep",
+        "--sweep-step",
+        "0.05",
+        "--omega-min",
+        "0.5",
+        "--omega-max",
+        "1.0",
+        "--out",
+        str(out),
+    ]
     assert main(argv) == 0
     cols = read_csv(out / "hbm.csv")
     assert len(cols["omega"]) == 22  # 11 up + 11 down
@@ -64,8 +112,15 @@ def test_sweep_mode_with_describing_functions(tmp_path):
 
 
 def test_invalid_options_exit_with_an_error(tmp_path, capsys):
-    for bad in (["--method", "fem"], ["--harmonics", "0"], ["--harmonics", "4", "--samples", "8"],
-                ["--omega-min", "1.0", "--omega-max", "0.5"], ["--mode", "zigzag"],
-                ["--start-period", "0"], ["--start-omega", "3.0"], ["--doublings", "-1"]):  # fmt: skip
+    for bad in (
+        ["--method", "fem"],
+        ["--harmonics", "0"],
+        ["--harmonics", "4", "--samples", "8"],
+        ["--omega-min", "1.0", "--omega-max", "0.5"],
+        ["--mode", "zigzag"],
+        ["--start-period", "0"],
+        ["--start-omega", "3.0"],
+        ["--doublings", "-1"],
+    ):
         assert main(["hbm", "--preset", "spur_pair", "--out", str(tmp_path), *bad]) == 2
         assert "error:" in capsys.readouterr().err

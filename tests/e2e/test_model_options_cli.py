@@ -33,11 +33,35 @@ def test_torque_ripple_through_the_cli_matches_the_1dof_linear_response(tmp_path
     """A spur pair with backlash driven by torque ripple on both gears, set up with --set
     alone; the ripple is small enough to keep the mesh in contact, so the response is that of
     the linear 1-DOF oscillator delta'' + s (c delta' + k delta) = r1 T1 / I1 + r2 T2 / I2."""
-    sets = ["backlash=1e-4", "input_ripple_amplitude_1=5", "input_ripple_phase_1=0.3",
-            "output_ripple_amplitude_1=-3", "output_ripple_phase_1=-1.1", "damping_ratio=0.04"]  # fmt: skip
-    cmd = [sys.executable, "-m", "harness", "hbm", "--preset", "spur_pair", "--mode", "sweep",
-           "--omega-min", "0.4", "--omega-max", "1.6", "--sweep-step", "0.1", "--harmonics", "3",
-           "--no-stability", "--out", str(tmp_path)]  # fmt: skip
+    sets = [
+        "backlash=1e-4",
+        "input_ripple_amplitude_1=5",
+        "input_ripple_phase_1=0.3",
+        "output_ripple_amplitude_1=-3",
+        "output_ripple_phase_1=-1.1",
+        "damping_ratio=0.04",
+    ]
+    cmd = [
+        sys.executable,
+        "-m",
+        "harness",
+        "hbm",
+        "--preset",
+        "spur_pair",
+        "--mode",
+        "sweep",
+        "--omega-min",
+        "0.4",
+        "--omega-max",
+        "1.6",
+        "--sweep-step",
+        "0.1",
+        "--harmonics",
+        "3",
+        "--no-stability",
+        "--out",
+        str(tmp_path),
+    ]
     for item in sets:
         cmd += ["--set", item]
     done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
@@ -71,10 +95,23 @@ def test_torque_ripple_through_the_cli_matches_the_1dof_linear_response(tmp_path
 
 def test_new_parameters_appear_in_harness_params():
     done = subprocess.run(
-        [sys.executable, "-m", "harness", "params", "--preset", "ravigneaux",
-         "--set", "mesh.damping_model=contact", "--set", "load.output_ripple_amplitude[2]=7.5"],
-        cwd=ROOT, capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "harness",
+            "params",
+            "--preset",
+            "ravigneaux",
+            "--set",
+            "mesh.damping_model=contact",
+            "--set",
+            "load.output_ripple_amplitude[2]=7.5",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr
     lines = {
         line.split("=")[0].strip(): line.split("=", 1)[1].strip()

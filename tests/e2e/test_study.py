@@ -22,16 +22,48 @@ def test_combinations_cross_dimensionless_and_si_values():
 
 def test_study_writes_a_tidy_table(tmp_path, capsys):
     out = tmp_path / "study"
-    args = ["study", "--serial", "--b", "1", "2", "--ck", "0.25", "--omega-min", "0.9", "--omega-max", "1.0",
-            "--omega-step", "0.05", "--mesh", "s2b[1]", "--min-periods", "10", "--max-periods", "40",
-            "--out", str(out)]  # fmt: skip
+    args = [
+        "study",
+        "--serial",
+        "--b",
+        "1",
+        "2",
+        "--ck",
+        "0.25",
+        "--omega-min",
+        "0.9",
+        "--omega-max",
+        "1.0",
+        "--omega-step",
+        "0.05",
+        "--mesh",
+        "s2b[1]",
+        "--min-periods",
+        "10",
+        "--max-periods",
+        "40",
+        "--out",
+        str(out),
+    ]
     assert main(args) == 0
     with (out / "study.csv").open() as f:
         rows = list(csv.DictReader(f))
     # 2 combinations x 3 Omega values x 2 directions
     assert len(rows) == 12
-    for column in ("combination", "b", "ck", "direction_name", "omega", "status", "order",
-                   "s2b[1].amplitude", "s2b[1].h1", "s2b[1].regime", "label", "regime_name"):  # fmt: skip
+    for column in (
+        "combination",
+        "b",
+        "ck",
+        "direction_name",
+        "omega",
+        "status",
+        "order",
+        "s2b[1].amplitude",
+        "s2b[1].h1",
+        "s2b[1].regime",
+        "label",
+        "regime_name",
+    ):
         assert column in rows[0]
     assert {(r["b"], r["direction_name"]) for r in rows} == {
         (b, d) for b in ("1", "2") for d in ("up", "down")
@@ -39,11 +71,17 @@ def test_study_writes_a_tidy_table(tmp_path, capsys):
     assert sorted({float(r["omega"]) for r in rows}) == pytest.approx([0.9, 0.95, 1.0])
     for r in rows:  # the named regime against the row's own extremes and +-b/2 (b_d units)
         lo, hi, half = float(r["s2b[1].min"]), float(r["s2b[1].max"]), float(r["b"]) / 2
-        named = "no_impact" if lo > half else ("double_sided_impact" if hi > half and lo < -half
-                 else "single_sided_impact")  # fmt: skip
+        named = (
+            "no_impact"
+            if lo > half
+            else ("double_sided_impact" if hi > half and lo < -half else "single_sided_impact")
+        )
         assert r["regime_name"] == named
-        assert r["label"] == (f"period-{int(float(r['order']))}" if r["status"] == "1" else
-                              {"0": "not_settled", "-1": "aperiodic"}[r["status"]])  # fmt: skip
+        assert r["label"] == (
+            f"period-{int(float(r['order']))}"
+            if r["status"] == "1"
+            else {"0": "not_settled", "-1": "aperiodic"}[r["status"]]
+        )
     meta = json.loads((out / "study.json").read_text())
     assert meta["rows"] == 12 and len(meta["combinations"]) == 2 and meta["regime_mesh"] == "s2b[1]"
 

@@ -43,8 +43,10 @@ def test_c_host_agrees_with_fmpy_and_exits_cleanly(c_host, fmu_dir, built_fmu, t
     assert np.ptp(reference[:, 1]) > 1e-4  # the scenario rattles through the 100 um backlash
     assert np.allclose(run.rows[:, 0], reference[:, 0], rtol=1e-15, atol=0)
     difference = relative_difference(run.rows[:, 1:], reference[:, 1:])
-    print(f"C host vs fmpy: max relative difference {difference:.2e}, "
-          f"max abs {np.abs(run.rows[:, 1:] - reference[:, 1:]).max():.2e}")  # fmt: skip
+    print(
+        f"C host vs fmpy: max relative difference {difference:.2e}, "
+        f"max abs {np.abs(run.rows[:, 1:] - reference[:, 1:]).max():.2e}"
+    )
     assert difference < 1e-12
     # the comparison can say no: a mesh frequency 1e-6 higher is visible at this tolerance
     shifted = {**START, "mesh_frequency": 19000.0 * (1 + 1e-6)}
@@ -95,8 +97,12 @@ def test_pythonfmu_deploy_makes_an_environment_for_the_c_host(c_host, fmu_dir, b
     python = scratch / "bin" / "python"
     subprocess.run([python, "-m", "pip", "install", "-q", "pythonfmu==0.7.0"], check=True)
     subprocess.run([scratch / "bin" / "pythonfmu", "deploy", "-f", built_fmu], check=True)
-    site_packages = subprocess.run([python, "-c", "import site; print(site.getsitepackages()[0])"],
-                                   check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+    site_packages = subprocess.run(
+        [python, "-c", "import site; print(site.getsitepackages()[0])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
     for module in ("numpy", "scipy", "numba"):
         assert any(Path(site_packages).glob(f"{module}-*.dist-info")), module
     env = {**host_environment().variables(), "PYTHONPATH": site_packages}
@@ -115,8 +121,11 @@ def test_host_env_command_prints_this_environment():
 
     run = subprocess.run([sys.executable, "-m", "harness", "host-env"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
-    lines = dict(line.removeprefix("export ").split("=", 1) for line in run.stdout.splitlines()
-                 if line.startswith("export "))  # fmt: skip
+    lines = dict(
+        line.removeprefix("export ").split("=", 1)
+        for line in run.stdout.splitlines()
+        if line.startswith("export ")
+    )
     assert set(lines) == {"LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"}
     version = f"{sys.version_info.major}.{sys.version_info.minor}"
     assert Path(lines["LD_PRELOAD"]).is_file() and Path(lines["LD_PRELOAD"]).name.startswith(

@@ -40,10 +40,23 @@ def test_model_description_is_complete(built_fmu):
     assert initial == sorted(initial) and set(outputs) <= set(initial)
     assert root.find("DefaultExperiment").get("stepSize")
     names = {sv.get("name") for sv in variables}
-    for required in ("mesh_frequency", "input_flange.tau", "output_flange.tau", "input_flange.phi",
-                     "s1.phi", "s2.w", "c.a", "s2b[1].delta", "s2b[1].force", "s2b[1].contact",
-                     "s2b[1].delta_bar", "mesh_phase", "input_flange.shaft_torque", "model_hash",
-                     "status_message"):  # fmt: skip
+    for required in (
+        "mesh_frequency",
+        "input_flange.tau",
+        "output_flange.tau",
+        "input_flange.phi",
+        "s1.phi",
+        "s2.w",
+        "c.a",
+        "s2b[1].delta",
+        "s2b[1].force",
+        "s2b[1].contact",
+        "s2b[1].delta_bar",
+        "mesh_phase",
+        "input_flange.shaft_torque",
+        "model_hash",
+        "status_message",
+    ):
         assert required in names
     fixed = {sv.get("name") for sv in variables if sv.get("variability") == "fixed"}
     tunable = {sv.get("name") for sv in variables if sv.get("variability") == "tunable"}

@@ -65,10 +65,16 @@ def test_master_mistakes_are_logged_errors_and_change_nothing(extracted):
     ):
         slave.setFMUstate(slave.deSerializeFMUstate(bad))
     errors = _errors(inst)
-    expected = ["value reference 1000000 is unknown", "(geometry.z_s1) is of type Integer, not Real",
-                "(mesh.backlash) is of type Real, not Integer", "s1.w (causality output) cannot be set",
-                "(s1.w) is of type Real, not String", "truncated or corrupt", "not a saved state",
-                "do not belong to this FMU"]  # fmt: skip
+    expected = [
+        "value reference 1000000 is unknown",
+        "(geometry.z_s1) is of type Integer, not Real",
+        "(mesh.backlash) is of type Real, not Integer",
+        "s1.w (causality output) cannot be set",
+        "(s1.w) is of type Real, not String",
+        "truncated or corrupt",
+        "not a saved state",
+        "do not belong to this FMU",
+    ]
     for fragment in expected:
         assert any(fragment in e for e in errors), fragment
     second = _steps(inst, 12, h)
@@ -111,20 +117,28 @@ def test_do_step_at_a_time_other_than_the_fmu_s_is_refused(extracted, offset):
 
 
 def _fresh_process(script: str, **env: str) -> dict:
-    run = subprocess.run([sys.executable, "-c", textwrap.dedent(script)], capture_output=True, text=True,
-                         env=os.environ | env, check=True)  # fmt: skip
+    run = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(script)],
+        capture_output=True,
+        text=True,
+        env=os.environ | env,
+        check=True,
+    )
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
 def test_interpreted_kernel_is_announced_once(extracted):
-    report = _fresh_process(f"""
+    report = _fresh_process(
+        f"""
         import json
         from harness.fmu_runner import ExtractedFmu
         inst = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.root)!r}).instance()
         inst.initialize({{}})
         inst.step(1e-6)
         print(json.dumps([(m.status, m.message) for m in inst.messages]))
-    """, GEARSET_DISABLE_NUMBA="1")  # fmt: skip
+    """,
+        GEARSET_DISABLE_NUMBA="1",
+    )
     warnings = [text for status, text in report if status == 1]
     assert len(warnings) == 1
     assert "interpreted, about 80x slower" in warnings[0] and "GEARSET_DISABLE_NUMBA" in warnings[0]
@@ -152,8 +166,13 @@ def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one
 
 
 def test_cli_says_when_the_kernel_runs_interpreted():
-    run = subprocess.run([sys.executable, "-m", "harness", "params"], capture_output=True, text=True,
-                         env=os.environ | {"GEARSET_DISABLE_NUMBA": "1"}, check=True)  # fmt: skip
+    run = subprocess.run(
+        [sys.executable, "-m", "harness", "params"],
+        capture_output=True,
+        text=True,
+        env=os.environ | {"GEARSET_DISABLE_NUMBA": "1"},
+        check=True,
+    )
     warnings = [line for line in run.stderr.splitlines() if line.startswith("warning:")]
     assert len(warnings) == 1 and "interpreted, about 80x slower" in warnings[0]
 
@@ -178,5 +197,5 @@ def test_simulate_fmu_twice_in_one_process_with_fresh_extractions(built_fmu):
         rows = [len(simulate_fmu({str(built_fmu)!r}, stop_time=1e-4, output_interval=1e-5,
                                  output=["s1.w"])) for _ in range(3)]
         print(json.dumps(rows))
-    """)  # fmt: skip
+    """)
     assert report == [11, 11, 11]

@@ -121,10 +121,14 @@ def test_simulate_fmu_shows_the_parameter_problems(built_fmu):
 
     seen = []
     result = simulate_fmu(
-        str(built_fmu), stop_time=1e-3, output_interval=1e-4, debug_logging=True,
-        start_values={"mesh.backlash": -1e-5}, output=["s1.w"],
+        str(built_fmu),
+        stop_time=1e-3,
+        output_interval=1e-4,
+        debug_logging=True,
+        start_values={"mesh.backlash": -1e-5},
+        output=["s1.w"],
         logger=lambda *args: seen.append((args[2], args[-1].decode())),
-    )  # fmt: skip
+    )
     assert result["time"].max() == 0.0  # fmpy stops at the first discarded step
     assert (3, "backlash = -1e-05: must be >= 0") in seen
     assert any(status == 2 and "doStep refused" in text for status, text in seen)
@@ -237,13 +241,18 @@ def test_simulate_fmu_with_inputs_and_start_values(built_fmu):
 
     w0 = 19000.0
     period = 2 * math.pi / w0
-    signal = np.array([(0.0, w0), (6 * period, w0), (6 * period, 1.5 * w0), (12 * period, 1.5 * w0)],
-                      dtype=[("time", np.float64), ("mesh_frequency", np.float64)])  # fmt: skip
+    signal = np.array(
+        [(0.0, w0), (6 * period, w0), (6 * period, 1.5 * w0), (12 * period, 1.5 * w0)],
+        dtype=[("time", np.float64), ("mesh_frequency", np.float64)],
+    )
     result = simulate_fmu(
-        str(built_fmu), stop_time=12 * period, output_interval=period / 16, input=signal,
+        str(built_fmu),
+        stop_time=12 * period,
+        output_interval=period / 16,
+        input=signal,
         start_values={"mesh.backlash": 1e-4, "load.input_torque": 150.0},
         output=["mesh_phase", "mesh_rate", "s2b[1].delta"],
-    )  # fmt: skip
+    )
     rate = result["mesh_rate"]
     assert np.allclose(rate[result["time"] < 5.9 * period], w0, rtol=1e-12)
     assert np.allclose(rate[result["time"] > 6.1 * period], 1.5 * w0, rtol=1e-12)
@@ -256,9 +265,16 @@ def test_motion_driven_input_flange_carries_the_static_torque(extracted):
     """A speed-controlled input: the shaft turns s1 at 100 rad/s against the output torque;
     in steady state the mean shaft torque is the one equilibrium requires (150 N m)."""
     inst = extracted.instance()
-    inst.initialize({"input_flange.mode": "motion", "input_flange.shaft_stiffness": 2e4,
-                     "input_flange.shaft_damping": 5.0, "input_flange.w": 100.0,
-                     "initial.input_speed": 100.0, "mesh.damping_ratio": 0.05})  # fmt: skip
+    inst.initialize(
+        {
+            "input_flange.mode": "motion",
+            "input_flange.shaft_stiffness": 2e4,
+            "input_flange.shaft_damping": 5.0,
+            "input_flange.w": 100.0,
+            "initial.input_speed": 100.0,
+            "mesh.damping_ratio": 0.05,
+        }
+    )
     period = mesh_period(inst)
     step = period / 8
     names = ["input_flange.shaft_torque", "s1.w", "c.w"]
@@ -274,8 +290,9 @@ def test_motion_driven_input_flange_carries_the_static_torque(extracted):
 def test_torque_inputs_default_to_the_parameters_load_case(extracted):
     inst = extracted.instance()
     inst.initialize({"load.input_torque": 300.0})
-    tau_in, tau_out, static_out = inst.get(["input_flange.shaft_torque", "output_flange.shaft_torque",
-                                            "load.output_torque"])  # fmt: skip
+    tau_in, tau_out, static_out = inst.get(
+        ["input_flange.shaft_torque", "output_flange.shaft_torque", "load.output_torque"]
+    )
     assert tau_in == 300.0 and tau_out == pytest.approx(2 * 178.125) and static_out == pytest.approx(tau_out)
     inst.free()
     inst = extracted.instance()

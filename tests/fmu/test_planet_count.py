@@ -20,9 +20,11 @@ RATTLING = {"backlash": 2 * B_D, "te_amplitude": 2 * B_D, "stiffness_ratio": 0.2
 #: the reference tooth counts do not assemble with 4 planets (z_r - z_s1 = 57); z_s1 = 19 does
 BUILD_SETTINGS = {3: (), 4: ("z_s1=19",)}
 #: torque ripple on both flanges (design field: FMU name, value in N m or rad)
-RIPPLE = {"input_ripple_amplitude_1": ("load.input_ripple_amplitude[1]", 20.0),
-          "input_ripple_phase_1": ("load.input_ripple_phase[1]", 0.7),
-          "output_ripple_amplitude_2": ("load.output_ripple_amplitude[2]", -15.0)}  # fmt: skip
+RIPPLE = {
+    "input_ripple_amplitude_1": ("load.input_ripple_amplitude[1]", 20.0),
+    "input_ripple_phase_1": ("load.input_ripple_phase[1]", 0.7),
+    "output_ripple_amplitude_2": ("load.output_ripple_amplitude[2]", -15.0),
+}
 
 
 def _in_process(design: RavigneauxDesign, w: float, periods: int) -> tuple[np.ndarray, list[str], float]:

@@ -31,14 +31,26 @@ def _problems(design) -> list[str]:
 
 def test_all_problems_reported_at_once():
     bad = dataclasses.replace(
-        RavigneauxDesign(), carrier_inertia=-1.0, k_s1a=0.0, backlash=-1e-6,
-        stiffness_ratio=1.2, n_planets=0, damping_ratio=math.nan, input_torque=math.inf,
-    )  # fmt: skip
+        RavigneauxDesign(),
+        carrier_inertia=-1.0,
+        k_s1a=0.0,
+        backlash=-1e-6,
+        stiffness_ratio=1.2,
+        n_planets=0,
+        damping_ratio=math.nan,
+        input_torque=math.inf,
+    )
     problems = _problems(bad)
     text = "\n".join(problems)
-    for fragment in ("carrier_inertia = -1.0", "k_s1a = 0.0", "backlash = -1e-06",
-                     "stiffness_ratio = 1.2", "n_planets = 0", "damping_ratio = nan",
-                     "input_torque = inf"):  # fmt: skip
+    for fragment in (
+        "carrier_inertia = -1.0",
+        "k_s1a = 0.0",
+        "backlash = -1e-06",
+        "stiffness_ratio = 1.2",
+        "n_planets = 0",
+        "damping_ratio = nan",
+        "input_torque = inf",
+    ):
         assert fragment in text
     assert len(problems) >= 7
 
@@ -52,14 +64,25 @@ def test_inconsistent_tooth_counts():
 
 def test_generic_network_checks():
     members = (Member("g1", -1.0, 0.03, 20), Member("g2", 1e-3, 0.0, 30))
-    mesh = Mesh("m", "g1", "g2", stiffness=-5.0, backlash=-1.0,
-                stiffness_harmonics=(Harmonic(1, 1.1), Harmonic(2, 0.3, math.pi)))  # fmt: skip
+    mesh = Mesh(
+        "m",
+        "g1",
+        "g2",
+        stiffness=-5.0,
+        backlash=-1.0,
+        stiffness_harmonics=(Harmonic(1, 1.1), Harmonic(2, 0.3, math.pi)),
+    )
     net = GearNetwork("bad", members, (mesh,), torques=())
     with pytest.raises(ParameterError) as info:
         assemble(net)
     text = "\n".join(info.value.problems)
-    for fragment in ("g1.inertia = -1.0", "mesh m.stiffness = -5.0", "mesh m.backlash = -1.0",
-                     "base_radius = 0.0", "k(t)/k_m reaches"):  # fmt: skip
+    for fragment in (
+        "g1.inertia = -1.0",
+        "mesh m.stiffness = -5.0",
+        "mesh m.backlash = -1.0",
+        "base_radius = 0.0",
+        "k(t)/k_m reaches",
+    ):
         assert fragment in text
 
 

@@ -45,8 +45,11 @@ def test_single_valued_curves_have_no_double_valued_range():
 
 
 def data(fig8=None, ea_peaks=(0.1, 0.5, 1.0)):
-    fams = {"b": [(v, SOFT) for v in (1.0, 2.0, 4.0)], "ck": [(v, SOFT) for v in (0.0, 0.25, 0.5)],
-            "ea": [(v, sweeps([a] * 11, [a] * 11)) for v, a in zip((0.2, 1.0, 2.0), ea_peaks)]}  # fmt: skip
+    fams = {
+        "b": [(v, SOFT) for v in (1.0, 2.0, 4.0)],
+        "ck": [(v, SOFT) for v in (0.0, 0.25, 0.5)],
+        "ea": [(v, sweeps([a] * 11, [a] * 11)) for v, a in zip((0.2, 1.0, 2.0), ea_peaks)],
+    }
     return claims.FigureData(
         fams, (0.389, 1.287), fig8 or dict.fromkeys(claims.PAPER_FIG8, "no_impact"), 0.02
     )

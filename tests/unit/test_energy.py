@@ -26,8 +26,9 @@ def _energy(system, states: np.ndarray) -> np.ndarray:
 def _free_vibration(damping_ratio: float):
     design = dataclasses.replace(
         reference(backlash=0.0, stiffness_ratio=0.0, te_mean=0.4, te_amplitude=0.0),
-        damping_ratio=damping_ratio, input_torque=0.0,
-    )  # fmt: skip
+        damping_ratio=damping_ratio,
+        input_torque=0.0,
+    )
     system = assemble(design.network())
     sim = Simulator(system)
     rng = np.random.default_rng(7)

@@ -101,8 +101,9 @@ def test_liouville_identity_on_the_oscillator(oscillator):
 
 
 def test_liouville_identity_on_the_reference_set():
-    design = with_dimensionless(preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25,
-                                te_mean=0.4, te_amplitude=0.2)  # fmt: skip
+    design = with_dimensionless(
+        preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25, te_mean=0.4, te_amplitude=0.2
+    )
     problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=8))
     result = frequency_response(
         problem, ResponseOptions(0.45, 0.7, continuation=ContinuationOptions(max_points=40))
@@ -172,8 +173,11 @@ def test_period_doubling_unstable_points_leave_period_one(oscillator):
     -1 does not repeat after one mesh period but settles into a period-2 motion."""
     system, problem, result = oscillator
     pd = max(b.lam for b in result.bifurcations if b.kind == PERIOD_DOUBLING and b.period == 1)
-    cases = [r for r in result.converged() if r.period == 1 and not r.stability.stable
-             and pd - 0.1 < r.omega < pd - 0.02]  # fmt: skip
+    cases = [
+        r
+        for r in result.converged()
+        if r.period == 1 and not r.stability.stable and pd - 0.1 < r.omega < pd - 0.02
+    ]
     assert cases
     for rec in cases[:: max(1, len(cases) // 3)]:
         mu = rec.stability.multipliers
@@ -208,8 +212,9 @@ def test_period_two_at_omega_1_6_on_the_paper_base_study():
     """The paper's base study (b = 2, C_k = 0.25, e_a = 2) is period-2 at Omega = 1.6 in time
     integration. The period-2 harmonic balance started from it matches its amplitude within 1 %;
     the period-1 solution there does not."""
-    design = with_dimensionless(preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25,
-                                te_mean=0.4, te_amplitude=2.0)  # fmt: skip
+    design = with_dimensionless(
+        preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25, te_mean=0.4, te_amplitude=2.0
+    )
     problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=10))
     start, ti = start_from_simulation(problem, 1.6, 2, settle_periods=1000)
     assert ti.spread < 1e-6  # period-2 (an aperiodic motion spreads by O(1))
@@ -240,8 +245,9 @@ def mathieu_boundaries(epsilon: float, zeta: float) -> tuple[float, float]:
 
 def test_mathieu_tongue_of_a_spur_pair_without_backlash(backlash_oscillator):
     epsilon, zeta = 0.1, 0.01
-    system = backlash_oscillator(backlash=0.0, ripple=0.0, damping_ratio=zeta, te_amplitude=0.1,
-                                 stiffness_ratio=epsilon)  # fmt: skip
+    system = backlash_oscillator(
+        backlash=0.0, ripple=0.0, damping_ratio=zeta, te_amplitude=0.1, stiffness_ratio=epsilon
+    )
     problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=6))
     result = frequency_response(problem, ResponseOptions(1.8, 2.2))
     doublings = sorted(b.lam for b in result.bifurcations if b.kind == PERIOD_DOUBLING)
@@ -271,8 +277,9 @@ class Circle:
     size = 1
 
     def linearise(self, x: np.ndarray, lam: float) -> Linearisation:
-        return Linearisation(np.array([x[0] ** 2 + (lam - 1) ** 2 - 0.25]), np.array([[2 * x[0]]]),
-                             np.array([2 * (lam - 1)]))  # fmt: skip
+        return Linearisation(
+            np.array([x[0] ** 2 + (lam - 1) ** 2 - 0.25]), np.array([[2 * x[0]]]), np.array([2 * (lam - 1)])
+        )
 
     def residual(self, x: np.ndarray, lam: float) -> np.ndarray:
         return self.linearise(x, lam).residual
@@ -292,14 +299,16 @@ def test_no_cluster_of_spurious_folds_on_the_reference_set():
     """On the paper's base study at H = 5 and N = 160 the plain AFT rule put six folds within
     0.0004 of Omega = 0.121 (sample points crossing the dead zone's kink); the corrected rule
     finds one there, as N = 640 does, and no fold is recorded twice."""
-    design = with_dimensionless(preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25,
-                                te_mean=0.4, te_amplitude=2.0)  # fmt: skip
+    design = with_dimensionless(
+        preset("ravigneaux_reference"), backlash=2.0, stiffness_ratio=0.25, te_mean=0.4, te_amplitude=2.0
+    )
     system = gearset.assemble(design.network())
     found = []
     for samples in (160, 640):
         problem = GearHarmonicBalance(system, HarmonicOptions(harmonics=5, samples=samples))
-        options = ResponseOptions(0.1, 0.2, stability=False, max_branches=1,
-                                  continuation=ContinuationOptions(max_points=250))  # fmt: skip
+        options = ResponseOptions(
+            0.1, 0.2, stability=False, max_branches=1, continuation=ContinuationOptions(max_points=250)
+        )
         folds = [b.lam for b in frequency_response(problem, options).bifurcations if b.kind == FOLD]
         assert len(folds) == len(set(np.round(folds, 9)))
         found.append(sorted(f for f in folds if abs(f - 0.1206) < 0.001))

@@ -50,8 +50,12 @@ def time_sweeps():
             y, rec = sim.advance(y, 0.0, RECORD_PERIODS * STEPS_PER_PERIOD, dt, w, record_every=1)
             delta = sim.mesh_history(rec, w)[0][:, 0] / sc.length
             last = delta[-STEPS_PER_PERIOD - 1 :]
-            res[float(omega)] = (0.5 * np.ptp(last), last.min(), last.max(),
-                                 poincare_spread(delta[::STEPS_PER_PERIOD]))  # fmt: skip
+            res[float(omega)] = (
+                0.5 * np.ptp(last),
+                last.min(),
+                last.max(),
+                poincare_spread(delta[::STEPS_PER_PERIOD]),
+            )
         out[name] = res
     return out
 

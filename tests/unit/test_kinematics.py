@@ -25,8 +25,7 @@ def ravigneaux_willis(fixed: str, d: RavigneauxDesign = D) -> dict[str, float]:
     return speeds
 
 
-POWER_FLOWS = [("r", "s1", "s2"), ("r", "s1", "c"), ("s2", "s1", "r"), ("c", "s1", "r"),
-               ("s1", "s2", "c")]  # fmt: skip
+POWER_FLOWS = [("r", "s1", "s2"), ("r", "s1", "c"), ("s2", "s1", "r"), ("c", "s1", "r"), ("s1", "s2", "c")]
 
 
 @pytest.mark.parametrize(("fixed", "inp", "out"), POWER_FLOWS)

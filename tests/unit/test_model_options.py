@@ -23,11 +23,19 @@ from ..support import reference
 # --------------------------------------------------------------------------- torque ripple
 def test_ripple_fields_validate_all_at_once():
     with pytest.raises(ParameterError) as info:
-        SpurPairDesign(input_ripple_amplitude_1=math.nan, output_ripple_phase_2=math.inf,
-                       damping_model="coulomb", fixed_member_damping="heavy").network()  # fmt: skip
+        SpurPairDesign(
+            input_ripple_amplitude_1=math.nan,
+            output_ripple_phase_2=math.inf,
+            damping_model="coulomb",
+            fixed_member_damping="heavy",
+        ).network()
     text = "\n".join(info.value.problems)
-    for fragment in ("input_ripple_amplitude_1 = nan", "output_ripple_phase_2 = inf",
-                     "damping_model = 'coulomb'", "fixed_member_damping = 'heavy'"):  # fmt: skip
+    for fragment in (
+        "input_ripple_amplitude_1 = nan",
+        "output_ripple_phase_2 = inf",
+        "damping_model = 'coulomb'",
+        "fixed_member_damping = 'heavy'",
+    ):
         assert fragment in text
 
 

@@ -22,8 +22,16 @@ def test_fmu_names_and_field_names_set_the_same_design():
 
 def test_parameter_file_accepts_fmu_names(tmp_path):
     path = tmp_path / "design.json"
-    path.write_text(json.dumps({"format": FORMAT, "design": "RavigneauxDesign", "units": "SI",
-                                "parameters": {"mesh.backlash": 2e-4, "z_s1": 18}}))  # fmt: skip
+    path.write_text(
+        json.dumps(
+            {
+                "format": FORMAT,
+                "design": "RavigneauxDesign",
+                "units": "SI",
+                "parameters": {"mesh.backlash": 2e-4, "z_s1": 18},
+            }
+        )
+    )
     assert load_design(path) == RavigneauxDesign(backlash=2e-4)
 
 

@@ -96,20 +96,44 @@ def test_json_round_trip(tmp_path):
 
 def test_params_command_prints_derived_quantities():
     out = subprocess.run(
-        [sys.executable, "-m", "harness", "params", "--preset", "ravigneaux_reference",
-         "--set", "damping_ratio=0.06", "--json"],
-        capture_output=True, text=True, check=True,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "harness",
+            "params",
+            "--preset",
+            "ravigneaux_reference",
+            "--set",
+            "damping_ratio=0.06",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     report = json.loads(out.stdout)
     d = report["derived"]
     assert report["parameters"]["damping_ratio"] == 0.06
-    for key in ("mass_matrix_kg_m2", "mesh_matrix_m_per_rad", "mean_stiffness_N_per_m",
-                "damping_N_s_per_m", "backlash_m", "te_mean_m", "torques_N_m", "w_d_rad_per_s",
-                "b_d_m", "natural_frequencies_dimensionless", "in_phase_excited"):  # fmt: skip
+    for key in (
+        "mass_matrix_kg_m2",
+        "mesh_matrix_m_per_rad",
+        "mean_stiffness_N_per_m",
+        "damping_N_s_per_m",
+        "backlash_m",
+        "te_mean_m",
+        "torques_N_m",
+        "w_d_rad_per_s",
+        "b_d_m",
+        "natural_frequencies_dimensionless",
+        "in_phase_excited",
+    ):
         assert key in d
     assert len(d["mesh_matrix_m_per_rad"]) == 12 and len(d["mass_matrix_kg_m2"]) == 9
-    w_d = math.sqrt(5.028e8 * (d["members"]["a1"]["base_radius_m"] ** 2
-                               / d["members"]["a1"]["inertia_kg_m2"]
-                               + d["members"]["s1"]["base_radius_m"] ** 2
-                               / d["members"]["s1"]["inertia_kg_m2"]))  # fmt: skip
+    w_d = math.sqrt(
+        5.028e8
+        * (
+            d["members"]["a1"]["base_radius_m"] ** 2 / d["members"]["a1"]["inertia_kg_m2"]
+            + d["members"]["s1"]["base_radius_m"] ** 2 / d["members"]["s1"]["inertia_kg_m2"]
+        )
+    )
     assert d["w_d_rad_per_s"] == pytest.approx(w_d, rel=1e-12)

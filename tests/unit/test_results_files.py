@@ -30,8 +30,11 @@ def test_resume_drops_a_torn_row_and_keeps_the_complete_ones(tmp_path):
     resumed = CsvAppender(path, ["omega", "amplitude"], resume=True)
     assert resumed.rows == [[0.1, 1.5], [0.2, 2.5]]
     resumed.append([0.3, 3.5])
-    assert path.read_text().splitlines()[1:] == ["0.10000000000000001,1.5", "0.20000000000000001,2.5",
-                                                 "0.29999999999999999,3.5"]  # fmt: skip
+    assert path.read_text().splitlines()[1:] == [
+        "0.10000000000000001,1.5",
+        "0.20000000000000001,2.5",
+        "0.29999999999999999,3.5",
+    ]
 
 
 def test_resume_refuses_a_file_with_another_header(tmp_path):

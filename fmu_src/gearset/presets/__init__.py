@@ -18,8 +18,7 @@ PRESETS: dict[str, Callable[[], MeshStudy]] = {
     "spur_pair": SpurPairDesign,
 }
 
-DESIGN_CLASSES = {cls.__name__: cls for cls in (RavigneauxDesign, SimplePlanetaryDesign,
-                                                SpurPairDesign)}  # fmt: skip
+DESIGN_CLASSES = {cls.__name__: cls for cls in (RavigneauxDesign, SimplePlanetaryDesign, SpurPairDesign)}
 
 
 def preset(name: str) -> MeshStudy:
@@ -30,6 +29,13 @@ def preset(name: str) -> MeshStudy:
 
 
 __all__ = [
-    "DESIGN_CLASSES", "PRESETS", "MeshStudy", "RavigneauxDesign", "SimplePlanetaryDesign",
-    "SpurPairDesign", "preset", "ravigneaux_reference", "with_dimensionless",
-]  # fmt: skip
+    "DESIGN_CLASSES",
+    "PRESETS",
+    "MeshStudy",
+    "RavigneauxDesign",
+    "SimplePlanetaryDesign",
+    "SpurPairDesign",
+    "preset",
+    "ravigneaux_reference",
+    "with_dimensionless",
+]

@@ -83,8 +83,10 @@ class MeshStudy:
         out = self.output_torque
         if out is None:
             out = equilibrium_output_torque(network, input_member, output_member, self.input_torque)
-        torques = (ExternalTorque(input_member, self.input_torque, self.torque_ripple("input")),
-                   ExternalTorque(output_member, out, self.torque_ripple("output")))  # fmt: skip
+        torques = (
+            ExternalTorque(input_member, self.input_torque, self.torque_ripple("input")),
+            ExternalTorque(output_member, out, self.torque_ripple("output")),
+        )
         return dataclasses.replace(network, torques=torques)
 
     def study_problems(self, p: Problems) -> None:
@@ -110,23 +112,39 @@ class MeshStudy:
                 p.finite(f"{role}_ripple_phase_{h}", getattr(self, f"{role}_ripple_phase_{h}"))
 
     def mesh(
-        self, name: str, gear: str, mate: str, stiffness: float, internal: bool = False,
+        self,
+        name: str,
+        gear: str,
+        mate: str,
+        stiffness: float,
+        internal: bool = False,
         phase: float = 0.0,
-    ) -> Mesh:  # fmt: skip
+    ) -> Mesh:
         k_h = (Harmonic(1, self.stiffness_ratio, self.stiffness_phase),) if self.stiffness_ratio else ()
         e_h = (Harmonic(1, self.te_amplitude, self.te_phase),) if self.te_amplitude else ()
         return Mesh(
-            name=name, gear=gear, mate=mate, stiffness=stiffness, internal=internal,
-            stiffness_harmonics=k_h, backlash=self.backlash, te_mean=self.te_mean,
-            te_harmonics=e_h, damping_ratio=self.damping_ratio, phase=phase,
+            name=name,
+            gear=gear,
+            mate=mate,
+            stiffness=stiffness,
+            internal=internal,
+            stiffness_harmonics=k_h,
+            backlash=self.backlash,
+            te_mean=self.te_mean,
+            te_harmonics=e_h,
+            damping_ratio=self.damping_ratio,
+            phase=phase,
             damping_model=self.damping_model,
-        )  # fmt: skip
+        )
 
 
 def with_dimensionless(
-    design, backlash: float | None = None, stiffness_ratio: float | None = None,
-    te_mean: float | None = None, te_amplitude: float | None = None,
-):  # fmt: skip
+    design,
+    backlash: float | None = None,
+    stiffness_ratio: float | None = None,
+    te_mean: float | None = None,
+    te_amplitude: float | None = None,
+):
     """Set the paper's dimensionless study values (b, C_k, e_m, e_a), converting lengths with
     the design's b_d: backlash = b * b_d, te = e * b_d. Returns a new design."""
     b_d = design.length_scale
@@ -161,9 +179,14 @@ def base_radius(module: float, teeth: int, pressure_angle: float) -> float:
 
 
 def load_case_problems(
-    p: Problems, members: tuple[str, ...], fixed: str, input_member: str, output_member: str,
-    input_torque: float, output_torque: float | None,
-) -> None:  # fmt: skip
+    p: Problems,
+    members: tuple[str, ...],
+    fixed: str,
+    input_member: str,
+    output_member: str,
+    input_torque: float,
+    output_torque: float | None,
+) -> None:
     """Roles must name distinct central members; torques must be finite."""
     roles = {"fixed": fixed, "input_member": input_member, "output_member": output_member}
     for role, name in roles.items():

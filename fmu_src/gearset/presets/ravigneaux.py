@@ -115,24 +115,34 @@ class RavigneauxDesign(MeshStudy):
             )
             return
         if (self.z_r + self.z_s2) % n:
-            p.add(f"N = {n} planets cannot be assembled evenly: z_r + z_s2 = "
-                  f"{self.z_r + self.z_s2} is not divisible by N")  # fmt: skip
+            p.add(
+                f"N = {n} planets cannot be assembled evenly: z_r + z_s2 = "
+                f"{self.z_r + self.z_s2} is not divisible by N"
+            )
         if (self.z_r - self.z_s1) % n:
-            p.add(f"N = {n} planets cannot be assembled evenly: z_r - z_s1 = "
-                  f"{self.z_r - self.z_s1} is not divisible by N")  # fmt: skip
+            p.add(
+                f"N = {n} planets cannot be assembled evenly: z_r - z_s1 = "
+                f"{self.z_r - self.z_s1} is not divisible by N"
+            )
         tip = {k: self.pitch_radius(getattr(self, f"z_{k}")) + m for k in ("s1", "a", "b")}
         ring_tip = self.pitch_radius(self.z_r) - m
         if rb - tip["b"] <= tip["s1"]:
-            p.add(f"long planet (tip radius {tip['b']:.6g} m at {rb:.6g} m) collides with sun s1 "
-                  f"(tip radius {tip['s1']:.6g} m)")  # fmt: skip
+            p.add(
+                f"long planet (tip radius {tip['b']:.6g} m at {rb:.6g} m) collides with sun s1 "
+                f"(tip radius {tip['s1']:.6g} m)"
+            )
         if ra + tip["a"] >= ring_tip:
-            p.add(f"short planet reaches radius {ra + tip['a']:.6g} m, beyond the ring's tip "
-                  f"circle {ring_tip:.6g} m")  # fmt: skip
+            p.add(
+                f"short planet reaches radius {ra + tip['a']:.6g} m, beyond the ring's tip "
+                f"circle {ring_tip:.6g} m"
+            )
         gap = 2 * math.pi / n - self.pair_angle
         neighbour = math.sqrt(ra**2 + rb**2 - 2 * ra * rb * math.cos(gap))
         if n > 1 and neighbour <= tip["a"] + tip["b"]:
-            p.add(f"short planet a_n and long planet b_(n+1) overlap ({neighbour:.6g} m apart, "
-                  f"tips {tip['a'] + tip['b']:.6g} m)")  # fmt: skip
+            p.add(
+                f"short planet a_n and long planet b_(n+1) overlap ({neighbour:.6g} m apart, "
+                f"tips {tip['a'] + tip['b']:.6g} m)"
+            )
         for name, radius in (("a", ra), ("b", rb)):
             if n > 1 and 2 * radius * math.sin(math.pi / n) <= 2 * tip[name]:
                 p.add(f"adjacent {name} planets overlap at N = {n}")
@@ -144,15 +154,31 @@ class RavigneauxDesign(MeshStudy):
             p.integer_at_least(z, getattr(self, z), 6)
         p.positive("module", self.module)
         geometry_inputs_ok = not p.items
-        for name in ("face_width_short", "face_width_long", "ring_rim", "density",
-                     "k_s1a", "k_s2b", "k_rb", "k_ab", "carrier_inertia"):  # fmt: skip
+        for name in (
+            "face_width_short",
+            "face_width_long",
+            "ring_rim",
+            "density",
+            "k_s1a",
+            "k_s2b",
+            "k_rb",
+            "k_ab",
+            "carrier_inertia",
+        ):
             p.positive(name, getattr(self, name))
         for name in ("shaft_inertia_s1", "shaft_inertia_s2", "shaft_inertia_r"):
             p.nonnegative(name, getattr(self, name))
         if p.finite("pressure_angle", self.pressure_angle) and not (0 < self.pressure_angle < math.pi / 2):
             p.add(f"pressure_angle = {self.pressure_angle!r} rad: must lie in (0, pi/2)")
-        load_case_problems(p, CENTRAL, self.fixed, self.input_member, self.output_member,
-                           self.input_torque, self.output_torque)  # fmt: skip
+        load_case_problems(
+            p,
+            CENTRAL,
+            self.fixed,
+            self.input_member,
+            self.output_member,
+            self.input_torque,
+            self.output_torque,
+        )
         p.one_of("mesh_phasing", self.mesh_phasing, ("in_phase", "sequential"))
         self.study_problems(p)
         if geometry_inputs_ok:  # tooth counts and module are sound: check how they fit together
@@ -178,13 +204,20 @@ class RavigneauxDesign(MeshStudy):
         )
         planets = []
         for n in range(1, self.n_planets + 1):
-            for kind, z, width, orbit in (("a", self.z_a, self.face_width_short,
-                                           self.centre_distance_s1a),
-                                          ("b", self.z_b, wide, self.centre_distance_s2b)):  # fmt: skip
-                planets.append(Member(
-                    f"{kind}{n}", disk_inertia(r(z), width, rho), rb_(z), z, carrier="c",
-                    orbit_inertia=disk_mass(r(z), width, rho) * orbit**2,
-                ))  # fmt: skip
+            for kind, z, width, orbit in (
+                ("a", self.z_a, self.face_width_short, self.centre_distance_s1a),
+                ("b", self.z_b, wide, self.centre_distance_s2b),
+            ):
+                planets.append(
+                    Member(
+                        f"{kind}{n}",
+                        disk_inertia(r(z), width, rho),
+                        rb_(z),
+                        z,
+                        carrier="c",
+                        orbit_inertia=disk_mass(r(z), width, rho) * orbit**2,
+                    )
+                )
         return central + tuple(planets)
 
     def mesh_phases(self, n: int) -> dict[str, float]:
@@ -211,8 +244,14 @@ class RavigneauxDesign(MeshStudy):
         p.extend(self.problems())
         p.raise_if_any("Ravigneaux design")
         net = GearNetwork(
-            name="ravigneaux", members=self.members(), meshes=self.meshes(), fixed=(self.fixed,),
-            excitation=self.excitation, reference_mesh="s1a[1]", length_scale=self.length_scale,
-            output_member=self.output_member, fixed_member_damping=self.fixed_member_damping,
-        )  # fmt: skip
+            name="ravigneaux",
+            members=self.members(),
+            meshes=self.meshes(),
+            fixed=(self.fixed,),
+            excitation=self.excitation,
+            reference_mesh="s1a[1]",
+            length_scale=self.length_scale,
+            output_member=self.output_member,
+            fixed_member_damping=self.fixed_member_damping,
+        )
         return self.with_load(net, self.input_member, self.output_member)

@@ -26,10 +26,16 @@ PAPER_RESONANCES = (0.389, 1.287)
 PAPER_BASE_STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
 #: The paper's Fig. 8 cases: (b, Omega), dimensionless, three per backlash.
 PAPER_FIG8_CASES = (
-    (1, 0.65), (1, 0.95), (1, 1.5),
-    (2, 0.52), (2, 0.95), (2, 1.5),
-    (4, 0.55), (4, 0.88), (4, 1.5),
-)  # fmt: skip
+    (1, 0.65),
+    (1, 0.95),
+    (1, 1.5),
+    (2, 0.52),
+    (2, 0.95),
+    (2, 1.5),
+    (4, 0.55),
+    (4, 0.88),
+    (4, 1.5),
+)
 
 
 def dominant_resonances(design: RavigneauxDesign) -> np.ndarray:

@@ -61,15 +61,24 @@ class SimplePlanetaryDesign(MeshStudy):
         for name in ("shaft_inertia_s", "shaft_inertia_r"):
             p.nonnegative(name, getattr(self, name))
         p.finite("pressure_angle", self.pressure_angle)
-        load_case_problems(p, CENTRAL, self.fixed, self.input_member, self.output_member,
-                           self.input_torque, self.output_torque)  # fmt: skip
+        load_case_problems(
+            p,
+            CENTRAL,
+            self.fixed,
+            self.input_member,
+            self.output_member,
+            self.input_torque,
+            self.output_torque,
+        )
         self.study_problems(p)
         if not p.items:
             if self.z_r != self.z_s + 2 * self.z_p:
                 p.add(f"z_r = {self.z_r}: must equal z_s + 2 z_p = {self.z_s + 2 * self.z_p}")
             if (self.z_s + self.z_r) % self.n_planets:
-                p.add(f"N = {self.n_planets} planets cannot be assembled evenly: z_s + z_r = "
-                      f"{self.z_s + self.z_r} is not divisible by N")  # fmt: skip
+                p.add(
+                    f"N = {self.n_planets} planets cannot be assembled evenly: z_s + z_r = "
+                    f"{self.z_s + self.z_r} is not divisible by N"
+                )
         return p.items
 
     def network(self) -> GearNetwork:
@@ -80,25 +89,46 @@ class SimplePlanetaryDesign(MeshStudy):
         r = lambda z: 0.5 * m * z  # noqa: E731
         orbit = r(self.z_s + self.z_p)
         members = [
-            Member("s", disk_inertia(r(self.z_s), self.face_width) + self.shaft_inertia_s,
-                   base_radius(m, self.z_s, a), self.z_s),
-            Member("r", annulus_inertia(r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width)
-                   + self.shaft_inertia_r, base_radius(m, self.z_r, a), self.z_r),
+            Member(
+                "s",
+                disk_inertia(r(self.z_s), self.face_width) + self.shaft_inertia_s,
+                base_radius(m, self.z_s, a),
+                self.z_s,
+            ),
+            Member(
+                "r",
+                annulus_inertia(r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width)
+                + self.shaft_inertia_r,
+                base_radius(m, self.z_r, a),
+                self.z_r,
+            ),
             Member("c", self.carrier_inertia),
-        ]  # fmt: skip
+        ]
         meshes = []
         for n in range(1, self.n_planets + 1):
-            members.append(Member(
-                f"p{n}", disk_inertia(r(self.z_p), self.face_width), base_radius(m, self.z_p, a),
-                self.z_p, carrier="c",
-                orbit_inertia=disk_mass(r(self.z_p), self.face_width) * orbit**2,
-            ))  # fmt: skip
-            meshes += [self.mesh(f"sp[{n}]", "s", f"p{n}", self.k_sp),
-                       self.mesh(f"rp[{n}]", f"p{n}", "r", self.k_rp, internal=True)]  # fmt: skip
+            members.append(
+                Member(
+                    f"p{n}",
+                    disk_inertia(r(self.z_p), self.face_width),
+                    base_radius(m, self.z_p, a),
+                    self.z_p,
+                    carrier="c",
+                    orbit_inertia=disk_mass(r(self.z_p), self.face_width) * orbit**2,
+                )
+            )
+            meshes += [
+                self.mesh(f"sp[{n}]", "s", f"p{n}", self.k_sp),
+                self.mesh(f"rp[{n}]", f"p{n}", "r", self.k_rp, internal=True),
+            ]
         net = GearNetwork(
-            name="simple_planetary", members=tuple(members), meshes=tuple(meshes),
-            fixed=(self.fixed,), excitation=self.excitation, reference_mesh="sp[1]",
-            length_scale=self.length_scale, output_member=self.output_member,
+            name="simple_planetary",
+            members=tuple(members),
+            meshes=tuple(meshes),
+            fixed=(self.fixed,),
+            excitation=self.excitation,
+            reference_mesh="sp[1]",
+            length_scale=self.length_scale,
+            output_member=self.output_member,
             fixed_member_damping=self.fixed_member_damping,
-        )  # fmt: skip
+        )
         return self.with_load(net, self.input_member, self.output_member)

@@ -53,14 +53,24 @@ class SpurPairDesign(MeshStudy):
         p.extend(self.problems())
         p.raise_if_any("spur pair design")
         members = tuple(
-            Member(name, disk_inertia(0.5 * self.module * z, self.face_width) + extra,
-                   base_radius(self.module, z, self.pressure_angle), z)
-            for name, z, extra in (("g1", self.z_1, self.shaft_inertia_1),
-                                   ("g2", self.z_2, self.shaft_inertia_2))
-        )  # fmt: skip
+            Member(
+                name,
+                disk_inertia(0.5 * self.module * z, self.face_width) + extra,
+                base_radius(self.module, z, self.pressure_angle),
+                z,
+            )
+            for name, z, extra in (
+                ("g1", self.z_1, self.shaft_inertia_1),
+                ("g2", self.z_2, self.shaft_inertia_2),
+            )
+        )
         net = GearNetwork(
-            name="spur_pair", members=members,
-            meshes=(self.mesh("g12", "g1", "g2", self.stiffness),), reference_mesh="g12",
-            excitation=self.excitation, length_scale=self.length_scale, output_member="g2",
-        )  # fmt: skip
+            name="spur_pair",
+            members=members,
+            meshes=(self.mesh("g12", "g1", "g2", self.stiffness),),
+            reference_mesh="g12",
+            excitation=self.excitation,
+            length_scale=self.length_scale,
+            output_member="g2",
+        )
         return self.with_load(net, "g1", "g2")
