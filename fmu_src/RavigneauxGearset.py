@@ -1,8 +1,9 @@
 """FMI 2.0 co-simulation slave of the Ravigneaux gear set (pythonfmu).
 
-It only declares variables and steps: the variable list, the parameter mapping and all physics
-come from the bundled ``gearset`` package, which is loaded under a unique module name, so a
-``gearset`` the host already imported can never stand in for it.
+It declares variables and steps: the variable list, the parameter mapping and the stepping come
+from the bundled adapter ``gearset_fmu``, the physics from the bundled ``gearset``. Both are
+loaded under unique module names, so packages the host already imported can never stand in for
+them.
 
 No call from the master may raise: pythonfmu 0.7.0 turns an exception into fmi2Fatal and then
 releases its Python references twice when the master frees the instance, which corrupts the
@@ -18,6 +19,7 @@ import functools
 import importlib.util
 import json
 import os
+import pkgutil
 import shutil
 import signal
 import sys
@@ -31,6 +33,8 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 _KINDS = {"Real": Real, "Integer": Integer, "String": String}
 _MODULE = "ravigneaux_fmu_gearset"
+_ADAPTER = "ravigneaux_fmu_adapter"
+_PACKAGES = ("gearset", "gearset_fmu")
 #: a communication point this close to the FMU's time (relative to the larger of the time and
 #: the step) is the FMU's time: masters accumulate t += h with rounding
 _TIME_TOLERANCE = 1e-9
@@ -45,54 +49,81 @@ def cache_root() -> Path:
 
 
 def _stable_copy(bundled: Path, digest: str) -> Path:
-    """The bundled package copied once into a folder named by its model hash: numba caches the
-    compiled kernel next to the sources, so every fresh extraction of the same model reuses it.
-    The bundled folder itself if the cache cannot be written."""
+    """The bundled packages (in folder ``bundled``) copied once into a folder named by their hash:
+    numba caches the compiled kernel next to the sources, so every fresh extraction of the same
+    model reuses it. ``bundled`` itself if the cache cannot be written."""
     target = cache_root() / digest[:16]
     try:
-        if not (target / "gearset" / "__init__.py").exists():
+        if not all((target / name / "__init__.py").exists() for name in _PACKAGES):
             target.parent.mkdir(parents=True, exist_ok=True)
             staging = Path(tempfile.mkdtemp(prefix=".copy-", dir=target.parent))
-            shutil.copytree(bundled, staging / "gearset", ignore=shutil.ignore_patterns("__pycache__"))
+            for name in _PACKAGES:
+                shutil.copytree(bundled / name, staging / name, ignore=shutil.ignore_patterns("__pycache__"))
+            shutil.rmtree(target, ignore_errors=True)  # an incomplete copy of an older layout
             try:
                 os.rename(staging, target)  # atomic; another process may have won the race
             except OSError:
                 shutil.rmtree(staging, ignore_errors=True)
-        return target / "gearset"
+        return target
     except OSError:
         return bundled
 
 
-def _import_package(package: Path):
-    loaded = sys.modules.get(_MODULE)
+def _own_modules(name: str) -> list[str]:
+    return [k for k in sys.modules if k == name or k.startswith(name + ".")]
+
+
+def _import_package(package: Path, name: str):
+    loaded = sys.modules.get(name)
     if loaded is not None and Path(loaded.__file__).resolve().parent == package.resolve():
         return loaded
-    for key in [k for k in sys.modules if k == _MODULE or k.startswith(_MODULE + ".")]:
+    for key in _own_modules(name):
         del sys.modules[key]  # another copy of this FMU: never mix its submodules in
     spec = importlib.util.spec_from_file_location(
-        _MODULE, package / "__init__.py", submodule_search_locations=[str(package)]
+        name, package / "__init__.py", submodule_search_locations=[str(package)]
     )
     module = importlib.util.module_from_spec(spec)
-    sys.modules[_MODULE] = module
+    sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
 
 
+def _import_adapter(package: Path, physics):
+    """The adapter imports the physics as ``gearset``: while it loads, that name and every
+    submodule point at this FMU's copy (imported in full first, so no second copy of a module is
+    made), and the host's own ``gearset`` modules, if any, are put back afterwards."""
+    for info in pkgutil.walk_packages(physics.__path__, physics.__name__ + "."):
+        importlib.import_module(info.name)
+    hosts = {k: sys.modules.pop(k) for k in _own_modules("gearset")}
+    try:
+        for key in _own_modules(physics.__name__):
+            sys.modules["gearset" + key[len(physics.__name__) :]] = sys.modules[key]
+        return _import_package(package, _ADAPTER)
+    finally:
+        for key in _own_modules("gearset"):
+            del sys.modules[key]
+        sys.modules.update(hosts)
+
+
 def _load_bundled_model(resources=None):
-    """Import the bundled gearset as ``ravigneaux_fmu_gearset`` (its own copy, never the host's),
-    from its per-hash cache copy when that copy hashes to the bundled model.
+    """(physics, adapter): the bundled gearset as ``ravigneaux_fmu_gearset`` and gearset_fmu as
+    ``ravigneaux_fmu_adapter`` (this FMU's own copies, never the host's), from their per-hash
+    cache copy when that copy hashes to the bundled model.
 
     ``resources`` is this instance's resources folder: pythonfmu keeps the first import of this
     slave module, whose own folder may be another (by now deleted) extraction of the FMU."""
     here = Path(resources) if resources and Path(resources, "gearset").is_dir() else Path(__file__).parent
-    bundled = here.resolve() / "gearset"
+    here = here.resolve()
     stamp = here / "model_hash.txt"
     digest = stamp.read_text().strip() if stamp.exists() else ""
     if digest:
-        module = _import_package(_stable_copy(bundled, digest))
-        if module.report.model_hash() == digest:
-            return module
-    return _import_package(bundled)
+        folder = _stable_copy(here, digest)
+        physics = _import_package(folder / "gearset", _MODULE)
+        adapter = _import_adapter(folder / "gearset_fmu", physics)
+        if adapter.fmu_hash() == digest:
+            return physics, adapter
+    physics = _import_package(here / "gearset", _MODULE)
+    return physics, _import_adapter(here / "gearset_fmu", physics)
 
 
 def _loaded_library(resources, model_identifier: str):
@@ -176,7 +207,7 @@ def _keep_host_thread_state() -> None:
 
 def _inside_this_fmu(frame) -> bool:
     while frame is not None:
-        if frame.f_globals.get("__name__", "").split(".")[0] in (__name__, _MODULE):
+        if frame.f_globals.get("__name__", "").split(".")[0] in (__name__, _MODULE, _ADAPTER):
             return True
         frame = frame.f_back
     return False
@@ -254,11 +285,11 @@ class RavigneauxGearset(Fmi2Slave):
         super().__init__(**kwargs)
         _make_unload_harmless(self.resources, type(self).__name__)
         _keep_ctrl_c_out()
-        gs = _load_bundled_model(self.resources)
+        physics, adapter = _load_bundled_model(self.resources)
         _finalize_at_exit(self.resources, type(self).__name__)  # after the model's imports
         _keep_host_thread_state()
-        self._gs = gs
-        self._iface = gs.fmu_interface
+        self._adapter = adapter
+        self._iface = adapter.interface
         self._values = {}
         self._model = None
         self._readers = {}
@@ -267,19 +298,19 @@ class RavigneauxGearset(Fmi2Slave):
         self._dirty = False
         self._initialised = False
         self._fixed = {v.name for v in self._iface.parameters() if v.variability == "fixed"}
-        self._hash = gs.report.model_hash()
-        # the slave's source next to the package (at build time), else this instance's copy: the
+        self._hash = adapter.fmu_hash()
+        # the slave's source next to the packages (at build time), else this instance's copy: the
         # first-imported module's own file may belong to an extraction deleted since
-        folders = (Path(gs.__file__).parent.parent, Path(self.resources or ""), Path(__file__).parent)
+        folders = (Path(physics.__file__).parent.parent, Path(self.resources or ""), Path(__file__).parent)
         sources = [f / "RavigneauxGearset.py" for f in folders]
         source = next((p for p in sources if p.is_file()), None)
-        self.guid = gs.report.model_uuid(source.read_bytes() if source else b"")  # same sources, same GUID
-        period = 2 * 3.141592653589793 / self._iface.inputs()[0].start
+        self.guid = adapter.fmu_uuid(source.read_bytes() if source else b"")  # same sources, same GUID
+        period = 2 * 3.141592653589793 / self._iface.variable("mesh_frequency").start
         self.default_experiment = DefaultExperiment(0.0, round(100 * period, 9), round(period / 32, 12))
         for var in self._iface.all_variables():
             self._declare(var)
-        if not gs.kernel.HAVE_NUMBA:
-            self.log(gs.kernel.INTERPRETED_WARNING, Fmi2Status.warning)
+        if not physics.kernel.HAVE_NUMBA:
+            self.log(physics.kernel.INTERPRETED_WARNING, Fmi2Status.warning)
 
     def _declare(self, var):
         causality = getattr(Fmi2Causality, var.causality)
@@ -324,7 +355,7 @@ class RavigneauxGearset(Fmi2Slave):
     def _calculated_output_torque(self):
         if self._model is not None:
             return self._model.output_torque_static
-        return self._iface.parameters()[-1].start
+        return self._iface.variable("load.output_torque").start
 
     # --- values by reference: a master's mistake is logged and skipped ------------------------
     def _variables(self, call, vrs, kind):
@@ -424,7 +455,7 @@ class RavigneauxGearset(Fmi2Slave):
     def _new_model(self):
         try:
             design, config = self._iface.build_model_inputs(self._values)
-            model = self._gs.cosim.CoSimModel(design, config)
+            model = self._adapter.cosim.CoSimModel(design, config)
         except Exception as exc:  # noqa: BLE001 - parameter problems, reported one by one
             self._fail(getattr(exc, "problems", [f"{type(exc).__name__}: {exc}"]))
             return None

@@ -102,8 +102,8 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
 def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     """The paper's base case through the FMU with fmpy (one output read per step, as a sweep
     does), against the in-process co-simulation model and the plain kernel, same run."""
-    from gearset.cosim import CoSimModel
-    from gearset.fmu_interface import build_model_inputs
+    from gearset_fmu.cosim import CoSimModel
+    from gearset_fmu.interface import build_model_inputs
 
     from .fmu_runner import ROOT, ExtractedFmu, ensure_fmu
 

@@ -19,13 +19,15 @@ def _design(args: argparse.Namespace):
     from gearset.errors import ParameterError
     from gearset.params_io import apply_overrides, load_design
     from gearset.presets import PRESETS, preset
+    from gearset_fmu.interface import design_field_names
 
     if not args.params and args.preset not in PRESETS:
         raise ParameterError(
             [f"--preset {args.preset!r} is unknown; choose from {', '.join(PRESETS)}"], "preset"
         )
-    design = load_design(args.params) if args.params else preset(args.preset)
-    return apply_overrides(design, args.set or [])
+    aliases = design_field_names()  # the FMU's names are accepted too
+    design = load_design(args.params, aliases) if args.params else preset(args.preset)
+    return apply_overrides(design, args.set or [], aliases)
 
 
 def _add_design_options(p: argparse.ArgumentParser) -> None:

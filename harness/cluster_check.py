@@ -23,12 +23,14 @@ class ClusterError(SimulationError):
 
 
 def fingerprint() -> dict[str, str]:
-    """What must agree between client and workers: the package version, a hash of the harness
-    sources that run on the workers, the Python minor version and the numerical libraries."""
+    """What must agree between client and workers: the package version, hashes of the harness
+    and model sources that run on the workers, the Python minor version and the numerical
+    libraries."""
     import importlib.metadata
     import platform
 
     import harness
+    from gearset_fmu import fmu_hash
 
     root = Path(harness.__file__).parent
     h = hashlib.sha256()
@@ -37,6 +39,7 @@ def fingerprint() -> dict[str, str]:
     out = {
         "ravigneaux-fmu": importlib.metadata.version("ravigneaux-fmu"),
         "harness sources": h.hexdigest()[:12],
+        "model sources": fmu_hash()[:12],
         "python": ".".join(platform.python_version_tuple()[:2]),
     }
     for name in _LIBRARIES:
@@ -86,7 +89,7 @@ def lacks_package(exc: BaseException) -> bool:
     """An error from a worker without the package (Dask may pass it on as a plain Exception)."""
     text = str(exc)
     return isinstance(exc, ImportError) or any(
-        f"No module named '{m}" in text for m in ("harness", "gearset")
+        f"No module named '{m}" in text for m in ("harness", "gearset", "gearset_fmu")
     )
 
 

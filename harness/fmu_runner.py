@@ -198,20 +198,11 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_FMU = ROOT / "build" / "RavigneauxGearset.fmu"
 
 
-def build_tools():
-    """The FMU build script's module (build_fmu.py at the project root), loaded by path."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def ensure_fmu(path: Path = DEFAULT_FMU) -> Path:
     """Build the FMU if it is missing or older than any of its sources."""
-    sources = [ROOT / "build_fmu.py", *(ROOT / "fmu_src").rglob("*.py")]
-    newest = max(p.stat().st_mtime for p in sources if "__pycache__" not in p.parts)
+    from gearset_fmu.build import FMU_SRC, build
+
+    newest = max(p.stat().st_mtime for p in FMU_SRC.rglob("*.py") if "__pycache__" not in p.parts)
     if not path.exists() or path.stat().st_mtime < newest:
-        build_tools().build(path)
+        build(path)
     return path

@@ -114,12 +114,12 @@ def versions() -> dict[str, str]:
 def write_metadata(path: str | Path, design=None, **extra: Any) -> Path:
     """JSON metadata: the resolved parameter set, model hash, versions and the command line."""
     from gearset.params_io import design_to_dict
-    from gearset.report import model_hash
+    from gearset_fmu import fmu_hash
 
     meta: dict[str, Any] = {
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "command_line": [Path(sys.argv[0]).name, *sys.argv[1:]],
-        "model_hash": model_hash(),
+        "model_hash": fmu_hash(),  # the FMU reports the same in its model_hash output
         "versions": versions(),
     }
     if design is not None:

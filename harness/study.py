@@ -42,8 +42,9 @@ class Combination:
     def design(self, base):
         from gearset.params_io import apply_overrides
         from gearset.presets import with_dimensionless
+        from gearset_fmu.interface import design_field_names
 
-        design = apply_overrides(base, [f"{k}={v}" for k, v in self.si])
+        design = apply_overrides(base, [f"{k}={v}" for k, v in self.si], design_field_names())
         design = with_dimensionless(design, **{DIMENSIONLESS[k]: v for k, v in self.dimensionless})
         design.network()  # validate now: one clear message for out-of-range values
         return design

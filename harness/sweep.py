@@ -154,8 +154,8 @@ class FmuModel:
 
 def fmu_start_values(design) -> dict[str, Any]:
     """FMU parameter values for a design, for those that differ from the FMU's defaults."""
-    from gearset.fmu_interface import REFERENCE, parameters
     from gearset.presets import RavigneauxDesign
+    from gearset_fmu.interface import REFERENCE, parameters
 
     if not isinstance(design, RavigneauxDesign):
         raise ParameterError(
@@ -260,7 +260,7 @@ class _Runner:
 
     def kernel_state(self) -> list[float]:
         """The model's state at the current time (``state_size`` entries, NaN if it differs)."""
-        from gearset.cosim import saved_kernel_state
+        from gearset_fmu.cosim import saved_kernel_state
 
         size = self.options.state_size
         if not size:

@@ -28,7 +28,7 @@ def backlash_oscillator():
 @pytest.fixture(scope="session")
 def built_fmu(tmp_path_factory) -> Path:
     """A fresh build of the current sources (so tests never run a stale FMU)."""
-    import build_fmu
+    from gearset_fmu import build as build_fmu
 
     return build_fmu.build(tmp_path_factory.mktemp("fmu") / "RavigneauxGearset.fmu")
 

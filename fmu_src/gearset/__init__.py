@@ -36,6 +36,3 @@ __all__ = [
     "scales",
     "static_equilibrium",
 ]
-
-# co-simulation adapter, FMU variable list and reports (used by the FMU slave and the harness)
-from . import cosim, fmu_interface, report  # noqa: E402, F401

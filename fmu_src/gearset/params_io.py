@@ -7,6 +7,7 @@ import json
 import math
 import types
 import typing
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +15,9 @@ from .errors import ParameterError
 from .presets import DESIGN_CLASSES, MeshStudy
 
 FORMAT = "ravigneaux-fmu/parameters/1"
+#: structured names of RavigneauxDesign fields (``mesh.backlash`` -> ``backlash``), such as an
+#: FMU's parameter names; a key with a dot is looked up here (see gearset_fmu.interface)
+Aliases = Mapping[str, str]
 
 
 def design_to_dict(design: MeshStudy) -> dict[str, Any]:
@@ -25,7 +29,7 @@ def design_to_dict(design: MeshStudy) -> dict[str, Any]:
     }
 
 
-def design_from_dict(data: dict[str, Any]) -> MeshStudy:
+def design_from_dict(data: dict[str, Any], aliases: Aliases | None = None) -> MeshStudy:
     problems = []
     if data.get("format") != FORMAT:
         problems.append(f"format = {data.get('format')!r}: expected {FORMAT!r}")
@@ -37,7 +41,7 @@ def design_from_dict(data: dict[str, Any]) -> MeshStudy:
     values = data.get("parameters", {})
     if not isinstance(values, dict):
         raise ParameterError([f"parameters = {values!r}: must be a JSON object"], "parameter file")
-    values, problems = _field_names(cls, values)
+    values, problems = _field_names(cls, values, aliases)
     if problems:
         raise ParameterError(problems, "parameter file")
     known = {f.name for f in dataclasses.fields(cls)}
@@ -53,7 +57,7 @@ def save_design(design: MeshStudy, path: str | Path) -> None:
     Path(path).write_text(json.dumps(design_to_dict(design), indent=2) + "\n")
 
 
-def load_design(path: str | Path) -> MeshStudy:
+def load_design(path: str | Path, aliases: Aliases | None = None) -> MeshStudy:
     """The design in a parameter file; a missing, unreadable, empty, malformed or non-object file
     is a ParameterError that names the file and what is wrong with it."""
     try:
@@ -73,18 +77,19 @@ def load_design(path: str | Path) -> MeshStudy:
     if not isinstance(data, dict):
         kind = type(data).__name__
         raise ParameterError([f"{path}: must hold a JSON object, not a JSON {kind}"], "parameter file")
-    return design_from_dict(data)
+    return design_from_dict(data, aliases)
 
 
-def _field_names(cls: type, values: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+def _field_names(
+    cls: type, values: dict[str, Any], aliases: Aliases | None
+) -> tuple[dict[str, Any], list[str]]:
     """``values`` keyed by design field, with the FMU's structured names (``mesh.backlash``)
     translated; FMU names that configure the co-simulation rather than the design are problems."""
     if "." not in "".join(values):
         return values, []
-    from .fmu_interface import design_field_names
     from .presets import RavigneauxDesign
 
-    fields = design_field_names() if issubclass(cls, RavigneauxDesign) else {}
+    fields = dict(aliases or {}) if issubclass(cls, RavigneauxDesign) else {}
     out, problems = {}, []
     for key, value in values.items():
         if key in fields:
@@ -122,7 +127,7 @@ def _parse(text: str, annotation: Any) -> Any:
     return text
 
 
-def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
+def apply_overrides(design: MeshStudy, assignments: list[str], aliases: Aliases | None = None) -> MeshStudy:
     """Apply ``key=value`` assignments to a design; all bad ones are reported together."""
     fields = {f.name: f for f in dataclasses.fields(design)}
     hints = typing.get_type_hints(type(design))  # resolves the postponed annotations
@@ -131,7 +136,7 @@ def apply_overrides(design: MeshStudy, assignments: list[str]) -> MeshStudy:
         key, sep, text = item.partition("=")
         key = key.strip()
         if sep and "." in key:  # an FMU name, e.g. mesh.backlash
-            translated, wrong = _field_names(type(design), {key: text})
+            translated, wrong = _field_names(type(design), {key: text}, aliases)
             problems += wrong
             if wrong:
                 continue

@@ -17,12 +17,14 @@ from .scales import scales
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def model_hash() -> str:
-    """SHA-256 over the model package's source files (sorted by path): identifies the physics."""
+def model_hash(*extra: Path) -> str:
+    """SHA-256 over the model package's source files (sorted by path), and those of ``extra``
+    package folders after them: identifies the physics (and what is built on it)."""
     digest = hashlib.sha256()
-    for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        digest.update(path.relative_to(PACKAGE_DIR).as_posix().encode())
-        digest.update(path.read_bytes())
+    for folder in (PACKAGE_DIR, *extra):
+        for path in sorted(folder.rglob("*.py")):
+            digest.update(path.relative_to(folder).as_posix().encode())
+            digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
@@ -70,12 +72,3 @@ def describe(design: MeshStudy) -> dict[str, Any]:
     if rigid == 1:
         derived["kinematic_speed_ratios"] = kinematic_speeds(system, system.coordinates[0])
     return {**design_to_dict(design), "derived": derived}
-
-
-def model_uuid(extra: bytes = b"") -> str:
-    """A GUID derived from the model hash (and ``extra``, e.g. the slave's source): building
-    twice from the same sources gives the same, any source change gives another."""
-    import uuid
-
-    extra_hash = hashlib.sha256(extra).hexdigest()
-    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu:{model_hash()}:{extra_hash}"))

@@ -3,6 +3,9 @@ ModelStructure/InitialUnknowns) and validate it with fmpy; any problem fails the
 
     python build_fmu.py [--out build/RavigneauxGearset.fmu] [--planets N] [--set KEY=VALUE ...]
 
+The FMU bundles the slave script, its own copies of gearset and gearset_fmu, requirements.txt
+and model_hash.txt (the hash that names the machine-wide copy keeping numba's compiled kernel).
+
 --planets N declares the outputs of N planet pairs (4N meshes) and makes N the default of
 geometry.n_planets; --set changes the defaults of design parameters (field or FMU names), e.g.
 ``--planets 4 --set z_s1=19`` (the reference tooth counts cannot be assembled with 4 planets).
@@ -22,10 +25,16 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-SLAVE = HERE / "fmu_src" / "RavigneauxGearset.py"
-PACKAGE = HERE / "fmu_src" / "gearset"
-DEFAULT_OUT = HERE / "build" / "RavigneauxGearset.fmu"
+from gearset.report import model_hash
+
+from .interface import design_field_names
+
+FMU_SRC = Path(__file__).resolve().parents[1]
+ROOT = FMU_SRC.parent
+SLAVE = FMU_SRC / "RavigneauxGearset.py"
+PHYSICS = FMU_SRC / "gearset"
+ADAPTER = FMU_SRC / "gearset_fmu"
+DEFAULT_OUT = ROOT / "build" / "RavigneauxGearset.fmu"
 
 #: unit name -> (SI base-unit exponents, display units {name: factor})
 UNITS = {
@@ -53,32 +62,24 @@ DISPLAY_UNIT = {"rad/s": "rpm", "m/s": "km/h"}
 REQUIRED_UNITS = ("rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz")
 
 
-def _interface(package: Path | None = None):
-    """The variable list and report of the package at ``package`` (default: the sources), loaded
-    under its own module name so a copy with other build settings never mixes with the sources."""
-    sys.path.insert(0, str(HERE / "fmu_src"))
-    if package is None:
-        import gearset.fmu_interface as iface
-        import gearset.report as report
-
-        return iface, report
+def _adapter_copy(adapter: Path):
+    """The adapter package at ``adapter`` (a copy with its own build settings), loaded under its
+    own module name so that it never mixes with the installed one."""
     name = "ravigneaux_fmu_build_copy"
     for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
         del sys.modules[key]
     spec = importlib.util.spec_from_file_location(
-        name, package / "__init__.py", submodule_search_locations=[str(package)]
+        name, adapter / "__init__.py", submodule_search_locations=[str(adapter)]
     )
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
-    importlib.import_module(f"{name}.fmu_interface")
-    return module.fmu_interface, module.report
+    return module
 
 
 def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:
     """The design defaults (field -> value) of an FMU for ``planets`` planet pairs with the
     ``--set`` assignments applied; every problem of the resulting design is reported at once."""
-    sys.path.insert(0, str(HERE / "fmu_src"))
     import dataclasses
 
     from gearset.errors import ParameterError
@@ -90,7 +91,9 @@ def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:
         problems.append(f"--planets {planets!r}: must be an integer >= 1")
     base = RavigneauxDesign()
     try:
-        design = apply_overrides(dataclasses.replace(base, n_planets=planets), list(assignments))
+        design = apply_overrides(
+            dataclasses.replace(base, n_planets=planets), list(assignments), design_field_names()
+        )
     except ParameterError as exc:
         problems += exc.problems
         design = None
@@ -107,9 +110,9 @@ def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:
     }
 
 
-def write_build_settings(package: Path, planets: int, defaults: dict) -> None:
-    """Rewrite the copy's fmu_build.py with these settings (the sources keep theirs)."""
-    path = package / "fmu_build.py"
+def write_build_settings(adapter: Path, planets: int, defaults: dict) -> None:
+    """Rewrite the copy's settings.py with these settings (the sources keep theirs)."""
+    path = adapter / "settings.py"
     text = path.read_text()
     head = text[: text.index("#: planet pairs N")]
     path.write_text(
@@ -120,7 +123,7 @@ def write_build_settings(package: Path, planets: int, defaults: dict) -> None:
     )
 
 
-def documentation_html(iface, report) -> str:
+def documentation_html(iface, digest: str) -> str:
     """documentation/index.html, generated from the variable list."""
     from gearset.presets.reference import PAPER_RESONANCES
 
@@ -157,7 +160,7 @@ and carrier inertias are calibrated so that the two dominant in-phase linear res
 the paper's &Omega; = {PAPER_RESONANCES[0]} and {PAPER_RESONANCES[1]}. The paper's output torque of
 392 N m is not in equilibrium with these tooth counts; the output torque follows from the
 kinematics. See the project README for every value and its source.</p>
-<p>Model hash: <code>{report.model_hash()}</code></p>
+<p>Model hash: <code>{digest}</code></p>
 <table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
 {chr(10).join(rows)}
 </table></body></html>
@@ -232,7 +235,7 @@ def run_pythonfmu_builder(
         **options,
     }
     result = subprocess.run(
-        [sys.executable, "-c", _BUILDER, json.dumps(spec)], capture_output=True, text=True, cwd=str(HERE)
+        [sys.executable, "-c", _BUILDER, json.dumps(spec)], capture_output=True, text=True, cwd=str(ROOT)
     )
     if result.returncode != 0:
         raise SystemExit(f"pythonfmu build of {script} failed:\n{result.stderr}")
@@ -260,22 +263,26 @@ def build(out: Path = DEFAULT_OUT, planets: int = 3, assignments: tuple[str, ...
     out = Path(out)
     with tempfile.TemporaryDirectory(prefix="ravigneaux_fmu_") as tmp:
         tmp = Path(tmp)
-        shutil.copytree(PACKAGE, tmp / "gearset", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+        shutil.copytree(PHYSICS, tmp / "gearset", ignore=ignore)
+        shutil.copytree(ADAPTER, tmp / "gearset_fmu", ignore=ignore)
         if planets != 3 or defaults:  # the default FMU keeps the sources' file, and their hash
-            write_build_settings(tmp / "gearset", planets, defaults)
-        iface, report = _interface(tmp / "gearset")
-        for cache in list((tmp / "gearset").rglob("__pycache__")):  # written by that import
+            write_build_settings(tmp / "gearset_fmu", planets, defaults)
+        copy = _adapter_copy(tmp / "gearset_fmu")
+        iface = copy.interface
+        digest = model_hash(tmp / "gearset_fmu")  # the installed physics: the same sources as the copy
+        for cache in list((tmp / "gearset_fmu").rglob("__pycache__")):  # written by that import
             shutil.rmtree(cache)
         (tmp / "requirements.txt").write_text("numpy>=1.26\nscipy>=1.11\nnumba>=0.59\n")
-        # names the machine-wide copy of the package that keeps numba's compiled kernel
-        (tmp / "model_hash.txt").write_text(report.model_hash() + "\n")
+        # names the machine-wide copy of the packages that keeps numba's compiled kernel
+        (tmp / "model_hash.txt").write_text(digest + "\n")
         docs = tmp / "documentation"
         docs.mkdir()
-        (docs / "index.html").write_text(documentation_html(iface, report))
+        (docs / "index.html").write_text(documentation_html(iface, digest))
         built = run_pythonfmu_builder(
             SLAVE,
             tmp / "out",
-            [tmp / "gearset", tmp / "requirements.txt", tmp / "model_hash.txt"],
+            [tmp / "gearset", tmp / "gearset_fmu", tmp / "requirements.txt", tmp / "model_hash.txt"],
             docs,
             needsExecutionTool=True,
             canHandleVariableCommunicationStepSize=True,

@@ -16,13 +16,13 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from .assembly import GearSystem, assemble
-from .errors import ParameterError, SimulationError
-from .kernel import STATUS_OK, contact_state, entry_point, torque_column
-from .network import GearNetwork
-from .presets.ravigneaux import CENTRAL, RavigneauxDesign
-from .scales import scales
-from .simulate import Simulator, StepPolicy
+from gearset.assembly import GearSystem, assemble
+from gearset.errors import ParameterError, SimulationError
+from gearset.kernel import STATUS_OK, contact_state, entry_point, torque_column
+from gearset.network import GearNetwork
+from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
+from gearset.scales import scales
+from gearset.simulate import Simulator, StepPolicy
 
 FLANGE_MODES = ("torque", "motion")
 #: Grid points closer than this fraction of a step to a communication point count as on it.

@@ -1,8 +1,8 @@
 """The FMU's variable list, as data: names, causality, variability, units, defaults, meaning,
 and how parameter values map onto the design and co-simulation configuration.
 
-The slave registers exactly these variables; build_fmu.py writes units and documentation from
-the same list, so the three never disagree. Names are Modelica-style structured names.
+The slave registers exactly these variables; the build writes units and documentation from the
+same list, so the three never disagree. Names are Modelica-style structured names.
 """
 
 from __future__ import annotations
@@ -11,12 +11,14 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+from gearset.errors import ParameterError
+from gearset.presets.common import RIPPLE_ORDERS
+from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
+from gearset.scales import scales
+from gearset.simulate import StepPolicy
+
 from .cosim import CoSimConfig, Flange
-from .fmu_build import DESIGN_DEFAULTS, N_PLANETS
-from .presets.common import RIPPLE_ORDERS
-from .presets.ravigneaux import CENTRAL, RavigneauxDesign
-from .scales import scales
-from .simulate import StepPolicy
+from .settings import DESIGN_DEFAULTS, N_PLANETS
 
 #: the design the FMU's parameters start from: the reference gear data, for the build's planet count
 REFERENCE = dataclasses.replace(RavigneauxDesign(), n_planets=N_PLANETS, **DESIGN_DEFAULTS)
@@ -176,7 +178,7 @@ def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
     out += [
         Variable("input_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the input member from outside (input torque or shaft torque)"),
         Variable("output_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the output member from outside (input torque or shaft torque)"),
-        Variable("model_hash", "String", "output", "discrete", "", "SHA-256 of the bundled model package that is executing"),
+        Variable("model_hash", "String", "output", "discrete", "", "SHA-256 of the bundled physics and FMU adapter packages that are executing"),
         Variable("status_message", "String", "output", "discrete", "", "empty, or every parameter problem that keeps the FMU from stepping"),
     ]  # fmt: skip
     return out
@@ -184,6 +186,11 @@ def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
 
 def all_variables() -> list[Variable]:
     return parameters() + inputs() + outputs()
+
+
+def variable(name: str) -> Variable:
+    """The variable called ``name`` (KeyError for a name this FMU does not have)."""
+    return {v.name: v for v in all_variables()}[name]
 
 
 def build_model_inputs(values: dict[str, Any]) -> tuple[RavigneauxDesign, CoSimConfig]:
@@ -204,8 +211,6 @@ def build_model_inputs(values: dict[str, Any]) -> tuple[RavigneauxDesign, CoSimC
             else:
                 config[head] = value
     if design_changes.get("n_planets", REFERENCE.n_planets) != REFERENCE.n_planets:
-        from .errors import ParameterError
-
         raise ParameterError([
             f"geometry.n_planets = {design_changes['n_planets']!r}: structural; this FMU declares outputs "
             f"for {REFERENCE.n_planets} planet pairs (rebuild the FMU for another count)"

@@ -1,6 +1,6 @@
 """Build-time settings of an FMU: its planet count and design defaults.
 
-build_fmu.py rewrites this file in the FMU's own copy of the package (``--planets N``, ``--set``),
+The build rewrites this file in the FMU's own copy of the package (``--planets N``, ``--set``),
 so the settings are part of the model hash: FMUs built for different counts never share a cache.
 """
 

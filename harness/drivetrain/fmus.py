@@ -16,7 +16,9 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ..fmu_runner import ROOT, build_tools, ensure_fmu
+from gearset_fmu import build as tools
+
+from ..fmu_runner import ROOT, ensure_fmu
 from .setup import RUN_UP
 from .system import write_ssp
 
@@ -40,7 +42,6 @@ def build_slave(name: str, out_dir: Path) -> Path:
     """One pythonfmu slave of this folder as a validated FMU in ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drivetrain_fmu_") as tmp:
-        tools = build_tools()
         built = tools.run_pythonfmu_builder(
             HERE / f"{name}.py",
             Path(tmp),

@@ -110,7 +110,7 @@ SHORT = dataclasses.replace(RUN_UP, stop_time=0.25, gear=GearStudy(backlash=0.0)
 # --- kinematics of the chosen power flow ---------------------------------------------------------
 def gear_design(setup: DrivetrainSetup):
     """The gear FMU's reference design with the study values of ``setup``."""
-    from gearset.fmu_interface import REFERENCE
+    from gearset_fmu.interface import REFERENCE
 
     g = setup.gear
     return dataclasses.replace(

@@ -158,7 +158,7 @@ def other_sources_python(tmp_path: Path) -> str:
     import shutil
 
     copy = tmp_path / "other"
-    for package in ("harness", "fmu_src/gearset"):
+    for package in ("harness", "fmu_src/gearset", "fmu_src/gearset_fmu"):
         shutil.copytree(
             ROOT / package, copy / Path(package).name, ignore=shutil.ignore_patterns("__pycache__")
         )

@@ -78,7 +78,7 @@ def test_documentation_and_requirements_are_bundled(built_fmu):
 
 
 def test_building_twice_gives_the_same_model_description(built_fmu, tmp_path):
-    import build_fmu
+    from gearset_fmu import build as build_fmu
 
     again = build_fmu.build(tmp_path / "again.fmu")
 

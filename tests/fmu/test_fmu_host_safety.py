@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearset.report import model_hash
+from gearset_fmu import fmu_hash
 from harness.fmu_runner import FMI_DISCARD, FMI_ERROR, FMI_OK
 
 from ..support import RATTLING, mesh_period
@@ -155,13 +155,13 @@ def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one
     """
     cache = tmp_path / "cache"
     first = _fresh_process(script, RAVIGNEAUX_FMU_CACHE=str(cache))
-    copy = cache / model_hash()[:16] / "gearset"
-    assert first == {"hash": model_hash(), "file": str(copy / "__init__.py")}
+    copy = cache / fmu_hash()[:16] / "gearset"
+    assert first == {"hash": fmu_hash(), "file": str(copy / "__init__.py")}
     assert list((copy / "__pycache__").glob("kernel.*.nbi"))  # numba's compiled kernel is kept there
     with (copy / "scales.py").open("a") as f:
         f.write("\n# tampered\n")
     second = _fresh_process(script, RAVIGNEAUX_FMU_CACHE=str(cache))
-    assert second["hash"] == model_hash()
+    assert second["hash"] == fmu_hash()
     assert Path(second["file"]).is_relative_to(extracted.unzip_dir)  # the bundled copy instead
 
 

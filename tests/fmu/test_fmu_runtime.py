@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearset.cosim import CoSimModel
-from gearset.fmu_interface import build_model_inputs
-from gearset.report import model_hash
+from gearset_fmu import fmu_hash
+from gearset_fmu.cosim import CoSimModel
+from gearset_fmu.interface import build_model_inputs
 from harness.fmu_runner import FMI_DISCARD, FMI_OK
 
 from ..support import OUTPUTS, RATTLING, mesh_period, relative_difference
@@ -85,14 +85,20 @@ def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):
         inst.initialize({{}})
         inst.step(1e-5)
         loaded = sys.modules["ravigneaux_fmu_gearset"].__file__
+        adapter = sys.modules["ravigneaux_fmu_adapter"]
         print(json.dumps({{"hash": inst.get(["model_hash"])[0], "file": loaded,
+                           "adapter": adapter.__file__,
+                           "adapter_physics": adapter.cosim.Simulator.__module__,
                            "impostor_kept": sys.modules["gearset"] is impostor}}))
     """)
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     report = json.loads(out.stdout.strip().splitlines()[-1])
-    assert report["hash"] == model_hash()  # the bundled copy is this source tree
-    # the FMU's own copy (its per-hash cache copy, or the extraction), never the source tree's
-    assert not report["file"].startswith(str(Path(model_hash.__code__.co_filename).parent))
+    assert report["hash"] == fmu_hash()  # the bundled copies are this source tree
+    # the FMU's own copies (their per-hash cache copy, or the extraction), never the source tree's
+    sources = Path(fmu_hash.__code__.co_filename).parents[1]
+    assert not report["file"].startswith(str(sources)) and not report["adapter"].startswith(str(sources))
+    assert Path(report["adapter"]).parent.parent == Path(report["file"]).parent.parent  # one copy
+    assert report["adapter_physics"] == "ravigneaux_fmu_gearset.simulate"  # bound to its own physics
     assert report["impostor_kept"]
 
 

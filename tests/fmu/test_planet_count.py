@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-import build_fmu
 from gearset import Simulator, StepPolicy, assemble
 from gearset.presets import RavigneauxDesign
+from gearset_fmu import build as build_fmu
 from harness.fmu_runner import ExtractedFmu
 
 B_D = 50e-6

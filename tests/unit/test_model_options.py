@@ -16,6 +16,7 @@ from gearset.errors import ParameterError
 from gearset.kernel import mesh_force
 from gearset.params_io import apply_overrides
 from gearset.presets import SpurPairDesign, ravigneaux_reference, with_dimensionless
+from gearset_fmu.interface import design_field_names
 
 from ..support import reference
 
@@ -219,6 +220,8 @@ def test_mean_te_on_one_mesh_changes_the_response():
 
 def test_overrides_accept_the_new_fmu_names():
     d = apply_overrides(
-        ravigneaux_reference(), ["mesh.fixed_member_damping=rigid", "load.input_ripple_phase[2]=0.5"]
+        ravigneaux_reference(),
+        ["mesh.fixed_member_damping=rigid", "load.input_ripple_phase[2]=0.5"],
+        design_field_names(),
     )
     assert (d.fixed_member_damping, d.input_ripple_phase_2) == ("rigid", 0.5)

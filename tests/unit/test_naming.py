@@ -10,12 +10,17 @@ import pytest
 from gearset.errors import ParameterError
 from gearset.params_io import FORMAT, apply_overrides, load_design
 from gearset.presets import RavigneauxDesign, SpurPairDesign
+from gearset_fmu.interface import design_field_names
+
+FMU_NAMES = design_field_names()
 
 
 def test_fmu_names_and_field_names_set_the_same_design():
     base = RavigneauxDesign()
     by_field = apply_overrides(base, ["backlash=1e-4", "carrier_inertia=0.02", "mesh_phasing=sequential"])
-    by_fmu = apply_overrides(base, ["mesh.backlash=1e-4", "inertia.carrier=0.02", "mesh.phasing=sequential"])
+    by_fmu = apply_overrides(
+        base, ["mesh.backlash=1e-4", "inertia.carrier=0.02", "mesh.phasing=sequential"], FMU_NAMES
+    )
     assert by_fmu == by_field
     assert (by_fmu.backlash, by_fmu.carrier_inertia, by_fmu.mesh_phasing) == (1e-4, 0.02, "sequential")
 
@@ -32,7 +37,7 @@ def test_parameter_file_accepts_fmu_names(tmp_path):
             }
         )
     )
-    assert load_design(path) == RavigneauxDesign(backlash=2e-4)
+    assert load_design(path, FMU_NAMES) == RavigneauxDesign(backlash=2e-4)
 
 
 @pytest.mark.parametrize(
@@ -45,5 +50,5 @@ def test_parameter_file_accepts_fmu_names(tmp_path):
 )
 def test_names_that_set_no_design_field_are_refused(design, item, fragment):
     with pytest.raises(ParameterError) as info:
-        apply_overrides(design, [item])
+        apply_overrides(design, [item], FMU_NAMES)
     assert fragment in info.value.problems[0]

@@ -1,0 +1,37 @@
+"""gearset_fmu: the gear set as an FMI 2.0 co-simulation FMU, on top of the physics in gearset.
+
+cosim: co-simulation stepping (inputs, a fixed internal grid, outputs, saved state).
+interface: the FMU's variable table (names, units, defaults, meaning, mapping to the design).
+settings: build-time settings (planet count, design defaults), rewritten in each FMU's copy.
+build: builds, completes and validates the FMU with pythonfmu and fmpy.
+
+Inside an FMU this package is loaded beside its own copy of gearset (see the slave); it imports
+gearset only at module level, so that copy is the one it binds to.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import uuid
+from pathlib import Path
+
+from gearset.report import model_hash
+
+from . import cosim, interface
+
+ADAPTER_DIR = Path(__file__).resolve().parent
+
+
+def fmu_hash() -> str:
+    """SHA-256 over the physics and the adapter sources: identifies what an FMU executes."""
+    return model_hash(ADAPTER_DIR)
+
+
+def fmu_uuid(extra: bytes = b"") -> str:
+    """A GUID derived from ``fmu_hash`` (and ``extra``, e.g. the slave's source): building twice
+    from the same sources gives the same, any source change gives another."""
+    extra_hash = hashlib.sha256(extra).hexdigest()
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu:{fmu_hash()}:{extra_hash}"))
+
+
+__all__ = ["ADAPTER_DIR", "cosim", "fmu_hash", "fmu_uuid", "interface"]
