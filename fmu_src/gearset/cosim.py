@@ -18,7 +18,30 @@ import scipy.linalg
 
 from .assembly import GearSystem, assemble
 from .errors import ParameterError, SimulationError
-from .kernel import STATUS_OK, contact_state, entry_point, torque_column
+from .kernel import (
+    CG_COUNT,
+    CG_END_TIME,
+    CG_INDEX,
+    CG_SIZE,
+    CYC_COLUMNS,
+    CYCLE_HARMONICS,
+    OUT_A,
+    OUT_AMP,
+    OUT_B,
+    OUT_COLUMNS,
+    OUT_MAX,
+    OUT_MEAN,
+    OUT_MIN,
+    OUT_POINCARE,
+    OUT_RMS,
+    OUT_SEPARATED,
+    STATUS_OK,
+    contact_state,
+    cycle_index,
+    cycle_reset,
+    entry_point,
+    torque_column,
+)
 from .network import GearNetwork
 from .presets.ravigneaux import CENTRAL, RavigneauxDesign
 from .scales import scales
@@ -99,6 +122,16 @@ def cosim_network(design: RavigneauxDesign, config: CoSimConfig) -> GearNetwork:
     return dataclasses.replace(network, members=members, torques=torques)
 
 
+#: published cycle statistic -> column of kernel's cycle output (harmonics h = 1..CYCLE_HARMONICS)
+CYCLE_COLUMNS = {
+    "min": OUT_MIN, "max": OUT_MAX, "mean": OUT_MEAN, "rms": OUT_RMS, "poincare": OUT_POINCARE,
+    "separated": OUT_SEPARATED,
+    **{f"a[{h + 1}]": OUT_A + h for h in range(CYCLE_HARMONICS)},
+    **{f"b[{h + 1}]": OUT_B + h for h in range(CYCLE_HARMONICS)},
+    **{f"h[{h + 1}]": OUT_AMP + h for h in range(CYCLE_HARMONICS)},
+}  # fmt: skip
+
+
 class CoSimModel:
     """One co-simulated gear set. Inputs are plain attributes; ``step`` advances; ``outputs``
     reads the state at the current communication time."""
@@ -139,6 +172,10 @@ class CoSimModel:
         self.grid_frequency = math.nan
         self.input_time = 0.0
         self._y_out = np.zeros(2 * n + 1)
+        # mesh-cycle statistics (kernel.cycle_advance): running sums, global entries, last cycle
+        self.cycle_acc = np.zeros((m, CYC_COLUMNS))
+        self.cycle_glob = np.zeros(CG_SIZE)
+        self.cycle_out = np.full((m, OUT_COLUMNS), math.nan)
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
@@ -157,6 +194,22 @@ class CoSimModel:
         self.input_time = self.time
         self.grid_frequency = math.nan
         self._evaluate_outputs(self.y)
+        self._restart_cycles()
+
+    def _restart_cycles(self) -> None:
+        """A new (first) cycle from the committed grid point; no cycle published yet."""
+        n = self.system.n_dof
+        phi = float(self.y[2 * n])
+        self.cycle_glob[:] = 0.0
+        self.cycle_glob[CG_INDEX] = cycle_index(phi)
+        self.cycle_glob[CG_END_TIME] = math.nan
+        self.cycle_out[:] = math.nan
+        delta = np.zeros(self.system.n_mesh)
+        y_out = self._y_out.copy()
+        self._evaluate_outputs(self.y)  # the deflections at the grid point
+        delta[:] = self.delta
+        cycle_reset(phi, self.t_grid, delta, self.cycle_acc, self.cycle_glob)
+        self._evaluate_outputs(y_out)
 
     # --- stepping ------------------------------------------------------------------------------
     def _grid_step(self) -> float:
@@ -231,20 +284,19 @@ class CoSimModel:
         remainder = target - t_grid
         remainder = remainder if remainder > GRID_SNAP * self.h else 0.0
         qb, vb = self._inputs_to_kernel(self.t_grid)
-        y = self.y.copy()
-        y_out_before = self._y_out.copy()
+        # all or nothing: the kernel writes y, the cycle arrays and the buffers only on success
         status, bad_step = self._advance(
-            y, self.t_grid, self.h, k_target - k_now, remainder, self._omega(), qb, vb,
+            self.y, self.t_grid, self.h, k_target - k_now, remainder, self._omega(), qb, vb,
             self.sim.args, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
+            1, self.cycle_acc, self.cycle_glob, self.cycle_out,
         )  # fmt: skip
         if status != STATUS_OK:
             when = self.t_grid + bad_step * self.h
-            self._evaluate_outputs(y_out_before)  # the buffers hold a failed attempt: restore them
             raise SimulationError(
                 f"the state became non-finite near t = {when:.9g} s; the instance keeps its state "
                 f"at t = {self.t_grid:.9g} s", when, "state",
             )  # fmt: skip
-        self.y, self.t_grid, self.time = y, t_grid, target
+        self.t_grid, self.time = t_grid, target
 
     def _evaluate_outputs(self, state: np.ndarray) -> None:
         """Fill the output buffers at ``state`` (no step)."""
@@ -253,6 +305,7 @@ class CoSimModel:
         self._advance(
             y, self.time, self.h or 1.0, 0, 0.0, self._omega(), qb, vb, self.sim.args,
             self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
+            0, self.cycle_acc, self.cycle_glob, self.cycle_out,
         )  # fmt: skip
 
     # --- outputs -------------------------------------------------------------------------------
@@ -281,6 +334,12 @@ class CoSimModel:
             out[f"{name}.force"] = lambda k=k: float(self.force[k])
             out[f"{name}.contact"] = lambda k=k: int(contact_state(self.delta[k : k + 1], hb[k : k + 1])[0])
             out[f"{name}.te"] = lambda k=k: float(self._transmission_error(y[2 * n])[k])
+        cyc = self.cycle_out
+        for k, name in enumerate(system.mesh_names):
+            for stat, col in CYCLE_COLUMNS.items():
+                out[f"{name}.cycle.{stat}"] = lambda k=k, col=col: float(cyc[k, col])
+        out["cycle.count"] = lambda: int(self.cycle_glob[CG_COUNT])
+        out["cycle.end_time"] = lambda: float(self.cycle_glob[CG_END_TIME])
         for prefix, flange, idx in (("input_flange", self.config.input_flange, self._in),
                                     ("output_flange", self.config.output_flange, self._out)):  # fmt: skip
             out[f"{prefix}.shaft_torque"] = lambda f=flange, i=idx, p=prefix: self._flange_torque(p, f, i)
@@ -316,6 +375,8 @@ class CoSimModel:
             "grid_frequency": self.grid_frequency, "input_time": self.input_time,
             "inputs": [self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
                        self.input_speed, self.output_angle, self.output_speed],
+            "cycle_acc": self.cycle_acc.tolist(), "cycle_glob": self.cycle_glob.tolist(),
+            "cycle_out": self.cycle_out.tolist(),
         }  # fmt: skip
 
     @staticmethod
@@ -340,6 +401,13 @@ class CoSimModel:
         (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
          self.input_speed, self.output_angle, self.output_speed) = inputs  # fmt: skip
         self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
+        shapes = {"cycle_acc": self.cycle_acc.shape, "cycle_glob": self.cycle_glob.shape,
+                  "cycle_out": self.cycle_out.shape}  # fmt: skip
+        if all(np.shape(state.get(key)) == shape for key, shape in shapes.items()):
+            for key in shapes:
+                getattr(self, key)[...] = np.asarray(state[key], dtype=np.float64)
+        else:  # a state saved without cycle statistics: a new cycle starts here
+            self._restart_cycles()
 
 
 def saved_kernel_state(saved: bytes) -> list[float]:

@@ -156,12 +156,49 @@ def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
                 Variable(f"{k}.contact", "Integer", "output", "discrete", "", f"{label}{n} contact: 1 positive flank, 0 separated, -1 negative flank"),
                 Variable(f"{k}.te", "Real", "output", c, "m", f"{label}{n} static transmission error e(phi)"),
             ]  # fmt: skip
+    out += cycle_outputs(n_planets)
     out += [
         Variable("input_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the input member from outside (input torque or shaft torque)"),
         Variable("output_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the output member from outside (input torque or shaft torque)"),
         Variable("model_hash", "String", "output", "discrete", "", "SHA-256 of the bundled model package that is executing"),
         Variable("status_message", "String", "output", "discrete", "", "empty, or every parameter problem that keeps the FMU from stepping"),
     ]  # fmt: skip
+    return out
+
+
+#: the per-mesh-cycle statistics (definitions in gearset.kernel, "per-mesh-cycle statistics")
+CYCLE_STATISTICS = (
+    ("min", "m", "smallest deflection over the internal grid points of the last mesh cycle and its ends"),
+    ("max", "m", "largest deflection over the internal grid points of the last mesh cycle and its ends"),
+    ("mean", "m", "mean deflection over the last mesh cycle (trapezoid rule in mesh phase)"),
+    ("rms", "m", "root mean square deflection over the last mesh cycle (trapezoid rule in mesh phase)"),
+    ("poincare", "m", "deflection at the start of the last mesh cycle (mesh phase a multiple of 2 pi)"),
+    ("separated", "1", "fraction of the last mesh cycle (in phase) spent in the backlash gap"),
+)
+CYCLE_HARMONIC_STATISTICS = (
+    ("a", "m", "cosine coefficient of harmonic {h} of the mesh phase over the last mesh cycle"),
+    ("b", "m", "sine coefficient of harmonic {h} of the mesh phase over the last mesh cycle"),
+    ("h", "m", "amplitude of harmonic {h} of the mesh phase over the last mesh cycle"),
+)
+
+
+def cycle_outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
+    """The per-mesh-cycle outputs: published when the global mesh phase passes a multiple of
+    2 pi, from the committed internal steps (not the communication points)."""
+    from .kernel import CYCLE_HARMONICS
+
+    d = "discrete"
+    out = [
+        Variable("cycle.count", "Integer", "output", d, "", "mesh cycles completed since initialisation"),
+        Variable("cycle.end_time", "Real", "output", d, "s", "time at which the last mesh cycle ended"),
+    ]
+    for n in range(1, n_planets + 1):
+        for kind, label in (("s1a", "s1-a"), ("s2b", "s2-b"), ("rb", "r-b"), ("ab", "a-b")):
+            k = f"{kind}[{n}]"
+            out += [Variable(f"{k}.cycle.{s}", "Real", "output", d, u, f"{label}{n}: {text}")
+                    for s, u, text in CYCLE_STATISTICS]  # fmt: skip
+            out += [Variable(f"{k}.cycle.{s}[{h}]", "Real", "output", d, u, f"{label}{n}: {text.format(h=h)}")
+                    for s, u, text in CYCLE_HARMONIC_STATISTICS for h in range(1, CYCLE_HARMONICS + 1)]  # fmt: skip
     return out
 
 

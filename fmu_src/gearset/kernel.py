@@ -251,6 +251,49 @@ def _all_finite(y: np.ndarray) -> bool:
 
 
 @register_jitable
+def rk4_step(
+    y: np.ndarray,
+    t: float,
+    dt: float,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    t_base: float,
+    d: KernelData,
+    w: Workspace,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    k3: np.ndarray,
+    k4: np.ndarray,
+    tmp: np.ndarray,
+    start_delta: np.ndarray,
+) -> bool:
+    """One classic RK4 step of ``dt`` from ``t`` on ``y`` in place; False (``y`` unchanged) if the
+    new state is not finite. ``start_delta`` receives the mesh deflections at the step's start
+    (the first stage computes them anyway)."""
+    ny = y.shape[0]
+    rhs(t, y, omega, qb0, vb, t_base, d, w, k1)
+    for m in range(start_delta.shape[0]):
+        start_delta[m] = w.delta[m]
+    for i in range(ny):
+        tmp[i] = y[i] + 0.5 * dt * k1[i]
+    rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t_base, d, w, k2)
+    for i in range(ny):
+        tmp[i] = y[i] + 0.5 * dt * k2[i]
+    rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t_base, d, w, k3)
+    for i in range(ny):
+        tmp[i] = y[i] + dt * k3[i]
+    rhs(t + dt, tmp, omega, qb0, vb, t_base, d, w, k4)
+    for i in range(ny):
+        tmp[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    if not _all_finite(tmp):
+        return False
+    for i in range(ny):
+        y[i] = tmp[i]
+    return True
+
+
+@register_jitable
 def run_rk4(
     y: np.ndarray,
     t0: float,
@@ -280,27 +323,13 @@ def run_rk4(
     k3 = np.zeros(ny)
     k4 = np.zeros(ny)
     tmp = np.zeros(ny)
+    start_delta = np.zeros(n_m)
     n_rec = records.shape[0]
     if n_rec > 0:
         records[0, :] = y
     for step in range(n_steps):
-        t = t0 + step * dt
-        rhs(t, y, omega, qb0, vb, t0, d, w, k1)
-        for i in range(ny):
-            tmp[i] = y[i] + 0.5 * dt * k1[i]
-        rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t0, d, w, k2)
-        for i in range(ny):
-            tmp[i] = y[i] + 0.5 * dt * k2[i]
-        rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t0, d, w, k3)
-        for i in range(ny):
-            tmp[i] = y[i] + dt * k3[i]
-        rhs(t + dt, tmp, omega, qb0, vb, t0, d, w, k4)
-        for i in range(ny):
-            tmp[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        if not _all_finite(tmp):
+        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, start_delta):
             return STATUS_NONFINITE, step + 1
-        for i in range(ny):
-            y[i] = tmp[i]
         r = (step + 1) // record_every
         if (step + 1) % record_every == 0 and r < n_rec:
             records[r, :] = y
@@ -416,6 +445,144 @@ def propagate_variations(
                 p[i, j] += dt / 6.0 * (k1[i, j] + 2.0 * k2[i, j] + 2.0 * k3[i, j] + k4[i, j])
 
 
+# --- per-mesh-cycle statistics ------------------------------------------------------------------
+# A mesh cycle is one turn of the global mesh phase, [2 pi k, 2 pi (k + 1)). Its statistics are
+# taken over the committed internal grid points inside it plus its two ends; an end between two
+# grid points is located on the straight line between them (in phase, and the deflection and
+# time on the same line). On that piecewise-linear deflection: min and max over the points,
+# mean, mean square and the Fourier coefficients by the trapezoid rule in phase, and the
+# separated fraction as the phase measure of the line inside the gap. A cycle whose end is
+# within CYCLE_SNAP of a step from a grid point ends at that grid point (prescribed mode with
+# whole periods: the ends are grid points up to rounding of the phase).
+
+#: harmonics of the mesh frequency published per cycle
+CYCLE_HARMONICS = 4
+CYCLE_SNAP = 1e-6
+# accumulator columns per mesh (CYC_COS / CYC_SIN + h: integrals of x cos / sin((h+1) phi))
+CYC_PREV, CYC_MIN, CYC_MAX, CYC_INT, CYC_INT2, CYC_SEP, CYC_START, CYC_COS = 0, 1, 2, 3, 4, 5, 6, 7
+CYC_SIN = CYC_COS + CYCLE_HARMONICS
+CYC_COLUMNS = CYC_SIN + CYCLE_HARMONICS
+# global accumulator entries
+CG_PHI, CG_TIME, CG_INDEX, CG_START_PHI, CG_COUNT, CG_END_TIME = 0, 1, 2, 3, 4, 5
+CG_SIZE = 6
+# published columns per mesh: min, max, mean, rms, Poincare (cycle start), separated fraction,
+# cos / sin coefficients a_h, b_h (x ~ mean + sum a_h cos(h phi) + b_h sin(h phi)), amplitudes
+OUT_MIN, OUT_MAX, OUT_MEAN, OUT_RMS, OUT_POINCARE, OUT_SEPARATED, OUT_A = 0, 1, 2, 3, 4, 5, 6
+OUT_B = OUT_A + CYCLE_HARMONICS
+OUT_AMP = OUT_B + CYCLE_HARMONICS
+OUT_COLUMNS = OUT_AMP + CYCLE_HARMONICS
+
+
+@register_jitable
+def gap_fraction(x0: float, x1: float, half_gap: float) -> float:
+    """Fraction of the straight line from x0 to x1 that lies inside the gap (-b/2, b/2)."""
+    if x0 == x1:
+        return 1.0 if -half_gap < x0 < half_gap else 0.0
+    sa = (-half_gap - x0) / (x1 - x0)
+    sb = (half_gap - x0) / (x1 - x0)
+    lo = max(0.0, min(sa, sb))
+    hi = min(1.0, max(sa, sb))
+    return max(0.0, hi - lo)
+
+
+@register_jitable
+def cycle_reset(phi: float, t: float, x: np.ndarray, acc: np.ndarray, glob: np.ndarray) -> None:
+    """Start a cycle at phase ``phi`` (rad), time ``t`` (s) with deflections ``x`` (m)."""
+    for m in range(acc.shape[0]):
+        for j in range(acc.shape[1]):
+            acc[m, j] = 0.0
+        acc[m, CYC_PREV] = x[m]
+        acc[m, CYC_MIN] = x[m]
+        acc[m, CYC_MAX] = x[m]
+        acc[m, CYC_START] = x[m]
+    glob[CG_PHI] = phi
+    glob[CG_TIME] = t
+    glob[CG_START_PHI] = phi
+
+
+@register_jitable
+def cycle_index(phi: float) -> float:
+    """k of the cycle [2 pi k, 2 pi (k + 1)) a start at ``phi`` belongs to (an end within
+    CYCLE_SNAP of a cycle of it counts as that end)."""
+    k = math.floor(phi / (2.0 * math.pi))
+    if 2.0 * math.pi * (k + 1) - phi <= CYCLE_SNAP * 2.0 * math.pi:
+        k += 1
+    return float(k)
+
+
+@register_jitable
+def _cycle_segment(phi0: float, phi1: float, x0: float, x1: float, half_gap: float, row: np.ndarray) -> None:
+    """Add the line from (phi0, x0) to (phi1, x1) to one mesh's accumulator row."""
+    dphi = phi1 - phi0
+    row[CYC_INT] += 0.5 * dphi * (x0 + x1)
+    row[CYC_INT2] += 0.5 * dphi * (x0 * x0 + x1 * x1)
+    row[CYC_SEP] += dphi * gap_fraction(x0, x1, half_gap)
+    for h in range(CYCLE_HARMONICS):
+        n = h + 1.0
+        row[CYC_COS + h] += 0.5 * dphi * (x0 * math.cos(n * phi0) + x1 * math.cos(n * phi1))
+        row[CYC_SIN + h] += 0.5 * dphi * (x0 * math.sin(n * phi0) + x1 * math.sin(n * phi1))
+    row[CYC_MIN] = min(row[CYC_MIN], x1)
+    row[CYC_MAX] = max(row[CYC_MAX], x1)
+    row[CYC_PREV] = x1
+
+
+@register_jitable
+def _cycle_publish(span: float, acc: np.ndarray, out: np.ndarray) -> None:
+    for m in range(acc.shape[0]):
+        row, o = acc[m], out[m]
+        o[OUT_MIN] = row[CYC_MIN]
+        o[OUT_MAX] = row[CYC_MAX]
+        o[OUT_MEAN] = row[CYC_INT] / span
+        o[OUT_RMS] = math.sqrt(max(row[CYC_INT2] / span, 0.0))
+        o[OUT_POINCARE] = row[CYC_START]
+        o[OUT_SEPARATED] = row[CYC_SEP] / span
+        for h in range(CYCLE_HARMONICS):
+            a = 2.0 * row[CYC_COS + h] / span
+            b = 2.0 * row[CYC_SIN + h] / span
+            o[OUT_A + h] = a
+            o[OUT_B + h] = b
+            o[OUT_AMP + h] = math.sqrt(a * a + b * b)
+
+
+@register_jitable
+def cycle_advance(
+    phi1: float, t1: float, x: np.ndarray, d: KernelData, acc: np.ndarray, glob: np.ndarray, out: np.ndarray
+) -> None:
+    """Extend the current cycle to the next committed grid point (phase ``phi1``, time ``t1``,
+    deflections ``x``), publishing into ``out`` every cycle that ends on the way."""
+    phi0, t0 = glob[CG_PHI], glob[CG_TIME]
+    n_m = acc.shape[0]
+    while True:
+        span = phi1 - phi0
+        phi_end = 2.0 * math.pi * (glob[CG_INDEX] + 1.0)
+        if span <= 0.0 or phi_end - phi1 > CYCLE_SNAP * span:
+            break
+        s = min(1.0, max(0.0, (phi_end - phi0) / span))
+        phi_c = phi0 + s * span if s < 1.0 else phi1
+        t_c = t0 + s * (t1 - t0)
+        for m in range(n_m):
+            x0 = acc[m, CYC_PREV]
+            _cycle_segment(phi0, phi_c, x0, x0 + s * (x[m] - x0), d[D_MESH][m, MESH_HB], acc[m])
+        _cycle_publish(phi_c - glob[CG_START_PHI], acc, out)
+        glob[CG_COUNT] += 1.0
+        glob[CG_END_TIME] = t_c
+        glob[CG_INDEX] += 1.0
+        for m in range(n_m):
+            xc = acc[m, CYC_PREV]
+            for j in range(acc.shape[1]):
+                acc[m, j] = 0.0
+            acc[m, CYC_PREV] = xc
+            acc[m, CYC_MIN] = xc
+            acc[m, CYC_MAX] = xc
+            acc[m, CYC_START] = xc
+        glob[CG_START_PHI] = phi_c
+        phi0, t0 = phi_c, t_c
+    for m in range(n_m):
+        _cycle_segment(phi0, phi1, acc[m, CYC_PREV], x[m], d[D_MESH][m, MESH_HB], acc[m])
+    glob[CG_PHI] = phi1
+    glob[CG_TIME] = t1
+
+
 @register_jitable
 def cosim_advance(
     y: np.ndarray,
@@ -433,29 +600,54 @@ def cosim_advance(
     ddelta: np.ndarray,
     k: np.ndarray,
     force: np.ndarray,
+    cycles: int,
+    cyc_acc: np.ndarray,
+    cyc_glob: np.ndarray,
+    cyc_out: np.ndarray,
 ) -> tuple[int, int]:
     """One communication step in a single call: ``n_steps`` committed grid steps on ``y``, then
     an uncommitted partial step of ``remainder`` s into ``y_out``, and the outputs at ``y_out``
     (mesh deflection, rate, stiffness, force; state derivative). Base motion is q_b(t) =
-    qb0 + vb (t - t0)."""
+    qb0 + vb (t - t0). With ``cycles`` set, every committed grid point extends the mesh-cycle
+    statistics (cyc_acc, cyc_glob; finished cycles into cyc_out).
+
+    All-or-nothing: on a non-finite state nothing is written (y, the cycle arrays and the output
+    buffers keep their values) and (STATUS_NONFINITE, bad step) is returned."""
     n = d[D_MINV].shape[0]
-    no_records = np.zeros((0, y.shape[0]))
-    status, step = run_rk4(y, t0, dt, n_steps, omega, qb0, vb, d, 1, no_records)
-    if status != STATUS_OK:
-        return status, step
+    ny = y.shape[0]
+    n_h, n_m = n_harmonics(d), d[D_MESH].shape[0]
+    w = Workspace(np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
+                  np.zeros(n))  # fmt: skip
+    k1, k2, k3, k4, tmp = np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny)
+    x = np.zeros(n_m)
+    yc = y.copy()
+    acc, glob, out = cyc_acc.copy(), cyc_glob.copy(), cyc_out.copy()
+    for step in range(n_steps):
+        phi = yc[2 * n]
+        if not rk4_step(yc, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
+            return STATUS_NONFINITE, step + 1
+        if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
+            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out)
     t_grid = t0 + n_steps * dt
     qb = np.empty(n)
     for i in range(n):
         qb[i] = qb0[i] + vb[i] * (t_grid - t0)
-    for i in range(y.shape[0]):
-        y_out[i] = y[i]
+    if cycles and n_steps > 0:
+        phase_basis(yc[2 * n], w.cos_b, w.sin_b)
+        mesh_state(yc[:n], yc[n : 2 * n], phase_rate(yc[n : 2 * n], omega, d), w.cos_b, w.sin_b, d,
+                   w.delta, w.ddelta, w.k, w.force)  # fmt: skip
+        cycle_advance(yc[2 * n], t_grid, w.delta, d, acc, glob, out)
+    yo = yc.copy()
     if remainder > 0.0:
-        status, step = run_rk4(y_out, t_grid, remainder, 1, omega, qb, vb, d, 1, no_records)
-        if status != STATUS_OK:
-            return status, n_steps + step
-    n_h = n_harmonics(d)
-    w = Workspace(np.zeros(n_h), np.zeros(n_h), delta, ddelta, k, force, np.zeros(n))
-    rhs(t_grid + remainder, y_out, omega, qb, vb, t_grid, d, w, deriv)
+        if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
+            return STATUS_NONFINITE, n_steps + 1
+    wo = Workspace(w.cos_b, w.sin_b, delta, ddelta, k, force, w.gen)
+    rhs(t_grid + remainder, yo, omega, qb, vb, t_grid, d, wo, deriv)
+    y[:] = yc
+    y_out[:] = yo
+    cyc_acc[:, :] = acc
+    cyc_glob[:] = glob
+    cyc_out[:, :] = out
     return STATUS_OK, n_steps
 
 
