@@ -9,6 +9,7 @@ that never settle are labelled as such and never reported as steady.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -111,9 +112,11 @@ def _extrapolated(diffs: np.ndarray) -> tuple[float, float]:
     return float(diffs[-1]) / (1.0 - min(ratio, RATIO_CAP)), ratio
 
 
-def detect(x: np.ndarray, options: SteadyOptions) -> Verdict:
+def detect(x: np.ndarray, options: SteadyOptions, scale: float | None = None) -> Verdict:
     """Classify the end of a record ``x`` (samples [x channels]) sampled at
-    ``options.samples_per_period``; its length must be a whole number of periods."""
+    ``options.samples_per_period``; its length must be a whole number of periods. ``scale``:
+    the signal's range the relative tolerance applies to (default: the peak-to-peak value of
+    the last period's samples)."""
     spp = options.samples_per_period
     x = np.asarray(x, dtype=float)
     if x.shape[0] % spp:
@@ -121,7 +124,8 @@ def detect(x: np.ndarray, options: SteadyOptions) -> Verdict:
     periods = x.shape[0] // spp
     if not np.all(np.isfinite(x)):
         return Verdict(APERIODIC, 0, False, math.inf, math.nan, periods)
-    scale = float(np.ptp(x[-spp:], axis=0).max()) if periods else 0.0
+    if scale is None:
+        scale = float(np.ptp(x[-spp:], axis=0).max()) if periods else 0.0
     tol = options.tolerance + options.rel_tolerance * scale
     best = (math.inf, 1)
     for order in range(1, options.max_order + 1):
@@ -220,6 +224,34 @@ def period_stats(x: np.ndarray, spp: int, harmonics: int = 4, half_backlash: flo
     )  # fmt: skip
 
 
+def detect_cycles(features: np.ndarray, options: SteadyOptions) -> Verdict:
+    """Classify the end of a record of per-period features (periods x features x channels) with
+    the block test of ``detect``: a period-n motion repeats every feature of every period after
+    n periods. Features 1 and 2 must be each period's minimum and maximum: the relative
+    tolerance applies to the last period's range max - min, as for samples."""
+    f = np.asarray(features, dtype=float)
+    periods, per, channels = f.shape
+    opts = dataclasses.replace(options, samples_per_period=per)
+    scale = float(np.max(f[-1, 2] - f[-1, 1])) if periods else 0.0
+    return detect(f.reshape(periods * per, channels), opts, scale)
+
+
+def cycle_stats(
+    mean: np.ndarray, minimum: np.ndarray, maximum: np.ndarray, rms: np.ndarray, cos: np.ndarray,
+    sin: np.ndarray, half_backlash: float = math.nan,
+) -> PeriodStats:  # fmt: skip
+    """Statistics over whole periods from each period's statistics (arrays over periods; cos and
+    sin: periods x harmonics, x ~ mean + a_h cos(h phi) + b_h sin(h phi)), as ``period_stats``
+    gives them from samples: extremes of the extremes, means of the means and mean squares, and
+    harmonic amplitudes of the mean complex coefficient (the whole-window DFT bin)."""
+    lo, hi, m = float(np.min(minimum)), float(np.max(maximum)), float(np.mean(mean))
+    square = float(np.mean(np.asarray(rms) ** 2))
+    amps = tuple(float(v) for v in np.abs(np.mean(np.asarray(cos) - 1j * np.asarray(sin), axis=0)))
+    regime = impact_regime(lo, hi, half_backlash) if math.isfinite(half_backlash) else ""
+    return PeriodStats(mean=m, minimum=lo, maximum=hi, amplitude=0.5 * (hi - lo), rms=math.sqrt(square),
+                       rms_ac=math.sqrt(max(square - m * m, 0.0)), harmonics=amps, regime=regime)  # fmt: skip
+
+
 def once_per_period_spread(x: np.ndarray, spp: int, periods: int) -> float:
     """Peak-to-peak spread of the once-per-period (Poincare) samples over the last ``periods``
     periods: ~0 for period-1, finite for period-n, scattered for chaos."""
@@ -228,6 +260,7 @@ def once_per_period_spread(x: np.ndarray, spp: int, periods: int) -> float:
 
 
 __all__ = [
-    "APERIODIC", "NOT_SETTLED", "PeriodStats", "SteadyOptions", "Verdict", "detect",
+    "APERIODIC", "NOT_SETTLED", "PeriodStats", "SteadyOptions", "Verdict", "cycle_stats", "detect",
+    "detect_cycles",
     "once_per_period_spread", "period_label", "period_stats", "window",
 ]  # fmt: skip

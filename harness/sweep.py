@@ -25,14 +25,16 @@ from typing import Any
 import numpy as np
 
 from gearset.errors import ParameterError
+from gearset.kernel import CYCLE_HARMONICS
 
 from .postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
 from .steady import (
     APERIODIC,
     NOT_SETTLED,
     SteadyOptions,
+    cycle_stats,
     detect,
-    once_per_period_spread,
+    detect_cycles,
     period_stats,
     window,
 )
@@ -42,6 +44,9 @@ UP, DOWN, INDEPENDENT = "up", "down", "independent"
 DIRECTIONS = (UP, DOWN, INDEPENDENT)
 DIRECTION_CODES = {UP: 0, DOWN: 1, INDEPENDENT: 2}
 MODES = ("stepped", "independent")
+#: where a point's statistics come from: the FMU's per-mesh-cycle outputs (one doStep per mesh
+#: period) or communication samples (samples_per_period doSteps per mesh period)
+SOURCES = ("cycles", "samples")
 MESH_KINDS = ("s1a", "s2b", "rb", "ab")
 ALL_MESHES = tuple(f"{k}[{n}]" for n in (1, 2, 3) for k in MESH_KINDS)
 #: One mesh of each kind, on planet 1: with in-phase mesh phasing the other planets' meshes
@@ -61,7 +66,10 @@ class SweepOptions:
     harmonics: DFT harmonic amplitudes kept per mesh. steady: settling and detection options.
     poincare_samples: last once-per-mesh-period deflections kept per mesh (the Poincare section).
     state_size: entries of the model's state [q, q', phi] at each point's end kept in the row
-    (0: none; 2 n + 1 for n coordinates, what harmonic balance needs to start from the point)."""
+    (0: none; 2 n + 1 for n coordinates, what harmonic balance needs to start from the point).
+    source: "cycles" (the FMU's per-mesh-cycle statistics, one doStep per mesh period; the
+    detector compares each period's Poincare sample, min, max, mean and harmonics) or "samples"
+    (steady.samples_per_period communication samples per period, the detector compares them)."""
 
     omega_min: float = 0.1
     omega_max: float = 2.0
@@ -72,6 +80,7 @@ class SweepOptions:
     steady: SteadyOptions = field(default_factory=SteadyOptions)
     poincare_samples: int = 8
     state_size: int = 0
+    source: str = "cycles"
 
     def __post_init__(self) -> None:
         problems = []
@@ -91,6 +100,11 @@ class SweepOptions:
             problems.append(f"meshes {unknown or '(none)'}: choose from {', '.join(ALL_MESHES)}")
         if self.harmonics < 1:
             problems.append(f"harmonics = {self.harmonics}: must be >= 1")
+        if self.source not in SOURCES:
+            problems.append(f"source = {self.source!r}: choose from {', '.join(SOURCES)}")
+        elif self.source == "cycles" and self.harmonics > CYCLE_HARMONICS:
+            problems.append(f"harmonics = {self.harmonics}: the FMU publishes {CYCLE_HARMONICS} per cycle "
+                            "(use source 'samples' for more)")  # fmt: skip
         if self.poincare_samples < 0 or self.state_size < 0:
             problems.append(f"poincare_samples = {self.poincare_samples}, state_size = {self.state_size}: "
                             "must be >= 0")  # fmt: skip
@@ -192,6 +206,26 @@ def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | Non
 
 
 # --- one point ----------------------------------------------------------------------------------
+#: the per-mesh-cycle outputs a cycle-mode point reads each period (FMU names after "<mesh>.cycle.")
+CYCLE_READS = ("min", "max", "mean", "rms",
+               *(f"{c}[{h}]" for c in "ab" for h in range(1, CYCLE_HARMONICS + 1)))  # fmt: skip
+
+
+def _check_now(done: int, st: SteadyOptions) -> bool:
+    """Whether the detector runs after ``done`` periods."""
+    due = (done - st.min_periods) % st.check_every == 0 or done == st.max_periods
+    return done >= st.min_periods and due
+
+
+def _features(reads: np.ndarray, n_meshes: int, b_d: float) -> np.ndarray:
+    """Per period and mesh, what the detector compares (b_d): the deflection at the period's end
+    (the Poincare sample), the cycle's min, max, mean and harmonic coefficients."""
+    n_r = len(CYCLE_READS)
+    cycle = reads[:, n_meshes:].reshape(reads.shape[0], n_meshes, n_r) / b_d
+    keep = [CYCLE_READS.index(s) for s in CYCLE_READS if s != "rms"]  # min, max, mean, a, b
+    return np.concatenate([reads[:, None, :n_meshes], cycle[:, :, keep].transpose(0, 2, 1)], axis=1)
+
+
 class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
 
@@ -216,6 +250,17 @@ class _Runner:
 
     def point(self, omega: float, direction: str, index: int) -> list[float]:
         """Set the frequency and step whole periods until the detector settles or gives up."""
+        if self.options.source == "cycles":
+            return self._point_from_cycles(omega, direction, index)
+        return self._point_from_samples(omega, direction, index)
+
+    def _step(self, h: float, omega: float) -> None:
+        status = self.inst.step(h)
+        if status != 0:
+            msgs = "; ".join(m.message for m in self.inst.messages[-3:])
+            raise RuntimeError(f"doStep status {status} at Omega = {omega}: {msgs}")
+
+    def _point_from_samples(self, omega: float, direction: str, index: int) -> list[float]:
         opt, st = self.options, self.options.steady
         spp = st.samples_per_period
         w = omega * self.model.w_d
@@ -223,20 +268,15 @@ class _Runner:
         self.inst.set({"mesh_frequency": w})
         buf = np.empty((st.max_periods * spp, len(self.refs)))
         hist = st.history_periods
-        get, step = self.inst.slave.getReal, self.inst.step
+        get = self.inst.slave.getReal
         t0 = time.perf_counter()
         verdict = None
         for p in range(st.max_periods):
             for i in range(p * spp, (p + 1) * spp):
-                status = step(h)
-                if status != 0:
-                    msgs = "; ".join(m.message for m in self.inst.messages[-3:])
-                    raise RuntimeError(f"doStep status {status} at Omega = {omega}: {msgs}")
+                self._step(h, omega)
                 buf[i] = get(self.refs)
             done = p + 1
-            if done >= st.min_periods and (
-                (done - st.min_periods) % st.check_every == 0 or done == st.max_periods
-            ):
+            if _check_now(done, st):
                 verdict = detect(buf[max(0, done - hist) * spp : done * spp], st)
                 if verdict.settled:
                     break
@@ -244,17 +284,89 @@ class _Runner:
         if verdict is None:
             verdict = detect(record, st)
         win = window(record, spp, verdict.order, st.keep_periods)
+        ends = record[spp - 1 :: spp]
+        stats = [period_stats(win[:, k], spp, opt.harmonics, self.model.half_backlash)
+                 for k in range(len(self.refs))]  # fmt: skip
+        return self._row(omega, w, direction, index, verdict, done, ends, stats, t0)
+
+    def _cycle_references(self) -> tuple[list[int], int, float]:
+        """References of each period's reads: every mesh's deflection (at the period's end) and
+        cycle statistics; of the cycle counter; and b_d (m) to scale the statistics."""
+        if not hasattr(self, "_cycles"):
+            names = [f"{m}.delta_bar" for m in self.options.meshes]
+            names += [f"{m}.cycle.{s}" for m in self.options.meshes for s in CYCLE_READS]
+            count = self.inst.fmu.variables["cycle.count"].valueReference
+            b_d = float(self.inst.get(["mesh.length_scale"])[0])
+            self._cycles = (self.inst.real_references(names), count, b_d)
+        return self._cycles
+
+    def _period_end(self, period: float) -> float:
+        """The communication time one mesh period on, accumulated as samples_per_period steps of
+        period / samples_per_period would be: the FMU then commits the same internal steps as
+        in the sampled mode (its grid is anchored in time), so both modes run the same
+        trajectory bit for bit."""
+        spp = self.options.steady.samples_per_period
+        h = period / spp
+        t = self.inst.time
+        for _ in range(spp):
+            t += h
+        return t
+
+    def _point_from_cycles(self, omega: float, direction: str, index: int) -> list[float]:
+        opt, st = self.options, self.options.steady
+        refs, count_ref, b_d = self._cycle_references()
+        n_m, n_r = len(opt.meshes), len(CYCLE_READS)
+        w = omega * self.model.w_d
+        period = 2 * math.pi / w
+        self.inst.set({"mesh_frequency": w})
+        # per period and mesh: [deflection at the end (b_d), the cycle's statistics (b_d)]
+        reads = np.empty((st.max_periods, n_m + n_m * n_r))
+        hist = st.history_periods
+        get, get_int = self.inst.slave.getReal, self.inst.slave.getInteger
+        last = get_int([count_ref])[0]
+        t0 = time.perf_counter()
+        verdict = None
+        for p in range(st.max_periods):
+            self._step(self._period_end(period) - self.inst.time, omega)
+            reads[p] = get(refs)
+            done = p + 1
+            count = get_int([count_ref])[0]
+            if count != last + 1:
+                raise RuntimeError(f"Omega = {omega}: a doStep of one mesh period ended {count - last} mesh "
+                                   "cycles (the point did not start at a cycle boundary)")  # fmt: skip
+            last = count
+            if _check_now(done, st):
+                verdict = detect_cycles(_features(reads[max(0, done - hist) : done], n_m, b_d), st)
+                if verdict.settled:
+                    break
+        record = reads[:done]
+        if verdict is None:
+            verdict = detect_cycles(_features(record, n_m, b_d), st)
+        win = window(record, 1, verdict.order, st.keep_periods)
+        stats = []
+        for k in range(n_m):
+            c = win[:, n_m + k * n_r : n_m + (k + 1) * n_r] / b_d
+            col = {name: c[:, j] for j, name in enumerate(CYCLE_READS)}
+            cos = np.stack([col[f"a[{h}]"] for h in range(1, opt.harmonics + 1)], axis=1)
+            sin = np.stack([col[f"b[{h}]"] for h in range(1, opt.harmonics + 1)], axis=1)
+            stats.append(cycle_stats(col["mean"], col["min"], col["max"], col["rms"], cos, sin,
+                                     self.model.half_backlash))  # fmt: skip
+        return self._row(omega, w, direction, index, verdict, done, record[:, :n_m], stats, t0)
+
+    def _row(self, omega: float, w: float, direction: str, index: int, verdict, done: int, ends: np.ndarray,
+             stats: list, t0: float) -> list[float]:  # fmt: skip
+        """The CSV row of a point: ``ends`` holds each period's deflection at its end (periods x
+        meshes), ``stats`` each mesh's window statistics."""
         status = STATUS_CODES["periodic"] if verdict.settled else STATUS_CODES[verdict.label]
-        spread = max(once_per_period_spread(record[:, k], spp, min(done, 20)) for k in range(record.shape[1]))
+        spread = max(float(np.ptp(ends[-min(done, 20) :, k])) for k in range(ends.shape[1]))
         row = [omega, w, DIRECTION_CODES[direction], index, status, verdict.order, done, verdict.residual,
                verdict.ratio, spread, time.perf_counter() - t0]  # fmt: skip
-        for k in range(len(self.refs)):
-            s = period_stats(win[:, k], spp, opt.harmonics, self.model.half_backlash)
+        for s in stats:
             row += [s.mean, s.minimum, s.maximum, s.amplitude, s.rms, s.rms_ac, *s.harmonics]
             row.append(REGIME_CODES[s.regime])
-        n_p = opt.poincare_samples
-        for k in range(len(self.refs)):
-            section = record[spp - 1 :: spp, k][-n_p:] if n_p else record[:0, k]
+        n_p = self.options.poincare_samples
+        for k in range(ends.shape[1]):
+            section = ends[-n_p:, k] if n_p else ends[:0, k]
             row += [math.nan] * (n_p - len(section)) + section.tolist()
         return row + self.kernel_state()
 

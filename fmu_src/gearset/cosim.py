@@ -48,8 +48,12 @@ from .scales import scales
 from .simulate import Simulator, StepPolicy
 
 FLANGE_MODES = ("torque", "motion")
-#: Grid points closer than this fraction of a step to a communication point count as on it.
+#: A grid point closer to a communication point than GRID_SNAP of a step, or TIME_SNAP of the
+#: time, counts as on it. A master that accumulates t += h drifts by ~1e-16 t per step, which
+#: over thousands of steps is far more than 1e-9 of an internal step (t / h reaches 1e6); a grid
+#: point left uncommitted would end a mesh cycle one step late.
 GRID_SNAP = 1e-9
+TIME_SNAP = 1e-11
 
 
 @dataclass(frozen=True)
@@ -279,10 +283,11 @@ class CoSimModel:
             self.grid_frequency = self.mesh_frequency
         target = current_time + step_size
         k_now = round((self.t_grid - self.t_anchor) / self.h)
-        k_target = max(k_now, math.floor((target - self.t_anchor) / self.h + GRID_SNAP))
+        snap = max(GRID_SNAP, TIME_SNAP * abs(target) / self.h)  # in steps
+        k_target = max(k_now, math.floor((target - self.t_anchor) / self.h + snap))
         t_grid = self.t_anchor + k_target * self.h
         remainder = target - t_grid
-        remainder = remainder if remainder > GRID_SNAP * self.h else 0.0
+        remainder = remainder if remainder > snap * self.h else 0.0
         qb, vb = self._inputs_to_kernel(self.t_grid)
         # all or nothing: the kernel writes y, the cycle arrays and the buffers only on success
         status, bad_step = self._advance(

@@ -452,12 +452,14 @@ def propagate_variations(
 # time on the same line). On that piecewise-linear deflection: min and max over the points,
 # mean, mean square and the Fourier coefficients by the trapezoid rule in phase, and the
 # separated fraction as the phase measure of the line inside the gap. A cycle whose end is
-# within CYCLE_SNAP of a step from a grid point ends at that grid point (prescribed mode with
-# whole periods: the ends are grid points up to rounding of the phase).
+# within CYCLE_SNAP of a step, or PHASE_SNAP of the phase, before a grid point ends at that grid
+# point (prescribed mode with whole periods: the ends are grid points up to the rounding of the
+# integrated phase, which over many steps grows to ~1e-11 of the phase).
 
 #: harmonics of the mesh frequency published per cycle
 CYCLE_HARMONICS = 4
 CYCLE_SNAP = 1e-6
+PHASE_SNAP = 1e-10
 # accumulator columns per mesh (CYC_COS / CYC_SIN + h: integrals of x cos / sin((h+1) phi))
 CYC_PREV, CYC_MIN, CYC_MAX, CYC_INT, CYC_INT2, CYC_SEP, CYC_START, CYC_COS = 0, 1, 2, 3, 4, 5, 6, 7
 CYC_SIN = CYC_COS + CYCLE_HARMONICS
@@ -505,7 +507,7 @@ def cycle_index(phi: float) -> float:
     """k of the cycle [2 pi k, 2 pi (k + 1)) a start at ``phi`` belongs to (an end within
     CYCLE_SNAP of a cycle of it counts as that end)."""
     k = math.floor(phi / (2.0 * math.pi))
-    if 2.0 * math.pi * (k + 1) - phi <= CYCLE_SNAP * 2.0 * math.pi:
+    if 2.0 * math.pi * (k + 1) - phi <= max(CYCLE_SNAP * 2.0 * math.pi, PHASE_SNAP * abs(phi)):
         k += 1
     return float(k)
 
@@ -555,7 +557,7 @@ def cycle_advance(
     while True:
         span = phi1 - phi0
         phi_end = 2.0 * math.pi * (glob[CG_INDEX] + 1.0)
-        if span <= 0.0 or phi_end - phi1 > CYCLE_SNAP * span:
+        if span <= 0.0 or phi_end - phi1 > max(CYCLE_SNAP * span, PHASE_SNAP * abs(phi1)):
             break
         s = min(1.0, max(0.0, (phi_end - phi0) / span))
         phi_c = phi0 + s * span if s < 1.0 else phi1
