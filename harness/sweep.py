@@ -300,18 +300,6 @@ class _Runner:
             self._cycles = (self.inst.real_references(names), count, b_d)
         return self._cycles
 
-    def _period_end(self, period: float) -> float:
-        """The communication time one mesh period on, accumulated as samples_per_period steps of
-        period / samples_per_period would be: the FMU then commits the same internal steps as
-        in the sampled mode (its grid is anchored in time), so both modes run the same
-        trajectory bit for bit."""
-        spp = self.options.steady.samples_per_period
-        h = period / spp
-        t = self.inst.time
-        for _ in range(spp):
-            t += h
-        return t
-
     def _point_from_cycles(self, omega: float, direction: str, index: int) -> list[float]:
         opt, st = self.options, self.options.steady
         refs, count_ref, b_d = self._cycle_references()
@@ -325,9 +313,11 @@ class _Runner:
         get, get_int = self.inst.slave.getReal, self.inst.slave.getInteger
         last = get_int([count_ref])[0]
         t0 = time.perf_counter()
+        start = self.inst.time
         verdict = None
         for p in range(st.max_periods):
-            self._step(self._period_end(period) - self.inst.time, omega)
+            # communication times computed, not accumulated: they stay on the FMU's grid
+            self._step(start + (p + 1) * period - self.inst.time, omega)
             reads[p] = get(refs)
             done = p + 1
             count = get_int([count_ref])[0]

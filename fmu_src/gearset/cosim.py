@@ -49,11 +49,11 @@ from .simulate import Simulator, StepPolicy
 
 FLANGE_MODES = ("torque", "motion")
 #: A grid point closer to a communication point than GRID_SNAP of a step, or TIME_SNAP of the
-#: time, counts as on it. A master that accumulates t += h drifts by ~1e-16 t per step, which
-#: over thousands of steps is far more than 1e-9 of an internal step (t / h reaches 1e6); a grid
-#: point left uncommitted would end a mesh cycle one step late.
+#: time (a few rounding units), counts as on it: after a long run t / h reaches 1e7, so even a
+#: master that computes t = t0 + k h exactly misses the grid by more than 1e-9 of a step, and a
+#: grid point left uncommitted would end a mesh cycle one step late.
 GRID_SNAP = 1e-9
-TIME_SNAP = 1e-11
+TIME_SNAP = 2e-15
 
 
 @dataclass(frozen=True)
