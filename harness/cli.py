@@ -143,6 +143,12 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
         action="append",
         help="mesh to record, e.g. s2b[1], or 'all' (default: one of each kind, planet 1)",
     )
+    g.add_argument(
+        "--samples",
+        action="store_true",
+        help="detect steady states on communication samples (--samples-per-period per mesh period) "
+        "instead of the FMU's per-mesh-cycle outputs (one doStep per mesh period)",
+    )
     g.add_argument("--samples-per-period", type=int, default=32, help="communication steps per mesh period")
     g.add_argument("--min-periods", type=int, default=20, help="mesh periods before testing for steady state")
     g.add_argument("--max-periods", type=int, default=120, help="mesh periods before giving a point up")
@@ -182,6 +188,7 @@ def _sweep_options(args: argparse.Namespace):
         mode=args.mode,
         meshes=meshes,
         steady=steady,
+        source="samples" if args.samples else "cycles",
     )
 
 

@@ -87,6 +87,7 @@ class FigureOptions:
             meshes=(MESH,),
             steady=self.steady,
             state_size=state_size,
+            source="samples",  # the paper's figures and claims as measured on samples
         )
 
     def reference_spec(self) -> ReferenceSpec:

@@ -64,6 +64,9 @@ def sweep_options(s: Study, step: float | None, mesh: str, design):
     # a tighter steady-state tolerance than a plain sweep's: the showcase's amplitudes go down
     # to 1e-3 b_d, and near a fold the motion settles slowly
     steady = SteadyOptions(tolerance=1e-4, max_periods=300)
+    # the main job detects on communication samples: on the FMU's per-cycle outputs the detector
+    # compares other numbers, and 12 of its 334 points (slow transients near the 300-period
+    # limit) get another label
     return SweepOptions(
         omega_min=s.omega_min,
         omega_max=s.omega_max,
@@ -71,6 +74,7 @@ def sweep_options(s: Study, step: float | None, mesh: str, design):
         meshes=meshes,
         steady=steady,
         state_size=size,
+        source="samples",
     )
 
 
