@@ -466,7 +466,8 @@ CYC_SIN = CYC_COS + CYCLE_HARMONICS
 CYC_COLUMNS = CYC_SIN + CYCLE_HARMONICS
 # global accumulator entries
 CG_PHI, CG_TIME, CG_INDEX, CG_START_PHI, CG_COUNT, CG_END_TIME = 0, 1, 2, 3, 4, 5
-CG_SIZE = 6
+CG_BASIS = 6  # cos(h phi), then sin(h phi), h = 1..CYCLE_HARMONICS, at CG_PHI
+CG_SIZE = CG_BASIS + 2 * CYCLE_HARMONICS
 # published columns per mesh: min, max, mean, rms, Poincare (cycle start), separated fraction,
 # cos / sin coefficients a_h, b_h (x ~ mean + sum a_h cos(h phi) + b_h sin(h phi)), amplitudes
 OUT_MIN, OUT_MAX, OUT_MEAN, OUT_RMS, OUT_POINCARE, OUT_SEPARATED, OUT_A = 0, 1, 2, 3, 4, 5, 6
@@ -488,6 +489,18 @@ def gap_fraction(x0: float, x1: float, half_gap: float) -> float:
 
 
 @register_jitable
+def harmonic_basis(phi: float, out: np.ndarray, offset: int) -> None:
+    """cos(h phi) then sin(h phi), h = 1..CYCLE_HARMONICS, into out[offset:] (by the angle-sum
+    recurrence: two trigonometric calls per point, shared by every mesh)."""
+    c, s = math.cos(phi), math.sin(phi)
+    ch, sh = c, s
+    for h in range(CYCLE_HARMONICS):
+        out[offset + h] = ch
+        out[offset + CYCLE_HARMONICS + h] = sh
+        ch, sh = ch * c - sh * s, sh * c + ch * s
+
+
+@register_jitable
 def cycle_reset(phi: float, t: float, x: np.ndarray, acc: np.ndarray, glob: np.ndarray) -> None:
     """Start a cycle at phase ``phi`` (rad), time ``t`` (s) with deflections ``x`` (m)."""
     for m in range(acc.shape[0]):
@@ -500,6 +513,7 @@ def cycle_reset(phi: float, t: float, x: np.ndarray, acc: np.ndarray, glob: np.n
     glob[CG_PHI] = phi
     glob[CG_TIME] = t
     glob[CG_START_PHI] = phi
+    harmonic_basis(phi, glob, CG_BASIS)
 
 
 @register_jitable
@@ -513,16 +527,17 @@ def cycle_index(phi: float) -> float:
 
 
 @register_jitable
-def _cycle_segment(phi0: float, phi1: float, x0: float, x1: float, half_gap: float, row: np.ndarray) -> None:
-    """Add the line from (phi0, x0) to (phi1, x1) to one mesh's accumulator row."""
-    dphi = phi1 - phi0
+def _cycle_segment(dphi: float, x0: float, x1: float, half_gap: float, b0: np.ndarray, o0: int,
+                   b1: np.ndarray, o1: int, row: np.ndarray) -> None:  # fmt: skip
+    """Add the line from x0 to x1 over a phase ``dphi`` to one mesh's accumulator row; b0[o0:] and
+    b1[o1:] hold the harmonic basis at its ends."""
     row[CYC_INT] += 0.5 * dphi * (x0 + x1)
     row[CYC_INT2] += 0.5 * dphi * (x0 * x0 + x1 * x1)
     row[CYC_SEP] += dphi * gap_fraction(x0, x1, half_gap)
-    for h in range(CYCLE_HARMONICS):
-        n = h + 1.0
-        row[CYC_COS + h] += 0.5 * dphi * (x0 * math.cos(n * phi0) + x1 * math.cos(n * phi1))
-        row[CYC_SIN + h] += 0.5 * dphi * (x0 * math.sin(n * phi0) + x1 * math.sin(n * phi1))
+    n_h = CYCLE_HARMONICS
+    for h in range(n_h):
+        row[CYC_COS + h] += 0.5 * dphi * (x0 * b0[o0 + h] + x1 * b1[o1 + h])
+        row[CYC_SIN + h] += 0.5 * dphi * (x0 * b0[o0 + n_h + h] + x1 * b1[o1 + n_h + h])
     row[CYC_MIN] = min(row[CYC_MIN], x1)
     row[CYC_MAX] = max(row[CYC_MAX], x1)
     row[CYC_PREV] = x1
@@ -548,12 +563,16 @@ def _cycle_publish(span: float, acc: np.ndarray, out: np.ndarray) -> None:
 
 @register_jitable
 def cycle_advance(
-    phi1: float, t1: float, x: np.ndarray, d: KernelData, acc: np.ndarray, glob: np.ndarray, out: np.ndarray
-) -> None:
+    phi1: float, t1: float, x: np.ndarray, d: KernelData, acc: np.ndarray, glob: np.ndarray, out: np.ndarray,
+    basis: np.ndarray,
+) -> None:  # fmt: skip
     """Extend the current cycle to the next committed grid point (phase ``phi1``, time ``t1``,
-    deflections ``x``), publishing into ``out`` every cycle that ends on the way."""
+    deflections ``x``), publishing into ``out`` every cycle that ends on the way. ``basis``:
+    scratch of 4 CYCLE_HARMONICS entries."""
     phi0, t0 = glob[CG_PHI], glob[CG_TIME]
     n_m = acc.shape[0]
+    nb = 2 * CYCLE_HARMONICS
+    harmonic_basis(phi1, basis, 0)
     while True:
         span = phi1 - phi0
         phi_end = 2.0 * math.pi * (glob[CG_INDEX] + 1.0)
@@ -562,9 +581,11 @@ def cycle_advance(
         s = min(1.0, max(0.0, (phi_end - phi0) / span))
         phi_c = phi0 + s * span if s < 1.0 else phi1
         t_c = t0 + s * (t1 - t0)
+        harmonic_basis(phi_c, basis, nb)
         for m in range(n_m):
             x0 = acc[m, CYC_PREV]
-            _cycle_segment(phi0, phi_c, x0, x0 + s * (x[m] - x0), d[D_MESH][m, MESH_HB], acc[m])
+            _cycle_segment(phi_c - phi0, x0, x0 + s * (x[m] - x0), d[D_MESH][m, MESH_HB], glob, CG_BASIS,
+                           basis, nb, acc[m])  # fmt: skip
         _cycle_publish(phi_c - glob[CG_START_PHI], acc, out)
         glob[CG_COUNT] += 1.0
         glob[CG_END_TIME] = t_c
@@ -578,9 +599,14 @@ def cycle_advance(
             acc[m, CYC_MAX] = xc
             acc[m, CYC_START] = xc
         glob[CG_START_PHI] = phi_c
+        for j in range(nb):
+            glob[CG_BASIS + j] = basis[nb + j]
         phi0, t0 = phi_c, t_c
     for m in range(n_m):
-        _cycle_segment(phi0, phi1, acc[m, CYC_PREV], x[m], d[D_MESH][m, MESH_HB], acc[m])
+        _cycle_segment(phi1 - phi0, acc[m, CYC_PREV], x[m], d[D_MESH][m, MESH_HB], glob, CG_BASIS, basis, 0,
+                       acc[m])  # fmt: skip
+    for j in range(nb):
+        glob[CG_BASIS + j] = basis[j]
     glob[CG_PHI] = phi1
     glob[CG_TIME] = t1
 
@@ -622,6 +648,7 @@ def cosim_advance(
                   np.zeros(n))  # fmt: skip
     k1, k2, k3, k4, tmp = np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny)
     x = np.zeros(n_m)
+    basis = np.zeros(4 * CYCLE_HARMONICS)
     yc = y.copy()
     acc, glob, out = cyc_acc.copy(), cyc_glob.copy(), cyc_out.copy()
     for step in range(n_steps):
@@ -629,7 +656,7 @@ def cosim_advance(
         if not rk4_step(yc, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
             return STATUS_NONFINITE, step + 1
         if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
-            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out)
+            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, basis)
     t_grid = t0 + n_steps * dt
     qb = np.empty(n)
     for i in range(n):
@@ -638,7 +665,7 @@ def cosim_advance(
         phase_basis(yc[2 * n], w.cos_b, w.sin_b)
         mesh_state(yc[:n], yc[n : 2 * n], phase_rate(yc[n : 2 * n], omega, d), w.cos_b, w.sin_b, d,
                    w.delta, w.ddelta, w.k, w.force)  # fmt: skip
-        cycle_advance(yc[2 * n], t_grid, w.delta, d, acc, glob, out)
+        cycle_advance(yc[2 * n], t_grid, w.delta, d, acc, glob, out, basis)
     yo = yc.copy()
     if remainder > 0.0:
         if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
