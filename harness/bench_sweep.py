@@ -1,6 +1,8 @@
 """Benchmark of the main job's curve: the stepped-sine FMU sweep (up and down) of the reference set
 (b = 2, C_k = 0.25, e_m = 0.4, e_a = 2) over Omega 0.1 .. 2.0, serially and with 2 Dask worker
-processes, against the HBM (describing functions) for the same curve.
+processes, against the HBM (describing functions) for the same curve; and the FMU sweep through
+its per-mesh-cycle outputs against the same sweep code driving the co-simulation model in this
+process (the kernel without FMI), and against the sweep through communication samples.
 
 The Omega step is 0.05 (39 points per direction; the main job uses 0.02) to keep the benchmark
 at about a minute; points per second do not depend on the step beyond the warm start (a finer
@@ -14,6 +16,7 @@ import time
 from typing import Any
 
 from .bench_hbm import CASE
+from .sweep import _Runner, column_names
 
 #: The Omega step of the benchmark sweep (coarser than the main job's 0.02).
 STEP = 0.05
@@ -62,12 +65,141 @@ def time_dask(model, options, workers: int = 2) -> dict[str, Any]:
     }
 
 
+class _Values:
+    """fmpy's getReal / getInteger on the in-process model (value references: output indices)."""
+
+    def __init__(self, readers: list) -> None:
+        self._readers = readers
+
+    def getReal(self, refs: list[int]) -> list[float]:  # noqa: N802 - fmpy's name
+        return [self._readers[r]() for r in refs]
+
+    getInteger = getReal  # noqa: N815
+
+
+class _Reference:
+    def __init__(self, index: int) -> None:
+        self.valueReference = index  # noqa: N815 - fmpy's name
+
+
+class InProcessInstance:
+    """The co-simulation model the FMU runs, behind the part of FmuInstance a sweep uses: the
+    same stepping and outputs with no FMI, pythonfmu or ctypes in between."""
+
+    def __init__(self) -> None:
+        from gearset.fmu_interface import outputs
+
+        self.names = [v.name for v in outputs()]
+        self.fmu = self  # ``inst.fmu.variables[name].valueReference``
+        self.variables = {n: _Reference(i) for i, n in enumerate(self.names)}
+        self.messages: list = []
+        self.model = None
+        self.time = 0.0
+
+    def initialize(self, values: dict[str, Any]) -> None:
+        from gearset.cosim import CoSimModel
+        from gearset.fmu_interface import INPUT_ATTRIBUTES, build_model_inputs
+
+        design, config = build_model_inputs(values)
+        self.model = CoSimModel(design, config)
+        self.model.input_torque, self.model.output_torque = (
+            design.input_torque,
+            self.model.output_torque_static,
+        )
+        self.set({k: v for k, v in values.items() if k in INPUT_ATTRIBUTES})
+        self.model.initialize(0.0)
+        self.time = 0.0
+        readers = self.model.readers()
+        self.length_scale = design.length_scale
+        self.slave = _Values([readers.get(n, lambda: 0.0) for n in self.names])
+
+    def set(self, values: dict[str, Any]) -> None:
+        from gearset.fmu_interface import INPUT_ATTRIBUTES
+
+        for name, value in values.items():
+            setattr(self.model, INPUT_ATTRIBUTES[name], float(value))
+            self.model.input_time = self.model.time
+
+    def get(self, names: list[str]) -> list[Any]:
+        return [self.length_scale if n == "mesh.length_scale" else "in-process" for n in names]
+
+    def real_references(self, names: list[str]) -> list[int]:
+        return [self.names.index(n) for n in names]
+
+    def step(self, h: float) -> int:
+        self.model.step(self.time, h)
+        self.time += h
+        return 0
+
+    def free(self) -> None:
+        self.model = None
+
+
+def in_process_direction(model, options, direction: str) -> list[list[float]]:
+    """One sweep direction with the FMU's sweep code (``sweep._Runner``) on InProcessInstance."""
+    runner = _Runner.__new__(_Runner)
+    runner.model, runner.options, runner.inst = model, options, InProcessInstance()
+    omegas = options.omegas(direction)
+    runner.start(float(omegas[0]))
+    return [runner.point(float(w), direction, i) for i, w in enumerate(omegas)]
+
+
+def time_cycle_sweeps(model, options) -> dict[str, Any]:
+    """Points per second of the cycle-output sweep through the FMU, the same through the
+    in-process model, and the FMU sweep through communication samples (all serial, up and down)."""
+    import dataclasses
+
+    from .sweep import run_direction
+
+    cycles = dataclasses.replace(options, source="cycles")
+    samples = dataclasses.replace(options, source="samples")
+    warm = dataclasses.replace(cycles, omega_max=cycles.omega_min + cycles.step)
+    in_process_direction(model, warm, "up")  # compile (or load) the in-process kernel untimed
+    run_direction(model, warm, "up")
+    out: dict[str, Any] = {}
+    rows: dict[str, list] = {}
+
+    def through(run, opts):
+        return lambda: [r for d in opts.directions for r in run(model, opts, d)]
+
+    def fmu_rows(model, opts, d):
+        return run_direction(model, opts, d)["rows"]
+
+    runs = {"fmu": through(fmu_rows, cycles), "kernel": through(in_process_direction, cycles),
+            "fmu_samples": through(fmu_rows, samples)}  # fmt: skip
+    for key, run in runs.items():
+        t0 = time.perf_counter()
+        rows[key] = run()
+        out[key] = _rate(len(rows[key]), time.perf_counter() - t0)
+    elapsed = column_names(cycles).index("elapsed_s")
+    same = [r[:elapsed] + r[elapsed + 1 :] for r in rows["fmu"]] == [
+        r[:elapsed] + r[elapsed + 1 :] for r in rows["kernel"]
+    ]
+    return {
+        "fmu_points_per_second": out["fmu"]["points_per_second"],
+        "kernel_points_per_second": out["kernel"]["points_per_second"],
+        "fmu_over_kernel_throughput": round(
+            out["fmu"]["points_per_second"] / out["kernel"]["points_per_second"], 3
+        ),
+        "fmu_samples_points_per_second": out["fmu_samples"]["points_per_second"],
+        "cycles_over_samples_throughput": round(
+            out["fmu"]["points_per_second"] / out["fmu_samples"]["points_per_second"], 3
+        ),
+        "fmu_rows_equal_kernel_rows": same,
+        "runs": out,
+        "note": "same stepped-sine points (up and down, serial); kernel = the sweep code driving the "
+        "FMU's co-simulation model in this process (no FMI); fmu_samples = the FMU sweep through 32 "
+        "communication samples per period",
+    }
+
+
 def run_sweep_benchmark() -> dict:
     """Points per second of the main job's sweep, serial and on 2 Dask workers, and the HBM
     (describing functions, whole range, no stability) for the same curve."""
     from .bench_hbm import time_describing_function
 
     model, options = _setup()
+    cycles = time_cycle_sweeps(model, options)
     serial = time_serial(model, options)
     dask = time_dask(model, options)
     hbm = time_describing_function()
@@ -78,7 +210,9 @@ def run_sweep_benchmark() -> dict:
         "dask_speedup": round(serial["seconds"] / dask["seconds"], 3),
         "hbm_df": {k: hbm[k] for k in ("method", "seconds", "points", "folds", "omega_reached", "status")},
         "sweep_serial_over_hbm_time": round(serial["seconds"] / max(hbm["seconds"], 1e-9), 2),
+        **cycles,
     }
 
 
-__all__ = ["STEP", "run_sweep_benchmark", "time_dask", "time_serial"]
+__all__ = ["STEP", "InProcessInstance", "in_process_direction", "run_sweep_benchmark", "time_cycle_sweeps",
+           "time_dask", "time_serial"]  # fmt: skip
