@@ -100,7 +100,9 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
 
 def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     """The paper's base case through the FMU with fmpy (one output read per step, as a sweep
-    does), against the in-process co-simulation model and the plain kernel, same run."""
+    does), against the in-process co-simulation model and the plain kernel, same run.
+    ``per_period``: communication steps per mesh period (32: a sampled sweep; 1: a sweep
+    through the per-mesh-cycle outputs)."""
     from gearset.cosim import CoSimModel
     from gearset.fmu_interface import build_model_inputs
 
@@ -172,6 +174,8 @@ def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
         "paper_base_case": _case(STUDY, periods),
         "periodic_case": _case({**STUDY, "te_amplitude": 0.2}, periods),
         "fmu_fmpy": fmu_case(periods) if fmu else "skipped",
+        # what a sweep through the per-mesh-cycle outputs does: one doStep per mesh period
+        "fmu_fmpy_one_doStep_per_period": fmu_case(periods, per_period=1) if fmu else "skipped",
         "versions": {
             "python": platform.python_version(),
             "numpy": np.__version__,
