@@ -479,6 +479,8 @@ OUT_COLUMNS = OUT_AMP + CYCLE_HARMONICS
 @register_jitable
 def gap_fraction(x0: float, x1: float, half_gap: float) -> float:
     """Fraction of the straight line from x0 to x1 that lies inside the gap (-b/2, b/2)."""
+    if (x0 >= half_gap and x1 >= half_gap) or (x0 <= -half_gap and x1 <= -half_gap):
+        return 0.0  # in contact on one flank throughout (the common case: no divisions)
     if x0 == x1:
         return 1.0 if -half_gap < x0 < half_gap else 0.0
     sa = (-half_gap - x0) / (x1 - x0)
@@ -528,19 +530,22 @@ def cycle_index(phi: float) -> float:
 
 @register_jitable
 def _cycle_segment(dphi: float, x0: float, x1: float, half_gap: float, b0: np.ndarray, o0: int,
-                   b1: np.ndarray, o1: int, row: np.ndarray) -> None:  # fmt: skip
-    """Add the line from x0 to x1 over a phase ``dphi`` to one mesh's accumulator row; b0[o0:] and
+                   b1: np.ndarray, o1: int, acc: np.ndarray, m: int) -> None:  # fmt: skip
+    """Add the line from x0 to x1 over a phase ``dphi`` to mesh m's accumulator row; b0[o0:] and
     b1[o1:] hold the harmonic basis at its ends."""
-    row[CYC_INT] += 0.5 * dphi * (x0 + x1)
-    row[CYC_INT2] += 0.5 * dphi * (x0 * x0 + x1 * x1)
-    row[CYC_SEP] += dphi * gap_fraction(x0, x1, half_gap)
+    w = 0.5 * dphi
+    acc[m, CYC_INT] += w * (x0 + x1)
+    acc[m, CYC_INT2] += w * (x0 * x0 + x1 * x1)
+    acc[m, CYC_SEP] += dphi * gap_fraction(x0, x1, half_gap)
     n_h = CYCLE_HARMONICS
     for h in range(n_h):
-        row[CYC_COS + h] += 0.5 * dphi * (x0 * b0[o0 + h] + x1 * b1[o1 + h])
-        row[CYC_SIN + h] += 0.5 * dphi * (x0 * b0[o0 + n_h + h] + x1 * b1[o1 + n_h + h])
-    row[CYC_MIN] = min(row[CYC_MIN], x1)
-    row[CYC_MAX] = max(row[CYC_MAX], x1)
-    row[CYC_PREV] = x1
+        acc[m, CYC_COS + h] += w * (x0 * b0[o0 + h] + x1 * b1[o1 + h])
+        acc[m, CYC_SIN + h] += w * (x0 * b0[o0 + n_h + h] + x1 * b1[o1 + n_h + h])
+    if x1 < acc[m, CYC_MIN]:
+        acc[m, CYC_MIN] = x1
+    if x1 > acc[m, CYC_MAX]:
+        acc[m, CYC_MAX] = x1
+    acc[m, CYC_PREV] = x1
 
 
 @register_jitable
@@ -585,7 +590,7 @@ def cycle_advance(
         for m in range(n_m):
             x0 = acc[m, CYC_PREV]
             _cycle_segment(phi_c - phi0, x0, x0 + s * (x[m] - x0), d[D_MESH][m, MESH_HB], glob, CG_BASIS,
-                           basis, nb, acc[m])  # fmt: skip
+                           basis, nb, acc, m)  # fmt: skip
         _cycle_publish(phi_c - glob[CG_START_PHI], acc, out)
         glob[CG_COUNT] += 1.0
         glob[CG_END_TIME] = t_c
@@ -604,7 +609,7 @@ def cycle_advance(
         phi0, t0 = phi_c, t_c
     for m in range(n_m):
         _cycle_segment(phi1 - phi0, acc[m, CYC_PREV], x[m], d[D_MESH][m, MESH_HB], glob, CG_BASIS, basis, 0,
-                       acc[m])  # fmt: skip
+                       acc, m)  # fmt: skip
     for j in range(nb):
         glob[CG_BASIS + j] = basis[j]
     glob[CG_PHI] = phi1
