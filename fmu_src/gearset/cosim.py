@@ -37,6 +37,8 @@ from .kernel import (
     OUT_SEPARATED,
     STATUS_OK,
     contact_state,
+    cosim_buffers,
+    cycle_array,
     cycle_index,
     cycle_reset,
     entry_point,
@@ -154,11 +156,14 @@ class CoSimModel:
         self._advance = entry_point("cosim_advance", backend)
         n = self.system.n_dof
         m = self.system.n_mesh
-        # output buffers, written by the fused kernel call at each communication point
-        self.deriv = np.zeros(2 * n + 1)
-        self.delta, self.delta_rate = np.zeros(m), np.zeros(m)
-        self.stiffness, self.force = np.zeros(m), np.zeros(m)
-        self._qb, self._vb = np.zeros(n), np.zeros(n)
+        # output buffers (views of one array), written by the kernel call at each communication point
+        layout = cosim_buffers(2 * n + 1, m)
+        self._buffers = np.zeros(layout["force"].stop)
+        self._y_out, self.deriv = self._buffers[layout["y_out"]], self._buffers[layout["deriv"]]
+        self.delta, self.delta_rate = self._buffers[layout["delta"]], self._buffers[layout["delta_rate"]]
+        self.stiffness, self.force = self._buffers[layout["stiffness"]], self._buffers[layout["force"]]
+        self._base = np.zeros((2, n))  # base angle at the step's start and speed (motion flanges)
+        self._qb, self._vb = self._base[0], self._base[1]
         self._base_torque = torque_column(self.sim.data).copy()
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
@@ -175,11 +180,12 @@ class CoSimModel:
         self.h = 0.0
         self.grid_frequency = math.nan
         self.input_time = 0.0
-        self._y_out = np.zeros(2 * n + 1)
-        # mesh-cycle statistics (kernel.cycle_advance): running sums, global entries, last cycle
-        self.cycle_acc = np.zeros((m, CYC_COLUMNS))
-        self.cycle_glob = np.zeros(CG_SIZE)
-        self.cycle_out = np.full((m, OUT_COLUMNS), math.nan)
+        # mesh-cycle statistics (kernel.cycle_advance): running sums, last cycle, global entries
+        self._cycles = cycle_array(m)
+        self.cycle_acc = self._cycles[:m, :CYC_COLUMNS]
+        self.cycle_out = self._cycles[m : 2 * m, :OUT_COLUMNS]
+        self.cycle_glob = self._cycles[2 * m, :CG_SIZE]
+        self.cycle_out[:] = math.nan
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
@@ -288,12 +294,11 @@ class CoSimModel:
         t_grid = self.t_anchor + k_target * self.h
         remainder = target - t_grid
         remainder = remainder if remainder > snap * self.h else 0.0
-        qb, vb = self._inputs_to_kernel(self.t_grid)
+        self._inputs_to_kernel(self.t_grid)
         # all or nothing: the kernel writes y, the cycle arrays and the buffers only on success
         status, bad_step = self._advance(
-            self.y, self.t_grid, self.h, k_target - k_now, remainder, self._omega(), qb, vb,
-            self.sim.args, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
-            1, self.cycle_acc, self.cycle_glob, self.cycle_out,
+            self.y, self.t_grid, self.h, k_target - k_now, remainder, self._omega(), self._base,
+            self.sim.args, self._buffers, 1, self._cycles,
         )  # fmt: skip
         if status != STATUS_OK:
             when = self.t_grid + bad_step * self.h
@@ -305,13 +310,10 @@ class CoSimModel:
 
     def _evaluate_outputs(self, state: np.ndarray) -> None:
         """Fill the output buffers at ``state`` (no step)."""
-        qb, vb = self._inputs_to_kernel(self.time)
+        self._inputs_to_kernel(self.time)
         y = np.array(state, dtype=np.float64)
-        self._advance(
-            y, self.time, self.h or 1.0, 0, 0.0, self._omega(), qb, vb, self.sim.args,
-            self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
-            0, self.cycle_acc, self.cycle_glob, self.cycle_out,
-        )  # fmt: skip
+        self._advance(y, self.time, self.h or 1.0, 0, 0.0, self._omega(), self._base, self.sim.args,
+                      self._buffers, 0, self._cycles)  # fmt: skip
 
     # --- outputs -------------------------------------------------------------------------------
     def readers(self) -> dict[str, Any]:

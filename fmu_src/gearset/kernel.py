@@ -616,6 +616,24 @@ def cycle_advance(
     glob[CG_TIME] = t1
 
 
+def cosim_buffers(n_state: int, n_mesh: int) -> dict[str, slice]:
+    """Layout of cosim_advance's output buffer: the state and its derivative at the
+    communication point, then per mesh deflection, rate, stiffness and force."""
+    sizes = (("y_out", n_state), ("deriv", n_state), ("delta", n_mesh), ("delta_rate", n_mesh),
+             ("stiffness", n_mesh), ("force", n_mesh))  # fmt: skip
+    out, at = {}, 0
+    for name, size in sizes:
+        out[name] = slice(at, at + size)
+        at += size
+    return out
+
+
+def cycle_array(n_mesh: int) -> np.ndarray:
+    """cosim_advance's cycle array: rows 0..m-1 the accumulators (CYC_COLUMNS), rows m..2m-1 the
+    last cycle (OUT_COLUMNS), row 2m the global entries (CG_SIZE)."""
+    return np.zeros((2 * n_mesh + 1, max(CYC_COLUMNS, OUT_COLUMNS, CG_SIZE)))
+
+
 @register_jitable
 def cosim_advance(
     y: np.ndarray,
@@ -624,38 +642,32 @@ def cosim_advance(
     n_steps: int,
     remainder: float,
     omega: float,
-    qb0: np.ndarray,
-    vb: np.ndarray,
+    base: np.ndarray,
     d: KernelData,
-    y_out: np.ndarray,
-    deriv: np.ndarray,
-    delta: np.ndarray,
-    ddelta: np.ndarray,
-    k: np.ndarray,
-    force: np.ndarray,
+    buf: np.ndarray,
     cycles: int,
-    cyc_acc: np.ndarray,
-    cyc_glob: np.ndarray,
-    cyc_out: np.ndarray,
+    cyc: np.ndarray,
 ) -> tuple[int, int]:
     """One communication step in a single call: ``n_steps`` committed grid steps on ``y``, then
-    an uncommitted partial step of ``remainder`` s into ``y_out``, and the outputs at ``y_out``
-    (mesh deflection, rate, stiffness, force; state derivative). Base motion is q_b(t) =
-    qb0 + vb (t - t0). With ``cycles`` set, every committed grid point extends the mesh-cycle
-    statistics (cyc_acc, cyc_glob; finished cycles into cyc_out).
+    an uncommitted partial step of ``remainder`` s, and the outputs at the communication point
+    into ``buf`` (layout: cosim_buffers). Base motion is q_b(t) = base[0] + base[1] (t - t0).
+    With ``cycles`` set, every committed grid point extends the mesh-cycle statistics in ``cyc``
+    (layout: cycle_array). Few array arguments: numba unboxes each one on every call.
 
-    All-or-nothing: on a non-finite state nothing is written (y, the cycle arrays and the output
-    buffers keep their values) and (STATUS_NONFINITE, bad step) is returned."""
+    All-or-nothing: on a non-finite state nothing is written (y, cyc and buf keep their values)
+    and (STATUS_NONFINITE, bad step) is returned."""
     n = d[D_MINV].shape[0]
     ny = y.shape[0]
     n_h, n_m = n_harmonics(d), d[D_MESH].shape[0]
+    qb0, vb = base[0], base[1]
     w = Workspace(np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m),
                   np.zeros(n))  # fmt: skip
     k1, k2, k3, k4, tmp = np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny)
     x = np.zeros(n_m)
     basis = np.zeros(4 * CYCLE_HARMONICS)
     yc = y.copy()
-    acc, glob, out = cyc_acc.copy(), cyc_glob.copy(), cyc_out.copy()
+    cc = cyc.copy()
+    acc, out, glob = cc[:n_m, :CYC_COLUMNS], cc[n_m : 2 * n_m, :OUT_COLUMNS], cc[2 * n_m, :CG_SIZE]
     for step in range(n_steps):
         phi = yc[2 * n]
         if not rk4_step(yc, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
@@ -675,13 +687,20 @@ def cosim_advance(
     if remainder > 0.0:
         if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
             return STATUS_NONFINITE, n_steps + 1
-    wo = Workspace(w.cos_b, w.sin_b, delta, ddelta, k, force, w.gen)
+    m0 = 2 * ny
+    wo = Workspace(w.cos_b, w.sin_b, np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), w.gen)
+    deriv = np.zeros(ny)
     rhs(t_grid + remainder, yo, omega, qb, vb, t_grid, d, wo, deriv)
     y[:] = yc
-    y_out[:] = yo
-    cyc_acc[:, :] = acc
-    cyc_glob[:] = glob
-    cyc_out[:, :] = out
+    for i in range(ny):
+        buf[i] = yo[i]
+        buf[ny + i] = deriv[i]
+    for j in range(n_m):
+        buf[m0 + j] = wo.delta[j]
+        buf[m0 + n_m + j] = wo.ddelta[j]
+        buf[m0 + 2 * n_m + j] = wo.k[j]
+        buf[m0 + 3 * n_m + j] = wo.force[j]
+    cyc[:, :] = cc
     return STATUS_OK, n_steps
 
 
