@@ -339,8 +339,9 @@ class RavigneauxGearset(Fmi2Slave):
         if self._initialised and name in self._fixed:
             self.log(
                 f"set {name} = {value!r} rejected: a fixed parameter cannot change after initialisation "
-                f"(it stays {self._values[name]!r}; reset the instance to change it)", Fmi2Status.error,
-            )  # fmt: skip
+                f"(it stays {self._values[name]!r}; reset the instance to change it)",
+                Fmi2Status.error,
+            )
             return
         self._values[name] = value
         self._explicit.add(name)
@@ -365,11 +366,16 @@ class RavigneauxGearset(Fmi2Slave):
         for vr in vrs:
             var = self.vars.get(vr)
             if var is None:
-                self.log(f"{call}: value reference {vr} is unknown (this FMU has 0..{len(self.vars) - 1})",
-                         Fmi2Status.error)  # fmt: skip
+                self.log(
+                    f"{call}: value reference {vr} is unknown (this FMU has 0..{len(self.vars) - 1})",
+                    Fmi2Status.error,
+                )
             elif not isinstance(var, kind):
-                self.log(f"{call}: value reference {vr} ({var.name}) is of type {type(var).__name__}, "
-                         f"not {kind.__name__}; ignored", Fmi2Status.error)  # fmt: skip
+                self.log(
+                    f"{call}: value reference {vr} ({var.name}) is of type {type(var).__name__}, "
+                    f"not {kind.__name__}; ignored",
+                    Fmi2Status.error,
+                )
                 var = None
             out.append(var)
         return out
@@ -389,8 +395,10 @@ class RavigneauxGearset(Fmi2Slave):
             if var is None:
                 continue
             if var.setter is None:
-                self.log(f"{call}: {var.name} (causality {var.causality.name}) cannot be set; ignored",
-                         Fmi2Status.error)  # fmt: skip
+                self.log(
+                    f"{call}: {var.name} (causality {var.causality.name}) cannot be set; ignored",
+                    Fmi2Status.error,
+                )
                 continue
             var.setter(value)
 
@@ -490,8 +498,9 @@ class RavigneauxGearset(Fmi2Slave):
             self.log(
                 f"doStep refused: currentCommunicationPoint = {current_time!r} s is {side} the FMU's "
                 f"time {now!r} s; continue from the last communication point, or restore a saved "
-                "state first", Fmi2Status.discard,
-            )  # fmt: skip
+                "state first",
+                Fmi2Status.discard,
+            )
             return False
         if self._dirty:
             previous = self._model
@@ -515,8 +524,13 @@ class RavigneauxGearset(Fmi2Slave):
     @_guarded(_unusable_state)
     def _get_fmu_state(self):
         model = None if self._model is None else self._model.get_state()
-        return {"values": dict(self._values), "model": model, "dirty": self._dirty,
-                "explicit": sorted(self._explicit), "initialised": self._initialised}  # fmt: skip
+        return {
+            "values": dict(self._values),
+            "model": model,
+            "dirty": self._dirty,
+            "explicit": sorted(self._explicit),
+            "initialised": self._initialised,
+        }
 
     @staticmethod
     def _fmu_state_to_bytes(state):
@@ -537,18 +551,37 @@ class RavigneauxGearset(Fmi2Slave):
     def _set_fmu_state(self, state):
         problem = _state_problem(state, set(self._values))
         if problem:
-            self.log(f"fmi2SetFMUstate: saved state rejected, {problem}; the instance keeps its state",
-                     Fmi2Status.error)  # fmt: skip
+            self.log(
+                f"fmi2SetFMUstate: saved state rejected, {problem}; the instance keeps its state",
+                Fmi2Status.error,
+            )
             return
-        kept = (self._values, self._explicit, self._model, self._readers, self._dirty, self._initialised,
-                self._problems)  # fmt: skip
+        kept = (
+            self._values,
+            self._explicit,
+            self._model,
+            self._readers,
+            self._dirty,
+            self._initialised,
+            self._problems,
+        )
         try:
             self._restore(state)
         except Exception as exc:  # noqa: BLE001 - a state that does not fit this model
-            (self._values, self._explicit, self._model, self._readers, self._dirty, self._initialised,
-             self._problems) = kept  # fmt: skip
-            self.log(f"fmi2SetFMUstate: saved state rejected ({type(exc).__name__}: {exc}); the "
-                     "instance keeps its state", Fmi2Status.error)  # fmt: skip
+            (
+                self._values,
+                self._explicit,
+                self._model,
+                self._readers,
+                self._dirty,
+                self._initialised,
+                self._problems,
+            ) = kept
+            self.log(
+                f"fmi2SetFMUstate: saved state rejected ({type(exc).__name__}: {exc}); the "
+                "instance keeps its state",
+                Fmi2Status.error,
+            )
 
     def _restore(self, state):
         self._values = dict(state["values"])

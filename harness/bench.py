@@ -85,7 +85,7 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
             "method": "RK4 fixed step",
             "steps": n_steps,
             "seconds": t_ours,
-        },  # fmt: skip
+        },
     }
     for backend in ["numba", "python"] if HAVE_NUMBA else ["python"]:
         seconds, sol = _solve_ivp(sim, y0, w, t_end, traj.times[last], backend)
@@ -101,16 +101,21 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
 
 def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     """The paper's base case through the FMU with fmpy (one output read per step, as a sweep
-    does), against the in-process co-simulation model and the plain kernel, same run."""
+    does), against the in-process co-simulation model and the plain kernel, same run.
+    ``per_period``: communication steps per mesh period (32: a sampled sweep; 1: a sweep
+    through the per-mesh-cycle outputs)."""
     from gearset_fmu.cosim import CoSimModel
     from gearset_fmu.interface import build_model_inputs
 
     from .fmu_runner import ROOT, ExtractedFmu, ensure_fmu
 
     b_d = 50e-6
-    start = {"mesh.backlash": STUDY["backlash"] * b_d, "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
-             "mesh.te_mean": STUDY["te_mean"] * b_d,
-             "mesh.te_amplitude": STUDY["te_amplitude"] * b_d}  # fmt: skip
+    start = {
+        "mesh.backlash": STUDY["backlash"] * b_d,
+        "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
+        "mesh.te_mean": STUDY["te_mean"] * b_d,
+        "mesh.te_amplitude": STUDY["te_amplitude"] * b_d,
+    }
     design, config = build_model_inputs(start)
     system = assemble(design.network())
     w = scales(system.network).frequency_from_dimensionless(OMEGA)
@@ -153,15 +158,19 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
     steps = periods * per_period
     return {
-        "periods": periods, "communication_steps_per_period": per_period, "doSteps": steps,
-        "fmu_fmpy_seconds": t_fmu, "in_process_cosim_seconds": t_cosim, "kernel_seconds": t_kernel,
+        "periods": periods,
+        "communication_steps_per_period": per_period,
+        "doSteps": steps,
+        "fmu_fmpy_seconds": t_fmu,
+        "in_process_cosim_seconds": t_cosim,
+        "kernel_seconds": t_kernel,
         "solve_ivp_seconds": t_ivp,
         "fmu_speedup_over_solve_ivp": t_ivp / t_fmu,
         "fmu_time_over_kernel_time": t_fmu / t_kernel,
         "per_doStep_seconds": t_fmu / steps,
         "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
         "per_doStep_fmi_overhead_over_in_process_seconds": (t_fmu - t_cosim) / steps,
-    }  # fmt: skip
+    }
 
 
 def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
@@ -173,11 +182,13 @@ def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
         "paper_base_case": _case(STUDY, periods),
         "periodic_case": _case({**STUDY, "te_amplitude": 0.2}, periods),
         "fmu_fmpy": fmu_case(periods) if fmu else "skipped",
+        # what a sweep through the per-mesh-cycle outputs does: one doStep per mesh period
+        "fmu_fmpy_one_doStep_per_period": fmu_case(periods, per_period=1) if fmu else "skipped",
         "versions": {
             "python": platform.python_version(),
             "numpy": np.__version__,
             "scipy": scipy.__version__,
-        },  # fmt: skip
+        },
         "note": "A non-periodic (chaotic) response diverges between any two integrators, so its "
         "amplitude difference measures sensitivity, not accuracy; accuracy is read off the periodic case.",
     }

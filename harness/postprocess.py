@@ -24,5 +24,3 @@ def impact_regime(minimum: float, maximum: float, half_backlash: float) -> str:
 def poincare_spread(samples_once_per_period: np.ndarray) -> float:
     """Peak-to-peak spread of a once-per-period sampled signal: ~0 for a period-1 motion."""
     return float(np.ptp(samples_once_per_period))
-
-

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from gearset.errors import ParameterError
+from gearset.kernel import CYCLE_HARMONICS
 
 from .postprocess import REGIME_CODES
 from .results import complete_rows
@@ -32,8 +33,9 @@ from .steady import (
     APERIODIC,
     NOT_SETTLED,
     SteadyOptions,
+    cycle_stats,
     detect,
-    once_per_period_spread,
+    detect_cycles,
     period_stats,
     window,
 )
@@ -43,6 +45,9 @@ UP, DOWN, INDEPENDENT = "up", "down", "independent"
 DIRECTIONS = (UP, DOWN, INDEPENDENT)
 DIRECTION_CODES = {UP: 0, DOWN: 1, INDEPENDENT: 2}
 MODES = ("stepped", "independent")
+#: where a point's statistics come from: the FMU's per-mesh-cycle outputs (one doStep per mesh
+#: period) or communication samples (samples_per_period doSteps per mesh period)
+SOURCES = ("cycles", "samples")
 MESH_KINDS = ("s1a", "s2b", "rb", "ab")
 ALL_MESHES = tuple(f"{k}[{n}]" for n in (1, 2, 3) for k in MESH_KINDS)
 #: One mesh of each kind, on planet 1: with in-phase mesh phasing the other planets' meshes
@@ -61,7 +66,10 @@ class SweepOptions:
     harmonics: DFT harmonic amplitudes kept per mesh. steady: settling and detection options.
     poincare_samples: last once-per-mesh-period deflections kept per mesh (the Poincare section).
     state_size: entries of the model's state [q, q', phi] at each point's end kept in the row
-    (0: none; 2 n + 1 for n coordinates, what harmonic balance needs to start from the point)."""
+    (0: none; 2 n + 1 for n coordinates, what harmonic balance needs to start from the point).
+    source: "cycles" (the FMU's per-mesh-cycle statistics, one doStep per mesh period; the
+    detector compares each period's Poincare sample, min, max, mean and harmonics) or "samples"
+    (steady.samples_per_period communication samples per period, the detector compares them)."""
 
     omega_min: float = 0.1
     omega_max: float = 2.0
@@ -72,6 +80,7 @@ class SweepOptions:
     steady: SteadyOptions = field(default_factory=SteadyOptions)
     poincare_samples: int = 8
     state_size: int = 0
+    source: str = "cycles"
 
     def __post_init__(self) -> None:
         problems = []
@@ -91,9 +100,17 @@ class SweepOptions:
             problems.append(f"meshes {unknown or '(none)'}: choose from {', '.join(ALL_MESHES)}")
         if self.harmonics < 1:
             problems.append(f"harmonics = {self.harmonics}: must be >= 1")
+        if self.source not in SOURCES:
+            problems.append(f"source = {self.source!r}: choose from {', '.join(SOURCES)}")
+        elif self.source == "cycles" and self.harmonics > CYCLE_HARMONICS:
+            problems.append(
+                f"harmonics = {self.harmonics}: the FMU publishes {CYCLE_HARMONICS} per cycle "
+                "(use source 'samples' for more)"
+            )
         if self.poincare_samples < 0 or self.state_size < 0:
-            problems.append(f"poincare_samples = {self.poincare_samples}, state_size = {self.state_size}: "
-                            "must be >= 0")  # fmt: skip
+            problems.append(
+                f"poincare_samples = {self.poincare_samples}, state_size = {self.state_size}: must be >= 0"
+            )
         if problems:
             raise ParameterError(problems, "sweep options")
 
@@ -110,8 +127,19 @@ class SweepOptions:
 
 
 def column_names(options: SweepOptions) -> list[str]:
-    names = ["omega", "omega_rad_per_s", "direction", "index", "status", "order", "periods", "residual",
-             "decay_ratio", "poincare_spread", "elapsed_s"]  # fmt: skip
+    names = [
+        "omega",
+        "omega_rad_per_s",
+        "direction",
+        "index",
+        "status",
+        "order",
+        "periods",
+        "residual",
+        "decay_ratio",
+        "poincare_spread",
+        "elapsed_s",
+    ]
     for m in options.meshes:
         names += [f"{m}.{s}" for s in STATS]
         names += [f"{m}.h{h}" for h in range(1, options.harmonics + 1)]
@@ -187,11 +215,37 @@ def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | Non
     unzip = Path(unzip_dir) if unzip_dir else ROOT / "build" / "sweep-unzip"
     ExtractedFmu(fmu, unzip)  # unpack here, once, so parallel workers never race to extract
     sc = scales(network)
-    return FmuModel(str(fmu), str(unzip), fmu_start_values(design), sc.frequency,
-                    0.5 * design.backlash / sc.length)  # fmt: skip
+    return FmuModel(
+        str(fmu), str(unzip), fmu_start_values(design), sc.frequency, 0.5 * design.backlash / sc.length
+    )
 
 
 # --- one point ----------------------------------------------------------------------------------
+#: the per-mesh-cycle outputs a cycle-mode point reads each period (FMU names after "<mesh>.cycle.")
+CYCLE_READS = (
+    "min",
+    "max",
+    "mean",
+    "rms",
+    *(f"{c}[{h}]" for c in "ab" for h in range(1, CYCLE_HARMONICS + 1)),
+)
+
+
+def _check_now(done: int, st: SteadyOptions) -> bool:
+    """Whether the detector runs after ``done`` periods."""
+    due = (done - st.min_periods) % st.check_every == 0 or done == st.max_periods
+    return done >= st.min_periods and due
+
+
+def _features(reads: np.ndarray, n_meshes: int, b_d: float) -> np.ndarray:
+    """Per period and mesh, what the detector compares (b_d): the deflection at the period's end
+    (the Poincare sample), the cycle's min, max, mean and harmonic coefficients."""
+    n_r = len(CYCLE_READS)
+    cycle = reads[:, n_meshes:].reshape(reads.shape[0], n_meshes, n_r) / b_d
+    keep = [CYCLE_READS.index(s) for s in CYCLE_READS if s != "rms"]  # min, max, mean, a, b
+    return np.concatenate([reads[:, None, :n_meshes], cycle[:, :, keep].transpose(0, 2, 1)], axis=1)
+
+
 class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
 
@@ -216,6 +270,17 @@ class _Runner:
 
     def point(self, omega: float, direction: str, index: int) -> list[float]:
         """Set the frequency and step whole periods until the detector settles or gives up."""
+        if self.options.source == "cycles":
+            return self._point_from_cycles(omega, direction, index)
+        return self._point_from_samples(omega, direction, index)
+
+    def _step(self, h: float, omega: float) -> None:
+        status = self.inst.step(h)
+        if status != 0:
+            msgs = "; ".join(m.message for m in self.inst.messages[-3:])
+            raise RuntimeError(f"doStep status {status} at Omega = {omega}: {msgs}")
+
+    def _point_from_samples(self, omega: float, direction: str, index: int) -> list[float]:
         opt, st = self.options, self.options.steady
         spp = st.samples_per_period
         w = omega * self.model.w_d
@@ -223,20 +288,15 @@ class _Runner:
         self.inst.set({"mesh_frequency": w})
         buf = np.empty((st.max_periods * spp, len(self.refs)))
         hist = st.history_periods
-        get, step = self.inst.slave.getReal, self.inst.step
+        get = self.inst.slave.getReal
         t0 = time.perf_counter()
         verdict = None
         for p in range(st.max_periods):
             for i in range(p * spp, (p + 1) * spp):
-                status = step(h)
-                if status != 0:
-                    msgs = "; ".join(m.message for m in self.inst.messages[-3:])
-                    raise RuntimeError(f"doStep status {status} at Omega = {omega}: {msgs}")
+                self._step(h, omega)
                 buf[i] = get(self.refs)
             done = p + 1
-            if done >= st.min_periods and (
-                (done - st.min_periods) % st.check_every == 0 or done == st.max_periods
-            ):
+            if _check_now(done, st):
                 verdict = detect(buf[max(0, done - hist) * spp : done * spp], st)
                 if verdict.settled:
                     break
@@ -244,17 +304,107 @@ class _Runner:
         if verdict is None:
             verdict = detect(record, st)
         win = window(record, spp, verdict.order, st.keep_periods)
+        ends = record[spp - 1 :: spp]
+        stats = [
+            period_stats(win[:, k], spp, opt.harmonics, self.model.half_backlash)
+            for k in range(len(self.refs))
+        ]
+        return self._row(omega, w, direction, index, verdict, done, ends, stats, t0)
+
+    def _cycle_references(self) -> tuple[list[int], int, float]:
+        """References of each period's reads: every mesh's deflection (at the period's end) and
+        cycle statistics; of the cycle counter; and b_d (m) to scale the statistics."""
+        if not hasattr(self, "_cycles"):
+            names = [f"{m}.delta_bar" for m in self.options.meshes]
+            names += [f"{m}.cycle.{s}" for m in self.options.meshes for s in CYCLE_READS]
+            count = self.inst.fmu.variables["cycle.count"].valueReference
+            b_d = float(self.inst.get(["mesh.length_scale"])[0])
+            self._cycles = (self.inst.real_references(names), count, b_d)
+        return self._cycles
+
+    def _point_from_cycles(self, omega: float, direction: str, index: int) -> list[float]:
+        opt, st = self.options, self.options.steady
+        refs, count_ref, b_d = self._cycle_references()
+        n_m, n_r = len(opt.meshes), len(CYCLE_READS)
+        w = omega * self.model.w_d
+        period = 2 * math.pi / w
+        self.inst.set({"mesh_frequency": w})
+        # per period and mesh: [deflection at the end (b_d), the cycle's statistics (b_d)]
+        reads = np.empty((st.max_periods, n_m + n_m * n_r))
+        hist = st.history_periods
+        get, get_int = self.inst.slave.getReal, self.inst.slave.getInteger
+        last = get_int([count_ref])[0]
+        t0 = time.perf_counter()
+        start = self.inst.time
+        verdict = None
+        for p in range(st.max_periods):
+            # communication times computed, not accumulated: they stay on the FMU's grid
+            self._step(start + (p + 1) * period - self.inst.time, omega)
+            reads[p] = get(refs)
+            done = p + 1
+            count = get_int([count_ref])[0]
+            if count != last + 1:
+                raise RuntimeError(
+                    f"Omega = {omega}: a doStep of one mesh period ended {count - last} mesh "
+                    "cycles (the point did not start at a cycle boundary)"
+                )
+            last = count
+            if _check_now(done, st):
+                verdict = detect_cycles(_features(reads[max(0, done - hist) : done], n_m, b_d), st)
+                if verdict.settled:
+                    break
+        record = reads[:done]
+        if verdict is None:
+            verdict = detect_cycles(_features(record, n_m, b_d), st)
+        win = window(record, 1, verdict.order, st.keep_periods)
+        stats = []
+        for k in range(n_m):
+            c = win[:, n_m + k * n_r : n_m + (k + 1) * n_r] / b_d
+            col = {name: c[:, j] for j, name in enumerate(CYCLE_READS)}
+            cos = np.stack([col[f"a[{h}]"] for h in range(1, opt.harmonics + 1)], axis=1)
+            sin = np.stack([col[f"b[{h}]"] for h in range(1, opt.harmonics + 1)], axis=1)
+            stats.append(
+                cycle_stats(
+                    col["mean"], col["min"], col["max"], col["rms"], cos, sin, self.model.half_backlash
+                )
+            )
+        return self._row(omega, w, direction, index, verdict, done, record[:, :n_m], stats, t0)
+
+    def _row(
+        self,
+        omega: float,
+        w: float,
+        direction: str,
+        index: int,
+        verdict,
+        done: int,
+        ends: np.ndarray,
+        stats: list,
+        t0: float,
+    ) -> list[float]:
+        """The CSV row of a point: ``ends`` holds each period's deflection at its end (periods x
+        meshes), ``stats`` each mesh's window statistics."""
         status = STATUS_CODES["periodic"] if verdict.settled else STATUS_CODES[verdict.label]
-        spread = max(once_per_period_spread(record[:, k], spp, min(done, 20)) for k in range(record.shape[1]))
-        row = [omega, w, DIRECTION_CODES[direction], index, status, verdict.order, done, verdict.residual,
-               verdict.ratio, spread, time.perf_counter() - t0]  # fmt: skip
-        for k in range(len(self.refs)):
-            s = period_stats(win[:, k], spp, opt.harmonics, self.model.half_backlash)
+        spread = max(float(np.ptp(ends[-min(done, 20) :, k])) for k in range(ends.shape[1]))
+        row = [
+            omega,
+            w,
+            DIRECTION_CODES[direction],
+            index,
+            status,
+            verdict.order,
+            done,
+            verdict.residual,
+            verdict.ratio,
+            spread,
+            time.perf_counter() - t0,
+        ]
+        for s in stats:
             row += [s.mean, s.minimum, s.maximum, s.amplitude, s.rms, s.rms_ac, *s.harmonics]
             row.append(REGIME_CODES[s.regime])
-        n_p = opt.poincare_samples
-        for k in range(len(self.refs)):
-            section = record[spp - 1 :: spp, k][-n_p:] if n_p else record[:0, k]
+        n_p = self.options.poincare_samples
+        for k in range(ends.shape[1]):
+            section = ends[-n_p:, k] if n_p else ends[:0, k]
             row += [math.nan] * (n_p - len(section)) + section.tolist()
         return row + self.kernel_state()
 
@@ -286,9 +436,13 @@ class _Runner:
 
 # --- one direction ------------------------------------------------------------------------------
 def run_direction(
-    model: FmuModel, options: SweepOptions, direction: str, out: str | Path | None = None,
-    resume: bool = False, on_point: Callable[[list[float]], None] | None = None,
-) -> dict[str, Any]:  # fmt: skip
+    model: FmuModel,
+    options: SweepOptions,
+    direction: str,
+    out: str | Path | None = None,
+    resume: bool = False,
+    on_point: Callable[[list[float]], None] | None = None,
+) -> dict[str, Any]:
     """Run one sweep direction (``up``/``down`` warm-started, or ``independent``).
 
     With ``out``, rows are appended to ``sweep_<direction>.csv`` as they finish (and the FMU
@@ -318,15 +472,28 @@ def run_direction(
         model_hash = runner.model_hash()
     finally:
         runner.free()
-    return {"direction": direction, "rows": files.sorted_rows() if files else rows, "model_hash": model_hash,
-            "elapsed_s": time.perf_counter() - t0, "resumed_points": len(omegas) - len(missing)}  # fmt: skip
+    return {
+        "direction": direction,
+        "rows": files.sorted_rows() if files else rows,
+        "model_hash": model_hash,
+        "elapsed_s": time.perf_counter() - t0,
+        "resumed_points": len(omegas) - len(missing),
+    }
 
 
-def direction_files(model: FmuModel, options: SweepOptions, direction: str, out: str | Path,
-                    resume: bool) -> DirectionFiles:  # fmt: skip
+def direction_files(
+    model: FmuModel, options: SweepOptions, direction: str, out: str | Path, resume: bool
+) -> DirectionFiles:
     """The files of one direction in ``out``, new or resumed."""
-    return DirectionFiles(out, direction, column_names(options), len(options.omegas(direction)),
-                          model.signature(options), options.mode == "stepped", resume)  # fmt: skip
+    return DirectionFiles(
+        out,
+        direction,
+        column_names(options),
+        len(options.omegas(direction)),
+        model.signature(options),
+        options.mode == "stepped",
+        resume,
+    )
 
 
 def rows_to_columns(rows: list[list[float]], options: SweepOptions) -> dict[str, np.ndarray]:
@@ -346,9 +513,13 @@ def load_sweep(out: str | Path, options: SweepOptions) -> dict[str, dict[str, np
 
 # --- time histories -----------------------------------------------------------------------------
 def time_history(
-    model: FmuModel, omega: float, mesh: str = "s2b[1]", settle_periods: int = 300, keep_periods: int = 5,
+    model: FmuModel,
+    omega: float,
+    mesh: str = "s2b[1]",
+    settle_periods: int = 300,
+    keep_periods: int = 5,
     samples_per_period: int = 64,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Response from rest at one Omega through the FMU: (tau = w_d t, delta_bar, its rate
     d delta_bar / d tau) over the last ``keep_periods`` periods after ``settle_periods``."""
     from .fmu_cache import local_fmu
@@ -371,9 +542,12 @@ def time_history(
 
 # --- a whole sweep, serial ----------------------------------------------------------------------
 def run_sweep(
-    model: FmuModel, options: SweepOptions, out: str | Path | None = None, resume: bool = False,
+    model: FmuModel,
+    options: SweepOptions,
+    out: str | Path | None = None,
+    resume: bool = False,
     on_point: Callable[[list[float]], None] | None = None,
-) -> dict[str, Any]:  # fmt: skip
+) -> dict[str, Any]:
     """All directions of a sweep in this process. Each direction starts from rest at its first
     frequency, so a direction's result does not depend on which process or order runs it."""
     results = [run_direction(model, options, d, out, resume, on_point) for d in options.directions]
@@ -404,18 +578,32 @@ def sweep_metadata(options: SweepOptions, model: FmuModel, result: dict[str, Any
             "omega_rad_per_s": "rad/s",
             "mesh statistics": "delta / b_d",
             "h<k>": "amplitude of the k-th mesh harmonic, delta / b_d",
-        },  # fmt: skip
+        },
         "codes": {
             "direction": DIRECTION_CODES,
             "status": STATUS_CODES,
             "regime": REGIME_CODES,
             "order": "n of a period-n motion, 0 when not steady",
-        },  # fmt: skip
+        },
     }
 
 
 __all__ = [
-    "ALL_MESHES", "DIRECTIONS", "DOWN", "INDEPENDENT", "UP", "FmuModel", "ResumeError", "SweepOptions",
-    "column_names", "fmu_model", "fmu_start_values", "load_sweep", "rows_to_columns", "run_direction",
-    "run_sweep", "sweep_metadata", "time_history",
-]  # fmt: skip
+    "ALL_MESHES",
+    "DIRECTIONS",
+    "DOWN",
+    "INDEPENDENT",
+    "UP",
+    "FmuModel",
+    "ResumeError",
+    "SweepOptions",
+    "column_names",
+    "fmu_model",
+    "fmu_start_values",
+    "load_sweep",
+    "rows_to_columns",
+    "run_direction",
+    "run_sweep",
+    "sweep_metadata",
+    "time_history",
+]

@@ -18,15 +18,44 @@ import scipy.linalg
 
 from gearset.assembly import GearSystem, assemble
 from gearset.errors import ParameterError, SimulationError
-from gearset.kernel import STATUS_OK, contact_state, entry_point, torque_column
+from gearset.kernel import (
+    CG_COUNT,
+    CG_END_TIME,
+    CG_INDEX,
+    CG_SIZE,
+    CYC_COLUMNS,
+    CYCLE_HARMONICS,
+    OUT_A,
+    OUT_AMP,
+    OUT_B,
+    OUT_COLUMNS,
+    OUT_MAX,
+    OUT_MEAN,
+    OUT_MIN,
+    OUT_POINCARE,
+    OUT_RMS,
+    OUT_SEPARATED,
+    STATUS_OK,
+    contact_state,
+    cosim_buffers,
+    cycle_array,
+    cycle_index,
+    cycle_reset,
+    entry_point,
+    torque_column,
+)
 from gearset.network import GearNetwork
 from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales
 from gearset.simulate import Simulator, StepPolicy
 
 FLANGE_MODES = ("torque", "motion")
-#: Grid points closer than this fraction of a step to a communication point count as on it.
+#: A grid point closer to a communication point than GRID_SNAP of a step, or TIME_SNAP of the
+#: time (a few rounding units), counts as on it: after a long run t / h reaches 1e7, so even a
+#: master that computes t = t0 + k h exactly misses the grid by more than 1e-9 of a step, and a
+#: grid point left uncommitted would end a mesh cycle one step late.
 GRID_SNAP = 1e-9
+TIME_SNAP = 2e-15
 
 
 @dataclass(frozen=True)
@@ -83,28 +112,47 @@ def cosim_network(design: RavigneauxDesign, config: CoSimConfig) -> GearNetwork:
     network = design.network()
     driven = {
         member: flange
-        for member, flange in ((design.input_member, config.input_flange),
-                               (design.output_member, config.output_flange))
+        for member, flange in (
+            (design.input_member, config.input_flange),
+            (design.output_member, config.output_flange),
+        )
         if flange.mode == "motion"
-    }  # fmt: skip
+    }
     if not driven:
         return network
     members = tuple(
-        dataclasses.replace(m, support_stiffness=driven[m.name].shaft_stiffness,
-                            support_damping=driven[m.name].shaft_damping)
-        if m.name in driven else m
+        dataclasses.replace(
+            m, support_stiffness=driven[m.name].shaft_stiffness, support_damping=driven[m.name].shaft_damping
+        )
+        if m.name in driven
+        else m
         for m in network.members
-    )  # fmt: skip
+    )
     torques = tuple(t for t in network.torques if t.member not in driven)
     return dataclasses.replace(network, members=members, torques=torques)
+
+
+#: published cycle statistic -> column of kernel's cycle output (harmonics h = 1..CYCLE_HARMONICS)
+CYCLE_COLUMNS = {
+    "min": OUT_MIN,
+    "max": OUT_MAX,
+    "mean": OUT_MEAN,
+    "rms": OUT_RMS,
+    "poincare": OUT_POINCARE,
+    "separated": OUT_SEPARATED,
+    **{f"a[{h + 1}]": OUT_A + h for h in range(CYCLE_HARMONICS)},
+    **{f"b[{h + 1}]": OUT_B + h for h in range(CYCLE_HARMONICS)},
+    **{f"h[{h + 1}]": OUT_AMP + h for h in range(CYCLE_HARMONICS)},
+}
 
 
 class CoSimModel:
     """One co-simulated gear set. Inputs are plain attributes; ``step`` advances; ``outputs``
     reads the state at the current communication time."""
 
-    def __init__(self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(),
-                 backend: str | None = None) -> None:  # fmt: skip
+    def __init__(
+        self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(), backend: str | None = None
+    ) -> None:
         problems = list(design.problems()) + config.problems()
         if problems:
             raise ParameterError(problems, "FMU parameters")
@@ -117,11 +165,14 @@ class CoSimModel:
         self._advance = entry_point("cosim_advance", backend)
         n = self.system.n_dof
         m = self.system.n_mesh
-        # output buffers, written by the fused kernel call at each communication point
-        self.deriv = np.zeros(2 * n + 1)
-        self.delta, self.delta_rate = np.zeros(m), np.zeros(m)
-        self.stiffness, self.force = np.zeros(m), np.zeros(m)
-        self._qb, self._vb = np.zeros(n), np.zeros(n)
+        # output buffers (views of one array), written by the kernel call at each communication point
+        layout = cosim_buffers(2 * n + 1, m)
+        self._buffers = np.zeros(layout["force"].stop)
+        self._y_out, self.deriv = self._buffers[layout["y_out"]], self._buffers[layout["deriv"]]
+        self.delta, self.delta_rate = self._buffers[layout["delta"]], self._buffers[layout["delta_rate"]]
+        self.stiffness, self.force = self._buffers[layout["stiffness"]], self._buffers[layout["force"]]
+        self._base = np.zeros((2, n))  # base angle at the step's start and speed (motion flanges)
+        self._qb, self._vb = self._base[0], self._base[1]
         self._base_torque = torque_column(self.sim.data).copy()
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
@@ -138,7 +189,12 @@ class CoSimModel:
         self.h = 0.0
         self.grid_frequency = math.nan
         self.input_time = 0.0
-        self._y_out = np.zeros(2 * n + 1)
+        # mesh-cycle statistics (kernel.cycle_advance): running sums, last cycle, global entries
+        self._cycles = cycle_array(m)
+        self.cycle_acc = self._cycles[:m, :CYC_COLUMNS]
+        self.cycle_out = self._cycles[m : 2 * m, :OUT_COLUMNS]
+        self.cycle_glob = self._cycles[2 * m, :CG_SIZE]
+        self.cycle_out[:] = math.nan
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
@@ -157,6 +213,22 @@ class CoSimModel:
         self.input_time = self.time
         self.grid_frequency = math.nan
         self._evaluate_outputs(self.y)
+        self._restart_cycles()
+
+    def _restart_cycles(self) -> None:
+        """A new (first) cycle from the committed grid point; no cycle published yet."""
+        n = self.system.n_dof
+        phi = float(self.y[2 * n])
+        self.cycle_glob[:] = 0.0
+        self.cycle_glob[CG_INDEX] = cycle_index(phi)
+        self.cycle_glob[CG_END_TIME] = math.nan
+        self.cycle_out[:] = math.nan
+        delta = np.zeros(self.system.n_mesh)
+        y_out = self._y_out.copy()
+        self._evaluate_outputs(self.y)  # the deflections at the grid point
+        delta[:] = self.delta
+        cycle_reset(phi, self.t_grid, delta, self.cycle_acc, self.cycle_glob)
+        self._evaluate_outputs(y_out)
 
     # --- stepping ------------------------------------------------------------------------------
     def _grid_step(self) -> float:
@@ -196,11 +268,14 @@ class CoSimModel:
 
     def check_inputs(self) -> list[str]:
         values = {
-            "mesh_frequency": self.mesh_frequency, "input_flange.tau": self.input_torque,
-            "output_flange.tau": self.output_torque, "input_flange.phi": self.input_angle,
-            "input_flange.w": self.input_speed, "output_flange.phi": self.output_angle,
+            "mesh_frequency": self.mesh_frequency,
+            "input_flange.tau": self.input_torque,
+            "output_flange.tau": self.output_torque,
+            "input_flange.phi": self.input_angle,
+            "input_flange.w": self.input_speed,
+            "output_flange.phi": self.output_angle,
             "output_flange.w": self.output_speed,
-        }  # fmt: skip
+        }
         bad = [f"input {k} = {v!r} is not finite" for k, v in values.items() if not math.isfinite(v)]
         if self.network.excitation == "prescribed" and math.isfinite(self.mesh_frequency):
             if self.mesh_frequency < 0:
@@ -210,8 +285,16 @@ class CoSimModel:
     def step(self, current_time: float, step_size: float) -> None:
         """Advance from ``current_time`` by ``step_size`` seconds. Raises SimulationError (state
         unchanged) on bad inputs or a non-finite state."""
-        values = (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
-                  self.input_speed, self.output_angle, self.output_speed, step_size)  # fmt: skip
+        values = (
+            self.mesh_frequency,
+            self.input_torque,
+            self.output_torque,
+            self.input_angle,
+            self.input_speed,
+            self.output_angle,
+            self.output_speed,
+            step_size,
+        )
         if not (all(map(math.isfinite, values)) and step_size > 0 and self.mesh_frequency >= 0):
             bad = self.check_inputs()  # the slow path only builds the messages
             if not (math.isfinite(step_size) and step_size > 0):
@@ -226,34 +309,53 @@ class CoSimModel:
             self.grid_frequency = self.mesh_frequency
         target = current_time + step_size
         k_now = round((self.t_grid - self.t_anchor) / self.h)
-        k_target = max(k_now, math.floor((target - self.t_anchor) / self.h + GRID_SNAP))
+        snap = max(GRID_SNAP, TIME_SNAP * abs(target) / self.h)  # in steps
+        k_target = max(k_now, math.floor((target - self.t_anchor) / self.h + snap))
         t_grid = self.t_anchor + k_target * self.h
         remainder = target - t_grid
-        remainder = remainder if remainder > GRID_SNAP * self.h else 0.0
-        qb, vb = self._inputs_to_kernel(self.t_grid)
-        y = self.y.copy()
-        y_out_before = self._y_out.copy()
+        remainder = remainder if remainder > snap * self.h else 0.0
+        self._inputs_to_kernel(self.t_grid)
+        # all or nothing: the kernel writes y, the cycle arrays and the buffers only on success
         status, bad_step = self._advance(
-            y, self.t_grid, self.h, k_target - k_now, remainder, self._omega(), qb, vb,
-            self.sim.args, self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
-        )  # fmt: skip
+            self.y,
+            self.t_grid,
+            self.h,
+            k_target - k_now,
+            remainder,
+            self._omega(),
+            self._base,
+            self.sim.args,
+            self._buffers,
+            1,
+            self._cycles,
+        )
         if status != STATUS_OK:
             when = self.t_grid + bad_step * self.h
-            self._evaluate_outputs(y_out_before)  # the buffers hold a failed attempt: restore them
             raise SimulationError(
                 f"the state became non-finite near t = {when:.9g} s; the instance keeps its state "
-                f"at t = {self.t_grid:.9g} s", when, "state",
-            )  # fmt: skip
-        self.y, self.t_grid, self.time = y, t_grid, target
+                f"at t = {self.t_grid:.9g} s",
+                when,
+                "state",
+            )
+        self.t_grid, self.time = t_grid, target
 
     def _evaluate_outputs(self, state: np.ndarray) -> None:
         """Fill the output buffers at ``state`` (no step)."""
-        qb, vb = self._inputs_to_kernel(self.time)
+        self._inputs_to_kernel(self.time)
         y = np.array(state, dtype=np.float64)
         self._advance(
-            y, self.time, self.h or 1.0, 0, 0.0, self._omega(), qb, vb, self.sim.args,
-            self._y_out, self.deriv, self.delta, self.delta_rate, self.stiffness, self.force,
-        )  # fmt: skip
+            y,
+            self.time,
+            self.h or 1.0,
+            0,
+            0.0,
+            self._omega(),
+            self._base,
+            self.sim.args,
+            self._buffers,
+            0,
+            self._cycles,
+        )
 
     # --- outputs -------------------------------------------------------------------------------
     def readers(self) -> dict[str, Any]:
@@ -281,8 +383,16 @@ class CoSimModel:
             out[f"{name}.force"] = lambda k=k: float(self.force[k])
             out[f"{name}.contact"] = lambda k=k: int(contact_state(self.delta[k : k + 1], hb[k : k + 1])[0])
             out[f"{name}.te"] = lambda k=k: float(self._transmission_error(y[2 * n])[k])
-        for prefix, flange, idx in (("input_flange", self.config.input_flange, self._in),
-                                    ("output_flange", self.config.output_flange, self._out)):  # fmt: skip
+        cyc = self.cycle_out
+        for k, name in enumerate(system.mesh_names):
+            for stat, col in CYCLE_COLUMNS.items():
+                out[f"{name}.cycle.{stat}"] = lambda k=k, col=col: float(cyc[k, col])
+        out["cycle.count"] = lambda: int(self.cycle_glob[CG_COUNT])
+        out["cycle.end_time"] = lambda: float(self.cycle_glob[CG_END_TIME])
+        for prefix, flange, idx in (
+            ("input_flange", self.config.input_flange, self._in),
+            ("output_flange", self.config.output_flange, self._out),
+        ):
             out[f"{prefix}.shaft_torque"] = lambda f=flange, i=idx, p=prefix: self._flange_torque(p, f, i)
         return out
 
@@ -296,8 +406,11 @@ class CoSimModel:
         n = self.system.n_dof
         if flange.mode == "torque":
             return float(self.input_torque if prefix == "input_flange" else self.output_torque)
-        phi, w = ((self.input_angle, self.input_speed) if prefix == "input_flange"
-                  else (self.output_angle, self.output_speed))  # fmt: skip
+        phi, w = (
+            (self.input_angle, self.input_speed)
+            if prefix == "input_flange"
+            else (self.output_angle, self.output_speed)
+        )
         base = phi + w * (self.time - self.input_time)
         y = self._y_out
         return float(flange.shaft_stiffness * (base - y[idx]) + flange.shaft_damping * (w - y[n + idx]))
@@ -311,12 +424,27 @@ class CoSimModel:
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue bit for bit (JSON-able)."""
         return {
-            "y": self.y.tolist(), "y_out": self._y_out.tolist(), "time": self.time,
-            "t_grid": self.t_grid, "t_anchor": self.t_anchor, "h": self.h,
-            "grid_frequency": self.grid_frequency, "input_time": self.input_time,
-            "inputs": [self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
-                       self.input_speed, self.output_angle, self.output_speed],
-        }  # fmt: skip
+            "y": self.y.tolist(),
+            "y_out": self._y_out.tolist(),
+            "time": self.time,
+            "t_grid": self.t_grid,
+            "t_anchor": self.t_anchor,
+            "h": self.h,
+            "grid_frequency": self.grid_frequency,
+            "input_time": self.input_time,
+            "inputs": [
+                self.mesh_frequency,
+                self.input_torque,
+                self.output_torque,
+                self.input_angle,
+                self.input_speed,
+                self.output_angle,
+                self.output_speed,
+            ],
+            "cycle_acc": self.cycle_acc.tolist(),
+            "cycle_glob": self.cycle_glob.tolist(),
+            "cycle_out": self.cycle_out.tolist(),
+        }
 
     @staticmethod
     def kernel_state_of(state: dict[str, Any]) -> list[float]:
@@ -337,9 +465,26 @@ class CoSimModel:
         for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
             setattr(self, key, float(state[key]))
         inputs = [float(v) for v in state["inputs"]]
-        (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle,
-         self.input_speed, self.output_angle, self.output_speed) = inputs  # fmt: skip
+        (
+            self.mesh_frequency,
+            self.input_torque,
+            self.output_torque,
+            self.input_angle,
+            self.input_speed,
+            self.output_angle,
+            self.output_speed,
+        ) = inputs
         self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
+        shapes = {
+            "cycle_acc": self.cycle_acc.shape,
+            "cycle_glob": self.cycle_glob.shape,
+            "cycle_out": self.cycle_out.shape,
+        }
+        if all(np.shape(state.get(key)) == shape for key, shape in shapes.items()):
+            for key in shapes:
+                getattr(self, key)[...] = np.asarray(state[key], dtype=np.float64)
+        else:  # a state saved without cycle statistics: a new cycle starts here
+            self._restart_cycles()
 
 
 def saved_kernel_state(saved: bytes) -> list[float]:
