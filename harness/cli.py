@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from .cli_checks import (
+from harness.cli_checks import (
     MAX_POINTS,
     check_output_folder,
     check_point_count,
@@ -63,31 +63,31 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from .bench import run_benchmarks
+    from harness.bench import run_benchmarks
 
     report = run_benchmarks(periods=args.periods, fmu=not args.no_fmu)
     if not args.no_fmu:
-        from .bench_startup import run_startup_benchmark
+        from harness.bench.startup import run_startup_benchmark
 
         report["fmu_startup"] = run_startup_benchmark()
     if not args.no_hbm:
-        from .bench_hbm import run_hbm_benchmark
-        from .bench_peer import run_peer_benchmark
+        from harness.bench.hbm import run_hbm_benchmark
+        from harness.bench.peer import run_peer_benchmark
 
         report["hbm"] = run_hbm_benchmark()
         report["hbm_peer"] = run_peer_benchmark()
         if "skipped" in report["hbm_peer"]:
             print(f"bench: hbm_peer skipped: {report['hbm_peer']['skipped']}", file=sys.stderr)
     if not args.no_sweep:
-        from .bench_sweep import run_sweep_benchmark
+        from harness.bench.sweep import run_sweep_benchmark
 
         report["sweep"] = run_sweep_benchmark()
     if not args.no_cluster:
-        from .bench_cluster import run_cluster_benchmark
+        from harness.bench.cluster import run_cluster_benchmark
 
         report["cluster"] = run_cluster_benchmark()
     if not args.no_c_host:
-        from .bench_c_host import run_c_host_benchmark
+        from harness.bench.c_host import run_c_host_benchmark
 
         report["c_host"] = run_c_host_benchmark()
     json.dump(report, sys.stdout, indent=2)
@@ -96,7 +96,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_host_env(args: argparse.Namespace) -> int:
-    from .host_env import host_environment
+    from harness.fmi.host_env import host_environment
 
     env = host_environment()
     print("# environment for a host without Python (a C master, Simulink, Dymola, OpenModelica)")
@@ -107,20 +107,20 @@ def cmd_host_env(args: argparse.Namespace) -> int:
 
 
 def cmd_drivetrain(args: argparse.Namespace) -> int:
-    from .drivetrain.cli import run
+    from harness.drivetrain.cli import run
 
     return run(args)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import run_demo
+    from harness.studies.demo import run_demo
 
     run_demo(_design(args), args.out, args.omega)
     return 0
 
 
 def cmd_hbm(args: argparse.Namespace) -> int:
-    from .hbm.cli import run
+    from harness.hbm.cli import run
 
     return run(args, _design(args))
 
@@ -147,7 +147,7 @@ def _study_design(args: argparse.Namespace):
         _design(args), backlash=args.b, stiffness_ratio=args.ck, te_mean=args.em, te_amplitude=args.ea
     )
     design.network()  # validate now: one clear message for out-of-range values
-    from .sweep import fmu_start_values
+    from harness.sweeps.sweep import fmu_start_values
 
     fmu_start_values(design)  # and one for a design the FMU does not model
     return design
@@ -183,8 +183,8 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
 
 
 def _sweep_options(args: argparse.Namespace):
-    from .steady import SteadyOptions
-    from .sweep import ALL_MESHES, PLANET_1_MESHES, SweepOptions
+    from harness.sweeps.steady import SteadyOptions
+    from harness.sweeps.sweep import ALL_MESHES, PLANET_1_MESHES, SweepOptions
 
     check_workers(args)
     check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
@@ -216,7 +216,7 @@ def _sweep_options(args: argparse.Namespace):
 def _client(args: argparse.Namespace):
     from contextlib import nullcontext
 
-    from .distributed import dask_client
+    from harness.cluster.local import dask_client
 
     if args.serial and not args.scheduler:
         return nullcontext(None)
@@ -226,7 +226,7 @@ def _client(args: argparse.Namespace):
 def cmd_build(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .fmu_runner import DEFAULT_FMU, ensure_fmu
+    from harness.fmi.fmu_runner import DEFAULT_FMU, ensure_fmu
 
     path = Path(args.out) / DEFAULT_FMU.name if args.out else DEFAULT_FMU
     print(ensure_fmu(path))
@@ -234,16 +234,16 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from .point_stream import DirectionJob, run_directions
-    from .results import write_metadata
-    from .sweep import fmu_model, sweep_metadata
+    from harness.results import write_metadata
+    from harness.sweeps.point_stream import DirectionJob, run_directions
+    from harness.sweeps.sweep import fmu_model, sweep_metadata
 
     design = _study_design(args)
     options = _sweep_options(args)
     out = check_output_folder(args.out, args.resume, args.overwrite)
     model = fmu_model(design)
-    from .progress import FileProgress
-    from .sweep import csv_path
+    from harness.progress import FileProgress
+    from harness.sweeps.sweep import csv_path
 
     jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
     with _client(args) as client:  # a cluster that cannot serve fails here, before any output
@@ -267,8 +267,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def _study_names(args: argparse.Namespace) -> tuple[str, ...]:
     """The --study names (default: every study), each checked."""
     from gearset.errors import ParameterError
-
-    from .comparison.studies import STUDIES
+    from harness.comparison.studies import STUDIES
 
     names = tuple(args.study or STUDIES)
     unknown = [n for n in names if n not in STUDIES]
@@ -281,10 +280,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     import dataclasses
 
     from gearset.errors import ParameterError
-
-    from .comparison.hbm_reference import ReferenceSpec
-    from .comparison.job import CompareOptions, run_compare
-    from .comparison.studies import STUDIES
+    from harness.comparison.hbm_reference import ReferenceSpec
+    from harness.comparison.job import CompareOptions, run_compare
+    from harness.comparison.studies import STUDIES
 
     check_workers(args)
     names = _study_names(args)
@@ -355,8 +353,7 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     from gearset.errors import ParameterError
-
-    from .figures import FigureOptions, plan, run_figures
+    from harness.studies.figures import FigureOptions, plan, run_figures
 
     check_workers(args)
     if args.hbm_points < 1:
@@ -416,7 +413,7 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    from .study import combinations, parse_grid, run_study
+    from harness.studies.study import combinations, parse_grid, run_study
 
     values = {"b": args.b, "ck": args.ck, "em": args.em, "ea": args.ea}
     combos = combinations(values, parse_grid(args.grid))
@@ -496,7 +493,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_hbm_options(p)
     p.set_defaults(func=cmd_hbm)
     p = sub.add_parser("drivetrain", help="engine - gear set - vehicle run-up (SSP) and its order analysis")
-    from .drivetrain.cli import add_arguments as add_drivetrain_arguments
+    from harness.drivetrain.cli import add_arguments as add_drivetrain_arguments
 
     add_drivetrain_arguments(p)
     p.set_defaults(func=cmd_drivetrain)
@@ -504,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_hbm_options(p: argparse.ArgumentParser) -> None:
-    from .hbm.cli import add_arguments
+    from harness.hbm.cli import add_arguments
 
     add_arguments(p)
 

@@ -71,7 +71,7 @@ def check_point_count(omega_min: float, omega_max: float, step: float, force: bo
 
 def check_hbm_options(method: str, harmonics: int) -> None:
     """The reference solver's own option check, run before the sweeps."""
-    from .hbm.options import HarmonicOptions
+    from harness.hbm.options import HarmonicOptions
 
     try:
         HarmonicOptions(method=method, harmonics=harmonics)

@@ -35,7 +35,7 @@ def built_fmu(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def extracted(built_fmu):
-    from harness.fmu_runner import ExtractedFmu
+    from harness.fmi.fmu_runner import ExtractedFmu
 
     # stable folder: numba's cache next to the bundled sources survives between processes
     return ExtractedFmu(built_fmu, ROOT / "build" / "test-unzip")

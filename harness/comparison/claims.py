@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import MetricOptions, sweep_jumps
-from .types import SweepPoint
+from harness.comparison.metrics import MetricOptions, sweep_jumps
+from harness.comparison.types import SweepPoint
 
 #: Ranges (Omega) where the paper reports double-valued solutions.
 PAPER_DOUBLE_VALUED_B = {1.0: [[0.56, 0.68]], 2.0: [[0.52, 0.535], [0.92, 0.985]], 4.0: [[0.88, 0.95]]}

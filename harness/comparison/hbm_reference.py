@@ -17,15 +17,14 @@ from dataclasses import dataclass
 import numpy as np
 
 import gearset
-
-from ..hbm.branching import BranchStart
-from ..hbm.continuation import correct
-from ..hbm.gear_problem import GearHarmonicBalance
-from ..hbm.options import ContinuationOptions, HarmonicOptions
-from ..hbm.output import summarise
-from ..hbm.solve import FrequencyResponse, ResponseOptions, frequency_response
-from ..hbm.stability import floquet
-from .types import Bifurcation, HbmBranch, HbmPoint, HbmReference, Projection
+from harness.comparison.types import Bifurcation, HbmBranch, HbmPoint, HbmReference, Projection
+from harness.hbm.branching import BranchStart
+from harness.hbm.continuation import correct
+from harness.hbm.gear_problem import GearHarmonicBalance
+from harness.hbm.options import ContinuationOptions, HarmonicOptions
+from harness.hbm.output import summarise
+from harness.hbm.solve import FrequencyResponse, ResponseOptions, frequency_response
+from harness.hbm.stability import floquet
 
 
 @dataclass(frozen=True)

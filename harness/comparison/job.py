@@ -20,12 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from ..progress import FileProgress, Phases, Progress
-from .hbm_reference import ReferenceSpec, Seed, branch_table, run_reference
-from .metrics import MetricOptions, compare
-from .plots import comparison_figure
-from .studies import Study, study
-from .types import PERIODIC, HbmReference, SweepPoint
+from harness.comparison.hbm_reference import ReferenceSpec, Seed, branch_table, run_reference
+from harness.comparison.metrics import MetricOptions, compare
+from harness.comparison.plots import comparison_figure
+from harness.comparison.studies import Study, study
+from harness.comparison.types import PERIODIC, HbmReference, SweepPoint
+from harness.progress import FileProgress, Phases, Progress
 
 
 @dataclass(frozen=True)
@@ -56,8 +56,8 @@ def model_state_size(design) -> int:
 
 def sweep_options(s: Study, step: float | None, mesh: str, design):
     """Stepped sweeps of the study, recording the compared mesh first and the model's state."""
-    from ..steady import SteadyOptions
-    from ..sweep import PLANET_1_MESHES, SweepOptions
+    from harness.sweeps.steady import SteadyOptions
+    from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
 
     meshes = (mesh, *[m for m in PLANET_1_MESHES if m != mesh])
     size = model_state_size(design)
@@ -80,7 +80,7 @@ def sweep_options(s: Study, step: float | None, mesh: str, design):
 
 def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[SweepPoint]], list[Seed]]:
     """The sweep files of a study as typed points, and the steady ones' model states."""
-    from ..sweep import STATUS_CODES, load_sweep, poincare_names, state_names
+    from harness.sweeps.sweep import STATUS_CODES, load_sweep, poincare_names, state_names
 
     status_names = {v: k for k, v in STATUS_CODES.items()}
     sweeps, seeds = {}, []
@@ -119,8 +119,8 @@ def run_compare(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Every study's sweeps (as parallel tasks), then every study's reference, then the files."""
-    from ..distributed import run_tasks
-    from ..sweep import csv_path, fmu_model, run_direction
+    from harness.cluster.local import run_tasks
+    from harness.sweeps.sweep import csv_path, fmu_model, run_direction
 
     out = Path(out)
     mesh = options.reference.mesh
@@ -201,9 +201,8 @@ def _write_study(
 ) -> dict:
     from gearset import assemble, static_equilibrium
     from gearset.presets.reference import dominant_resonances
-
-    from ..results import write_csv, write_metadata
-    from ..sweep import sweep_metadata
+    from harness.results import write_csv, write_metadata
+    from harness.sweeps.sweep import sweep_metadata
 
     mesh = sopt.meshes[0]
     (folder / "metrics.json").write_text(json.dumps(m, indent=2, default=float) + "\n")

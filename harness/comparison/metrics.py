@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .types import APERIODIC, HbmBranch, HbmReference, SweepPoint
+from harness.comparison.types import APERIODIC, HbmBranch, HbmReference, SweepPoint
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .types import APERIODIC, NOT_SETTLED, HbmReference, SweepPoint
+from harness.comparison.types import APERIODIC, NOT_SETTLED, HbmReference, SweepPoint
 
 PERIOD_COLOURS = {1: "black", 2: "tab:purple"}
 SWEEP_STYLE = {"up": ("^", "tab:blue"), "down": ("v", "tab:red")}

@@ -6,8 +6,8 @@ connections, SSP and a run in any master. energy: the power balance. order_analy
 spectra and order tracks. fmus: builds the engine and vehicle FMUs. cli: the command.
 """
 
-from .energy import EnergyBalance, energy_balance
-from .setup import (
+from harness.drivetrain.energy import EnergyBalance, energy_balance
+from harness.drivetrain.setup import (
     RUN_UP,
     SHORT,
     DrivetrainSetup,
@@ -21,7 +21,7 @@ from .setup import (
     start_torque,
     vehicle_inertia,
 )
-from .system import (
+from harness.drivetrain.system import (
     MASTERS,
     SOURCES,
     Records,

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .system import MASTERS
+from harness.drivetrain.system import MASTERS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,9 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def analyse(records: dict[str, np.ndarray], setup: Any, out: Path) -> dict[str, Any]:
     """Campbell diagram of the s1-a1 mesh force and the output shaft torque, order tracks at the
     mesh orders and the engine order, and the mesh-frequency check; all written to ``out``."""
-    from .. import drivetrain as dt
-    from ..results import write_csv, write_metadata
-    from .order_analysis import order_track, plot_campbell, waterfall
+    from harness import drivetrain as dt
+    from harness.drivetrain.order_analysis import order_track, plot_campbell, waterfall
+    from harness.results import write_csv, write_metadata
 
     kin = dt.kinematics(setup)
     t, speed = records["time"], records["engine.w"]
@@ -75,8 +75,8 @@ def run(args: argparse.Namespace) -> int:
     import tempfile
     import time
 
-    from .. import drivetrain as dt
-    from .fmus import DEFAULT_OUT, build
+    from harness import drivetrain as dt
+    from harness.drivetrain.fmus import DEFAULT_OUT, build
 
     setup = dt.RUN_UP if args.stop_time is None else dataclasses.replace(dt.RUN_UP, stop_time=args.stop_time)
     paths = build(args.build_dir or DEFAULT_OUT, setup)

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .setup import DrivetrainSetup, gear_design, kinematics
-from .system import Records, gear_meshes
+from harness.drivetrain.setup import DrivetrainSetup, gear_design, kinematics
+from harness.drivetrain.system import Records, gear_meshes
 
 
 @dataclass(frozen=True)

@@ -17,10 +17,9 @@ import zipfile
 from pathlib import Path
 
 from gearset_fmu import build as tools
-
-from ..fmu_runner import ROOT, ensure_fmu
-from .setup import RUN_UP
-from .system import write_ssp
+from harness.drivetrain.setup import RUN_UP
+from harness.drivetrain.system import write_ssp
+from harness.fmi.fmu_runner import ROOT, ensure_fmu
 
 HERE = ROOT / "examples" / "drivetrain"
 

@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from ..fmi.masters import run as run_master
-from ..fmi.ssp import read_ssp
-from ..fmi.ssp import write_ssp as write_system_ssp
-from ..fmi.system import Component, CoSimSystem
-from .setup import DrivetrainSetup, gear_design, kinematics, start_torque
+from harness.drivetrain.setup import DrivetrainSetup, gear_design, kinematics, start_torque
+from harness.fmi.masters import run as run_master
+from harness.fmi.ssp import read_ssp
+from harness.fmi.ssp import write_ssp as write_system_ssp
+from harness.fmi.system import Component, CoSimSystem
 
 #: the FMU file (without .fmu) of each component
 SOURCES = {"engine": "DrivetrainEngine", "gear": "RavigneauxGearset", "vehicle": "DrivetrainVehicle"}

@@ -1,6 +1,6 @@
 """The C master of examples/c_host: built with the system compiler against the FMI 2.0 headers
 that fmpy ships, and run in a fresh process whose environment holds only the host lines of
-harness.host_env (no Python parent's variables)."""
+harness.fmi.host_env (no Python parent's variables)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..host_env import host_environment
+from harness.fmi.host_env import host_environment
 
 SOURCE = Path(__file__).resolve().parents[2] / "examples" / "c_host" / "c_host.c"
 

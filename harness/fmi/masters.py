@@ -21,8 +21,8 @@ from typing import Protocol
 
 import numpy as np
 
-from .ssp import PARAMETER_SET
-from .system import CoSimSystem, split_name
+from harness.fmi.ssp import PARAMETER_SET
+from harness.fmi.system import CoSimSystem, split_name
 
 
 class Session(Protocol):
@@ -40,7 +40,7 @@ class FmpySession:
     parameters and starts every connector at 0.0)."""
 
     def __init__(self, system: CoSimSystem, step_ns: int) -> None:
-        from ..fmu_runner import ExtractedFmu
+        from harness.fmi.fmu_runner import ExtractedFmu
 
         self.system, self.step_size, self.steps = system, step_ns * 1e-9, 0
         self.extracted = {c.name: ExtractedFmu(c.fmu) for c in system.components}

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
 
-from .system import Component, CoSimSystem
+from harness.fmi.system import Component, CoSimSystem
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",

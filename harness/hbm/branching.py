@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import Point, localise_on_arclength
-from .gear_problem import GearHarmonicBalance
-from .options import ContinuationOptions
-from .stability import floquet
+from harness.hbm.continuation import Point, localise_on_arclength
+from harness.hbm.gear_problem import GearHarmonicBalance
+from harness.hbm.options import ContinuationOptions
+from harness.hbm.stability import floquet
 
 
 @dataclass(frozen=True, eq=False)

@@ -112,14 +112,13 @@ def run(args: argparse.Namespace, design) -> int:
 
     import gearset
     from gearset.presets import with_dimensionless
+    from harness.hbm.branching import start_from_simulation
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import ContinuationOptions, HarmonicOptions, NewtonOptions
+    from harness.hbm.output import REGIME_CODES, column_names, row
+    from harness.hbm.solve import ResponseOptions, frequency_response
     from harness.progress import Progress
     from harness.results import CsvAppender, write_metadata
-
-    from .branching import start_from_simulation
-    from .gear_problem import GearHarmonicBalance
-    from .options import ContinuationOptions, HarmonicOptions, NewtonOptions
-    from .output import REGIME_CODES, column_names, row
-    from .solve import ResponseOptions, frequency_response
 
     try:
         h = args.harmonics if args.harmonics is not None else (1 if args.method == "df" else 10)

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .newton import CONVERGED, solve
-from .options import ContinuationOptions, NewtonOptions, check_range
-from .problem import Problem
+from harness.hbm.newton import CONVERGED, solve
+from harness.hbm.options import ContinuationOptions, NewtonOptions, check_range
+from harness.hbm.problem import Problem
 
 # Branch end states.
 REACHED_END = "reached_end"

@@ -42,11 +42,10 @@ import numpy as np
 import gearset
 from gearset import GearSystem, StepPolicy
 from gearset.kernel import contact_slope, dead_zone_array
-
-from .describing import dead_zone_harmonics
-from .fourier import FourierBasis, synthesis_at
-from .options import HarmonicOptions
-from .problem import Linearisation, Monodromy
+from harness.hbm.describing import dead_zone_harmonics
+from harness.hbm.fourier import FourierBasis, synthesis_at
+from harness.hbm.options import HarmonicOptions
+from harness.hbm.problem import Linearisation, Monodromy
 
 #: Steps of the variational equation: per mesh period and per period of the highest natural
 #: frequency (a step refinement in the tests shows multipliers converged to ~1e-8 with these).

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .options import NewtonOptions
+from harness.hbm.options import NewtonOptions
 
 #: fun(x) -> (residual, jacobian)
 System = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]

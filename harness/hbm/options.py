@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .fourier import default_samples, n_coefficients
+from harness.hbm.fourier import default_samples, n_coefficients
 
 METHODS = ("aft", "df")
 CORRECTORS = ("newton", "broyden")

@@ -11,8 +11,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .branching import BranchStart, locate_period_doubling, simulate_steady_state, switch_at_doubling
-from .continuation import (
+from harness.hbm.branching import (
+    BranchStart,
+    locate_period_doubling,
+    simulate_steady_state,
+    switch_at_doubling,
+)
+from harness.hbm.continuation import (
     CLOSED,
     REACHED_END,
     REJOINED,
@@ -23,12 +28,12 @@ from .continuation import (
     iter_sweep,
     refine_fold,
 )
-from .fourier import resize
-from .gear_problem import GearHarmonicBalance
-from .options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, check_range
-from .output import PointRecord, record
-from .stability import FOLD, PERIOD_DOUBLING, Bifurcation, detect, floquet
-from .threads import single_threaded_blas
+from harness.hbm.fourier import resize
+from harness.hbm.gear_problem import GearHarmonicBalance
+from harness.hbm.options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, check_range
+from harness.hbm.output import PointRecord, record
+from harness.hbm.stability import FOLD, PERIOD_DOUBLING, Bifurcation, detect, floquet
+from harness.hbm.threads import single_threaded_blas
 
 UP, DOWN = 0, 1  # sweep branch indices
 

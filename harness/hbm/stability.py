@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .problem import Monodromy
+from harness.hbm.problem import Monodromy
 
 #: A multiplier counts as unstable above 1 + this (the monodromy's integration error is smaller).
 MULTIPLIER_TOLERANCE = 1e-6

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
-from harness.dask_processes import DaskProcesses
+from harness.cluster.processes import DaskProcesses
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = [
@@ -162,7 +162,7 @@ def other_sources_python(tmp_path: Path) -> str:
         shutil.copytree(
             ROOT / package, copy / Path(package).name, ignore=shutil.ignore_patterns("__pycache__")
         )
-    steady = copy / "harness" / "steady.py"
+    steady = copy / "harness" / "sweeps" / "steady.py"
     steady.write_text(steady.read_text() + "\n# a local edit on the worker\n")
     return bare_python(tmp_path / "venv", extra_path=copy)
 
@@ -178,9 +178,9 @@ def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
 def test_a_worker_that_joins_after_the_check_is_refused(kind, tmp_path):
     from dask.distributed import Client
 
-    from harness.cluster_check import ClusterError
-    from harness.point_stream import DirectionJob, run_directions
-    from harness.sweep import SweepOptions, fmu_model
+    from harness.cluster.check import ClusterError
+    from harness.sweeps.point_stream import DirectionJob, run_directions
+    from harness.sweeps.sweep import SweepOptions, fmu_model
 
     from ..support import jump_design
 

@@ -8,9 +8,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from harness.distributed import dask_client, run_tasks
-from harness.steady import SteadyOptions
-from harness.sweep import SweepOptions, fmu_model, run_direction
+from harness.cluster.local import dask_client, run_tasks
+from harness.sweeps.steady import SteadyOptions
+from harness.sweeps.sweep import SweepOptions, fmu_model, run_direction
 
 from ..support import jump_design
 
@@ -36,8 +36,8 @@ def test_serial_and_dask_are_identical():
 @pytest.mark.parametrize("mode", ["stepped", "independent"])
 def test_point_tasks_equal_the_serial_sweep(mode, tmp_path):
     """Two designs: with one worker, the stepped sweep's four chains run two at a time."""
-    from harness.point_stream import DirectionJob, run_directions
-    from harness.sweep import load_sweep
+    from harness.sweeps.point_stream import DirectionJob, run_directions
+    from harness.sweeps.sweep import load_sweep
 
     options = dataclasses.replace(OPTIONS, mode=mode)
     designs = {"a": jump_design(), "b": dataclasses.replace(jump_design(), damping_ratio=0.08)}

@@ -8,9 +8,9 @@ import json
 import numpy as np
 
 from gearset.presets import preset
-from harness.figures import FigureOptions, fig8_case, run_figures, save_fig8, study_points
 from harness.results import read_csv
-from harness.sweep import fmu_model
+from harness.studies.figures import FigureOptions, fig8_case, run_figures, save_fig8, study_points
+from harness.sweeps.sweep import fmu_model
 
 
 def test_study_points_are_the_papers_families_around_each_base():

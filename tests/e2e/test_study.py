@@ -9,7 +9,7 @@ import json
 import pytest
 
 from harness.cli import main
-from harness.study import combinations, parse_grid
+from harness.studies.study import combinations, parse_grid
 
 
 def test_combinations_cross_dimensionless_and_si_values():

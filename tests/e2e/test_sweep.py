@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.steady import SteadyOptions
-from harness.sweep import SweepOptions, fmu_model, load_sweep, run_direction
+from harness.sweeps.steady import SteadyOptions
+from harness.sweeps.sweep import SweepOptions, fmu_model, load_sweep, run_direction
 
 from ..support import jump_design
 
@@ -80,7 +80,7 @@ def test_resume_after_kill_redoes_and_loses_nothing(tmp_path):
 
 
 def load_sweep_names() -> list[str]:
-    from harness.sweep import column_names
+    from harness.sweeps.sweep import column_names
 
     return column_names(JUMP_OPTIONS)
 

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from gearset.presets import preset, with_dimensionless
-from harness.steady import SteadyOptions
-from harness.sweep import STATUS_CODES, SweepOptions, column_names, fmu_model, run_direction
+from harness.sweeps.steady import SteadyOptions
+from harness.sweeps.sweep import STATUS_CODES, SweepOptions, column_names, fmu_model, run_direction
 
 STUDY = {"backlash": 2.0, "stiffness_ratio": 0.25, "te_mean": 0.4, "te_amplitude": 2.0}
 CASES = {"up": (0.25, 0.45, 0.1), "down": (1.40, 1.60, 0.05)}

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from harness.fmi.c_host import build_c_host, extract, run_c_host
+from harness.fmi.host_env import host_environment
 from harness.fmi.masters import run_isolated
-from harness.host_env import host_environment
 
 from ..support import RATTLING, relative_difference
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from gearset_fmu import fmu_hash
-from harness.fmu_runner import FMI_DISCARD, FMI_ERROR, FMI_OK
+from harness.fmi.fmu_runner import FMI_DISCARD, FMI_ERROR, FMI_OK
 
 from ..support import RATTLING, mesh_period
 
@@ -131,7 +131,7 @@ def test_interpreted_kernel_is_announced_once(extracted):
     report = _fresh_process(
         f"""
         import json
-        from harness.fmu_runner import ExtractedFmu
+        from harness.fmi.fmu_runner import ExtractedFmu
         inst = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.root)!r}).instance()
         inst.initialize({{}})
         inst.step(1e-6)
@@ -147,7 +147,7 @@ def test_interpreted_kernel_is_announced_once(extracted):
 def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one(extracted, tmp_path):
     script = f"""
         import json, sys
-        from harness.fmu_runner import ExtractedFmu
+        from harness.fmi.fmu_runner import ExtractedFmu
         inst = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.root)!r}).instance()
         inst.initialize({{}})
         print(json.dumps({{"hash": inst.get(["model_hash"])[0],
@@ -181,7 +181,7 @@ def test_cli_says_when_the_kernel_runs_interpreted():
 def test_300_fresh_host_processes_exit_cleanly(built_fmu):
     """Valid runs, invalid parameters and a master's mistakes, each in a fresh fmpy process that
     frees the instance and unloads the library: none may abort or crash."""
-    from harness.bench_host_safety import count_aborts
+    from harness.bench.host_safety import count_aborts
 
     report = count_aborts(built_fmu, processes=300)
     print(f"{report['not_clean']} of {report['processes']} processes did not exit cleanly")

@@ -17,7 +17,7 @@ import pytest
 from gearset_fmu import fmu_hash
 from gearset_fmu.cosim import CoSimModel
 from gearset_fmu.interface import build_model_inputs
-from harness.fmu_runner import FMI_DISCARD, FMI_OK
+from harness.fmi.fmu_runner import FMI_DISCARD, FMI_OK
 
 from ..support import OUTPUTS, RATTLING, mesh_period, relative_difference
 
@@ -79,7 +79,7 @@ def test_bundled_model_executes_even_if_the_host_has_a_gearset(extracted):
         impostor = types.ModuleType("gearset")
         impostor.__file__ = "/nowhere/gearset/__init__.py"
         sys.modules["gearset"] = impostor
-        from harness.fmu_runner import ExtractedFmu
+        from harness.fmi.fmu_runner import ExtractedFmu
         fmu = ExtractedFmu({str(extracted.fmu)!r}, {str(extracted.root)!r})
         inst = fmu.instance()
         inst.initialize({{}})

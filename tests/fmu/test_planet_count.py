@@ -12,7 +12,7 @@ import pytest
 from gearset import Simulator, StepPolicy, assemble
 from gearset.presets import RavigneauxDesign
 from gearset_fmu import build as build_fmu
-from harness.fmu_runner import ExtractedFmu
+from harness.fmi.fmu_runner import ExtractedFmu
 
 B_D = 50e-6
 #: the rattling scenario of the FMU tests: backlash, stiffness fluctuation and TE

@@ -18,7 +18,7 @@ from gearset.presets import preset, with_dimensionless
 from harness.comparison.hbm_reference import ReferenceSpec, Seed, run_reference
 from harness.comparison.metrics import compare
 from harness.comparison.types import APERIODIC, PERIODIC, SweepPoint
-from harness.steady import SteadyOptions, detect
+from harness.sweeps.steady import SteadyOptions, detect
 
 GRID = np.round(np.arange(0.60, 0.9001, 0.01), 10)
 SPEC = ReferenceSpec(harmonics=5, max_points=200, mesh="g12")

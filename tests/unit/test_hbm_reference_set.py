@@ -16,7 +16,7 @@ from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import HarmonicOptions
 from harness.hbm.output import summarise
 from harness.hbm.stability import floquet
-from harness.postprocess import poincare_spread
+from harness.sweeps.postprocess import poincare_spread
 
 GRID = np.round(np.arange(0.2, 0.7601, 0.035), 10)
 SETTLE_PERIODS = 400

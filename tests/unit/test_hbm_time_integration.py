@@ -20,7 +20,7 @@ from harness.hbm.options import ContinuationOptions, HarmonicOptions
 from harness.hbm.output import summarise
 from harness.hbm.solve import ResponseOptions, frequency_response
 from harness.hbm.stability import FOLD, floquet
-from harness.postprocess import impact_regime, poincare_spread
+from harness.sweeps.postprocess import impact_regime, poincare_spread
 
 GRID = np.round(np.arange(0.64, 0.8801, 0.01), 10)
 STEPS_PER_PERIOD = 128

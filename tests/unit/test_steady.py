@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from harness import steady
-from harness.postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
-from harness.steady import APERIODIC, NOT_SETTLED, SteadyOptions, detect
+from harness.sweeps import steady
+from harness.sweeps.postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
+from harness.sweeps.steady import APERIODIC, NOT_SETTLED, SteadyOptions, detect
 
 SPP = 32
 OPTS = SteadyOptions(samples_per_period=SPP, max_order=6)

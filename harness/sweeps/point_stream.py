@@ -1,6 +1,6 @@
 """Sweep directions on Dask, one task per point; the client writes every file.
 
-Each stepped direction is a chain of point tasks (``harness.point_tasks``): the client submits
+Each stepped direction is a chain of point tasks (``harness.sweeps.point_tasks``): the client submits
 point i+1 with the FMU state that point i returned, after writing point i's row and checkpoint.
 So every finished point is on disk before the next is awaited, an interrupted run resumes from
 the same files as a serial one, and a point lost with its worker is rerun by Dask from the
@@ -20,7 +20,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .sweep import INDEPENDENT, FmuModel, SweepOptions, column_names, direction_files, run_direction
+from harness.sweeps.sweep import (
+    INDEPENDENT,
+    FmuModel,
+    SweepOptions,
+    column_names,
+    direction_files,
+    run_direction,
+)
 
 #: seconds between checks that the cluster still has workers while points are running
 _POLL_S = 2.0
@@ -56,7 +63,7 @@ def worker_models(client, models: list[FmuModel]) -> list[FmuModel]:
     """The models as the workers run them: a remote cluster gets each FMU file shipped once."""
     if getattr(client, "cluster", None) is not None:  # a local cluster sees this filesystem
         return models
-    from .fmu_shipping import ship_fmu
+    from harness.cluster.fmu_shipping import ship_fmu
 
     shas: dict[str, str] = {}
     for m in models:
@@ -109,7 +116,7 @@ class _Chain:
 
 
 def _raise_if_package_missing(exc: Exception) -> None:
-    from .cluster_check import ClusterError, cannot_run, lacks_package
+    from harness.cluster.check import ClusterError, cannot_run, lacks_package
 
     if lacks_package(exc):  # a worker without the package joined after the check
         raise ClusterError(cannot_run(exc)) from None
@@ -126,7 +133,7 @@ class _Stream:
         self.pending: dict[str, tuple[_Chain, int, Any]] = {}  # key -> (chain, index, future)
 
     def _submit(self, chain: _Chain, index: int, state, worker: str | None = None) -> Any:
-        from .point_tasks import run_point
+        from harness.sweeps.point_tasks import run_point
 
         # prefer the worker that ran the chain's last point (it keeps that instance); another
         # worker may still take or steal the task, e.g. when that one is gone
@@ -196,7 +203,7 @@ class _Stream:
         worker that is not replaced would otherwise leave the run waiting for ever)."""
         from dask.distributed import wait
 
-        from .cluster_check import WORKER_TIMEOUT_S, ClusterError
+        from harness.cluster.check import WORKER_TIMEOUT_S, ClusterError
 
         without_workers = 0.0
         while True:
@@ -216,7 +223,7 @@ class _Stream:
 
     def _fill_model_hashes(self) -> None:
         """A direction resumed with nothing left to run still reports the FMU's model hash."""
-        from .point_tasks import fmu_model_hash
+        from harness.sweeps.point_tasks import fmu_model_hash
 
         for chain in self.chains:
             if chain.model_hash is None:

@@ -2,8 +2,8 @@
 
 The default is a local cluster of worker *processes* (one thread each): the FMU's Python model
 runs in its host interpreter, so threads would only queue on the GIL. ``scheduler`` connects to
-an existing cluster instead (``tcp://HOST:PORT``), checked first (``harness.cluster_check``);
-sweeps ship the FMU to its workers (``harness.point_stream``), which need only the package.
+an existing cluster instead (``tcp://HOST:PORT``), checked first (``harness.cluster.check``);
+sweeps ship the FMU to its workers (``harness.sweeps.point_stream``), which need only the package.
 Each task is a pure function of its arguments, so serial and Dask runs give identical results.
 """
 
@@ -24,7 +24,7 @@ def dask_client(scheduler: str | None = None, workers: int = 2):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        from .cluster_check import connect
+        from harness.cluster.check import connect
 
         client = connect(scheduler)
         try:
@@ -102,7 +102,7 @@ def run_tasks_with_progress(
     tasks: Iterable[tuple[Callable[..., Any], tuple, dict]], client, label: str
 ) -> list[Any]:
     """run_tasks with a progress bar counting finished tasks."""
-    from .progress import Progress
+    from harness.progress import Progress
 
     tasks = list(tasks)
     bar = Progress(len(tasks), label)

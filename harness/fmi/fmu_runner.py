@@ -194,7 +194,7 @@ class FmuInstance:
         self.slave.freeLibrary()
 
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_FMU = ROOT / "build" / "RavigneauxGearset.fmu"
 
 

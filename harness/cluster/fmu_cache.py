@@ -36,7 +36,7 @@ def sha256_of(data: bytes) -> str:
 def install_fmu(data: bytes, sha256: str, cache: Path | None = None) -> tuple[str, str]:
     """Write the FMU bytes into ``<cache>/<sha256>/`` and extract them there (each step once:
     what another worker of this user already did is reused). Returns (FMU file, unzip folder)."""
-    from .fmu_runner import ExtractedFmu
+    from harness.fmi.fmu_runner import ExtractedFmu
 
     if sha256_of(data) != sha256:
         raise ValueError(f"the shipped FMU does not match its sha256 {sha256}")
@@ -59,7 +59,7 @@ def local_fmu(model) -> tuple[str, str]:
     if not model.fmu_sha256:
         return model.fmu, model.unzip_dir
     if model.fmu_sha256 in REFUSED:
-        from .cluster_check import ClusterError
+        from harness.cluster.check import ClusterError
 
         raise ClusterError(REFUSED[model.fmu_sha256])
     if model.fmu_sha256 in SHIPPED:

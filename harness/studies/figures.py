@@ -5,7 +5,7 @@ Every distinct design (b, C_k, e_a) is swept once, up and down, then given its h
 reference (H = 5, branches from the range ends and from every steady sweep point, a point budget
 per branch); the figures share those curves (b = 2, C_k = 0.25, e_a = 2 appears in Figs. 4-7).
 The sweeps and time histories, then the references, are independent tasks for
-``harness.distributed.run_tasks``. The Omega step is coarser than the main job's (0.025 against
+``harness.cluster.local.run_tasks``. The Omega step is coarser than the main job's (0.025 against
 0.02 by default). Amplitudes: half peak-to-peak of delta_s2b1 in b_d; Omega = w / w_d.
 """
 
@@ -22,14 +22,13 @@ from typing import Any
 import numpy as np
 
 from gearset.presets.reference import PAPER_FIG8_CASES
-
-from .comparison.hbm_reference import ReferenceSpec, branch_table, run_reference
-from .comparison.job import model_state_size, points_and_seeds
-from .comparison.metrics import compare
-from .comparison.plots import overlay
-from .results import write_csv, write_metadata
-from .steady import SteadyOptions, detect
-from .sweep import (
+from harness.comparison.hbm_reference import ReferenceSpec, branch_table, run_reference
+from harness.comparison.job import model_state_size, points_and_seeds
+from harness.comparison.metrics import compare
+from harness.comparison.plots import overlay
+from harness.results import write_csv, write_metadata
+from harness.sweeps.steady import SteadyOptions, detect
+from harness.sweeps.sweep import (
     DIRECTION_CODES,
     REGIME_CODES,
     SweepOptions,
@@ -129,7 +128,7 @@ def _design(base, b: float, ck: float | None = None, ea: float | None = None):
 def fig8_case(model, b: float, omega: float, options: FigureOptions) -> dict[str, Any]:
     """One Fig. 8 case through the FMU: the time history, its steady-state label (the sweep's
     detector on the last ``history_periods``) and impact regime (min/max against +-b/2)."""
-    from .postprocess import impact_regime
+    from harness.sweeps.postprocess import impact_regime
 
     spp = options.samples_per_period
     tau, delta, rate = time_history(model, omega, MESH, options.settle_periods, options.history_periods, spp)
@@ -307,7 +306,7 @@ def _title(design) -> str:
 def _tasks(options: FigureOptions, out: Path):
     """(tasks, what each is, designs): sweeps up/down per design of every study, then the
     Fig. 8 cases; designs: (study, (b, C_k, e_a)) -> (design, title, data folder)."""
-    from .comparison.studies import study
+    from harness.comparison.studies import study
 
     tasks, what, designs = [], [], {}
     for name in options.studies:
@@ -331,7 +330,7 @@ def _tasks(options: FigureOptions, out: Path):
 
 def plan(options: FigureOptions) -> str:
     """What a run covers, said before it starts."""
-    from .comparison.studies import study
+    from harness.comparison.studies import study
 
     n_designs = sum(len(study_points(study(n), options.figures)) for n in options.studies)
     n_points = n_designs * 2 * len(options.sweep_options().grid())
@@ -350,10 +349,9 @@ def run_figures(
     """Run every task (serially or on a Dask client) and write the figures, their data and the
     paper's claims evaluated on each study."""
     from gearset.presets.reference import dominant_resonances
-
-    from .comparison import claims as claims_mod
-    from .comparison.studies import study
-    from .distributed import run_tasks_with_progress
+    from harness.cluster.local import run_tasks_with_progress
+    from harness.comparison import claims as claims_mod
+    from harness.comparison.studies import study
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

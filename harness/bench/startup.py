@@ -45,7 +45,7 @@ def _fresh_process(fmu: Path, cache: Path) -> float:
 def run_startup_benchmark(fmu: Path | None = None) -> dict[str, Any]:
     """Seconds from a fresh process's first fmpy import to its first finished doStep, for the
     first process (empty kernel cache) and a second one (fresh extraction, warm cache)."""
-    from .fmu_runner import ensure_fmu
+    from harness.fmi.fmu_runner import ensure_fmu
 
     fmu = Path(fmu) if fmu else ensure_fmu()
     with tempfile.TemporaryDirectory(prefix="fmu-cache-") as cache:

@@ -1,5 +1,5 @@
 """Benchmark of sweeps on a separately started Dask cluster (a ``dask scheduler`` process and
-``dask worker`` processes with their own HOME, as in ``harness.dask_processes``): points per
+``dask worker`` processes with their own HOME, as in ``harness.cluster.processes``): points per
 second of the main job's curve (``bench_sweep``'s case, up and down, files written by the
 client) with 1 and then 2 worker processes in the same run, and the per-task overheads:
 
@@ -27,13 +27,13 @@ from typing import Any
 
 
 def _extract_seconds() -> dict[str, float]:
-    from . import fmu_cache
+    from harness.cluster import fmu_cache
 
     return dict(fmu_cache.EXTRACT_SECONDS)
 
 
 def _starts() -> dict[str, int]:
-    from .point_tasks import STARTS
+    from harness.sweeps.point_tasks import STARTS
 
     return dict(STARTS)
 
@@ -47,7 +47,7 @@ def _sum_starts(client) -> dict[str, int]:
 
 
 def _first_point(client, model, options, chain: str, worker: str | None = None) -> dict[str, Any]:
-    from .point_tasks import run_point
+    from harness.sweeps.point_tasks import run_point
 
     t0 = time.perf_counter()
     result = client.submit(
@@ -72,7 +72,7 @@ def _first_point(client, model, options, chain: str, worker: str | None = None) 
 
 
 def _timed_sweep(client, model, options, out: Path) -> dict[str, Any]:
-    from .point_stream import DirectionJob, run_directions
+    from harness.sweeps.point_stream import DirectionJob, run_directions
 
     jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
     before, cpu0 = _sum_starts(client), sum(client.run(time.process_time).values())
@@ -109,11 +109,11 @@ def _best(client, model, options, out: Path, repeats: int) -> dict[str, Any]:
 def run_cluster_benchmark(repeats: int = 2) -> dict[str, Any]:
     """Points per second with 1 and 2 worker processes of a separately started cluster (best of
     ``repeats`` runs each), and the overheads (see the module docstring)."""
-    from .bench_sweep import STEP, _setup
-    from .cluster_check import connect
-    from .dask_processes import DaskProcesses
-    from .fmu_shipping import ship_fmu
-    from .point_stream import worker_models
+    from harness.bench.sweep import STEP, _setup
+    from harness.cluster.check import connect
+    from harness.cluster.fmu_shipping import ship_fmu
+    from harness.cluster.processes import DaskProcesses
+    from harness.sweeps.point_stream import worker_models
 
     model, options = _setup()
     with tempfile.TemporaryDirectory(prefix="ravigneaux-bench-cluster-") as tmp:

@@ -3,7 +3,7 @@ library, runs a scenario (valid runs, invalid parameters, a master's mistakes), 
 instance, unloads the library and exits. A process that aborts or crashes at any point (for
 example ``corrupted double-linked list`` at exit, exit code 134) is counted.
 
-    python -m harness.bench_host_safety --processes 300
+    python -m harness.bench.host_safety --processes 300
 """
 
 from __future__ import annotations
@@ -95,7 +95,7 @@ def count_aborts(fmu: str | Path, processes: int = 300, parallel: int = 2) -> di
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .fmu_runner import ensure_fmu
+    from harness.fmi.fmu_runner import ensure_fmu
 
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter

@@ -15,8 +15,8 @@ import time
 from collections import OrderedDict
 from typing import Any
 
-from .sweep import INDEPENDENT, FmuModel, SweepOptions, _Runner
-from .sweep_files import State
+from harness.sweeps.files import State
+from harness.sweeps.sweep import INDEPENDENT, FmuModel, SweepOptions, _Runner
 
 #: chain key -> (runner, index of the point it ran last); a few per worker process
 _RUNNERS: OrderedDict[str, tuple[_Runner, int]] = OrderedDict()

@@ -47,7 +47,7 @@ The solve runs with one BLAS thread (``harness.hbm.threads.single_threaded_blas`
 HBM solver does): with the default threading, on 2 cores, pyHarm's first ~30 Jacobians took
 ~23 ms each instead of ~0.13 ms (OpenBLAS thread contention), i.e. ~1 s extra in a fresh process.
 
-Run: ``python -m harness.bench_peer`` prints the JSON of the default case.
+Run: ``python -m harness.bench.peer`` prints the JSON of the default case.
 """
 
 from __future__ import annotations
@@ -241,7 +241,7 @@ def pyharm_backlash_curve(
     """
     from pyHarm.Maestro import Maestro
 
-    from .hbm.threads import single_threaded_blas
+    from harness.hbm.threads import single_threaded_blas
 
     n_samples = SAMPLES_PER_HARMONIC * harmonics if samples is None else samples
     with _quiet_logging(), single_threaded_blas():
@@ -320,10 +320,10 @@ def project_backlash_curve(
 ) -> dict:
     """The same curve by our solver (AFT, N = 32 H, pseudo-arclength continuation from both
     ends) with Floquet stability at every point; timed after a warm-up evaluation."""
-    from .hbm.gear_problem import GearHarmonicBalance
-    from .hbm.options import HarmonicOptions
-    from .hbm.solve import ResponseOptions, frequency_response
-    from .hbm.stability import FOLD
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import HarmonicOptions
+    from harness.hbm.solve import ResponseOptions, frequency_response
+    from harness.hbm.stability import FOLD
 
     problem = GearHarmonicBalance(
         oscillator_system(zeta, half_gap, force_mean, force_amplitude), HarmonicOptions(harmonics=harmonics)

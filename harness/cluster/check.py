@@ -1,7 +1,7 @@
 """Can this Dask cluster serve? Connect with a deadline, wait a little for workers, and check that
 every worker runs the same package and numerical libraries as the client: a difference there can
 change results, so it is an error, not a warning. Each problem is one ``ClusterError`` line.
-A worker that joins later is checked by the FMU plugin when it arrives (``harness.fmu_shipping``).
+A worker that joins later is checked by the FMU plugin when it arrives (``harness.cluster.fmu_shipping``).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 The client reads the FMU file and registers a worker plugin that carries its bytes. The scheduler
 keeps the plugin and hands it to every worker, also to one that joins or restarts later (after a
-lost worker), which installs it in its own cache folder (``harness.fmu_cache``). A worker never
+lost worker), which installs it in its own cache folder (``harness.cluster.fmu_cache``). A worker never
 reads the client's files; it needs only the installed package.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from . import fmu_cache
+from harness.cluster import fmu_cache
 
 
 class FmuPlugin(WorkerPlugin):
@@ -28,7 +28,7 @@ class FmuPlugin(WorkerPlugin):
         self.name = plugin_name(sha256)
 
     def setup(self, worker=None) -> None:
-        from .cluster_check import differences, fingerprint
+        from harness.cluster.check import differences, fingerprint
 
         address = getattr(worker, "address", "here")
         problem = differences(address, fingerprint(), self.client_fingerprint)
@@ -47,7 +47,7 @@ def plugin_name(sha256: str) -> str:
 def ship_fmu(client, fmu: str | Path) -> str:
     """Register the FMU file with the cluster (once per content) and return its sha256, by which
     workers find their own copy."""
-    from .cluster_check import ClusterError, cannot_run, fingerprint, lacks_package
+    from harness.cluster.check import ClusterError, cannot_run, fingerprint, lacks_package
 
     data = Path(fmu).read_bytes()
     sha = fmu_cache.sha256_of(data)

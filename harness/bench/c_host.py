@@ -68,8 +68,8 @@ def _fmpy_per_step(fmu_dir: Path) -> float:
 
 def run_c_host_benchmark(fmu: Path | None = None, repeats: int = 3) -> dict[str, Any]:
     """Microseconds per doStep in the C master and in fmpy, and their ratio (C / fmpy)."""
-    from .fmi.c_host import build_c_host, extract, run_c_host
-    from .fmu_runner import ensure_fmu
+    from harness.fmi.c_host import build_c_host, extract, run_c_host
+    from harness.fmi.fmu_runner import ensure_fmu
 
     fmu = Path(fmu) if fmu else ensure_fmu()
     with tempfile.TemporaryDirectory(prefix="c-host-bench-") as work:

@@ -26,10 +26,10 @@ import numpy as np
 
 from gearset.errors import ParameterError
 from gearset.kernel import CYCLE_HARMONICS
-
-from .postprocess import REGIME_CODES
-from .results import complete_rows
-from .steady import (
+from harness.results import complete_rows
+from harness.sweeps.files import DirectionFiles, ResumeError, csv_path
+from harness.sweeps.postprocess import REGIME_CODES
+from harness.sweeps.steady import (
     APERIODIC,
     NOT_SETTLED,
     SteadyOptions,
@@ -39,7 +39,6 @@ from .steady import (
     period_stats,
     window,
 )
-from .sweep_files import DirectionFiles, ResumeError, csv_path
 
 UP, DOWN, INDEPENDENT = "up", "down", "independent"
 DIRECTIONS = (UP, DOWN, INDEPENDENT)
@@ -164,7 +163,7 @@ def state_names(columns: dict[str, np.ndarray]) -> list[str]:
 class FmuModel:
     """What a worker needs to run the FMU for one design: fmu / unzip_dir paths, FMU start
     values (SI, by FMU name), w_d (rad/s) and b/2 in b_d (for the impact regime).
-    ``fmu_sha256`` names an FMU shipped to the workers (``harness.fmu_shipping``); its paths
+    ``fmu_sha256`` names an FMU shipped to the workers (``harness.cluster.fmu_shipping``); its paths
     are then empty and each worker runs its own extracted copy."""
 
     fmu: str
@@ -207,8 +206,7 @@ def fmu_start_values(design) -> dict[str, Any]:
 def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | None = None) -> FmuModel:
     """Validate the design, build the FMU if needed and unpack it once (stable folder)."""
     from gearset import scales
-
-    from .fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+    from harness.fmi.fmu_runner import ROOT, ExtractedFmu, ensure_fmu
 
     network = design.network()  # raises ParameterError listing every problem
     fmu = Path(fmu) if fmu else ensure_fmu()
@@ -250,8 +248,8 @@ class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
 
     def __init__(self, model: FmuModel, options: SweepOptions) -> None:
-        from .fmu_cache import local_fmu
-        from .fmu_runner import ExtractedFmu
+        from harness.cluster.fmu_cache import local_fmu
+        from harness.fmi.fmu_runner import ExtractedFmu
 
         self.model, self.options = model, options
         self.fmu = ExtractedFmu(*local_fmu(model))
@@ -522,8 +520,8 @@ def time_history(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Response from rest at one Omega through the FMU: (tau = w_d t, delta_bar, its rate
     d delta_bar / d tau) over the last ``keep_periods`` periods after ``settle_periods``."""
-    from .fmu_cache import local_fmu
-    from .fmu_runner import ExtractedFmu
+    from harness.cluster.fmu_cache import local_fmu
+    from harness.fmi.fmu_runner import ExtractedFmu
 
     inst = ExtractedFmu(*local_fmu(model)).instance("history", logging=False)
     try:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .postprocess import impact_regime
+from harness.sweeps.postprocess import impact_regime
 
 PERIOD_PREFIX = "period-"
 NOT_SETTLED = "not_settled"  # block differences still shrink: a transient cut off by max_periods

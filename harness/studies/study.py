@@ -1,6 +1,6 @@
 """Parameter-grid studies: every combination of dimensionless values (b, C_k, e_m, e_a) and SI
 field values is swept through the FMU (up and down, or independent points), the points running
-as Dask tasks (``harness.point_stream``), into one tidy table ``study.csv``: one row
+as Dask tasks (``harness.sweeps.point_stream``), into one tidy table ``study.csv``: one row
 per combination x Omega x direction with the per-point statistics, the steady-state label and
 the impact regime of the s2-b1 mesh (the paper's; else the first recorded mesh).
 ``study.json`` holds the metadata.
@@ -17,9 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .results import CsvAppender
-from .steady import NOT_SETTLED, period_label
-from .sweep import DIRECTION_CODES, REGIME_CODES, STATUS_CODES, SweepOptions, column_names
+from harness.results import CsvAppender
+from harness.sweeps.steady import NOT_SETTLED, period_label
+from harness.sweeps.sweep import DIRECTION_CODES, REGIME_CODES, STATUS_CODES, SweepOptions, column_names
 
 #: dimensionless study names -> with_dimensionless keyword
 DIMENSIONLESS = {"b": "backlash", "ck": "stiffness_ratio", "em": "te_mean", "ea": "te_amplitude"}
@@ -131,10 +131,10 @@ def run_study(
 ) -> dict[str, Any]:
     """Sweep every combination (each point one task on Dask; the client writes every file) and
     write study.csv + study.json."""
-    from .point_stream import DirectionJob, run_directions
-    from .progress import Progress
-    from .results import write_metadata
-    from .sweep import fmu_model
+    from harness.progress import Progress
+    from harness.results import write_metadata
+    from harness.sweeps.point_stream import DirectionJob, run_directions
+    from harness.sweeps.sweep import fmu_model
 
     out = Path(out)
     t0 = time.perf_counter()

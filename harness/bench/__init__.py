@@ -106,8 +106,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     through the per-mesh-cycle outputs)."""
     from gearset_fmu.cosim import CoSimModel
     from gearset_fmu.interface import build_model_inputs
-
-    from .fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+    from harness.fmi.fmu_runner import ROOT, ExtractedFmu, ensure_fmu
 
     b_d = 50e-6
     start = {

@@ -15,8 +15,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from .bench_hbm import CASE
-from .sweep import _Runner, column_names
+from harness.bench.hbm import CASE
+from harness.sweeps.sweep import _Runner, column_names
 
 #: The Omega step of the benchmark sweep (coarser than the main job's 0.02).
 STEP = 0.05
@@ -24,8 +24,7 @@ STEP = 0.05
 
 def _setup():
     from gearset.presets import preset, with_dimensionless
-
-    from .sweep import SweepOptions, fmu_model
+    from harness.sweeps.sweep import SweepOptions, fmu_model
 
     design = with_dimensionless(
         preset(CASE["preset"]),
@@ -44,7 +43,7 @@ def _rate(points: int, seconds: float) -> dict[str, Any]:
 
 def time_serial(model, options) -> dict[str, Any]:
     """Up then down in this process (what ``--serial`` does)."""
-    from .sweep import run_sweep
+    from harness.sweeps.sweep import run_sweep
 
     t0 = time.perf_counter()
     result = run_sweep(model, options)
@@ -54,8 +53,8 @@ def time_serial(model, options) -> dict[str, Any]:
 
 def time_dask(model, options, workers: int = 2) -> dict[str, Any]:
     """Up and down as two tasks on a local cluster of ``workers`` processes."""
-    from .distributed import dask_client, run_tasks
-    from .sweep import run_direction
+    from harness.cluster.local import dask_client, run_tasks
+    from harness.sweeps.sweep import run_direction
 
     t0 = time.perf_counter()
     with dask_client(None, workers) as client:
@@ -153,7 +152,7 @@ def time_cycle_sweeps(model, options) -> dict[str, Any]:
     in-process model, and the FMU sweep through communication samples (all serial, up and down)."""
     import dataclasses
 
-    from .sweep import run_direction
+    from harness.sweeps.sweep import run_direction
 
     cycles = dataclasses.replace(options, source="cycles")
     samples = dataclasses.replace(options, source="samples")
@@ -203,7 +202,7 @@ def time_cycle_sweeps(model, options) -> dict[str, Any]:
 def run_sweep_benchmark() -> dict:
     """Points per second of the main job's sweep, serial and on 2 Dask workers, and the HBM
     (describing functions, whole range, no stability) for the same curve."""
-    from .bench_hbm import time_describing_function
+    from harness.bench.hbm import time_describing_function
 
     model, options = _setup()
     cycles = time_cycle_sweeps(model, options)

@@ -63,9 +63,9 @@ def _summary(result, seconds: float) -> dict:
 
 def time_describing_function() -> dict:
     """(a) The paper's method over the whole range (continuation, no stability)."""
-    from .hbm.gear_problem import GearHarmonicBalance
-    from .hbm.options import HarmonicOptions
-    from .hbm.solve import ResponseOptions, frequency_response
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import HarmonicOptions
+    from harness.hbm.solve import ResponseOptions, frequency_response
 
     problem = GearHarmonicBalance(_system(), HarmonicOptions(method="df", harmonics=1))
     options = ResponseOptions(omega_min=CASE["omega_min"], omega_max=CASE["omega_max"], stability=False)
@@ -78,9 +78,9 @@ def time_describing_function() -> dict:
 
 def _traced(harmonics: int, max_points: int, stability: bool, branches: int):
     """(problem, response, seconds) of an AFT continuation over the case's range."""
-    from .hbm.gear_problem import GearHarmonicBalance
-    from .hbm.options import ContinuationOptions, HarmonicOptions
-    from .hbm.solve import ResponseOptions, frequency_response
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import ContinuationOptions, HarmonicOptions
+    from harness.hbm.solve import ResponseOptions, frequency_response
 
     problem = GearHarmonicBalance(_system(), HarmonicOptions(harmonics=harmonics))
     options = ResponseOptions(
@@ -98,7 +98,7 @@ def _traced(harmonics: int, max_points: int, stability: bool, branches: int):
 def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True) -> dict:
     """(b) H-harmonic AFT with continuation from both ends of the range and (by default) Floquet
     stability at every point, within a budget of ``max_points`` per branch."""
-    from .hbm.cli import covered
+    from harness.hbm.cli import covered
 
     problem, result, seconds = _traced(harmonics, max_points, stability, branches=2)
     out = {
@@ -117,7 +117,7 @@ def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True)
 def fold_cascade(harmonics: int = 10, max_points: int = 6000) -> dict:
     """Why the H = 10 branch from Omega_min does not reach far: trace it alone (no stability)
     until it ends by rule, and count its folds per 0.01 of Omega."""
-    from .hbm.stability import FOLD
+    from harness.hbm.stability import FOLD
 
     _, result, seconds = _traced(harmonics, max_points, stability=False, branches=1)
     omegas = [p.omega for p in result.converged()]

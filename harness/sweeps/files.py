@@ -15,8 +15,7 @@ import os
 from pathlib import Path
 
 from gearset.errors import ParameterError
-
-from .results import CsvAppender
+from harness.results import CsvAppender
 
 
 class ResumeError(ParameterError):

@@ -10,9 +10,8 @@ from pathlib import Path
 from gearset import Simulator, StepPolicy, assemble, scales
 from gearset.presets import with_dimensionless
 from gearset.presets.reference import PAPER_FIG8_CASES
-
-from .postprocess import impact_regime, poincare_spread
-from .results import write_csv, write_metadata
+from harness.results import write_csv, write_metadata
+from harness.sweeps.postprocess import impact_regime, poincare_spread
 
 MESH = "s2b[1]"
 
