@@ -12,6 +12,11 @@ from gearset import assemble
 from gearset.presets import preset, with_dimensionless
 
 ROOT = Path(__file__).resolve().parents[1]
+#: a 2 x 1 study grid on three Omega values, short enough for the default suite
+SMALL_STUDY = (
+    "study --b 1 2 --ck 0.25 --omega-min 0.9 --omega-max 1.0 --omega-step 0.05 --mesh s2b[1] "
+    "--min-periods 10 --max-periods 40"
+).split()
 
 
 def reference(**dimensionless) -> object:
@@ -63,20 +68,10 @@ def mesh_period(instance) -> float:
     return 2 * math.pi / instance.get(["mesh_frequency"])[0]
 
 
-OUTPUTS = [
-    "s1.phi",
-    "s1.w",
-    "s1.a",
-    "s2.w",
-    "c.w",
-    "s2b[1].delta",
-    "s2b[1].force",
-    "s1a[2].delta",
-    "ab[3].force",
-    "rb[1].delta_bar",
-    "mesh_phase",
-    "mesh_rate",
-]
+OUTPUTS = (
+    "s1.phi s1.w s1.a s2.w c.w s2b[1].delta s2b[1].force s1a[2].delta ab[3].force "
+    "rb[1].delta_bar mesh_phase mesh_rate"
+).split()
 
 RATTLING = {
     "mesh.backlash": 2 * 50e-6,

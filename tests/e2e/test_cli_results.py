@@ -15,21 +15,9 @@ import pytest
 
 from harness.results import read_csv
 
-SWEEP = [
-    "-m",
-    "harness",
-    "sweep",
-    "--omega-min",
-    "0.5",
-    "--omega-max",
-    "0.9",
-    "--omega-step",
-    "0.02",
-    "--min-periods",
-    "10",
-    "--max-periods",
-    "30",
-]
+SWEEP = (
+    "-m harness sweep --omega-min 0.5 --omega-max 0.9 --omega-step 0.02 --min-periods 10 --max-periods 30"
+).split()
 
 
 def _rows(path: Path) -> int:

@@ -6,7 +6,7 @@ import pytest
 
 from harness.cli import main
 
-COMMANDS = ["build", "sweep", "compare", "hbm", "params", "bench", "demo", "figures", "study", "drivetrain"]
+COMMANDS = "build sweep compare hbm params bench demo figures study drivetrain".split()
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -18,33 +18,25 @@ def test_every_command_has_help(command, capsys):
 
 
 @pytest.mark.parametrize(
-    "args, message",
+    "command, args, message",
     [
-        (["--set", "no_such=1"], "no such parameter"),
-        (["--b", "-1"], "backlash"),
-        (["--ck", "1.5"], "stiffness_ratio"),
-        (["--omega-min", "1.5", "--omega-max", "0.5"], "inverted range"),
-        (["--omega-step", "0"], "step"),
-        (["--mesh", "s9z[1]"], "meshes"),
-        (["--preset", "spur_pair"], "Ravigneaux set only"),
+        ("sweep", "--set no_such=1", "no such parameter"),
+        ("sweep", "--b -1", "backlash"),
+        ("sweep", "--ck 1.5", "stiffness_ratio"),
+        ("sweep", "--omega-min 1.5 --omega-max 0.5", "inverted range"),
+        ("sweep", "--omega-step 0", "step"),
+        ("sweep", "--mesh s9z[1]", "meshes"),
+        ("sweep", "--preset spur_pair", "Ravigneaux set only"),
+        ("compare", "--study nope", "--study nope"),
+        ("compare", "--omega-step 0", "step must be positive"),
+        ("compare", "--hbm-points 0", "--hbm-points 0"),
+        ("study", "--b -1", "backlash"),
+        ("study", "--grid damping_ratio", "KEY=V1"),
+        ("study", "--grid nope=1,2", "no such"),
     ],
 )
-def test_bad_input_is_one_message_and_exit_2(args, message, capsys, tmp_path):
-    assert main(["sweep", "--serial", "--out", str(tmp_path), *args]) == 2
+def test_bad_input_is_one_message_and_exit_2(command, args, message, capsys, tmp_path):
+    assert main([command, "--serial", "--out", str(tmp_path), *args.split()]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and message in err
     assert "Traceback" not in err
-
-
-@pytest.mark.parametrize(
-    "args, message",
-    [
-        (["--study", "nope"], "--study nope"),
-        (["--omega-step", "0"], "step must be positive"),
-        (["--hbm-points", "0"], "--hbm-points 0"),
-    ],
-)
-def test_compare_bad_input_is_one_message_and_exit_2(args, message, capsys, tmp_path):
-    assert main(["compare", "--serial", "--out", str(tmp_path), *args]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("error:") and message in err and "Traceback" not in err

@@ -19,44 +19,14 @@ import pytest
 from harness.cli import main
 from harness.cluster.processes import DaskProcesses
 
+from ..support import SMALL_STUDY
+
 ROOT = Path(__file__).resolve().parents[2]
-STUDY = [
-    "study",
-    "--b",
-    "1",
-    "2",
-    "--ck",
-    "0.25",
-    "--omega-min",
-    "0.9",
-    "--omega-max",
-    "1.0",
-    "--omega-step",
-    "0.05",
-    "--mesh",
-    "s2b[1]",
-    "--min-periods",
-    "10",
-    "--max-periods",
-    "40",
-]
-SWEEP = [
-    "sweep",
-    "--ea",
-    "0.8",
-    "--ck",
-    "0",
-    "--set",
-    "input_torque=1500",
-    "--omega-min",
-    "0.30",
-    "--omega-max",
-    "0.36",
-    "--mesh",
-    "s2b[1]",
-    "--max-periods",
-    "60",
-]
+STUDY = SMALL_STUDY
+SWEEP = (
+    "sweep --ea 0.8 --ck 0 --set input_torque=1500 --omega-min 0.30 --omega-max 0.36 --mesh "
+    "s2b[1] --max-periods 60"
+).split()
 #: wall time per point differs by nature; every other column must match exactly
 VARYING = ("elapsed_s",)
 
@@ -199,18 +169,8 @@ def test_a_worker_that_joins_after_the_check_is_refused(kind, tmp_path):
 # A longer grid for the interruption tests: 2 combinations x 7 Omega x 2 directions = 28 points.
 LONG_STUDY = [
     *STUDY[: STUDY.index("--omega-min")],
-    "--omega-min",
-    "0.8",
-    "--omega-max",
-    "1.1",
-    "--omega-step",
-    "0.05",
-    "--mesh",
-    "s2b[1]",
-    "--min-periods",
-    "10",
-    "--max-periods",
-    "40",
+    *"--omega-min 0.8 --omega-max 1.1 --omega-step 0.05".split(),
+    *STUDY[STUDY.index("--mesh") :],
 ]
 
 

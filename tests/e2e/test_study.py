@@ -11,6 +11,8 @@ import pytest
 from harness.cli import main
 from harness.studies.study import combinations, parse_grid
 
+from ..support import SMALL_STUDY
+
 
 def test_combinations_cross_dimensionless_and_si_values():
     combos = combinations({"b": [1.0, 2.0], "ck": [0.25], "ea": None}, parse_grid(["damping_ratio=0.05,0.1"]))
@@ -22,29 +24,7 @@ def test_combinations_cross_dimensionless_and_si_values():
 
 def test_study_writes_a_tidy_table(tmp_path, capsys):
     out = tmp_path / "study"
-    args = [
-        "study",
-        "--serial",
-        "--b",
-        "1",
-        "2",
-        "--ck",
-        "0.25",
-        "--omega-min",
-        "0.9",
-        "--omega-max",
-        "1.0",
-        "--omega-step",
-        "0.05",
-        "--mesh",
-        "s2b[1]",
-        "--min-periods",
-        "10",
-        "--max-periods",
-        "40",
-        "--out",
-        str(out),
-    ]
+    args = [*SMALL_STUDY, "--serial", "--out", str(out)]
     assert main(args) == 0
     with (out / "study.csv").open() as f:
         rows = list(csv.DictReader(f))
@@ -84,17 +64,3 @@ def test_study_writes_a_tidy_table(tmp_path, capsys):
         )
     meta = json.loads((out / "study.json").read_text())
     assert meta["rows"] == 12 and len(meta["combinations"]) == 2 and meta["regime_mesh"] == "s2b[1]"
-
-
-@pytest.mark.parametrize(
-    "args, message",
-    [
-        (["--b", "-1"], "backlash"),
-        (["--grid", "damping_ratio"], "KEY=V1"),
-        (["--grid", "nope=1,2"], "no such"),
-    ],
-)
-def test_study_bad_input_is_exit_2(args, message, tmp_path, capsys):
-    assert main(["study", "--serial", "--out", str(tmp_path), *args]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("error:") and message in err
