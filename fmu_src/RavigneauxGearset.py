@@ -277,6 +277,29 @@ def _unusable_state(self, *args):
     return {"unusable": "the state could not be saved (see the logged error)"}
 
 
+def _named(function, name):
+    function.__name__ = function.__qualname__ = name  # the name the logged errors give
+    return function
+
+
+def _getter(call, kind, default, convert):
+    """An fmi2Get* entry point: one value per reference, ``default`` for one that fails."""
+
+    def get(self, vrs):
+        return self._get(call, vrs, kind, default, convert)
+
+    return _guarded(lambda self, vrs: [default] * len(vrs))(_named(get, f"get_{kind.__name__.lower()}"))
+
+
+def _setter(call, kind):
+    """An fmi2Set* entry point: a reference that cannot be set is logged and skipped."""
+
+    def put(self, vrs, values):
+        self._put(call, vrs, values, kind)
+
+    return _guarded(_nothing)(_named(put, f"set_{kind.__name__.lower()}"))
+
+
 class RavigneauxGearset(Fmi2Slave):
     author = "ravigneaux-fmu"
     description = "Nonlinear torsional Ravigneaux compound planetary gear set (backlash, mesh stiffness, TE)"
@@ -402,37 +425,14 @@ class RavigneauxGearset(Fmi2Slave):
                 continue
             var.setter(value)
 
-    @_guarded(lambda self, vrs: [0.0] * len(vrs))
-    def get_real(self, vrs):
-        return self._get("fmi2GetReal", vrs, Real, 0.0, float)
-
-    @_guarded(lambda self, vrs: [0] * len(vrs))
-    def get_integer(self, vrs):
-        return self._get("fmi2GetInteger", vrs, Integer, 0, int)
-
-    @_guarded(lambda self, vrs: [False] * len(vrs))
-    def get_boolean(self, vrs):
-        return self._get("fmi2GetBoolean", vrs, Boolean, False, bool)
-
-    @_guarded(lambda self, vrs: [""] * len(vrs))
-    def get_string(self, vrs):
-        return self._get("fmi2GetString", vrs, String, "", str)
-
-    @_guarded(_nothing)
-    def set_real(self, vrs, values):
-        self._put("fmi2SetReal", vrs, values, Real)
-
-    @_guarded(_nothing)
-    def set_integer(self, vrs, values):
-        self._put("fmi2SetInteger", vrs, values, Integer)
-
-    @_guarded(_nothing)
-    def set_boolean(self, vrs, values):
-        self._put("fmi2SetBoolean", vrs, values, Boolean)
-
-    @_guarded(_nothing)
-    def set_string(self, vrs, values):
-        self._put("fmi2SetString", vrs, values, String)
+    get_real = _getter("fmi2GetReal", Real, 0.0, float)
+    get_integer = _getter("fmi2GetInteger", Integer, 0, int)
+    get_boolean = _getter("fmi2GetBoolean", Boolean, False, bool)
+    get_string = _getter("fmi2GetString", String, "", str)
+    set_real = _setter("fmi2SetReal", Real)
+    set_integer = _setter("fmi2SetInteger", Integer)
+    set_boolean = _setter("fmi2SetBoolean", Boolean)
+    set_string = _setter("fmi2SetString", String)
 
     # --- lifecycle -----------------------------------------------------------------------------
     @_guarded(_nothing)

@@ -50,6 +50,16 @@ from gearset.scales import scales
 from gearset.simulate import Simulator, StepPolicy
 
 FLANGE_MODES = ("torque", "motion")
+#: the co-simulation inputs (attributes of CoSimModel), SI: rad/s, N m, N m, rad, rad/s, rad, rad/s
+INPUTS = (
+    "mesh_frequency",
+    "input_torque",
+    "output_torque",
+    "input_angle",
+    "input_speed",
+    "output_angle",
+    "output_speed",
+)
 #: A grid point closer to a communication point than GRID_SNAP of a step, or TIME_SNAP of the
 #: time (a few rounding units), counts as on it: after a long run t / h reaches 1e7, so even a
 #: master that computes t = t0 + k h exactly misses the grid by more than 1e-9 of a step, and a
@@ -282,19 +292,14 @@ class CoSimModel:
                 bad.append(f"input mesh_frequency = {self.mesh_frequency!r}: must be >= 0")
         return bad
 
+    def input_values(self) -> list[float]:
+        """The inputs, in the order of ``INPUTS``."""
+        return [getattr(self, name) for name in INPUTS]
+
     def step(self, current_time: float, step_size: float) -> None:
         """Advance from ``current_time`` by ``step_size`` seconds. Raises SimulationError (state
         unchanged) on bad inputs or a non-finite state."""
-        values = (
-            self.mesh_frequency,
-            self.input_torque,
-            self.output_torque,
-            self.input_angle,
-            self.input_speed,
-            self.output_angle,
-            self.output_speed,
-            step_size,
-        )
+        values = (*self.input_values(), step_size)
         if not (all(map(math.isfinite, values)) and step_size > 0 and self.mesh_frequency >= 0):
             bad = self.check_inputs()  # the slow path only builds the messages
             if not (math.isfinite(step_size) and step_size > 0):
@@ -432,15 +437,7 @@ class CoSimModel:
             "h": self.h,
             "grid_frequency": self.grid_frequency,
             "input_time": self.input_time,
-            "inputs": [
-                self.mesh_frequency,
-                self.input_torque,
-                self.output_torque,
-                self.input_angle,
-                self.input_speed,
-                self.output_angle,
-                self.output_speed,
-            ],
+            "inputs": self.input_values(),
             "cycle_acc": self.cycle_acc.tolist(),
             "cycle_glob": self.cycle_glob.tolist(),
             "cycle_out": self.cycle_out.tolist(),
@@ -459,21 +456,13 @@ class CoSimModel:
             values = np.asarray(state[key], dtype=np.float64)
             if values.shape != (size,) or not np.all(np.isfinite(values)):
                 raise ValueError(f"saved state {key} must be {size} finite numbers")
-        if len(state["inputs"]) != 7:
-            raise ValueError("saved state inputs must be 7 numbers")
+        if len(state["inputs"]) != len(INPUTS):
+            raise ValueError(f"saved state inputs must be {len(INPUTS)} numbers")
         self.y = np.array(state["y"], dtype=np.float64)
         for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
             setattr(self, key, float(state[key]))
-        inputs = [float(v) for v in state["inputs"]]
-        (
-            self.mesh_frequency,
-            self.input_torque,
-            self.output_torque,
-            self.input_angle,
-            self.input_speed,
-            self.output_angle,
-            self.output_speed,
-        ) = inputs
+        for name, value in zip(INPUTS, state["inputs"]):
+            setattr(self, name, float(value))
         self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
         shapes = {
             "cycle_acc": self.cycle_acc.shape,
