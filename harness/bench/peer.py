@@ -215,16 +215,10 @@ def _folds(states: np.ndarray) -> list[float]:
 
 
 def pyharm_backlash_curve(
-    zeta: float,
-    half_gap: float,
-    force_mean: float,
-    force_amplitude: float,
-    omega_min: float,
-    omega_max: float,
-    harmonics: int = 20,
-    samples: int | None = None,
+    case: dict[str, float] = CASE, harmonics: int = 20, samples: int | None = None
 ) -> dict:
-    """Frequency response of the backlash oscillator by pyHarm over [omega_min, omega_max].
+    """Frequency response of the backlash oscillator ``case`` (keys as ``CASE``) by pyHarm over
+    [omega_min, omega_max].
 
     harmonics: H (harmonics 0..H). samples: AFT time samples per period (default 32 H).
     Continuation options: ``CONTINUATION`` (arclength steps ds0 = 0.01, ds_max = 0.01,
@@ -239,6 +233,7 @@ def pyharm_backlash_curve(
     ``omega_reached``, ``status`` ("ok" if the branch reached omega_max from a converged start,
     else "incomplete") and ``options``.
     """
+    zeta, half_gap, force_mean, force_amplitude, omega_min, omega_max = (case[k] for k in CASE)
     from pyHarm.Maestro import Maestro
 
     from harness.hbm.threads import single_threaded_blas
@@ -309,17 +304,10 @@ def oscillator_system(zeta: float, half_gap: float, force_mean: float, force_amp
     return gearset.assemble(dataclasses.replace(net, torques=torques))
 
 
-def project_backlash_curve(
-    zeta: float,
-    half_gap: float,
-    force_mean: float,
-    force_amplitude: float,
-    omega_min: float,
-    omega_max: float,
-    harmonics: int = 20,
-) -> dict:
+def project_backlash_curve(case: dict[str, float] = CASE, harmonics: int = 20) -> dict:
     """The same curve by our solver (AFT, N = 32 H, pseudo-arclength continuation from both
     ends) with Floquet stability at every point; timed after a warm-up evaluation."""
+    zeta, half_gap, force_mean, force_amplitude, omega_min, omega_max = (case[k] for k in CASE)
     from harness.hbm.gear_problem import GearHarmonicBalance
     from harness.hbm.options import HarmonicOptions
     from harness.hbm.solve import ResponseOptions, frequency_response
@@ -350,8 +338,8 @@ def run_peer_benchmark(case: dict[str, float] = CASE, harmonics: int = 20) -> di
     speedup >= 2 with the folds agreeing to 1e-3."""
     if not pyharm_available():
         return {"skipped": "pyHarm is not installed: pip install -e '.[bench]'"}
-    ours = project_backlash_curve(**case, harmonics=harmonics)
-    peer = pyharm_backlash_curve(**case, harmonics=harmonics)
+    ours = project_backlash_curve(case, harmonics=harmonics)
+    peer = pyharm_backlash_curve(case, harmonics=harmonics)
     diff = (
         max(abs(a - b) for a, b in zip(sorted(ours["folds"]), sorted(peer["folds"])))
         if len(ours["folds"]) == len(peer["folds"]) and ours["folds"]
