@@ -193,6 +193,25 @@ class PeriodStats:
     harmonics: tuple[float, ...]
     regime: str
 
+    @classmethod
+    def of(
+        cls,
+        mean: float,
+        minimum: float,
+        maximum: float,
+        rms: float,
+        harmonics: tuple[float, ...],
+        half_backlash: float,
+        rms_ac: float | None = None,
+    ) -> PeriodStats:
+        """From the mean, extremes, rms and harmonics: the amplitude is half the peak-to-peak,
+        the AC rms (unless given) follows from rms^2 = mean^2 + rms_ac^2, the regime from the
+        extremes."""
+        regime = impact_regime(minimum, maximum, half_backlash) if math.isfinite(half_backlash) else ""
+        if rms_ac is None:
+            rms_ac = math.sqrt(max(rms * rms - mean * mean, 0.0))
+        return cls(mean, minimum, maximum, 0.5 * (maximum - minimum), rms, rms_ac, harmonics, regime)
+
 
 def window(x: np.ndarray, spp: int, order: int, keep_periods: int) -> np.ndarray:
     """The last whole periods of ``x``: keep_periods rounded up to a multiple of ``order`` (so a
@@ -217,17 +236,8 @@ def period_stats(x: np.ndarray, spp: int, harmonics: int = 4, half_backlash: flo
         float(2 * abs(spectrum[h * periods])) if h * periods < spectrum.size else math.nan
         for h in range(1, harmonics + 1)
     )
-    regime = impact_regime(lo, hi, half_backlash) if math.isfinite(half_backlash) else ""
-    return PeriodStats(
-        mean=mean,
-        minimum=lo,
-        maximum=hi,
-        amplitude=0.5 * (hi - lo),
-        rms=float(np.sqrt(np.mean(x**2))),
-        rms_ac=float(np.std(x)),
-        harmonics=amps,
-        regime=regime,
-    )
+    rms, rms_ac = float(np.sqrt(np.mean(x**2))), float(np.std(x))  # std: no cancellation
+    return PeriodStats.of(mean, lo, hi, rms, amps, half_backlash, rms_ac)
 
 
 def detect_cycles(features: np.ndarray, options: SteadyOptions) -> Verdict:
@@ -258,17 +268,7 @@ def cycle_stats(
     lo, hi, m = float(np.min(minimum)), float(np.max(maximum)), float(np.mean(mean))
     square = float(np.mean(np.asarray(rms) ** 2))
     amps = tuple(float(v) for v in np.abs(np.mean(np.asarray(cos) - 1j * np.asarray(sin), axis=0)))
-    regime = impact_regime(lo, hi, half_backlash) if math.isfinite(half_backlash) else ""
-    return PeriodStats(
-        mean=m,
-        minimum=lo,
-        maximum=hi,
-        amplitude=0.5 * (hi - lo),
-        rms=math.sqrt(square),
-        rms_ac=math.sqrt(max(square - m * m, 0.0)),
-        harmonics=amps,
-        regime=regime,
-    )
+    return PeriodStats.of(m, lo, hi, math.sqrt(square), amps, half_backlash)
 
 
 def once_per_period_spread(x: np.ndarray, spp: int, periods: int) -> float:
