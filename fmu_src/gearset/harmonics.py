@@ -44,13 +44,18 @@ def cos_sin_coefficients(
     return c, s
 
 
+def series_values(cos: np.ndarray, sin: np.ndarray, phi) -> np.ndarray:
+    """sum over h = 1..H of cos[..., h-1] cos(h phi) + sin[..., h-1] sin(h phi), at the phase(s)
+    phi (rad): coefficient rows (e.g. one per mesh) against phases (a scalar or an array)."""
+    h = np.arange(1, np.shape(cos)[-1] + 1)
+    angles = np.multiply.outer(h, np.asarray(phi, dtype=float))
+    return np.tensordot(cos, np.cos(angles), axes=1) + np.tensordot(sin, np.sin(angles), axes=1)
+
+
 def series_minimum(series: tuple[Harmonic, ...], samples: int = 4096) -> float:
     """Minimum over one period of 1 + sum of the series (used to check k(t) > 0)."""
     if not series:
         return 1.0
-    n = max_order((series,))
-    c, s = cos_sin_coefficients(series, n)
+    c, s = cos_sin_coefficients(series, max_order((series,)))
     phi = np.linspace(0.0, 2.0 * np.pi, samples, endpoint=False)
-    h = np.arange(1, n + 1)[:, None]
-    values = 1.0 + c @ np.cos(h * phi) + s @ np.sin(h * phi)
-    return float(values.min())
+    return float((1.0 + series_values(c, s, phi)).min())

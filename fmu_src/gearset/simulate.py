@@ -43,9 +43,13 @@ class Simulator:
     def highest_natural_frequency(self) -> float:
         return highest_natural_frequency(self.system)
 
+    def natural_step_bound(self, policy: StepPolicy = StepPolicy()) -> float:
+        """Largest internal step (s) the highest natural period allows."""
+        return 2 * math.pi / (policy.steps_per_natural_period * self.highest_natural_frequency)
+
     def max_step(self, mesh_frequency: float, policy: StepPolicy = StepPolicy()) -> float:
         """Largest internal step (s) allowed by both the mesh period and the natural periods."""
-        bound = 2 * math.pi / (policy.steps_per_natural_period * self.highest_natural_frequency)
+        bound = self.natural_step_bound(policy)
         if mesh_frequency > 0:
             bound = min(bound, 2 * math.pi / (policy.steps_per_mesh_period * abs(mesh_frequency)))
         return bound

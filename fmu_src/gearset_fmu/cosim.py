@@ -18,6 +18,7 @@ import scipy.linalg
 
 from gearset.assembly import GearSystem, assemble
 from gearset.errors import ParameterError, SimulationError
+from gearset.harmonics import series_values
 from gearset.kernel import (
     CG_COUNT,
     CG_END_TIME,
@@ -157,8 +158,15 @@ CYCLE_COLUMNS = {
 
 
 class CoSimModel:
-    """One co-simulated gear set. Inputs are plain attributes; ``step`` advances; ``outputs``
-    reads the state at the current communication time."""
+    """One co-simulated gear set. Inputs are plain attributes (``INPUTS``, SI units).
+
+    Call order: construct (the design and configuration are validated, every problem listed);
+    set the inputs; ``initialize(start_time)`` once (static equilibrium, the internal grid);
+    then ``step(t, h)`` from the current communication time ``t`` only, as often as needed,
+    with inputs changed between steps at will. ``outputs()`` (or the per-name ``readers()``,
+    which stay valid across steps) read the state at the current communication time.
+    ``get_state`` / ``set_state`` save and restore everything after ``initialize``; a model
+    built from the same design and configuration accepts the saved state."""
 
     def __init__(
         self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(), backend: str | None = None
@@ -245,7 +253,7 @@ class CoSimModel:
         """Internal step: the mesh period (prescribed mode: divided exactly) and the highest
         natural period bound it."""
         policy = self.config.policy
-        h_nat = 2 * math.pi / (policy.steps_per_natural_period * self.sim.highest_natural_frequency)
+        h_nat = self.sim.natural_step_bound(policy)
         if self.network.excitation == "rolling":
             w = self.config.max_mesh_frequency
             return min(h_nat, 2 * math.pi / (policy.steps_per_mesh_period * w)) if w > 0 else h_nat
@@ -422,8 +430,7 @@ class CoSimModel:
 
     def _transmission_error(self, phi: float) -> np.ndarray:
         s = self.system
-        h = np.arange(1, s.n_harmonics + 1)
-        return s.te_mean + s.te_cos @ np.cos(h * phi) + s.te_sin @ np.sin(h * phi)
+        return s.te_mean + series_values(s.te_cos, s.te_sin, phi)
 
     # --- saved state ---------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:

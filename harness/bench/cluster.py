@@ -109,13 +109,13 @@ def _best(client, model, options, out: Path, repeats: int) -> dict[str, Any]:
 def run_cluster_benchmark(repeats: int = 2) -> dict[str, Any]:
     """Points per second with 1 and 2 worker processes of a separately started cluster (best of
     ``repeats`` runs each), and the overheads (see the module docstring)."""
-    from harness.bench.sweep import STEP, _setup
+    from harness.bench.sweep import STEP, sweep_case
     from harness.cluster.check import connect
     from harness.cluster.fmu_shipping import ship_fmu
     from harness.cluster.processes import DaskProcesses
     from harness.sweeps.point_stream import worker_models
 
-    model, options = _setup()
+    model, options = sweep_case()
     with tempfile.TemporaryDirectory(prefix="ravigneaux-bench-cluster-") as tmp:
         t0 = time.perf_counter()
         with DaskProcesses(Path(tmp) / "cluster", workers=1) as procs:

@@ -22,7 +22,8 @@ from harness.sweeps.sweep import _Runner, column_names
 STEP = 0.05
 
 
-def _setup():
+def sweep_case():
+    """The benchmark's FMU model and stepped-sine options (the paper's base study)."""
     from gearset.presets import preset, with_dimensionless
     from harness.sweeps.sweep import SweepOptions, fmu_model
 
@@ -204,7 +205,7 @@ def run_sweep_benchmark() -> dict:
     (describing functions, whole range, no stability) for the same curve."""
     from harness.bench.hbm import time_describing_function
 
-    model, options = _setup()
+    model, options = sweep_case()
     cycles = time_cycle_sweeps(model, options)
     serial = time_serial(model, options)
     dask = time_dask(model, options)
