@@ -277,6 +277,10 @@ def _unusable_state(self, *args):
     return {"unusable": "the state could not be saved (see the logged error)"}
 
 
+#: what restoring a saved state replaces (and puts back if the state does not fit)
+_RESTORED = ("_values", "_explicit", "_model", "_readers", "_dirty", "_initialised", "_problems")
+
+
 def _named(function, name):
     function.__name__ = function.__qualname__ = name  # the name the logged errors give
     return function
@@ -556,27 +560,12 @@ class RavigneauxGearset(Fmi2Slave):
                 Fmi2Status.error,
             )
             return
-        kept = (
-            self._values,
-            self._explicit,
-            self._model,
-            self._readers,
-            self._dirty,
-            self._initialised,
-            self._problems,
-        )
+        kept = {name: getattr(self, name) for name in _RESTORED}
         try:
             self._restore(state)
         except Exception as exc:  # noqa: BLE001 - a state that does not fit this model
-            (
-                self._values,
-                self._explicit,
-                self._model,
-                self._readers,
-                self._dirty,
-                self._initialised,
-                self._problems,
-            ) = kept
+            for name, value in kept.items():
+                setattr(self, name, value)
             self.log(
                 f"fmi2SetFMUstate: saved state rejected ({type(exc).__name__}: {exc}); the "
                 "instance keeps its state",

@@ -13,20 +13,9 @@ from harness.results import read_csv
 def test_continuation_writes_csv_and_metadata(tmp_path, capsys):
     out = tmp_path / "cont"
     argv = [
-        "hbm",
-        "--preset",
-        "spur_pair",
-        "--b",
-        "1",
-        "--ea",
-        "0.1",
-        "--harmonics",
-        "5",
-        "--omega-min",
-        "0.6",
-        "--omega-max",
-        "0.95",
-        "--out",
+        *(
+            "hbm --preset spur_pair --b 1 --ea 0.1 --harmonics 5 --omega-min 0.6 --omega-max 0.95 --out"
+        ).split(),
         str(out),
     ]
     assert main(argv) == 0
@@ -53,20 +42,10 @@ def test_period_two_branch_from_a_simulated_state_of_the_paper_study(tmp_path):
     branch goes to its own file, each row saying its period."""
     out = tmp_path / "p2"
     argv = [
-        "hbm",
-        "--start-omega",
-        "1.6",
-        "--start-period",
-        "2",
-        "--omega-min",
-        "1.55",
-        "--omega-max",
-        "1.65",
-        "--max-points",
-        "60",
-        "--doublings",
-        "0",
-        "--out",
+        *(
+            "hbm --start-omega 1.6 --start-period 2 --omega-min 1.55 --omega-max 1.65 "
+            "--max-points 60 --doublings 0 --out"
+        ).split(),
         str(out),
     ]
     assert main(argv) in (0, 1)
@@ -83,24 +62,10 @@ def test_period_two_branch_from_a_simulated_state_of_the_paper_study(tmp_path):
 def test_sweep_mode_with_describing_functions(tmp_path):
     out = tmp_path / "sweep"
     argv = [
-        "hbm",
-        "--preset",
-        "spur_pair",
-        "--b",
-        "1",
-        "--ea",
-        "0.1",
-        "--method",
-        "df",
-        "--mode",
-        "sweep",
-        "--sweep-step",
-        "0.05",
-        "--omega-min",
-        "0.5",
-        "--omega-max",
-        "1.0",
-        "--out",
+        *(
+            "hbm --preset spur_pair --b 1 --ea 0.1 --method df --mode sweep --sweep-step 0.05 "
+            "--omega-min 0.5 --omega-max 1.0 --out"
+        ).split(),
         str(out),
     ]
     assert main(argv) == 0
