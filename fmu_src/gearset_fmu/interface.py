@@ -172,7 +172,7 @@ def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
             out += [
                 Variable(f"{k}.delta", "Real", "output", c, "m", f"{label}{n} mesh deflection along the line of action (eq. 2, TE included)"),
                 Variable(f"{k}.delta_bar", "Real", "output", c, "1", f"{label}{n} mesh deflection / b_d (paper's dimensionless deflection)"),
-                Variable(f"{k}.force", "Real", "output", c, "N", f"{label}{n} dynamic mesh force k(t) f(delta) + c delta'"),
+                Variable(f"{k}.force", "Real", "output", c, "N", f"{label}{n} dynamic mesh force k(t) f(delta) + c delta' (contact damping model: damping only in contact, never pulling)"),
                 Variable(f"{k}.contact", "Integer", "output", "discrete", "", f"{label}{n} contact: 1 positive flank, 0 separated, -1 negative flank"),
                 Variable(f"{k}.te", "Real", "output", c, "m", f"{label}{n} static transmission error e(phi)"),
             ]  # fmt: skip
