@@ -233,7 +233,9 @@ class Workspace(NamedTuple):
     gen: np.ndarray
 
 
+@register_jitable
 def workspace(d: KernelData) -> Workspace:
+    """Scratch arrays for ``rhs`` (callable from compiled and Python code alike)."""
     n_m, n_h = d[D_MESH].shape[0], n_harmonics(d)
     n = d[D_MINV].shape[0]
     return Workspace(
@@ -357,23 +359,14 @@ def run_rk4(
     Returns (status, step): STATUS_NONFINITE and the first bad step if the state blew up, in
     which case ``y`` holds the last finite state.
     """
-    n_h, n_m = n_harmonics(d), d[D_MESH].shape[0]
-    w = Workspace(
-        np.zeros(n_h),
-        np.zeros(n_h),
-        np.zeros(n_m),
-        np.zeros(n_m),
-        np.zeros(n_m),
-        np.zeros(n_m),
-        np.zeros(d[D_MINV].shape[0]),
-    )
+    w = workspace(d)
     ny = y.shape[0]
     k1 = np.zeros(ny)
     k2 = np.zeros(ny)
     k3 = np.zeros(ny)
     k4 = np.zeros(ny)
     tmp = np.zeros(ny)
-    start_delta = np.zeros(n_m)
+    start_delta = np.zeros(d[D_MESH].shape[0])
     n_rec = records.shape[0]
     if n_rec > 0:
         records[0, :] = y
@@ -742,11 +735,9 @@ def cosim_advance(
     and (STATUS_NONFINITE, bad step) is returned."""
     n = d[D_MINV].shape[0]
     ny = y.shape[0]
-    n_h, n_m = n_harmonics(d), d[D_MESH].shape[0]
+    n_m = d[D_MESH].shape[0]
     qb0, vb = base[0], base[1]
-    w = Workspace(
-        np.zeros(n_h), np.zeros(n_h), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n)
-    )
+    w = workspace(d)
     k1, k2, k3, k4, tmp = np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny)
     x = np.zeros(n_m)
     basis = np.zeros(4 * CYCLE_HARMONICS)

@@ -307,7 +307,9 @@ class CoSimModel:
     def step(self, current_time: float, step_size: float) -> None:
         """Advance from ``current_time`` by ``step_size`` seconds. Raises SimulationError (state
         unchanged) on bad inputs or a non-finite state."""
-        values = (*self.input_values(), step_size)
+        # spelled out, not input_values(): this runs once per doStep
+        values = (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle)
+        values += (self.input_speed, self.output_angle, self.output_speed, step_size)
         if not (all(map(math.isfinite, values)) and step_size > 0 and self.mesh_frequency >= 0):
             bad = self.check_inputs()  # the slow path only builds the messages
             if not (math.isfinite(step_size) and step_size > 0):

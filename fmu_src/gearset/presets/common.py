@@ -89,6 +89,19 @@ class MeshStudy:
         )
         return dataclasses.replace(network, torques=torques)
 
+    def load_problems(self, p: Problems, central: tuple[str, ...]) -> None:
+        """The load case of a planetary design: fixed, input and output among ``central``,
+        distinct, and finite torques (the design's fields of those names)."""
+        load_case_problems(
+            p,
+            central,
+            self.fixed,
+            self.input_member,
+            self.output_member,
+            self.input_torque,
+            self.output_torque,
+        )
+
     def study_problems(self, p: Problems) -> None:
         p.nonnegative("backlash", self.backlash)
         p.nonnegative("stiffness_ratio", self.stiffness_ratio)

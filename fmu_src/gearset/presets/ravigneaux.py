@@ -22,7 +22,6 @@ from .common import (
     base_radius,
     disk_inertia,
     disk_mass,
-    load_case_problems,
 )
 
 CENTRAL = ("s1", "s2", "r", "c")
@@ -170,15 +169,7 @@ class RavigneauxDesign(MeshStudy):
             p.nonnegative(name, getattr(self, name))
         if p.finite("pressure_angle", self.pressure_angle) and not (0 < self.pressure_angle < math.pi / 2):
             p.add(f"pressure_angle = {self.pressure_angle!r} rad: must lie in (0, pi/2)")
-        load_case_problems(
-            p,
-            CENTRAL,
-            self.fixed,
-            self.input_member,
-            self.output_member,
-            self.input_torque,
-            self.output_torque,
-        )
+        self.load_problems(p, CENTRAL)
         p.one_of("mesh_phasing", self.mesh_phasing, ("in_phase", "sequential"))
         self.study_problems(p)
         if geometry_inputs_ok:  # tooth counts and module are sound: check how they fit together

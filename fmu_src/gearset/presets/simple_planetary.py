@@ -13,7 +13,6 @@ from .common import (
     base_radius,
     disk_inertia,
     disk_mass,
-    load_case_problems,
 )
 
 CENTRAL = ("s", "r", "c")
@@ -61,15 +60,7 @@ class SimplePlanetaryDesign(MeshStudy):
         for name in ("shaft_inertia_s", "shaft_inertia_r"):
             p.nonnegative(name, getattr(self, name))
         p.finite("pressure_angle", self.pressure_angle)
-        load_case_problems(
-            p,
-            CENTRAL,
-            self.fixed,
-            self.input_member,
-            self.output_member,
-            self.input_torque,
-            self.output_torque,
-        )
+        self.load_problems(p, CENTRAL)
         self.study_problems(p)
         if not p.items:
             if self.z_r != self.z_s + 2 * self.z_p:
