@@ -352,61 +352,72 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_figures(args: argparse.Namespace) -> int:
-    from gearset.errors import ParameterError
     from harness.studies.figures import FigureOptions, plan, run_figures
 
     check_workers(args)
-    if args.hbm_points < 1:
-        raise ParameterError([f"--hbm-points {args.hbm_points}: must be >= 1"], "figures options")
-    names = _study_names(args)
-    check_point_count(args.omega_min, args.omega_max, args.omega_step, force=False)
-    check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
-    figures = tuple(args.figure or FigureOptions.figures)
     options = FigureOptions(
         omega_min=args.omega_min,
         omega_max=args.omega_max,
         step=args.omega_step,
+        fine_step=args.fine_step,
+        hbm_harmonics=args.hbm_harmonics,
         hbm_points=args.hbm_points,
-        studies=names,
-        figures=figures,
+        df_points=args.df_points,
+        figures=tuple(args.figure or FigureOptions.figures),
+        fit=not args.no_fit,
     )
+    check_output_folder(args.out, args.resume, args.overwrite)
     print(plan(options), file=sys.stderr)
     with _client(args) as client:
-        result = run_figures(options, args.out, client)
-    for name, figs in result["figures"].items():
-        for case in figs.get("fig8", []):
-            print(
-                f"{name}: Fig. 8 b = {case['b']:g}, Omega = {case['omega']:g}: {case['regime']}, "
-                f"{case['label']}"
-            )
+        result = run_figures(options, args.out, client, resume=args.resume)
+    print("claim | describing function | converged HBM | FMU | cause of a no")
     for row in result["claims"]:
-        verdicts = ", ".join(f"{n}: {'yes' if row[n]['holds'] else 'no'}" for n in names)
-        print(f"claim: {row['claim']}: {verdicts}")
+        verdicts = " | ".join(
+            "-" if row[m] is None else ("yes" if row[m]["holds"] else "no")
+            for m in ("describing_function", "hbm", "fmu")
+        )
+        cause = row["cause"]["kind"] if row["cause"] else ""
+        print(f"{row['key']} | {verdicts} | {cause}")
+    counts = result["counts"]
+    print("holds: " + ", ".join(f"{m} {c['holds']} of {c['judged']}" for m, c in counts.items()))
+    if result["fit"] is not None:
+        fit = result["fit"]
+        print(
+            f"fit: {fit['best_label']}: rms {fit['rms']:.3g}, largest range-end distance "
+            f"{fit['largest_end_distance']:.3g} (within {fit['tolerance']:g}: "
+            f"{'yes' if fit['within_tolerance'] else 'no'})"
+        )
     print(
-        f"wrote {result['out']}/ (per study: figures, CSV, JSON; claims.json, claims.md); "
-        f"total wall time {result['elapsed_s']:.1f} s"
+        f"wrote {result['out']}/ (claims.json, claims.md, fit.json, fig4-8 and open_parameters PNG with "
+        f"their CSV, figures.json); total wall time {result['elapsed_s']:.1f} s"
     )
     return 0
 
 
 def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("figures")
-    g.add_argument("--omega-min", type=float, default=0.05, help="dimensionless Omega_min of the sweeps")
+    g.add_argument("--omega-min", type=float, default=0.05, help="dimensionless Omega_min of every method")
     g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
-    g.add_argument("--omega-step", type=float, default=0.025, help="Omega step (main job: 0.02)")
-    g.add_argument("--hbm-points", type=int, default=200, help="points per HBM branch at most")
+    g.add_argument("--omega-step", type=float, default=0.05, help="FMU sweep step outside the paper's ranges")
     g.add_argument(
-        "--study",
-        action="append",
-        metavar="NAME",
-        help="paper or showcase: whose parameter families to make (repeatable, default both)",
+        "--fine-step",
+        type=float,
+        default=0.005,
+        help="FMU sweep step within 0.05 of each range the paper gives",
+    )
+    g.add_argument("--hbm-harmonics", type=int, default=8, help="harmonics H of the converged HBM")
+    g.add_argument("--hbm-points", type=int, default=150, help="points per HBM branch at most")
+    g.add_argument(
+        "--df-points", type=int, default=1000, help="points per describing-function branch at most"
     )
     g.add_argument(
         "--figure",
         action="append",
         choices=("fig4", "fig5", "fig6", "fig7", "fig8"),
-        help="make only this figure (repeatable; default all)",
+        help="make only this figure (repeatable; default all; the claims need all)",
     )
+    g.add_argument("--no-fit", action="store_true", help="skip the scan and fit of the open parameters")
+    g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     g.add_argument("--out", default="results/figures", help="output folder")
     g.add_argument("--overwrite", action="store_true", help="replace the figures already in --out")
     _add_parallel_options(p)

@@ -94,6 +94,8 @@ class _Traced:
                     float(r.meshes.amplitude[self.mesh] / self.b_d),
                     None if r.stability is None else bool(r.stability.stable),
                     s,
+                    float(r.meshes.minimum[self.mesh] / self.b_d),
+                    float(r.meshes.maximum[self.mesh] / self.b_d),
                 )
                 for r, s in zip(recs, b.arclengths)
             )

@@ -31,13 +31,16 @@ class SweepPoint:
 
 @dataclass(frozen=True)
 class HbmPoint:
-    """One solution on a branch: Omega, amplitude (b_d), stability (None if not computed) and
-    its position along the branch (arclength in the solver's scaled unknowns)."""
+    """One solution on a branch: Omega, amplitude (b_d), stability (None if not computed), its
+    position along the branch (arclength in the solver's scaled unknowns) and the extremes of
+    the compared mesh's deflection (b_d)."""
 
     omega: float
     amplitude: float
     stable: bool | None
     arclength: float = float("nan")
+    minimum: float = float("nan")
+    maximum: float = float("nan")
 
 
 @dataclass(frozen=True)

@@ -50,8 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--doublings",
         type=int,
-        default=1,
-        help="period-doubling levels to follow: 0 none, 1 period 2, 2 also period 4, ...",
+        default=None,
+        help="period-doubling levels to follow: 0 none, 1 period 2, 2 also period 4, ... (default 1 "
+        "for aft; df has period-1 solutions only, so 0)",
     )
     g.add_argument(
         "--start-omega",
@@ -122,6 +123,12 @@ def run(args: argparse.Namespace, design) -> int:
 
     try:
         h = args.harmonics if args.harmonics is not None else (1 if args.method == "df" else 10)
+        doublings = args.doublings if args.doublings is not None else (0 if args.method == "df" else 1)
+        if args.method == "df" and doublings:
+            raise ValueError(
+                f"--doublings {doublings}: the describing-function method has period-1 solutions "
+                "only, so it cannot follow period doublings (use --doublings 0, or --method aft)"
+            )
         harmonic = HarmonicOptions(method=args.method, harmonics=h, samples=args.samples)
         newton = NewtonOptions(method=args.corrector)
         cont = ContinuationOptions(
@@ -140,7 +147,7 @@ def run(args: argparse.Namespace, design) -> int:
             stability=not args.no_stability,
             continuation=cont,
             newton=newton,
-            doublings=0 if args.no_stability else args.doublings,
+            doublings=0 if args.no_stability else doublings,
             max_branches=args.max_branches,
         )
         if args.start_period < 1:

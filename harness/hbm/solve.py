@@ -129,6 +129,11 @@ def frequency_response(
     ``start_omega`` hops onto a given branch, traced both ways; a ``BranchStart`` (e.g. from a
     simulated period-n state) carries its own problem and Omega. By default the static state at
     omega_min. Dense linear algebra runs single-threaded (see ``threads``)."""
+    if problem.method == "df" and options.doublings:
+        raise ValueError(
+            "the describing-function method has period-1 solutions only: it cannot follow period "
+            f"doublings (doublings = {options.doublings}; use 0)"
+        )
     with single_threaded_blas():
         return _Tracer(problem, options, on_point).run(start, start_omega)
 

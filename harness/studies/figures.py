@@ -1,12 +1,18 @@
-"""The paper's studies regenerated for the reference set: Figs. 4-7 (FMU up/down sweeps over the
-HBM branches) and Fig. 8 (FMU time histories and phase portraits of delta_s2b1).
+"""``python -m harness figures``: the paper's Figs. 4-8 on the reconstructed set, each claim judged
+three times (``paper_claims``), what the paper leaves open measured, and its free parameters fitted.
 
-Every distinct design (b, C_k, e_a) is swept once, up and down, then given its harmonic-balance
-reference (H = 5, branches from the range ends and from every steady sweep point, a point budget
-per branch); the figures share those curves (b = 2, C_k = 0.25, e_a = 2 appears in Figs. 4-7).
-The sweeps and time histories, then the references, are independent tasks for
-``harness.cluster.local.run_tasks``. The Omega step is coarser than the main job's (0.025 against
-0.02 by default). Amplitudes: half peak-to-peak of delta_s2b1 in b_d; Omega = w / w_d.
+Phases (each prints its progress; every result is a file, so ``resume`` skips what is done):
+1. the FMU models are built (once; their hash names every result);
+2. independent tasks, serially or on Dask: the FMU's stepped sweeps up and down per design
+   (refined to ``fine_step`` within ``fine_margin`` of each range the paper reports), the Fig. 8
+   time histories, the linear set's FMU response at the paper's resonances, and the
+   describing-function continuation per design under every reading of the open parameters;
+3. the converged HBM per design (H = ``hbm_harmonics``, Floquet stability, seeded by every
+   steady FMU point, as in the main job);
+4. the fit: a golden-section refinement of the damping ratio around the best grid reading;
+5. claims.json / claims.md, fit.json, the figures (PNG) and their data (CSV).
+
+Amplitudes: half peak-to-peak of delta_s2b1 in b_d; Omega = w / w_d; time tau = w_d t.
 """
 
 from __future__ import annotations
@@ -19,67 +25,91 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from gearset.presets.reference import PAPER_FIG8_CASES
-from harness.comparison.hbm_reference import ReferenceSpec, branch_table, run_reference
-from harness.comparison.job import model_state_size, points_and_seeds
-from harness.comparison.metrics import compare
-from harness.comparison.plots import overlay
-from harness.results import write_csv, write_metadata
-from harness.sweeps.steady import SteadyOptions, detect
-from harness.sweeps.sweep import (
-    DIRECTION_CODES,
-    REGIME_CODES,
-    SweepOptions,
-    fmu_model,
-    load_sweep,
-    run_direction,
-    time_history,
+from harness.studies import methods
+from harness.studies.answers import BranchAnswer, Solution
+from harness.studies.paper_claims import (
+    PAPER_DOUBLE_VALUED_B,
+    PAPER_DOUBLE_VALUED_CK,
+    PAPER_RESONANCES,
+    RANGE_TOLERANCE,
+    MethodAnswers,
+    range_residuals,
 )
+from harness.studies.paper_designs import (
+    FAMILIES,
+    FIG8_CASES,
+    PaperDesign,
+    family_point,
+    figure_designs,
+    fitted_designs,
+)
+from harness.studies.paper_open import BASE, XI_GRID, OpenParameters, golden_section, rms, scan_grid
+from harness.sweeps.steady import SteadyOptions
 
-MESH = "s2b[1]"
-
-
-def base_point(study) -> tuple[float, float, float]:
-    """(b, C_k, e_a) of a study's base design."""
-    d = study.dimensionless
-    return (d["backlash"], d["stiffness_ratio"], d["te_amplitude"])
-
-
-def families(study) -> dict[str, tuple[str, tuple[float, ...]]]:
-    """figure -> (parameter varied, values), the others at the study's base: the paper's b and
-    C_k values, and e_a at 0.1, 0.5 and 1 times the base's (the paper's 0.2, 1, 2)."""
-    ea = base_point(study)[2]
-    return {
-        "fig5": ("b", (1.0, 2.0, 4.0)),
-        "fig6": ("ck", (0.0, 0.25, 0.5)),
-        "fig7": ("ea", (round(0.1 * ea, 12), round(0.5 * ea, 12), ea)),
-    }
+MESH = methods.MESH
+LINEAR_MESHES = ("s1a[1]", "s2b[1]", "rb[1]", "ab[1]")
+ALL_FIGURES = ("fig4", "fig5", "fig6", "fig7", "fig8")
 
 
 @dataclass(frozen=True)
 class FigureOptions:
-    """omega_min / omega_max / step: the sweeps' Omega grid (coarser than the main job's).
-    hbm_harmonics / hbm_points: the HBM reference's H and points per branch. studies: the
-    studies (``comparison.studies``) whose families are made. figures: which of fig4..fig8.
-    fig8_cases: (b, Omega) pairs. settle_periods / history_periods / samples_per_period: Fig. 8
-    time histories (the steady-state detector looks at the last ``history_periods``)."""
+    """omega_min / omega_max: Omega range of every method. step: the FMU sweeps' step, refined
+    to fine_step within fine_margin of the paper's ranges of each design. steady: settling of
+    the FMU points (the main job's: 300 periods at most, 1e-4 b_d). hbm_harmonics / hbm_points:
+    the converged HBM's H and points per branch from the range ends (half that per branch
+    seeded from an FMU state). df_points: points per describing-function branch. figures: which
+    of fig4..fig8. fig8_settle / fig8_keep / fig8_spp: Fig. 8 periods settled from rest, periods
+    kept, samples per period. fit: scan and fit the open parameters. xi_grid: damping ratios
+    scanned; fit_evaluations: golden-section evaluations of the refinement."""
 
     omega_min: float = 0.05
     omega_max: float = 2.0
-    step: float = 0.025
-    hbm_harmonics: int = 5
-    hbm_points: int = 200
-    studies: tuple[str, ...] = ("paper", "showcase")
-    figures: tuple[str, ...] = ("fig4", "fig5", "fig6", "fig7", "fig8")
-    fig8_cases: tuple[tuple[float, float], ...] = PAPER_FIG8_CASES
-    settle_periods: int = 260
-    history_periods: int = 40
-    samples_per_period: int = 64
-    steady: SteadyOptions = field(default_factory=lambda: SteadyOptions(max_periods=120))
+    step: float = 0.05
+    fine_step: float = 0.005
+    fine_margin: float = 0.05
+    steady: SteadyOptions = field(default_factory=lambda: SteadyOptions(tolerance=1e-4, max_periods=300))
+    hbm_harmonics: int = 8
+    hbm_points: int = 150
+    df_points: int = 1000
+    figures: tuple[str, ...] = ALL_FIGURES
+    fig8_settle: int = 260
+    fig8_keep: int = 40
+    fig8_spp: int = 64
+    fit: bool = True
+    xi_grid: tuple[float, ...] = XI_GRID
+    fit_evaluations: int = 8
 
-    def sweep_options(self, state_size: int = 0) -> SweepOptions:
+    def __post_init__(self) -> None:
+        problems = []
+        if not (
+            math.isfinite(self.omega_min)
+            and math.isfinite(self.omega_max)
+            and 0 < self.omega_min < self.omega_max
+        ):
+            problems.append(
+                f"Omega range [{self.omega_min}, {self.omega_max}]: need 0 < omega_min < omega_max"
+            )
+        for name in ("step", "fine_step"):
+            if not getattr(self, name) > 0:
+                problems.append(f"{name} = {getattr(self, name)}: must be positive")
+        if self.fine_margin < 0:
+            problems.append(f"fine_margin = {self.fine_margin}: must be >= 0")
+        for name in ("hbm_harmonics", "hbm_points", "df_points", "fig8_settle", "fig8_keep", "fig8_spp"):
+            if getattr(self, name) < 1:
+                problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
+        unknown = [f for f in self.figures if f not in ALL_FIGURES]
+        if unknown or not self.figures:
+            problems.append(f"figures {unknown or '(none)'}: choose from {', '.join(ALL_FIGURES)}")
+        if self.fit and (not self.xi_grid or min(self.xi_grid) <= 0 or self.fit_evaluations < 2):
+            problems.append("the fit needs positive damping ratios in xi_grid and fit_evaluations >= 2")
+        if problems:
+            from gearset.errors import ParameterError
+
+            raise ParameterError(problems, "figures options")
+
+    def sweep_options(self, point: PaperDesign, state_size: int = 0):
+        from harness.sweeps.sweep import SweepOptions
+
         return SweepOptions(
             omega_min=self.omega_min,
             omega_max=self.omega_max,
@@ -87,366 +117,439 @@ class FigureOptions:
             meshes=(MESH,),
             steady=self.steady,
             state_size=state_size,
-            source="samples",  # the paper's figures and claims as measured on samples
+            source="cycles",
+            refine=point.refine_windows(self.fine_margin),
+            refine_step=self.fine_step,
         )
 
-    def reference_spec(self) -> ReferenceSpec:
+    def linear_options(self):
+        """Independent FMU points at the paper's two linear resonances, every planet-1 mesh."""
+        from harness.sweeps.sweep import SweepOptions
+
+        lo, hi = PAPER_RESONANCES
+        return SweepOptions(
+            omega_min=lo,
+            omega_max=hi,
+            step=hi - lo,
+            mode="independent",
+            meshes=LINEAR_MESHES,
+            steady=self.steady,
+        )
+
+    def reference_spec(self):
+        from harness.comparison.hbm_reference import ReferenceSpec
+
         return ReferenceSpec(
             harmonics=self.hbm_harmonics,
             max_points=self.hbm_points,
-            seeded_points=self.hbm_points,
-            max_seeded_branches=6,
+            seeded_points=max(1, self.hbm_points // 2),
             mesh=MESH,
         )
 
-
-def _key(b: float, ck: float, ea: float) -> str:
-    return f"b{b:g}_ck{ck:g}_ea{ea:g}"
-
-
-def study_points(study, figures: tuple[str, ...]) -> list[tuple[float, float, float]]:
-    """The distinct (b, C_k, e_a) designs a study's frequency-response figures need."""
-    base = base_point(study)
-    points = [base] if "fig4" in figures else []
-    for fig, (name, values) in families(study).items():
-        if fig in figures:
-            for v in values:
-                b, ck, ea = base
-                p = {"b": (v, ck, ea), "ck": (b, v, ea), "ea": (b, ck, v)}[name]
-                if p not in points:
-                    points.append(p)
-    return points
+    def readings(self) -> list[OpenParameters]:
+        """Every reading of the open parameters the describing function is run under."""
+        if not self.fit:
+            return [BASE]
+        grid = scan_grid(self.xi_grid)
+        return grid if BASE in grid else [BASE, *grid]
 
 
-def _design(base, b: float, ck: float | None = None, ea: float | None = None):
-    from gearset.presets import with_dimensionless
-
-    return with_dimensionless(base, backlash=b, stiffness_ratio=ck, te_amplitude=ea)
-
-
-# --- Fig. 8 -------------------------------------------------------------------------------------
-def fig8_case(model, b: float, omega: float, options: FigureOptions) -> dict[str, Any]:
-    """One Fig. 8 case through the FMU: the time history, its steady-state label (the sweep's
-    detector on the last ``history_periods``) and impact regime (min/max against +-b/2)."""
-    from harness.sweeps.postprocess import impact_regime
-
-    spp = options.samples_per_period
-    tau, delta, rate = time_history(model, omega, MESH, options.settle_periods, options.history_periods, spp)
-    n = options.history_periods * spp
-    tau, delta, rate = tau[-n:], delta[-n:], rate[-n:]
-    st = dataclasses.replace(options.steady, samples_per_period=spp, min_periods=1)
-    verdict = detect(delta, st)
-    last = slice(-5 * spp, None)  # the statistics and the figure use the last five periods
-    lo, hi = float(delta[last].min()), float(delta[last].max())
-    return {
-        "b": b,
-        "omega": omega,
-        "spp": spp,
-        "tau": tau,
-        "delta": delta,
-        "rate": rate,
-        "label": verdict.label,
-        "residual": verdict.residual,
-        "min": lo,
-        "max": hi,
-        "regime": impact_regime(lo, hi, model.half_backlash),
-    }
-
-
-def save_fig8(out: Path, cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """CSV per case (tau, delta_bar, its tau-derivative), the 9-panel time-history figure and
-    the phase portraits; returns the case summaries (no arrays)."""
-    summaries = []
-    for c in cases:
-        name = f"fig8_b{c['b']:g}_Omega{c['omega']:g}.csv"
-        write_csv(out / name, {"time": c["tau"], "delta_bar": c["delta"], "delta_bar_rate": c["rate"]})
-        summaries.append(
-            {k: c[k] for k in ("b", "omega", "label", "residual", "min", "max", "regime")} | {"csv": name}
-        )
-    _plot_fig8(out / "fig8_time.png", cases, phase=False)
-    _plot_fig8(out / "fig8_phase.png", cases, phase=True)
-    return summaries
-
-
-def _plot_fig8(path: Path, cases: list[dict[str, Any]], phase: bool) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cols = min(3, len(cases))
-    rows = math.ceil(len(cases) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.8 * rows), squeeze=False)
-    for ax, c in zip(axes.flat, cases):
-        sl = slice(-5 * c["spp"], None)  # the last five periods, as the paper shows
-        if phase:
-            ax.plot(c["delta"][sl], c["rate"][sl], lw=0.8)
-            ax.set_xlabel("delta / b_d")
-            ax.set_ylabel("d delta / d tau")
-        else:
-            ax.plot(c["tau"][sl], c["delta"][sl], lw=0.8)
-            ax.set_xlabel("tau = w_d t")
-            ax.set_ylabel("delta / b_d")
-        for y in (-c["b"] / 2, c["b"] / 2):
-            if phase:
-                ax.axvline(y, color="grey", lw=0.5, ls=":")
-            else:
-                ax.axhline(y, color="grey", lw=0.5, ls=":")
-        ax.set_title(f"b = {c['b']:g}, Omega = {c['omega']:g}\n{c['regime']}, {c['label']}", fontsize=8)
-    for ax in list(axes.flat)[len(cases) :]:
-        ax.set_visible(False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-# --- Figs. 4-7 ----------------------------------------------------------------------------------
-def linear_curve(design, omegas: np.ndarray) -> np.ndarray:
-    """Fig. 4's linear reference: the analytic forced response (k = k_m, no backlash, i.e.
-    C_k = 0 and b = 0) of delta_s2b1 at the TE's first harmonic, in b_d."""
-    import gearset
-    from gearset.linear import forced_response
-
-    system = gearset.assemble(design.network())
-    sc = gearset.scales(system.network)
-    k = system.mesh_index(MESH)
-    return np.array(
-        [abs(forced_response(system, o * sc.frequency).deflection[k]) / sc.length for o in omegas]
-    )
-
-
-def _curve_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
-    """One tidy table of the sweep points of a figure's curves (value, direction, Omega, ...)."""
-    cols: dict[str, list[float]] = {
-        k: []
-        for k in (label, "direction", "omega", "amplitude", "mean", "min", "max", "status", "order", "regime")
-    }
-    for v, curve in zip(values, curves):
-        for d, c in curve["columns"].items():
-            n = len(c["omega"])
-            cols[label] += [v] * n
-            cols["direction"] += [DIRECTION_CODES[d]] * n
-            for name in ("omega", "status", "order"):
-                cols[name] += list(c[name])
-            for name in ("amplitude", "mean", "min", "max", "regime"):
-                cols[name] += list(c[f"{MESH}.{name}"])
-    return {k: np.array(v, dtype=float) for k, v in cols.items()}
-
-
-def _hbm_table(label: str, values: list[float], curves: list[dict[str, Any]]) -> dict[str, np.ndarray]:
-    """The curves' HBM branch tables stacked, with the varied value as the first column."""
-    tables = [branch_table(curve["reference"]) for curve in curves]
-    out = {label: np.concatenate([np.full(t["omega"].size, v) for v, t in zip(values, tables)])}
-    return out | {k: np.concatenate([t[k] for t in tables]) for k in tables[0]}
-
-
-def _curve_summary(curve: dict[str, Any]) -> dict[str, Any]:
-    m = curve["metrics"]
-    ref = curve["reference"]
-    return {
-        "hbm_folds": sorted(f.omega for b in ref.branches for f in b.folds),
-        "sweep_jumps": m["jumps"],
-        "amplitude_error": {k: v for k, v in m["amplitude_error"].items() if k != "points"},
-        "points": m["points"],
-        "aperiodic_with_stable_hbm": m["aperiodic_with_stable_hbm"]["count"],
-        "hbm": m["hbm"],
-    }
-
-
-def save_response_figure(
-    out: Path,
-    fig: str,
-    label: str,
-    values: list[float],
-    curves: list[dict[str, Any]],
-    linear: tuple[np.ndarray, np.ndarray] | None = None,
-) -> dict[str, Any]:
-    """PNG (one panel per curve, FMU sweeps over the HBM), the sweep and HBM tables as CSV and
-    a JSON summary (folds, jumps, amplitude errors per curve)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig_, axes = plt.subplots(1, len(curves), figsize=(5.5 * len(curves), 4.6), squeeze=False)
-    for ax, curve in zip(axes.flat, curves):
-        overlay(ax, curve["sweeps"], curve["reference"], f"{MESH} half peak-to-peak / b_d")
-        ax.set_title(curve["title"], fontsize=8)
-        ax.set_xlabel("Omega = w / w_d")
-    if linear is not None:
-        ax = axes.flat[0]
-        ax.plot(linear[0], linear[1], "g-", lw=1.2, label="linear (b = 0, C_k = 0), analytic")
-        ax.legend(fontsize=6, ncol=2, loc="upper left")
-    fig_.tight_layout()
-    fig_.savefig(out / f"{fig}.png", dpi=110)
-    plt.close(fig_)
-    write_csv(out / f"{fig}_sweeps.csv", _curve_table(label, values, curves))
-    write_csv(out / f"{fig}_hbm.csv", _hbm_table(label, values, curves))
-    if linear is not None:
-        write_csv(out / f"{fig}_linear.csv", {"omega": linear[0], "amplitude": linear[1]})
-    summary = {
-        "figure": fig,
-        "varied": label,
-        "values": values,
-        "curves": [_curve_summary(c) | {label: v} for v, c in zip(values, curves)],
-    }
-    (out / f"{fig}.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-    return summary
-
-
-# --- the command --------------------------------------------------------------------------------
-def _title(design) -> str:
-    b_d = design.length_scale
-    return (
-        f"b = {design.backlash / b_d:g}, C_k = {design.stiffness_ratio:g}, e_m = {design.te_mean / b_d:g}, "
-        f"e_a = {design.te_amplitude / b_d:g}"
-    )
-
-
-def _tasks(options: FigureOptions, out: Path):
-    """(tasks, what each is, designs): sweeps up/down per design of every study, then the
-    Fig. 8 cases; designs: (study, (b, C_k, e_a)) -> (design, title, data folder)."""
-    from harness.comparison.studies import study
-
-    tasks, what, designs = [], [], {}
-    for name in options.studies:
-        st = study(name)
-        base = st.design()
-        sweep_opt = options.sweep_options(model_state_size(base))
-        for p in study_points(st, options.figures):
-            design = _design(base, *p)
-            model = fmu_model(design)
-            designs[name, p] = (design, _title(design), out / name / "data" / _key(*p))
-            for d in sweep_opt.directions:
-                tasks.append((run_direction, (model, sweep_opt, d), {"out": str(designs[name, p][2])}))
-                what.append(("sweep", (name, p)))
-        if "fig8" in options.figures:
-            for b, omega in options.fig8_cases:
-                model = fmu_model(_design(base, float(b)))
-                tasks.append((fig8_case, (model, float(b), float(omega), options), {}))
-                what.append(("fig8", (name, b, omega)))
-    return tasks, what, designs
+def linear_design():
+    """Fig. 4's linear set: no backlash, constant stiffness, the base TE (dimensionless 2)."""
+    return PaperDesign(0.0, 0.0, 2.0).design()
 
 
 def plan(options: FigureOptions) -> str:
     """What a run covers, said before it starts."""
-    from harness.comparison.studies import study
-
-    n_designs = sum(len(study_points(study(n), options.figures)) for n in options.studies)
-    n_points = n_designs * 2 * len(options.sweep_options().grid())
-    cases = len(options.fig8_cases) * len(options.studies) if "fig8" in options.figures else 0
+    points = figure_designs(options.figures)
+    n_fmu = sum(2 * len(options.sweep_options(p).grid()) for p in points)
+    n_df = len(points) * len(options.readings())
+    fit = (
+        f"; the fit: damping ratio {', '.join(f'{x:g}' for x in options.xi_grid)} x gap (+-b/2, +-b) x "
+        f"phasing, the other load case, then {options.fit_evaluations} golden-section steps"
+        if options.fit
+        else ""
+    )
     return (
-        f"figures: {', '.join(options.figures)} for {', '.join(options.studies)}: {n_designs} designs "
-        f"swept up and down over Omega {options.omega_min:g}..{options.omega_max:g} step {options.step:g} "
-        f"({n_points} FMU points), {cases} Fig. 8 time histories, an HBM reference per design "
-        f"(H = {options.hbm_harmonics}, at most {options.hbm_points} points per branch), then claims.json"
+        f"figures: {', '.join(options.figures)} on the paper's base study: {len(points)} designs; FMU sweeps up "
+        f"and down over Omega {options.omega_min:g}..{options.omega_max:g} (step {options.step:g}, "
+        f"{options.fine_step:g} within {options.fine_margin:g} of the paper's ranges; {n_fmu} points, at most "
+        f"{options.steady.max_periods} periods each), {len(FIG8_CASES)} Fig. 8 time histories, {n_df} "
+        f"describing-function curves (at most {options.df_points} points per branch), the HBM per design "
+        f"(H = {options.hbm_harmonics}, at most {options.hbm_points} points per branch){fit}; then claims.json"
     )
 
 
+# --- the run --------------------------------------------------------------------------------------
+class _Run:
+    """Folders and the work of one figures run."""
+
+    def __init__(self, options: FigureOptions, out: Path, client, resume: bool) -> None:
+        self.options, self.out, self.client, self.resume = options, out, client, resume
+        self.points = figure_designs(options.figures)
+        self.designs = {p: p.design() for p in self.points}
+        self.models: dict[Any, Any] = {}
+
+    def sweep_folder(self, p: PaperDesign) -> Path:
+        return self.out / "fmu" / p.key
+
+    def df_path(self, reading: OpenParameters, p: PaperDesign) -> Path:
+        return self.out / "describing_function" / reading.key / f"{p.key}.json"
+
+    def hbm_path(self, p: PaperDesign) -> Path:
+        return self.out / "hbm" / f"{p.key}.json"
+
+    def _state_size(self, p: PaperDesign) -> int:
+        from harness.comparison.job import model_state_size
+
+        return model_state_size(self.designs[p])
+
+    def build_models(self) -> None:
+        from harness.sweeps.sweep import fmu_model
+
+        for p in self.points:
+            self.models[p] = fmu_model(self.designs[p])
+        self.models["linear"] = fmu_model(linear_design())
+
+    def independent_tasks(self) -> list[tuple]:
+        from harness.studies.paper_tasks import describing_function_task, fig8_task
+        from harness.sweeps.sweep import run_direction
+
+        o, tasks = self.options, []
+        for p in self.points:
+            opt = o.sweep_options(p, self._state_size(p))
+            for d in opt.directions:
+                tasks.append(
+                    (
+                        run_direction,
+                        (self.models[p], opt, d),
+                        {"out": str(self.sweep_folder(p)), "resume": self.resume},
+                    )
+                )
+        lin = o.linear_options()
+        tasks.append(
+            (
+                run_direction,
+                (self.models["linear"], lin, "independent"),
+                {"out": str(self.out / "fmu" / "linear"), "resume": self.resume},
+            )
+        )
+        if "fig8" in o.figures:
+            folder = self.out / "fmu" / "fig8"
+            for b, w in FIG8_CASES:
+                if self.resume and (folder / f"fig8_b{b:g}_Omega{w:g}.json").exists():
+                    continue
+                model = self.models[family_point("b", b)]
+                tasks.append(
+                    (
+                        fig8_task,
+                        (model, b, w, o.fig8_settle, o.fig8_keep, o.fig8_spp, o.steady, str(folder)),
+                        {},
+                    )
+                )
+        for reading in o.readings():
+            for p in self.points:
+                path = self.df_path(reading, p)
+                if not (self.resume and path.exists()):
+                    tasks.append(
+                        (
+                            describing_function_task,
+                            (p, reading, o.omega_min, o.omega_max, o.df_points, str(path)),
+                            {},
+                        )
+                    )
+        return tasks
+
+    def hbm_tasks(self) -> list[tuple]:
+        from harness.comparison.job import points_and_seeds
+        from harness.studies.paper_tasks import hbm_task
+
+        o, tasks = self.options, []
+        for p in self.points:
+            path = self.hbm_path(p)
+            if self.resume and path.exists():
+                continue
+            _, seeds = points_and_seeds(self.sweep_folder(p), o.sweep_options(p, self._state_size(p)), MESH)
+            tasks.append(
+                (
+                    hbm_task,
+                    (self.designs[p], o.omega_min, o.omega_max, o.reference_spec(), tuple(seeds), str(path)),
+                    {},
+                )
+            )
+        return tasks
+
+    def df_answers(
+        self, reading: OpenParameters, points: list[PaperDesign] | None = None
+    ) -> dict[PaperDesign, BranchAnswer]:
+        """The describing function's answers under one reading (run here if not on disk)."""
+        from harness.cluster.local import run_tasks
+        from harness.studies.paper_tasks import describing_function_task
+
+        o = self.options
+        points = self.points if points is None else points
+        todo = [p for p in points if not self.df_path(reading, p).exists()]
+        run_tasks(
+            [
+                (
+                    describing_function_task,
+                    (p, reading, o.omega_min, o.omega_max, o.df_points, str(self.df_path(reading, p))),
+                    {},
+                )
+                for p in todo
+            ],
+            self.client,
+        )
+        return {p: methods.load_answer(self.df_path(reading, p)) for p in points}
+
+    def fmu_answers(self) -> dict[PaperDesign, Any]:
+        from harness.sweeps.sweep import load_sweep
+
+        return {
+            p: methods.sweeps(
+                load_sweep(self.sweep_folder(p), self.options.sweep_options(p, self._state_size(p))),
+                self.designs[p],
+            )
+            for p in self.points
+        }
+
+    def fig8(self) -> dict[tuple[float, float], dict[str, Any]]:
+        from harness.studies.paper_tasks import load_fig8
+
+        out = {}
+        if "fig8" in self.options.figures:
+            for b, w in FIG8_CASES:
+                got = load_fig8(self.out / "fmu" / "fig8", b, w)
+                if got is not None:
+                    out[b, w] = {"summary": got[0], "data": got[1]}
+        return out
+
+    def linear_fmu(self) -> dict[float, dict[str, float]]:
+        from harness.sweeps.sweep import load_sweep
+
+        cols = load_sweep(self.out / "fmu" / "linear", self.options.linear_options()).get("independent")
+        if cols is None:
+            return {}
+        return {
+            w: {m: float(cols[f"{m}.amplitude"][i]) for m in LINEAR_MESHES}
+            for i, w in enumerate(PAPER_RESONANCES)
+            if i < len(cols["omega"])
+        }
+
+
+def method_answers(
+    method: str,
+    per_design: dict[PaperDesign, Any],
+    fig8: dict[tuple[float, float], tuple[Solution, ...]] | None,
+    linear: dict[float, dict[str, float]],
+    resonances: tuple[float, ...],
+    omega_range: tuple[float, float],
+) -> MethodAnswers:
+    """One method's answers arranged as the claims read them; the Fig. 8 solutions of a branch
+    method are its solutions at each case on the b family."""
+    fams = {}
+    for family, values in FAMILIES.values():
+        fams[family] = tuple(
+            (v, per_design[family_point(family, v)]) for v in values if family_point(family, v) in per_design
+        )
+    if fig8 is None:
+        fig8 = {
+            (b, w): tuple(per_design[family_point("b", b)].solutions_at(w))
+            for b, w in FIG8_CASES
+            if family_point("b", b) in per_design
+        }
+    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range)
+
+
+def fit_residuals(per_design: dict[PaperDesign, BranchAnswer]) -> dict[str, list[float]]:
+    """Per curve with ranges in the paper, each range end's distance from the paper's."""
+    out = {}
+    for family, paper in (("b", PAPER_DOUBLE_VALUED_B), ("ck", PAPER_DOUBLE_VALUED_CK)):
+        for v, ranges in paper.items():
+            a = per_design.get(family_point(family, v))
+            if a is not None:
+                out[f"{family} = {v:g}"] = range_residuals(ranges, a.double_valued_ranges())
+    return out
+
+
+def _fit_score(residuals: dict[str, list[float]]) -> float:
+    return rms([r for rs in residuals.values() for r in rs])
+
+
+def run_fit(run: _Run, scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer]]) -> dict[str, Any]:
+    """The best grid reading, refined in the damping ratio by golden section."""
+    o = run.options
+    fitted = fitted_designs()
+    graded = {
+        r: fit_residuals({p: a for p, a in answers.items() if p in fitted}) for r, answers in scan.items()
+    }
+    best = min(graded, key=lambda r: _fit_score(graded[r]))
+    xs = sorted(o.xi_grid)
+    i = xs.index(best.damping_ratio) if best.damping_ratio in xs else 0
+    lo, hi = xs[max(0, i - 1)], xs[min(len(xs) - 1, i + 1)]
+
+    def score(xi: float) -> float:
+        reading = dataclasses.replace(best, damping_ratio=round(xi, 6))
+        return _fit_score(fit_residuals(run.df_answers(reading, fitted)))
+
+    if hi > lo:
+        xi, _, tried = golden_section(score, lo, hi, o.fit_evaluations)
+    else:
+        xi, tried = best.damping_ratio, []
+    refined = dataclasses.replace(best, damping_ratio=round(xi, 6))
+    if _fit_score(graded[best]) <= score(refined.damping_ratio):
+        refined = best
+    residuals = fit_residuals(run.df_answers(refined, fitted))
+    worst = max((r for rs in residuals.values() for r in rs), default=math.nan)
+    return {
+        "best": dataclasses.asdict(refined) | {"label": refined.label()},
+        "rms": _fit_score(residuals),
+        "largest_end_distance": worst,
+        "within_tolerance": bool(worst <= RANGE_TOLERANCE),
+        "tolerance": RANGE_TOLERANCE,
+        "residuals_per_curve": residuals,
+        "grid": [
+            dataclasses.asdict(r)
+            | {"rms": _fit_score(g), "largest_end_distance": max(x for rs in g.values() for x in rs)}
+            for r, g in graded.items()
+        ],
+        "golden_section": [{"damping_ratio": x, "rms": f} for x, f in tried],
+        "reading": refined,
+    }
+
+
 def run_figures(
-    options: FigureOptions = FigureOptions(), out: str | Path = "results/figures", client=None
+    options: FigureOptions = FigureOptions(),
+    out: str | Path = "results/figures",
+    client=None,
+    resume: bool = False,
 ) -> dict[str, Any]:
-    """Run every task (serially or on a Dask client) and write the figures, their data and the
-    paper's claims evaluated on each study."""
-    from gearset.presets.reference import dominant_resonances
+    """Run every phase and write the figures, their data, claims.json and fit.json."""
     from harness.cluster.local import run_tasks_with_progress
-    from harness.comparison import claims as claims_mod
-    from harness.comparison.studies import study
+    from harness.progress import Phases
+    from harness.studies import claims_table, paper_plots
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    tasks, what, designs = _tasks(options, out)
-    results = run_tasks_with_progress(tasks, client, "figure sweeps and time histories")
-    spec = options.reference_spec()
-    loaded, ref_tasks = {}, []
-    for key, (design, _, folder) in designs.items():
-        loaded[key] = points_and_seeds(folder, options.sweep_options(model_state_size(design)), MESH)
-        ref_tasks.append(
-            (run_reference, (design, options.omega_min, options.omega_max, spec, tuple(loaded[key][1])), {})
+    run = _Run(options, out, client, resume)
+    names = [
+        "FMU build and kernel compile",
+        "FMU sweeps, time histories, describing functions",
+        "converged HBM",
+    ]
+    names += ["fit of the open parameters"] if options.fit else []
+    phases = Phases([*names, "claims and figures"])
+    timings: dict[str, float] = {}
+
+    def timed(key: str, fn, *args):
+        t = time.perf_counter()
+        result = fn(*args)
+        timings[key] = round(time.perf_counter() - t, 2)
+        return result
+
+    phases.start()
+    timed("fmu_build", run.build_models)
+    phases.finish()
+    tasks = run.independent_tasks()
+    phases.start(f"{len(tasks)} tasks")
+    timed("independent_tasks", run_tasks_with_progress, tasks, client, "tasks")
+    phases.finish()
+    tasks = run.hbm_tasks()
+    phases.start(f"{len(tasks)} designs")
+    timed("hbm", run_tasks_with_progress, tasks, client, "HBM references")
+    phases.finish()
+    scan = {r: run.df_answers(r) for r in options.readings()}
+    fit = None
+    if options.fit:
+        phases.start()
+        fit = timed("fit", run_fit, run, scan)
+        phases.finish(f"best {fit['reading'].label()}, rms {fit['rms']:.3g}")
+    phases.start()
+    t = time.perf_counter()
+    resonances = methods.in_phase_resonances(run.designs[run.points[0]])
+    omega_range = (options.omega_min, options.omega_max)
+    linear = methods.linear_mesh_amplitudes(linear_design(), PAPER_RESONANCES, LINEAR_MESHES)
+    per_method = {
+        "describing_function": scan[BASE],
+        "hbm": {p: methods.load_answer(run.hbm_path(p)) for p in run.points},
+        "fmu": run.fmu_answers(),
+    }
+    fig8 = run.fig8()
+    fmu_fig8 = {
+        k: (
+            Solution(
+                k[1],
+                0.5 * (c["summary"]["max"] - c["summary"]["min"]),
+                c["summary"]["min"],
+                c["summary"]["max"],
+            ),
         )
-    references = dict(zip(designs, run_tasks_with_progress(ref_tasks, client, "HBM references")))
-    t_tasks = time.perf_counter() - t0
-    summaries, data = {}, {}
-    for name in options.studies:
-        st = study(name)
-        curves = {
-            p: {
-                "sweeps": loaded[name, p][0],
-                "reference": references[name, p],
-                "title": designs[name, p][1],
-                "columns": load_sweep(
-                    designs[name, p][2], options.sweep_options(model_state_size(designs[name, p][0]))
-                ),
-                "metrics": compare(loaded[name, p][0], references[name, p]),
-            }
-            for (n, p) in designs
-            if n == name
-        }
-        cases = [r for (kind, key), r in zip(what, results) if kind == "fig8" and key[0] == name]
-        folder = out / name
-        folder.mkdir(parents=True, exist_ok=True)
-        summaries[name] = _write_figures(st, options, folder, curves, cases)
-        fams = {
-            label: [(v, curves[_point(st, label, v)]["sweeps"]) for v in values]
-            for fig, (label, values) in families(st).items()
-            if fig in options.figures
-        }
-        fig8 = {(float(c["b"]), float(c["omega"])): c["regime"] for c in cases}
-        data[name] = claims_mod.FigureData(
-            fams, tuple(float(w) for w in dominant_resonances(st.design())), fig8, options.step
+        for k, c in fig8.items()
+    }
+    answers = {
+        m: method_answers(
+            m,
+            a,
+            fmu_fig8 if m == "fmu" else None,
+            run.linear_fmu() if m == "fmu" else linear,
+            resonances,
+            omega_range,
         )
-    rows = claims_mod.evaluate(data) if set(options.figures) >= {"fig5", "fig6", "fig7", "fig8"} else []
-    if rows:
-        (out / "claims.json").write_text(json.dumps(rows, indent=2, default=float) + "\n")
-        (out / "claims.md").write_text(claims_mod.markdown(rows, list(options.studies)) + "\n")
+        for m, a in per_method.items()
+    }
+
+    def df_reading(r: OpenParameters, a: dict[PaperDesign, BranchAnswer]) -> MethodAnswers:
+        lin = methods.linear_mesh_amplitudes(PaperDesign(0.0, 0.0, 2.0).design(r), PAPER_RESONANCES, LINEAR_MESHES)
+        return method_answers("describing_function", a, None, lin, resonances, omega_range)
+
+    readings = {r.label(): df_reading(r, a) for r, a in scan.items()}
+    rows = claims_table.evaluate(answers, readings)
+    (out / "claims.json").write_text(json.dumps(rows, indent=2) + "\n")
+    (out / "claims.md").write_text(claims_table.markdown(rows) + "\n")
+    if fit is not None:
+        best = df_reading(fit["reading"], run.df_answers(fit["reading"]))
+        fit_rows = claims_table.evaluate({"describing_function": best}, {})
+        fit["claims_at_best"] = {r["key"]: r["describing_function"] for r in fit_rows}
+        reading = fit.pop("reading")
+        fit["best_label"] = reading.label()
+        (out / "fit.json").write_text(json.dumps(fit, indent=2) + "\n")
+    drawn = paper_plots.draw_all(
+        out,
+        options.figures,
+        per_method,
+        fig8,
+        answers,
+        linear_design(),
+        omega_range,
+        scan if options.fit else None,
+    )
+    timings["claims_and_figures"] = round(time.perf_counter() - t, 2)
+    phases.finish()
     elapsed = time.perf_counter() - t0
+    from harness.results import write_metadata
+
     write_metadata(
         out / "figures.json",
-        None,
-        figures=summaries,
+        run.designs[run.points[0]],
         options=dataclasses.asdict(options),
+        designs={p.key: dataclasses.asdict(p) for p in run.points},
         mesh=MESH,
-        units={
-            "omega": "w / w_d",
-            "amplitude": "half peak-to-peak delta / b_d",
-            "time": "tau = w_d t",
-            "codes": {"direction": DIRECTION_CODES, "regime": REGIME_CODES},
-        },
-        tasks=len(tasks) + len(ref_tasks),
-        tasks_s=t_tasks,
+        units={"omega": "w / w_d", "amplitude": "half peak-to-peak delta / b_d", "time": "tau = w_d t"},
+        counts=claims_table.counts(rows),
+        files=drawn,
+        timings_s=timings,
         elapsed_s=elapsed,
         dask=None if client is None else str(client.scheduler_info().get("address")),
     )
-    return {"out": str(out), "elapsed_s": elapsed, "figures": summaries, "claims": rows}
+    return {
+        "out": str(out),
+        "elapsed_s": elapsed,
+        "claims": rows,
+        "fit": fit,
+        "counts": claims_table.counts(rows),
+        "files": drawn,
+    }
 
 
-def _point(st, label: str, v: float) -> tuple[float, float, float]:
-    b, ck, ea = base_point(st)
-    return {"b": (v, ck, ea), "ck": (b, v, ea), "ea": (b, ck, v)}[label]
-
-
-def _write_figures(st, options: FigureOptions, out: Path, curves, cases) -> dict[str, Any]:
-    summaries: dict[str, Any] = {}
-    base = base_point(st)
-    if "fig4" in options.figures:
-        om = np.linspace(options.omega_min, options.omega_max, 400)
-        lin = (om, linear_curve(_design(st.design(), *base), om))
-        summaries["fig4"] = save_response_figure(out, "fig4", "b", [base[0]], [curves[base]], linear=lin)
-    for fig, (label, values) in families(st).items():
-        if fig in options.figures:
-            keys = [_point(st, label, v) for v in values]
-            summaries[fig] = save_response_figure(out, fig, label, list(values), [curves[k] for k in keys])
-    if cases:
-        summaries["fig8"] = save_fig8(out, cases)
-    return summaries
-
-
-__all__ = [
-    "FigureOptions",
-    "fig8_case",
-    "linear_curve",
-    "run_figures",
-    "save_fig8",
-    "study_points",
-]
+__all__ = ["FigureOptions", "fit_residuals", "method_answers", "plan", "run_figures"]

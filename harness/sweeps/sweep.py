@@ -68,7 +68,10 @@ class SweepOptions:
     (0: none; 2 n + 1 for n coordinates, what harmonic balance needs to start from the point).
     source: "cycles" (the FMU's per-mesh-cycle statistics, one doStep per mesh period; the
     detector compares each period's Poincare sample, min, max, mean and harmonics) or "samples"
-    (steady.samples_per_period communication samples per period, the detector compares them)."""
+    (steady.samples_per_period communication samples per period, the detector compares them).
+    refine / refine_step: Omega windows [lo, hi] swept at the finer refine_step as well (a
+    stepped sweep still visits every point in order, so a hysteresis inside them is resolved
+    to refine_step)."""
 
     omega_min: float = 0.1
     omega_max: float = 2.0
@@ -80,9 +83,16 @@ class SweepOptions:
     poincare_samples: int = 8
     state_size: int = 0
     source: str = "cycles"
+    refine: tuple[tuple[float, float], ...] = ()
+    refine_step: float = 0.005
 
     def __post_init__(self) -> None:
         problems = []
+        if not (self.refine_step > 0 and math.isfinite(self.refine_step)):
+            problems.append(f"refine_step = {self.refine_step}: must be positive")
+        for lo, hi in self.refine:
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                problems.append(f"refine window [{lo}, {hi}]: need finite lo < hi")
         if not (math.isfinite(self.omega_min) and math.isfinite(self.omega_max)):
             problems.append(f"Omega range [{self.omega_min}, {self.omega_max}] must be finite")
         elif not 0 < self.omega_min < self.omega_max:
@@ -115,7 +125,17 @@ class SweepOptions:
 
     def grid(self) -> np.ndarray:
         n = max(2, int(math.floor((self.omega_max - self.omega_min) / self.step + 1e-9)) + 1)
-        return np.round(self.omega_min + self.step * np.arange(n), 12)
+        coarse = np.round(self.omega_min + self.step * np.arange(n), 12)
+        if not self.refine:
+            return coarse
+        top = coarse[-1]
+        fine = []
+        for lo, hi in self.refine:
+            # on the lattice omega_min + k refine_step, so that windows and reruns share points
+            k0 = math.ceil((max(lo, self.omega_min) - self.omega_min) / self.refine_step - 1e-9)
+            k1 = math.floor((min(hi, top) - self.omega_min) / self.refine_step + 1e-9)
+            fine.append(self.omega_min + self.refine_step * np.arange(k0, k1 + 1))
+        return np.unique(np.round(np.concatenate([coarse, *fine]), 9))
 
     @property
     def directions(self) -> tuple[str, ...]:

@@ -1,0 +1,147 @@
+"""claims.json and claims.md: every claim judged by the three methods, and the cause of each
+"no", named from the numbers.
+
+Causes:
+- "calibrated": the reconstruction was fitted to the claim, so its row tests nothing;
+- "single-harmonic artefact": the paper's method holds on our set, the converged truth does not;
+- "reconstruction": the paper's method does not hold on the base reconstruction; either some
+  reading of what the paper leaves open makes it hold (the claim turns on the missing data), or
+  none does (then the claim is not reproducible from the paper's text with its own method);
+- "the paper is inconsistent": none holds and the paper contradicts itself on the claim (quoted).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from harness.studies.paper_claims import CLAIMS, METHODS, Claim, MethodAnswers, Verdict
+
+CALIBRATED = "calibrated"
+ARTEFACT = "single-harmonic artefact"
+RECONSTRUCTION = "reconstruction"
+INCONSISTENT = "the paper is inconsistent"
+TRUTH_SPLIT = "the converged HBM and the FMU disagree"
+
+
+def jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {f"{k:g}" if isinstance(k, float) else str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    return value
+
+
+def cause(
+    claim: Claim, verdicts: dict[str, Verdict], holds_at: list[str], readings: int
+) -> dict[str, Any] | None:
+    """The cause of the row's "no"s (None when every answer holds and nothing was fitted)."""
+
+    def said(m: str) -> str:
+        v = verdicts.get(m)
+        return "not run" if v is None else f"{'yes' if v.holds else 'no'} ({_short(v.value)})"
+
+    if claim.calibrated:
+        return {
+            "kind": CALIBRATED,
+            "detail": "the inertias of s1 and the carrier are fitted to these resonances: the row cannot fail",
+        }
+    if all(v.holds for v in verdicts.values()):
+        return None
+    df = verdicts.get("describing_function")
+    hbm, fmu = verdicts.get("hbm"), verdicts.get("fmu")
+    truth = [v for v in (hbm, fmu) if v is not None]
+    if df is not None and df.holds:
+        if truth and all(not v.holds for v in truth):
+            return {
+                "kind": ARTEFACT,
+                "detail": f"describing function {said('describing_function')}; "
+                f"converged HBM {said('hbm')}; FMU {said('fmu')}",
+            }
+        return {
+            "kind": TRUTH_SPLIT,
+            "detail": f"describing function {said('describing_function')}; "
+            f"converged HBM {said('hbm')}; FMU {said('fmu')}",
+        }
+    if holds_at:
+        return {
+            "kind": RECONSTRUCTION,
+            "detail": f"the describing function holds at {len(holds_at)} of {readings} readings of the "
+            f"open parameters, e.g. {holds_at[0]}, not at the base reconstruction "
+            f"({said('describing_function')})",
+            "holds_at": holds_at,
+        }
+    base = f"no reading of the open parameters makes the describing function hold ({readings} tried)"
+    if claim.inconsistency:
+        return {"kind": INCONSISTENT, "detail": f"{claim.inconsistency}; {base}"}
+    return {"kind": RECONSTRUCTION, "detail": f"{base}; base reconstruction {said('describing_function')}"}
+
+
+def evaluate(
+    answers: dict[str, MethodAnswers], readings: dict[str, MethodAnswers] | None = None
+) -> list[dict[str, Any]]:
+    """One row per claim: the paper's value, each method's {value, holds}, the readings of the
+    open parameters at which the describing function holds, and the cause."""
+    readings = readings or {}
+    rows = []
+    for c in CLAIMS:
+        verdicts = {m: c.measure(answers[m]) for m in METHODS if m in answers}
+        holds_at = [label for label, ans in readings.items() if c.measure(ans).holds]
+        row: dict[str, Any] = {"claim": c.text, "key": c.key, "figure": c.figure, "paper": jsonable(c.paper)}
+        for m in METHODS:
+            v = verdicts.get(m)
+            row[m] = None if v is None else {"value": jsonable(v.value), "holds": bool(v.holds)}
+        row["describing_function_readings"] = {"tried": len(readings), "holds_at": holds_at}
+        row["calibrated"] = c.calibrated
+        row["cause"] = cause(c, verdicts, holds_at, len(readings))
+        rows.append(row)
+    return rows
+
+
+def counts(rows: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    """Per method: claims that hold, that do not, and rows left out (calibrated)."""
+    out = {}
+    for m in METHODS:
+        judged = [r for r in rows if r.get(m) is not None and not r["calibrated"]]
+        out[m] = {"holds": sum(r[m]["holds"] for r in judged), "judged": len(judged)}
+    return out
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    """The table the README embeds."""
+    head = (
+        "| figure | the paper says | its value | describing function | converged HBM | FMU | cause of a no |"
+    )
+    lines = [head, "|" + "---|" * 7]
+    for r in rows:
+        cells = [r["figure"], r["claim"], _short(r["paper"])]
+        for m in METHODS:
+            v = r[m]
+            cells.append(
+                "not run" if v is None else f"**{'yes' if v['holds'] else 'no'}**: {_short(v['value'])}"
+            )
+        c = r["cause"]
+        cells.append("" if c is None else f"{c['kind']}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _short(value: Any) -> str:
+    if isinstance(value, dict):
+        return "; ".join(f"{k}: {_short(v)}" for k, v in value.items())
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_short(v) for v in value) + "]"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+__all__ = [
+    "ARTEFACT",
+    "CALIBRATED",
+    "INCONSISTENT",
+    "RECONSTRUCTION",
+    "cause",
+    "counts",
+    "evaluate",
+    "markdown",
+]

@@ -1,0 +1,89 @@
+"""The independent pieces of work behind the paper's figures, as functions a Dask worker runs.
+Each writes its result as a file and returns its path or a small summary, so a re-run with
+``resume`` skips what is already on disk (a file that exists is complete: written, then renamed).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from harness.studies import methods
+from harness.studies.paper_designs import PaperDesign
+from harness.studies.paper_open import OpenParameters
+
+
+def describing_function_task(
+    point: PaperDesign, open_: OpenParameters, omega_min: float, omega_max: float, max_points: int, path: str
+) -> str:
+    answer = methods.describing_function(point.design(open_), omega_min, omega_max, max_points)
+    methods.save_answer(Path(path), answer)
+    return path
+
+
+def hbm_task(design, omega_min: float, omega_max: float, spec, seeds: tuple, path: str) -> str:
+    from harness.comparison.hbm_reference import run_reference
+
+    reference = run_reference(design, omega_min, omega_max, spec, seeds)
+    answer = methods.hbm(reference, design)
+    methods.save_answer(Path(path), answer)
+    summary = {
+        "work": reference.work,
+        "branches": [(b.index, b.period, b.origin, b.status) for b in reference.branches],
+    }
+    Path(path).with_suffix(".work.json").write_text(json.dumps(summary) + "\n")
+    return path
+
+
+def fig8_task(
+    model, b: float, omega: float, settle: int, keep: int, spp: int, steady, folder: str
+) -> dict[str, Any]:
+    """One Fig. 8 case through the FMU, from rest: the time history of delta_s2b1 (CSV), its
+    steady-state label (the sweep's detector on the kept periods) and the extremes of the last
+    five periods (b_d)."""
+    from harness.results import write_csv
+    from harness.sweeps.postprocess import impact_regime
+    from harness.sweeps.steady import detect
+    from harness.sweeps.sweep import time_history
+
+    tau, delta, rate = time_history(model, omega, methods.MESH, settle, keep, spp)
+    n = keep * spp
+    tau, delta, rate = tau[-n:], delta[-n:], rate[-n:]
+    verdict = detect(delta, dataclasses.replace(steady, samples_per_period=spp, min_periods=1))
+    last = slice(-5 * spp, None)
+    lo, hi = float(delta[last].min()), float(delta[last].max())
+    folder_ = Path(folder)
+    name = f"fig8_b{b:g}_Omega{omega:g}"
+    write_csv(folder_ / f"{name}.csv", {"time": tau, "delta_bar": delta, "delta_bar_rate": rate})
+    summary = {
+        "b": b,
+        "omega": omega,
+        "spp": spp,
+        "label": verdict.label,
+        "residual": float(verdict.residual),
+        "min": lo,
+        "max": hi,
+        "regime": impact_regime(lo, hi, model.half_backlash),
+        "csv": f"{name}.csv",
+    }
+    tmp = folder_ / f"{name}.tmp"
+    tmp.write_text(json.dumps(summary) + "\n")
+    tmp.replace(folder_ / f"{name}.json")
+    return summary
+
+
+def load_fig8(folder: Path, b: float, omega: float) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
+    from harness.results import read_csv
+
+    path = folder / f"fig8_b{b:g}_Omega{omega:g}.json"
+    if not path.exists():
+        return None
+    summary = json.loads(path.read_text())
+    return summary, read_csv(folder / summary["csv"])
+
+
+__all__ = ["describing_function_task", "fig8_task", "hbm_task", "load_fig8"]
