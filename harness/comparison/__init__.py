@@ -6,6 +6,5 @@ Module map (one job each):
     hbm_reference  the HBM reference of a study, seeded by the FMU's steady states
     metrics        amplitude errors, jumps matched to folds, coexisting attractors
     plots          the overlay, the bifurcation diagram
-    claims         the paper's statements about its figures, measured on a study and judged
     job            the compare command: sweeps, reference, metrics, figures and files
 """

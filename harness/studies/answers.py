@@ -170,11 +170,12 @@ class BranchAnswer(Answer):
         return out
 
     def fold_pairs(self) -> list[tuple[Solution, Solution]]:
-        """Consecutive folds of each period-1 branch, as the solutions at the turning points."""
+        """The folds that bound each stretch a period-1 branch runs against its first direction
+        in Omega (the middle of an S: folds 1-2, 3-4, ...), as the solutions at the turns."""
         pairs = []
         for b in self._period1():
             f = b.folds
-            pairs += [(b.solution(i), b.solution(j)) for i, j in zip(f, f[1:])]
+            pairs += [(b.solution(i), b.solution(j)) for i, j in zip(f[0::2], f[1::2])]
         return pairs
 
     def double_valued_ranges(self) -> list[list[float]]:

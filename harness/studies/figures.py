@@ -379,7 +379,7 @@ def _fit_score(residuals: dict[str, list[float]]) -> float:
 def run_fit(run: _Run, scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer]]) -> dict[str, Any]:
     """The best grid reading, refined in the damping ratio by golden section."""
     o = run.options
-    fitted = fitted_designs()
+    fitted = [p for p in fitted_designs() if p in run.points]
     graded = {
         r: fit_residuals({p: a for p, a in answers.items() if p in fitted}) for r, answers in scan.items()
     }

@@ -138,10 +138,12 @@ def resonance_windows(resonances: tuple[float, ...], lo: float, hi: float) -> tu
 
 @dataclass(frozen=True)
 class Verdict:
-    """What a claim measured on one answer (JSON-able) and whether the statement holds."""
+    """What a claim measured on one answer (JSON-able) and whether the statement holds: True,
+    False, or None where the answer has nothing to judge it on (e.g. no steady FMU point in
+    the span the claim is about)."""
 
     value: Any
-    holds: bool
+    holds: bool | None
 
 
 @dataclass(frozen=True)
@@ -228,13 +230,19 @@ def _single_amplitudes(answer: Answer, omegas: list[float]) -> dict[float, float
     return out
 
 
+def off_resonance(omega: float) -> bool:
+    """In Sect. 4.1's spans without contact loss: 0 < Omega < 0.52 or 1.1 <= Omega <= 2."""
+    (a0, a1), (b0, b1) = OFF_RESONANCE
+    return a0 < omega < a1 or b0 <= omega <= b1
+
+
 def _off_resonance_grid(m: MethodAnswers, answers: list[Answer]) -> list[float]:
     lo, hi = m.omega_range
     if m.method == "fmu":  # the sweeps' own grid
         grid = sorted({round(s.omega, 9) for a in answers for s in a.solutions()})
     else:
         grid = [round(lo + 0.01 * i, 9) for i in range(int((hi - lo) / 0.01) + 1)]
-    return [w for w in grid if any(a < w < b if a == 0.0 else a <= w <= b for a, b in OFF_RESONANCE)]
+    return [w for w in grid if off_resonance(w)]
 
 
 def claim_overlap(m: MethodAnswers) -> Verdict:
@@ -259,10 +267,7 @@ def claim_overlap(m: MethodAnswers) -> Verdict:
 def claim_no_contact_loss_off_resonance(m: MethodAnswers) -> Verdict:
     found = {}
     for v, a in m.family("b"):
-        regimes = set()
-        for lo, hi in OFF_RESONANCE:
-            regimes |= a.regimes_in(lo, hi)
-        found[f"{v:g}"] = sorted(regimes)
+        found[f"{v:g}"] = sorted({s.regime(a.half_gap) for s in a.solutions() if off_resonance(s.omega)})
     ok = bool(found) and all(r == [NO_IMPACT] for r in found.values())
     return Verdict(found, ok)
 

@@ -149,12 +149,14 @@ def fig8_figure(
     plt.close(fig)
 
 
-def open_parameters_figure(path: Path, scan: dict) -> None:
+def open_parameters_figure(path: Path, scan: dict) -> bool:
     """Per design the paper gives ranges for: the describing function's double-valued ranges
     (vertical bars) against the damping ratio, one colour per gap convention and phasing,
     over the paper's ranges (shaded)."""
     plt = _pyplot()
-    points = fitted_designs()
+    points = [p for p in fitted_designs() if all(p in answers for answers in scan.values())]
+    if not points:
+        return False
     fig, axes = plt.subplots(1, len(points), figsize=(4 * len(points), 3.6), squeeze=False, sharey=True)
     styles = {
         ("half", "in_phase"): "tab:blue",
@@ -187,6 +189,7 @@ def open_parameters_figure(path: Path, scan: dict) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+    return True
 
 
 def _tables(out: Path, fig: str, family: str, points: list[PaperDesign], per_method) -> list[str]:
@@ -265,8 +268,7 @@ def draw_all(
     if "fig8" in figures:
         fig8_figure(out / "fig8.png", fig8, answers)
         drawn["fig8"] = ["fig8.png"] + [f"fmu/fig8/{c['summary']['csv']}" for c in fig8.values()]
-    if scan is not None:
-        open_parameters_figure(out / "open_parameters.png", scan)
+    if scan is not None and open_parameters_figure(out / "open_parameters.png", scan):
         drawn["open_parameters"] = ["open_parameters.png"]
     return drawn
 

@@ -52,8 +52,11 @@ ALL_MESHES = tuple(f"{k}[{n}]" for n in (1, 2, 3) for k in MESH_KINDS)
 #: One mesh of each kind, on planet 1: with in-phase mesh phasing the other planets' meshes
 #: carry the same deflection, and each recorded output costs the FMU about half a doStep.
 PLANET_1_MESHES = tuple(f"{k}[1]" for k in MESH_KINDS)
-#: status column: 1 period-n (steady), 0 a transient cut off at max_periods, -1 aperiodic
-STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1}
+DIVERGED = "diverged"
+#: status column: 1 period-n (steady), 0 a transient cut off at max_periods, -1 aperiodic,
+#: -2 the FMU refused a doStep (the motion grew without bound: the point's statistics are NaN
+#: and the sweep goes on from rest at that Omega)
+STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1, DIVERGED: -2}
 STATS = ("mean", "min", "max", "amplitude", "rms", "rms_ac")
 
 
@@ -264,6 +267,10 @@ def _features(reads: np.ndarray, n_meshes: int, b_d: float) -> np.ndarray:
     return np.concatenate([reads[:, None, :n_meshes], cycle[:, :, keep].transpose(0, 2, 1)], axis=1)
 
 
+class PointDiverged(RuntimeError):
+    """The FMU refused a doStep of a sweep point (its status and log are the message)."""
+
+
 class _Runner:
     """An FMU instance with its output references; steps a point to steady state."""
 
@@ -287,16 +294,28 @@ class _Runner:
         return str(self.inst.get(["model_hash"])[0])
 
     def point(self, omega: float, direction: str, index: int) -> list[float]:
-        """Set the frequency and step whole periods until the detector settles or gives up."""
-        if self.options.source == "cycles":
-            return self._point_from_cycles(omega, direction, index)
-        return self._point_from_samples(omega, direction, index)
+        """Set the frequency and step whole periods until the detector settles or gives up.
+        A refused doStep ends the point as ``diverged`` and restarts the FMU from rest there."""
+        try:
+            if self.options.source == "cycles":
+                return self._point_from_cycles(omega, direction, index)
+            return self._point_from_samples(omega, direction, index)
+        except PointDiverged:
+            self.restart(omega)
+            return self.diverged_row(omega, direction, index)
 
     def _step(self, h: float, omega: float) -> None:
         status = self.inst.step(h)
         if status != 0:
             msgs = "; ".join(m.message for m in self.inst.messages[-3:])
-            raise RuntimeError(f"doStep status {status} at Omega = {omega}: {msgs}")
+            raise PointDiverged(f"doStep status {status} at Omega = {omega}: {msgs}")
+
+    def diverged_row(self, omega: float, direction: str, index: int) -> list[float]:
+        """The row of a point whose doStep the FMU refused: its place and status, NaN elsewhere."""
+        names = column_names(self.options)
+        row = [math.nan] * len(names)
+        row[:6] = [omega, omega * self.model.w_d, DIRECTION_CODES[direction], index, STATUS_CODES[DIVERGED], 0]
+        return row
 
     def _point_from_samples(self, omega: float, direction: str, index: int) -> list[float]:
         opt, st = self.options, self.options.steady

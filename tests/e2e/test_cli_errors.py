@@ -37,12 +37,18 @@ def _cases(tmp):
         ("workers negative", ["study", "--workers", "-3", *out], "--workers -3"),
         ("omega step too fine", ["sweep", "--omega-step", "1e-9", *out], "pass --force"),
         ("negative budget", ["compare", "--hbm-points", "-5", *out], "--hbm-points -5: must be >= 1"),
-        ("negative figures budget", ["figures", "--hbm-points", "-1", *out], "--hbm-points -1"),
+        ("negative figures budget", ["figures", "--hbm-points", "-1", *out], "hbm_points = -1: must be >= 1"),
+        ("figures fine step 0", ["figures", "--fine-step", "0", *out], "fine_step = 0.0: must be positive"),
+        (
+            "describing function with doublings",
+            ["hbm", "--method", "df", "--doublings", "1", *out],
+            "--doublings 1: the describing-function method has period-1 solutions only",
+        ),
         ("fmu name of no design field", ["sweep", "--set", "input_flange.mode=motion", *out], "not a design"),
     ]
 
 
-N_CASES = 18
+N_CASES = 20
 
 
 @pytest.fixture(scope="module")

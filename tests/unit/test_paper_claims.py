@@ -1,0 +1,246 @@
+"""The paper's claims on answers built to make them say yes, and built to make each say no.
+
+The "paper world" below is a set of synthetic branch answers drawn to every statement the paper
+makes (its double-valued ranges, hardening at b = 1, both effects at b = 2, softening at b = 4,
+regimes, peaks, growth with C_k and e_a, the Fig. 8 cases). Every claim must hold on it; then
+one change per claim, the smallest that contradicts the statement, must make that claim say no.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from harness.studies import claims_table
+from harness.studies.answers import Branch, BranchAnswer, SweepAnswer, SweepPointRow
+from harness.studies.figures import method_answers
+from harness.studies.paper_claims import CLAIMS, Verdict, claim, range_residuals, ranges_agree
+from harness.studies.paper_designs import family_point
+
+RESONANCES = (0.389, 1.287, 2.0758)
+LINEAR = {
+    0.389: {"s1a[1]": 1.0, "s2b[1]": 3.0, "rb[1]": 4.0, "ab[1]": 5.0},
+    1.287: {"s1a[1]": 5.0, "s2b[1]": 1.0, "rb[1]": 2.0, "ab[1]": 1.0},
+}
+
+
+def path(vertices: list[tuple[float, float]], mean: float, half_gap: float, per: int = 40) -> BranchAnswer:
+    """A period-1 branch through the (Omega, amplitude) vertices, straight between them, with a
+    constant mean deflection (b_d): folds wherever the path turns in Omega."""
+    om, amp = [], []
+    for (w0, a0), (w1, a1) in zip(vertices, vertices[1:]):
+        t = np.linspace(0.0, 1.0, per, endpoint=False)
+        om += list(w0 + t * (w1 - w0))
+        amp += list(a0 + t * (a1 - a0))
+    om.append(vertices[-1][0])
+    amp.append(vertices[-1][1])
+    om, amp = np.array(om), np.array(amp)
+    branch = Branch(om, amp, mean - amp, mean + amp, np.ones(om.size))
+    return BranchAnswer("describing_function", (branch,), half_gap)
+
+
+OFF = [(0.05, 0.3), (0.52, 0.3)]
+CK_OFF = [(0.05, 0.3), (0.45, 0.3)]  # the C_k = 0.5 peak lies left of 0.52
+TAIL = [(1.1, 0.3), (2.0, 0.3)]
+
+
+def hardening(lo: float, hi: float, top: float, start: float = 2.0, at: float = 0.5201) -> list[tuple[float, float]]:
+    """Up the upper branch (from ``at``) to its fold at hi, back along the middle to the lower
+    fold at lo."""
+    return [(at, start), (hi, top), (lo, 0.8), (min(hi + 0.05, 0.7), 0.5), (0.7, 0.3)]
+
+
+def softening(lo: float, hi: float, top: float) -> list[tuple[float, float]]:
+    """Along the lower branch to its fold at hi, back to the upper fold at lo, then down."""
+    return [(lo - 0.07, 0.3), (hi, 1.2), (lo, top), (hi + 0.015, 1.5)]
+
+
+def world() -> dict:
+    """(family, value) -> vertex lists and means of every curve of the paper world."""
+    return {
+        ("b", 1.0): (OFF + hardening(0.56, 0.68, 4.2, 3.0) + [(0.95, 1.5)] + TAIL, 1.5),
+        # the jump straight up at 0.52: double-sided there, none below
+        ("b", 2.0): (OFF + hardening(0.525, 0.535, 4.0, 3.5, at=0.52) + softening(0.92, 0.985, 2.0) + TAIL, 2.0),
+        ("b", 4.0): (OFF + [(0.55, 0.5), (0.7, 0.5)] + softening(0.88, 0.95, 2.5) + TAIL, 3.0),
+        ("ck", 0.0): (OFF + hardening(0.55, 0.57, 3.0, 2.0) + softening(0.96, 0.99, 1.6) + TAIL, 2.0),
+        ("ck", 0.5): (CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL, 2.0),
+        ("ea", 0.2): ([(0.05, 0.05), (0.5, 0.15), (0.95, 0.19), (2.0, 0.05)], 2.0),
+        ("ea", 1.0): ([(0.05, 0.3), (0.55, 0.5), (0.7, 1.5), (0.6, 1.55), (0.9, 0.3), (2.0, 0.3)], 2.0),
+    }
+
+
+def answers(curves: dict | None = None, **changes) -> object:
+    curves = curves or world()
+    per_design = {}
+    for (family, value), (vertices, mean) in curves.items():
+        p = family_point(family, value)
+        per_design[p] = path(vertices, mean, p.b / 2)
+    base = per_design[family_point("b", 2.0)]
+    per_design.setdefault(family_point("ck", 0.25), base)
+    per_design.setdefault(family_point("ea", 2.0), base)
+    fields = {"linear": LINEAR, "resonances": RESONANCES} | changes
+    return method_answers("describing_function", per_design, None, fields["linear"], fields["resonances"], (0.05, 2.0))
+
+
+def holds(key: str, m) -> bool:
+    return claim(key).measure(m).holds
+
+
+def test_every_claim_holds_on_the_paper_world():
+    m = answers()
+    failed = {c.key: c.measure(m).value for c in CLAIMS if not c.measure(m).holds}
+    assert failed == {}
+
+
+def _with(key: tuple[str, float], vertices=None, mean=None) -> dict:
+    curves = world()
+    v, mu = curves[key]
+    curves[key] = (vertices if vertices is not None else v, mean if mean is not None else mu)
+    return curves
+
+
+def _shift(vertices, lo: float, hi: float, by: float):
+    return [(w + by if lo <= w <= hi else w, a) for w, a in vertices]
+
+
+BREAKS = {
+    "linear_resonances": lambda: answers(resonances=(0.40, 1.287, 2.0758)),
+    "dominant_meshes": lambda: answers(
+        linear={0.389: {**LINEAR[0.389], "s2b[1]": 0.5}, 1.287: LINEAR[1.287]}
+    ),
+    # the first peak at 0.35, below the linear resonance
+    "nonlinear_resonances": lambda: answers(
+        _with(("b", 2.0), [(0.05, 0.3), (0.35, 5.0), (0.52, 0.3)] + world()[("b", 2.0)][0][2:])
+    ),
+    # the base curve never reaches the back flank
+    "regimes_coexist": lambda: answers(
+        _with(("b", 2.0), [(w, min(a, 2.5)) for w, a in world()[("b", 2.0)][0]])
+    ),
+    # b = 4 off resonance 40 % above the others
+    "overlap_off_resonance": lambda: answers(
+        _with(("b", 4.0), [(w, a * 1.4 if w < 0.52 or w >= 1.1 else a) for w, a in world()[("b", 4.0)][0]])
+    ),
+    # b = 1 separates at low Omega
+    "no_contact_loss_off_resonance": lambda: answers(
+        _with(("b", 1.0), [(0.05, 0.3), (0.3, 1.2), (0.52, 0.3)] + world()[("b", 1.0)][0][2:])
+    ),
+    # b = 1's range 0.02 to the right
+    "double_valued_b": lambda: answers(_with(("b", 1.0), _shift(world()[("b", 1.0)][0], 0.55, 0.7, 0.02))),
+    # b = 4 bent to the right
+    "effects_b": lambda: answers(
+        _with(("b", 4.0), OFF + [(0.55, 0.5), (0.7, 0.5), (0.8, 0.6), (0.95, 2.0), (0.88, 0.7)] + TAIL)
+    ),
+    # b = 4 hits the back flank
+    "regimes_with_b": lambda: answers(_with(("b", 4.0), mean=0.0)),
+    "double_valued_ck": lambda: answers(_with(("ck", 0.5), _shift(world()[("ck", 0.5)][0], 0.8, 0.92, 0.02))),
+    "jumps_every_ck": lambda: answers(_with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + TAIL)),
+    # C_k = 0.5's jump above C_k = 0.25's
+    "jump_frequencies_fall": lambda: answers(
+        _with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + softening(0.99, 1.0, 1.5) + TAIL)
+    ),
+    # C_k = 0.5's second peak right of the others
+    "peaks_shift_left": lambda: answers(
+        _with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.7, 0.3), (1.05, 2.5)] + TAIL)
+    ),
+    # the three maxima on a line: 3, 4, 5
+    "amplitude_grows_with_ck": lambda: answers(
+        _with(("ck", 0.5), CK_OFF + [(0.50, 5.0), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL)
+    ),
+    "s2b1_not_excited_ea02": lambda: answers(_with(("ea", 0.2), [(0.05, 0.05), (0.5, 0.3), (2.0, 0.05)])),
+    # e_a = 1's jump reaches the back flank
+    "single_sided_jumps_ea1": lambda: answers(_with(("ea", 1.0), mean=0.4)),
+    # e_a = 1's range narrower than the base's 0.075
+    "nonlinearity_rises_then_falls": lambda: answers(
+        _with(("ea", 1.0), [(0.05, 0.3), (0.55, 0.5), (0.7, 1.5), (0.66, 1.55), (0.9, 0.3), (2.0, 0.3)])
+    ),
+    "amplitude_grows_with_ea": lambda: answers(
+        _with(("ea", 1.0), [(0.05, 0.3), (0.55, 0.5), (0.7, 5.0), (0.6, 1.55), (0.9, 0.3), (2.0, 0.3)])
+    ),
+    # C_k = 0 more nonlinear than the base
+    "tvms_and_te_enhance": lambda: answers(
+        _with(("ck", 0.0), OFF + hardening(0.50, 0.60, 3.0, 2.0) + softening(0.96, 0.99, 1.6) + TAIL)
+    ),
+    # b = 1 at Omega = 0.65 stays on the drive flank
+    "fig8_regimes": lambda: answers(_with(("b", 1.0), mean=5.0)),
+    # delta_min -1.5 instead of -2.5 at b = 1, Omega = 0.65
+    "fig8_delta_min": lambda: answers(_with(("b", 1.0), mean=2.5)),
+}
+
+
+def test_every_claim_has_a_case_that_makes_it_say_no():
+    assert set(BREAKS) == {c.key for c in CLAIMS}
+
+
+@pytest.mark.parametrize("key", sorted(BREAKS))
+def test_each_claim_says_no_when_the_world_contradicts_it(key):
+    assert holds(key, answers())
+    assert not holds(key, BREAKS[key]())
+
+
+def test_fold_pairs_give_the_middle_of_each_s_and_its_lean():
+    hard = path([(0.4, 0.3), (0.6, 3.0), (0.5, 0.8), (0.8, 0.3)], 2.0, 1.0)
+    soft = path([(0.4, 0.3), (0.6, 1.0), (0.5, 3.0), (0.8, 0.3)], 2.0, 1.0)
+    assert [[round(x, 6) for x in r] for r in hard.double_valued_ranges()] == [[0.5, 0.6]]
+    assert hard.effects() == ["hardening"] and soft.effects() == ["softening"]
+    # two S-curves on one branch: the forward stretch between them is single-valued
+    two = path([(0.4, 0.3), (0.6, 3.0), (0.5, 0.8), (0.9, 1.0), (0.8, 2.0), (1.2, 0.3)], 2.0, 1.0)
+    assert [[round(x, 6) for x in r] for r in two.double_valued_ranges()] == [[0.5, 0.6], [0.8, 0.9]]
+    assert path([(0.4, 0.3), (1.2, 2.0)], 2.0, 1.0).double_valued_ranges() == []
+
+
+def test_unstable_hbm_solutions_do_not_count_for_amplitudes():
+    b = path([(0.4, 0.3), (0.6, 3.0), (0.5, 0.8), (0.8, 0.3)], 2.0, 1.0).branches[0]
+    stable = np.where(b.amplitude > 2.0, 0.0, 1.0)
+    a = BranchAnswer("hbm", (dataclasses.replace(b, stable=stable),), 1.0)
+    assert a.max_amplitude() <= 2.0 + 1e-12
+    assert a.double_valued_ranges()  # the folds still bound the range
+
+
+def rows(direction: str, amplitudes: list[float], steady: list[bool] | None = None) -> tuple:
+    grid = [round(0.40 + 0.01 * i, 6) for i in range(len(amplitudes))]
+    steady = steady or [True] * len(amplitudes)
+    pts = [SweepPointRow(w, s, 1, a, 2.0 - a, 2.0 + a) for w, a, s in zip(grid, amplitudes, steady)]
+    return tuple(pts if direction == "up" else pts[::-1])
+
+
+LOW = [0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.90, 0.80, 0.70, 0.60]
+HIGH = [0.10, 0.11, 0.12, 1.30, 1.20, 1.10, 1.00, 0.90, 0.80, 0.70, 0.60]
+
+
+def test_sweep_hysteresis_and_jump_direction():
+    soft = SweepAnswer(rows("up", LOW), rows("down", HIGH), 1.0)
+    assert soft.double_valued_ranges() == [[0.43, 0.46]] and soft.effects() == ["softening"]
+    up = [0.50, 0.55, 0.60, 0.66, 0.72, 0.80, 0.90, 0.20, 0.18, 0.16, 0.15]
+    down = [0.50, 0.55, 0.60, 0.66, 0.12, 0.13, 0.14, 0.20, 0.18, 0.16, 0.15]
+    hard = SweepAnswer(rows("up", up), rows("down", down), 1.0)
+    assert hard.effects() == ["hardening"] and hard.double_valued_ranges() == [[0.44, 0.46]]
+    assert SweepAnswer(rows("up", LOW), rows("down", LOW), 1.0).double_valued_ranges() == []
+
+
+def test_aperiodic_sweep_points_count_for_no_range_and_no_amplitude():
+    flags = [True] * 3 + [False] * 4 + [True] * 4
+    soft = SweepAnswer(rows("up", LOW, flags), rows("down", HIGH, flags), 1.0)
+    assert soft.double_valued_ranges() == [] and soft.max_amplitude() == pytest.approx(0.90)
+
+
+def test_range_matching_both_ways_and_residuals():
+    paper = [[0.52, 0.535], [0.92, 0.985]]
+    assert ranges_agree(paper, [[0.525, 0.53], [0.925, 0.98]])
+    assert not ranges_agree(paper, [[0.525, 0.53]])  # one missing
+    assert not ranges_agree(paper, [[0.525, 0.53], [0.925, 0.98], [1.2, 1.3]])  # one extra
+    assert not ranges_agree(paper, [[0.535, 0.55], [0.92, 0.985]])  # 0.015 off
+    assert range_residuals(paper, [[0.525, 0.53]]) == pytest.approx([0.005, 0.005, 0.25, 0.25])
+
+
+def test_causes_follow_the_answers():
+    c = claim("effects_b")
+    y, n = Verdict(["x"], True), Verdict(["y"], False)
+    assert claims_table.cause(c, {"describing_function": y, "hbm": n, "fmu": n}, [], 3)["kind"] == "single-harmonic artefact"
+    assert claims_table.cause(c, {"describing_function": n, "hbm": n, "fmu": n}, ["a reading"], 3)["kind"] == "reconstruction"
+    assert claims_table.cause(c, {"describing_function": n, "hbm": y, "fmu": y}, [], 3)["kind"] == "reconstruction"
+    inconsistent = claim("fig8_regimes")
+    assert claims_table.cause(inconsistent, {"describing_function": n, "hbm": n, "fmu": n}, [], 3)["kind"] == "the paper is inconsistent"
+    assert claims_table.cause(c, {"describing_function": y, "hbm": y, "fmu": y}, [], 3) is None
+    assert claims_table.cause(claim("linear_resonances"), {"describing_function": y}, [], 3)["kind"] == "calibrated"
