@@ -43,7 +43,8 @@ def cause(
     if claim.calibrated:
         return {
             "kind": CALIBRATED,
-            "detail": "the inertias of s1 and the carrier are fitted to these resonances: the row cannot fail",
+            "detail": "the inertias of s1 and the carrier are fitted to these resonances: the row "
+            "cannot fail",
         }
     if all(v.holds for v in verdicts.values()):
         return None

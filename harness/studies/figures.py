@@ -171,12 +171,13 @@ def plan(options: FigureOptions) -> str:
         else ""
     )
     return (
-        f"figures: {', '.join(options.figures)} on the paper's base study: {len(points)} designs; FMU sweeps up "
-        f"and down over Omega {options.omega_min:g}..{options.omega_max:g} (step {options.step:g}, "
-        f"{options.fine_step:g} within {options.fine_margin:g} of the paper's ranges; {n_fmu} points, at most "
-        f"{options.steady.max_periods} periods each), {len(FIG8_CASES)} Fig. 8 time histories, {n_df} "
-        f"describing-function curves (at most {options.df_points} points per branch), the HBM per design "
-        f"(H = {options.hbm_harmonics}, at most {options.hbm_points} points per branch){fit}; then claims.json"
+        f"figures: {', '.join(options.figures)} on the paper's base study: {len(points)} designs; FMU "
+        f"sweeps up and down over Omega {options.omega_min:g}..{options.omega_max:g} (step "
+        f"{options.step:g}, {options.fine_step:g} within {options.fine_margin:g} of the paper's ranges; "
+        f"{n_fmu} points, at most {options.steady.max_periods} periods each), {len(FIG8_CASES)} Fig. 8 "
+        f"time histories, {n_df} describing-function curves (at most {options.df_points} points per "
+        f"branch), the HBM per design (H = {options.hbm_harmonics}, at most {options.hbm_points} points "
+        f"per branch){fit}; then claims.json"
     )
 
 
@@ -184,48 +185,62 @@ def plan(options: FigureOptions) -> str:
 class _Run:
     """Folders and the work of one figures run."""
 
-    def __init__(self, options: FigureOptions, out: Path, client, resume: bool) -> None:
+    def __init__(
+        self,
+        options: FigureOptions,
+        out: Path,
+        client,
+        resume: bool,
+        reading: OpenParameters = BASE,
+        points: list[PaperDesign] | None = None,
+        folder: str = "",
+    ) -> None:
+        """reading / points / folder: the designs run by the FMU and the HBM (the base reading
+        of the figures' designs, or e.g. the fitted reading of a few under ``folder``)."""
         self.options, self.out, self.client, self.resume = options, out, client, resume
-        self.points = figure_designs(options.figures)
-        self.designs = {p: p.design() for p in self.points}
+        self.points = points if points is not None else figure_designs(options.figures)
+        self.designs = {p: p.design(reading) for p in self.points}
+        self.root = out / folder if folder else out
         self.models: dict[Any, Any] = {}
 
     def sweep_folder(self, p: PaperDesign) -> Path:
-        return self.out / "fmu" / p.key
+        return self.root / "fmu" / p.key
 
     def df_path(self, reading: OpenParameters, p: PaperDesign) -> Path:
         return self.out / "describing_function" / reading.key / f"{p.key}.json"
 
     def hbm_path(self, p: PaperDesign) -> Path:
-        return self.out / "hbm" / f"{p.key}.json"
+        return self.root / "hbm" / f"{p.key}.json"
 
     def _state_size(self, p: PaperDesign) -> int:
         from harness.comparison.job import model_state_size
 
         return model_state_size(self.designs[p])
 
-    def build_models(self) -> None:
+    def build_models(self, linear: bool = True) -> None:
         from harness.sweeps.sweep import fmu_model
 
         for p in self.points:
             self.models[p] = fmu_model(self.designs[p])
-        self.models["linear"] = fmu_model(linear_design())
+        if linear:
+            self.models["linear"] = fmu_model(linear_design())
+
+    def sweep_tasks(self) -> list[tuple]:
+        from harness.sweeps.sweep import run_direction
+
+        tasks = []
+        for p in self.points:
+            opt = self.options.sweep_options(p, self._state_size(p))
+            for d in opt.directions:
+                kwargs = {"out": str(self.sweep_folder(p)), "resume": self.resume}
+                tasks.append((run_direction, (self.models[p], opt, d), kwargs))
+        return tasks
 
     def independent_tasks(self) -> list[tuple]:
         from harness.studies.paper_tasks import describing_function_task, fig8_task
         from harness.sweeps.sweep import run_direction
 
-        o, tasks = self.options, []
-        for p in self.points:
-            opt = o.sweep_options(p, self._state_size(p))
-            for d in opt.directions:
-                tasks.append(
-                    (
-                        run_direction,
-                        (self.models[p], opt, d),
-                        {"out": str(self.sweep_folder(p)), "resume": self.resume},
-                    )
-                )
+        o, tasks = self.options, self.sweep_tasks()
         lin = o.linear_options()
         tasks.append(
             (
@@ -418,6 +433,31 @@ def run_fit(run: _Run, scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer
     }
 
 
+def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: dict[str, Any]) -> dict | str:
+    """Where the describing function's best fit brings every range end within the tolerance,
+    the FMU and the converged HBM on the fitted designs at that reading, and the range claims
+    judged on them; otherwise why not, with the number."""
+    from harness.cluster.local import run_tasks_with_progress
+    from harness.studies import claims_table
+
+    if not fit["within_tolerance"]:
+        return (
+            f"not run: the best fit leaves a range end {fit['largest_end_distance']:.3g} from the "
+            f"paper's (more than {fit['tolerance']:g})"
+        )
+    points = [p for p in fitted_designs() if p in figure_designs(options.figures)]
+    at = _Run(options, out, client, resume, fit["reading"], points, "at_fit")
+    at.build_models(linear=False)
+    run_tasks_with_progress(at.sweep_tasks(), client, "FMU sweeps at the fit")
+    run_tasks_with_progress(at.hbm_tasks(), client, "HBM at the fit")
+    per = {"hbm": {p: methods.load_answer(at.hbm_path(p)) for p in points}, "fmu": at.fmu_answers()}
+    resonances = methods.in_phase_resonances(at.designs[points[0]])
+    omega_range = (options.omega_min, options.omega_max)
+    answers = {m: method_answers(m, a, {}, {}, resonances, omega_range) for m, a in per.items()}
+    keys = ("double_valued_b", "double_valued_ck", "effects_b")
+    return {r["key"]: {m: r[m] for m in per} for r in claims_table.evaluate(answers) if r["key"] in keys}
+
+
 def run_figures(
     options: FigureOptions = FigureOptions(),
     out: str | Path = "results/figures",
@@ -438,7 +478,7 @@ def run_figures(
         "FMU sweeps, time histories, describing functions",
         "converged HBM",
     ]
-    names += ["fit of the open parameters"] if options.fit else []
+    names += ["fit of the open parameters", "converged truth at the fitted reading"] if options.fit else []
     phases = Phases([*names, "claims and figures"])
     timings: dict[str, float] = {}
 
@@ -465,6 +505,9 @@ def run_figures(
         phases.start()
         fit = timed("fit", run_fit, run, scan)
         phases.finish(f"best {fit['reading'].label()}, rms {fit['rms']:.3g}")
+        phases.start()
+        fit["truth_at_fit"] = timed("truth_at_fit", truth_at_fit, options, out, client, resume, fit)
+        phases.finish(fit["truth_at_fit"] if isinstance(fit["truth_at_fit"], str) else "")
     phases.start()
     t = time.perf_counter()
     resonances = methods.in_phase_resonances(run.designs[run.points[0]])
@@ -500,7 +543,9 @@ def run_figures(
     }
 
     def df_reading(r: OpenParameters, a: dict[PaperDesign, BranchAnswer]) -> MethodAnswers:
-        lin = methods.linear_mesh_amplitudes(PaperDesign(0.0, 0.0, 2.0).design(r), PAPER_RESONANCES, LINEAR_MESHES)
+        lin = methods.linear_mesh_amplitudes(
+            PaperDesign(0.0, 0.0, 2.0).design(r), PAPER_RESONANCES, LINEAR_MESHES
+        )
         return method_answers("describing_function", a, None, lin, resonances, omega_range)
 
     readings = {r.label(): df_reading(r, a) for r, a in scan.items()}

@@ -314,7 +314,8 @@ class _Runner:
         """The row of a point whose doStep the FMU refused: its place and status, NaN elsewhere."""
         names = column_names(self.options)
         row = [math.nan] * len(names)
-        row[:6] = [omega, omega * self.model.w_d, DIRECTION_CODES[direction], index, STATUS_CODES[DIVERGED], 0]
+        w, status = omega * self.model.w_d, STATUS_CODES[DIVERGED]
+        row[:6] = [omega, w, DIRECTION_CODES[direction], index, status, 0]
         return row
 
     def _point_from_samples(self, omega: float, direction: str, index: int) -> list[float]:

@@ -74,7 +74,13 @@ def test_small_figures_run_judges_every_claim_and_resumes_to_the_same_answers(tm
         assert r["cause"] is None or r["cause"]["kind"]
     fit = json.loads((tmp_path / "fit.json").read_text())
     assert len(fit["grid"]) == 5 and fit["best_label"]  # 1 xi x 2 gaps x 2 phasings + the other load
-    for name in ("fig5.png", "fig5_describing_function.csv", "fig5_hbm.csv", "fig5_fmu.csv", "open_parameters.png"):
+    for name in (
+        "fig5.png",
+        "fig5_describing_function.csv",
+        "fig5_hbm.csv",
+        "fig5_fmu.csv",
+        "open_parameters.png",
+    ):
         assert (tmp_path / name).stat().st_size > 0, name
     fmu = read_csv(tmp_path / "fig5_fmu.csv")
     assert set(np.unique(fmu["b"])) == {1.0, 2.0, 4.0}

@@ -46,7 +46,9 @@ CK_OFF = [(0.05, 0.3), (0.45, 0.3)]  # the C_k = 0.5 peak lies left of 0.52
 TAIL = [(1.1, 0.3), (2.0, 0.3)]
 
 
-def hardening(lo: float, hi: float, top: float, start: float = 2.0, at: float = 0.5201) -> list[tuple[float, float]]:
+def hardening(
+    lo: float, hi: float, top: float, start: float = 2.0, at: float = 0.5201
+) -> list[tuple[float, float]]:
     """Up the upper branch (from ``at``) to its fold at hi, back along the middle to the lower
     fold at lo."""
     return [(at, start), (hi, top), (lo, 0.8), (min(hi + 0.05, 0.7), 0.5), (0.7, 0.3)]
@@ -62,7 +64,10 @@ def world() -> dict:
     return {
         ("b", 1.0): (OFF + hardening(0.56, 0.68, 4.2, 3.0) + [(0.95, 1.5)] + TAIL, 1.5),
         # the jump straight up at 0.52: double-sided there, none below
-        ("b", 2.0): (OFF + hardening(0.525, 0.535, 4.0, 3.5, at=0.52) + softening(0.92, 0.985, 2.0) + TAIL, 2.0),
+        ("b", 2.0): (
+            OFF + hardening(0.525, 0.535, 4.0, 3.5, at=0.52) + softening(0.92, 0.985, 2.0) + TAIL,
+            2.0,
+        ),
         ("b", 4.0): (OFF + [(0.55, 0.5), (0.7, 0.5)] + softening(0.88, 0.95, 2.5) + TAIL, 3.0),
         ("ck", 0.0): (OFF + hardening(0.55, 0.57, 3.0, 2.0) + softening(0.96, 0.99, 1.6) + TAIL, 2.0),
         ("ck", 0.5): (CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL, 2.0),
@@ -81,7 +86,9 @@ def answers(curves: dict | None = None, **changes) -> object:
     per_design.setdefault(family_point("ck", 0.25), base)
     per_design.setdefault(family_point("ea", 2.0), base)
     fields = {"linear": LINEAR, "resonances": RESONANCES} | changes
-    return method_answers("describing_function", per_design, None, fields["linear"], fields["resonances"], (0.05, 2.0))
+    return method_answers(
+        "describing_function", per_design, None, fields["linear"], fields["resonances"], (0.05, 2.0)
+    )
 
 
 def holds(key: str, m) -> bool:
@@ -237,10 +244,25 @@ def test_range_matching_both_ways_and_residuals():
 def test_causes_follow_the_answers():
     c = claim("effects_b")
     y, n = Verdict(["x"], True), Verdict(["y"], False)
-    assert claims_table.cause(c, {"describing_function": y, "hbm": n, "fmu": n}, [], 3)["kind"] == "single-harmonic artefact"
-    assert claims_table.cause(c, {"describing_function": n, "hbm": n, "fmu": n}, ["a reading"], 3)["kind"] == "reconstruction"
-    assert claims_table.cause(c, {"describing_function": n, "hbm": y, "fmu": y}, [], 3)["kind"] == "reconstruction"
+    assert (
+        claims_table.cause(c, {"describing_function": y, "hbm": n, "fmu": n}, [], 3)["kind"]
+        == "single-harmonic artefact"
+    )
+    assert (
+        claims_table.cause(c, {"describing_function": n, "hbm": n, "fmu": n}, ["a reading"], 3)["kind"]
+        == "reconstruction"
+    )
+    assert (
+        claims_table.cause(c, {"describing_function": n, "hbm": y, "fmu": y}, [], 3)["kind"]
+        == "reconstruction"
+    )
     inconsistent = claim("fig8_regimes")
-    assert claims_table.cause(inconsistent, {"describing_function": n, "hbm": n, "fmu": n}, [], 3)["kind"] == "the paper is inconsistent"
+    assert (
+        claims_table.cause(inconsistent, {"describing_function": n, "hbm": n, "fmu": n}, [], 3)["kind"]
+        == "the paper is inconsistent"
+    )
     assert claims_table.cause(c, {"describing_function": y, "hbm": y, "fmu": y}, [], 3) is None
-    assert claims_table.cause(claim("linear_resonances"), {"describing_function": y}, [], 3)["kind"] == "calibrated"
+    assert (
+        claims_table.cause(claim("linear_resonances"), {"describing_function": y}, [], 3)["kind"]
+        == "calibrated"
+    )
