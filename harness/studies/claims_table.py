@@ -38,7 +38,10 @@ def cause(
 
     def said(m: str) -> str:
         v = verdicts.get(m)
-        return "not run" if v is None else f"{'yes' if v.holds else 'no'} ({_short(v.value)})"
+        if v is None:
+            return "not run"
+        word = {True: "yes", False: "no", None: "cannot judge"}[v.holds]
+        return f"{word} ({_short(v.value)})"
 
     if claim.calibrated:
         return {
@@ -46,23 +49,16 @@ def cause(
             "detail": "the inertias of s1 and the carrier are fitted to these resonances: the row "
             "cannot fail",
         }
-    if all(v.holds for v in verdicts.values()):
+    if not any(v.holds is False for v in verdicts.values()):
         return None
     df = verdicts.get("describing_function")
-    hbm, fmu = verdicts.get("hbm"), verdicts.get("fmu")
-    truth = [v for v in (hbm, fmu) if v is not None]
+    truth = [v.holds for m, v in verdicts.items() if m != "describing_function" and v.holds is not None]
+    answers = (
+        f"describing function {said('describing_function')}; converged HBM {said('hbm')}; FMU {said('fmu')}"
+    )
     if df is not None and df.holds:
-        if truth and all(not v.holds for v in truth):
-            return {
-                "kind": ARTEFACT,
-                "detail": f"describing function {said('describing_function')}; "
-                f"converged HBM {said('hbm')}; FMU {said('fmu')}",
-            }
-        return {
-            "kind": TRUTH_SPLIT,
-            "detail": f"describing function {said('describing_function')}; "
-            f"converged HBM {said('hbm')}; FMU {said('fmu')}",
-        }
+        kind = ARTEFACT if truth and not any(truth) else TRUTH_SPLIT
+        return {"kind": kind, "detail": answers}
     if holds_at:
         return {
             "kind": RECONSTRUCTION,
@@ -90,7 +86,7 @@ def evaluate(
         row: dict[str, Any] = {"claim": c.text, "key": c.key, "figure": c.figure, "paper": jsonable(c.paper)}
         for m in METHODS:
             v = verdicts.get(m)
-            row[m] = None if v is None else {"value": jsonable(v.value), "holds": bool(v.holds)}
+            row[m] = None if v is None else {"value": jsonable(v.value), "holds": v.holds}
         row["describing_function_readings"] = {"tried": len(readings), "holds_at": holds_at}
         row["calibrated"] = c.calibrated
         row["cause"] = cause(c, verdicts, holds_at, len(readings))
@@ -99,11 +95,17 @@ def evaluate(
 
 
 def counts(rows: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
-    """Per method: claims that hold, that do not, and rows left out (calibrated)."""
+    """Per method, over the rows that are not calibrated: claims that hold, that were judged
+    (yes or no), and that the answer cannot judge."""
     out = {}
     for m in METHODS:
-        judged = [r for r in rows if r.get(m) is not None and not r["calibrated"]]
-        out[m] = {"holds": sum(r[m]["holds"] for r in judged), "judged": len(judged)}
+        rs = [r for r in rows if r.get(m) is not None and not r["calibrated"]]
+        judged = [r for r in rs if r[m]["holds"] is not None]
+        out[m] = {
+            "holds": sum(bool(r[m]["holds"]) for r in judged),
+            "judged": len(judged),
+            "cannot_judge": len(rs) - len(judged),
+        }
     return out
 
 
@@ -117,9 +119,8 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         cells = [r["figure"], r["claim"], _short(r["paper"])]
         for m in METHODS:
             v = r[m]
-            cells.append(
-                "not run" if v is None else f"**{'yes' if v['holds'] else 'no'}**: {_short(v['value'])}"
-            )
+            word = "not run" if v is None else {True: "yes", False: "no", None: "n/a"}[v["holds"]]
+            cells.append(word if v is None else f"**{word}**: {_short(v['value'])}")
         c = r["cause"]
         cells.append("" if c is None else f"{c['kind']}")
         lines.append("| " + " | ".join(cells) + " |")

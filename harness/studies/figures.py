@@ -433,6 +433,27 @@ def run_fit(run: _Run, scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer
     }
 
 
+def open_parameters(scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer]]) -> list[dict[str, Any]]:
+    """Per reading of the open parameters, the describing function's double-valued ranges and
+    the impact regimes near resonance (0.52 <= Omega <= 1.1) of every design."""
+    from harness.studies.paper_claims import NEAR_RESONANCE
+
+    return [
+        dataclasses.asdict(r)
+        | {
+            "label": r.label(),
+            "designs": {
+                p.key: {
+                    "ranges": [[round(lo, 4), round(hi, 4)] for lo, hi in a.double_valued_ranges()],
+                    "regimes_near_resonance": sorted(a.regimes_in(*NEAR_RESONANCE)),
+                }
+                for p, a in answers.items()
+            },
+        }
+        for r, answers in scan.items()
+    ]
+
+
 def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: dict[str, Any]) -> dict | str:
     """Where the describing function's best fit brings every range end within the tolerance,
     the FMU and the converged HBM on the fitted designs at that reading, and the range claims
@@ -549,6 +570,7 @@ def run_figures(
         return method_answers("describing_function", a, None, lin, resonances, omega_range)
 
     readings = {r.label(): df_reading(r, a) for r, a in scan.items()}
+    (out / "open_parameters.json").write_text(json.dumps(open_parameters(scan), indent=2) + "\n")
     rows = claims_table.evaluate(answers, readings)
     (out / "claims.json").write_text(json.dumps(rows, indent=2) + "\n")
     (out / "claims.md").write_text(claims_table.markdown(rows) + "\n")

@@ -212,7 +212,7 @@ def claim_dominant_meshes(m: MethodAnswers) -> Verdict:
     first, second = (m.linear_meshes.get(w, {}) for w in PAPER_RESONANCES)
     names = ("s1a[1]", "s2b[1]", "rb[1]", "ab[1]")
     if not all(n in first and n in second for n in names):
-        return Verdict("not measured", False)
+        return Verdict("not measured", None)
     ok = all(first[n] > first["s1a[1]"] for n in ("rb[1]", "ab[1]", "s2b[1]")) and second["s1a[1]"] == max(
         second[n] for n in names
     )
@@ -248,7 +248,7 @@ def _off_resonance_grid(m: MethodAnswers, answers: list[Answer]) -> list[float]:
 def claim_overlap(m: MethodAnswers) -> Verdict:
     curves = [a for _, a in m.family("b")]
     if len(curves) < 3:
-        return Verdict("not measured", False)
+        return Verdict("not measured", None)
     grid = _off_resonance_grid(m, curves)
     amps = [_single_amplitudes(a, grid) for a in curves]
     common = sorted(set.intersection(*(set(a) for a in amps)))
@@ -256,6 +256,9 @@ def claim_overlap(m: MethodAnswers) -> Verdict:
         max(a[w] for a in amps) / min(a[w] for a in amps) - 1 for w in common if min(a[w] for a in amps) > 0
     ]
     worst = max(spread) if spread else math.nan
+    if len(spread) < 0.5 * len(grid):  # too few frequencies where all three have one solution
+        value = {"frequencies_compared": len(spread), "frequencies_in_spans": len(grid)}
+        return Verdict(value, None)
     value = {
         "largest_spread": _round(worst),
         "frequencies_compared": len(spread),
@@ -268,8 +271,9 @@ def claim_no_contact_loss_off_resonance(m: MethodAnswers) -> Verdict:
     found = {}
     for v, a in m.family("b"):
         found[f"{v:g}"] = sorted({s.regime(a.half_gap) for s in a.solutions() if off_resonance(s.omega)})
-    ok = bool(found) and all(r == [NO_IMPACT] for r in found.values())
-    return Verdict(found, ok)
+    if not found or not all(found.values()):
+        return Verdict(found, None)
+    return Verdict(found, all(r == [NO_IMPACT] for r in found.values()))
 
 
 def claim_double_valued(
@@ -293,6 +297,8 @@ def claim_regimes_with_b(m: MethodAnswers) -> Verdict:
     """Near resonance: double-sided impacts at b = 1; at b = 4 single-sided ones only."""
     got = {v: sorted(a.regimes_in(*NEAR_RESONANCE)) for v, a in m.family("b")}
     small, large = got.get(1.0, []), got.get(4.0, [])
+    if not (small and large):
+        return Verdict({f"{v:g}": r for v, r in got.items()}, None)
     ok = DOUBLE_SIDED in small and SINGLE_SIDED in large and DOUBLE_SIDED not in large
     return Verdict({f"{v:g}": r for v, r in got.items()}, ok)
 
@@ -301,7 +307,7 @@ def claim_regimes_coexist(m: MethodAnswers) -> Verdict:
     """On the base curve near the resonances, no-impact, single- and double-sided motions."""
     base = m.base
     got = sorted(base.regimes_in(*NEAR_RESONANCE)) if base is not None else []
-    return Verdict(got, set(got) == {NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED})
+    return Verdict(got, set(got) == {NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED} if got else None)
 
 
 def _peaks(answer: Answer, m: MethodAnswers) -> list[float | None]:
@@ -316,10 +322,13 @@ def claim_nonlinear_resonances(m: MethodAnswers) -> Verdict:
     """On the base curve the first peak lies above 0.389, the second below 1.287."""
     base = m.base
     if base is None:
-        return Verdict("not measured", False)
+        return Verdict("not measured", None)
     p1, p2 = _peaks(base, m)
-    ok = p1 is not None and p2 is not None and p1 > PAPER_RESONANCES[0] and p2 < PAPER_RESONANCES[1]
-    return Verdict({"first_peak": p1, "second_peak": p2}, ok)
+    if p1 is None or p2 is None:
+        return Verdict({"first_peak": p1, "second_peak": p2}, None)
+    return Verdict(
+        {"first_peak": p1, "second_peak": p2}, p1 > PAPER_RESONANCES[0] and p2 < PAPER_RESONANCES[1]
+    )
 
 
 def claim_jumps_every_ck(m: MethodAnswers) -> Verdict:
@@ -340,10 +349,10 @@ def claim_jump_frequencies_fall(m: MethodAnswers) -> Verdict:
 def claim_peaks_shift_left(m: MethodAnswers) -> Verdict:
     peaks = {v: _peaks(a, m) for v, a in m.family("ck")}
     cols = [peaks[v] for v in sorted(peaks)]
-    ok = len(cols) >= 3 and all(p is not None for c in cols for p in c)
-    if ok:
-        steps = [b - a for c0, c1 in zip(cols, cols[1:]) for a, b in zip(c0, c1)]
-        ok = all(s <= 0 for s in steps) and any(s < 0 for s in steps)
+    if len(cols) < 3 or any(p is None for c in cols for p in c):
+        return Verdict({f"{v:g}": p for v, p in peaks.items()}, None)
+    steps = [b - a for c0, c1 in zip(cols, cols[1:]) for a, b in zip(c0, c1)]
+    ok = all(s <= 0 for s in steps) and any(s < 0 for s in steps)
     return Verdict({f"{v:g}": p for v, p in peaks.items()}, ok)
 
 
@@ -352,7 +361,9 @@ def claim_amplitude_grows_with_ck(m: MethodAnswers) -> Verdict:
     than LINEARITY_TOLERANCE of their difference."""
     amp = {v: a.max_amplitude() for v, a in m.family("ck")}
     vals = [amp[v] for v in sorted(amp)]
-    ok = len(vals) == 3 and all(math.isfinite(v) for v in vals) and vals[0] < vals[1] < vals[2]
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, None)
+    ok = vals[0] < vals[1] < vals[2]
     bend = abs(vals[1] - 0.5 * (vals[0] + vals[2])) / (vals[2] - vals[0]) if ok else math.nan
     ok = ok and bend > LINEARITY_TOLERANCE
     value = {f"{v:g}": _round(a) for v, a in amp.items()} | {"off_linear": _round(bend)}
@@ -365,7 +376,7 @@ def claim_s2b1_not_excited(m: MethodAnswers) -> Verdict:
     a = m.curve("ea", 0.2)
     peak = a.peak(m.windows()[0]) if a is not None else None
     if peak is None:
-        return Verdict("not measured", False)
+        return Verdict("not measured", None)
     return Verdict(
         {"first_window_peak": _round(peak.amplitude), "at": _round(peak.omega)}, peak.amplitude < 0.2
     )
@@ -376,7 +387,7 @@ def claim_single_sided_jumps_ea1(m: MethodAnswers) -> Verdict:
     double-sided ones."""
     a = m.curve("ea", 1.0)
     if a is None:
-        return Verdict("not measured", False)
+        return Verdict("not measured", None)
     ranges = a.double_valued_ranges()
     regimes = set()
     for lo, hi in ranges:
@@ -395,8 +406,9 @@ def claim_nonlinearity_rises_then_falls(m: MethodAnswers) -> Verdict:
 def claim_amplitude_grows_with_ea(m: MethodAnswers) -> Verdict:
     amp = {v: a.max_amplitude() for v, a in m.family("ea")}
     vals = [amp[v] for v in sorted(amp)]
-    ok = len(vals) == 3 and all(math.isfinite(v) for v in vals) and all(b > a for a, b in zip(vals, vals[1:]))
-    return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, ok)
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, None)
+    return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, all(b > a for a, b in zip(vals, vals[1:])))
 
 
 def claim_tvms_and_te_enhance(m: MethodAnswers) -> Verdict:
@@ -427,8 +439,9 @@ def claim_fig8_delta_min(m: MethodAnswers) -> Verdict:
     """delta_s2b1's minimum at b = 1, Omega = 0.65 is close to -2.5 (some solution there)."""
     sols = m.fig8.get((1.0, 0.65), ())
     mins = sorted(_round(s.minimum) for s in sols)
-    ok = any(abs(v - PAPER_DELTA_MIN[(1.0, 0.65)]) <= DELTA_MIN_TOLERANCE for v in mins)
-    return Verdict(mins, ok)
+    if not mins:
+        return Verdict(mins, None)
+    return Verdict(mins, any(abs(v - PAPER_DELTA_MIN[(1.0, 0.65)]) <= DELTA_MIN_TOLERANCE for v in mins))
 
 
 CLAIMS: tuple[Claim, ...] = (
