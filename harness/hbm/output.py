@@ -18,6 +18,9 @@ from harness.sweeps.postprocess import REGIME_CODES, impact_regime
 
 #: Samples used to reconstruct a periodic solution for min / max (at least the AFT's N).
 RECONSTRUCTION_SAMPLES = 1024
+#: The same for a describing-function solution (one harmonic of q): the sampled extremes of a
+#: sinusoid are then within 1 - cos(pi / 128) = 0.03 % of its amplitude.
+DF_RECONSTRUCTION_SAMPLES = 128
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,7 +76,8 @@ def _reconstruction_basis(harmonics: int, samples: int) -> FourierBasis:
 
 def summarise(problem: GearHarmonicBalance, x: np.ndarray, omega: float) -> MeshSummary:
     """Mesh statistics of a solution, evaluated with the model's mesh_history."""
-    samples = max(RECONSTRUCTION_SAMPLES * problem.period, problem.basis.samples)
+    per = DF_RECONSTRUCTION_SAMPLES if problem.method == "df" else RECONSTRUCTION_SAMPLES
+    samples = max(per * problem.period, problem.basis.samples)
     basis = _reconstruction_basis(problem.harmonics, samples)
     w = problem.mesh_frequency(omega)
     delta = problem.simulator.mesh_history(problem.states(problem.coefficients(x), w, basis), w)[0]

@@ -57,10 +57,11 @@ class FigureOptions:
     to fine_step within fine_margin of the paper's ranges of each design. steady: settling of
     the FMU points (the main job's: 300 periods at most, 1e-4 b_d). hbm_harmonics / hbm_points:
     the converged HBM's H and points per branch from the range ends (half that per branch
-    seeded from an FMU state). df_points: points per describing-function branch. figures: which
-    of fig4..fig8. fig8_settle / fig8_keep / fig8_spp: Fig. 8 periods settled from rest, periods
-    kept, samples per period. fit: scan and fit the open parameters. xi_grid: damping ratios
-    scanned; fit_evaluations: golden-section evaluations of the refinement."""
+    seeded from an FMU state, at most hbm_seeded_branches of those). df_points: points per
+    describing-function branch. figures: which of fig4..fig8. fig8_settle / fig8_keep /
+    fig8_spp: Fig. 8 periods settled from rest, periods kept, samples per period. fit: scan and
+    fit the open parameters. xi_grid: damping ratios scanned; fit_evaluations: golden-section
+    evaluations of the refinement."""
 
     omega_min: float = 0.05
     omega_max: float = 2.0
@@ -69,7 +70,8 @@ class FigureOptions:
     fine_margin: float = 0.05
     steady: SteadyOptions = field(default_factory=lambda: SteadyOptions(tolerance=1e-4, max_periods=300))
     hbm_harmonics: int = 8
-    hbm_points: int = 150
+    hbm_points: int = 100
+    hbm_seeded_branches: int = 4
     df_points: int = 1000
     figures: tuple[str, ...] = ALL_FIGURES
     fig8_settle: int = 260
@@ -77,7 +79,7 @@ class FigureOptions:
     fig8_spp: int = 64
     fit: bool = True
     xi_grid: tuple[float, ...] = XI_GRID
-    fit_evaluations: int = 8
+    fit_evaluations: int = 6
 
     def __post_init__(self) -> None:
         problems = []
@@ -94,6 +96,8 @@ class FigureOptions:
                 problems.append(f"{name} = {getattr(self, name)}: must be positive")
         if self.fine_margin < 0:
             problems.append(f"fine_margin = {self.fine_margin}: must be >= 0")
+        if self.hbm_seeded_branches < 0:
+            problems.append(f"hbm_seeded_branches = {self.hbm_seeded_branches}: must be >= 0")
         for name in ("hbm_harmonics", "hbm_points", "df_points", "fig8_settle", "fig8_keep", "fig8_spp"):
             if getattr(self, name) < 1:
                 problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
@@ -143,6 +147,7 @@ class FigureOptions:
             harmonics=self.hbm_harmonics,
             max_points=self.hbm_points,
             seeded_points=max(1, self.hbm_points // 2),
+            max_seeded_branches=self.hbm_seeded_branches,
             mesh=MESH,
         )
 

@@ -28,7 +28,7 @@ LOADS = ("input", "output")  # T_s1 = 150 N m given, or T_s2 = 392 N m given
 PAPER_INPUT_TORQUE = 150.0  # N m on s1
 PAPER_OUTPUT_TORQUE = 392.0  # N m on s2
 #: The damping ratios scanned (the span a gear mesh is usually given).
-XI_GRID = (0.02, 0.035, 0.05, 0.075, 0.1)
+XI_GRID = (0.02, 0.05, 0.1)
 
 
 @dataclass(frozen=True)
