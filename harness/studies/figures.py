@@ -484,6 +484,37 @@ def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: d
     return {r["key"]: {m: r[m] for m in per} for r in claims_table.evaluate(answers) if r["key"] in keys}
 
 
+OPTIONS_FILE = "figures_options.json"
+#: The folders a run fills (its tasks' files), removed when a run starts afresh.
+RESULT_FOLDERS = ("fmu", "describing_function", "hbm", "at_fit")
+
+
+def check_resume(out: Path, options: FigureOptions, resume: bool) -> None:
+    """Record the options a run starts with; a resumed run must have the same ones (the files
+    in ``out`` were made with them)."""
+    from gearset.errors import ParameterError
+
+    now = json.loads(json.dumps(dataclasses.asdict(options)))
+    path = out / OPTIONS_FILE
+    if not resume:  # a fresh run (an empty folder, or --overwrite): no result of another survives
+        import shutil
+
+        for name in RESULT_FOLDERS:
+            shutil.rmtree(out / name, ignore_errors=True)
+    if resume and path.exists():
+        before = json.loads(path.read_text())
+        changed = sorted(k for k in now.keys() | before.keys() if now.get(k) != before.get(k))
+        if changed:
+            raise ParameterError(
+                [
+                    f"--resume with other options than the run in {out} ({', '.join(changed)} differ): "
+                    "give the same options, or --overwrite to start again"
+                ],
+                "figures options",
+            )
+    path.write_text(json.dumps(now, indent=2) + "\n")
+
+
 def run_figures(
     options: FigureOptions = FigureOptions(),
     out: str | Path = "results/figures",
@@ -497,6 +528,7 @@ def run_figures(
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    check_resume(out, options, resume)
     t0 = time.perf_counter()
     run = _Run(options, out, client, resume)
     names = [
