@@ -266,3 +266,15 @@ def test_causes_follow_the_answers():
         claims_table.cause(claim("linear_resonances"), {"describing_function": y}, [], 3)["kind"]
         == "calibrated"
     )
+
+
+def test_an_answer_without_steady_points_cannot_judge_an_amplitude_claim():
+    aperiodic = SweepAnswer(rows("up", LOW, [False] * 11), rows("down", HIGH, [False] * 11), 1.0)
+    per_design = {family_point("ea", v): aperiodic for v in (0.2, 1.0, 2.0)}
+    m = method_answers("fmu", per_design, {}, {}, RESONANCES, (0.05, 2.0))
+    for key in ("amplitude_grows_with_ea", "s2b1_not_excited_ea02"):
+        assert claim(key).measure(m).holds is None, key
+    rows_ = claims_table.evaluate({"fmu": m})
+    assert claims_table.counts(rows_)["fmu"]["cannot_judge"] >= 2
+    row = next(r for r in rows_ if r["key"] == "amplitude_grows_with_ea")
+    assert row["cause"] is None  # nothing said no
