@@ -90,18 +90,13 @@ def _plan(harmonic, response, start: str) -> str:
 
 def covered(result, period: int) -> list[list[float]]:
     """The Omega intervals the branches of one period cover (their union, ascending)."""
-    spans = sorted(
+    from harness.intervals import merge
+
+    return merge(
         (min(om), max(om))
         for b in result.branches
         if b.period == period and (om := [p.omega for p in result.branch(b.index) if p.converged])
     )
-    out: list[list[float]] = []
-    for lo, hi in spans:
-        if out and lo <= out[-1][1]:
-            out[-1][1] = max(out[-1][1], hi)
-        else:
-            out.append([lo, hi])
-    return out
 
 
 def run(args: argparse.Namespace, design) -> int:

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from harness.intervals import merge
 from harness.sweeps.postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, impact_regime
 
 HARDENING, SOFTENING = "hardening", "softening"
@@ -92,17 +93,6 @@ class Branch:
                     )
                 )
         return out
-
-
-def merge(ranges: list[list[float]], gap: float = 0.0) -> list[list[float]]:
-    """Union of intervals (touching within ``gap`` merge), ascending."""
-    out: list[list[float]] = []
-    for lo, hi in sorted(ranges):
-        if out and lo <= out[-1][1] + gap:
-            out[-1][1] = max(out[-1][1], hi)
-        else:
-            out.append([lo, hi])
-    return out
 
 
 @dataclass(frozen=True)
@@ -295,5 +285,4 @@ __all__ = [
     "SweepAnswer",
     "SweepPointRow",
     "Window",
-    "merge",
 ]

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from harness.studies.answers import (
@@ -159,7 +159,6 @@ class Claim:
     measure: Callable[[MethodAnswers], Verdict]
     calibrated: bool = False
     inconsistency: str | None = None
-    ranges: dict[float, list[list[float]]] | None = field(default=None)
 
 
 # --- measurements on one answer -------------------------------------------------------------------
@@ -496,7 +495,6 @@ CLAIMS: tuple[Claim, ...] = (
         {f"{k:g}": v for k, v in PAPER_DOUBLE_VALUED_B.items()},
         claim_double_valued("b", PAPER_DOUBLE_VALUED_B),
         inconsistency=BASE_RANGE_QUOTE,
-        ranges=PAPER_DOUBLE_VALUED_B,
     ),
     Claim(
         "effects_b",
@@ -519,7 +517,6 @@ CLAIMS: tuple[Claim, ...] = (
         {f"{k:g}": v for k, v in PAPER_DOUBLE_VALUED_CK.items()},
         claim_double_valued("ck", PAPER_DOUBLE_VALUED_CK),
         inconsistency=BASE_RANGE_QUOTE,
-        ranges=PAPER_DOUBLE_VALUED_CK,
     ),
     Claim(
         "jumps_every_ck",

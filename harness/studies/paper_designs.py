@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from gearset.presets.reference import PAPER_BASE_STUDY, PAPER_FIG8_CASES, reference_gear_data
+from harness.intervals import merge
 from harness.studies.paper_claims import PAPER_DOUBLE_VALUED_B, PAPER_DOUBLE_VALUED_CK
 from harness.studies.paper_open import BASE, OpenParameters, apply
 
@@ -54,14 +55,8 @@ class PaperDesign:
 
     def refine_windows(self, margin: float) -> tuple[tuple[float, float], ...]:
         """The paper's ranges widened by ``margin`` on both sides, merged."""
-        spans = sorted((lo - margin, hi + margin) for lo, hi in self.paper_ranges())
-        out: list[list[float]] = []
-        for lo, hi in spans:
-            if out and lo <= out[-1][1]:
-                out[-1][1] = max(out[-1][1], hi)
-            else:
-                out.append([lo, hi])
-        return tuple((round(lo, 9), round(hi, 9)) for lo, hi in out)
+        spans = merge((lo - margin, hi + margin) for lo, hi in self.paper_ranges())
+        return tuple((round(lo, 9), round(hi, 9)) for lo, hi in spans)
 
 
 def family_point(family: str, value: float) -> PaperDesign:
