@@ -56,7 +56,7 @@ def _draw_sweeps(ax, answer: SweepAnswer | None) -> None:
             ax.plot(*zip(*other), marker, mfc="none", color="grey", ms=3, ls="none", mew=0.5)
 
 
-def _legend(ax) -> None:
+def _legend(ax, linear: bool = False) -> None:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -70,6 +70,10 @@ def _legend(ax) -> None:
         Line2D([], [], color="grey", marker="^", mfc="none", ls="none", ms=4, label="FMU, not steady"),
         Patch(color="orange", alpha=0.25, label="double-valued in the paper"),
     ]
+    if linear:
+        handles.append(
+            Line2D([], [], color="black", lw=1.0, ls="--", label="linear (b = 0, C_k = 0), analytic")
+        )
     ax.legend(handles=handles, fontsize=6, loc="upper right")
 
 
@@ -89,8 +93,12 @@ def _panel(ax, point: PaperDesign, per_method: dict[str, dict], omega_range, lin
         for b in per_method[m][point].branches
         for a in b.amplitude
     ]
-    top = np.nanpercentile(amps, 99.5) if amps else 1.0
-    ax.set_ylim(0, 1.15 * top if math.isfinite(top) and top > 0 else 1.0)
+    sweeps = per_method["fmu"].get(point)
+    fmu = [p.amplitude for p in (*sweeps.up, *sweeps.down)] if sweeps is not None else []
+    tops = [float(np.nanpercentile(amps, 99.5))] if amps else []
+    tops += [float(np.nanmax(fmu))] if fmu and np.isfinite(fmu).any() else []
+    top = max(tops, default=1.0)
+    ax.set_ylim(0, 1.1 * top if math.isfinite(top) and top > 0 else 1.0)
     ax.set_title(f"b = {point.b:g}, C_k = {point.ck:g}, e_a = {point.ea:g}", fontsize=9)
     ax.set_xlabel("Omega = w / w_d")
     ax.set_ylabel("amplitude of delta_s2b1 / b_d")
@@ -104,7 +112,7 @@ def response_figure(
     for k, (ax, p) in enumerate(zip(axes.flat, points)):
         _panel(ax, p, per_method, omega_range, linear)
         if k == 0:
-            _legend(ax)
+            _legend(ax, linear is not None)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
