@@ -116,15 +116,20 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     )
     lines = [head, "|" + "---|" * 7]
     for r in rows:
-        cells = [r["figure"], r["claim"], _short(r["paper"])]
+        cells = [r["figure"], r["claim"], _clip(_short(r["paper"]))]
         for m in METHODS:
             v = r[m]
             word = "not run" if v is None else {True: "yes", False: "no", None: "n/a"}[v["holds"]]
-            cells.append(word if v is None else f"**{word}**: {_short(v['value'])}")
+            cells.append(word if v is None else f"**{word}**: {_clip(_short(v['value']))}")
         c = r["cause"]
         cells.append("" if c is None else f"{c['kind']}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def _clip(text: str, width: int = 90) -> str:
+    """A table cell of at most ``width`` characters (claims.json holds the whole value)."""
+    return text if len(text) <= width else text[: width - 3].rstrip() + "..."
 
 
 def _short(value: Any) -> str:
