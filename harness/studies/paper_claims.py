@@ -219,14 +219,19 @@ def claim_dominant_meshes(m: MethodAnswers) -> Verdict:
     return Verdict(value, ok)
 
 
-def _single_amplitudes(answer: Answer, omegas: list[float]) -> dict[float, float]:
-    """Amplitude at each Omega where the answer has exactly one counted solution."""
+def _amplitudes(answer: Answer, omegas: list[float]) -> dict[float, list[float]]:
+    """The counted solutions' amplitudes at each Omega where the answer has any."""
     out = {}
     for w in omegas:
         sols = answer.solutions_at(w)
-        if len(sols) == 1:
-            out[w] = sols[0].amplitude
+        if sols:
+            out[w] = [s.amplitude for s in sols]
     return out
+
+
+def _set_distance(a: list[float], b: list[float]) -> float:
+    """Hausdorff distance of two sets of amplitudes (coexisting solutions included)."""
+    return max(max(min(abs(x - y) for y in b) for x in a), max(min(abs(x - y) for x in a) for y in b))
 
 
 def off_resonance(omega: float) -> bool:
@@ -237,33 +242,36 @@ def off_resonance(omega: float) -> bool:
 
 def _off_resonance_grid(m: MethodAnswers, answers: list[Answer]) -> list[float]:
     lo, hi = m.omega_range
-    if m.method == "fmu":  # the sweeps' own grid
-        grid = sorted({round(s.omega, 9) for a in answers for s in a.solutions()})
+    if m.method == "fmu":  # the sweeps' own grid, steady or not
+        grid = sorted({round(p.omega, 9) for a in answers for p in getattr(a, "up", ())})
     else:
         grid = [round(lo + 0.01 * i, 9) for i in range(int((hi - lo) / 0.01) + 1)]
     return [w for w in grid if off_resonance(w)]
 
 
 def claim_overlap(m: MethodAnswers) -> Verdict:
+    """At every Omega of the spans the three curves' solutions (all coexisting ones) lie within
+    OVERLAP_TOLERANCE of the largest amplitude there (Hausdorff distance of the sets)."""
     curves = [a for _, a in m.family("b")]
     if len(curves) < 3:
         return Verdict("not measured", None)
     grid = _off_resonance_grid(m, curves)
-    amps = [_single_amplitudes(a, grid) for a in curves]
+    amps = [_amplitudes(a, grid) for a in curves]
     common = sorted(set.intersection(*(set(a) for a in amps)))
-    spread = [
-        max(a[w] for a in amps) / min(a[w] for a in amps) - 1 for w in common if min(a[w] for a in amps) > 0
-    ]
+    spread = []
+    for w in common:
+        top = max(max(a[w]) for a in amps)
+        if top > 0:
+            spread.append(max(_set_distance(a[w], b[w]) for a in amps for b in amps) / top)
     worst = max(spread) if spread else math.nan
-    if len(spread) < 0.5 * len(grid):  # too few frequencies where all three have one solution
-        value = {"frequencies_compared": len(spread), "frequencies_in_spans": len(grid)}
-        return Verdict(value, None)
     value = {
         "largest_spread": _round(worst),
         "frequencies_compared": len(spread),
         "frequencies_in_spans": len(grid),
     }
-    return Verdict(value, bool(spread) and len(spread) >= 0.5 * len(grid) and worst <= OVERLAP_TOLERANCE)
+    if len(spread) < 0.5 * len(grid):  # too few frequencies with a counted solution on every curve
+        return Verdict(value, None)
+    return Verdict(value, worst <= OVERLAP_TOLERANCE)
 
 
 def claim_no_contact_loss_off_resonance(m: MethodAnswers) -> Verdict:
