@@ -269,9 +269,11 @@ def claim_overlap(m: MethodAnswers) -> Verdict:
         "frequencies_compared": len(spread),
         "frequencies_in_spans": len(grid),
     }
+    if spread and worst > OVERLAP_TOLERANCE:
+        return Verdict(value, False)  # apart where they can be compared
     if len(spread) < 0.5 * len(grid):  # too few frequencies with a counted solution on every curve
         return Verdict(value, None)
-    return Verdict(value, worst <= OVERLAP_TOLERANCE)
+    return Verdict(value, True)
 
 
 def claim_no_contact_loss_off_resonance(m: MethodAnswers) -> Verdict:
