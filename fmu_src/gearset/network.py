@@ -75,7 +75,7 @@ class Mesh:
     damping_model: ``viscous`` (the paper's: c delta' acts in the gap too, F = k f(delta) +
         c delta') or ``contact`` (Modelica's ElastoBacklash: no force in the gap; in contact the
         damping force is limited to the elastic force, so F rises continuously from zero at the
-        contact and never pulls; see kernel.mesh_force).
+        contact and never pulls; see element.mesh_element).
     """
 
     name: str

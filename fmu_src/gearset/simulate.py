@@ -9,8 +9,10 @@ from functools import cached_property
 import numpy as np
 
 from .assembly import GearSystem
+from .element import contact_state
 from .errors import SimulationError
-from .kernel import STATUS_OK, KernelData, contact_state, entry_point, kernel_data
+from .kernel import entry_point
+from .layout import STATUS_OK, KernelData, kernel_data
 from .linear import highest_natural_frequency
 from .statics import static_equilibrium
 
@@ -34,7 +36,7 @@ class Simulator:
         self.system = system
         self.backend = backend
         self.data: KernelData = kernel_data(system)
-        self.args = tuple(self.data)  # what the compiled entry points take (see kernel.D_MINV)
+        self.args = tuple(self.data)  # what the compiled entry points take (see layout.D_MINV)
         self._run = entry_point("run_rk4", backend)
         self._history = entry_point("mesh_history", backend)
         self._variations = entry_point("propagate_variations", backend)
@@ -152,18 +154,26 @@ class Simulator:
         return out
 
     def propagate_variations(
-        self, perturbations: np.ndarray, times: np.ndarray, slopes: np.ndarray, mesh_frequency: float
+        self,
+        perturbations: np.ndarray,
+        times: np.ndarray,
+        deflection: np.ndarray,
+        deflection_rate: np.ndarray,
+        mesh_frequency: float,
     ) -> np.ndarray:
         """Perturbations (2n x k columns of [dq rad, dq' rad/s]) carried along a trajectory with
         prescribed mesh phase phi = w t by the variational equation of the model: one RK4 step per
-        interval of ``times`` (s), with the contact slopes ``slopes`` (intervals x n_mesh, 1 in
-        contact, 0 in the gap) held over each interval. Returns the propagated copy."""
+        interval of ``times`` (s). The trajectory's mesh deflections (m) and rates (m/s) inside
+        each interval (intervals x n_mesh each) choose the mesh element's branch there. Returns
+        the propagated copy."""
         p = np.array(perturbations, dtype=np.float64, order="C", copy=True)
         times = np.ascontiguousarray(times, dtype=np.float64)
-        slopes = np.ascontiguousarray(slopes, dtype=np.float64)
-        if slopes.shape != (times.size - 1, self.system.n_mesh):
-            raise ValueError(f"slopes must be {(times.size - 1, self.system.n_mesh)}, got {slopes.shape}")
-        self._variations(p, times, slopes, float(mesh_frequency), self.args)
+        orbit = [np.ascontiguousarray(a, dtype=np.float64) for a in (deflection, deflection_rate)]
+        shape = (times.size - 1, self.system.n_mesh)
+        for name, a in zip(("deflection", "deflection_rate"), orbit):
+            if a.shape != shape:
+                raise ValueError(f"{name} must be {shape}, got {a.shape}")
+        self._variations(p, times, *orbit, float(mesh_frequency), self.args)
         return p
 
 
@@ -194,7 +204,7 @@ class Trajectory:
         return self.simulator.mesh_history(self.states, self.mesh_frequency)
 
     #: samples x n_mesh each: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the
-    #: dynamic mesh force of kernel.mesh_force (N; viscous: k f(delta) + c delta')
+    #: dynamic mesh force of element.mesh_element (N; viscous: k f(delta) + c delta')
     deflection = property(lambda self: self._mesh[0])
     deflection_rate = property(lambda self: self._mesh[1])
     stiffness = property(lambda self: self._mesh[2])

@@ -7,12 +7,16 @@ from __future__ import annotations
 import numpy as np
 
 from .assembly import GearSystem
+from .element import mesh_element_array
 from .errors import SimulationError
-from .kernel import contact_slope, dead_zone_array
 
 
-def _dead_zone_vec(delta: np.ndarray, hb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return dead_zone_array(delta, hb), contact_slope(delta, hb)
+def _elastic_force(system: GearSystem, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mesh forces (N) and d force / d delta (N/m) at rest: mean stiffness, no deflection rate."""
+    force, slope, _ = mesh_element_array(
+        delta, 0.0, system.mean_stiffness, system.damping, system.half_backlash, system.contact_damping
+    )
+    return force, slope
 
 
 def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarray:
@@ -31,9 +35,9 @@ def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarr
     a = a + np.linalg.lstsq(g @ e_basis, shift, rcond=None)[0]
     for _ in range(max_iterations):
         q = e_basis @ a
-        f, slope = _dead_zone_vec(g @ q - em, hb)
-        residual = e_basis.T @ (t - g.T @ (km * f) - ks @ q)
-        jac = e_basis.T @ (g.T @ ((km * slope)[:, None] * g) + ks) @ e_basis
+        force, slope = _elastic_force(system, g @ q - em)
+        residual = e_basis.T @ (t - g.T @ force - ks @ q)
+        jac = e_basis.T @ (g.T @ (slope[:, None] * g) + ks) @ e_basis
         step = np.linalg.lstsq(jac, residual, rcond=None)[0]
         a = a + step
         if np.linalg.norm(step) <= 1e-13 * max(1.0, np.linalg.norm(a)):
@@ -41,8 +45,8 @@ def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarr
     else:
         raise SimulationError(f"static equilibrium did not converge in {max_iterations} iterations")
     q = e_basis @ a
-    f, _ = _dead_zone_vec(g @ q - em, hb)
-    residual = e_basis.T @ (t - g.T @ (km * f) - ks @ q)
+    force, _ = _elastic_force(system, g @ q - em)
+    residual = e_basis.T @ (t - g.T @ force - ks @ q)
     scale = max(1.0, float(np.abs(t).max()))
     if np.abs(residual).max() > 1e-6 * scale:
         raise SimulationError(

@@ -17,9 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from gearset.assembly import GearSystem, assemble
-from gearset.errors import ParameterError, SimulationError
-from gearset.harmonics import series_values
-from gearset.kernel import (
+from gearset.cycles import (
     CG_COUNT,
     CG_END_TIME,
     CG_INDEX,
@@ -36,15 +34,16 @@ from gearset.kernel import (
     OUT_POINCARE,
     OUT_RMS,
     OUT_SEPARATED,
-    STATUS_OK,
-    contact_state,
     cosim_buffers,
     cycle_array,
     cycle_index,
     cycle_reset,
-    entry_point,
-    torque_column,
 )
+from gearset.element import contact_state
+from gearset.errors import ParameterError, SimulationError
+from gearset.harmonics import series_values
+from gearset.kernel import entry_point
+from gearset.layout import STATUS_OK, torque_column
 from gearset.network import GearNetwork
 from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales

@@ -11,8 +11,8 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+from gearset.cycles import CYCLE_HARMONICS
 from gearset.errors import ParameterError
-from gearset.kernel import CYCLE_HARMONICS
 from gearset.presets.common import RIPPLE_ORDERS
 from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales

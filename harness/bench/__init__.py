@@ -19,7 +19,8 @@ import scipy
 from scipy.integrate import solve_ivp
 
 from gearset import Simulator, assemble, scales
-from gearset.kernel import HAVE_NUMBA, entry_point, workspace
+from gearset.integrator import workspace
+from gearset.kernel import HAVE_NUMBA, entry_point
 from gearset.presets import preset, with_dimensionless
 from gearset.presets.reference import PAPER_BASE_STUDY
 

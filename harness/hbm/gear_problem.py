@@ -10,23 +10,29 @@ in the layout of ``fourier`` (coordinate-major), in the base phase theta = w t /
 period-n solution (period n 2 pi / w; the mesh phase is phi = n theta). ``period = 1`` is the
 ordinary response; H harmonics of the mesh frequency are n H harmonics of the base.
 
-The mesh force F is never written here: AFT evaluates it in the time domain with the model's
-``Simulator.mesh_history``; the DF method uses the paper's describing functions. M, G, k, c, e
-and T all come from the assembled GearSystem.
+F is the model's mesh element (``gearset.element``, either damping model): AFT takes the
+deflections from ``Simulator.mesh_history`` and the force with its derivatives from the element's
+vectorised form; the DF method uses the paper's describing functions (viscous damping only).
+M, G, k, c, e and T all come from the assembled GearSystem.
 
 AFT quadrature. The discrete Fourier projection of the samples is the trapezoidal rule. The
-elastic force k f(delta) has a kink where the mesh enters or leaves the gap, and the plain rule
-then jumps whenever a sample crosses a contact boundary: the residual is only piecewise smooth
-in the unknowns and continuation sees spurious zig-zag folds. On every sample interval whose
-contact state changes, the elastic force is therefore integrated as the linear interpolant
-through the crossing (where the elastic force is zero), the crossing found by linear
-interpolation of delta. The residual becomes continuously differentiable, with an analytic
-Jacobian; on intervals without a change it is the plain rule.
+mesh force has a kink where the mesh enters or leaves the gap, and the plain rule then jumps
+whenever a sample crosses a contact boundary: the residual is only piecewise smooth in the
+unknowns and continuation sees spurious zig-zag folds. The force is split into the part it keeps
+in the gap at the same deflection rate (smooth: c delta' for viscous damping, zero for contact
+damping) and the rest, which vanishes in the gap. On every sample interval whose contact state
+changes, the rest is integrated as the linear interpolant through the crossing (where it is
+zero), the crossing found by linear interpolation of delta. The residual becomes continuously
+differentiable at the contact, with an analytic Jacobian; on intervals without a change it is
+the plain rule. (The contact damping model's own switches inside a contact, where the damping
+reaches the elastic force or the force would pull, are left to the plain rule: the force is
+continuous there and only its slope jumps.)
 
 Stability. Floquet multipliers are the eigenvalues of the monodromy matrix of the model's
 variational equation (``Simulator.propagate_variations``), integrated along the harmonic-balance
-orbit over one period with every contact switch of that orbit placed on the time grid. For the
-piecewise-linear mesh force this is exact up to the RK4 truncation of the smooth pieces.
+orbit over one period with every switch of the mesh element's branch on that orbit placed on
+the time grid. For the piecewise-linear mesh force this is exact up to the RK4 truncation of
+the smooth pieces.
 
 Scaling (what Newton and continuation see): x = a / x_scale with x_scale = b_d / ||G E||_2 (rad),
 R = residual / r_scale with r_scale = max(k_m) b_d ||G E||_2 (N m), parameter Omega = w / w_d.
@@ -41,7 +47,7 @@ import numpy as np
 
 import gearset
 from gearset import GearSystem, StepPolicy
-from gearset.kernel import contact_slope, dead_zone_array
+from gearset.element import contact_state, dead_zone_array, mesh_element_array
 from harness.hbm.describing import dead_zone_harmonics
 from harness.hbm.fourier import FourierBasis, synthesis_at
 from harness.hbm.options import HarmonicOptions
@@ -54,6 +60,9 @@ VARIATIONAL_STEPS = StepPolicy(steps_per_mesh_period=128, steps_per_natural_peri
 #: Newton iterations that locate a contact switch of the orbit between two grid phases (from
 #: the linear interpolation on the grid, which is already accurate to the grid spacing squared).
 SWITCH_ITERATIONS = 4
+#: Bisections that locate a switch of the contact damping model's branch between two sample
+#: phases (to 2^-40 of their spacing).
+BRANCH_BISECTIONS = 40
 
 
 @functools.cache
@@ -80,7 +89,8 @@ class GearHarmonicBalance:
             raise ValueError(f"period must be an integer >= 1, got {period!r}")
         if options.method == "df" and period != 1:
             raise ValueError("the describing-function method has period-1 solutions only")
-        _check_damping_model(system)
+        if options.method == "df":
+            _check_describing_damping(system)
         gearset.assembly.check_equilibrium(system)
         self.system = system
         self.options = options
@@ -109,6 +119,7 @@ class GearHarmonicBalance:
         n = self.n_elastic
         self._mesh_outer = (self.ge[:, :, None] * self.ge[:, None, :]).reshape(-1, n * n)
         self._kinks = bool(np.any(system.half_backlash > 0))
+        self._contact_damped = system.contact_damping.astype(bool) & (system.half_backlash > 0)
 
     # ------------------------------------------------------------------ layout
     @property
@@ -252,29 +263,37 @@ class GearHarmonicBalance:
     def _aft(self, a: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Mesh-force harmonics (n_mesh x nh, N), their per-mesh coefficient Jacobians
         (n_mesh x nh x nh, N/m) and d(force harmonics)/dw (n_mesh x nh), from the model."""
-        b = self.basis
-        hb = self.system.half_backlash
-        delta, ddelta, k, force = self.simulator.mesh_history(self.states(a, w), w)
-        slope = k * contact_slope(delta, hb)  # d force / d delta, N/m (samples x n_mesh)
+        b, s = self.basis, self.system
+        wb = w / self.period
+        delta, ddelta, k, _ = self.simulator.mesh_history(self.states(a, w), w)
+        mesh = (s.damping, s.half_backlash, s.contact_damping)
+        force, slope, d_rate = mesh_element_array(delta, ddelta, k, *mesh)
         p, gam = b.analysis, b.synthesis
         if self._kinks:
-            elastic = k * dead_zone_array(delta, hb)
-            weight, d_self, d_next, d_prev = _kink_quadrature(delta, hb)
-            force = force - (1.0 - weight) * elastic
-            slope = slope * weight + elastic * d_self
+            smooth, _, smooth_rate = mesh_element_array(0.0, ddelta, k, *mesh)  # as in the gap
+            kinked = force - smooth
+            weight, d_self, d_next, d_prev = _kink_quadrature(delta, s.half_backlash)
+            force = smooth + weight * kinked
+            slope = slope * weight + kinked * d_self
+            d_rate = smooth_rate + weight * (d_rate - smooth_rate)
         fh = (p @ force).T
         blocks = weighted_products(slope, b.harmonics)  # P diag(slope_m) Gamma per mesh
         if self._kinks:
             n_s = b.samples
-            for coupling, shift in ((elastic * d_next, 1), (elastic * d_prev, -1)):
+            for coupling, shift in ((kinked * d_next, 1), (kinked * d_prev, -1)):
                 s_idx, m_idx = np.nonzero(coupling)
                 if s_idx.size:
                     terms = coupling[s_idx, m_idx][:, None, None] * (
                         p[:, s_idx].T[:, :, None] * gam[(s_idx + shift) % n_s][:, None, :]
                     )
                     np.add.at(blocks, m_idx, terms)
-        blocks += ((w / self.period) * self.system.damping)[:, None, None] * b.derivative
-        dfw = (p @ (self.system.damping * ddelta / w)).T  # delta' is proportional to w
+        # d force / d delta' times d delta' / d coefficients = w_b Gamma D: P diag(.) Gamma is the
+        # constant itself where the damping does not change along the orbit
+        constant = np.all(d_rate == d_rate[:1], axis=0)
+        blocks[constant] += (wb * d_rate[0, constant])[:, None, None] * b.derivative
+        if not constant.all():
+            blocks[~constant] += wb * weighted_products(d_rate[:, ~constant], b.harmonics) @ b.derivative
+        dfw = (p @ (d_rate * ddelta / w)).T  # delta' is proportional to w
         return fh, blocks, dfw
 
     def _describing(self, a: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -302,6 +321,7 @@ class GearHarmonicBalance:
     def monodromy(self, x: np.ndarray, omega: float) -> Monodromy:
         """Monodromy matrix (2 n_e x 2 n_e, elastic [a, a']) of the orbit x at Omega."""
         w = self.mesh_frequency(omega)
+        wb = w / self.period
         per_mesh_period = math.ceil(2 * math.pi / w / self.simulator.max_step(w, VARIATIONAL_STEPS))
         steps = self.period * max(1, per_mesh_period)
         grid = 2.0 * math.pi * np.arange(steps + 1) / steps
@@ -309,17 +329,44 @@ class GearHarmonicBalance:
         highest = self._highest_harmonic()
         sampling = _basis(self.harmonics, max(steps, 4 * highest + 4))
         states = self.states(self.coefficients(x), w, sampling)
-        delta = _PeriodicSeries(self.simulator.mesh_history(states, w)[0], highest)
+        orbit = [_PeriodicSeries(a, highest) for a in self.simulator.mesh_history(states, w)[:3]]
         phases = np.append(sampling.phases, 2.0 * math.pi)
-        nodes = np.union1d(grid, self._contact_switches(delta, phases))
-        slopes = contact_slope(delta(0.5 * (nodes[:-1] + nodes[1:])), self.system.half_backlash)
+        switches = [self._contact_switches(orbit[0], phases), self._damping_switches(orbit, phases)]
+        nodes = np.union1d(grid, np.concatenate(switches))
+        middle = 0.5 * (nodes[:-1] + nodes[1:])
         e = self.elastic_basis
         n, ne = e.shape
         start = np.zeros((2 * n, 2 * ne))
         start[:n, :ne] = e
         start[n:, ne:] = e
-        end = self.simulator.propagate_variations(start, nodes / (w / self.period), slopes, w)
+        end = self.simulator.propagate_variations(start, nodes / wb, orbit[0](middle), orbit[1](middle), w)
         return Monodromy(np.vstack([e.T @ end[:n], e.T @ end[n:]]), self.period_seconds(omega))
+
+    def _branch(self, delta: np.ndarray, rate: np.ndarray, stiffness: np.ndarray, mesh) -> np.ndarray:
+        """The mesh element's branch (its derivatives, coded) at deflections, rates and
+        stiffnesses of the meshes ``mesh`` (index array or slice, last axis)."""
+        s = self.system
+        params = (s.damping[mesh], s.half_backlash[mesh], s.contact_damping[mesh])
+        _, slope, d_rate = mesh_element_array(delta, rate, stiffness, *params)
+        return slope / stiffness + 3.0 * (d_rate != 0.0)
+
+    def _damping_switches(self, orbit: list[_PeriodicSeries], grid: np.ndarray) -> np.ndarray:
+        """Base phases (rad) where a contact-damped mesh's element switches branch inside a
+        contact (the damping reaching the elastic force, the force reaching zero), from the
+        orbit's deflection, rate and stiffness series: bracketed on ``grid``, then bisected."""
+        if not self._contact_damped.any():
+            return np.zeros(0)
+        delta, rate, stiffness = orbit
+        branch = self._branch(delta.samples, rate.samples, stiffness.samples, slice(None))
+        s_idx, m_idx = np.nonzero((branch != _cyclic(branch, 1)) & self._contact_damped)
+        lo, hi = grid[s_idx], grid[s_idx + 1]
+        start = branch[s_idx, m_idx]
+        for _ in range(BRANCH_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            values = [series.at_mesh(mid, m_idx)[0] for series in orbit]
+            same = self._branch(*values, m_idx) == start
+            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        return 0.5 * (lo + hi)
 
     def _highest_harmonic(self) -> int:
         """Highest base harmonic in the mesh deflections: the solution's, or the TE's."""
@@ -369,18 +416,16 @@ class GearHarmonicBalance:
         return self.pack(b.to_frequency(rot @ project.T))
 
 
-def _check_damping_model(system: GearSystem) -> None:
-    """The AFT kink quadrature, the analytic Jacobian and the variational equation treat the
-    damping force as c delta' everywhere; the contact-only model (a force limited by the
-    elastic force, with a second kink where the limit switches) is not implemented here."""
+def _check_describing_damping(system: GearSystem) -> None:
+    """The paper's describing functions are those of k f(delta) + c delta' (viscous damping)."""
     contact = [name for name, flag in zip(system.mesh_names, system.contact_damping) if flag]
     if contact:
         from gearset.errors import ParameterError
 
         raise ParameterError(
             [
-                f"mesh {name}.damping_model = 'contact': the harmonic balance supports the viscous "
-                "mesh damping only; use damping_model=viscous, or the time integration (FMU, sweep)"
+                f"mesh {name}.damping_model = 'contact': the describing-function method has the "
+                "viscous mesh damping only; use method=aft, or damping_model=viscous"
                 for name in contact
             ],
             "harmonic balance",
@@ -397,7 +442,7 @@ def _kink_quadrature(
     interval (up to the linearly interpolated crossing) carries force, as a triangle. Returns the
     weight w_s = (alpha_left + alpha_right) / 2 (1 without a switch), d w_s / d delta_s, and
     d w_s / d delta_{s+1}, d w_s / d delta_{s-1}."""
-    state = np.sign(delta) * (np.abs(delta) > half_backlash)
+    state = contact_state(delta, half_backlash)
     has_gap = half_backlash > 0  # without a gap the force is linear through zero: no kink
     f = dead_zone_array(delta, half_backlash)
     weight = np.zeros_like(delta)

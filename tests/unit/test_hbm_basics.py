@@ -191,7 +191,7 @@ def test_weighted_harmonic_products_equal_the_direct_sum():
 
 
 def test_vectorised_dead_zone_equals_the_kernels_scalar_one():
-    from gearset.kernel import contact_slope, dead_zone, dead_zone_array, dead_zone_slope
+    from gearset.element import contact_slope, dead_zone, dead_zone_array, dead_zone_slope
 
     rng = np.random.default_rng(2)
     delta, half = rng.normal(size=200), np.abs(rng.normal(size=200))

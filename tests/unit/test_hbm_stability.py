@@ -17,7 +17,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import gearset
-from gearset.kernel import entry_point, workspace
+from gearset.integrator import workspace
+from gearset.kernel import entry_point
 from gearset.presets import preset, with_dimensionless
 from harness.hbm.branching import simulate_steady_state, start_from_simulation
 from harness.hbm.continuation import CLOSED, Arclength, correct

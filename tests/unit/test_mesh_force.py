@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from gearset import Simulator, assemble
-from gearset.kernel import entry_point, workspace
+from gearset.integrator import workspace
+from gearset.kernel import entry_point
 from gearset.presets import preset
 
 DESIGN = dataclasses.replace(

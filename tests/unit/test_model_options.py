@@ -12,8 +12,8 @@ import pytest
 from scipy.integrate import simpson
 
 from gearset import Simulator, StepPolicy, assemble, scales
+from gearset.element import mesh_force
 from gearset.errors import ParameterError
-from gearset.kernel import mesh_force
 from gearset.params_io import apply_overrides
 from gearset.presets import SpurPairDesign, ravigneaux_reference, with_dimensionless
 from gearset_fmu.interface import design_field_names
@@ -112,14 +112,17 @@ def test_energy_balance_with_contact_damping():
     assert abs(energy[0] - energy[-1] - simpson(c * rate**2, x=traj.times)) / energy[0] > 1e-2
 
 
-def test_hbm_refuses_contact_damping_with_every_mesh_named():
+def test_describing_functions_refuse_contact_damping_with_every_mesh_named():
     from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import HarmonicOptions
 
     design = dataclasses.replace(reference(backlash=2.0), damping_model="contact")
+    system = assemble(design.network())
     with pytest.raises(ParameterError) as info:
-        GearHarmonicBalance(assemble(design.network()))
-    assert len(info.value.problems) == 12
-    assert "mesh rb[3].damping_model = 'contact'" in info.value.problems[10]
+        GearHarmonicBalance(system, HarmonicOptions(method="df", harmonics=1))
+    assert len(info.value.problems) == system.n_mesh
+    assert "mesh rb[3].damping_model = 'contact'" in info.value.problems[system.mesh_index("rb[3]")]
+    GearHarmonicBalance(system)  # the AFT method follows the contact model
 
 
 # --------------------------------------------------------------------------- fixed member in eq. 3b

@@ -38,7 +38,7 @@ class MeshStudy:
     length_scale: b_d of eq. 7, m.
     damping_model: "viscous" (the paper's: c delta' also in the backlash gap) or "contact"
         (Modelica's ElastoBacklash: damping only in contact, without a force jump; see
-        kernel.mesh_force).
+        element.mesh_element).
     fixed_member_damping: mass of a fixed member in eq. 3b: "own_inertia" (the paper's) or
         "rigid" (infinite; more damping on the meshes with the fixed member).
     input_ripple_amplitude_h, input_ripple_phase_h (h = 1, 2): torque ripple on the input

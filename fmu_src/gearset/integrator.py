@@ -1,0 +1,252 @@
+"""The equations of motion and their fixed-step RK4 integration.
+
+M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate, with the mesh
+force F of ``element.mesh_element``. Every function here runs compiled (numba) or interpreted
+with the identical arithmetic (see ``jit``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .element import mesh_element
+from .jit import register_jitable
+from .layout import (
+    D_DOF,
+    D_GIDX,
+    D_GVAL,
+    D_MESH,
+    D_MINV,
+    DOF_HARMONICS,
+    DOF_TM,
+    MESH_C,
+    MESH_CONTACT_DAMPING,
+    MESH_EM,
+    MESH_HARMONICS,
+    MESH_HB,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    KernelData,
+    mesh_stiffness,
+    n_harmonics,
+    phase_basis,
+    phase_rate,
+)
+
+
+@register_jitable
+def mesh_state(
+    q: np.ndarray,
+    v: np.ndarray,
+    phidot: float,
+    cos_b: np.ndarray,
+    sin_b: np.ndarray,
+    d: KernelData,
+    delta: np.ndarray,
+    ddelta: np.ndarray,
+    k: np.ndarray,
+    force: np.ndarray,
+) -> None:
+    """Per mesh: deflection G q - e (m), its rate (m/s), stiffness k (N/m) and the dynamic
+    mesh force (N) of ``element.mesh_element``."""
+    n_h = cos_b.shape[0]
+    ec, es = MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
+    for m in range(d[D_MESH].shape[0]):
+        row = d[D_MESH][m]
+        km = mesh_stiffness(row, cos_b, sin_b)
+        e = row[MESH_EM]
+        de = 0.0
+        for h in range(n_h):
+            e += row[ec + h] * cos_b[h] + row[es + h] * sin_b[h]
+            de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
+        x = -e
+        xd = -de * phidot
+        for j in range(d[D_GIDX].shape[1]):
+            x += d[D_GVAL][m, j] * q[d[D_GIDX][m, j]]
+            xd += d[D_GVAL][m, j] * v[d[D_GIDX][m, j]]
+        delta[m] = x
+        ddelta[m] = xd
+        k[m] = km
+        force[m] = mesh_element(x, xd, km, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING])[0]
+
+
+class Workspace(NamedTuple):
+    cos_b: np.ndarray
+    sin_b: np.ndarray
+    delta: np.ndarray
+    ddelta: np.ndarray
+    k: np.ndarray
+    force: np.ndarray
+    gen: np.ndarray
+
+
+@register_jitable
+def workspace(d: KernelData) -> Workspace:
+    """Scratch arrays for ``rhs`` (callable from compiled and Python code alike)."""
+    n_m, n_h = d[D_MESH].shape[0], n_harmonics(d)
+    n = d[D_MINV].shape[0]
+    return Workspace(
+        np.zeros(n_h),
+        np.zeros(n_h),
+        np.zeros(n_m),
+        np.zeros(n_m),
+        np.zeros(n_m),
+        np.zeros(n_m),
+        np.zeros(n),
+    )
+
+
+@register_jitable
+def rhs(
+    t: float,
+    y: np.ndarray,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    t_base: float,
+    d: KernelData,
+    w: Workspace,
+    out: np.ndarray,
+) -> None:
+    """dy/dt of M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate."""
+    n = d[D_MINV].shape[0]
+    q = y[:n]
+    v = y[n : 2 * n]
+    phase_basis(y[2 * n], w.cos_b, w.sin_b)
+    phidot = phase_rate(v, omega, d)
+    mesh_state(q, v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
+    n_h = w.cos_b.shape[0]
+    tc, ts, ksup = DOF_HARMONICS, DOF_HARMONICS + n_h, DOF_HARMONICS + 2 * n_h
+    for i in range(n):
+        row = d[D_DOF][i]
+        gen = row[DOF_TM]
+        for h in range(n_h):
+            gen += row[tc + h] * w.cos_b[h] + row[ts + h] * w.sin_b[h]
+        gen -= row[ksup] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + row[ksup + 1] * (v[i] - vb[i])
+        w.gen[i] = gen
+    for m in range(d[D_MESH].shape[0]):
+        for j in range(d[D_GIDX].shape[1]):
+            w.gen[d[D_GIDX][m, j]] -= d[D_GVAL][m, j] * w.force[m]
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += d[D_MINV][i, j] * w.gen[j]
+        out[i] = v[i]
+        out[n + i] = acc
+    out[2 * n] = phidot
+
+
+@register_jitable
+def _all_finite(y: np.ndarray) -> bool:
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+@register_jitable
+def rk4_step(
+    y: np.ndarray,
+    t: float,
+    dt: float,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    t_base: float,
+    d: KernelData,
+    w: Workspace,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    k3: np.ndarray,
+    k4: np.ndarray,
+    tmp: np.ndarray,
+    start_delta: np.ndarray,
+) -> bool:
+    """One classic RK4 step of ``dt`` from ``t`` on ``y`` in place; False (``y`` unchanged) if the
+    new state is not finite. ``start_delta`` receives the mesh deflections at the step's start
+    (the first stage computes them anyway)."""
+    ny = y.shape[0]
+    rhs(t, y, omega, qb0, vb, t_base, d, w, k1)
+    for m in range(start_delta.shape[0]):
+        start_delta[m] = w.delta[m]
+    for i in range(ny):
+        tmp[i] = y[i] + 0.5 * dt * k1[i]
+    rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t_base, d, w, k2)
+    for i in range(ny):
+        tmp[i] = y[i] + 0.5 * dt * k2[i]
+    rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t_base, d, w, k3)
+    for i in range(ny):
+        tmp[i] = y[i] + dt * k3[i]
+    rhs(t + dt, tmp, omega, qb0, vb, t_base, d, w, k4)
+    for i in range(ny):
+        tmp[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    if not _all_finite(tmp):
+        return False
+    for i in range(ny):
+        y[i] = tmp[i]
+    return True
+
+
+@register_jitable
+def run_rk4(
+    y: np.ndarray,
+    t0: float,
+    dt: float,
+    n_steps: int,
+    omega: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    d: KernelData,
+    record_every: int,
+    records: np.ndarray,
+) -> tuple[int, int]:
+    """Classic 4th-order Runge-Kutta, ``n_steps`` of ``dt`` from ``t0``, advancing ``y`` in place.
+
+    records[r] receives the state after step r * record_every (records[0] = initial state).
+    Returns (status, step): STATUS_NONFINITE and the first bad step if the state blew up, in
+    which case ``y`` holds the last finite state.
+    """
+    w = workspace(d)
+    ny = y.shape[0]
+    k1 = np.zeros(ny)
+    k2 = np.zeros(ny)
+    k3 = np.zeros(ny)
+    k4 = np.zeros(ny)
+    tmp = np.zeros(ny)
+    start_delta = np.zeros(d[D_MESH].shape[0])
+    n_rec = records.shape[0]
+    if n_rec > 0:
+        records[0, :] = y
+    for step in range(n_steps):
+        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, start_delta):
+            return STATUS_NONFINITE, step + 1
+        r = (step + 1) // record_every
+        if (step + 1) % record_every == 0 and r < n_rec:
+            records[r, :] = y
+    return STATUS_OK, n_steps
+
+
+@register_jitable
+def mesh_history(
+    states: np.ndarray,
+    omega: float,
+    d: KernelData,
+    delta: np.ndarray,
+    ddelta: np.ndarray,
+    k: np.ndarray,
+    force: np.ndarray,
+) -> None:
+    """mesh_state for every row of ``states`` (samples x (2n+1)); outputs are samples x n_mesh."""
+    n = d[D_MINV].shape[0]
+    n_h = n_harmonics(d)
+    cos_b = np.zeros(n_h)
+    sin_b = np.zeros(n_h)
+    for s in range(states.shape[0]):
+        y = states[s]
+        phase_basis(y[2 * n], cos_b, sin_b)
+        v = y[n : 2 * n]
+        phidot = phase_rate(v, omega, d)
+        mesh_state(y[:n], v, phidot, cos_b, sin_b, d, delta[s], ddelta[s], k[s], force[s])
