@@ -64,6 +64,16 @@ def backlash_oscillator_system(
     return assemble(dataclasses.replace(net, torques=torques))
 
 
+def elastobacklash(delta, rate, k, c, hb):
+    """Modelica.Mechanics.Rotational.Components.ElastoBacklash's torque law, for arrays: the
+    tests' own statement of the contact damping model (N, from m, m/s, N/m, N s/m, m)."""
+    tau_c = k * (delta - np.clip(delta, -hb, hb))
+    tau_d = c * rate
+    pos = np.where(tau_c + tau_d <= 0, 0.0, tau_c + np.minimum(tau_c, tau_d))
+    neg = np.where(tau_c + tau_d >= 0, 0.0, tau_c + np.maximum(tau_c, tau_d))
+    return np.where(delta > hb, pos, np.where(delta < -hb, neg, 0.0))
+
+
 def mesh_period(instance) -> float:
     return 2 * math.pi / instance.get(["mesh_frequency"])[0]
 

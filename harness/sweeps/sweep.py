@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from gearset.errors import ParameterError
 from gearset.cycles import CYCLE_HARMONICS
+from gearset.errors import ParameterError
 from harness.results import complete_rows
 from harness.sweeps.files import DirectionFiles, ResumeError, csv_path
 from harness.sweeps.postprocess import REGIME_CODES

@@ -18,7 +18,7 @@ from gearset.params_io import apply_overrides
 from gearset.presets import SpurPairDesign, ravigneaux_reference, with_dimensionless
 from gearset_fmu.interface import design_field_names
 
-from ..support import reference
+from ..support import elastobacklash, reference
 
 
 # --------------------------------------------------------------------------- torque ripple
@@ -41,15 +41,6 @@ def test_ripple_fields_validate_all_at_once():
 
 
 # --------------------------------------------------------------------------- contact-only damping
-def _elastobacklash(delta, rate, k, c, hb):
-    """Modelica.Mechanics.Rotational.Components.ElastoBacklash's torque law, for arrays."""
-    tau_c = k * (delta - np.clip(delta, -hb, hb))
-    tau_d = c * rate
-    pos = np.where(tau_c + tau_d <= 0, 0.0, tau_c + np.minimum(tau_c, tau_d))
-    neg = np.where(tau_c + tau_d >= 0, 0.0, tau_c + np.maximum(tau_c, tau_d))
-    return np.where(delta > hb, pos, np.where(delta < -hb, neg, 0.0))
-
-
 def _rattling_spur_pair(model: str):
     """A spur pair with backlash in free vibration: it leaves contact and hits both flanks."""
     d = SpurPairDesign(backlash=1e-4, damping_ratio=0.05, damping_model=model, input_torque=0.0)
@@ -72,7 +63,7 @@ def test_contact_damping_is_elastobacklash_and_zero_in_the_gap():
     state = traj.contact_state[:, 0]
     assert {-1, 0, 1} <= set(state.tolist())  # both flanks and the gap are visited
     np.testing.assert_allclose(
-        force, _elastobacklash(delta, rate, k, c, hb), rtol=0, atol=1e-9 * np.abs(force).max()
+        force, elastobacklash(delta, rate, k, c, hb), rtol=0, atol=1e-9 * np.abs(force).max()
     )
     assert np.all(force[state == 0] == 0.0)  # no damping force while separated
     elastic = k * (delta - np.clip(delta, -hb, hb))
@@ -104,7 +95,7 @@ def test_energy_balance_with_contact_damping():
     hb, k, c = system.half_backlash[0], system.mean_stiffness[0], system.damping[0]
     f = delta - np.clip(delta, -hb, hb)
     energy = 0.5 * np.einsum("ti,ij,tj->t", v, system.mass, v) + 0.5 * k * f**2
-    damping_force = _elastobacklash(delta, rate, k, c, hb) - k * f
+    damping_force = elastobacklash(delta, rate, k, c, hb) - k * f
     dissipated = simpson(damping_force * rate, x=traj.times)
     assert energy[-1] < 0.5 * energy[0]  # most of the energy is gone: the balance is not trivial
     assert abs(energy[0] - energy[-1] - dissipated) / energy[0] < 1e-4
