@@ -51,41 +51,71 @@ def liouville_product(problem: GearHarmonicBalance, omega: float) -> float:
     return math.exp(-np.trace(np.linalg.solve(me, ce)) * problem.period_seconds(omega))
 
 
+class ScipyFlow:
+    """One period of the model's right-hand side (the compiled kernel ``rhs``) integrated by
+    scipy's DOP853, from the harmonic-balance state at phase 0 with its elastic part replaced:
+    z = [a, a'] (elastic coordinates, M-orthogonal projection) -> z after one period."""
+
+    def __init__(self, problem: GearHarmonicBalance, x: np.ndarray, omega: float, rtol: float) -> None:
+        sim, s = problem.simulator, problem.system
+        self.w, self.period, self.rtol = problem.mesh_frequency(omega), problem.period_seconds(omega), rtol
+        self.rhs, self.work, self.args = entry_point("rhs"), workspace(sim.data), sim.args
+        self.zeros, self.out = np.zeros(s.n_dof), np.zeros(2 * s.n_dof + 1)
+        self.y0 = problem.states_at(problem.coefficients(x), self.w, np.zeros(1))[0]
+        self.e, self.n = problem.elastic_basis, s.n_dof
+        self.project = np.linalg.solve(self.e.T @ s.mass @ self.e, self.e.T @ s.mass)
+        ne = self.e.shape[1]
+        self.scale = np.concatenate([np.full(ne, problem.x_scale), np.full(ne, problem.x_scale * self.w)])
+        self.start = np.concatenate(
+            [self.project @ self.y0[: self.n], self.project @ self.y0[self.n : 2 * self.n]]
+        )
+
+    def _f(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.rhs(
+            t, np.ascontiguousarray(y), self.w, self.zeros, self.zeros, 0.0, self.args, self.work, self.out
+        )
+        return self.out.copy()
+
+    def __call__(self, z: np.ndarray) -> np.ndarray:
+        n, ne = self.n, self.e.shape[1]
+        y = self.y0.copy()
+        y[:n] += self.e @ (z[:ne] - self.start[:ne])
+        y[n : 2 * n] += self.e @ (z[ne:] - self.start[ne:])
+        sol = solve_ivp(self._f, (0.0, self.period), y, method="DOP853", rtol=self.rtol, atol=1e-30)
+        yt = sol.y[:, -1]
+        return np.concatenate([self.project @ yt[:n], self.project @ yt[n : 2 * n]])
+
+    def monodromy(self, z: np.ndarray) -> np.ndarray:
+        """By central differences of relative size 1e-5."""
+        phi = np.zeros((z.size, z.size))
+        for j in range(z.size):
+            dz = np.zeros(z.size)
+            dz[j] = 1e-5 * self.scale[j]
+            phi[:, j] = (self(z + dz) - self(z - dz)) / (2 * dz[j])
+        return phi
+
+
 def scipy_monodromy(problem: GearHarmonicBalance, x: np.ndarray, omega: float) -> np.ndarray:
-    """Monodromy in elastic coordinates by central differences of the flow of the model's
-    right-hand side (the compiled kernel ``rhs``), each run integrated by scipy's DOP853 from
-    the harmonic-balance state over one period."""
-    sim, s = problem.simulator, problem.system
-    w = problem.mesh_frequency(omega)
-    rhs, work = entry_point("rhs"), workspace(sim.data)
-    zeros, out = np.zeros(s.n_dof), np.zeros(2 * s.n_dof + 1)
+    """Monodromy in elastic coordinates by central differences of the scipy flow from the
+    harmonic-balance state."""
+    flow = ScipyFlow(problem, x, omega, rtol=1e-11)
+    return flow.monodromy(flow.start)
 
-    def f(t: float, y: np.ndarray) -> np.ndarray:
-        rhs(t, np.ascontiguousarray(y), w, zeros, zeros, 0.0, sim.args, work, out)
-        return out.copy()
 
-    y0 = problem.states_at(problem.coefficients(x), w, np.zeros(1))[0]
-    e, n = problem.elastic_basis, s.n_dof
-    project = np.linalg.solve(e.T @ s.mass @ e, e.T @ s.mass)  # M-orthogonal onto the elastic part
-    ne = e.shape[1]
-    scale = np.concatenate([np.full(ne, problem.x_scale), np.full(ne, problem.x_scale * w)])
-    phi = np.zeros((2 * ne, 2 * ne))
-    for j in range(2 * ne):
-        ends = []
-        for sign in (1.0, -1.0):
-            y = y0.copy()
-            eps = sign * 1e-5 * scale[j]
-            if j < ne:
-                y[:n] += eps * e[:, j]
-            else:
-                y[n : 2 * n] += eps * e[:, j - ne]
-            sol = solve_ivp(
-                f, (0.0, problem.period_seconds(omega)), y, method="DOP853", rtol=1e-11, atol=1e-30
-            )
-            yt = sol.y[:, -1]
-            ends.append(np.concatenate([project @ yt[:n], project @ yt[n : 2 * n]]))
-        phi[:, j] = (ends[0] - ends[1]) / (2e-5 * scale[j])
-    return phi
+def shooting_multipliers(problem: GearHarmonicBalance, x: np.ndarray, omega: float) -> np.ndarray:
+    """Floquet multipliers of the time integration's own periodic orbit: Newton on z(T) = z
+    with the finite-difference monodromy (started from the harmonic-balance state), then the
+    monodromy there. At rtol 1e-12 they agree to 1e-6 with a run that stops at every contact
+    switch, so they are known to far better than 1e-4."""
+    flow = ScipyFlow(problem, x, omega, rtol=1e-12)
+    z = flow.start
+    for _ in range(6):
+        phi = flow.monodromy(z)
+        step = np.linalg.solve(phi - np.eye(z.size), z - flow(z))
+        z = z + step
+        if np.all(np.abs(step) < 1e-10 * flow.scale):
+            break
+    return np.linalg.eigvals(flow.monodromy(z))
 
 
 def test_liouville_identity_on_the_oscillator(oscillator):
@@ -157,6 +187,31 @@ def test_labels_agree_with_a_scipy_monodromy(oscillator):
     assert agree >= 0.99 * compared, (agree, compared)
     assert worst < 1.5e-2, worst
     print(f"labels: {agree} of {compared} agree with the scipy monodromy; multipliers within {worst:.2e}")
+
+
+def test_labels_across_the_period_doubling_window(oscillator):
+    """Within 0.3 % of Omega around the period-1 branch's period doubling the largest |mu| is
+    0.99..1.012: the points the label agreement above leaves out. Their multipliers match the
+    time integration's own periodic orbit (shooting) to 2e-4 (the H = 20 truncation; the
+    reference itself is good to ~1e-6), so the labels are decided, the weakly unstable ones too."""
+    _, problem, result = oscillator
+    pd = max(b.lam for b in result.bifurcations if b.kind == PERIOD_DOUBLING and b.period == 1)
+    start = min((r for r in result.converged() if r.period == 1), key=lambda r: abs(r.omega - pd))
+    x = problem.pack(np.linalg.lstsq(problem.elastic_basis, start.rotation, rcond=None)[0])
+    labels = []
+    for omega in (pd - 0.003, pd - 0.001, pd + 0.002):
+        pt = correct(problem, x, omega)
+        assert pt.converged, pt.message
+        got = floquet(problem.monodromy(pt.x, omega))
+        reference = shooting_multipliers(problem, pt.x, omega)
+        mu, mu_ref = got.multipliers, reference[np.argmax(np.abs(reference))]
+        assert abs(got.max_modulus - abs(mu_ref)) < 2e-4, (omega, mu, reference)
+        assert mu[np.argmax(np.abs(mu))].real < 0 and mu_ref.real < 0  # the window of the doubling
+        assert got.stable == (abs(mu_ref) < 1.0), (omega, got.max_modulus, abs(mu_ref))
+        labels.append((got.label, abs(mu_ref)))
+    assert [label for label, _ in labels] == ["unstable", "unstable", "stable"], labels
+    assert all(1.003 < m < 1.02 for _, m in labels[:2])  # weakly unstable
+    print(f"period doubling at {pd:.5f}: labels and reference |mu| {labels}")
 
 
 def test_a_one_dof_system_reports_no_neimark_sacker_point(oscillator):
