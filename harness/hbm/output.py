@@ -10,11 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gearset.regimes import REGIME_CODES, impact_regime
 from harness.hbm.continuation import Point
 from harness.hbm.fourier import FourierBasis, coefficient_labels
 from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.stability import Floquet
-from harness.sweeps.postprocess import REGIME_CODES, impact_regime
 
 #: Samples used to reconstruct a periodic solution for min / max (at least the AFT's N).
 RECONSTRUCTION_SAMPLES = 1024

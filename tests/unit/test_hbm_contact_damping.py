@@ -18,12 +18,13 @@ import pytest
 
 import gearset
 from gearset.presets import preset, with_dimensionless
+from gearset.regimes import NO_IMPACT, SINGLE_SIDED, impact_regime
 from harness.hbm.continuation import correct
 from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import HarmonicOptions
 from harness.hbm.output import summarise
 from harness.hbm.stability import floquet
-from harness.sweeps.postprocess import NO_IMPACT, SINGLE_SIDED, impact_regime, poincare_spread
+from harness.sweeps.postprocess import poincare_spread
 
 from ..support import elastobacklash
 
