@@ -7,7 +7,9 @@ run the identical arithmetic and give the same answer to rounding.
 
 from __future__ import annotations
 
+import hashlib
 import os
+from pathlib import Path
 
 try:  # numba is optional: the interpreted path gives the same answer, only slower.
     import numba
@@ -33,3 +35,27 @@ INTERPRETED_WARNING = (
 def compiled(fn):
     """An entry point compiled by numba (cached next to its source file)."""
     return numba.njit(cache=True, nogil=True)(fn)
+
+
+def drop_stale_caches(package: Path, sources: tuple[str, ...]) -> None:
+    """numba keys a cached function on its own file only, so a cached entry point would keep an
+    old copy of a function it calls from another file (the mesh element, say). The kernel's
+    ``sources`` (module names in ``package``) are therefore stamped together: when any of them
+    changes, the cached entry points beside them are dropped and compiled afresh. A folder that
+    cannot be written is left alone (numba does not cache there either)."""
+    digest = hashlib.sha256(b"".join((package / f"{name}.py").read_bytes() for name in sources)).hexdigest()
+    cache = package / "__pycache__"
+    stamp = cache / "kernel-sources.sha256"
+    try:
+        if stamp.read_text() == digest:
+            return
+    except OSError:
+        pass
+    try:
+        for name in sources:
+            for path in cache.glob(f"{name}.*.nb[ic]"):
+                path.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        pass

@@ -8,14 +8,18 @@ statistics and the co-simulation step). The entry points take the kernel data (`
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from .cycles import cosim_advance
 from .integrator import mesh_history, rhs, run_rk4
-from .jit import HAVE_NUMBA, INTERPRETED_WARNING, compiled
+from .jit import HAVE_NUMBA, INTERPRETED_WARNING, compiled, drop_stale_caches
 from .variational import propagate_variations
 
 __all__ = ["BACKENDS", "HAVE_NUMBA", "INTERPRETED_WARNING", "default_backend", "entry_point"]
 
 BACKENDS = ("numba", "python") if HAVE_NUMBA else ("python",)
+#: every module the compiled entry points are built from
+KERNEL_SOURCES = ("jit", "layout", "element", "integrator", "variational", "cycles")
 
 _ENTRY_POINTS = {
     "python": {
@@ -27,6 +31,7 @@ _ENTRY_POINTS = {
     }
 }
 if HAVE_NUMBA:
+    drop_stale_caches(Path(__file__).parent, KERNEL_SOURCES)
     _ENTRY_POINTS["numba"] = {name: compiled(fn) for name, fn in _ENTRY_POINTS["python"].items()}
 
 
