@@ -80,11 +80,15 @@ def _jacobian_fd(problem, x, omega, eps=1e-6):
     return jac, dlam
 
 
-@pytest.mark.parametrize("method,harmonics", [("aft", 4), ("df", 1)])
-def test_analytic_jacobian_matches_finite_differences(method, harmonics):
+@pytest.mark.parametrize(
+    "method,harmonics,damping", [("aft", 4, "viscous"), ("df", 1, "viscous"), ("aft", 4, "contact")]
+)
+def test_analytic_jacobian_matches_finite_differences(method, harmonics, damping):
     """Backlash, parametric stiffness, TE and torque harmonics together; a state with contact
-    loss on both flanks so every branch of the dead zone is exercised."""
+    loss on both flanks so every branch of the dead zone (and of the contact damping model's
+    limits) is exercised."""
     design = with_dimensionless(preset("spur_pair"), backlash=1.0, stiffness_ratio=0.2, te_amplitude=0.3)
+    design = dataclasses.replace(design, damping_model=damping)
     system = gearset.assemble(_balanced_torque_harmonics(design, 15.0, 0.3))
     problem = GearHarmonicBalance(system, HarmonicOptions(method=method, harmonics=harmonics))
     _assert_jacobian_matches_differences(problem, seed=3, scale=0.6, lam=0.85)
