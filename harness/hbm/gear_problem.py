@@ -342,7 +342,9 @@ class GearHarmonicBalance:
         end = self.simulator.propagate_variations(start, nodes / wb, orbit[0](middle), orbit[1](middle), w)
         return Monodromy(np.vstack([e.T @ end[:n], e.T @ end[n:]]), self.period_seconds(omega))
 
-    def _branch(self, delta: np.ndarray, rate: np.ndarray, stiffness: np.ndarray, mesh) -> np.ndarray:
+    def _branch(
+        self, delta: np.ndarray, rate: np.ndarray, stiffness: np.ndarray, mesh: slice | np.ndarray
+    ) -> np.ndarray:
         """The mesh element's branch (its derivatives, coded) at deflections, rates and
         stiffnesses of the meshes ``mesh`` (index array or slice, last axis)."""
         s = self.system
