@@ -226,10 +226,10 @@ def _client(args: argparse.Namespace):
 def cmd_build(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from harness.fmi.fmu_runner import DEFAULT_FMU, ensure_fmu
+    from gearset_fmu.build import FMU_NAME
+    from harness.fmi.fmu_runner import ensure_fmu
 
-    path = Path(args.out) / DEFAULT_FMU.name if args.out else DEFAULT_FMU
-    print(ensure_fmu(path))
+    print(ensure_fmu(Path(args.out) / FMU_NAME if args.out else None))
     return 0
 
 

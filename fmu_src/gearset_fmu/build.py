@@ -25,16 +25,30 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from gearset.report import model_hash
+from gearset.report import PACKAGE_DIR, model_hash
 
 from .interface import design_field_names
 
-FMU_SRC = Path(__file__).resolve().parents[1]
-ROOT = FMU_SRC.parent
-SLAVE = FMU_SRC / "RavigneauxGearset.py"
-PHYSICS = FMU_SRC / "gearset"
-ADAPTER = FMU_SRC / "gearset_fmu"
-DEFAULT_OUT = ROOT / "build" / "RavigneauxGearset.fmu"
+#: the FMU is built from the packages as imported: a source checkout or an installed wheel
+PHYSICS = PACKAGE_DIR
+ADAPTER = Path(__file__).resolve().parent
+SLAVE = ADAPTER / "slave" / "RavigneauxGearset.py"
+#: the source checkout holding these packages (fmu_src/ inside it), None for an installed package
+CHECKOUT = ADAPTER.parents[1] if (ADAPTER.parents[1] / "pyproject.toml").is_file() else None
+
+
+def default_build_dir() -> Path:
+    """Where built FMUs go by default: the checkout's build/ folder, else build/ in the working
+    directory (an installed package never writes into its site-packages)."""
+    return (CHECKOUT or Path.cwd()) / "build"
+
+
+def source_files() -> list[Path]:
+    """Every file the FMU is built from (physics, adapter, slave): newer ones make it stale."""
+    return [p for folder in (PHYSICS, ADAPTER) for p in folder.rglob("*.py") if "__pycache__" not in p.parts]
+
+
+FMU_NAME = "RavigneauxGearset.fmu"
 
 #: unit name -> (SI base-unit exponents, display units {name: factor})
 UNITS = {
@@ -235,7 +249,10 @@ def run_pythonfmu_builder(
         **options,
     }
     result = subprocess.run(
-        [sys.executable, "-c", _BUILDER, json.dumps(spec)], capture_output=True, text=True, cwd=str(ROOT)
+        [sys.executable, "-c", _BUILDER, json.dumps(spec)],
+        capture_output=True,
+        text=True,
+        cwd=str(Path(script).parent),
     )
     if result.returncode != 0:
         raise SystemExit(f"pythonfmu build of {script} failed:\n{result.stderr}")
@@ -256,16 +273,18 @@ def check_fmu(path: Path) -> None:
         )
 
 
-def build(out: Path = DEFAULT_OUT, planets: int = 3, assignments: tuple[str, ...] = ()) -> Path:
-    """Build and validate the FMU for ``planets`` planet pairs with the design defaults changed by
-    ``assignments`` (``key=value``, as ``--set``)."""
+def build(out: Path | None = None, planets: int = 3, assignments: tuple[str, ...] = ()) -> Path:
+    """Build and validate the FMU (default: RavigneauxGearset.fmu in ``default_build_dir()``) for
+    ``planets`` planet pairs with the design defaults changed by ``assignments`` (``key=value``,
+    as ``--set``)."""
     defaults = build_settings(planets, tuple(assignments))
-    out = Path(out)
+    out = Path(out) if out is not None else default_build_dir() / FMU_NAME
     with tempfile.TemporaryDirectory(prefix="ravigneaux_fmu_") as tmp:
         tmp = Path(tmp)
         ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
         shutil.copytree(PHYSICS, tmp / "gearset", ignore=ignore)
         shutil.copytree(ADAPTER, tmp / "gearset_fmu", ignore=ignore)
+        script = shutil.copy2(SLAVE, tmp / SLAVE.name)  # the builder imports it from its folder
         if planets != 3 or defaults:  # the default FMU keeps the sources' file, and their hash
             write_build_settings(tmp / "gearset_fmu", planets, defaults)
         copy = _adapter_copy(tmp / "gearset_fmu")
@@ -280,7 +299,7 @@ def build(out: Path = DEFAULT_OUT, planets: int = 3, assignments: tuple[str, ...
         docs.mkdir()
         (docs / "index.html").write_text(documentation_html(iface, digest))
         built = run_pythonfmu_builder(
-            SLAVE,
+            Path(script),
             tmp / "out",
             [tmp / "gearset", tmp / "gearset_fmu", tmp / "requirements.txt", tmp / "model_hash.txt"],
             docs,
@@ -304,7 +323,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU file to write")
+    parser.add_argument(
+        "--out", type=Path, default=None, help=f"FMU file to write (default build/{FMU_NAME})"
+    )
     parser.add_argument("--planets", type=int, default=3, help="planet pairs N the outputs are declared for")
     parser.add_argument(
         "--set",

@@ -106,7 +106,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     through the per-mesh-cycle outputs)."""
     from gearset_fmu.cosim import CoSimModel
     from gearset_fmu.interface import build_model_inputs
-    from harness.fmi.fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+    from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
 
     b_d = 50e-6
     start = {
@@ -120,7 +120,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     w = scales(system.network).frequency_from_dimensionless(OMEGA)
     period = 2 * math.pi / w
     start["mesh_frequency"] = w
-    fmu = ExtractedFmu(ensure_fmu(), ROOT / "build" / "bench-unzip")
+    fmu = ExtractedFmu(ensure_fmu(), build_dir() / "bench-unzip")
 
     def through_fmu() -> float:
         inst = fmu.instance()

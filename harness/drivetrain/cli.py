@@ -76,10 +76,10 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from harness import drivetrain as dt
-    from harness.drivetrain.fmus import DEFAULT_OUT, build
+    from harness.drivetrain.fmus import build
 
     setup = dt.RUN_UP if args.stop_time is None else dataclasses.replace(dt.RUN_UP, stop_time=args.stop_time)
-    paths = build(args.build_dir or DEFAULT_OUT, setup)
+    paths = build(args.build_dir, setup)
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="drivetrain_ssp_") as extract_to:
         records = dt.run(args.master, paths["ssp"], setup, extract_to)

@@ -19,11 +19,10 @@ from pathlib import Path
 from gearset_fmu import build as tools
 from harness.drivetrain.setup import RUN_UP
 from harness.drivetrain.system import write_ssp
-from harness.fmi.fmu_runner import ROOT, ensure_fmu
+from harness.examples_path import example_path
+from harness.fmi.fmu_runner import build_dir, ensure_fmu
 
-HERE = ROOT / "examples" / "drivetrain"
-
-DEFAULT_OUT = ROOT / "build" / "drivetrain"
+HERE = example_path("drivetrain")
 SLAVES = ("DrivetrainEngine", "DrivetrainVehicle")
 
 
@@ -58,9 +57,14 @@ def build_slave(name: str, out_dir: Path) -> Path:
     return target
 
 
-def build(out_dir: Path = DEFAULT_OUT, setup=None) -> dict[str, Path]:
-    """All three FMUs and the SSP (for ``setup``, default: the run-up) in ``out_dir``."""
-    out_dir = Path(out_dir)
+def default_out() -> Path:
+    return build_dir() / "drivetrain"
+
+
+def build(out_dir: Path | None = None, setup=None) -> dict[str, Path]:
+    """All three FMUs and the SSP (for ``setup``, default: the run-up) in ``out_dir`` (default
+    build/drivetrain)."""
+    out_dir = Path(out_dir) if out_dir is not None else default_out()
     paths = {name: build_slave(name, out_dir) for name in SLAVES}
     gear = out_dir / "RavigneauxGearset.fmu"
     shutil.copy2(ensure_fmu(), gear)
@@ -73,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
+    parser.add_argument("--out", type=Path, default=None, help="output folder (default build/drivetrain)")
     args = parser.parse_args(argv)
     for name, path in build(args.out).items():
         print(f"{name}: {path}")

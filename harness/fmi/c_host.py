@@ -13,9 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.examples_path import example_path
 from harness.fmi.host_env import host_environment
 
-SOURCE = Path(__file__).resolve().parents[2] / "examples" / "c_host" / "c_host.c"
+SOURCE = example_path("c_host", "c_host.c")
 
 
 def fmi_headers() -> Path:

@@ -194,15 +194,20 @@ class FmuInstance:
         self.slave.freeLibrary()
 
 
-ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_FMU = ROOT / "build" / "RavigneauxGearset.fmu"
+def build_dir() -> Path:
+    """The default folder of built FMUs and their unpacked copies (see gearset_fmu.build)."""
+    from gearset_fmu.build import default_build_dir
+
+    return default_build_dir()
 
 
-def ensure_fmu(path: Path = DEFAULT_FMU) -> Path:
-    """Build the FMU if it is missing or older than any of its sources."""
-    from gearset_fmu.build import FMU_SRC, build
+def ensure_fmu(path: Path | None = None) -> Path:
+    """Build the FMU (default: RavigneauxGearset.fmu in ``build_dir()``) if it is missing or
+    older than any of its sources."""
+    from gearset_fmu.build import FMU_NAME, build, source_files
 
-    newest = max(p.stat().st_mtime for p in FMU_SRC.rglob("*.py") if "__pycache__" not in p.parts)
+    path = Path(path) if path is not None else build_dir() / FMU_NAME
+    newest = max(p.stat().st_mtime for p in source_files())
     if not path.exists() or path.stat().st_mtime < newest:
         build(path)
     return path

@@ -206,11 +206,11 @@ def fmu_start_values(design) -> dict[str, Any]:
 def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | None = None) -> FmuModel:
     """Validate the design, build the FMU if needed and unpack it once (stable folder)."""
     from gearset import scales
-    from harness.fmi.fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+    from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
 
     network = design.network()  # raises ParameterError listing every problem
     fmu = Path(fmu) if fmu else ensure_fmu()
-    unzip = Path(unzip_dir) if unzip_dir else ROOT / "build" / "sweep-unzip"
+    unzip = Path(unzip_dir) if unzip_dir else build_dir() / "sweep-unzip"
     ExtractedFmu(fmu, unzip)  # unpack here, once, so parallel workers never race to extract
     sc = scales(network)
     return FmuModel(
