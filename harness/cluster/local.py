@@ -3,7 +3,8 @@
 The default is a local cluster of worker *processes* (one thread each): the FMU's Python model
 runs in its host interpreter, so threads would only queue on the GIL. ``scheduler`` connects to
 an existing cluster instead (``tcp://HOST:PORT``), checked first (``harness.cluster.check``);
-sweeps ship the FMU to its workers (``harness.sweeps.point_stream``), which need only the package.
+the FMU is shipped to its workers and the client writes every file (``harness.cluster.remote_tasks``),
+so those workers need only the package.
 Each task is a pure function of its arguments, so serial and Dask runs give identical results.
 """
 
@@ -87,6 +88,10 @@ def run_tasks(
         return out
     from dask.distributed import as_completed
 
+    from harness.cluster.remote_tasks import is_remote, run_remote_tasks
+
+    if is_remote(client):  # its workers see none of this machine's files
+        return run_remote_tasks(tasks, client, on_done)
     futures = [client.submit(fn, *args, pure=False, **kwargs) for fn, args, kwargs in tasks]
     index = {f.key: i for i, f in enumerate(futures)}
     results: list[Any] = [None] * len(futures)

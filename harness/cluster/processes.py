@@ -20,11 +20,42 @@ def dask_command(*args: str) -> list[str]:
     return [str(script), *args] if script.exists() else [sys.executable, "-m", "dask", *args]
 
 
+def hiding_command(hidden: tuple[str, ...], cmd: list[str]) -> list[str]:
+    """``cmd`` in a private mount namespace in which each ``hidden`` folder is an empty tmpfs."""
+    mounts = " && ".join(f'mount -t tmpfs tmpfs "${{{i + 1}}}"' for i in range(len(hidden)))
+    return [
+        "unshare",
+        "--mount",
+        "--propagation",
+        "private",
+        "sh",
+        "-c",
+        f'{mounts} && shift {len(hidden)} && exec "$@"',
+        "sh",
+        *hidden,
+        *cmd,
+    ]
+
+
+def can_hide_folders() -> bool:
+    """Whether this machine can start a process with a folder hidden (see hiding_command)."""
+    import shutil
+    import tempfile
+
+    if shutil.which("unshare") is None:
+        return False
+    with tempfile.TemporaryDirectory() as folder:
+        probe = hiding_command((folder,), ["true"])
+        return subprocess.run(probe, capture_output=True).returncode == 0
+
+
 class DaskProcesses:
     """Context manager: scheduler on 127.0.0.1 plus ``workers`` worker processes under ``root``.
 
     ``python`` runs the workers (default: this interpreter); ``worker_env`` adds variables;
-    ``nanny=False`` starts workers that are not restarted when they die."""
+    ``nanny=False`` starts workers that are not restarted when they die; ``hidden`` folders are
+    empty for the workers (each runs in its own mount namespace with an empty tmpfs over them:
+    Linux, as root or with user namespaces), as on machines that do not share the client's."""
 
     def __init__(
         self,
@@ -34,8 +65,10 @@ class DaskProcesses:
         worker_env: dict[str, str] | None = None,
         timeout_s: float = 60.0,
         nanny: bool = True,
+        hidden: tuple[str | Path, ...] = (),
     ) -> None:
         self.root, self.nanny = Path(root), nanny
+        self.hidden = tuple(str(Path(h).resolve()) for h in hidden)
         self.python, self.worker_env, self.timeout = python, worker_env or {}, timeout_s
         self.n_workers = workers
         self.scheduler: subprocess.Popen | None = None
@@ -101,6 +134,8 @@ class DaskProcesses:
             str(folder / "scratch"),
             *([] if self.nanny else ["--no-nanny"]),
         ]
+        if self.hidden:
+            cmd = hiding_command(self.hidden, cmd)
         log = (folder / "worker.log").open("w")
         proc = subprocess.Popen(cmd, cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT)
         self.workers.append(proc)
@@ -131,4 +166,4 @@ class DaskProcesses:
                     proc.wait()
 
 
-__all__ = ["DaskProcesses", "dask_command"]
+__all__ = ["DaskProcesses", "can_hide_folders", "dask_command", "hiding_command"]

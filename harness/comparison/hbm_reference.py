@@ -25,6 +25,7 @@ from harness.hbm.options import ContinuationOptions, HarmonicOptions
 from harness.hbm.output import summarise
 from harness.hbm.solve import FrequencyResponse, ResponseOptions, frequency_response
 from harness.hbm.stability import floquet
+from harness.hbm.threads import single_threaded_blas
 
 
 @dataclass(frozen=True)
@@ -136,7 +137,15 @@ def run_reference(
     spec: ReferenceSpec = ReferenceSpec(),
     seeds: tuple[Seed, ...] = (),
 ) -> HbmReference:
-    """The reference for one design over [omega_min, omega_max] (see the module docstring)."""
+    """The reference for one design over [omega_min, omega_max] (see the module docstring).
+    All of it runs with one BLAS thread: a multithreaded BLAS sums in an order that depends on
+    its thread count, so a seed's correction would differ in the last bits between a 2-core
+    client, a Dask worker (one thread) and another machine."""
+    with single_threaded_blas():
+        return _reference(design, omega_min, omega_max, spec, seeds)
+
+
+def _reference(design, omega_min: float, omega_max: float, spec: ReferenceSpec, seeds) -> HbmReference:
     system = gearset.assemble(design.network())
     base = GearHarmonicBalance(system, HarmonicOptions(harmonics=spec.harmonics))
     traced = _Traced(system.mesh_index(spec.mesh), base.scales.length)

@@ -61,7 +61,9 @@ def run_directions(
 
 def worker_models(client, models: list[FmuModel]) -> list[FmuModel]:
     """The models as the workers run them: a remote cluster gets each FMU file shipped once."""
-    if getattr(client, "cluster", None) is not None:  # a local cluster sees this filesystem
+    from harness.cluster.remote_tasks import is_remote
+
+    if not is_remote(client):  # a local cluster sees this filesystem
         return models
     from harness.cluster.fmu_shipping import ship_fmu
 
