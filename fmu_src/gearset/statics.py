@@ -1,6 +1,14 @@
 """Static equilibrium of the mean load: G^T k_m f(G q - e_m) + K_s q = T_m (no backlash-free
 assumption: the dead zone is honoured). Solved in the elastic subspace, so rigid-body modes are
-left at zero rotation."""
+left at zero rotation.
+
+The equilibrium minimises the potential energy V(q) = 1/2 sum k_m f(G q - e_m)^2 + 1/2 q^T K_s q
+- T_m^T q, which is convex and piecewise quadratic (f is the dead zone). Newton's method from the
+backlash-free guess usually finds it in a few steps. Where a mesh the guess put in contact is
+really in its gap (or the reverse), Newton can stop with a residual: a member whose meshes are
+all in their gaps has no stiffness, its Jacobian no row, and the step nothing to move it. Then a
+regularised Newton step with a backtracking line search on V takes over, which decreases V at
+every step and so ends at the minimum."""
 
 from __future__ import annotations
 
@@ -15,12 +23,64 @@ def _dead_zone_vec(delta: np.ndarray, hb: np.ndarray) -> tuple[np.ndarray, np.nd
     return dead_zone_array(delta, hb), contact_slope(delta, hb)
 
 
+class _Energy:
+    """V, its residual -dV/da and its Hessian in the elastic coordinates a (q = E a)."""
+
+    def __init__(self, system: GearSystem) -> None:
+        self.g, self.km, self.hb = system.mesh_matrix, system.mean_stiffness, system.half_backlash
+        self.em, self.e, self.t = system.te_mean, system.elastic_basis, system.torque_mean
+        self.ks = np.diag(system.support_stiffness)
+
+    def value(self, a: np.ndarray) -> float:
+        q = self.e @ a
+        f = dead_zone_array(self.g @ q - self.em, self.hb)
+        return float(0.5 * np.sum(self.km * f * f) + 0.5 * q @ self.ks @ q - self.t @ q)
+
+    def residual(self, a: np.ndarray) -> np.ndarray:
+        q = self.e @ a
+        f = dead_zone_array(self.g @ q - self.em, self.hb)
+        return self.e.T @ (self.t - self.g.T @ (self.km * f) - self.ks @ q)
+
+    def hessian(self, a: np.ndarray) -> np.ndarray:
+        slope = contact_slope(self.g @ (self.e @ a) - self.em, self.hb)
+        return self.e.T @ (self.g.T @ ((self.km * slope)[:, None] * self.g) + self.ks) @ self.e
+
+
+def _newton(energy: _Energy, a: np.ndarray, max_iterations: int) -> tuple[np.ndarray, bool]:
+    """Newton's method from ``a``: (a, whether its step became negligible)."""
+    for _ in range(max_iterations):
+        step = np.linalg.lstsq(energy.hessian(a), energy.residual(a), rcond=None)[0]
+        a = a + step
+        if np.linalg.norm(step) <= 1e-13 * max(1.0, np.linalg.norm(a)):
+            return a, True
+    return a, False
+
+
+def _descent(energy: _Energy, a: np.ndarray, max_iterations: int, tolerance: float) -> np.ndarray:
+    """Regularised Newton with backtracking on V: a descent direction even where the Hessian
+    is singular (mu scales with its largest entry), and V decreases at every accepted step."""
+    hessian = energy.hessian(a)
+    mu = 1e-9 * max(1.0, float(np.abs(hessian).max()))
+    for _ in range(max_iterations):
+        residual = energy.residual(a)
+        if np.abs(residual).max() <= tolerance:
+            return a
+        hessian = energy.hessian(a)
+        step = np.linalg.solve(hessian + mu * np.eye(len(a)), residual)
+        v0, slope = energy.value(a), float(residual @ step)
+        s = 1.0
+        while energy.value(a + s * step) > v0 - 1e-4 * s * slope and s > 1e-30:
+            s *= 0.5
+        a = a + s * step
+    return a
+
+
 def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarray:
     """Rotations q (rad) in static equilibrium under the mean torques and mean TE."""
     g, km, hb, em = system.mesh_matrix, system.mean_stiffness, system.half_backlash, system.te_mean
     e_basis = system.elastic_basis
-    ks = np.diag(system.support_stiffness)
     t = system.torque_mean
+    energy = _Energy(system)
     k_full = e_basis.T @ system.mean_stiffness_matrix() @ e_basis
     rhs_lin = e_basis.T @ (t + g.T @ (km * em))
     a = np.linalg.solve(k_full, rhs_lin)
@@ -29,24 +89,14 @@ def static_equilibrium(system: GearSystem, max_iterations: int = 50) -> np.ndarr
     force_lin = km * delta_lin
     shift = np.sign(force_lin) * hb * (np.abs(force_lin) > 1e-12 * max(1.0, np.abs(force_lin).max()))
     a = a + np.linalg.lstsq(g @ e_basis, shift, rcond=None)[0]
-    for _ in range(max_iterations):
-        q = e_basis @ a
-        f, slope = _dead_zone_vec(g @ q - em, hb)
-        residual = e_basis.T @ (t - g.T @ (km * f) - ks @ q)
-        jac = e_basis.T @ (g.T @ ((km * slope)[:, None] * g) + ks) @ e_basis
-        step = np.linalg.lstsq(jac, residual, rcond=None)[0]
-        a = a + step
-        if np.linalg.norm(step) <= 1e-13 * max(1.0, np.linalg.norm(a)):
-            break
-    else:
-        raise SimulationError(f"static equilibrium did not converge in {max_iterations} iterations")
-    q = e_basis @ a
-    f, _ = _dead_zone_vec(g @ q - em, hb)
-    residual = e_basis.T @ (t - g.T @ (km * f) - ks @ q)
     scale = max(1.0, float(np.abs(t).max()))
+    a, converged = _newton(energy, a, max_iterations)
+    if not converged or np.abs(energy.residual(a)).max() > 1e-6 * scale:
+        a = _descent(energy, a, 20 * max_iterations, 1e-9 * scale)
+    residual = energy.residual(a)
     if np.abs(residual).max() > 1e-6 * scale:
         raise SimulationError(
             f"static equilibrium residual {np.abs(residual).max():.3g} N m: the mean load has no "
             "static solution (check the torques against the kinematics)"
         )
-    return q
+    return e_basis @ a
