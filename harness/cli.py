@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import signal
 import sys
+import threading
 
 from harness.cli_checks import (
     MAX_POINTS,
@@ -281,7 +284,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     from gearset.errors import ParameterError
     from harness.comparison.hbm_reference import ReferenceSpec
-    from harness.comparison.job import CompareOptions, run_compare
+    from harness.comparison.job import CompareOptions, remove_previous_results, run_compare
     from harness.comparison.studies import STUDIES
 
     check_workers(args)
@@ -305,6 +308,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
         for n in names:
             check_point_count(STUDIES[n].omega_min, STUDIES[n].omega_max, args.omega_step, args.force)
     check_output_folder(args.out, args.resume, args.overwrite)
+    if args.overwrite:
+        remove_previous_results(args.out)
     with _client(args) as client:
         result = run_compare(options, args.out, client, resume=args.resume)
     print(result["table"])
@@ -506,6 +511,27 @@ def _add_hbm_options(p: argparse.ArgumentParser) -> None:
     add_arguments(p)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a batch scheduler, a container runtime, a CI timeout): answered as Ctrl-C is,
+    so the run stops its workers, says what is saved, and leaves nothing behind."""
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     from gearset.errors import ParameterError, SimulationError
     from gearset.kernel import HAVE_NUMBA, INTERPRETED_WARNING
@@ -514,13 +540,14 @@ def main(argv: list[str] | None = None) -> int:
     if not HAVE_NUMBA:
         print(f"warning: {INTERPRETED_WARNING}", file=sys.stderr)
     try:
-        return args.func(args)
+        with _sigterm_as_interrupt():
+            return args.func(args)
     except ParameterError as exc:
         print(f"error: invalid {exc.context}: {'; '.join(exc.problems)}", file=sys.stderr)
         return 2
     except SimulationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         print(interrupted_message(getattr(args, "out", None), hasattr(args, "resume")), file=sys.stderr)
-        return 130
+        return 128 + (signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)

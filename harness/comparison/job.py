@@ -111,6 +111,20 @@ def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[Swee
     return sweeps, seeds
 
 
+def remove_previous_results(out: str | Path) -> None:
+    """Delete what a compare run writes into ``out`` (every study's folder, the summary), so
+    that ``--overwrite`` leaves no study of an earlier run beside this run's; other files stay."""
+    import shutil
+
+    from harness.comparison.studies import STUDIES
+
+    out = Path(out)
+    for name in STUDIES:
+        shutil.rmtree(out / name, ignore_errors=True)
+    for name in ("summary.json", "summary.txt"):
+        (out / name).unlink(missing_ok=True)
+
+
 def run_compare(
     options: CompareOptions = CompareOptions(),
     out: str | Path = "results/compare",
