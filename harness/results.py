@@ -99,14 +99,24 @@ def read_csv(path: str | Path) -> dict[str, np.ndarray]:
 
 
 def versions() -> dict[str, str]:
-    import numpy
-    import scipy
+    """The resolved versions of the package and of every library that can change a result."""
+    import importlib.metadata
 
-    out = {"python": platform.python_version(), "numpy": numpy.__version__, "scipy": scipy.__version__}
-    for name in ("numba", "fmpy", "pythonfmu"):
+    out = {"python": platform.python_version()}
+    for name in (
+        "ravigneaux-fmu",
+        "numpy",
+        "scipy",
+        "numba",
+        "llvmlite",
+        "fmpy",
+        "pythonfmu",
+        "dask",
+        "distributed",
+    ):
         try:
-            out[name] = __import__(name).__version__
-        except (ImportError, AttributeError):
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
             pass
     return out
 
@@ -115,12 +125,14 @@ def write_metadata(path: str | Path, design=None, **extra: Any) -> Path:
     """JSON metadata: the resolved parameter set, model hash, versions and the command line."""
     from gearset.params_io import design_to_dict
     from gearset_fmu import fmu_hash
+    from harness.numerics import numerics
 
     meta: dict[str, Any] = {
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "command_line": [Path(sys.argv[0]).name, *sys.argv[1:]],
         "model_hash": fmu_hash(),  # the FMU reports the same in its model_hash output
         "versions": versions(),
+        "numerics": numerics(),  # CPU, numpy SIMD targets, OpenBLAS kernels: they decide last bits
     }
     if design is not None:
         meta["parameters"] = design_to_dict(design)

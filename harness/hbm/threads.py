@@ -12,45 +12,15 @@ it does nothing, so results never depend on it, only the speed.
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import glob
-import os
 from collections.abc import Iterator
-from functools import cache
 
-#: (get, set) symbol pairs of the OpenBLAS builds shipped in numpy / scipy wheels, and plain.
-_SYMBOLS = (
-    ("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
-    ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
-    ("openblas_get_num_threads64_", "openblas_set_num_threads64_"),
-    ("openblas_get_num_threads", "openblas_set_num_threads"),
-)
-
-
-@cache
-def _controls() -> tuple[tuple[object, object], ...]:
-    import numpy
-    import scipy
-
-    found = []
-    for package in (numpy, scipy):
-        libs = os.path.join(os.path.dirname(package.__file__), os.pardir, f"{package.__name__}.libs")
-        for path in sorted(glob.glob(os.path.join(libs, "*openblas*"))):
-            try:
-                lib = ctypes.CDLL(path)
-            except OSError:
-                continue
-            for get, put in _SYMBOLS:
-                if hasattr(lib, get) and hasattr(lib, put):
-                    found.append((getattr(lib, get), getattr(lib, put)))
-                    break
-    return tuple(found)
+from harness.numerics import openblas_libraries
 
 
 @contextlib.contextmanager
 def single_threaded_blas() -> Iterator[None]:
     """Run the body with one BLAS thread in each OpenBLAS found; restore the counts after."""
-    controls = _controls()
+    controls = [(get, put) for _, get, put, _ in openblas_libraries()]
     saved = [int(get()) for get, _ in controls]
     try:
         for _, put in controls:

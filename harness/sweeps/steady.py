@@ -172,10 +172,15 @@ def _trend(x: np.ndarray, spp: int, order: int, span: int = 10) -> tuple[float, 
     count = min(span, periods // order - 1)
     if count < 3:
         return math.nan, 0.0
-    d = np.log(np.maximum(_block_differences(x, spp, order, count), 1e-300))
-    k = np.arange(count) * order
-    slope = np.polyfit(k, d, 1)[0]
-    return float(math.exp(slope)), float(np.mean(np.diff(d) < 0))
+    # math.log and a closed-form fit, not numpy's SIMD log and LAPACK's least squares: the
+    # verdict must not turn on the CPU's vector width or BLAS kernels
+    d = [math.log(max(float(v), 1e-300)) for v in _block_differences(x, spp, order, count)]
+    k = [i * order for i in range(count)]
+    k_mean, d_mean = math.fsum(k) / count, math.fsum(d) / count
+    slope = math.fsum((a - k_mean) * (b - d_mean) for a, b in zip(k, d)) / math.fsum(
+        (a - k_mean) ** 2 for a in k
+    )
+    return float(math.exp(slope)), sum(b < a for a, b in zip(d, d[1:])) / (count - 1)
 
 
 @dataclass(frozen=True)
@@ -267,7 +272,9 @@ def cycle_stats(
     harmonic amplitudes of the mean complex coefficient (the whole-window DFT bin)."""
     lo, hi, m = float(np.min(minimum)), float(np.max(maximum)), float(np.mean(mean))
     square = float(np.mean(np.asarray(rms) ** 2))
-    amps = tuple(float(v) for v in np.abs(np.mean(np.asarray(cos) - 1j * np.asarray(sin), axis=0)))
+    # math.hypot: numpy's complex absolute is CPU-dispatched (AVX2 and baseline differ)
+    mean_cos, mean_sin = np.mean(np.asarray(cos), axis=0), np.mean(np.asarray(sin), axis=0)
+    amps = tuple(math.hypot(float(a), float(b)) for a, b in zip(mean_cos, mean_sin))
     return PeriodStats.of(m, lo, hi, math.sqrt(square), amps, half_backlash)
 
 

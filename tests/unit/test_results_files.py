@@ -49,3 +49,30 @@ def test_strings_are_quoted_only_when_needed(tmp_path):
     path = tmp_path / "study.csv"
     CsvAppender(path, ["key", "label"]).append(["b1_ck0.25", "a,b"])
     assert path.read_text().splitlines()[1] == 'b1_ck0.25,"a,b"'
+
+
+def test_metadata_records_the_resolved_versions_and_the_numerical_machine(tmp_path):
+    import importlib.metadata
+    import json
+    import subprocess
+    import sys
+
+    import numpy
+    import scipy
+
+    from harness.results import write_metadata
+
+    meta = json.loads(write_metadata(tmp_path / "meta.json").read_text())
+    assert meta["versions"]["numpy"] == numpy.__version__ and meta["versions"]["scipy"] == scipy.__version__
+    assert meta["versions"]["ravigneaux-fmu"] == importlib.metadata.version("ravigneaux-fmu")
+    # the OpenBLAS kernel family as OpenBLAS itself reports it, in a process told which to use
+    probe = "import json; from harness.numerics import numerics; print(json.dumps(numerics()['openblas']))"
+    forced = subprocess.run(
+        [sys.executable, "-c", probe],
+        env={**__import__("os").environ, "OPENBLAS_CORETYPE": "Haswell"},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert set(json.loads(forced.stdout).values()) == {"Haswell"}
+    assert meta["numerics"]["openblas"] and "cpu" in meta["numerics"]
