@@ -181,6 +181,8 @@ class CoSimModel:
         self.scales = scales(self.network)
         self.sim = Simulator(self.system, backend)
         self._advance = entry_point("cosim_advance", backend)
+        self._kernel_args = self.sim.args  # bound once: the compiled call's constant arguments
+        self._prescribed_omega = 0.0  # _omega() of the grid's mesh frequency, set with the grid
         n = self.system.n_dof
         m = self.system.n_mesh
         # output buffers (views of one array), written by the kernel call at each communication point
@@ -191,9 +193,14 @@ class CoSimModel:
         self.stiffness, self.force = self._buffers[layout["stiffness"]], self._buffers[layout["force"]]
         self._base = np.zeros((2, n))  # base angle at the step's start and speed (motion flanges)
         self._qb, self._vb = self._base[0], self._base[1]
-        self._base_torque = torque_column(self.sim.data).copy()
+        self._torques = torque_column(self.sim.data)  # the kernel's view: inputs are written here
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
+        # the flanges that feed the kernel, decided once (the per-doStep work only copies values)
+        self._in_torque = self._in is not None and config.input_flange.mode == "torque"
+        self._in_motion = self._in is not None and not self._in_torque
+        self._out_torque = self._out is not None and config.output_flange.mode == "torque"
+        self._out_motion = self._out is not None and not self._out_torque
         torques = {t.member: t.mean for t in design.network().torques}
         self.output_torque_static = torques[design.output_member]
         # inputs (SI)
@@ -266,23 +273,20 @@ class CoSimModel:
         """The prescribed mesh frequency; in rolling mode the phase follows the motion alone."""
         return 0.0 if self.network.excitation == "rolling" else float(self.mesh_frequency)
 
-    def _inputs_to_kernel(self, t_start: float) -> tuple[np.ndarray, np.ndarray]:
-        """Torque inputs into the kernel's torque vector; base angle (at ``t_start``) and speed."""
-        tm = torque_column(self.sim.data)
-        tm[:] = self._base_torque
-        qb, vb = self._qb, self._vb
-        for flange, idx, tau, phi, w in (
-            (self.config.input_flange, self._in, self.input_torque, self.input_angle, self.input_speed),
-            (self.config.output_flange, self._out, self.output_torque, self.output_angle, self.output_speed),
-        ):
-            if idx is None:
-                continue
-            if flange.mode == "torque":
-                tm[idx] = tau
-            else:  # base angle extrapolated from when the inputs were set
-                qb[idx] = phi + w * (t_start - self.input_time)
-                vb[idx] = w
-        return qb, vb
+    def _inputs_to_kernel(self, t_start: float) -> None:
+        """Torque inputs into the kernel's torque vector; base angle (at ``t_start``) and speed
+        of motion-driven flanges. Only flange entries change: the rest of the torque vector is
+        the design's and nothing else writes it. Runs once per doStep, so spelled out."""
+        if self._in_torque:
+            self._torques[self._in] = self.input_torque
+        elif self._in_motion:  # base angle extrapolated from when the inputs were set
+            self._qb[self._in] = self.input_angle + self.input_speed * (t_start - self.input_time)
+            self._vb[self._in] = self.input_speed
+        if self._out_torque:
+            self._torques[self._out] = self.output_torque
+        elif self._out_motion:
+            self._qb[self._out] = self.output_angle + self.output_speed * (t_start - self.input_time)
+            self._vb[self._out] = self.output_speed
 
     def check_inputs(self) -> list[str]:
         values = {
@@ -322,24 +326,26 @@ class CoSimModel:
             self.h = self._grid_step()
             self.t_anchor = self.t_grid
             self.grid_frequency = self.mesh_frequency
+            self._prescribed_omega = self._omega()
         target = current_time + step_size
-        k_now = round((self.t_grid - self.t_anchor) / self.h)
-        snap = max(GRID_SNAP, TIME_SNAP * abs(target) / self.h)  # in steps
-        k_target = max(k_now, math.floor((target - self.t_anchor) / self.h + snap))
-        t_grid = self.t_anchor + k_target * self.h
+        h, t_anchor, t_now = self.h, self.t_anchor, self.t_grid
+        k_now = round((t_now - t_anchor) / h)
+        snap = max(GRID_SNAP, TIME_SNAP * abs(target) / h)  # in steps
+        k_target = max(k_now, math.floor((target - t_anchor) / h + snap))
+        t_grid = t_anchor + k_target * h
         remainder = target - t_grid
-        remainder = remainder if remainder > snap * self.h else 0.0
-        self._inputs_to_kernel(self.t_grid)
+        remainder = remainder if remainder > snap * h else 0.0
+        self._inputs_to_kernel(t_now)
         # all or nothing: the kernel writes y, the cycle arrays and the buffers only on success
         status, bad_step = self._advance(
             self.y,
-            self.t_grid,
-            self.h,
+            t_now,
+            h,
             k_target - k_now,
             remainder,
-            self._omega(),
+            self._prescribed_omega,
             self._base,
-            self.sim.args,
+            self._kernel_args,
             self._buffers,
             1,
             self._cycles,
@@ -470,6 +476,7 @@ class CoSimModel:
         self.y = np.array(state["y"], dtype=np.float64)
         for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
             setattr(self, key, float(state[key]))
+        self._prescribed_omega = 0.0 if self.network.excitation == "rolling" else self.grid_frequency
         for name, value in zip(INPUTS, state["inputs"]):
             setattr(self, name, float(value))
         self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))

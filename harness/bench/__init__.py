@@ -156,6 +156,9 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     t_fmu, t_cosim, t_kernel = _best_of(3, through_fmu), _best_of(3, in_process), _best_of(5, kernel)
     t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
     steps = periods * per_period
+    from harness.bench.dostep import breakdown
+
+    layers = breakdown(fmu, start, period, per_period, steps)
     return {
         "periods": periods,
         "communication_steps_per_period": per_period,
@@ -169,6 +172,8 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
         "per_doStep_seconds": t_fmu / steps,
         "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
         "per_doStep_fmi_overhead_over_in_process_seconds": (t_fmu - t_cosim) / steps,
+        # where one doStep's time goes (harness.bench.dostep), same run
+        "doStep_breakdown": layers,
     }
 
 

@@ -1,0 +1,144 @@
+"""Where one doStep's time goes, layer by layer, measured in one process on the bench case.
+
+Each layer is timed alone over the same steps, from the outside in, and the breakdown is the
+difference between neighbours:
+
+- ``fmpy_wrapper``: fmpy's Python ``doStep`` around the ctypes call (argument checks, status);
+- ``ctypes_and_pythonfmu``: the ctypes call into the FMU's C++ and pythonfmu's way back into
+  Python (GIL, argument conversion, the method lookup);
+- ``slave_python``: the slave's ``do_step`` (guard, time check) around the adapter's step;
+- ``adapter_python``: ``CoSimModel.step`` (input check, grid arithmetic, input buffers) around
+  the compiled call;
+- ``numba_dispatch``: the compiled call's dispatch and argument unboxing (a call that takes no
+  step);
+- ``kernel``: the compiled RK4 steps and outputs themselves.
+
+Reads are timed the same way for one Real per call: fmpy's ``getReal``, the slave's
+``get_real`` (pythonfmu's Python side), and the adapter's reader.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+OUTPUT = "s2b[1].delta"
+
+
+def _per_call(fn, calls: int, repeats: int = 5) -> float:
+    """Best-of-``repeats`` seconds per call of ``fn()`` over ``calls`` calls."""
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        best = min(best, time.perf_counter() - t0)
+    return best / calls
+
+
+class _Clock:
+    """The communication time of consecutive steps of ``h`` (a master's t += h, exactly)."""
+
+    def __init__(self, h: float) -> None:
+        self.h, self.steps = h, 0
+
+    def next(self) -> float:
+        t = self.steps * self.h
+        self.steps += 1
+        return t
+
+
+def _slave_in_process(extracted, start: dict[str, float]):
+    """The FMU's own slave class, instantiated in this interpreter from the unpacked FMU (the
+    code fmpy's instance runs, minus the C++ layer), initialised with ``start``."""
+    resources = Path(extracted.unzip_dir) / "resources"
+    spec = importlib.util.spec_from_file_location(
+        "ravigneaux_bench_slave", resources / "RavigneauxGearset.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    slave = module.RavigneauxGearset(instance_name="bench", resources=str(resources))
+    slave.setup_experiment(0.0)
+    slave.enter_initialization_mode()
+    for name, value in start.items():
+        slave.set_real([extracted.variables[name].valueReference], [float(value)])
+    slave.exit_initialization_mode()
+    return slave
+
+
+def breakdown(
+    extracted, start: dict[str, float], period: float, per_period: int, steps: int
+) -> dict[str, Any]:
+    """Seconds per doStep (and per one-value read) of each layer, and the differences."""
+    h = period / per_period
+    vr = extracted.variables[OUTPUT].valueReference
+
+    inst = extracted.instance("breakdown", logging=False)
+    inst.initialize(start)
+    clock = _Clock(h)
+    fmpy_step = _per_call(lambda: inst.slave.doStep(clock.next(), h), steps)
+    raw, component = inst.slave.fmi2DoStep, inst.slave.component
+    ctypes_step = _per_call(lambda: raw(component, clock.next(), h, 1), steps)
+    fmpy_read = _per_call(lambda: inst.slave.getReal([vr]), steps)
+    inst.free()
+
+    slave = _slave_in_process(extracted, start)
+    slave_step = _per_call(lambda: slave.do_step(slave._model.time, h), steps)
+    slave_read = _per_call(lambda: slave.get_real([vr]), steps)
+    model = slave._model
+    model_step = _per_call(lambda: model.step(model.time, h), steps)
+    read = model.readers()[OUTPUT]
+    reader = _per_call(read, steps)
+
+    def compiled(n: int):
+        return lambda: model._advance(
+            model.y,
+            model.t_grid,
+            model.h,
+            n,
+            0.0,
+            model._omega(),
+            model._base,
+            model.sim.args,
+            model._buffers,
+            1,
+            model._cycles,
+        )
+
+    steps_per_call = round(h / model.h)
+    compiled_step = _per_call(compiled(steps_per_call), steps)
+    compiled_empty = _per_call(compiled(0), steps)
+    slave.terminate()
+    layers = {
+        "fmpy_wrapper": fmpy_step - ctypes_step,
+        "ctypes_and_pythonfmu": ctypes_step - slave_step,
+        "slave_python": slave_step - model_step,
+        "adapter_python": model_step - compiled_step,
+        "numba_dispatch": compiled_empty,
+        "kernel": compiled_step - compiled_empty,
+    }
+    return {
+        "internal_steps_per_doStep": steps_per_call,
+        "per_doStep_seconds": {
+            "fmpy_doStep": fmpy_step,
+            "ctypes_fmi2DoStep": ctypes_step,
+            "slave_do_step": slave_step,
+            "cosim_step": model_step,
+            "compiled_call": compiled_step,
+            "compiled_call_no_step": compiled_empty,
+        },
+        "per_doStep_layers_seconds": layers,
+        "per_read_seconds": {
+            "fmpy_getReal_one_value": fmpy_read,
+            "slave_get_real_one_value": slave_read,
+            "adapter_reader": reader,
+        },
+        "per_read_layers_seconds": {
+            "fmpy_ctypes_and_pythonfmu": fmpy_read - slave_read,
+            "slave_and_pythonfmu_python": slave_read - reader,
+            "adapter_reader": reader,
+        },
+    }
