@@ -182,6 +182,8 @@ class CoSimModel:
         self.sim = Simulator(self.system, backend)
         self._advance = entry_point("cosim_advance", backend)
         self._kernel_args = self.sim.args  # bound once: the compiled call's constant arguments
+        self._te_phase, self._te_values = math.nan, np.zeros(0)  # see _transmission_error
+        self._contacts = None  # see _contact: None once the kernel has written new outputs
         self._prescribed_omega = 0.0  # _omega() of the grid's mesh frequency, set with the grid
         n = self.system.n_dof
         m = self.system.n_mesh
@@ -359,9 +361,11 @@ class CoSimModel:
                 "state",
             )
         self.t_grid, self.time = t_grid, target
+        self._contacts = None
 
     def _evaluate_outputs(self, state: np.ndarray) -> None:
         """Fill the output buffers at ``state`` (no step)."""
+        self._contacts = None
         self._inputs_to_kernel(self.time)
         y = np.array(state, dtype=np.float64)
         self._advance(
@@ -402,7 +406,7 @@ class CoSimModel:
             out[f"{name}.delta"] = lambda k=k: float(self.delta[k])
             out[f"{name}.delta_bar"] = lambda k=k: float(self.delta[k] / b_d)
             out[f"{name}.force"] = lambda k=k: float(self.force[k])
-            out[f"{name}.contact"] = lambda k=k: int(contact_state(self.delta[k : k + 1], hb[k : k + 1])[0])
+            out[f"{name}.contact"] = lambda k=k: self._contact(k, hb)
             out[f"{name}.te"] = lambda k=k: float(self._transmission_error(y[2 * n])[k])
         cyc = self.cycle_out
         for k, name in enumerate(system.mesh_names):
@@ -437,8 +441,20 @@ class CoSimModel:
         return float(flange.shaft_stiffness * (base - y[idx]) + flange.shaft_damping * (w - y[n + idx]))
 
     def _transmission_error(self, phi: float) -> np.ndarray:
-        s = self.system
-        return s.te_mean + series_values(s.te_cos, s.te_sin, phi)
+        """The meshes' static TE at mesh phase ``phi``; the last phase's vector is kept, so that
+        reading every mesh's ``te`` at one communication point evaluates the series once."""
+        if phi != self._te_phase:
+            s = self.system
+            self._te_values = s.te_mean + series_values(s.te_cos, s.te_sin, phi)
+            self._te_phase = phi
+        return self._te_values
+
+    def _contact(self, k: int, half_backlash: np.ndarray) -> int:
+        """contact_state of mesh k: every mesh's at once, on the first read after the output
+        buffers were written (reading all meshes evaluates it once)."""
+        if self._contacts is None:
+            self._contacts = contact_state(self.delta, half_backlash)
+        return int(self._contacts[k])
 
     # --- saved state ---------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
