@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from harness.cli import main
+
 CHAIN = (
     "-m harness sweep --b 2 --ck 0.25 --em 0.4 --ea 2 --omega-min 1.0 --omega-max 1.04 "
     "--omega-step 0.02 --max-periods 40 --serial"
@@ -26,14 +28,18 @@ def _dispatched_targets() -> list[str]:
 
 
 def _chain(out: Path, **env: str) -> dict[str, list[dict[str, str]]]:
-    run = subprocess.run(
-        [sys.executable, *CHAIN, "--out", str(out)],
-        env={**os.environ, **env},
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert run.returncode == 0, run.stderr[-3000:]
+    """The chain's rows: in this process, or in a fresh one with ``env``."""
+    if env:
+        run = subprocess.run(
+            [sys.executable, *CHAIN, "--out", str(out)],
+            env={**os.environ, **env},
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert run.returncode == 0, run.stderr[-3000:]
+    else:
+        assert main([*CHAIN[2:], "--out", str(out)]) == 0
     rows = {}
     for d in ("up", "down"):
         with (out / f"sweep_{d}.csv").open() as f:
