@@ -10,12 +10,10 @@ integrator differs) and once with the interpreted RHS.
 from __future__ import annotations
 
 import math
-import platform
 import time
 from typing import Any
 
 import numpy as np
-import scipy
 from scipy.integrate import solve_ivp
 
 from gearset import Simulator, assemble, scales
@@ -181,6 +179,9 @@ def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
     """The paper's base study at Omega = 0.6, and the same set with a
     small TE (e_a = 0.2), whose response is periodic so that amplitudes can be compared; and
     the base case through the FMU."""
+    from harness.numerics import numerics
+    from harness.results import versions
+
     return {
         "preset": "ravigneaux_reference",
         "paper_base_case": _case(STUDY, periods),
@@ -188,11 +189,8 @@ def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
         "fmu_fmpy": fmu_case(periods) if fmu else "skipped",
         # what a sweep through the per-mesh-cycle outputs does: one doStep per mesh period
         "fmu_fmpy_one_doStep_per_period": fmu_case(periods, per_period=1) if fmu else "skipped",
-        "versions": {
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-        },
+        "versions": versions(),
+        "numerics": numerics(),
         "note": "A non-periodic (chaotic) response diverges between any two integrators, so its "
         "amplitude difference measures sensitivity, not accuracy; accuracy is read off the periodic case.",
     }
