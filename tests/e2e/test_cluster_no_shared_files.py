@@ -11,12 +11,16 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from harness.cli import main
 from harness.cluster.fmu_cache import sha256_of, worker_cache_dir
+from harness.cluster.local import run_tasks
 from harness.cluster.processes import DaskProcesses, can_hide_folders
+from harness.comparison.studies import study
 from harness.fmi.fmu_runner import build_dir, ensure_fmu
+from harness.sweeps.sweep import fmu_model, time_history
 
 COMPARE = "compare --study showcase --omega-step 0.7 --hbm-points 20".split()
 #: wall time differs by nature; every other column must match exactly
@@ -55,6 +59,12 @@ def test_compare_on_workers_without_the_clients_files_equals_the_serial_run(tmp_
             seen = client.run(lambda paths: [os.path.exists(p) for p in paths], [str(fmu), str(marker)])
         assert all(flags == [False, False] for flags in seen.values()), seen
         assert main([*COMPARE, "--scheduler", procs.address, "--out", str(out)]) == 0
+        # any other task that takes an FMU model (figures' time histories) gets the shipped FMU
+        model = fmu_model(study("showcase").design())
+        task = (time_history, (model, 0.9), {"settle_periods": 10, "keep_periods": 2})
+        with Client(procs.address, timeout=30) as client:
+            remote_history = run_tasks([task], client)[0]
+    assert all(np.array_equal(a, b) for a, b in zip(remote_history, time_history(*task[1], **task[2])))
     assert main([*COMPARE, "--serial", "--out", str(tmp_path / "serial")]) == 0
     assert [p.parent.name for p in cache.glob("*/RavigneauxGearset.fmu")] == [sha256_of(fmu.read_bytes())]
     for name in ("sweep_up.csv", "sweep_down.csv", "hbm_branches.csv", "hbm_projections.csv"):
