@@ -28,15 +28,17 @@ from typing import Any
 OUTPUT = "s2b[1].delta"
 
 
-def _per_call(fn, calls: int, repeats: int = 5) -> float:
-    """Best-of-``repeats`` seconds per call of ``fn()`` over ``calls`` calls."""
-    best = math.inf
+def _interleaved(fns: dict[str, Any], calls: int, repeats: int = 5) -> dict[str, float]:
+    """Best-of-``repeats`` seconds per call of each function, timed in turns (each round times
+    every function once), so that a state that drifts over the run weighs on all alike."""
+    best = dict.fromkeys(fns, math.inf)
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, time.perf_counter() - t0)
-    return best / calls
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best[name] = min(best[name], time.perf_counter() - t0)
+    return {name: seconds / calls for name, seconds in best.items()}
 
 
 class _Clock:
@@ -79,19 +81,21 @@ def breakdown(
     inst = extracted.instance("breakdown", logging=False)
     inst.initialize(start)
     clock = _Clock(h)
-    fmpy_step = _per_call(lambda: inst.slave.doStep(clock.next(), h), steps)
     raw, component = inst.slave.fmi2DoStep, inst.slave.component
-    ctypes_step = _per_call(lambda: raw(component, clock.next(), h, 1), steps)
-    fmpy_read = _per_call(lambda: inst.slave.getReal([vr]), steps)
+    fmi = _interleaved(
+        {
+            "fmpy_step": lambda: inst.slave.doStep(clock.next(), h),
+            "ctypes_step": lambda: raw(component, clock.next(), h, 1),
+            "fmpy_read": lambda: inst.slave.getReal([vr]),
+        },
+        steps,
+    )
+    fmpy_step, ctypes_step, fmpy_read = fmi["fmpy_step"], fmi["ctypes_step"], fmi["fmpy_read"]
     inst.free()
 
     slave = _slave_in_process(extracted, start)
-    slave_step = _per_call(lambda: slave.do_step(slave._model.time, h), steps)
-    slave_read = _per_call(lambda: slave.get_real([vr]), steps)
     model = slave._model
-    model_step = _per_call(lambda: model.step(model.time, h), steps)
     read = model.readers()[OUTPUT]
-    reader = _per_call(read, steps)
 
     def compiled(n: int):
         return lambda: model._advance(
@@ -108,9 +112,22 @@ def breakdown(
             model._cycles,
         )
 
+    slave.do_step(model.time, h)  # the first step lays the internal grid
     steps_per_call = round(h / model.h)
-    compiled_step = _per_call(compiled(steps_per_call), steps)
-    compiled_empty = _per_call(compiled(0), steps)
+    inner = _interleaved(
+        {
+            "slave_step": lambda: slave.do_step(model.time, h),
+            "model_step": lambda: model.step(model.time, h),
+            "compiled_step": compiled(steps_per_call),
+            "compiled_empty": compiled(0),
+            "slave_read": lambda: slave.get_real([vr]),
+            "reader": read,
+        },
+        steps,
+    )
+    slave_step, model_step = inner["slave_step"], inner["model_step"]
+    compiled_step, compiled_empty = inner["compiled_step"], inner["compiled_empty"]
+    slave_read, reader = inner["slave_read"], inner["reader"]
     slave.terminate()
     layers = {
         "fmpy_wrapper": fmpy_step - ctypes_step,
