@@ -10,12 +10,10 @@ integrator differs) and once with the interpreted RHS.
 from __future__ import annotations
 
 import math
-import platform
 import time
 from typing import Any
 
 import numpy as np
-import scipy
 from scipy.integrate import solve_ivp
 
 from gearset import Simulator, assemble, scales
@@ -107,7 +105,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     through the per-mesh-cycle outputs)."""
     from gearset_fmu.cosim import CoSimModel
     from gearset_fmu.interface import build_model_inputs
-    from harness.fmi.fmu_runner import ROOT, ExtractedFmu, ensure_fmu
+    from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
 
     b_d = 50e-6
     start = {
@@ -121,7 +119,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     w = scales(system.network).frequency_from_dimensionless(OMEGA)
     period = 2 * math.pi / w
     start["mesh_frequency"] = w
-    fmu = ExtractedFmu(ensure_fmu(), ROOT / "build" / "bench-unzip")
+    fmu = ExtractedFmu(ensure_fmu(), build_dir() / "bench-unzip")
 
     def through_fmu() -> float:
         inst = fmu.instance()
@@ -157,6 +155,9 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     t_fmu, t_cosim, t_kernel = _best_of(3, through_fmu), _best_of(3, in_process), _best_of(5, kernel)
     t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
     steps = periods * per_period
+    from harness.bench.dostep import breakdown
+
+    layers = breakdown(fmu, start, period, per_period, steps)
     return {
         "periods": periods,
         "communication_steps_per_period": per_period,
@@ -170,6 +171,8 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
         "per_doStep_seconds": t_fmu / steps,
         "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
         "per_doStep_fmi_overhead_over_in_process_seconds": (t_fmu - t_cosim) / steps,
+        # where one doStep's time goes (harness.bench.dostep), same run
+        "doStep_breakdown": layers,
     }
 
 
@@ -177,6 +180,9 @@ def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
     """The paper's base study at Omega = 0.6, and the same set with a
     small TE (e_a = 0.2), whose response is periodic so that amplitudes can be compared; and
     the base case through the FMU."""
+    from harness.numerics import numerics
+    from harness.results import versions
+
     return {
         "preset": "ravigneaux_reference",
         "paper_base_case": _case(STUDY, periods),
@@ -184,11 +190,8 @@ def run_benchmarks(periods: int = 100, fmu: bool = True) -> dict[str, Any]:
         "fmu_fmpy": fmu_case(periods) if fmu else "skipped",
         # what a sweep through the per-mesh-cycle outputs does: one doStep per mesh period
         "fmu_fmpy_one_doStep_per_period": fmu_case(periods, per_period=1) if fmu else "skipped",
-        "versions": {
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-        },
+        "versions": versions(),
+        "numerics": numerics(),
         "note": "A non-periodic (chaotic) response diverges between any two integrators, so its "
         "amplitude difference measures sensitivity, not accuracy; accuracy is read off the periodic case.",
     }
