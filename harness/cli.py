@@ -357,20 +357,32 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_figures(args: argparse.Namespace) -> int:
+    from gearset.errors import ParameterError
     from harness.studies.figures import FigureOptions, plan, run_figures
 
     check_workers(args)
+    given = {
+        "omega_min": args.omega_min,
+        "omega_max": args.omega_max,
+        "step": args.omega_step,
+        "fine_step": args.fine_step,
+        "hbm_harmonics": args.hbm_harmonics,
+        "hbm_points": args.hbm_points,
+        "df_points": args.df_points,
+    }
     options = FigureOptions(
-        omega_min=args.omega_min,
-        omega_max=args.omega_max,
-        step=args.omega_step,
-        fine_step=args.fine_step,
-        hbm_harmonics=args.hbm_harmonics,
-        hbm_points=args.hbm_points,
-        df_points=args.df_points,
+        **{k: v for k, v in given.items() if v is not None},
         figures=tuple(args.figure or FigureOptions.figures),
         fit=not args.no_fit,
     )
+    from harness.studies.paper_designs import figure_designs
+
+    most = max(len(options.sweep_options(p).grid()) for p in figure_designs(options.figures))
+    if most > MAX_POINTS:
+        raise ParameterError(
+            [f"--omega-step / --fine-step plan {most} points per sweep direction (more than {MAX_POINTS})"],
+            "figures options",
+        )
     check_output_folder(args.out, args.resume, args.overwrite)
     print(plan(options), file=sys.stderr)
     with _client(args) as client:
@@ -401,19 +413,33 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 def _add_figures_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("figures")
-    g.add_argument("--omega-min", type=float, default=0.05, help="dimensionless Omega_min of every method")
-    g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
-    g.add_argument("--omega-step", type=float, default=0.05, help="FMU sweep step outside the paper's ranges")
+    g.add_argument(
+        "--omega-min", type=float, default=None, help="dimensionless Omega_min of every method (default 0.05)"
+    )
+    g.add_argument("--omega-max", type=float, default=None, help="dimensionless Omega_max (default 2)")
+    g.add_argument(
+        "--omega-step",
+        type=float,
+        default=None,
+        help="FMU sweep step outside the paper's ranges (default 0.05)",
+    )
     g.add_argument(
         "--fine-step",
         type=float,
-        default=0.005,
-        help="FMU sweep step within 0.05 of each range the paper gives",
+        default=None,
+        help="FMU sweep step within 0.05 of each range the paper gives (default 0.005)",
     )
-    g.add_argument("--hbm-harmonics", type=int, default=8, help="harmonics H of the converged HBM")
-    g.add_argument("--hbm-points", type=int, default=150, help="points per HBM branch at most")
     g.add_argument(
-        "--df-points", type=int, default=1000, help="points per describing-function branch at most"
+        "--hbm-harmonics", type=int, default=None, help="harmonics H of the converged HBM (default 8)"
+    )
+    g.add_argument(
+        "--hbm-points", type=int, default=None, help="points per HBM branch from the range ends (default 100)"
+    )
+    g.add_argument(
+        "--df-points",
+        type=int,
+        default=None,
+        help="points per describing-function branch at most (default 1000)",
     )
     g.add_argument(
         "--figure",

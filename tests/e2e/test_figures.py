@@ -89,3 +89,25 @@ def test_small_figures_run_judges_every_claim_and_resumes_to_the_same_answers(tm
     after = {p: p.stat().st_mtime_ns for p in before}
     assert after == before  # nothing recomputed
     assert json.dumps(again["claims"]) == json.dumps(first["claims"])
+
+
+def test_the_figures_help_states_the_librarys_defaults():
+    import re
+
+    from harness.cli import build_parser
+
+    sub = next(a for a in build_parser()._subparsers._group_actions if a.dest == "command" or a.choices)
+    helps = {a.dest: a.help for a in sub.choices["figures"]._actions}
+    opt = FigureOptions()
+    fields = {
+        "omega_min": opt.omega_min,
+        "omega_max": opt.omega_max,
+        "omega_step": opt.step,
+        "fine_step": opt.fine_step,
+        "hbm_harmonics": opt.hbm_harmonics,
+        "hbm_points": opt.hbm_points,
+        "df_points": opt.df_points,
+    }
+    for dest, value in fields.items():
+        stated = re.search(r"\(default ([0-9.]+)\)", helps[dest])
+        assert stated and float(stated.group(1)) == value, (dest, helps[dest], value)
