@@ -138,6 +138,11 @@ class Answer:
     def regimes_in(self, lo: float, hi: float) -> set[str]:
         return {s.regime(self.half_gap) for s in self.solutions() if lo <= s.omega <= hi}
 
+    def covers(self, lo: float, hi: float) -> bool:
+        """Whether the answer looked at every Omega of [lo, hi] (a branch method within its
+        budget may not have: its double-valued ranges there are then unknown)."""
+        raise NotImplementedError
+
 
 @dataclass(frozen=True)
 class BranchAnswer(Answer):
@@ -186,6 +191,10 @@ class BranchAnswer(Answer):
             out += [s for s in b.crossings(omega) if s.stable is not False]
         return out
 
+    def covers(self, lo: float, hi: float) -> bool:
+        spans = merge((float(b.omega.min()), float(b.omega.max())) for b in self._period1() if b.omega.size)
+        return any(a <= lo and hi <= b for a, b in spans)
+
 
 @dataclass(frozen=True)
 class SweepPointRow:
@@ -217,6 +226,10 @@ class SweepAnswer(Answer):
 
     def solutions(self) -> list[Solution]:
         return [p.solution() for p in (*self.up, *self.down) if p.steady and p.order == 1]
+
+    def covers(self, lo: float, hi: float) -> bool:
+        grid = [p.omega for p in self.up]
+        return bool(grid) and min(grid) <= lo + 1e-9 and hi <= max(grid) + 1e-9
 
     def _differs(self, a: SweepPointRow, b: SweepPointRow) -> bool:
         tol = self.hysteresis_relative * max(a.amplitude, b.amplitude) + self.hysteresis_absolute

@@ -163,8 +163,9 @@ class Claim:
 
 # --- measurements on one answer -------------------------------------------------------------------
 def nonlinearity(answer: Answer | None) -> float:
-    """Total Omega width of the double-valued ranges."""
-    if answer is None:
+    """Total Omega width of the double-valued ranges (NaN where the answer did not look at
+    every Omega near the resonances, 0.52..1.1, where the paper's ranges lie)."""
+    if answer is None or not answer.covers(*NEAR_RESONANCE):
         return math.nan
     return float(sum(hi - lo for lo, hi in answer.double_valued_ranges()))
 
@@ -341,15 +342,23 @@ def claim_nonlinear_resonances(m: MethodAnswers) -> Verdict:
 
 
 def claim_jumps_every_ck(m: MethodAnswers) -> Verdict:
-    got = {v: len(a.double_valued_ranges()) for v, a in m.family("ck")}
-    return Verdict({f"{v:g}": n for v, n in got.items()}, bool(got) and all(n > 0 for n in got.values()))
+    fam = m.family("ck")
+    got = {v: len(a.double_valued_ranges()) for v, a in fam}
+    value = {f"{v:g}": n for v, n in got.items()}
+    if not got:
+        return Verdict(value, None)
+    if all(n > 0 for n in got.values()):
+        return Verdict(value, True)
+    unseen = [v for v, a in fam if got[v] == 0 and not a.covers(*NEAR_RESONANCE)]
+    return Verdict(value, None if unseen else False)
 
 
 def claim_jump_frequencies_fall(m: MethodAnswers) -> Verdict:
     """The highest jump frequency (the right end of the last range) falls as C_k grows."""
-    ends = {
-        v: (a.double_valued_ranges()[-1][1] if a.double_valued_ranges() else None) for v, a in m.family("ck")
-    }
+    fam = m.family("ck")
+    ends = {v: (a.double_valued_ranges()[-1][1] if a.double_valued_ranges() else None) for v, a in fam}
+    if any(not a.covers(*NEAR_RESONANCE) for _, a in fam):
+        return Verdict({f"{v:g}": _round(e) if e is not None else None for v, e in ends.items()}, None)
     vals = [ends[v] for v in sorted(ends)]
     ok = len(vals) >= 3 and all(v is not None for v in vals) and all(b < a for a, b in zip(vals, vals[1:]))
     return Verdict({f"{v:g}": _round(e) if e is not None else None for v, e in ends.items()}, ok)
@@ -401,14 +410,18 @@ def claim_single_sided_jumps_ea1(m: MethodAnswers) -> Verdict:
     regimes = set()
     for lo, hi in ranges:
         regimes |= a.regimes_in(lo, hi)
-    ok = bool(ranges) and SINGLE_SIDED in regimes and DOUBLE_SIDED not in regimes
-    return Verdict({"ranges": _ranges(a), "regimes": sorted(regimes)}, ok)
+    value = {"ranges": _ranges(a), "regimes": sorted(regimes)}
+    if not ranges and not a.covers(*NEAR_RESONANCE):
+        return Verdict(value, None)
+    return Verdict(value, bool(ranges) and SINGLE_SIDED in regimes and DOUBLE_SIDED not in regimes)
 
 
 def claim_nonlinearity_rises_then_falls(m: MethodAnswers) -> Verdict:
     n = {v: nonlinearity(a) for v, a in m.family("ea")}
     vals = [n[v] for v in sorted(n)]
-    ok = len(vals) == 3 and vals[1] > vals[0] and vals[1] > vals[2]
+    if len(vals) != 3 or not all(math.isfinite(x) for x in vals):
+        return Verdict({f"{v:g}": _round(x) for v, x in n.items()}, None)
+    ok = vals[1] > vals[0] and vals[1] > vals[2]
     return Verdict({f"{v:g}": _round(x) for v, x in n.items()}, ok)
 
 
@@ -425,6 +438,9 @@ def claim_tvms_and_te_enhance(m: MethodAnswers) -> Verdict:
     nonlinearity at C_k = 0.25 above C_k = 0, at e_a = 2 above e_a = 0.2."""
     ck0, ck25 = nonlinearity(m.curve("ck", 0.0)), nonlinearity(m.curve("ck", 0.25))
     ea02, ea2 = nonlinearity(m.curve("ea", 0.2)), nonlinearity(m.curve("ea", 2.0))
+    value = {"ck 0": _round(ck0), "ck 0.25": _round(ck25), "ea 0.2": _round(ea02), "ea 2": _round(ea2)}
+    if not all(math.isfinite(x) for x in (ck0, ck25, ea02, ea2)):
+        return Verdict(value, None)
     ok = ck25 > ck0 and ea2 > ea02
     value = {"ck 0": _round(ck0), "ck 0.25": _round(ck25), "ea 0.2": _round(ea02), "ea 2": _round(ea2)}
     return Verdict(value, ok)

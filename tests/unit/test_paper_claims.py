@@ -278,3 +278,13 @@ def test_an_answer_without_steady_points_cannot_judge_an_amplitude_claim():
     assert claims_table.counts(rows_)["fmu"]["cannot_judge"] >= 2
     row = next(r for r in rows_ if r["key"] == "amplitude_grows_with_ea")
     assert row["cause"] is None  # nothing said no
+
+
+def test_a_branch_method_that_never_reached_the_resonances_cannot_judge_its_ranges():
+    short = _with(("ea", 1.0), [(0.05, 0.3), (0.4, 0.5)])  # the budget ended at Omega 0.4
+    m = answers(short)
+    assert not m.curve("ea", 1.0).covers(0.52, 1.1) and m.curve("ea", 2.0).covers(0.52, 1.1)
+    for key in ("nonlinearity_rises_then_falls", "single_sided_jumps_ea1"):
+        assert claim(key).measure(m).holds is None, key
+    gap = _with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.6, 0.3)])  # C_k = 0.5 stops at 0.6
+    assert claim("jump_frequencies_fall").measure(answers(gap)).holds is None
