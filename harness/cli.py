@@ -390,13 +390,16 @@ def cmd_figures(args: argparse.Namespace) -> int:
     print("claim | describing function | converged HBM | FMU | cause of a no")
     for row in result["claims"]:
         verdicts = " | ".join(
-            "-" if row[m] is None else ("yes" if row[m]["holds"] else "no")
+            "-" if row[m] is None else {True: "yes", False: "no", None: "n/a"}[row[m]["holds"]]
             for m in ("describing_function", "hbm", "fmu")
         )
         cause = row["cause"]["kind"] if row["cause"] else ""
         print(f"{row['key']} | {verdicts} | {cause}")
     counts = result["counts"]
-    print("holds: " + ", ".join(f"{m} {c['holds']} of {c['judged']}" for m, c in counts.items()))
+    print(
+        "holds: "
+        + ", ".join(f"{m} {c['holds']} of {c['judged']} ({c['cannot_judge']} n/a)" for m, c in counts.items())
+    )
     if result["fit"] is not None:
         fit = result["fit"]
         print(

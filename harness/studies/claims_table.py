@@ -68,6 +68,8 @@ def cause(
             "holds_at": holds_at,
         }
     base = f"no reading of the open parameters makes the describing function hold ({readings} tried)"
+    if truth and all(truth):  # the set shows it; the paper's method on the set does not
+        return {"kind": RECONSTRUCTION, "detail": f"{base}, though the converged truth holds; {answers}"}
     if claim.inconsistency:
         return {"kind": INCONSISTENT, "detail": f"{claim.inconsistency}; {base}"}
     return {"kind": RECONSTRUCTION, "detail": f"{base}; base reconstruction {said('describing_function')}"}

@@ -262,6 +262,8 @@ def test_causes_follow_the_answers():
         == "the paper is inconsistent"
     )
     assert claims_table.cause(c, {"describing_function": y, "hbm": y, "fmu": y}, [], 3) is None
+    truth_only = {"describing_function": n, "hbm": y, "fmu": y}
+    assert claims_table.cause(inconsistent, truth_only, [], 3)["kind"] == "reconstruction"
     assert (
         claims_table.cause(claim("linear_resonances"), {"describing_function": y}, [], 3)["kind"]
         == "calibrated"
