@@ -20,6 +20,7 @@ import gearset
 from harness.comparison.types import Bifurcation, HbmBranch, HbmPoint, HbmReference, Projection
 from harness.hbm.branching import BranchStart
 from harness.hbm.continuation import correct
+from harness.hbm.fourier import resize
 from harness.hbm.gear_problem import GearHarmonicBalance
 from harness.hbm.options import ContinuationOptions, HarmonicOptions
 from harness.hbm.output import summarise
@@ -36,7 +37,9 @@ class ReferenceSpec:
     period-doubling levels followed from the range-end branches. max_period: FMU steady states
     of a longer period are not projected. on_branch: a projection lies on a traced branch when
     its rotation harmonics differ from the branch's (interpolated at its Omega, any time shift)
-    by less than this fraction. mesh: the mesh whose amplitude is compared."""
+    by less than this fraction. mesh: the mesh whose amplitude is compared.
+    max_guess_branches: branches traced at most from guesses (e.g. describing-function
+    solutions where the FMU's motion is not periodic, so no FMU state can seed a branch)."""
 
     harmonics: int = 8
     max_points: int = 150
@@ -46,6 +49,7 @@ class ReferenceSpec:
     max_period: int = 4
     on_branch: float = 0.02
     mesh: str = "s2b[1]"
+    max_guess_branches: int = 0
 
     def __post_init__(self) -> None:
         problems = []
@@ -54,8 +58,8 @@ class ReferenceSpec:
         for name in ("max_points", "seeded_points", "max_period"):
             if getattr(self, name) < 1:
                 problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
-        if self.max_seeded_branches < 0 or self.doublings < 0:
-            problems.append("max_seeded_branches and doublings must be >= 0")
+        if self.max_seeded_branches < 0 or self.doublings < 0 or self.max_guess_branches < 0:
+            problems.append("max_seeded_branches, max_guess_branches and doublings must be >= 0")
         if not 0 < self.on_branch < 1:
             problems.append(f"on_branch = {self.on_branch}: must lie in (0, 1)")
         if problems:
@@ -138,16 +142,22 @@ def run_reference(
     omega_max: float,
     spec: ReferenceSpec = ReferenceSpec(),
     seeds: tuple[Seed, ...] = (),
+    guesses: tuple[tuple[float, np.ndarray], ...] = (),
 ) -> HbmReference:
     """The reference for one design over [omega_min, omega_max] (see the module docstring).
+    guesses: (Omega, rotation coefficients q, rad, n x (2h + 1) for any h) corrected into the
+    balance after the seeds; one that lies on no traced branch starts a new one (at most
+    ``spec.max_guess_branches``).
     All of it runs with one BLAS thread: a multithreaded BLAS sums in an order that depends on
     its thread count, so a seed's correction would differ in the last bits between a 2-core
     client, a Dask worker (one thread) and another machine."""
     with single_threaded_blas():
-        return _reference(design, omega_min, omega_max, spec, seeds)
+        return _reference(design, omega_min, omega_max, spec, seeds, guesses)
 
 
-def _reference(design, omega_min: float, omega_max: float, spec: ReferenceSpec, seeds) -> HbmReference:
+def _reference(
+    design, omega_min: float, omega_max: float, spec: ReferenceSpec, seeds, guesses=()
+) -> HbmReference:
     system = gearset.assemble(design.network())
     base = GearHarmonicBalance(system, HarmonicOptions(harmonics=spec.harmonics))
     traced = _Traced(system.mesh_index(spec.mesh), base.scales.length)
@@ -207,11 +217,24 @@ def _reference(design, omega_min: float, omega_max: float, spec: ReferenceSpec, 
                 arclength,
             )
         )
+    guessed = 0
+    for omega, rotation in guesses:
+        if guessed >= spec.max_guess_branches:
+            break
+        elastic = np.linalg.lstsq(base.elastic_basis, np.atleast_2d(rotation), rcond=None)[0]
+        pt = correct(base, base.pack(resize(elastic, base.harmonics)), float(omega))
+        if not pt.converged or traced.locate(base, pt.x, float(omega), spec.on_branch) is not None:
+            continue
+        start = BranchStart(base, pt.x, float(omega), None, 1, f"a guess at Omega {float(omega):g}")
+        traced.add(frequency_response(base, seeded_options, start=start))
+        guessed += 1
     work = {
         "points": traced.points,
         "seeded_branches": seeded,
         "seeds": len(seeds),
         "seeds_above_max_period": skipped,
+        "guessed_branches": guessed,
+        "guesses": len(guesses),
     }
     return HbmReference(spec.harmonics, tuple(traced.branches), tuple(projections), work)
 

@@ -57,7 +57,8 @@ class FigureOptions:
     to fine_step within fine_margin of the paper's ranges of each design. steady: settling of
     the FMU points (the main job's: 300 periods at most, 1e-4 b_d). hbm_harmonics / hbm_points:
     the converged HBM's H and points per branch from the range ends (half that per branch
-    seeded from an FMU state, at most hbm_seeded_branches of those). df_points: points per
+    seeded from an FMU state, at most hbm_seeded_branches of those, and hbm_guess_branches from
+    describing-function solutions across the paper's jumps). df_points: points per
     describing-function branch. figures: which of fig4..fig8. fig8_settle / fig8_keep /
     fig8_spp: Fig. 8 periods settled from rest, periods kept, samples per period. fit: scan and
     fit the open parameters. xi_grid: damping ratios scanned; fit_evaluations: golden-section
@@ -72,6 +73,7 @@ class FigureOptions:
     hbm_harmonics: int = 8
     hbm_points: int = 100
     hbm_seeded_branches: int = 4
+    hbm_guess_branches: int = 4
     df_points: int = 1000
     figures: tuple[str, ...] = ALL_FIGURES
     fig8_settle: int = 260
@@ -96,8 +98,9 @@ class FigureOptions:
                 problems.append(f"{name} = {getattr(self, name)}: must be positive")
         if self.fine_margin < 0:
             problems.append(f"fine_margin = {self.fine_margin}: must be >= 0")
-        if self.hbm_seeded_branches < 0:
-            problems.append(f"hbm_seeded_branches = {self.hbm_seeded_branches}: must be >= 0")
+        for name in ("hbm_seeded_branches", "hbm_guess_branches"):
+            if getattr(self, name) < 0:
+                problems.append(f"{name} = {getattr(self, name)}: must be >= 0")
         for name in ("hbm_harmonics", "hbm_points", "df_points", "fig8_settle", "fig8_keep", "fig8_spp"):
             if getattr(self, name) < 1:
                 problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
@@ -148,6 +151,7 @@ class FigureOptions:
             max_points=self.hbm_points,
             seeded_points=max(1, self.hbm_points // 2),
             max_seeded_branches=self.hbm_seeded_branches,
+            max_guess_branches=self.hbm_guess_branches,
             mesh=MESH,
         )
 
@@ -294,7 +298,7 @@ class _Run:
                 (
                     hbm_task,
                     (self.designs[p], o.omega_min, o.omega_max, o.reference_spec(), tuple(seeds), str(path)),
-                    {},
+                    {"df_points": o.df_points},
                 )
             )
         return tasks

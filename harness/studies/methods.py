@@ -63,6 +63,31 @@ def describing_function(
     return BranchAnswer("describing_function", tuple(branches), half_gap(design))
 
 
+def describing_function_guesses(
+    design, omegas: tuple[float, ...], omega_min: float, omega_max: float, max_points: int = 1000
+) -> tuple[tuple[float, np.ndarray], ...]:
+    """Per Omega, the describing function's solution of the design there (the branch point
+    nearest in Omega): its rotation coefficients q (rad), a start for the converged HBM."""
+    import gearset
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import ContinuationOptions, HarmonicOptions
+    from harness.hbm.solve import ResponseOptions, frequency_response
+
+    problem = GearHarmonicBalance(
+        gearset.assemble(design.network()), HarmonicOptions(method="df", harmonics=1)
+    )
+    options = ResponseOptions(
+        omega_min, omega_max, stability=False, continuation=ContinuationOptions(max_points=max_points)
+    )
+    points = [r for r in frequency_response(problem, options).points if r.converged]
+    out = []
+    for w in omegas:
+        near = min(points, key=lambda r: abs(r.omega - w), default=None)
+        if near is not None:
+            out.append((float(near.omega), near.rotation))
+    return tuple(out)
+
+
 def hbm(reference: HbmReference, design) -> BranchAnswer:
     """The converged reference's branches (all periods; the claims read period 1)."""
     branches = []

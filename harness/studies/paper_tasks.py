@@ -25,10 +25,21 @@ def describing_function_task(
     return path
 
 
-def hbm_task(design, omega_min: float, omega_max: float, spec, seeds: tuple, path: str) -> str:
+#: Where the converged HBM also starts from the describing function: across the span of the
+#: paper's jumps, where the FMU's motion may be aperiodic and give no state to start from.
+GUESS_OMEGAS = (0.45, 0.55, 0.65, 0.75, 0.85, 0.95, 1.05)
+
+
+def hbm_task(
+    design, omega_min: float, omega_max: float, spec, seeds: tuple, path: str, df_points: int = 1000
+) -> str:
     from harness.comparison.hbm_reference import run_reference
 
-    reference = run_reference(design, omega_min, omega_max, spec, seeds)
+    guesses = ()
+    if spec.max_guess_branches:
+        omegas = tuple(w for w in GUESS_OMEGAS if omega_min <= w <= omega_max)
+        guesses = methods.describing_function_guesses(design, omegas, omega_min, omega_max, df_points)
+    reference = run_reference(design, omega_min, omega_max, spec, seeds, guesses)
     answer = methods.hbm(reference, design)
     methods.save_answer(Path(path), answer)
     summary = {
