@@ -271,7 +271,8 @@ def cycle_stats(
     gives them from samples: extremes of the extremes, means of the means and mean squares, and
     harmonic amplitudes of the mean complex coefficient (the whole-window DFT bin)."""
     lo, hi, m = float(np.min(minimum)), float(np.max(maximum)), float(np.mean(mean))
-    square = float(np.mean(np.asarray(rms) ** 2))
+    with np.errstate(over="ignore"):  # a motion growing without bound: its mean square is inf
+        square = float(np.mean(np.asarray(rms) ** 2))
     # math.hypot: numpy's complex absolute is CPU-dispatched (AVX2 and baseline differ)
     mean_cos, mean_sin = np.mean(np.asarray(cos), axis=0), np.mean(np.asarray(sin), axis=0)
     amps = tuple(math.hypot(float(a), float(b)) for a, b in zip(mean_cos, mean_sin))
