@@ -186,7 +186,9 @@ def plan(options: FigureOptions) -> str:
         f"{n_fmu} points, at most {options.steady.max_periods} periods each), {len(FIG8_CASES)} Fig. 8 "
         f"time histories, {n_df} describing-function curves (at most {options.df_points} points per "
         f"branch), the HBM per design (H = {options.hbm_harmonics}, at most {options.hbm_points} points "
-        f"per branch){fit}; then claims.json"
+        f"per branch, started from the range ends, from up to {options.hbm_seeded_branches} steady FMU "
+        f"points and up to {options.hbm_guess_branches} describing-function solutions){fit}; then "
+        "claims.json"
     )
 
 
