@@ -8,6 +8,7 @@ import json
 import signal
 import sys
 import threading
+from pathlib import Path
 
 from harness.cli_checks import (
     MAX_POINTS,
@@ -482,6 +483,27 @@ def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def cmd_docs(args: argparse.Namespace) -> int:
+    from harness.docs_pages import ROOT, stale_pages, write_pages
+
+    if args.check:
+        stale = stale_pages()
+        for path in stale:
+            print(f"stale: {path} (run python -m harness docs)")
+        return 1 if stale else 0
+    for path in write_pages():
+        print(f"wrote {ROOT / path}")
+    return 0
+
+
+def cmd_pictures(args: argparse.Namespace) -> int:
+    from harness.doc_pictures import draw_all
+
+    for path in draw_all(Path(args.out) if args.out else None):
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m harness", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -506,6 +528,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega", type=float, action="append", help="dimensionless Omega")
     p.add_argument("--out", default="results/demo", help="output folder")
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("docs", help="rewrite the generated documentation pages (a checkout's docs/)")
+    p.add_argument("--check", action="store_true", help="list the stale pages and exit 1; write nothing")
+    p.set_defaults(func=cmd_docs)
+    p = sub.add_parser("pictures", help="draw the documentation's pictures into a checkout's docs/img/")
+    p.add_argument("--out", default=None, help="output folder (default docs/img/ of the checkout)")
+    p.set_defaults(func=cmd_pictures)
     p = sub.add_parser("host-env", help="print the environment a host without Python needs for the FMU")
     p.set_defaults(func=cmd_host_env)
     p = sub.add_parser("build", help="build the FMU if it is missing or older than its sources")

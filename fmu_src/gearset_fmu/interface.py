@@ -178,8 +178,8 @@ def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
             ]  # fmt: skip
     out += cycle_outputs(n_planets)
     out += [
-        Variable("input_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the input member from outside (input torque or shaft torque)"),
-        Variable("output_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the output member from outside (input torque or shaft torque)"),
+        Variable("input_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the input member from outside: input_flange.tau in torque mode, the shaft torque shaft_stiffness (phi_end - phi) + shaft_damping (w_end - w) in motion mode"),
+        Variable("output_flange.shaft_torque", "Real", "output", c, "N.m", "torque acting on the output member from outside: output_flange.tau in torque mode, the shaft torque shaft_stiffness (phi_end - phi) + shaft_damping (w_end - w) in motion mode"),
         Variable("model_hash", "String", "output", "discrete", "", "SHA-256 of the bundled physics and FMU adapter packages that are executing"),
         Variable("status_message", "String", "output", "discrete", "", "empty, or every parameter problem that keeps the FMU from stepping"),
     ]  # fmt: skip
