@@ -499,7 +499,7 @@ def cmd_docs(args: argparse.Namespace) -> int:
 def cmd_pictures(args: argparse.Namespace) -> int:
     from harness.doc_pictures import draw_all
 
-    for path in draw_all(Path(args.out) if args.out else None):
+    for path in draw_all(Path(args.out) if args.out else None, compare_dir=Path(args.compare)):
         print(f"wrote {path}")
     return 0
 
@@ -533,6 +533,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_docs)
     p = sub.add_parser("pictures", help="draw the documentation's pictures into a checkout's docs/img/")
     p.add_argument("--out", default=None, help="output folder (default docs/img/ of the checkout)")
+    p.add_argument(
+        "--compare", default="results/compare", help="a compare run's folder (its showcase figure is copied)"
+    )
     p.set_defaults(func=cmd_pictures)
     p = sub.add_parser("host-env", help="print the environment a host without Python needs for the FMU")
     p.set_defaults(func=cmd_host_env)
