@@ -486,13 +486,14 @@ def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
 def cmd_docs(args: argparse.Namespace) -> int:
     from harness.docs_pages import ROOT, stale_pages, write_pages
 
+    root = Path(args.root) if args.root else ROOT
     if args.check:
-        stale = stale_pages()
+        stale = stale_pages(root)
         for path in stale:
             print(f"stale: {path} (run python -m harness docs)")
         return 1 if stale else 0
-    for path in write_pages():
-        print(f"wrote {ROOT / path}")
+    for path in write_pages(root):
+        print(f"wrote {root / path}")
     return 0
 
 
@@ -530,6 +531,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
     p = sub.add_parser("docs", help="rewrite the generated documentation pages (a checkout's docs/)")
     p.add_argument("--check", action="store_true", help="list the stale pages and exit 1; write nothing")
+    p.add_argument("--root", default=None, help="the checkout whose pages to write (default: this one)")
     p.set_defaults(func=cmd_docs)
     p = sub.add_parser("pictures", help="draw the documentation's pictures into a checkout's docs/img/")
     p.add_argument("--out", default=None, help="output folder (default docs/img/ of the checkout)")
