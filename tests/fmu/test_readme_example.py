@@ -4,6 +4,7 @@ shows; the generated interface page names every variable of the built FMU."""
 from __future__ import annotations
 
 import re
+import shlex
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +27,8 @@ def _numbers(line: str) -> list[float]:
 def test_every_runnable_readme_block_has_its_shown_output():
     text = README.read_text()
     names = re.findall(r"<!-- runnable: ([\w-]+) -->", text)
-    assert names == ["fmpy-example"]  # a new runnable block needs its run below
-    assert _block("output", "fmpy-example", text)
+    assert names == ["fmpy-example", "quick-compare"]  # a new runnable block needs its run below
+    assert all(_block("output", name, text) for name in names)
 
 
 def test_readme_fmpy_example_prints_what_the_readme_shows(built_fmu, capsys):
@@ -68,3 +69,18 @@ def test_interface_page_names_every_variable_of_the_built_fmu(built_fmu):
         if f"`{shown}`" not in page:
             missing.append(name)
     assert len(names) > 100 and not missing, missing
+
+
+def test_readme_quick_compare_prints_the_summary_the_readme_shows(tmp_path, capsys):
+    """The small-budget comparison, through the CLI in this process, with its output folder moved
+    to a temporary one; the showcase is periodic, so its summary is the same on any machine."""
+    from harness.cli import main
+
+    text = README.read_text()
+    argv = shlex.split(_block("runnable", "quick-compare", text))
+    assert argv[:3] == ["python", "-m", "harness"] and argv[argv.index("--out") + 1] == "results/quick"
+    argv[argv.index("--out") + 1] = str(tmp_path / "quick")
+    assert main(argv[3:]) == 0
+    printed = capsys.readouterr().out
+    for line in _block("output", "quick-compare", text).strip().splitlines():
+        assert line in printed, (line, printed)
