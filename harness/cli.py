@@ -484,9 +484,9 @@ def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_docs(args: argparse.Namespace) -> int:
-    from harness.docs_pages import ROOT, stale_pages, write_pages
+    from harness.docs_pages import ROOT, require_checkout, stale_pages, write_pages
 
-    root = Path(args.root) if args.root else ROOT
+    root = require_checkout(Path(args.root) if args.root else ROOT)
     if args.check:
         stale = stale_pages(root)
         for path in stale:
@@ -499,7 +499,10 @@ def cmd_docs(args: argparse.Namespace) -> int:
 
 def cmd_pictures(args: argparse.Namespace) -> int:
     from harness.doc_pictures import draw_all
+    from harness.docs_pages import ROOT, require_checkout
 
+    if not args.out:
+        require_checkout(ROOT)
     for path in draw_all(Path(args.out) if args.out else None, compare_dir=Path(args.compare)):
         print(f"wrote {path}")
     return 0

@@ -282,6 +282,18 @@ def fill_blocks(text: str, root: Path) -> str:
     return BLOCK.sub(block, text)
 
 
+def require_checkout(root: Path) -> Path:
+    """``root`` if it is a checkout with its docs/ folder (an installed wheel has none)."""
+    if not (root / "docs").is_dir() or not (root / "README.md").is_file():
+        from gearset.errors import ParameterError
+
+        raise ParameterError(
+            [f"{root} holds no README.md and docs/: the pages live in a checkout (pass --root CHECKOUT)"],
+            "docs root",
+        )
+    return root
+
+
 def expected_pages(root: Path = ROOT) -> dict[Path, str]:
     """Every generated page, as the generator writes it now (paths relative to ``root``)."""
     pages = {path: write(root) for path, write in WHOLE_PAGES.items()}
@@ -310,4 +322,11 @@ def write_pages(root: Path = ROOT) -> list[Path]:
     return stale
 
 
-__all__ = ["expected_pages", "fill_blocks", "interface_page", "stale_pages", "write_pages"]
+__all__ = [
+    "expected_pages",
+    "fill_blocks",
+    "interface_page",
+    "require_checkout",
+    "stale_pages",
+    "write_pages",
+]

@@ -68,3 +68,6 @@ def test_docs_check_command_exit_codes(tmp_path, capsys):
     assert "stale: docs/interface.md" in capsys.readouterr().out
     assert main(["docs", "--root", str(root)]) == 0
     assert main(["docs", "--check", "--root", str(root)]) == 0
+    capsys.readouterr()
+    assert main(["docs", "--check", "--root", str(tmp_path / "nowhere")]) == 2
+    assert "holds no README.md and docs/" in capsys.readouterr().err
