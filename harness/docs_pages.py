@@ -247,10 +247,27 @@ def main_summary(summary: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+def claims_causes(claims: Path) -> str:
+    """One sentence: how often each cause names a "no" of the claims."""
+    rows = json.loads(claims.read_text())
+    kinds: dict[str, int] = {}
+    for r in rows:
+        if r["cause"] is not None and not r["calibrated"]:
+            kinds[r["cause"]["kind"]] = kinds.get(r["cause"]["kind"], 0) + 1
+    parts = [f"{kind} {n}" for kind, n in sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0]))]
+    clean = sum(r["cause"] is None for r in rows)
+    return (
+        f"Causes of the rows with a \"no\": {', '.join(parts)}; {clean} "
+        f"{'row holds' if clean == 1 else 'rows hold'} wherever judged, "
+        f"{sum(r['calibrated'] for r in rows)} calibrated.\n"
+    )
+
+
 #: block name -> (its source, the function that writes it)
 BLOCKS: dict[str, tuple[Path, Callable[[Path], str]]] = {
     "claims-table": (CLAIMS_JSON, claims_table),
     "claims-counts": (CLAIMS_JSON, claims_counts),
+    "claims-causes": (CLAIMS_JSON, claims_causes),
     "performance": (BENCH_JSON, performance_table),
     "main-summary": (SUMMARY_JSON, main_summary),
 }
