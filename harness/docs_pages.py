@@ -257,7 +257,7 @@ def claims_causes(claims: Path) -> str:
     parts = [f"{kind} {n}" for kind, n in sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0]))]
     clean = sum(r["cause"] is None for r in rows)
     return (
-        f"Causes of the rows with a \"no\": {', '.join(parts)}; {clean} "
+        f'Causes of the rows with a "no": {", ".join(parts)}; {clean} '
         f"{'row holds' if clean == 1 else 'rows hold'} wherever judged, "
         f"{sum(r['calibrated'] for r in rows)} calibrated.\n"
     )
