@@ -50,6 +50,7 @@ def serial_study(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # 25 s; the compare on workers without the client's files covers the cluster path
 def test_study_on_the_cluster_equals_the_serial_run(cluster, serial_study, tmp_path):
     out = tmp_path / "study"
     assert main([*STUDY, "--scheduler", cluster.address, "--out", str(out)]) == 0

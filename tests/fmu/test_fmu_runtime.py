@@ -225,6 +225,7 @@ def test_instances_are_independent_and_reset_works(extracted):
     b.free()
 
 
+@pytest.mark.slow  # 36 s: 210 full instantiate-initialise-free cycles
 def test_200_instantiate_free_cycles_keep_memory_bounded(extracted):
     def cycle():
         inst = extracted.instance()
