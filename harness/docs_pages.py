@@ -63,20 +63,10 @@ def interface_page() -> str:
         "",
         "## Parameters",
         "",
-        _row(["name", "variability", "type", "unit", "default", "meaning"]),
-        "|---|---|---|---|---|---|",
     ]
-    for v in interface.parameters():
-        lines.append(_row([f"`{v.name}`", v.variability, v.kind, v.unit, _value(v.start), v.description]))
-    lines += [
-        "",
-        "## Inputs",
-        "",
-        _row(["name", "variability", "type", "unit", "start", "meaning"]),
-        "|---|---|---|---|---|---|",
-    ]
-    for v in interface.inputs():
-        lines.append(_row([f"`{v.name}`", v.variability, v.kind, v.unit, _value(v.start), v.description]))
+    lines += _variable_table(interface.parameters(), "default")
+    lines += ["", "## Inputs", ""]
+    lines += _variable_table(interface.inputs(), "start")
     lines += [
         "",
         "## Outputs",
@@ -101,6 +91,14 @@ def interface_page() -> str:
         seen.add(name)
         lines.append(_row([f"`{name}`", v.variability, v.kind, v.unit, text]))
     return "\n".join(lines) + "\n"
+
+
+def _variable_table(variables, start: str) -> list[str]:
+    """A table of variables with their start values (the column is named ``start``)."""
+    lines = [_row(["name", "variability", "type", "unit", start, "meaning"]), "|---|---|---|---|---|---|"]
+    for v in variables:
+        lines.append(_row([f"`{v.name}`", v.variability, v.kind, v.unit, _value(v.start), v.description]))
+    return lines
 
 
 def _cycle_harmonics() -> int:

@@ -29,10 +29,10 @@ def half_gap(design) -> float:
     return 0.5 * design.backlash / design.length_scale
 
 
-def describing_function(
-    design, omega_min: float, omega_max: float, max_points: int = 1000, mesh: str = MESH
-) -> BranchAnswer:
-    """The paper's method on the design: describing-function continuation over the range."""
+def describing_function_response(design, omega_min: float, omega_max: float, max_points: int = 1000):
+    """The paper's method on the design: describing-function continuation over the range, in
+    arclength through every fold, without stability (the paper has none). Returns the
+    assembled system and the solver's ``FrequencyResponse``."""
     import gearset
     from harness.hbm.gear_problem import GearHarmonicBalance
     from harness.hbm.options import ContinuationOptions, HarmonicOptions
@@ -43,8 +43,15 @@ def describing_function(
     options = ResponseOptions(
         omega_min, omega_max, stability=False, continuation=ContinuationOptions(max_points=max_points)
     )
-    result = frequency_response(problem, options)
-    k, b_d = system.mesh_index(mesh), problem.scales.length
+    return system, frequency_response(problem, options)
+
+
+def describing_function(
+    design, omega_min: float, omega_max: float, max_points: int = 1000, mesh: str = MESH
+) -> BranchAnswer:
+    """The describing function's branches as an answer (the compared mesh, in b_d)."""
+    system, result = describing_function_response(design, omega_min, omega_max, max_points)
+    k, b_d = system.mesh_index(mesh), design.length_scale
     branches = []
     for b in result.branches:
         recs = [result.points[i] for i in b.records if result.points[i].converged]
@@ -68,18 +75,8 @@ def describing_function_guesses(
 ) -> tuple[tuple[float, np.ndarray], ...]:
     """Per Omega, the describing function's solution of the design there (the branch point
     nearest in Omega): its rotation coefficients q (rad), a start for the converged HBM."""
-    import gearset
-    from harness.hbm.gear_problem import GearHarmonicBalance
-    from harness.hbm.options import ContinuationOptions, HarmonicOptions
-    from harness.hbm.solve import ResponseOptions, frequency_response
-
-    problem = GearHarmonicBalance(
-        gearset.assemble(design.network()), HarmonicOptions(method="df", harmonics=1)
-    )
-    options = ResponseOptions(
-        omega_min, omega_max, stability=False, continuation=ContinuationOptions(max_points=max_points)
-    )
-    points = [r for r in frequency_response(problem, options).points if r.converged]
+    _, result = describing_function_response(design, omega_min, omega_max, max_points)
+    points = [r for r in result.points if r.converged]
     out = []
     for w in omegas:
         near = min(points, key=lambda r: abs(r.omega - w), default=None)
