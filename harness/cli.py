@@ -559,8 +559,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_compare_options(p)
     p.set_defaults(func=cmd_compare)
-    p = sub.add_parser("figures", help="the paper's Figs. 4-8 for the reference set: FMU sweeps and HBM")
-    _add_design_options(p)
+    # no design options: the figures are the paper's studies on the reconstructed reference set
+    p = sub.add_parser(
+        "figures", help="the paper's Figs. 4-8 for the reference set, every claim judged three ways"
+    )
     _add_figures_options(p)
     p.set_defaults(func=cmd_figures)
     p = sub.add_parser("study", help="parameter grid (e.g. b x C_k x e_a) of FMU sweeps into one tidy table")
