@@ -94,11 +94,19 @@ def _panel(ax, point: PaperDesign, per_method: dict[str, dict], omega_range, lin
         for a in b.amplitude
     ]
     sweeps = per_method["fmu"].get(point)
-    fmu = [p.amplitude for p in (*sweeps.up, *sweeps.down)] if sweeps is not None else []
-    tops = [float(np.nanpercentile(amps, 99.5))] if amps else []
-    tops += [float(np.nanmax(fmu))] if fmu and np.isfinite(fmu).any() else []
-    top = max(tops, default=1.0)
-    ax.set_ylim(0, 1.1 * top if math.isfinite(top) and top > 0 else 1.0)
+    rows = (*sweeps.up, *sweeps.down) if sweeps is not None else ()
+    branch_top = float(np.nanpercentile(amps, 99.5)) if amps else 0.0
+    steady = [p.amplitude for p in rows if p.steady and math.isfinite(p.amplitude)]
+    other = [p.amplitude for p in rows if not p.steady and math.isfinite(p.amplitude)]
+    # a motion growing without bound (amplitudes up to 1e294) must not flatten the curves
+    top = max([branch_top, *steady, min(max(other, default=0.0), 2.0 * branch_top or np.inf)])
+    top = 1.1 * top if math.isfinite(top) and top > 0 else 1.0
+    ax.set_ylim(0, top)
+    above = sum(a > top for a in other)
+    if above:
+        ax.text(
+            0.01, 0.98, f"{above} FMU point(s) above the axis", transform=ax.transAxes, fontsize=6, va="top"
+        )
     ax.set_title(f"b = {point.b:g}, C_k = {point.ck:g}, e_a = {point.ea:g}", fontsize=9)
     ax.set_xlabel("Omega = w / w_d")
     ax.set_ylabel("amplitude of delta_s2b1 / b_d")
