@@ -484,9 +484,12 @@ def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_docs(args: argparse.Namespace) -> int:
-    from harness.docs_pages import ROOT, require_checkout, stale_pages, write_pages
+    from harness.docs_pages import ROOT, import_figures, require_checkout, stale_pages, write_pages
 
     root = require_checkout(Path(args.root) if args.root else ROOT)
+    if args.figures:
+        for path in import_figures(Path(args.figures), root):
+            print(f"copied {path}")
     if args.check:
         stale = stale_pages(root)
         for path in stale:
@@ -533,8 +536,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/demo", help="output folder")
     p.set_defaults(func=cmd_demo)
     p = sub.add_parser("docs", help="rewrite the generated documentation pages (a checkout's docs/)")
-    p.add_argument("--check", action="store_true", help="list the stale pages and exit 1; write nothing")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--check", action="store_true", help="list the stale pages and exit 1; write nothing")
     p.add_argument("--root", default=None, help="the checkout whose pages to write (default: this one)")
+    mode.add_argument(
+        "--figures",
+        metavar="DIR",
+        help="first copy a figures run's claims.json, fit.json and figures into docs/paper/",
+    )
     p.set_defaults(func=cmd_docs)
     p = sub.add_parser("pictures", help="draw the documentation's pictures into a checkout's docs/img/")
     p.add_argument("--out", default=None, help="output folder (default docs/img/ of the checkout)")

@@ -17,6 +17,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from harness.docs_findings import findings
+
 #: the repository's docs folder, and the data the generated pages are written from
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS_JSON = Path("docs/paper/claims.json")
@@ -266,6 +268,7 @@ BLOCKS: dict[str, tuple[Path, Callable[[Path], str]]] = {
     "claims-table": (CLAIMS_JSON, claims_table),
     "claims-counts": (CLAIMS_JSON, claims_counts),
     "claims-causes": (CLAIMS_JSON, claims_causes),
+    "claims-findings": (CLAIMS_JSON, findings),
     "performance": (BENCH_JSON, performance_table),
     "main-summary": (SUMMARY_JSON, main_summary),
 }
@@ -281,6 +284,39 @@ BLOCK_PAGES = (
     Path("docs/performance.md"),
     Path("docs/sweeps-and-comparison.md"),
 )
+
+
+#: what a ``figures`` run gives the docs: its verdicts, its fit and its figures (into docs/paper/)
+FIGURES_PUBLISHED = (
+    "claims.json",
+    "fit.json",
+    "fig4.png",
+    "fig5.png",
+    "fig6.png",
+    "fig7.png",
+    "fig8.png",
+    "open_parameters.png",
+)
+
+
+def import_figures(run: Path, root: Path = ROOT) -> list[Path]:
+    """Copy a ``figures`` run's published files into ``docs/paper/`` (the pages are then
+    rewritten from them); a run without its claims.json is refused, a missing figure skipped."""
+    import shutil
+
+    from gearset.errors import ParameterError
+
+    if not (run / "claims.json").is_file():
+        raise ParameterError(
+            [f"--figures {run}: no claims.json there (not a finished figures run)"], "figures"
+        )
+    target = root / CLAIMS_JSON.parent
+    copied = []
+    for name in FIGURES_PUBLISHED:
+        if (run / name).is_file():
+            shutil.copyfile(run / name, target / name)
+            copied.append(target / name)
+    return copied
 
 
 def fill_blocks(text: str, root: Path) -> str:
@@ -340,6 +376,7 @@ def write_pages(root: Path = ROOT) -> list[Path]:
 __all__ = [
     "expected_pages",
     "fill_blocks",
+    "import_figures",
     "interface_page",
     "require_checkout",
     "stale_pages",
