@@ -49,21 +49,60 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
 def cmd_params(args: argparse.Namespace) -> int:
     from gearset.report import describe
 
-    report = describe(_design(args))
+    design = _design(args)
+    report = describe(design)
+    if args.tongues:
+        report["tongues"] = _tongues(design, *args.tongues)
     if args.json:
         json.dump(report, sys.stdout, indent=2)
         print()
-    else:
-        for key, value in report["parameters"].items():
-            print(f"{key:>20s} = {value}")
-        d = report["derived"]
-        print(f"{'w_d':>20s} = {d['w_d_rad_per_s']:.6g} rad/s, b_d = {d['b_d_m']:.3g} m")
-        freqs = ", ".join(
-            f"{w:.4f}{'*' if ip else ''}"
-            for w, ip in zip(d["natural_frequencies_dimensionless"], d["in_phase_excited"])
+        return 0
+    for key, value in report["parameters"].items():
+        print(f"{key:>20s} = {value}")
+    d = report["derived"]
+    print(f"{'w_d':>20s} = {d['w_d_rad_per_s']:.6g} rad/s, b_d = {d['b_d_m']:.3g} m")
+    freqs = ", ".join(
+        f"{w:.4f}{'*' if ip else ''}"
+        for w, ip in zip(d["natural_frequencies_dimensionless"], d["in_phase_excited"])
+    )
+    print(f"{'Omega_n':>20s} = {freqs}   (* driven by in-phase excitation)")
+    if args.tongues:
+        t = report["tongues"]
+        print(
+            f"in-contact parametric instability over Omega {t['omega_min']:g}-{t['omega_max']:g} "
+            f"(step {t['step']:g}; every mesh in contact: a motion large against the gap "
+            "grows there):"
         )
-        print(f"{'Omega_n':>20s} = {freqs}   (* driven by in-phase excitation)")
+        for span in t["spans"] or [None]:
+            print(
+                "  none"
+                if span is None
+                else f"  {span['omega_first']:.4g}-{span['omega_last']:.4g}: |mu| up to "
+                f"{span['largest_multiplier']:.4g} per mesh period"
+            )
     return 0
+
+
+def _tongues(design, omega_min: float, omega_max: float, step: float) -> dict:
+    import numpy as np
+
+    from gearset.errors import ParameterError
+    from gearset.parametric import tongues
+
+    problems = []
+    if not omega_min > 0:
+        problems.append(f"--tongues MIN = {omega_min!r}: must be > 0")
+    if not omega_max > omega_min:
+        problems.append(f"--tongues MAX = {omega_max!r}: must be above MIN = {omega_min!r}")
+    if not step > 0:
+        problems.append(f"--tongues STEP = {step!r}: must be > 0")
+    elif omega_max > omega_min and (omega_max - omega_min) / step > MAX_POINTS:
+        problems.append(f"--tongues: {(omega_max - omega_min) / step:.0f} frequencies (at most {MAX_POINTS})")
+    if problems:
+        raise ParameterError(problems, "--tongues")
+    omegas = omega_min + step * np.arange(round((omega_max - omega_min) / step) + 1)
+    spans = tongues(design.network(), omegas)
+    return {"omega_min": omega_min, "omega_max": omega_max, "step": step, "spans": spans}
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -517,6 +556,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("params", help="print the resolved parameter set and derived quantities")
     _add_design_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument(
+        "--tongues",
+        nargs=3,
+        type=float,
+        metavar=("MIN", "MAX", "STEP"),
+        help="also scan Omega for parametric instability of the in-contact system, e.g. 0.1 2.5 0.01",
+    )
     p.set_defaults(func=cmd_params)
     p = sub.add_parser("bench", help="benchmark the kernel against scipy's solve_ivp")
     p.add_argument("--periods", type=int, default=100, help="mesh periods to integrate")

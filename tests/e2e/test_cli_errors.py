@@ -22,6 +22,7 @@ def _cases(tmp):
     out = ["--out", str(tmp / "out")]
     return [
         ("unknown preset", ["sweep", "--preset", "nope", *out], "--preset 'nope' is unknown"),
+        ("tongue grid", ["params", "--tongues", "0", "2", "-0.1"], "MIN = 0.0: must be > 0; --tongues STEP"),
         ("unknown study", ["compare", "--study", "nope", *out], "--study nope"),
         ("params missing", ["sweep", "--params", str(tmp / "missing.json"), *out], "cannot be read"),
         ("params empty", ["sweep", "--params", str(tmp / "empty.json"), *out], "the file is empty"),
