@@ -49,7 +49,7 @@ def _cases(tmp):
     ]
 
 
-N_CASES = 20
+N_CASES = 21
 
 
 @pytest.fixture(scope="module")
