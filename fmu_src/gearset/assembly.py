@@ -86,6 +86,12 @@ class GearSystem:
         return scipy.linalg.null_space(stacked, rcond=NULL_TOLERANCE)
 
     @cached_property
+    def kinematic_modes(self) -> np.ndarray:
+        """Orthonormal basis of the gear meshes' kinematic modes (null space of G), whether or
+        not supports or shafts tie members to the ground."""
+        return scipy.linalg.null_space(self.mesh_matrix)
+
+    @cached_property
     def elastic_basis(self) -> np.ndarray:
         """Orthonormal basis (n x (n - r)) of the elastic subspace: the M-orthogonal complement
         of the rigid-body modes, so elastic and rigid-body motion decouple exactly."""

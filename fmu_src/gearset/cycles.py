@@ -1,4 +1,4 @@
-"""Per-mesh-cycle statistics of the committed grid, and the co-simulation step that keeps them.
+"""Per-mesh-cycle statistics of the committed grid (the co-simulation step keeps them).
 
 A mesh cycle is one turn of the global mesh phase, [2 pi k, 2 pi (k + 1)). Its statistics are
 taken over the committed internal grid points inside it plus its two ends; an end between two
@@ -17,9 +17,8 @@ import math
 
 import numpy as np
 
-from .integrator import Workspace, mesh_state, rhs, rk4_step, workspace
 from .jit import register_jitable
-from .layout import D_MESH, D_MINV, MESH_HB, STATUS_NONFINITE, STATUS_OK, KernelData, phase_basis, phase_rate
+from .layout import D_MESH, MESH_HB, KernelData
 
 #: harmonics of the mesh frequency published per cycle
 CYCLE_HARMONICS = 4
@@ -206,106 +205,3 @@ def cycle_advance(
         glob[CG_BASIS + j] = basis[j]
     glob[CG_PHI] = phi1
     glob[CG_TIME] = t1
-
-
-def cosim_buffers(n_state: int, n_mesh: int) -> dict[str, slice]:
-    """Layout of cosim_advance's output buffer: the state and its derivative at the
-    communication point, then per mesh deflection, rate, stiffness and force."""
-    sizes = (
-        ("y_out", n_state),
-        ("deriv", n_state),
-        ("delta", n_mesh),
-        ("delta_rate", n_mesh),
-        ("stiffness", n_mesh),
-        ("force", n_mesh),
-    )
-    out, at = {}, 0
-    for name, size in sizes:
-        out[name] = slice(at, at + size)
-        at += size
-    return out
-
-
-def cycle_array(n_mesh: int) -> np.ndarray:
-    """cosim_advance's cycle array: rows 0..m-1 the accumulators (CYC_COLUMNS), rows m..2m-1 the
-    last cycle (OUT_COLUMNS), row 2m the global entries (CG_SIZE)."""
-    return np.zeros((2 * n_mesh + 1, max(CYC_COLUMNS, OUT_COLUMNS, CG_SIZE)))
-
-
-@register_jitable
-def cosim_advance(
-    y: np.ndarray,
-    t0: float,
-    dt: float,
-    n_steps: int,
-    remainder: float,
-    omega: float,
-    base: np.ndarray,
-    d: KernelData,
-    buf: np.ndarray,
-    cycles: int,
-    cyc: np.ndarray,
-) -> tuple[int, int]:
-    """One communication step in a single call: ``n_steps`` committed grid steps on ``y``, then
-    an uncommitted partial step of ``remainder`` s, and the outputs at the communication point
-    into ``buf`` (layout: cosim_buffers). Base motion is q_b(t) = base[0] + base[1] (t - t0).
-    With ``cycles`` set, every committed grid point extends the mesh-cycle statistics in ``cyc``
-    (layout: cycle_array). Few array arguments: numba unboxes each one on every call.
-
-    All-or-nothing: on a non-finite state nothing is written (y, cyc and buf keep their values)
-    and (STATUS_NONFINITE, bad step) is returned."""
-    n = d[D_MINV].shape[0]
-    ny = y.shape[0]
-    n_m = d[D_MESH].shape[0]
-    qb0, vb = base[0], base[1]
-    w = workspace(d)
-    k1, k2, k3, k4, tmp = np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny), np.zeros(ny)
-    x = np.zeros(n_m)
-    basis = np.zeros(4 * CYCLE_HARMONICS)
-    yc = y.copy()
-    cc = cyc.copy()
-    acc, out, glob = cc[:n_m, :CYC_COLUMNS], cc[n_m : 2 * n_m, :OUT_COLUMNS], cc[2 * n_m, :CG_SIZE]
-    for step in range(n_steps):
-        phi = yc[2 * n]
-        if not rk4_step(yc, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
-            return STATUS_NONFINITE, step + 1
-        if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
-            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, basis)
-    t_grid = t0 + n_steps * dt
-    qb = np.empty(n)
-    for i in range(n):
-        qb[i] = qb0[i] + vb[i] * (t_grid - t0)
-    if cycles and n_steps > 0:
-        phase_basis(yc[2 * n], w.cos_b, w.sin_b)
-        mesh_state(
-            yc[:n],
-            yc[n : 2 * n],
-            phase_rate(yc[n : 2 * n], omega, d),
-            w.cos_b,
-            w.sin_b,
-            d,
-            w.delta,
-            w.ddelta,
-            w.k,
-            w.force,
-        )
-        cycle_advance(yc[2 * n], t_grid, w.delta, d, acc, glob, out, basis)
-    yo = yc.copy()
-    if remainder > 0.0:
-        if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
-            return STATUS_NONFINITE, n_steps + 1
-    m0 = 2 * ny
-    wo = Workspace(w.cos_b, w.sin_b, np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), np.zeros(n_m), w.gen)
-    deriv = np.zeros(ny)
-    rhs(t_grid + remainder, yo, omega, qb, vb, t_grid, d, wo, deriv)
-    y[:] = yc
-    for i in range(ny):
-        buf[i] = yo[i]
-        buf[ny + i] = deriv[i]
-    for j in range(n_m):
-        buf[m0 + j] = wo.delta[j]
-        buf[m0 + n_m + j] = wo.ddelta[j]
-        buf[m0 + 2 * n_m + j] = wo.k[j]
-        buf[m0 + 3 * n_m + j] = wo.force[j]
-    cyc[:, :] = cc
-    return STATUS_OK, n_steps

@@ -41,6 +41,17 @@ def dead_zone_slope(delta: float, half_gap: float) -> float:
 
 
 @register_jitable
+def contact_flank(delta: float, half_gap: float) -> float:
+    """+1.0 contact on the positive flank, 0.0 separated, -1.0 contact on the negative flank
+    (``contact_state`` is the vectorised twin)."""
+    if delta > half_gap:
+        return 1.0
+    if delta < -half_gap:
+        return -1.0
+    return 0.0
+
+
+@register_jitable
 def mesh_element(
     delta: float, rate: float, k: float, c: float, half_gap: float, contact_only: float
 ) -> tuple[float, float, float]:

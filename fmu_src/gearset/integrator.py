@@ -24,7 +24,6 @@ from .layout import (
     DOF_TM,
     MESH_C,
     MESH_CONTACT_DAMPING,
-    MESH_EM,
     MESH_HARMONICS,
     MESH_HB,
     STATUS_NONFINITE,
@@ -34,6 +33,7 @@ from .layout import (
     n_harmonics,
     phase_basis,
     phase_rate,
+    static_te,
 )
 
 
@@ -57,10 +57,9 @@ def mesh_state(
     for m in range(d[D_MESH].shape[0]):
         row = d[D_MESH][m]
         km = mesh_stiffness(row, cos_b, sin_b)
-        e = row[MESH_EM]
+        e = static_te(row, cos_b, sin_b)
         de = 0.0
         for h in range(n_h):
-            e += row[ec + h] * cos_b[h] + row[es + h] * sin_b[h]
             de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
         x = -e
         xd = -de * phidot

@@ -1,32 +1,34 @@
 """The time-domain kernel's entry points, compiled by numba or interpreted (see ``jit``).
 
 The kernel is written once, in ``element`` (the mesh force), ``integrator`` (right-hand side
-and RK4), ``variational`` (the monodromy's variational equation) and ``cycles`` (per-mesh-cycle
-statistics and the co-simulation step). The entry points take the kernel data (``layout``) as
-``tuple(data)``.
+and RK4), ``variational`` (the monodromy's variational equation), ``cycles`` (per-mesh-cycle
+statistics) and ``stepper`` (the co-simulation step over its bound arenas). The other entry
+points take the kernel data (``layout``) as ``tuple(data)``.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .cycles import cosim_advance
 from .integrator import mesh_history, rhs, run_rk4
 from .jit import HAVE_NUMBA, INTERPRETED_WARNING, compiled, drop_stale_caches
+from .stepper import cosim_dostep, cosim_feedthrough, cosim_outputs
 from .variational import propagate_variations
 
 __all__ = ["BACKENDS", "HAVE_NUMBA", "INTERPRETED_WARNING", "default_backend", "entry_point"]
 
 BACKENDS = ("numba", "python") if HAVE_NUMBA else ("python",)
 #: every module the compiled entry points are built from
-KERNEL_SOURCES = ("jit", "layout", "element", "integrator", "variational", "cycles")
+KERNEL_SOURCES = ("jit", "layout", "element", "integrator", "variational", "cycles", "stepper")
 
 _ENTRY_POINTS = {
     "python": {
         "run_rk4": run_rk4,
         "mesh_history": mesh_history,
         "rhs": rhs,
-        "cosim_advance": cosim_advance,
+        "cosim_dostep": cosim_dostep,
+        "cosim_outputs": cosim_outputs,
+        "cosim_feedthrough": cosim_feedthrough,
         "propagate_variations": propagate_variations,
     }
 }

@@ -111,6 +111,17 @@ def phase_rate(v: np.ndarray, omega: float, d: KernelData) -> float:
 
 
 @register_jitable
+def static_te(row: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray) -> float:
+    """e(phi) = e_m + sum_h EC_h cos(h phi) + ES_h sin(h phi) of one KernelData.mesh row, m."""
+    n_h = cos_b.shape[0]
+    ec, es = MESH_HARMONICS + 2 * n_h, MESH_HARMONICS + 3 * n_h
+    e = row[MESH_EM]
+    for h in range(n_h):
+        e += row[ec + h] * cos_b[h] + row[es + h] * sin_b[h]
+    return e
+
+
+@register_jitable
 def mesh_stiffness(row: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray) -> float:
     """k(phi) = k_m + sum_h KC_h cos(h phi) + KS_h sin(h phi) of one KernelData.mesh row, N/m."""
     n_h = cos_b.shape[0]

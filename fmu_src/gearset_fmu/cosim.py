@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from gearset.assembly import GearSystem, assemble
 from gearset.cycles import (
@@ -34,22 +33,64 @@ from gearset.cycles import (
     OUT_POINCARE,
     OUT_RMS,
     OUT_SEPARATED,
-    cosim_buffers,
-    cycle_array,
     cycle_index,
     cycle_reset,
 )
-from gearset.element import contact_state
 from gearset.errors import ParameterError, SimulationError
-from gearset.harmonics import series_values
 from gearset.kernel import entry_point
-from gearset.layout import STATUS_OK, torque_column
+from gearset.layout import STATUS_OK
 from gearset.network import GearNetwork
 from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales
 from gearset.simulate import Simulator, StepPolicy
+from gearset.stepper import (
+    BUF_MESH,
+    C_BAD_STEP,
+    C_FLANGES,
+    C_GRID_FREQ,
+    C_H,
+    C_H_NATURAL,
+    C_INPUT_TIME,
+    C_LENGTH_SCALE,
+    C_MAX_MESH_FREQ,
+    C_MESH_FREQ,
+    C_OMEGA,
+    C_PHI_IN,
+    C_PHI_OUT,
+    C_ROLLING,
+    C_STEPS_PER_MESH_PERIOD,
+    C_T_ANCHOR,
+    C_T_GRID,
+    C_TAU_IN,
+    C_TAU_OUT,
+    C_TIME,
+    C_W_IN,
+    C_W_OUT,
+    C_ZERO,
+    F_COORD,
+    F_DAMPING,
+    F_MOTION,
+    F_STIFFNESS,
+    I_GW,
+    I_NH,
+    SEGMENTS,
+    STATUS_BAD_INPUT,
+    STATUS_TIME,
+    bind,
+    buf_offsets,
+    grid_step,
+    segment_starts,
+    views,
+)
 
 FLANGE_MODES = ("torque", "motion")
+#: FMI input variable -> CoSimModel attribute
+INPUT_ATTRIBUTES = {
+    "mesh_frequency": "mesh_frequency", "input_flange.tau": "input_torque",
+    "input_flange.phi": "input_angle", "input_flange.w": "input_speed",
+    "output_flange.tau": "output_torque", "output_flange.phi": "output_angle",
+    "output_flange.w": "output_speed",
+}  # fmt: skip
 #: the co-simulation inputs (attributes of CoSimModel), SI: rad/s, N m, N m, rad, rad/s, rad, rad/s
 INPUTS = (
     "mesh_frequency",
@@ -60,12 +101,6 @@ INPUTS = (
     "output_angle",
     "output_speed",
 )
-#: A grid point closer to a communication point than GRID_SNAP of a step, or TIME_SNAP of the
-#: time (a few rounding units), counts as on it: after a long run t / h reaches 1e7, so even a
-#: master that computes t = t0 + k h exactly misses the grid by more than 1e-9 of a step, and a
-#: grid point left uncommitted would end a mesh cycle one step late.
-GRID_SNAP = 1e-9
-TIME_SNAP = 2e-15
 
 
 @dataclass(frozen=True)
@@ -156,6 +191,32 @@ CYCLE_COLUMNS = {
 }
 
 
+def _control(index: int, doc: str) -> property:
+    """A float attribute kept in the bound control scalars (see gearset.stepper)."""
+
+    def get(self) -> float:
+        return float(self._ctrl[index])
+
+    def put(self, value: float) -> None:
+        self._ctrl[index] = value
+
+    return property(get, put, doc=doc)
+
+
+def _input(index: int, doc: str) -> property:
+    """An input kept in the bound control scalars; setting it refreshes the outputs that
+    follow it directly (the shaft torques)."""
+
+    def get(self) -> float:
+        return float(self._ctrl[index])
+
+    def put(self, value: float) -> None:
+        self._ctrl[index] = value
+        self._feedthrough(self._reals, self._ints)
+
+    return property(get, put, doc=doc)
+
+
 class CoSimModel:
     """One co-simulated gear set. Inputs are plain attributes (``INPUTS``, SI units).
 
@@ -163,9 +224,27 @@ class CoSimModel:
     set the inputs; ``initialize(start_time)`` once (static equilibrium, the internal grid);
     then ``step(t, h)`` from the current communication time ``t`` only, as often as needed,
     with inputs changed between steps at will. ``outputs()`` (or the per-name ``readers()``,
-    which stay valid across steps) read the state at the current communication time.
+    which stay valid across steps) read the state at the current communication time;
+    ``real_slots()`` says where each Real output sits in ``arena`` for vectorised reads.
     ``get_state`` / ``set_state`` save and restore everything after ``initialize``; a model
-    built from the same design and configuration accepts the saved state."""
+    built from the same design and configuration accepts the saved state.
+
+    Everything the compiled step reads or writes is bound once in two arrays (gearset.stepper),
+    so a step passes two arrays and two floats and allocates nothing."""
+
+    time = _control(C_TIME, "communication time, s")
+    t_grid = _control(C_T_GRID, "last committed grid point, s")
+    t_anchor = _control(C_T_ANCHOR, "the grid's anchor, s")
+    h = _control(C_H, "internal grid step, s (0: not laid yet)")
+    grid_frequency = _control(C_GRID_FREQ, "mesh frequency the grid was laid for, rad/s")
+    input_time = _control(C_INPUT_TIME, "when the inputs were last set, s")
+    mesh_frequency = _input(C_MESH_FREQ, "input: prescribed mesh frequency, rad/s")
+    input_torque = _input(C_TAU_IN, "input: torque on the input flange, N m")
+    output_torque = _input(C_TAU_OUT, "input: torque on the output flange, N m")
+    input_angle = _input(C_PHI_IN, "input: input flange base angle, rad")
+    input_speed = _input(C_W_IN, "input: input flange base speed, rad/s")
+    output_angle = _input(C_PHI_OUT, "input: output flange base angle, rad")
+    output_speed = _input(C_W_OUT, "input: output flange base speed, rad/s")
 
     def __init__(
         self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(), backend: str | None = None
@@ -179,29 +258,42 @@ class CoSimModel:
         self.system: GearSystem = assemble(self.network, require_equilibrium=False)
         self.scales = scales(self.network)
         self.sim = Simulator(self.system, backend)
-        self._advance = entry_point("cosim_advance", backend)
-        self._kernel_args = self.sim.args  # bound once: the compiled call's constant arguments
-        self._te_phase, self._te_values = math.nan, np.zeros(0)  # see _transmission_error
-        self._contacts = None  # see _contact: None once the kernel has written new outputs
-        self._prescribed_omega = 0.0  # _omega() of the grid's mesh frequency, set with the grid
+        self._dostep = entry_point("cosim_dostep", backend)
+        self._outputs_at = entry_point("cosim_outputs", backend)
+        self._feedthrough = entry_point("cosim_feedthrough", backend)
+        self._reals, self._ints = bind(self.sim.data)
+        self.arena = self._reals  # read-only for callers: outputs at real_slots()
+        bound = views(self._reals, self._ints)
+        self._ctrl, self._y, self._base = bound.ctrl, bound.y, bound.base
         n = self.system.n_dof
         m = self.system.n_mesh
-        # output buffers (views of one array), written by the kernel call at each communication point
-        layout = cosim_buffers(2 * n + 1, m)
-        self._buffers = np.zeros(layout["force"].stop)
-        self._y_out, self.deriv = self._buffers[layout["y_out"]], self._buffers[layout["deriv"]]
-        self.delta, self.delta_rate = self._buffers[layout["delta"]], self._buffers[layout["delta_rate"]]
-        self.stiffness, self.force = self._buffers[layout["stiffness"]], self._buffers[layout["force"]]
-        self._base = np.zeros((2, n))  # base angle at the step's start and speed (motion flanges)
-        self._qb, self._vb = self._base[0], self._base[1]
-        self._torques = torque_column(self.sim.data)  # the kernel's view: inputs are written here
+        ny = 2 * n + 1
+        self._buf = bound.buf
+        m0, s0 = buf_offsets(ny, m)
+        blocks = {name: bound.buf[m0 + j * m : m0 + (j + 1) * m] for j, name in enumerate(BUF_MESH)}
+        self._y_out, self.deriv = bound.buf[:ny], bound.buf[ny : 2 * ny]
+        self.delta, self.delta_rate = blocks["delta"], blocks["delta_rate"]
+        self.stiffness, self.force = blocks["stiffness"], blocks["force"]
+        self._blocks = blocks
+        self._block_at = {name: m0 + j * m for j, name in enumerate(BUF_MESH)}
+        self._shaft = s0
+        starts = segment_starts(n, m, *self._ints[I_GW : I_NH + 1])
+        self._buf_start, self._cyc_start = starts[SEGMENTS.index("buf")], starts[SEGMENTS.index("cyc")]
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
-        # the flanges that feed the kernel, decided once (the per-doStep work only copies values)
-        self._in_torque = self._in is not None and config.input_flange.mode == "torque"
-        self._in_motion = self._in is not None and not self._in_torque
-        self._out_torque = self._out is not None and config.output_flange.mode == "torque"
-        self._out_motion = self._out is not None and not self._out_torque
+        c = self._ctrl
+        c[C_H_NATURAL] = self.sim.natural_step_bound(config.policy)
+        c[C_STEPS_PER_MESH_PERIOD] = config.policy.steps_per_mesh_period
+        c[C_ROLLING] = 1.0 if self.network.excitation == "rolling" else 0.0
+        c[C_MAX_MESH_FREQ] = config.max_mesh_frequency
+        c[C_LENGTH_SCALE] = self.scales.length
+        for k, (idx, flange) in enumerate(
+            ((self._in, config.input_flange), (self._out, config.output_flange))
+        ):
+            f = C_FLANGES + 4 * k
+            c[f + F_COORD] = -1 if idx is None else idx
+            c[f + F_MOTION] = 1.0 if flange.mode == "motion" else 0.0
+            c[f + F_STIFFNESS], c[f + F_DAMPING] = flange.shaft_stiffness, flange.shaft_damping
         torques = {t.member: t.mean for t in design.network().torques}
         self.output_torque_static = torques[design.output_member]
         # inputs (SI)
@@ -209,18 +301,22 @@ class CoSimModel:
         self.input_torque = design.input_torque
         self.output_torque = self.output_torque_static
         self.input_angle = self.input_speed = self.output_angle = self.output_speed = 0.0
-        # state: committed grid point (t_grid, y), the grid (anchor, step) and the current time
-        self.y = np.zeros(2 * n + 1)
-        self.time = self.t_grid = self.t_anchor = 0.0
-        self.h = 0.0
         self.grid_frequency = math.nan
-        self.input_time = 0.0
-        # mesh-cycle statistics (kernel.cycle_advance): running sums, last cycle, global entries
-        self._cycles = cycle_array(m)
+        # mesh-cycle statistics (gearset.cycles): running sums, last cycle, global entries
+        self._cycles = bound.cyc
         self.cycle_acc = self._cycles[:m, :CYC_COLUMNS]
         self.cycle_out = self._cycles[m : 2 * m, :OUT_COLUMNS]
         self.cycle_glob = self._cycles[2 * m, :CG_SIZE]
         self.cycle_out[:] = math.nan
+
+    @property
+    def y(self) -> np.ndarray:
+        """The committed grid state [q, q', phi] (a view: copy it to keep it)."""
+        return self._y
+
+    @y.setter
+    def y(self, value) -> None:
+        self._y[:] = value
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
@@ -232,14 +328,21 @@ class CoSimModel:
         self.y = self.sim.static_state()
         speed = self.config.initial_input_speed
         # the kinematic (gear-mesh) mode, whether or not shafts tie the flanges to a base
-        kinematic = scipy.linalg.null_space(self.system.mesh_matrix)
+        kinematic = self.system.kinematic_modes
         if speed and kinematic.shape[1] == 1 and self._in is not None and abs(kinematic[self._in, 0]) > 1e-12:
-            self.y[n : 2 * n] = kinematic[:, 0] * (speed / kinematic[self._in, 0])
+            self._y[n : 2 * n] = kinematic[:, 0] * (speed / kinematic[self._in, 0])
         self.time = self.t_grid = self.t_anchor = float(start_time)
         self.input_time = self.time
         self.grid_frequency = math.nan
         self._evaluate_outputs(self.y)
         self._restart_cycles()
+
+    def set_input(self, name: str, value: float) -> None:
+        """Set the input of FMI variable ``name`` (interface.INPUT_ATTRIBUTES); a base angle of a
+        motion-driven flange is extrapolated from this moment on."""
+        setattr(self, INPUT_ATTRIBUTES[name], float(value))
+        self.input_time = self.time
+        self._feedthrough(self._reals, self._ints)
 
     def _restart_cycles(self) -> None:
         """A new (first) cycle from the committed grid point; no cycle published yet."""
@@ -249,45 +352,19 @@ class CoSimModel:
         self.cycle_glob[CG_INDEX] = cycle_index(phi)
         self.cycle_glob[CG_END_TIME] = math.nan
         self.cycle_out[:] = math.nan
-        delta = np.zeros(self.system.n_mesh)
         y_out = self._y_out.copy()
         self._evaluate_outputs(self.y)  # the deflections at the grid point
-        delta[:] = self.delta
-        cycle_reset(phi, self.t_grid, delta, self.cycle_acc, self.cycle_glob)
+        cycle_reset(phi, self.t_grid, self.delta.copy(), self.cycle_acc, self.cycle_glob)
         self._evaluate_outputs(y_out)
 
     # --- stepping ------------------------------------------------------------------------------
     def _grid_step(self) -> float:
-        """Internal step: the mesh period (prescribed mode: divided exactly) and the highest
-        natural period bound it."""
-        policy = self.config.policy
-        h_nat = self.sim.natural_step_bound(policy)
-        if self.network.excitation == "rolling":
-            w = self.config.max_mesh_frequency
-            return min(h_nat, 2 * math.pi / (policy.steps_per_mesh_period * w)) if w > 0 else h_nat
-        if self.mesh_frequency <= 0:
-            return h_nat
-        period = 2 * math.pi / self.mesh_frequency
-        return period / max(policy.steps_per_mesh_period, math.ceil(period / h_nat - 1e-12))
+        """The internal step the next step lays its grid with (at the current inputs)."""
+        return grid_step(self._ctrl)
 
     def _omega(self) -> float:
         """The prescribed mesh frequency; in rolling mode the phase follows the motion alone."""
         return 0.0 if self.network.excitation == "rolling" else float(self.mesh_frequency)
-
-    def _inputs_to_kernel(self, t_start: float) -> None:
-        """Torque inputs into the kernel's torque vector; base angle (at ``t_start``) and speed
-        of motion-driven flanges. Only flange entries change: the rest of the torque vector is
-        the design's and nothing else writes it. Runs once per doStep, so spelled out."""
-        if self._in_torque:
-            self._torques[self._in] = self.input_torque
-        elif self._in_motion:  # base angle extrapolated from when the inputs were set
-            self._qb[self._in] = self.input_angle + self.input_speed * (t_start - self.input_time)
-            self._vb[self._in] = self.input_speed
-        if self._out_torque:
-            self._torques[self._out] = self.output_torque
-        elif self._out_motion:
-            self._qb[self._out] = self.output_angle + self.output_speed * (t_start - self.input_time)
-            self._vb[self._out] = self.output_speed
 
     def check_inputs(self) -> list[str]:
         values = {
@@ -310,150 +387,81 @@ class CoSimModel:
         return [getattr(self, name) for name in INPUTS]
 
     def step(self, current_time: float, step_size: float) -> None:
-        """Advance from ``current_time`` by ``step_size`` seconds. Raises SimulationError (state
-        unchanged) on bad inputs or a non-finite state."""
-        # spelled out, not input_values(): this runs once per doStep
-        values = (self.mesh_frequency, self.input_torque, self.output_torque, self.input_angle)
-        values += (self.input_speed, self.output_angle, self.output_speed, step_size)
-        if not (all(map(math.isfinite, values)) and step_size > 0 and self.mesh_frequency >= 0):
-            bad = self.check_inputs()  # the slow path only builds the messages
+        """Advance from ``current_time`` (the model's time, to TIME_TOLERANCE) by ``step_size``
+        seconds. Raises SimulationError (state unchanged) on another time, bad inputs or a
+        non-finite state."""
+        status = self._dostep(self._reals, self._ints, current_time, step_size)
+        if status != STATUS_OK:
+            self._refused(status, current_time, step_size)
+
+    def _refused(self, status: int, current_time: float, step_size: float) -> None:
+        if status == STATUS_TIME:
+            now = self.time
+            side = "behind" if current_time < now else "ahead of"
+            raise SimulationError(
+                f"currentCommunicationPoint = {current_time!r} s is {side} the FMU's time {now!r} s; "
+                "continue from the last communication point, or restore a saved state first",
+                current_time,
+                "time",
+            )
+        if status == STATUS_BAD_INPUT:
+            bad = self.check_inputs()
             if not (math.isfinite(step_size) and step_size > 0):
                 bad.append(f"communication step {step_size!r} s: must be > 0")
-            if bad:
-                raise SimulationError("; ".join(bad), current_time, "inputs")
-        if self.mesh_frequency != self.grid_frequency or self.h == 0.0:
-            # a new mesh frequency re-anchors the grid at the last committed point; the mesh
-            # phase is a state, so it stays continuous (stepped-sine sweeps)
-            self.h = self._grid_step()
-            self.t_anchor = self.t_grid
-            self.grid_frequency = self.mesh_frequency
-            self._prescribed_omega = self._omega()
-        target = current_time + step_size
-        h, t_anchor, t_now = self.h, self.t_anchor, self.t_grid
-        k_now = round((t_now - t_anchor) / h)
-        snap = max(GRID_SNAP, TIME_SNAP * abs(target) / h)  # in steps
-        k_target = max(k_now, math.floor((target - t_anchor) / h + snap))
-        t_grid = t_anchor + k_target * h
-        remainder = target - t_grid
-        remainder = remainder if remainder > snap * h else 0.0
-        self._inputs_to_kernel(t_now)
-        # all or nothing: the kernel writes y, the cycle arrays and the buffers only on success
-        status, bad_step = self._advance(
-            self.y,
-            t_now,
-            h,
-            k_target - k_now,
-            remainder,
-            self._prescribed_omega,
-            self._base,
-            self._kernel_args,
-            self._buffers,
-            1,
-            self._cycles,
+            raise SimulationError("; ".join(bad), current_time, "inputs")
+        when = self.t_grid + self._ctrl[C_BAD_STEP] * self.h
+        raise SimulationError(
+            f"the state became non-finite near t = {when:.9g} s; the instance keeps its state "
+            f"at t = {self.t_grid:.9g} s",
+            when,
+            "state",
         )
-        if status != STATUS_OK:
-            when = self.t_grid + bad_step * self.h
-            raise SimulationError(
-                f"the state became non-finite near t = {when:.9g} s; the instance keeps its state "
-                f"at t = {self.t_grid:.9g} s",
-                when,
-                "state",
-            )
-        self.t_grid, self.time = t_grid, target
-        self._contacts = None
 
     def _evaluate_outputs(self, state: np.ndarray) -> None:
         """Fill the output buffers at ``state`` (no step)."""
-        self._contacts = None
-        self._inputs_to_kernel(self.time)
-        y = np.array(state, dtype=np.float64)
-        self._advance(
-            y,
-            self.time,
-            self.h or 1.0,
-            0,
-            0.0,
-            self._omega(),
-            self._base,
-            self.sim.args,
-            self._buffers,
-            0,
-            self._cycles,
-        )
+        self._outputs_at(self._reals, self._ints, np.array(state, dtype=np.float64), self._omega())
 
     # --- outputs -------------------------------------------------------------------------------
+    def real_slots(self) -> dict[str, int]:
+        """Index in ``arena`` of every Real output, keyed like the FMU variables: a read of
+        output X at the current communication time is ``arena[real_slots()[X]]``."""
+        system, n = self.system, self.system.n_dof
+        at = self._buf_start
+        out = {"mesh_phase": at + 2 * n, "mesh_rate": at + (2 * n + 1) + 2 * n}
+        for member in CENTRAL:
+            i = self._coordinate(member)
+            slots = (C_ZERO,) * 3 if i is None else (at + i, at + n + i, at + 2 * n + 1 + n + i)
+            for q, slot in zip(("phi", "w", "a"), slots):
+                out[f"{member}.{q}"] = slot
+        blocks = {name: at + offset for name, offset in self._block_at.items()}
+        for k, name in enumerate(system.mesh_names):
+            for q in ("delta", "delta_bar", "force", "te"):
+                out[f"{name}.{q}"] = blocks[q] + k
+        cyc = self._cyc_start
+        width = self._cycles.shape[1]
+        m = system.n_mesh
+        for k, name in enumerate(system.mesh_names):
+            for stat, col in CYCLE_COLUMNS.items():
+                out[f"{name}.cycle.{stat}"] = cyc + (m + k) * width + col
+        out["cycle.end_time"] = cyc + 2 * m * width + CG_END_TIME
+        out["input_flange.shaft_torque"] = at + self._shaft
+        out["output_flange.shaft_torque"] = at + self._shaft + 1
+        return out
+
     def readers(self) -> dict[str, Any]:
         """Zero-argument callables returning each output at the current communication time,
         keyed like the FMU variables; they read the buffers the last step filled."""
-        system, n = self.system, self.system.n_dof
-        y, deriv, b_d = self._y_out, self.deriv, self.scales.length
-        hb = system.half_backlash
-        out: dict[str, Any] = {
-            "mesh_phase": lambda: float(y[2 * n]),
-            "mesh_rate": lambda: float(deriv[2 * n]),
-        }
-        for member in CENTRAL:
-            i = self._coordinate(member)
-            if i is None:
-                for q in ("phi", "w", "a"):
-                    out[f"{member}.{q}"] = lambda: 0.0
-                continue
-            out[f"{member}.phi"] = lambda i=i: float(y[i])
-            out[f"{member}.w"] = lambda i=i: float(y[n + i])
-            out[f"{member}.a"] = lambda i=i: float(deriv[n + i])
-        for k, name in enumerate(system.mesh_names):
-            out[f"{name}.delta"] = lambda k=k: float(self.delta[k])
-            out[f"{name}.delta_bar"] = lambda k=k: float(self.delta[k] / b_d)
-            out[f"{name}.force"] = lambda k=k: float(self.force[k])
-            out[f"{name}.contact"] = lambda k=k: self._contact(k, hb)
-            out[f"{name}.te"] = lambda k=k: float(self._transmission_error(y[2 * n])[k])
-        cyc = self.cycle_out
-        for k, name in enumerate(system.mesh_names):
-            for stat, col in CYCLE_COLUMNS.items():
-                out[f"{name}.cycle.{stat}"] = lambda k=k, col=col: float(cyc[k, col])
+        arena = self._reals
+        out: dict[str, Any] = {name: (lambda i=i: float(arena[i])) for name, i in self.real_slots().items()}
+        contact = self._blocks["contact"]
+        for k, name in enumerate(self.system.mesh_names):
+            out[f"{name}.contact"] = lambda k=k: int(contact[k])
         out["cycle.count"] = lambda: int(self.cycle_glob[CG_COUNT])
-        out["cycle.end_time"] = lambda: float(self.cycle_glob[CG_END_TIME])
-        for prefix, flange, idx in (
-            ("input_flange", self.config.input_flange, self._in),
-            ("output_flange", self.config.output_flange, self._out),
-        ):
-            out[f"{prefix}.shaft_torque"] = lambda f=flange, i=idx, p=prefix: self._flange_torque(p, f, i)
         return out
 
     def outputs(self) -> dict[str, Any]:
         """All outputs at the current communication time."""
         return {name: read() for name, read in self.readers().items()}
-
-    def _flange_torque(self, prefix: str, flange: Flange, idx: int | None) -> float:
-        if idx is None:
-            return 0.0
-        n = self.system.n_dof
-        if flange.mode == "torque":
-            return float(self.input_torque if prefix == "input_flange" else self.output_torque)
-        phi, w = (
-            (self.input_angle, self.input_speed)
-            if prefix == "input_flange"
-            else (self.output_angle, self.output_speed)
-        )
-        base = phi + w * (self.time - self.input_time)
-        y = self._y_out
-        return float(flange.shaft_stiffness * (base - y[idx]) + flange.shaft_damping * (w - y[n + idx]))
-
-    def _transmission_error(self, phi: float) -> np.ndarray:
-        """The meshes' static TE at mesh phase ``phi``; the last phase's vector is kept, so that
-        reading every mesh's ``te`` at one communication point evaluates the series once."""
-        if phi != self._te_phase:
-            s = self.system
-            self._te_values = s.te_mean + series_values(s.te_cos, s.te_sin, phi)
-            self._te_phase = phi
-        return self._te_values
-
-    def _contact(self, k: int, half_backlash: np.ndarray) -> int:
-        """contact_state of mesh k: every mesh's at once, on the first read after the output
-        buffers were written (reading all meshes evaluates it once)."""
-        if self._contacts is None:
-            self._contacts = contact_state(self.delta, half_backlash)
-        return int(self._contacts[k])
 
     # --- saved state ---------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
@@ -488,23 +496,23 @@ class CoSimModel:
                 raise ValueError(f"saved state {key} must be {size} finite numbers")
         if len(state["inputs"]) != len(INPUTS):
             raise ValueError(f"saved state inputs must be {len(INPUTS)} numbers")
-        self.y = np.array(state["y"], dtype=np.float64)
-        for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
-            setattr(self, key, float(state[key]))
-        self._prescribed_omega = 0.0 if self.network.excitation == "rolling" else self.grid_frequency
-        for name, value in zip(INPUTS, state["inputs"]):
-            setattr(self, name, float(value))
-        self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
         shapes = {
             "cycle_acc": self.cycle_acc.shape,
             "cycle_glob": self.cycle_glob.shape,
             "cycle_out": self.cycle_out.shape,
         }
-        if all(np.shape(state.get(key)) == shape for key, shape in shapes.items()):
-            for key in shapes:
-                getattr(self, key)[...] = np.asarray(state[key], dtype=np.float64)
-        else:  # a state saved without cycle statistics: a new cycle starts here
-            self._restart_cycles()
+        for key, shape in shapes.items():
+            if np.shape(state.get(key)) != shape:
+                raise ValueError(f"saved state {key} must be {shape[0]} x {shape[1]} numbers")
+        self.y = np.array(state["y"], dtype=np.float64)
+        for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
+            setattr(self, key, float(state[key]))
+        self._ctrl[C_OMEGA] = 0.0 if self.network.excitation == "rolling" else self.grid_frequency
+        for name, value in zip(INPUTS, state["inputs"]):
+            setattr(self, name, float(value))
+        self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
+        for key in shapes:
+            getattr(self, key)[...] = np.asarray(state[key], dtype=np.float64)
 
 
 def saved_kernel_state(saved: bytes) -> list[float]:

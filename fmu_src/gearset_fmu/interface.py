@@ -18,7 +18,7 @@ from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales
 from gearset.simulate import StepPolicy
 
-from .cosim import CoSimConfig, Flange
+from .cosim import INPUT_ATTRIBUTES, CoSimConfig, Flange  # noqa: F401 - INPUT_ATTRIBUTES: public here
 from .settings import DESIGN_DEFAULTS, N_PLANETS
 
 #: the design the FMU's parameters start from: the reference gear data, for the build's planet count
@@ -143,14 +143,6 @@ def inputs() -> list[Variable]:
         Variable("output_flange.phi", "Real", "input", c, "rad", "angle of the shaft end driving the output member (motion mode)", 0.0),
         Variable("output_flange.w", "Real", "input", c, "rad/s", "speed of the shaft end driving the output member (motion mode)", 0.0),
     ]  # fmt: skip
-
-
-INPUT_ATTRIBUTES = {
-    "mesh_frequency": "mesh_frequency", "input_flange.tau": "input_torque",
-    "input_flange.phi": "input_angle", "input_flange.w": "input_speed",
-    "output_flange.tau": "output_torque", "output_flange.phi": "output_angle",
-    "output_flange.w": "output_speed",
-}  # fmt: skip
 
 
 def outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:

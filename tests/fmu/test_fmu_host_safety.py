@@ -157,7 +157,7 @@ def test_package_runs_from_a_per_hash_cache_folder_and_never_from_a_tampered_one
     first = _fresh_process(script, RAVIGNEAUX_FMU_CACHE=str(cache))
     copy = cache / fmu_hash()[:16] / "gearset"
     assert first == {"hash": fmu_hash(), "file": str(copy / "__init__.py")}
-    assert list((copy / "__pycache__").glob("cycles.*.nbi"))  # the compiled co-simulation step
+    assert list((copy / "__pycache__").glob("stepper.*.nbi"))  # the compiled co-simulation step
     with (copy / "scales.py").open("a") as f:
         f.write("\n# tampered\n")
     second = _fresh_process(script, RAVIGNEAUX_FMU_CACHE=str(cache))

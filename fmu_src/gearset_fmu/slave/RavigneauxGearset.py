@@ -27,6 +27,7 @@ import tempfile
 import threading
 from pathlib import Path
 
+import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
@@ -35,9 +36,6 @@ _KINDS = {"Real": Real, "Integer": Integer, "String": String}
 _MODULE = "ravigneaux_fmu_gearset"
 _ADAPTER = "ravigneaux_fmu_adapter"
 _PACKAGES = ("gearset", "gearset_fmu")
-#: a communication point this close to the FMU's time (relative to the larger of the time and
-#: the step) is the FMU's time: masters accumulate t += h with rounding
-_TIME_TOLERANCE = 1e-9
 
 
 def cache_root() -> Path:
@@ -198,8 +196,10 @@ def _keep_host_thread_state() -> None:
     PyGILState_Ensure per host thread, never released, keeps that thread's state for the life of
     the process (pythonfmu's release then only hands the GIL back); Py_Finalize clears it with
     the interpreter. A Python host's threads have their own thread states already."""
+    if sys.orig_argv:
+        return
     thread = threading.get_ident()
-    if sys.orig_argv or thread in _HOST_THREADS:
+    if thread in _HOST_THREADS:
         return
     _HOST_THREADS.add(thread)
     ctypes.pythonapi.PyGILState_Ensure()
@@ -278,7 +278,20 @@ def _unusable_state(self, *args):
 
 
 #: what restoring a saved state replaces (and puts back if the state does not fit)
-_RESTORED = ("_values", "_explicit", "_model", "_readers", "_dirty", "_initialised", "_problems")
+_RESTORED = (
+    "_values",
+    "_explicit",
+    "_model",
+    "_readers",
+    "_arena",
+    "_read_plans",
+    "_real_slots",
+    "_dirty",
+    "_initialised",
+    "_problems",
+)
+#: at most this many distinct reference lists get a vectorised read plan
+_READ_PLANS = 64
 
 
 def _named(function, name):
@@ -320,6 +333,9 @@ class RavigneauxGearset(Fmi2Slave):
         self._values = {}
         self._model = None
         self._readers = {}
+        self._arena = None  # the model's output arena, and per list of references the slots
+        self._read_plans = {}  # a vectorised fmi2GetReal reads (see get_real)
+        self._real_slots = {}
         self._problems = []
         self._explicit = set()  # inputs and parameters the master has set
         self._dirty = False
@@ -375,8 +391,7 @@ class RavigneauxGearset(Fmi2Slave):
         if self._model is None:
             return
         if name in self._iface.INPUT_ATTRIBUTES:
-            setattr(self._model, self._iface.INPUT_ATTRIBUTES[name], float(value))
-            self._model.input_time = self._model.time
+            self._model.set_input(name, value)
         else:
             self._dirty = True  # a tunable parameter: rebuild the model before the next step
 
@@ -429,7 +444,38 @@ class RavigneauxGearset(Fmi2Slave):
                 continue
             var.setter(value)
 
-    get_real = _getter("fmi2GetReal", Real, 0.0, float)
+    _get_real = _getter("fmi2GetReal", Real, 0.0, float)
+
+    def get_real(self, vrs):
+        """fmi2GetReal: a list of references read before is one vectorised read of the model's
+        output arena; anything else (parameters, a first read, a mistake) the general path."""
+        plan = self._read_plans.get(tuple(vrs))
+        if plan is not None:
+            return self._arena.take(plan).tolist()
+        values = self._get_real(vrs)
+        self._plan_reads(vrs)
+        return values
+
+    def _plan_reads(self, vrs) -> None:
+        slots = [self._real_slots.get(vr) for vr in vrs]
+        if self._arena is not None and None not in slots and len(self._read_plans) < _READ_PLANS:
+            self._read_plans[tuple(vrs)] = np.array(slots, dtype=np.intp)
+
+    def _bind_outputs(self) -> None:
+        """Output getters and vectorised reads for the current model (none without one)."""
+        self._read_plans = {}
+        if self._model is None:
+            self._readers, self._arena, self._real_slots = {}, None, {}
+            return
+        self._readers = self._model.readers()
+        self._arena = self._model.arena
+        slots = self._model.real_slots()
+        self._real_slots = {
+            vr: slots[var.name]
+            for vr, var in self.vars.items()
+            if isinstance(var, Real) and var.name in slots
+        }
+
     get_integer = _getter("fmi2GetInteger", Integer, 0, int)
     get_boolean = _getter("fmi2GetBoolean", Boolean, False, bool)
     get_string = _getter("fmi2GetString", String, "", str)
@@ -454,13 +500,14 @@ class RavigneauxGearset(Fmi2Slave):
         try:
             self._push_inputs()
             self._model.initialize(getattr(self, "_start_time", 0.0))
-            self._readers = self._model.readers()
+            self._bind_outputs()
         except Exception as exc:  # noqa: BLE001 - reported like a parameter problem
             self._fail([f"initialisation failed: {exc}"])
 
     def _fail(self, problems):
         self._problems = list(problems)
-        self._model, self._readers = None, {}
+        self._model = None
+        self._bind_outputs()
         for problem in self._problems:
             self.log(problem, Fmi2Status.error)
 
@@ -480,14 +527,15 @@ class RavigneauxGearset(Fmi2Slave):
             self._values["input_flange.tau"] = self._model.design.input_torque
         if "output_flange.tau" not in self._explicit:
             self._values["output_flange.tau"] = self._model.output_torque_static
-        for name, attribute in self._iface.INPUT_ATTRIBUTES.items():
-            setattr(self._model, attribute, float(self._values[name]))
+        for name in self._iface.INPUT_ATTRIBUTES:
+            self._model.set_input(name, self._values[name])
 
     @_guarded(_nothing)
     def terminate(self):
         # the getters are closures over self: break the cycles so the instance is freed while
         # the host still has this FMU's library loaded
-        self._readers, self._model = {}, None
+        self._model = None
+        self._bind_outputs()
 
     @_guarded(_no_step)
     def do_step(self, current_time, step_size):
@@ -496,25 +544,16 @@ class RavigneauxGearset(Fmi2Slave):
             reason = "; ".join(self._problems) or "not initialised"
             self.log(f"doStep refused: invalid parameters: {reason}", Fmi2Status.discard)
             return False
-        now = self._model.time
-        if abs(current_time - now) > _TIME_TOLERANCE * max(abs(now), abs(step_size)):
-            side = "behind" if current_time < now else "ahead of"
-            self.log(
-                f"doStep refused: currentCommunicationPoint = {current_time!r} s is {side} the FMU's "
-                f"time {now!r} s; continue from the last communication point, or restore a saved "
-                "state first",
-                Fmi2Status.discard,
-            )
-            return False
         if self._dirty:
             previous = self._model
             rebuilt = self._new_model()
             if rebuilt is None:  # keep the last valid model; the problems are logged
-                self._model, self._readers = previous, previous.readers()
+                self._model = previous
+                self._bind_outputs()
                 return False
             rebuilt.set_state(previous.get_state())
             self._model, self._dirty = rebuilt, False
-            self._readers = self._model.readers()
+            self._bind_outputs()
         try:
             self._model.step(current_time, step_size)
         except Exception as exc:  # noqa: BLE001 - SimulationError, or anything unexpected
@@ -577,14 +616,15 @@ class RavigneauxGearset(Fmi2Slave):
         self._explicit = set(state.get("explicit", ()))
         self._initialised = bool(state.get("initialised", state["model"] is not None))
         if state["model"] is None:
-            self._model, self._readers = None, {}
+            self._model = None
+            self._bind_outputs()
             return
         model = self._new_model()
         if model is None:
             raise ValueError("its parameters are invalid: " + "; ".join(self._problems))
         model.set_state(state["model"])
         self._model, self._dirty = model, bool(state["dirty"])
-        self._readers = self._model.readers()
+        self._bind_outputs()
 
 
 def _state_problem(state, names: set) -> str:

@@ -1,0 +1,442 @@
+"""The co-simulation step: one communication step of a bound gear set in one compiled call.
+
+Everything a co-simulated instance keeps lives in two arrays bound once (``bind``): a float64
+arena (control scalars, state, outputs, mesh-cycle statistics, the kernel data and all scratch)
+and an int64 arena (sizes and the mesh matrix's coordinate indices). A doStep passes only those
+two arrays and two floats, so the compiled call unboxes two arrays and allocates nothing. The
+internal step grid is anchored in time and does not depend on the communication step: a
+communication point between grid points is reached by a partial step that is not committed, so
+the committed trajectory is the same for any communication step size (bit for bit at grid
+points, with constant inputs).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .cycles import CG_SIZE, CYC_COLUMNS, CYCLE_HARMONICS, OUT_COLUMNS, cycle_advance
+from .element import contact_flank
+from .integrator import Workspace, mesh_state, rhs, rk4_step
+from .jit import register_jitable
+from .layout import (
+    D_DOF,
+    D_MESH,
+    DOF_TM,
+    MESH_HARMONICS,
+    MESH_HB,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    KernelData,
+    phase_basis,
+    phase_rate,
+    static_te,
+)
+
+#: the communication point is not the instance's time (see TIME_TOLERANCE)
+STATUS_TIME = 2
+#: an input or the communication step is not acceptable (non-finite, step <= 0, w < 0)
+STATUS_BAD_INPUT = 3
+
+#: A communication point this close to the instance's time (relative to the larger of the time
+#: and the step) is that time: masters accumulate t += h with rounding.
+TIME_TOLERANCE = 1e-9
+#: A grid point closer to a communication point than GRID_SNAP of a step, or TIME_SNAP of the
+#: time (a few rounding units), counts as on it: after a long run t / h reaches 1e7, so even a
+#: master that computes t = t0 + k h exactly misses the grid by more than 1e-9 of a step, and a
+#: grid point left uncommitted would end a mesh cycle one step late.
+GRID_SNAP = 1e-9
+TIME_SNAP = 2e-15
+
+# control scalars (float arena, first entries): clock and grid, inputs (SI), constants
+C_TIME, C_T_GRID, C_T_ANCHOR, C_H, C_GRID_FREQ, C_INPUT_TIME, C_OMEGA, C_BAD_STEP = range(8)
+C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT = range(8, 15)
+C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE, C_ZERO = range(15, 21)
+#: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
+#: stiffness N m/rad and damping N m s/rad
+C_FLANGES = 21
+F_COORD, F_MOTION, F_STIFFNESS, F_DAMPING = range(4)
+N_CONTROL = C_FLANGES + 8
+#: the inputs, in the order of the co-simulation model's INPUTS
+C_INPUTS = (C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT)
+
+# int arena header: sizes (n dof, meshes, G width, mesh columns, dof columns, harmonics)
+I_N, I_M, I_GW, I_MC, I_DC, I_NH = range(6)
+I_HEADER = 8
+
+# float arena segments, in order
+SEGMENTS = (
+    "control",
+    "y",
+    "base",
+    "buf",
+    "cyc",
+    "minv",
+    "g_val",
+    "mesh",
+    "dof",
+    "scratch",
+)
+#: the output buffer per mesh (after y_out and its derivative): deflection, rate, stiffness,
+#: force, deflection / length scale, static TE, contact state; then the two shaft torques
+BUF_MESH = ("delta", "delta_rate", "stiffness", "force", "delta_bar", "te", "contact")
+
+
+@register_jitable
+def cycle_width() -> int:
+    return max(CYC_COLUMNS, OUT_COLUMNS, CG_SIZE)
+
+
+@register_jitable
+def segment_sizes(n: int, m: int, gw: int, mc: int, dc: int, nh: int) -> tuple:
+    """Sizes of the float arena's SEGMENTS."""
+    ny = 2 * n + 1
+    cyc = (2 * m + 1) * cycle_width()
+    scratch = 5 * ny + m + 4 * CYCLE_HARMONICS + ny + cyc + n + ny + 2 * nh + 4 * m + n + ny
+    return (N_CONTROL, ny, 2 * n, 2 * ny + len(BUF_MESH) * m + 2, cyc, n * n, m * gw, m * mc, n * dc, scratch)
+
+
+@register_jitable
+def segment_starts(n: int, m: int, gw: int, mc: int, dc: int, nh: int) -> tuple:
+    s = segment_sizes(n, m, gw, mc, dc, nh)
+    return (
+        0,
+        s[0],
+        s[0] + s[1],
+        s[0] + s[1] + s[2],
+        s[0] + s[1] + s[2] + s[3],
+        s[0] + s[1] + s[2] + s[3] + s[4],
+        s[0] + s[1] + s[2] + s[3] + s[4] + s[5],
+        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6],
+        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7],
+        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7] + s[8],
+        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7] + s[8] + s[9],
+    )
+
+
+class Bound(NamedTuple):
+    """Views of the arenas (see ``views``)."""
+
+    ctrl: np.ndarray
+    y: np.ndarray  # committed grid state
+    base: np.ndarray  # base angle at the step's start and speed (motion flanges), 2 x n
+    buf: np.ndarray  # outputs at the communication point
+    cyc: np.ndarray  # mesh-cycle statistics: accumulators (m rows), last cycle (m), globals (1)
+    d: tuple  # KernelData as a plain tuple
+    w: Workspace
+    wo: Workspace  # writes the outputs' deflection, rate, stiffness and force into buf
+    k1: np.ndarray
+    k2: np.ndarray
+    k3: np.ndarray
+    k4: np.ndarray
+    tmp: np.ndarray
+    x: np.ndarray
+    basis: np.ndarray
+    yc: np.ndarray
+    cc: np.ndarray
+    qb: np.ndarray
+    yo: np.ndarray
+    deriv: np.ndarray
+
+
+@register_jitable
+def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
+    """The arenas' pieces as arrays (views: no copy)."""
+    n, m, gw, mc, dc, nh = ints[I_N], ints[I_M], ints[I_GW], ints[I_MC], ints[I_DC], ints[I_NH]
+    ny = 2 * n + 1
+    o = segment_starts(n, m, gw, mc, dc, nh)
+    wc = cycle_width()
+    buf = reals[o[3] : o[4]]
+    m0 = 2 * ny
+    d = (
+        reals[o[5] : o[6]].reshape((n, n)),
+        ints[I_HEADER : I_HEADER + m * gw].reshape((m, gw)),
+        reals[o[6] : o[7]].reshape((m, gw)),
+        reals[o[7] : o[8]].reshape((m, mc)),
+        reals[o[8] : o[9]].reshape((n, dc)),
+    )
+    s = o[9]
+    k1, k2, k3, k4, tmp = (
+        reals[s : s + ny],
+        reals[s + ny : s + 2 * ny],
+        reals[s + 2 * ny : s + 3 * ny],
+        reals[s + 3 * ny : s + 4 * ny],
+        reals[s + 4 * ny : s + 5 * ny],
+    )
+    s += 5 * ny
+    x = reals[s : s + m]
+    s += m
+    basis = reals[s : s + 4 * CYCLE_HARMONICS]
+    s += 4 * CYCLE_HARMONICS
+    yc = reals[s : s + ny]
+    s += ny
+    cc = reals[s : s + (2 * m + 1) * wc].reshape((2 * m + 1, wc))
+    s += (2 * m + 1) * wc
+    qb = reals[s : s + n]
+    s += n
+    yo = reals[s : s + ny]
+    s += ny
+    cos_b, sin_b = reals[s : s + nh], reals[s + nh : s + 2 * nh]
+    s += 2 * nh
+    w = Workspace(
+        cos_b,
+        sin_b,
+        reals[s : s + m],
+        reals[s + m : s + 2 * m],
+        reals[s + 2 * m : s + 3 * m],
+        reals[s + 3 * m : s + 4 * m],
+        reals[s + 4 * m : s + 4 * m + n],
+    )
+    s += 4 * m + n
+    deriv = reals[s : s + ny]
+    wo = Workspace(
+        cos_b,
+        sin_b,
+        buf[m0 : m0 + m],
+        buf[m0 + m : m0 + 2 * m],
+        buf[m0 + 2 * m : m0 + 3 * m],
+        buf[m0 + 3 * m : m0 + 4 * m],
+        w.gen,
+    )
+    return Bound(
+        reals[o[0] : o[1]],
+        reals[o[1] : o[2]],
+        reals[o[2] : o[3]].reshape((2, n)),
+        buf,
+        reals[o[4] : o[5]].reshape((2 * m + 1, wc)),
+        d,
+        w,
+        wo,
+        k1,
+        k2,
+        k3,
+        k4,
+        tmp,
+        x,
+        basis,
+        yc,
+        cc,
+        qb,
+        yo,
+        deriv,
+    )
+
+
+def bind(data: KernelData) -> tuple[np.ndarray, np.ndarray]:
+    """(float arena, int arena) holding a copy of ``data`` and zeroed state, outputs, scratch."""
+    minv, g_idx, g_val, mesh, dof = data
+    n, m, gw = minv.shape[0], g_idx.shape[0], g_idx.shape[1]
+    mc, dc = mesh.shape[1], dof.shape[1]
+    nh = (mc - MESH_HARMONICS) // 4
+    ints = np.zeros(I_HEADER + m * gw, dtype=np.int64)
+    ints[[I_N, I_M, I_GW, I_MC, I_DC, I_NH]] = (n, m, gw, mc, dc, nh)
+    ints[I_HEADER:] = g_idx.ravel()
+    o = segment_starts(n, m, gw, mc, dc, nh)
+    reals = np.zeros(o[-1])
+    for k, array in zip((5, 6, 7, 8), (minv, g_val, mesh, dof)):
+        reals[o[k] : o[k + 1]] = np.ascontiguousarray(array, dtype=np.float64).ravel()
+    return reals, ints
+
+
+@register_jitable
+def buf_offsets(ny: int, m: int) -> tuple:
+    """(start of the per-mesh blocks, start of the shaft torques) in the output buffer."""
+    return 2 * ny, 2 * ny + len(BUF_MESH) * m
+
+
+@register_jitable
+def flange_torque(ctrl: np.ndarray, flange: int, y: np.ndarray, n: int, t: float) -> float:
+    """The torque (N m) the flange's shaft passes into the gear set at time ``t`` with state
+    ``y``: the torque input itself, or the shaft's spring and damper from the driven base
+    (angle extrapolated from when the inputs were set) to the member."""
+    f = C_FLANGES + 4 * flange
+    i = int(ctrl[f + F_COORD])
+    if i < 0:
+        return 0.0
+    if ctrl[f + F_MOTION] == 0.0:
+        return ctrl[C_TAU_IN] if flange == 0 else ctrl[C_TAU_OUT]
+    phi, w = (ctrl[C_PHI_IN], ctrl[C_W_IN]) if flange == 0 else (ctrl[C_PHI_OUT], ctrl[C_W_OUT])
+    base = phi + w * (t - ctrl[C_INPUT_TIME])
+    return ctrl[f + F_STIFFNESS] * (base - y[i]) + ctrl[f + F_DAMPING] * (w - y[n + i])
+
+
+@register_jitable
+def _feedthrough(b: Bound, n: int, m: int) -> None:
+    """The outputs that follow the inputs directly (the shaft torques), at the current time."""
+    ny = 2 * n + 1
+    s0 = buf_offsets(ny, m)[1]
+    for flange in range(2):
+        b.buf[s0 + flange] = flange_torque(b.ctrl, flange, b.buf, n, b.ctrl[C_TIME])
+
+
+@register_jitable
+def _write_outputs(
+    b: Bound, n: int, t: float, y: np.ndarray, omega: float, qb: np.ndarray, t_base: float
+) -> None:
+    """Outputs at state ``y`` and time ``t`` into the buffer (base angle ``qb`` at ``t_base``)."""
+    ny = 2 * n + 1
+    d = b.d
+    m = d[D_MESH].shape[0]
+    vb = b.base[1]
+    rhs(t, y, omega, qb, vb, t_base, d, b.wo, b.deriv)
+    m0 = buf_offsets(ny, m)[0]
+    for i in range(ny):
+        b.buf[i] = y[i]
+        b.buf[ny + i] = b.deriv[i]
+    length = b.ctrl[C_LENGTH_SCALE]
+    for j in range(m):
+        row = d[D_MESH][j]
+        delta = b.buf[m0 + j]
+        b.buf[m0 + 4 * m + j] = delta / length
+        b.buf[m0 + 5 * m + j] = static_te(row, b.wo.cos_b, b.wo.sin_b)
+        b.buf[m0 + 6 * m + j] = contact_flank(delta, row[MESH_HB])
+    _feedthrough(b, n, m)
+
+
+@register_jitable
+def _inputs_to_kernel(b: Bound, t_start: float) -> None:
+    """Torque inputs into the kernel's torque column; base angle (at ``t_start``) and speed of
+    motion-driven flanges."""
+    c = b.ctrl
+    for flange in range(2):
+        f = C_FLANGES + 4 * flange
+        i = int(c[f + F_COORD])
+        if i < 0:
+            continue
+        if c[f + F_MOTION] == 0.0:
+            b.d[D_DOF][i, DOF_TM] = c[C_TAU_IN] if flange == 0 else c[C_TAU_OUT]
+        else:
+            phi, w = (c[C_PHI_IN], c[C_W_IN]) if flange == 0 else (c[C_PHI_OUT], c[C_W_OUT])
+            b.base[0, i] = phi + w * (t_start - c[C_INPUT_TIME])
+            b.base[1, i] = w
+
+
+@register_jitable
+def grid_step(c: np.ndarray) -> float:
+    """Internal step: the mesh period (prescribed mode: divided exactly) and the highest
+    natural period bound it."""
+    h_nat = c[C_H_NATURAL]
+    spm = c[C_STEPS_PER_MESH_PERIOD]
+    if c[C_ROLLING] != 0.0:
+        w = c[C_MAX_MESH_FREQ]
+        return min(h_nat, 2 * math.pi / (spm * w)) if w > 0 else h_nat
+    if c[C_MESH_FREQ] <= 0:
+        return h_nat
+    period = 2 * math.pi / c[C_MESH_FREQ]
+    return period / max(spm, math.ceil(period / h_nat - 1e-12))
+
+
+@register_jitable
+def _advance(
+    b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
+) -> tuple:
+    """``n_steps`` committed grid steps on y, then an uncommitted partial step of ``remainder``
+    s, the mesh-cycle statistics over every committed grid point, and the outputs at the
+    communication point ``t_out`` (the instance's time from now on). All or nothing: on a
+    non-finite state nothing is written (y, cyc and buf keep their values) and
+    (STATUS_NONFINITE, bad step) is returned."""
+    d = b.d
+    n = d[0].shape[0]
+    n_m = d[D_MESH].shape[0]
+    qb0, vb = b.base[0], b.base[1]
+    w, yc, cc = b.w, b.yc, b.cc
+    yc[:] = b.y
+    cc[:, :] = b.cyc
+    acc, out, glob = cc[:n_m, :CYC_COLUMNS], cc[n_m : 2 * n_m, :OUT_COLUMNS], cc[2 * n_m, :CG_SIZE]
+    k1, k2, k3, k4, tmp, x, basis = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x, b.basis
+    for step in range(n_steps):
+        phi = yc[2 * n]
+        if not rk4_step(yc, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
+            return STATUS_NONFINITE, step + 1
+        if step > 0:  # the deflections at the step's start: grid point ``step``
+            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, basis)
+    t_grid = t0 + n_steps * dt
+    qb = b.qb
+    for i in range(n):
+        qb[i] = qb0[i] + vb[i] * (t_grid - t0)
+    if n_steps > 0:
+        phase_basis(yc[2 * n], w.cos_b, w.sin_b)
+        mesh_state(
+            yc[:n],
+            yc[n : 2 * n],
+            phase_rate(yc[n : 2 * n], omega, d),
+            w.cos_b,
+            w.sin_b,
+            d,
+            w.delta,
+            w.ddelta,
+            w.k,
+            w.force,
+        )
+        cycle_advance(yc[2 * n], t_grid, w.delta, d, acc, glob, out, basis)
+    yo = b.yo
+    yo[:] = yc
+    if remainder > 0.0:
+        if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
+            return STATUS_NONFINITE, n_steps + 1
+    b.y[:] = yc
+    b.cyc[:, :] = cc
+    b.ctrl[C_TIME] = t_out
+    _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
+    return STATUS_OK, n_steps
+
+
+@register_jitable
+def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_size: float) -> int:
+    """One communication step from ``current_time`` (the instance's time) by ``step_size`` s:
+    the input check, the grid (laid anew when the mesh frequency changed, anchored at the last
+    committed point: the mesh phase is a state, so it stays continuous), the steps and the
+    outputs. Returns STATUS_OK, or STATUS_TIME / STATUS_BAD_INPUT / STATUS_NONFINITE (then
+    nothing changed; the bad step is in the control entry C_BAD_STEP)."""
+    b = views(reals, ints)
+    c = b.ctrl
+    now = c[C_TIME]
+    if abs(current_time - now) > TIME_TOLERANCE * max(abs(now), abs(step_size)):
+        return STATUS_TIME
+    ok = math.isfinite(step_size) and step_size > 0
+    for j in C_INPUTS:
+        if not math.isfinite(c[j]):
+            ok = False
+    if ok and not c[C_MESH_FREQ] >= 0 and c[C_ROLLING] == 0.0:
+        ok = False
+    if not ok:
+        return STATUS_BAD_INPUT
+    if c[C_MESH_FREQ] != c[C_GRID_FREQ] or c[C_H] == 0.0:
+        c[C_H] = grid_step(c)
+        c[C_T_ANCHOR] = c[C_T_GRID]
+        c[C_GRID_FREQ] = c[C_MESH_FREQ]
+        c[C_OMEGA] = 0.0 if c[C_ROLLING] != 0.0 else c[C_MESH_FREQ]
+    target = current_time + step_size
+    h, t_anchor, t_now = c[C_H], c[C_T_ANCHOR], c[C_T_GRID]
+    k_now = round((t_now - t_anchor) / h)
+    snap = max(GRID_SNAP, TIME_SNAP * abs(target) / h)  # in steps
+    k_target = max(k_now, math.floor((target - t_anchor) / h + snap))
+    t_grid = t_anchor + k_target * h
+    remainder = target - t_grid
+    remainder = remainder if remainder > snap * h else 0.0
+    _inputs_to_kernel(b, t_now)
+    status, bad_step = _advance(b, t_now, h, k_target - k_now, remainder, c[C_OMEGA], target)
+    if status != STATUS_OK:
+        c[C_BAD_STEP] = bad_step
+        return status
+    c[C_T_GRID] = t_grid
+    return STATUS_OK
+
+
+@register_jitable
+def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: float) -> None:
+    """The outputs at state ``y`` at the instance's time (no step), with the inputs as set."""
+    b = views(reals, ints)
+    n = b.d[0].shape[0]
+    t = b.ctrl[C_TIME]
+    _inputs_to_kernel(b, t)
+    _write_outputs(b, n, t, y, omega, b.base[0], t)
+
+
+@register_jitable
+def cosim_feedthrough(reals: np.ndarray, ints: np.ndarray) -> None:
+    """Refresh the outputs that follow the inputs directly (after an input was set)."""
+    b = views(reals, ints)
+    _feedthrough(b, b.d[0].shape[0], b.d[D_MESH].shape[0])
