@@ -152,7 +152,14 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
         return time.perf_counter() - t0
 
     through_fmu()  # warm-up: JIT compile (or cache load) inside the FMU
-    t_fmu, t_cosim, t_kernel = _best_of(3, through_fmu), _best_of(3, in_process), _best_of(5, kernel)
+    # timed in turns, best of 5 each: a load that drifts over the run weighs on all three alike
+    t_fmu = t_cosim = t_kernel = math.inf
+    for _ in range(5):
+        t_fmu, t_cosim, t_kernel = (
+            min(t_fmu, through_fmu()),
+            min(t_cosim, in_process()),
+            min(t_kernel, kernel()),
+        )
     t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
     steps = periods * per_period
     from harness.bench.dostep import breakdown

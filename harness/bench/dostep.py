@@ -7,18 +7,20 @@ difference between neighbours:
 - ``ctypes_and_pythonfmu``: the ctypes call into the FMU's C++ and pythonfmu's way back into
   Python (GIL, argument conversion, the method lookup);
 - ``slave_python``: the slave's ``do_step`` (guard, time check) around the adapter's step;
-- ``adapter_python``: ``CoSimModel.step`` (input check, grid arithmetic, input buffers) around
-  the compiled call;
-- ``numba_dispatch``: the compiled call's dispatch and argument unboxing (a call that takes no
-  step);
-- ``kernel``: the compiled RK4 steps and outputs themselves.
+- ``adapter_python``: ``CoSimModel.step`` around the compiled call;
+- ``numba_dispatch``: the compiled call's dispatch and the unboxing of its two arrays (a
+  call that returns at once: a communication point other than the instance's time);
+- ``kernel``: the compiled step itself (input check, grid arithmetic, RK4 steps, cycle
+  statistics, outputs).
 
-Reads are timed the same way for one Real per call: fmpy's ``getReal``, the slave's
-``get_real`` (pythonfmu's Python side), and the adapter's reader.
+Reads are timed the same way for one Real per call: fmpy's ``getReal``, ctypes'
+``fmi2GetReal`` on a preallocated buffer, the slave's ``get_real`` (pythonfmu's Python side),
+and the adapter's reader.
 """
 
 from __future__ import annotations
 
+import ctypes
 import importlib.util
 import math
 import time
@@ -82,35 +84,26 @@ def breakdown(
     inst.initialize(start)
     clock = _Clock(h)
     raw, component = inst.slave.fmi2DoStep, inst.slave.component
+    raw_read = inst.slave.fmi2GetReal
+    refs, values = (ctypes.c_uint * 1)(vr), (ctypes.c_double * 1)()
     fmi = _interleaved(
         {
             "fmpy_step": lambda: inst.slave.doStep(clock.next(), h),
             "ctypes_step": lambda: raw(component, clock.next(), h, 1),
             "fmpy_read": lambda: inst.slave.getReal([vr]),
+            "ctypes_read": lambda: raw_read(component, refs, 1, values),
         },
         steps,
     )
     fmpy_step, ctypes_step, fmpy_read = fmi["fmpy_step"], fmi["ctypes_step"], fmi["fmpy_read"]
+    ctypes_read = fmi["ctypes_read"]
     inst.free()
 
     slave = _slave_in_process(extracted, start)
     model = slave._model
     read = model.readers()[OUTPUT]
 
-    def compiled(n: int):
-        return lambda: model._advance(
-            model.y,
-            model.t_grid,
-            model.h,
-            n,
-            0.0,
-            model._omega(),
-            model._base,
-            model.sim.args,
-            model._buffers,
-            1,
-            model._cycles,
-        )
+    step, reals, ints = model._dostep, model._reals, model._ints
 
     slave.do_step(model.time, h)  # the first step lays the internal grid
     steps_per_call = round(h / model.h)
@@ -118,8 +111,8 @@ def breakdown(
         {
             "slave_step": lambda: slave.do_step(model.time, h),
             "model_step": lambda: model.step(model.time, h),
-            "compiled_step": compiled(steps_per_call),
-            "compiled_empty": compiled(0),
+            "compiled_step": lambda: step(reals, ints, model.time, h),
+            "compiled_empty": lambda: step(reals, ints, -1.0, h),
             "slave_read": lambda: slave.get_real([vr]),
             "reader": read,
         },
@@ -150,11 +143,13 @@ def breakdown(
         "per_doStep_layers_seconds": layers,
         "per_read_seconds": {
             "fmpy_getReal_one_value": fmpy_read,
+            "ctypes_fmi2GetReal_one_value": ctypes_read,
             "slave_get_real_one_value": slave_read,
             "adapter_reader": reader,
         },
         "per_read_layers_seconds": {
-            "fmpy_ctypes_and_pythonfmu": fmpy_read - slave_read,
+            "fmpy_wrapper": fmpy_read - ctypes_read,
+            "ctypes_and_pythonfmu": ctypes_read - slave_read,
             "slave_and_pythonfmu_python": slave_read - reader,
             "adapter_reader": reader,
         },

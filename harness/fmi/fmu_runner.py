@@ -159,13 +159,20 @@ class FmuInstance:
         n = int(round((stop_time - self.time) / step_size))
         rows = np.empty((n + 1, len(outputs) + 1))
         start = self.time
-        rows[0, 0], rows[0, 1:] = self.time, self.slave.getReal(refs)
+        # one fmi2GetReal per step into a buffer allocated once (fmpy's getReal allocates two
+        # ctypes arrays and a list per call)
+        vrs, values = (ctypes.c_uint * len(refs))(*refs), (ctypes.c_double * len(refs))()
+        buffer = np.ctypeslib.as_array(values)
+        get_real, component = self.slave.fmi2GetReal, self.slave.component
+        get_real(component, vrs, len(refs), values)
+        rows[0, 0], rows[0, 1:] = self.time, buffer
         for i in range(1, n + 1):
             status = self.step(step_size)
             if status != FMI_OK:
                 raise RuntimeError(f"doStep status {status} at t = {self.time}: {self.messages[-3:]}")
             self.time = start + i * step_size  # no accumulated rounding in the communication times
-            rows[i, 0], rows[i, 1:] = self.time, self.slave.getReal(refs)
+            get_real(component, vrs, len(refs), values)
+            rows[i, 0], rows[i, 1:] = self.time, buffer
         return rows
 
     def get_state(self):
