@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import scipy.linalg
 
+from . import exact_order
 from .checks import Problems
 from .harmonics import cos_sin_coefficients, max_order
 from .network import GearNetwork, Member, Mesh, inverse_mesh_mass
@@ -77,19 +77,19 @@ class GearSystem:
 
     @cached_property
     def mass_inverse(self) -> np.ndarray:
-        return np.linalg.inv(self.mass)
+        return exact_order.inv(self.mass)
 
     @cached_property
     def rigid_modes(self) -> np.ndarray:
         """Orthonormal basis (n x r) of the rigid-body modes: null space of [G; sqrt(K_s)]."""
         stacked = np.vstack([self.mesh_matrix, np.diag(np.sqrt(self.support_stiffness))])
-        return scipy.linalg.null_space(stacked, rcond=NULL_TOLERANCE)
+        return exact_order.null_space(stacked, rcond=NULL_TOLERANCE)
 
     @cached_property
     def kinematic_modes(self) -> np.ndarray:
         """Orthonormal basis of the gear meshes' kinematic modes (null space of G), whether or
         not supports or shafts tie members to the ground."""
-        return scipy.linalg.null_space(self.mesh_matrix)
+        return exact_order.null_space(self.mesh_matrix)
 
     @cached_property
     def elastic_basis(self) -> np.ndarray:
@@ -98,17 +98,17 @@ class GearSystem:
         rigid = self.rigid_modes
         if rigid.shape[1] == 0:
             return np.eye(self.n_dof)
-        return scipy.linalg.null_space(rigid.T @ self.mass)
+        return exact_order.null_space(exact_order.matmul(rigid.T, self.mass))
 
     def mean_stiffness_matrix(self) -> np.ndarray:
         """K = G^T diag(k_m) G + K_s, N m/rad."""
         g = self.mesh_matrix
-        return g.T @ (self.mean_stiffness[:, None] * g) + np.diag(self.support_stiffness)
+        return exact_order.matmul(g.T, self.mean_stiffness[:, None] * g) + np.diag(self.support_stiffness)
 
     def damping_matrix(self) -> np.ndarray:
         """C = G^T diag(c) G + C_s, N m s/rad."""
         g = self.mesh_matrix
-        return g.T @ (self.damping[:, None] * g) + np.diag(self.support_damping)
+        return exact_order.matmul(g.T, self.damping[:, None] * g) + np.diag(self.support_damping)
 
     def index(self, member: str) -> int:
         return self.coordinates.index(member)

@@ -6,6 +6,7 @@ the global mesh phase (rad, 2*pi per tooth) and offset is a mesh's own phase off
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,8 +40,8 @@ def cos_sin_coefficients(
     s = np.zeros(n_orders)
     for harm in series:
         angle = harm.order * offset + harm.phase
-        c[harm.order - 1] += scale * harm.amplitude * np.cos(angle)
-        s[harm.order - 1] -= scale * harm.amplitude * np.sin(angle)
+        c[harm.order - 1] += scale * harm.amplitude * math.cos(angle)  # libm: no CPU dispatch
+        s[harm.order - 1] -= scale * harm.amplitude * math.sin(angle)
     return c, s
 
 

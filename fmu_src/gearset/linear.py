@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
+from . import exact_order
 from .assembly import GearSystem
 
 
@@ -33,12 +33,12 @@ class Modes:
 def modes(system: GearSystem) -> Modes:
     """Solve K phi = w^2 M phi on the elastic subspace."""
     e = system.elastic_basis
-    k = e.T @ system.mean_stiffness_matrix() @ e
-    m = e.T @ system.mass @ e
-    w2, vecs = scipy.linalg.eigh(k, m)
-    shapes = e @ vecs
-    drive = system.mesh_matrix.T @ system.mean_stiffness
-    participation = np.abs(shapes.T @ drive)
+    k = exact_order.matmul(exact_order.matmul(e.T, system.mean_stiffness_matrix()), e)
+    m = exact_order.matmul(exact_order.matmul(e.T, system.mass), e)
+    w2, vecs = exact_order.generalized_sym_eig(k, m)  # machine-independent: it sets the step
+    shapes = exact_order.matmul(e, vecs)
+    drive = exact_order.matvec(system.mesh_matrix.T, system.mean_stiffness)
+    participation = np.abs(exact_order.matvec(shapes.T, drive))
     participation = participation / max(participation.max(), 1e-300)
     return Modes(np.sqrt(np.clip(w2, 0.0, None)), shapes, participation)
 

@@ -152,9 +152,12 @@ class CoSimConfig:
         return out
 
 
-def cosim_network(design: RavigneauxDesign, config: CoSimConfig) -> GearNetwork:
-    """The design's network with motion-driven flanges turned into shafts to a driven base."""
-    network = design.network()
+def cosim_network(
+    design: RavigneauxDesign, config: CoSimConfig, network: GearNetwork | None = None
+) -> GearNetwork:
+    """The design's network (``network``, if built already) with motion-driven flanges turned
+    into shafts to a driven base."""
+    network = network or design.network()
     driven = {
         member: flange
         for member, flange in (
@@ -254,7 +257,8 @@ class CoSimModel:
             raise ParameterError(problems, "FMU parameters")
         self.design = design
         self.config = config
-        self.network = cosim_network(design, config)
+        loaded = design.network()
+        self.network = cosim_network(design, config, loaded)
         self.system: GearSystem = assemble(self.network, require_equilibrium=False)
         self.scales = scales(self.network)
         self.sim = Simulator(self.system, backend)
@@ -294,7 +298,7 @@ class CoSimModel:
             c[f + F_COORD] = -1 if idx is None else idx
             c[f + F_MOTION] = 1.0 if flange.mode == "motion" else 0.0
             c[f + F_STIFFNESS], c[f + F_DAMPING] = flange.shaft_stiffness, flange.shaft_damping
-        torques = {t.member: t.mean for t in design.network().torques}
+        torques = {t.member: t.mean for t in loaded.torques}
         self.output_torque_static = torques[design.output_member]
         # inputs (SI)
         self.mesh_frequency = 0.0
