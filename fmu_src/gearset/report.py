@@ -17,12 +17,15 @@ from .scales import scales
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def model_hash(*extra: Path) -> str:
+def model_hash(*extra: Path, exclude: tuple[str, ...] = ()) -> str:
     """SHA-256 over the model package's source files (sorted by path), and those of ``extra``
-    package folders after them: identifies the physics (and what is built on it)."""
+    package folders after them, less the ``exclude`` paths (relative to their folder):
+    identifies the physics (and what is built on it)."""
     digest = hashlib.sha256()
     for folder in (PACKAGE_DIR, *extra):
         for path in sorted(folder.rglob("*.py")):
+            if folder != PACKAGE_DIR and path.relative_to(folder).as_posix() in exclude:
+                continue
             digest.update(path.relative_to(folder).as_posix().encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()

@@ -3,7 +3,7 @@
 cosim: co-simulation stepping (inputs, a fixed internal grid, outputs, saved state).
 interface: the FMU's variable table (names, units, defaults, meaning, mapping to the design).
 settings: build-time settings (planet count, design defaults), rewritten in each FMU's copy.
-build: builds, completes and validates the FMU with pythonfmu and fmpy.
+build: builds, completes and validates the FMU with pythonfmu and fmpy (not bundled).
 
 Inside an FMU this package is loaded beside its own copy of gearset (see the slave); it imports
 gearset only at module level, so that copy is the one it binds to.
@@ -20,11 +20,14 @@ from gearset.report import model_hash
 from . import cosim, interface
 
 ADAPTER_DIR = Path(__file__).resolve().parent
+#: adapter files that make the FMU but never run in it: not bundled, not in the model hash
+BUILD_ONLY = ("build.py",)
 
 
 def fmu_hash() -> str:
-    """SHA-256 over the physics and the adapter sources: identifies what an FMU executes."""
-    return model_hash(ADAPTER_DIR)
+    """SHA-256 over the physics and the adapter sources an FMU runs (``BUILD_ONLY`` left out):
+    identifies what an FMU executes, so a change to how it is built or documented keeps it."""
+    return model_hash(ADAPTER_DIR, exclude=BUILD_ONLY)
 
 
 def fmu_uuid(extra: bytes = b"") -> str:
@@ -34,4 +37,4 @@ def fmu_uuid(extra: bytes = b"") -> str:
     return str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu:{fmu_hash()}:{extra_hash}"))
 
 
-__all__ = ["ADAPTER_DIR", "cosim", "fmu_hash", "fmu_uuid", "interface"]
+__all__ = ["ADAPTER_DIR", "BUILD_ONLY", "cosim", "fmu_hash", "fmu_uuid", "interface"]

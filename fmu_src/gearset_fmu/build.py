@@ -3,8 +3,11 @@ ModelStructure/InitialUnknowns) and validate it with fmpy; any problem fails the
 
     python build_fmu.py [--out build/RavigneauxGearset.fmu] [--planets N] [--set KEY=VALUE ...]
 
-The FMU bundles the slave script, its own copies of gearset and gearset_fmu, requirements.txt
-and model_hash.txt (the hash that names the machine-wide copy keeping numba's compiled kernel).
+The FMU bundles the slave script, its own copies of gearset and gearset_fmu (without this
+module: building is not part of the model, so neither the copy nor the model hash nor the GUID
+changes when only the build or the documentation does), requirements.txt and model_hash.txt
+(the hash that names the machine-wide copy keeping numba's compiled kernel). Every problem is
+raised as a BuildError.
 
 --planets N declares the outputs of N planet pairs (4N meshes) and makes N the default of
 geometry.n_planets; --set changes the defaults of design parameters (field or FMU names), e.g.
@@ -25,9 +28,20 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from gearset.errors import ParameterError
 from gearset.report import PACKAGE_DIR, model_hash
 
+from . import BUILD_ONLY
 from .interface import design_field_names
+
+
+class BuildError(ParameterError):
+    """The FMU cannot be built: ``problems`` lists every reason (bad settings, a failed
+    pythonfmu build, a validation finding)."""
+
+    def __init__(self, problems: list[str]) -> None:
+        super().__init__(problems, "FMU build")
+
 
 #: the FMU is built from the packages as imported: a source checkout or an installed wheel
 PHYSICS = PACKAGE_DIR
@@ -116,7 +130,7 @@ def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:
         if design.n_planets != planets:
             problems.append(f"n_planets = {design.n_planets}: set the planet count with --planets")
     if problems:
-        raise SystemExit("cannot build the FMU:\n" + "\n".join(f"  - {p}" for p in problems))
+        raise BuildError(problems)
     return {
         f.name: getattr(design, f.name)
         for f in dataclasses.fields(design)
@@ -255,7 +269,8 @@ def run_pythonfmu_builder(
         cwd=str(Path(script).parent),
     )
     if result.returncode != 0:
-        raise SystemExit(f"pythonfmu build of {script} failed:\n{result.stderr}")
+        last = [line for line in result.stderr.splitlines() if line.strip()][-1:] or ["no message"]
+        raise BuildError([f"pythonfmu's build of {script} failed: {last[0].strip()}"])
     return Path(result.stdout.strip().splitlines()[-1])
 
 
@@ -265,12 +280,10 @@ def check_fmu(path: Path) -> None:
 
     with zipfile.ZipFile(path) as z:
         if not any(n.startswith("binaries/linux64/") and n.endswith(".so") for n in z.namelist()):
-            raise SystemExit(f"{path} has no linux64 binary: pythonfmu's builder did not bundle it")
+            raise BuildError([f"{path} has no linux64 binary: pythonfmu's builder did not bundle it"])
     problems = validate_fmu(str(path))
     if problems:
-        raise SystemExit(
-            f"fmpy validate found problems in {path}:\n" + "\n".join(f"  - {p}" for p in problems)
-        )
+        raise BuildError([f"fmpy validate: {p}" for p in problems])
 
 
 def build(out: Path | None = None, planets: int = 3, assignments: tuple[str, ...] = ()) -> Path:
@@ -283,7 +296,9 @@ def build(out: Path | None = None, planets: int = 3, assignments: tuple[str, ...
         tmp = Path(tmp)
         ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
         shutil.copytree(PHYSICS, tmp / "gearset", ignore=ignore)
-        shutil.copytree(ADAPTER, tmp / "gearset_fmu", ignore=ignore)
+        shutil.copytree(
+            ADAPTER, tmp / "gearset_fmu", ignore=shutil.ignore_patterns("__pycache__", "*.pyc", *BUILD_ONLY)
+        )
         script = shutil.copy2(SLAVE, tmp / SLAVE.name)  # the builder imports it from its folder
         if planets != 3 or defaults:  # the default FMU keeps the sources' file, and their hash
             write_build_settings(tmp / "gearset_fmu", planets, defaults)
@@ -335,7 +350,11 @@ def main(argv: list[str] | None = None) -> int:
         help="default of a design parameter (field or FMU name), e.g. z_s1=19",
     )
     args = parser.parse_args(argv)
-    path = build(args.out, args.planets, tuple(args.set))
+    try:
+        path = build(args.out, args.planets, tuple(args.set))
+    except BuildError as exc:
+        print(f"error: cannot build the FMU: {'; '.join(exc.problems)}", file=sys.stderr)
+        return 2
     print(f"built and validated {path} (fmpy validate: no problems)")
     return 0
 

@@ -348,6 +348,19 @@ class CoSimModel:
         self.input_time = self.time
         self._feedthrough(self._reals, self._ints)
 
+    def apply_start_inputs(self, values: dict[str, Any], explicit: set[str]) -> dict[str, float]:
+        """Set the inputs at initialisation from ``values`` (FMI name -> value, SI): a torque
+        input the master never set (not in ``explicit``) follows the design's static load
+        case. Returns the inputs as set, by FMI name."""
+        applied = {name: float(values[name]) for name in INPUT_ATTRIBUTES}
+        if "input_flange.tau" not in explicit:
+            applied["input_flange.tau"] = float(self.design.input_torque)
+        if "output_flange.tau" not in explicit:
+            applied["output_flange.tau"] = float(self.output_torque_static)
+        for name, value in applied.items():
+            self.set_input(name, value)
+        return applied
+
     def _restart_cycles(self) -> None:
         """A new (first) cycle from the committed grid point; no cycle published yet."""
         n = self.system.n_dof

@@ -77,6 +77,32 @@ def test_documentation_and_requirements_are_bundled(built_fmu):
     assert "resources/gearset/kernel.py" in names and not any("__pycache__" in n for n in names)
 
 
+def test_the_build_is_not_part_of_the_model(built_fmu, tmp_path):
+    """build.py is neither bundled nor hashed: a change to the build or to the documentation it
+    writes leaves the model hash (and with it the GUID and the kernel cache folder) alone, while
+    a change to code the FMU runs does not."""
+    import shutil
+
+    from gearset.report import model_hash
+    from gearset_fmu import ADAPTER_DIR, BUILD_ONLY, fmu_hash
+
+    with zipfile.ZipFile(built_fmu) as z:
+        names = z.namelist()
+        bundled_hash = z.read("resources/model_hash.txt").decode().strip()
+    assert "resources/gearset_fmu/cosim.py" in names
+    assert not any(n.startswith("resources/gearset_fmu/") and n.endswith("build.py") for n in names)
+    assert bundled_hash == fmu_hash()
+    copy = shutil.copytree(
+        ADAPTER_DIR, tmp_path / "gearset_fmu", ignore=shutil.ignore_patterns("__pycache__")
+    )
+    build = copy / "build.py"
+    build.write_text(build.read_text().replace("Purely torsional model", "A purely torsional model"))
+    assert model_hash(copy, exclude=BUILD_ONLY) == fmu_hash()
+    cosim = copy / "cosim.py"
+    cosim.write_text(cosim.read_text() + "\n# any change to code the FMU runs\n")
+    assert model_hash(copy, exclude=BUILD_ONLY) != fmu_hash()
+
+
 def test_building_twice_gives_the_same_model_description(built_fmu, tmp_path):
     from gearset_fmu import build as build_fmu
 

@@ -57,11 +57,14 @@ def test_master_mistakes_are_logged_errors_and_change_nothing(extracted):
     slave.setInteger([variables["mesh.backlash"].valueReference], [1])  # a Real through setInteger
     slave.setReal([variables["s1.w"].valueReference], [5.0])  # an output
     slave.getString([variables["s1.w"].valueReference])
+    saved = json.loads(blob)
     for bad in (
         blob[: len(blob) // 2],
         b"\x00garbage",
         b"[1, 2]",
-        b'{"values": {"x": 1}, "model": null, "dirty": false}',
+        b'{"values": {"x": 1}, "model": null, "dirty": false}',  # an older layout
+        json.dumps({**saved, "values": {"x": 1}}).encode(),
+        json.dumps({**saved, "model_hash": "0" * 64}).encode(),  # saved by another model
     ):
         slave.setFMUstate(slave.deSerializeFMUstate(bad))
     errors = _errors(inst)
@@ -73,7 +76,9 @@ def test_master_mistakes_are_logged_errors_and_change_nothing(extracted):
         "(s1.w) is of type Real, not String",
         "truncated or corrupt",
         "not a saved state",
+        "not a saved state of this FMU (no model_hash, explicit, initialised)",
         "do not belong to this FMU",
+        "saved by another model (model hash 0000000000000000...",
     ]
     for fragment in expected:
         assert any(fragment in e for e in errors), fragment

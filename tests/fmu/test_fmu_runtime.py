@@ -314,3 +314,24 @@ def test_structural_planet_count_cannot_change(extracted):
     assert "geometry.n_planets = 4" in inst.get(["status_message"])[0]
     assert inst.step(1e-5) == FMI_DISCARD
     inst.free()
+
+
+def test_outputs_read_in_initialization_mode_are_the_initial_ones(extracted):
+    """FMI 2.0 lets a master read outputs in Initialization Mode, and masters pass them on to
+    connected inputs before the first step: they must be the values at the start time (here a
+    motion-driven input flange at a base angle off the static state: a nonzero shaft torque),
+    not placeholders; a value set afterwards is taken into account."""
+    names = ["input_flange.shaft_torque", "s2b[1].delta", "s1.w"]
+    start = {"input_flange.mode": "motion", "input_flange.shaft_stiffness": 2e4, "input_flange.phi": 1e-4}
+    inst = extracted.instance()
+    inst.slave.setupExperiment(startTime=0.0)
+    inst.slave.enterInitializationMode()
+    inst.set(start)
+    early = inst.get(names)
+    inst.set({"input_flange.phi": 2e-4})
+    later = inst.get(names)
+    inst.slave.exitInitializationMode()
+    initial = inst.get(names)
+    inst.free()
+    assert early[0] != 0.0 and later[0] != early[0]
+    assert later == initial

@@ -76,10 +76,28 @@ def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
 
 
 def test_build_refuses_a_planet_count_the_gear_data_cannot_assemble(tmp_path):
-    with pytest.raises(SystemExit) as info:
+    with pytest.raises(build_fmu.BuildError) as info:
         build_fmu.build(tmp_path / "bad.fmu", 4)
     assert "z_r - z_s1 = 57 is not divisible by N" in str(info.value)
-    with pytest.raises(SystemExit) as info:
+    with pytest.raises(build_fmu.BuildError) as info:
         build_fmu.build(tmp_path / "bad.fmu", 0, ("z_nonsense=3",))
-    message = str(info.value)
-    assert "--planets 0" in message and "'z_nonsense': no such parameter" in message
+    assert "--planets 0: must be an integer >= 1" in info.value.problems
+    assert any("'z_nonsense': no such parameter" in p for p in info.value.problems)
+    assert not (tmp_path / "bad.fmu").exists()
+
+
+def test_build_script_reports_a_bad_setting_in_one_error_line(tmp_path):
+    """The command line gets one ``error:`` line and exit status 2, not a traceback."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "build_fmu.py"
+    run = subprocess.run(
+        [sys.executable, str(script), "--out", str(tmp_path / "x.fmu"), "--planets", "0"],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: cannot build the FMU: --planets 0"), run.stderr

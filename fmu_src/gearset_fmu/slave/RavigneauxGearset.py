@@ -375,7 +375,7 @@ class RavigneauxGearset(Fmi2Slave):
         else:
             kwargs["initial"] = Fmi2Initial.calculated
             default = 0 if var.kind == "Integer" else 0.0
-            kwargs["getter"] = lambda n=name, d=default: self._readers[n]() if self._readers else d
+            kwargs["getter"] = lambda n=name, d=default: self._output(n, d)
         self.register_variable(_KINDS[var.kind](name, **kwargs))
 
     def _set(self, name, value):
@@ -389,6 +389,10 @@ class RavigneauxGearset(Fmi2Slave):
         self._values[name] = value
         self._explicit.add(name)
         if self._model is None:
+            return
+        if not self._initialised:  # outputs read in Initialization Mode: computed afresh
+            self._model = None
+            self._bind_outputs()
             return
         if name in self._iface.INPUT_ATTRIBUTES:
             self._model.set_input(name, value)
@@ -504,6 +508,24 @@ class RavigneauxGearset(Fmi2Slave):
         except Exception as exc:  # noqa: BLE001 - reported like a parameter problem
             self._fail([f"initialisation failed: {exc}"])
 
+    def _output(self, name, default):
+        if not self._readers and not self._initialised:
+            self._initial_outputs()
+        return self._readers[name]() if self._readers else default
+
+    def _initial_outputs(self):
+        """Outputs read in Initialization Mode (FMI 2.0 allows it, and a master may pass them on
+        before the first step): from a model initialised with the values set so far. Problems
+        are reported at exitInitializationMode, as always."""
+        try:
+            design, config = self._iface.build_model_inputs(self._values)
+            self._model = self._adapter.cosim.CoSimModel(design, config)
+            self._push_inputs()
+            self._model.initialize(getattr(self, "_start_time", 0.0))
+        except Exception:  # noqa: BLE001 - outputs stay at their defaults until then
+            self._model = None
+        self._bind_outputs()
+
     def _fail(self, problems):
         self._problems = list(problems)
         self._model = None
@@ -522,13 +544,7 @@ class RavigneauxGearset(Fmi2Slave):
         return model
 
     def _push_inputs(self):
-        # torque inputs the master never set follow the parameters' static load case
-        if "input_flange.tau" not in self._explicit:
-            self._values["input_flange.tau"] = self._model.design.input_torque
-        if "output_flange.tau" not in self._explicit:
-            self._values["output_flange.tau"] = self._model.output_torque_static
-        for name in self._iface.INPUT_ATTRIBUTES:
-            self._model.set_input(name, self._values[name])
+        self._values.update(self._model.apply_start_inputs(self._values, self._explicit))
 
     @_guarded(_nothing)
     def terminate(self):
@@ -568,6 +584,7 @@ class RavigneauxGearset(Fmi2Slave):
     def _get_fmu_state(self):
         model = None if self._model is None else self._model.get_state()
         return {
+            "model_hash": self._hash,
             "values": dict(self._values),
             "model": model,
             "dirty": self._dirty,
@@ -592,7 +609,7 @@ class RavigneauxGearset(Fmi2Slave):
 
     @_guarded(_nothing)
     def _set_fmu_state(self, state):
-        problem = _state_problem(state, set(self._values))
+        problem = _state_problem(state, set(self._values), self._hash)
         if problem:
             self.log(
                 f"fmi2SetFMUstate: saved state rejected, {problem}; the instance keeps its state",
@@ -613,8 +630,8 @@ class RavigneauxGearset(Fmi2Slave):
 
     def _restore(self, state):
         self._values = dict(state["values"])
-        self._explicit = set(state.get("explicit", ()))
-        self._initialised = bool(state.get("initialised", state["model"] is not None))
+        self._explicit = set(state["explicit"])
+        self._initialised = bool(state["initialised"])
         if state["model"] is None:
             self._model = None
             self._bind_outputs()
@@ -627,15 +644,24 @@ class RavigneauxGearset(Fmi2Slave):
         self._bind_outputs()
 
 
-def _state_problem(state, names: set) -> str:
+#: what every saved state holds
+_STATE_KEYS = ("model_hash", "values", "model", "dirty", "explicit", "initialised")
+
+
+def _state_problem(state, names: set, model_hash: str) -> str:
     """Why ``state`` cannot be a saved state of this FMU ('' if it can be)."""
     if not isinstance(state, dict):
         return "not a saved state of this FMU"
     if "unusable" in state:
         return str(state["unusable"])
-    missing = [k for k in ("values", "model", "dirty") if k not in state]
+    missing = [k for k in _STATE_KEYS if k not in state]
     if missing:
         return f"not a saved state of this FMU (no {', '.join(missing)})"
+    if state["model_hash"] != model_hash:
+        return (
+            f"it was saved by another model (model hash {str(state['model_hash'])[:16]}..., this FMU's "
+            f"is {model_hash[:16]}...): restore it in the FMU that saved it"
+        )
     if not isinstance(state["values"], dict) or set(state["values"]) != names:
         return "its variable values do not belong to this FMU"
     return ""
