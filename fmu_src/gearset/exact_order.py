@@ -124,30 +124,31 @@ def svd(a) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return big_u, s, big_v
 
 
-def null_space(a, rcond: float | None = None) -> np.ndarray:
-    """Orthonormal basis (columns) of A's null space: the right singular vectors whose singular
-    value is at most ``rcond`` times the largest (default: max(m, n) * eps, as scipy's)."""
+def _ranked_svd(a, rcond: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[bool]]:
+    """svd(A) and, per singular value, whether it counts as nonzero: above ``rcond`` times the
+    largest (default max(m, n) * eps, as numpy's and scipy's)."""
     a = np.atleast_2d(np.asarray(a, dtype=np.float64))
-    m, n = a.shape
-    if rcond is None:
-        rcond = max(m, n) * EPS
-    _, s, v = svd(a)
+    rcond = max(a.shape) * EPS if rcond is None else rcond
+    u, s, v = svd(a)
     top = float(s[0]) if s.size else 0.0
-    keep = [j for j in range(n) if not s[j] > rcond * top]
-    return v[:, keep].reshape(n, len(keep))
+    return u, s, v, [bool(x > rcond * top) for x in s]
+
+
+def null_space(a, rcond: float | None = None) -> np.ndarray:
+    """Orthonormal basis (columns) of A's null space: the right singular vectors of the
+    singular values that count as zero (see ``_ranked_svd``)."""
+    _, _, v, nonzero = _ranked_svd(a, rcond)
+    keep = [j for j, big in enumerate(nonzero) if not big]
+    return v[:, keep].reshape(v.shape[0], len(keep))
 
 
 def lstsq(a, b, rcond: float | None = None) -> np.ndarray:
-    """Minimum-norm least-squares solution of A x = b (singular values below ``rcond`` times the
-    largest count as zero; default max(m, n) * eps, as numpy's)."""
-    a = np.atleast_2d(np.asarray(a, dtype=np.float64))
-    m, n = a.shape
-    if rcond is None:
-        rcond = max(m, n) * EPS
-    u, s, v = svd(a)
-    top = float(s[0]) if s.size else 0.0
+    """Minimum-norm least-squares solution of A x = b (singular values that count as zero are
+    left out, see ``_ranked_svd``)."""
+    u, s, v, nonzero = _ranked_svd(a, rcond)
+    n = v.shape[0]
     bs = [float(x) for x in b]
-    coef = [dot(u[:, j], bs) / s[j] if s[j] > rcond * top else 0.0 for j in range(n)]
+    coef = [dot(u[:, j], bs) / s[j] if nonzero[j] else 0.0 for j in range(n)]
     return np.array([math.fsum(v[i, j] * coef[j] for j in range(n)) for i in range(n)])
 
 

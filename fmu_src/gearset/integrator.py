@@ -72,6 +72,13 @@ def mesh_state(
         force[m] = mesh_element(x, xd, km, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING])[0]
 
 
+@register_jitable
+def support_torque(k: float, c: float, q: float, v: float, q_base: float, w_base: float, dt: float) -> float:
+    """Torque (N m) on a member at angle q (rad), speed v (rad/s) from a spring k (N m/rad) and
+    damper c (N m s/rad) to a base at angle q_base + w_base dt, speed w_base."""
+    return -(k * (q - q_base - w_base * dt) + c * (v - w_base))
+
+
 class Workspace(NamedTuple):
     cos_b: np.ndarray
     sin_b: np.ndarray
@@ -124,7 +131,7 @@ def rhs(
         gen = row[DOF_TM]
         for h in range(n_h):
             gen += row[tc + h] * w.cos_b[h] + row[ts + h] * w.sin_b[h]
-        gen -= row[ksup] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + row[ksup + 1] * (v[i] - vb[i])
+        gen += support_torque(row[ksup], row[ksup + 1], q[i], v[i], qb0[i], vb[i], t - t_base)
         w.gen[i] = gen
     for m in range(d[D_MESH].shape[0]):
         for j in range(d[D_GIDX].shape[1]):

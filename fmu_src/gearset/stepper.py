@@ -19,7 +19,7 @@ import numpy as np
 
 from .cycles import CG_SIZE, CYC_COLUMNS, CYCLE_HARMONICS, OUT_COLUMNS, cycle_advance
 from .element import contact_flank
-from .integrator import Workspace, mesh_state, rhs, rk4_step
+from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
 from .jit import register_jitable
 from .layout import (
     D_DOF,
@@ -142,6 +142,22 @@ class Bound(NamedTuple):
 
 
 @register_jitable
+def _workspace(
+    arena: np.ndarray, at: int, m: int, cos_b: np.ndarray, sin_b: np.ndarray, gen: np.ndarray
+) -> Workspace:
+    """A Workspace whose per-mesh arrays are the four consecutive blocks of m at ``arena[at:]``."""
+    return Workspace(
+        cos_b,
+        sin_b,
+        arena[at : at + m],
+        arena[at + m : at + 2 * m],
+        arena[at + 2 * m : at + 3 * m],
+        arena[at + 3 * m : at + 4 * m],
+        gen,
+    )
+
+
+@register_jitable
 def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     """The arenas' pieces as arrays (views: no copy)."""
     n, m, gw, mc, dc, nh = ints[I_N], ints[I_M], ints[I_GW], ints[I_MC], ints[I_DC], ints[I_NH]
@@ -180,26 +196,10 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     s += ny
     cos_b, sin_b = reals[s : s + nh], reals[s + nh : s + 2 * nh]
     s += 2 * nh
-    w = Workspace(
-        cos_b,
-        sin_b,
-        reals[s : s + m],
-        reals[s + m : s + 2 * m],
-        reals[s + 2 * m : s + 3 * m],
-        reals[s + 3 * m : s + 4 * m],
-        reals[s + 4 * m : s + 4 * m + n],
-    )
+    w = _workspace(reals, s, m, cos_b, sin_b, reals[s + 4 * m : s + 4 * m + n])
     s += 4 * m + n
     deriv = reals[s : s + ny]
-    wo = Workspace(
-        cos_b,
-        sin_b,
-        buf[m0 : m0 + m],
-        buf[m0 + m : m0 + 2 * m],
-        buf[m0 + 2 * m : m0 + 3 * m],
-        buf[m0 + 3 * m : m0 + 4 * m],
-        w.gen,
-    )
+    wo = _workspace(buf, m0, m, cos_b, sin_b, w.gen)  # the outputs' mesh blocks of buf
     return Bound(
         reals[o[0] : o[1]],
         reals[o[1] : o[2]],
@@ -258,8 +258,9 @@ def flange_torque(ctrl: np.ndarray, flange: int, y: np.ndarray, n: int, t: float
     if ctrl[f + F_MOTION] == 0.0:
         return ctrl[C_TAU_IN] if flange == 0 else ctrl[C_TAU_OUT]
     phi, w = (ctrl[C_PHI_IN], ctrl[C_W_IN]) if flange == 0 else (ctrl[C_PHI_OUT], ctrl[C_W_OUT])
-    base = phi + w * (t - ctrl[C_INPUT_TIME])
-    return ctrl[f + F_STIFFNESS] * (base - y[i]) + ctrl[f + F_DAMPING] * (w - y[n + i])
+    return support_torque(
+        ctrl[f + F_STIFFNESS], ctrl[f + F_DAMPING], y[i], y[n + i], phi, w, t - ctrl[C_INPUT_TIME]
+    )
 
 
 @register_jitable

@@ -194,30 +194,23 @@ CYCLE_COLUMNS = {
 }
 
 
-def _control(index: int, doc: str) -> property:
-    """A float attribute kept in the bound control scalars (see gearset.stepper)."""
+def _control(index: int, doc: str, feeds_outputs: bool = False) -> property:
+    """A float attribute kept in the bound control scalars (see gearset.stepper); setting an
+    input (``feeds_outputs``) refreshes the outputs that follow it directly (shaft torques)."""
 
     def get(self) -> float:
         return float(self._ctrl[index])
 
     def put(self, value: float) -> None:
         self._ctrl[index] = value
+        if feeds_outputs:
+            self._feedthrough(self._reals, self._ints)
 
     return property(get, put, doc=doc)
 
 
 def _input(index: int, doc: str) -> property:
-    """An input kept in the bound control scalars; setting it refreshes the outputs that
-    follow it directly (the shaft torques)."""
-
-    def get(self) -> float:
-        return float(self._ctrl[index])
-
-    def put(self, value: float) -> None:
-        self._ctrl[index] = value
-        self._feedthrough(self._reals, self._ints)
-
-    return property(get, put, doc=doc)
+    return _control(index, doc, feeds_outputs=True)
 
 
 class CoSimModel:
