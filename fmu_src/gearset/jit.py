@@ -37,14 +37,36 @@ def compiled(fn):
     return numba.njit(cache=True, nogil=True)(fn)
 
 
+def cache_folders(package: Path) -> list[Path]:
+    """Every folder numba may cache the kernel of ``package`` in: ``NUMBA_CACHE_DIR``'s (when
+    set), the package's __pycache__, and the user-wide one (where numba goes when the package
+    cannot be written), each under numba's own subfolder name for the package."""
+    folders = [package / "__pycache__"]
+    if numba is None:
+        return folders
+    from numba.core import caching, config
+
+    sub = caching._CacheLocator.get_suitable_cache_subpath(str(package / "jit.py"))
+    if config.CACHE_DIR:
+        folders.insert(0, Path(config.CACHE_DIR) / sub)
+    folders.append(Path(caching.AppDirs(appname="numba", appauthor=False).user_cache_dir) / sub)
+    return folders
+
+
 def drop_stale_caches(package: Path, sources: tuple[str, ...]) -> None:
     """numba keys a cached function on its own file only, so a cached entry point would keep an
     old copy of a function it calls from another file (the mesh element, say). The kernel's
-    ``sources`` (module names in ``package``) are therefore stamped together: when any of them
-    changes, the cached entry points beside them are dropped and compiled afresh. A folder that
-    cannot be written is left alone (numba does not cache there either)."""
+    ``sources`` (module names in ``package``) are therefore stamped together, in every folder
+    numba may cache them in (``cache_folders``): when any of them changes, the cached entry
+    points there are dropped and compiled afresh. A folder that cannot be written is left
+    alone (numba does not cache there either)."""
     digest = hashlib.sha256(b"".join((package / f"{name}.py").read_bytes() for name in sources)).hexdigest()
-    cache = package / "__pycache__"
+    for cache in cache_folders(package):
+        if cache.is_dir() or cache.parent == package:
+            _drop_if_stale(cache, sources, digest)
+
+
+def _drop_if_stale(cache: Path, sources: tuple[str, ...], digest: str) -> None:
     stamp = cache / "kernel-sources.sha256"
     try:
         if stamp.read_text() == digest:
