@@ -24,7 +24,6 @@ from .layout import (
     DOF_TM,
     MESH_C,
     MESH_CONTACT_DAMPING,
-    MESH_EM,
     MESH_HARMONICS,
     MESH_HB,
     STATUS_NONFINITE,
@@ -34,6 +33,7 @@ from .layout import (
     n_harmonics,
     phase_basis,
     phase_rate,
+    static_te,
 )
 
 
@@ -57,10 +57,9 @@ def mesh_state(
     for m in range(d[D_MESH].shape[0]):
         row = d[D_MESH][m]
         km = mesh_stiffness(row, cos_b, sin_b)
-        e = row[MESH_EM]
+        e = static_te(row, cos_b, sin_b)
         de = 0.0
         for h in range(n_h):
-            e += row[ec + h] * cos_b[h] + row[es + h] * sin_b[h]
             de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
         x = -e
         xd = -de * phidot
@@ -71,6 +70,13 @@ def mesh_state(
         ddelta[m] = xd
         k[m] = km
         force[m] = mesh_element(x, xd, km, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING])[0]
+
+
+@register_jitable
+def support_torque(k: float, c: float, q: float, v: float, q_base: float, w_base: float, dt: float) -> float:
+    """Torque (N m) on a member at angle q (rad), speed v (rad/s) from a spring k (N m/rad) and
+    damper c (N m s/rad) to a base at angle q_base + w_base dt, speed w_base."""
+    return -(k * (q - q_base - w_base * dt) + c * (v - w_base))
 
 
 class Workspace(NamedTuple):
@@ -125,7 +131,7 @@ def rhs(
         gen = row[DOF_TM]
         for h in range(n_h):
             gen += row[tc + h] * w.cos_b[h] + row[ts + h] * w.sin_b[h]
-        gen -= row[ksup] * (q[i] - qb0[i] - vb[i] * (t - t_base)) + row[ksup + 1] * (v[i] - vb[i])
+        gen += support_torque(row[ksup], row[ksup + 1], q[i], v[i], qb0[i], vb[i], t - t_base)
         w.gen[i] = gen
     for m in range(d[D_MESH].shape[0]):
         for j in range(d[D_GIDX].shape[1]):
