@@ -188,7 +188,7 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
 
 def _sweep_options(args: argparse.Namespace):
     from harness.sweeps.steady import SteadyOptions
-    from harness.sweeps.sweep import ALL_MESHES, PLANET_1_MESHES, SweepOptions
+    from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
 
     check_workers(args)
     check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
@@ -205,7 +205,11 @@ def _sweep_options(args: argparse.Namespace):
         from gearset.errors import ParameterError
 
         raise ParameterError([str(exc)], "steady-state options") from exc
-    meshes = (ALL_MESHES if args.mesh == ["all"] else tuple(args.mesh)) if args.mesh else PLANET_1_MESHES
+    meshes = tuple(args.mesh) if args.mesh else PLANET_1_MESHES
+    if args.mesh == ["all"]:  # every mesh of the FMU, from its own variables
+        from harness.fmi.fmu_runner import ensure_fmu, mesh_names
+
+        meshes = mesh_names(ensure_fmu())
     return SweepOptions(
         omega_min=args.omega_min,
         omega_max=args.omega_max,

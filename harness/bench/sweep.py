@@ -16,7 +16,7 @@ import time
 from typing import Any
 
 from harness.bench.hbm import CASE
-from harness.sweeps.sweep import _Runner, column_names
+from harness.sweeps.sweep import PointRunner, column_names
 
 #: The Omega step of the benchmark sweep (coarser than the main job's 0.02).
 STEP = 0.05
@@ -69,38 +69,12 @@ def time_dask(model, options, workers: int = 2) -> dict[str, Any]:
     }
 
 
-class _Values:
-    """fmpy's getReal / getInteger on the in-process model (value references: output indices)."""
+class InProcessSession:
+    """The co-simulation model the FMU runs, behind the master session interface a sweep point
+    uses (``harness.fmi.masters.Session``): the same stepping and outputs with no FMI, pythonfmu
+    or ctypes in between."""
 
-    def __init__(self, readers: list) -> None:
-        self._readers = readers
-
-    def getReal(self, refs: list[int]) -> list[float]:  # noqa: N802 - fmpy's name
-        return [self._readers[r]() for r in refs]
-
-    getInteger = getReal  # noqa: N815
-
-
-class _Reference:
-    def __init__(self, index: int) -> None:
-        self.valueReference = index  # noqa: N815 - fmpy's name
-
-
-class InProcessInstance:
-    """The co-simulation model the FMU runs, behind the part of FmuInstance a sweep uses: the
-    same stepping and outputs with no FMI, pythonfmu or ctypes in between."""
-
-    def __init__(self) -> None:
-        from gearset_fmu.interface import outputs
-
-        self.names = [v.name for v in outputs()]
-        self.fmu = self  # ``inst.fmu.variables[name].valueReference``
-        self.variables = {n: _Reference(i) for i, n in enumerate(self.names)}
-        self.messages: list = []
-        self.model = None
-        self.time = 0.0
-
-    def initialize(self, values: dict[str, Any]) -> None:
+    def __init__(self, values: dict[str, Any]) -> None:
         from gearset_fmu.cosim import CoSimModel
         from gearset_fmu.interface import INPUT_ATTRIBUTES, build_model_inputs
 
@@ -113,9 +87,8 @@ class InProcessInstance:
         self.set({k: v for k, v in values.items() if k in INPUT_ATTRIBUTES})
         self.model.initialize(0.0)
         self.time = 0.0
-        readers = self.model.readers()
+        self.readers = self.model.readers()
         self.length_scale = design.length_scale
-        self.slave = _Values([readers.get(n, lambda: 0.0) for n in self.names])
 
     def set(self, values: dict[str, Any]) -> None:
         from gearset_fmu.interface import INPUT_ATTRIBUTES
@@ -124,27 +97,32 @@ class InProcessInstance:
             setattr(self.model, INPUT_ATTRIBUTES[name], float(value))
             self.model.input_time = self.model.time
 
-    def get(self, names: list[str]) -> list[Any]:
-        return [self.length_scale if n == "mesh.length_scale" else "in-process" for n in names]
+    def reader(self, names):
+        readers = [self.readers.get(n, lambda: 0.0) for n in names]
+        return lambda: [r() for r in readers]
 
-    def real_references(self, names: list[str]) -> list[int]:
-        return [self.names.index(n) for n in names]
+    def read(self, names):
+        return [self.length_scale if n == "mesh.length_scale" else self.readers[n]() for n in names]
 
-    def step(self, h: float) -> int:
+    def read_string(self, name: str) -> str:
+        return "in-process"
+
+    def step(self, h: float | None = None) -> None:
         self.model.step(self.time, h)
         self.time += h
-        return 0
 
-    def free(self) -> None:
+    def close(self) -> None:
         self.model = None
 
 
 def in_process_direction(model, options, direction: str) -> list[list[float]]:
-    """One sweep direction with the FMU's sweep code (``sweep._Runner``) on InProcessInstance."""
-    runner = _Runner.__new__(_Runner)
-    runner.model, runner.options, runner.inst = model, options, InProcessInstance()
+    """One sweep direction with the FMU's sweep code (``PointRunner``) on InProcessSession."""
+    from gearset_fmu.interface import outputs
+
     omegas = options.omegas(direction)
-    runner.start(float(omegas[0]))
+    session = InProcessSession(model.start_values | {"mesh_frequency": float(omegas[0]) * model.w_d})
+    meshes = tuple(v.name[: -len(".delta_bar")] for v in outputs() if v.name.endswith(".delta_bar"))
+    runner = PointRunner(session, model, options, meshes)
     return [runner.point(float(w), direction, i) for i, w in enumerate(omegas)]
 
 
@@ -223,7 +201,7 @@ def run_sweep_benchmark() -> dict:
 
 __all__ = [
     "STEP",
-    "InProcessInstance",
+    "InProcessSession",
     "in_process_direction",
     "run_sweep_benchmark",
     "time_cycle_sweeps",

@@ -211,3 +211,10 @@ def ensure_fmu(path: Path | None = None) -> Path:
     if not path.exists() or path.stat().st_mtime < newest:
         build(path)
     return path
+
+
+def mesh_names(fmu: str | Path) -> tuple[str, ...]:
+    """The FMU's meshes, from its own variables: every ``<mesh>.delta_bar`` output, in order."""
+    suffix = ".delta_bar"
+    names = [v.name for v in read_model_description(str(fmu)).modelVariables]
+    return tuple(n[: -len(suffix)] for n in names if n.endswith(suffix) and "[" in n)

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -25,50 +25,149 @@ from harness.fmi.ssp import PARAMETER_SET
 from harness.fmi.system import CoSimSystem, split_name
 
 
-class Session(Protocol):
-    """A set-up and initialised run: step() advances one communication step."""
+class StepRefused(RuntimeError):
+    """A component refused a doStep (the FMU's status and last log messages are the message)."""
 
-    def step(self) -> None: ...
+
+class Session(Protocol):
+    """A set-up and initialised run of a system, stepped by one master.
+
+    Names are ``component.variable`` (a bare name in a one-component system). ``time`` is the
+    communication time (s). A fixed-step master refuses any ``h`` but its own step."""
+
+    time: float
+
+    def step(self, h: float | None = None) -> None:
+        """One communication step of ``h`` s (None: the session's fixed step); a refused
+        doStep raises ``StepRefused``."""
+        ...
+
+    def set(self, values: dict[str, float]) -> None:
+        """Set Real inputs or tunable parameters between steps."""
+        ...
+
+    def reader(self, names: Sequence[str]) -> Callable[[], Sequence[float]]:
+        """A prepared read of Real (or Integer) outputs, called after each step."""
+        ...
 
     def read(self, names: Sequence[str]) -> np.ndarray: ...
+
+    def read_string(self, name: str) -> str: ...
 
     def close(self) -> None: ...
 
 
+class CheckpointSession(Session, Protocol):
+    """A session that can save, restore and reset its FMU (FMI 2.0 ``getFMUstate`` and
+    ``reset``): what a stepped sweep needs to resume or to hand a chain to another worker."""
+
+    def save(self) -> bytes: ...
+
+    def restore(self, blob: bytes, time: float) -> None: ...
+
+    def restart(self, start_values: dict[str, Any]) -> None:
+        """Reset and initialise again with ``start_values`` (the response from rest)."""
+        ...
+
+
+def _fixed_step(h: float | None, step_size: float, master: str) -> None:
+    if h is not None and abs(h - step_size) > 1e-12 * step_size:
+        raise ValueError(f"{master} steps at a fixed {step_size} s; got a step of {h} s")
+
+
 class FmpySession:
     """fmpy's FMU2Slave per component, coupled here (fmpy's own SSP runner cannot set String
-    parameters and starts every connector at 0.0)."""
+    parameters and starts every connector at 0.0). ``unzip_dirs``: component name -> a stable
+    folder to unpack its FMU into (numba's kernel cache lives there; default a temporary one).
+    The only master with checkpoints and variable steps: ``step(h)`` advances by ``h``."""
 
-    def __init__(self, system: CoSimSystem, step_ns: int) -> None:
+    def __init__(
+        self,
+        system: CoSimSystem,
+        step_ns: int = 0,
+        unzip_dirs: dict[str, str] | None = None,
+        logging: bool = True,
+    ) -> None:
         from harness.fmi.fmu_runner import ExtractedFmu
 
         self.system, self.step_size, self.steps = system, step_ns * 1e-9, 0
-        self.extracted = {c.name: ExtractedFmu(c.fmu) for c in system.components}
+        dirs = unzip_dirs or {}
+        self.extracted = {c.name: ExtractedFmu(c.fmu, dirs.get(c.name)) for c in system.components}
         self.instances = {}
         for c in system.components:
-            inst = self.extracted[c.name].instance(c.name)
+            inst = self.extracted[c.name].instance(c.name, logging)
             inst.initialize(dict(c.start_values))
             self.instances[c.name] = inst
         self._transfer()  # inputs start from the initialised outputs, as in libcosim and Ecos
+
+    @property
+    def time(self) -> float:
+        return next(iter(self.instances.values())).time
 
     def _transfer(self) -> None:
         values = [self.instances[a].get([x])[0] for (a, x), _ in self.system.connections]
         for (_, (b, y)), value in zip(self.system.connections, values):
             self.instances[b].set({y: value})
 
-    def step(self) -> None:
+    def step(self, h: float | None = None) -> None:
         for name, inst in self.instances.items():
-            status = inst.step(self.step_size)
+            status = inst.step(self.step_size if h is None else h)
             if status != 0:
-                raise RuntimeError(f"fmpy: {name} doStep status {status}: {inst.messages[-3:]}")
-            inst.time = (self.steps + 1) * self.step_size  # no accumulated rounding
+                messages = "; ".join(m.message for m in inst.messages[-3:])
+                raise StepRefused(f"fmpy: {name} doStep status {status} at t = {inst.time}: {messages}")
+            if h is None:
+                inst.time = (self.steps + 1) * self.step_size  # no accumulated rounding
         self.steps += 1
         self._transfer()
 
+    def _split(self, names: Sequence[str]) -> list[tuple[str, str]]:
+        return [split_name(n, self.system) for n in names]
+
+    def set(self, values: dict[str, float]) -> None:
+        for (c, v), value in zip(self._split(list(values)), values.values()):
+            self.instances[c].set({v: value})
+
+    def reader(self, names: Sequence[str]) -> Callable[[], Sequence[float]]:
+        parts = self._split(names)
+        if len({c for c, _ in parts}) != 1:
+            return lambda: self.read(names)
+        inst = self.instances[parts[0][0]]
+        variables = [inst.fmu.variables[v] for _, v in parts]
+        refs = [v.valueReference for v in variables]
+        if all(v.type == "Integer" for v in variables):
+            return lambda: inst.slave.getInteger(refs)
+        return lambda: inst.slave.getReal(refs)
+
     def read(self, names: Sequence[str]) -> np.ndarray:
-        return np.array(
-            [self.instances[c].get([v])[0] for c, v in (split_name(n, self.system) for n in names)]
-        )
+        return np.array([self.instances[c].get([v])[0] for c, v in self._split(names)])
+
+    def read_string(self, name: str) -> str:
+        c, v = split_name(name, self.system)
+        return str(self.instances[c].get([v])[0])
+
+    def _only(self):
+        if len(self.instances) != 1:
+            raise ValueError("checkpoints are for a one-component system")
+        return next(iter(self.instances.values()))
+
+    def save(self) -> bytes:
+        inst = self._only()
+        state = inst.get_state()
+        blob = inst.serialize(state)
+        inst.slave.freeFMUstate(state)
+        return blob
+
+    def restore(self, blob: bytes, time: float) -> None:
+        inst = self._only()
+        state = inst.deserialize(blob)
+        inst.set_state(state)
+        inst.slave.freeFMUstate(state)
+        inst.time = time
+
+    def restart(self, start_values: dict[str, Any]) -> None:
+        inst = self._only()
+        inst.reset()
+        inst.initialize(start_values)
 
     def close(self) -> None:
         for inst in self.instances.values():
@@ -81,6 +180,7 @@ class LibcosimSession:
     def __init__(self, system: CoSimSystem, step_ns: int) -> None:
         from libcosimpy.CosimExecution import CosimExecution
         from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimManipulator import CosimManipulator
         from libcosimpy.CosimObserver import CosimObserver
         from libcosimpy.CosimSlave import CosimLocalSlave
 
@@ -111,18 +211,47 @@ class LibcosimSession:
                 ex.connect_real_variables(self.index[a], self.refs[a][x], self.index[b], self.refs[b][y])
         self.observer = CosimObserver.create_last_value()
         ex.add_observer(self.observer)
-        self.execution = ex
+        self.manipulator = CosimManipulator.create_override()
+        ex.add_manipulator(self.manipulator)
+        self.execution, self.step_size = ex, step_ns * 1e-9
 
-    def step(self) -> None:
+    @property
+    def time(self) -> float:
+        return self.steps * self.step_size
+
+    def step(self, h: float | None = None) -> None:
+        _fixed_step(h, self.step_size, "libcosim")
         if not self.execution.step(1):
-            raise RuntimeError(f"libcosim: step {self.steps} failed")
+            raise StepRefused(f"libcosim: step {self.steps} failed")
         self.steps += 1
+
+    def _refs(self, names: Sequence[str]) -> tuple[int, list[int]]:
+        parts = [split_name(n, self.system) for n in names]
+        if len({c for c, _ in parts}) != 1:
+            raise ValueError(f"libcosim reads one component at a time, not {list(names)}")
+        return self.index[parts[0][0]], [self.refs[c][v] for c, v in parts]
+
+    def set(self, values: dict[str, float]) -> None:
+        for name, value in values.items():
+            index, refs = self._refs([name])
+            self.manipulator.slave_real_values(index, refs, [float(value)])
+
+    def reader(self, names: Sequence[str]) -> Callable[[], Sequence[float]]:
+        index, refs = self._refs(names)
+        if all(n.endswith(".count") for n in names):  # the Integer cycle counter
+            return lambda: self.observer.last_integer_values(index, refs)
+        return lambda: self.observer.last_real_values(index, refs)
 
     def read(self, names: Sequence[str]) -> np.ndarray:
         out = []
         for c, v in (split_name(n, self.system) for n in names):
             out.append(self.observer.last_real_values(self.index[c], [self.refs[c][v]])[0])
         return np.array(out)
+
+    def read_string(self, name: str) -> str:
+        index, refs = self._refs([name])
+        value = self.observer.last_string_values(index, refs)[0]
+        return value.decode() if isinstance(value, bytes) else str(value)
 
     def close(self) -> None:
         self.execution.stop()
@@ -149,14 +278,34 @@ class EcosSession:
             structure.add_parameter_set(parameter_set, values)
             self.sim = EcosSimulation(structure=structure, step_size=step_ns * 1e-9)
         self.sim.init(parameter_set=parameter_set)
+        self.step_size = step_ns * 1e-9
 
-    def step(self) -> None:
+    @property
+    def time(self) -> float:
+        return self.sim.get_time()
+
+    def step(self, h: float | None = None) -> None:
+        _fixed_step(h, self.step_size, "Ecos")
         self.sim.step()
 
+    def _name(self, name: str) -> str:
+        return "::".join(split_name(name, self.system))
+
+    def set(self, values: dict[str, float]) -> None:
+        for name, value in values.items():
+            self.sim.set_real(self._name(name), float(value))
+
+    def reader(self, names: Sequence[str]) -> Callable[[], Sequence[float]]:
+        full = [self._name(n) for n in names]
+        if all(n.endswith(".count") for n in names):  # the Integer cycle counter
+            return lambda: [self.sim.get_integer(n) for n in full]
+        return lambda: [self.sim.get_real(n) for n in full]
+
     def read(self, names: Sequence[str]) -> np.ndarray:
-        return np.array(
-            [self.sim.get_real(f"{c}::{v}") for c, v in (split_name(n, self.system) for n in names)]
-        )
+        return np.array([self.sim.get_real(self._name(n)) for n in names])
+
+    def read_string(self, name: str) -> str:
+        return self.sim.get_string(self._name(name))
 
     def close(self) -> None:
         self.sim.terminate()

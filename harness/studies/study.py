@@ -18,8 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from harness.results import CsvAppender
+from harness.sweeps.options import DIRECTION_CODES, STATUS_CODES, SweepOptions, column_names
+from harness.sweeps.postprocess import REGIME_CODES
 from harness.sweeps.steady import NOT_SETTLED, period_label
-from harness.sweeps.sweep import DIRECTION_CODES, REGIME_CODES, STATUS_CODES, SweepOptions, column_names
 
 #: dimensionless study names -> with_dimensionless keyword
 DIMENSIONLESS = {"b": "backlash", "ck": "stiffness_ratio", "em": "te_mean", "ea": "te_amplitude"}

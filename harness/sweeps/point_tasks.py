@@ -16,17 +16,19 @@ from collections import OrderedDict
 from typing import Any
 
 from harness.sweeps.files import State
-from harness.sweeps.sweep import INDEPENDENT, FmuModel, SweepOptions, _Runner
+from harness.sweeps.model import FmuModel
+from harness.sweeps.options import INDEPENDENT, SweepOptions
+from harness.sweeps.point import PointRunner
 
 #: chain key -> (runner, index of the point it ran last); a few per worker process
-_RUNNERS: OrderedDict[str, tuple[_Runner, int]] = OrderedDict()
+_RUNNERS: OrderedDict[str, tuple[PointRunner, int]] = OrderedDict()
 _MAX_RUNNERS = 8
 _LOCK = threading.Lock()
 #: how this worker process started its points: in the chain's kept instance, or a new one
 STARTS = {"continued": 0, "new_instance": 0}
 
 
-def _take(chain: str, index: int, independent: bool) -> _Runner | None:
+def _take(chain: str, index: int, independent: bool) -> PointRunner | None:
     with _LOCK:
         entry = _RUNNERS.pop(chain, None)
     if entry is None:
@@ -34,16 +36,16 @@ def _take(chain: str, index: int, independent: bool) -> _Runner | None:
     runner, last = entry
     if independent or last == index - 1:
         return runner
-    runner.free()  # the chain went on elsewhere: this instance's state is stale
+    runner.close()  # the chain went on elsewhere: this instance's state is stale
     return None
 
 
-def _keep(chain: str, runner: _Runner, index: int) -> None:
+def _keep(chain: str, runner: PointRunner, index: int) -> None:
     with _LOCK:
         _RUNNERS[chain] = (runner, index)
         evicted = _RUNNERS.popitem(last=False)[1][0] if len(_RUNNERS) > _MAX_RUNNERS else None
     if evicted is not None:
-        evicted.free()
+        evicted.close()
 
 
 def _worker_address() -> str | None:
@@ -67,8 +69,7 @@ def run_point(
     runner = _take(chain, index, independent)
     STARTS["new_instance" if runner is None else "continued"] += 1
     if runner is None:
-        runner = _Runner(model, options)
-        runner.start(omega)
+        runner = PointRunner.open(model, options, omega)
         if state is not None:
             runner.restore(*state)
     elif independent:
@@ -79,12 +80,12 @@ def run_point(
         after = None if independent else runner.checkpoint()
         model_hash = runner.model_hash()
     except BaseException:
-        runner.free()
+        runner.close()
         raise
     if independent or index < len(options.omegas(direction)) - 1:
         _keep(chain, runner, index)
     else:
-        runner.free()  # the chain's last point
+        runner.close()  # the chain's last point
     return {
         "row": row,
         "state": after,
@@ -96,12 +97,11 @@ def run_point(
 
 def fmu_model_hash(model: FmuModel, options: SweepOptions) -> str:
     """The model hash the FMU reports on a worker (for a direction that had nothing left to run)."""
-    runner = _Runner(model, options)
+    runner = PointRunner.open(model, options, options.omega_min)
     try:
-        runner.start(options.omega_min)
         return runner.model_hash()
     finally:
-        runner.free()
+        runner.close()
 
 
 __all__ = ["fmu_model_hash", "run_point"]
