@@ -78,7 +78,7 @@ class PointRunner:
         if options.source == "cycles":
             names += [f"{m}.cycle.{s}" for m in options.meshes for s in CYCLE_READS]
             self._count = session.reader(["cycle.count"])
-            self._b_d = float(session.read(["mesh.length_scale"])[0])
+            self._b_d = 0.0  # read after a step: a master may publish outputs only from then on
         self._read = session.reader(names)
 
     @classmethod
@@ -161,7 +161,6 @@ class PointRunner:
 
     def _point_from_cycles(self, omega: float, direction: str, index: int) -> list[float]:
         opt, st = self.options, self.options.steady
-        b_d = self._b_d
         n_m, n_r = len(opt.meshes), len(CYCLE_READS)
         w = omega * self.model.w_d
         period = 2 * math.pi / w
@@ -177,6 +176,9 @@ class PointRunner:
             # communication times computed, not accumulated: they stay on the FMU's grid
             self._step(start + (p + 1) * period - self.session.time, omega)
             reads[p] = self._read()
+            if not self._b_d:
+                self._b_d = float(self.session.read(["mesh.length_scale"])[0])
+            b_d = self._b_d
             done = p + 1
             count = self._count()[0]
             if count != last + 1:

@@ -12,7 +12,8 @@ import pytest
 from gearset import Simulator, StepPolicy, assemble
 from gearset.presets import RavigneauxDesign
 from gearset_fmu import build as build_fmu
-from harness.fmi.fmu_runner import ExtractedFmu
+from harness.fmi.fmu_runner import ExtractedFmu, mesh_names
+from harness.sweeps.options import SweepOptions, missing_meshes
 
 B_D = 50e-6
 #: the rattling scenario of the FMU tests: backlash, stiffness fluctuation and TE
@@ -60,6 +61,11 @@ def test_fmu_for_n_planets_matches_the_in_process_model(planets, tmp_path):
     w = inst.get(["mesh_frequency"])[0]
     expected, meshes, step = _in_process(design, w, periods=4)
     assert set(meshes) == set(declared)
+    # a sweep takes its meshes from the FMU's own variables: the last planet's are there, one more is not
+    assert set(mesh_names(fmu)) == set(meshes)
+    last, beyond = (SweepOptions(meshes=(f"s2b[{n}]",)) for n in (planets, planets + 1))
+    assert missing_meshes(last, mesh_names(fmu)) == []
+    assert f"s2b[{planets + 1}]" in missing_meshes(beyond, mesh_names(fmu))[0]
     outputs = [f"{m}.delta" for m in meshes]
     rows = inst.run((expected.shape[0] - 1) * step, step, outputs)
     inst.free()
