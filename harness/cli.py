@@ -285,30 +285,14 @@ def _study_names(args: argparse.Namespace) -> tuple[str, ...]:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    from gearset.errors import ParameterError
     from harness.comparison.hbm_reference import ReferenceSpec
     from harness.comparison.job import CompareOptions, remove_previous_results, run_compare
     from harness.comparison.studies import STUDIES
 
     check_workers(args)
     names = _study_names(args)
-    for flag, value in (("--hbm-harmonics", args.hbm_harmonics), ("--hbm-points", args.hbm_points)):
-        if value < 1:
-            raise ParameterError([f"{flag} {value}: must be >= 1"], "compare options")
-    try:
-        spec = dataclasses.replace(
-            ReferenceSpec(),
-            harmonics=args.hbm_harmonics,
-            max_points=args.hbm_points,
-            seeded_points=max(1, args.hbm_points // 2),
-        )
-        options = CompareOptions(studies=names, step=args.omega_step, reference=spec)
-    except ValueError as exc:
-        raise ParameterError(
-            [f"--hbm-harmonics / --hbm-points / --omega-step: {exc}"], "compare options"
-        ) from exc
+    spec = ReferenceSpec.with_budget(args.hbm_harmonics, args.hbm_points)
+    options = CompareOptions(studies=names, step=args.omega_step, reference=spec, perturbation=args.perturb)
     if args.omega_step is not None:
         for n in names:
             check_point_count(STUDIES[n].omega_min, STUDIES[n].omega_max, args.omega_step, args.force)
@@ -354,6 +338,13 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
         type=int,
         default=150,
         help="points per HBM branch from the range ends at most (half that per seeded branch)",
+    )
+    g.add_argument(
+        "--perturb",
+        type=float,
+        default=0.0,
+        metavar="REL",
+        help="change every study's input torque by REL relative (shows what turns on the last bits)",
     )
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")

@@ -63,7 +63,15 @@ class ReferenceSpec:
         if not 0 < self.on_branch < 1:
             problems.append(f"on_branch = {self.on_branch}: must lie in (0, 1)")
         if problems:
-            raise ValueError("; ".join(problems))
+            from gearset.errors import ParameterError
+
+            raise ParameterError(problems, "harmonic-balance reference")
+
+    @classmethod
+    def with_budget(cls, harmonics: int, max_points: int) -> ReferenceSpec:
+        """The default reference with H = ``harmonics`` and ``max_points`` per branch from the
+        range ends; a branch traced from an FMU state gets half that (it starts inside the range)."""
+        return cls(harmonics=harmonics, max_points=max_points, seeded_points=max(1, max_points // 2))
 
 
 @dataclass(frozen=True)

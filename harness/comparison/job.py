@@ -27,24 +27,37 @@ from harness.comparison.studies import Study, study
 from harness.comparison.types import PERIODIC, HbmReference, SweepPoint
 from harness.progress import FileProgress, Phases, Progress
 
+#: the sub-folder of a study's perturbed twin sweep
+TWIN = "perturbed"
+
 
 @dataclass(frozen=True)
 class CompareOptions:
     """studies: names in ``studies.STUDIES``. step: Omega step of the sweeps (None: each
-    study's). reference / metrics: the HBM reference and the metric thresholds."""
+    study's). reference / metrics: the HBM reference and the metric thresholds. perturbation:
+    relative change of every study's input torque (0: as designed; to show which counts turn on
+    the last bits of the run)."""
 
     studies: tuple[str, ...] = ("paper", "showcase")
     step: float | None = None
     reference: ReferenceSpec = field(default_factory=ReferenceSpec)
     metrics: MetricOptions = field(default_factory=MetricOptions)
+    perturbation: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in self.studies:
-            study(name)
-        if not self.studies:
-            raise ValueError("no study given")
-        if self.step is not None and not self.step > 0:
-            raise ValueError(f"step must be positive, got {self.step}")
+        from gearset.errors import ParameterError
+        from harness.comparison.studies import STUDIES
+
+        problems = []
+        unknown = [n for n in self.studies if n not in STUDIES]
+        if unknown or not self.studies:
+            problems.append(f"studies {unknown or '(none)'}: choose from {', '.join(STUDIES)}")
+        if self.step is not None and not (self.step > 0 and math.isfinite(self.step)):
+            problems.append(f"step = {self.step}: must be positive")
+        if not (math.isfinite(self.perturbation) and abs(self.perturbation) < 1e-3):
+            problems.append(f"perturbation = {self.perturbation}: must be finite and below 1e-3")
+        if problems:
+            raise ParameterError(problems, "compare options")
 
 
 def model_state_size(design) -> int:
@@ -74,18 +87,24 @@ def sweep_options(s: Study, step: float | None, mesh: str, design):
         meshes=meshes,
         steady=steady,
         state_size=size,
-        source="samples",
+        source="cycles",
     )
 
 
-def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[SweepPoint]], list[Seed]]:
-    """The sweep files of a study as typed points, and the steady ones' model states."""
+def points_and_seeds(
+    out: Path, options, mesh: str, twin: Path | None = None
+) -> tuple[dict[str, list[SweepPoint]], list[Seed]]:
+    """The sweep files of a study as typed points, and the steady ones' model states. ``twin``:
+    the folder of the perturbed twin sweep, if one ran (its label changes mark fragile points)."""
+    from harness.sweeps.robustness import fragile
     from harness.sweeps.sweep import STATUS_CODES, load_sweep, poincare_names, state_names
 
     status_names = {v: k for k, v in STATUS_CODES.items()}
+    twins = load_sweep(twin, options) if twin is not None and twin.exists() else {}
     sweeps, seeds = {}, []
     for direction, cols in load_sweep(out, options).items():
         states = state_names(cols)
+        weak = fragile(cols, twins.get(direction), options)
         pts = []
         for i in range(len(cols["omega"])):
             status = status_names[int(cols["status"][i])]
@@ -102,6 +121,7 @@ def points_and_seeds(out: Path, options, mesh: str) -> tuple[dict[str, list[Swee
                     order,
                     float(cols[f"{mesh}.amplitude"][i]),
                     poincare,
+                    bool(weak[i]),
                 )
             )
             state = tuple(float(cols[c][i]) for c in states)
@@ -134,6 +154,7 @@ def run_compare(
 ) -> dict[str, Any]:
     """Every study's sweeps (as parallel tasks), then every study's reference, then the files."""
     from harness.cluster.local import run_tasks
+    from harness.sweeps.robustness import PERTURBATION, perturbed
     from harness.sweeps.sweep import csv_path, fmu_model, run_direction
 
     out = Path(out)
@@ -152,15 +173,22 @@ def run_compare(
     )
     phases.start("building the FMU if its sources changed")
     models = {name: fmu_model(design) for name, (_, design, _, _) in plan.items()}
+    if options.perturbation:
+        models = {name: perturbed(m, options.perturbation) for name, m in models.items()}
     timings["fmu"] = time.perf_counter() - t0
     phases.finish()
     tasks, files, total = [], [], 0
     for name, (_, _, sopt, folder) in plan.items():
-        for d in sopt.directions:
-            tasks.append((run_direction, (models[name], sopt, d), {"out": str(folder), "resume": resume}))
-            files.append(csv_path(folder, d))
-        total += len(sopt.grid()) * len(sopt.directions)
-    phases.start(f"{total} points up and down over {len(plan)} studies: {', '.join(plan)}")
+        # each study twice: as given, and with the input torque a few ulps off (fragile labels)
+        for model, where in ((models[name], folder), (perturbed(models[name]), folder / TWIN)):
+            for d in sopt.directions:
+                tasks.append((run_direction, (model, sopt, d), {"out": str(where), "resume": resume}))
+                files.append(csv_path(where, d))
+            total += len(sopt.grid()) * len(sopt.directions)
+    phases.start(
+        f"{total} points up and down over {len(plan)} studies: {', '.join(plan)}, each also with the "
+        f"input torque changed by {PERTURBATION:g} relative"
+    )
     t1 = time.perf_counter()
     watcher = FileProgress(files, total, "FMU sweep points") if progress else None
     try:
@@ -170,7 +198,10 @@ def run_compare(
             watcher.stop()
     timings["sweeps"] = time.perf_counter() - t1
     phases.finish()
-    loaded = {name: points_and_seeds(folder, sopt, mesh) for name, (_, _, sopt, folder) in plan.items()}
+    loaded = {
+        name: points_and_seeds(folder, sopt, mesh, folder / TWIN)
+        for name, (_, _, sopt, folder) in plan.items()
+    }
     seeds_total = sum(len(seeds) for _, seeds in loaded.values())
     phases.start(
         f"H = {options.reference.harmonics}, branches from the range ends and from {seeds_total} "
@@ -196,7 +227,7 @@ def run_compare(
     for k, (name, (s, design, sopt, folder)) in enumerate(plan.items()):
         sweeps = loaded[name][0]
         m = compare(sweeps, references[name], options.metrics)
-        runs = sweep_results[k * len(sopt.directions) : (k + 1) * len(sopt.directions)]
+        runs = sweep_results[2 * k * len(sopt.directions) : (2 * k + 1) * len(sopt.directions)]
         summary[name] = _write_study(
             folder, s, design, sopt, models[name], runs, sweeps, references[name], m, options.reference
         )
@@ -287,6 +318,8 @@ def _headline(m: dict) -> dict:
         "max_relative_error": m["amplitude_error"]["max_relative"],
         "jumps": len(jumps),
         "jumps_matched": len(jumps) - m["unmatched_jumps"],
+        "fragile_points": m["points"]["fragile"],
+        "fragile_jumps": len(m["fragile_jumps"]),
         "unmatched_branch_ends": len(m["unmatched_branch_ends"]),
         "aperiodic_with_stable_hbm": m["aperiodic_with_stable_hbm"]["count"],
         "hbm_branches": m["hbm"]["branches"],
@@ -300,13 +333,15 @@ def format_metrics(s: Study, m: dict) -> str:
     lines = [
         s.label(),
         f"FMU points {p['all']}: steady {p['steady']}, not settled {p['not_settled']}, "
-        f"aperiodic {p['aperiodic']}",
+        f"aperiodic {p['aperiodic']}; fragile {p['fragile']} (of them steady {p['fragile_steady']}), "
+        "counted apart",
         f"HBM H = {m['hbm']['harmonics']}: {m['hbm']['branches']} branches of periods {m['hbm']['periods']}",
         f"amplitude error over {p['steady_with_hbm']} steady points with an HBM solution: median "
         f"{100 * a['median_relative']:.3g} %, max {100 * a['max_relative']:.3g} %",
         f"jumps: {len(m['jumps'])}, unmatched {m['unmatched_jumps']}; unmatched branch ends "
         f"{len(m['unmatched_branch_ends'])}; jumps from unsteady motion "
-        f"{len(m['jumps_from_unsteady_motion'])}",
+        f"{len(m['jumps_from_unsteady_motion'])}; jumps from or to a fragile point "
+        f"{len(m['fragile_jumps'])}",
     ]
     for j in m["jumps"]:
         fold = "no fold" if j["matched_fold"] is None else f"fold at {j['matched_fold']:.4f}"
@@ -325,13 +360,14 @@ def format_summary(summary: dict[str, dict]) -> str:
     """The studies side by side."""
     head = (
         f"{'study':<10s} {'points':>6s} {'steady':>6s} {'w/ HBM':>6s} {'median err':>10s} {'max err':>8s} "
-        f"{'jumps matched':>13s} {'aperiodic w/ stable HBM':>23s}"
+        f"{'jumps matched':>13s} {'aperiodic w/ stable HBM':>23s} {'fragile':>7s}"
     )
     lines = [head]
     for name, h in summary.items():
         lines.append(
             f"{name:<10s} {h['points']:>6d} {h['steady']:>6d} {h['steady_with_hbm']:>6d} "
             f"{100 * h['median_relative_error']:>9.3g}% {100 * h['max_relative_error']:>7.3g}% "
-            f"{h['jumps_matched']:>6d} of {h['jumps']:<4d} {h['aperiodic_with_stable_hbm']:>23d}"
+            f"{h['jumps_matched']:>6d} of {h['jumps']:<4d} {h['aperiodic_with_stable_hbm']:>23d} "
+            f"{h['fragile_points']:>7d}"
         )
     return "\n".join(lines)

@@ -13,6 +13,9 @@
   end). A jump from a point that is not steady has no branch to leave: it is listed apart, as a
   change of attractor.
 - Coexisting attractors: aperiodic FMU points where a stable HBM solution exists.
+
+Counts are taken over robust points only: a point whose label is fragile (it flips with the last
+bits of the run, ``SweepPoint.fragile``), and a jump from or to one, is listed and counted apart.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.comparison.types import APERIODIC, HbmBranch, HbmReference, SweepPoint
+from harness.comparison.types import APERIODIC, NOT_SETTLED, HbmBranch, HbmReference, SweepPoint
 
 
 @dataclass(frozen=True)
@@ -117,7 +120,9 @@ def compare(
         others = [q for d, q in sweeps.items() if d != direction]
         for a, b in sweep_jumps(pts, options, others[0] if others else None):
             if a.steady:
-                jumps.append(_match_jump(direction, a, b, reference, used))
+                jumps.append(
+                    _match_jump(direction, a, b, reference, used) | {"fragile": a.fragile or b.fragile}
+                )
             else:  # no branch to leave: a change of attractor, not a fold jump
                 unsteady.append(
                     {
@@ -146,10 +151,12 @@ def compare(
                             "omega": p.omega,
                             "fmu": p.amplitude,
                             "stable_hbm": [s["amplitude"] for s in stable],
+                            "fragile": p.fragile,
                         }
                     )
     rel = np.array([e["relative"] for e in errors])
-    n_points = sum(len(p) for p in sweeps.values())
+    every = [p for pts in sweeps.values() for p in pts]
+    robust_jumps = [j for j in jumps if not j["fragile"]]
     return {
         "hbm": {
             "harmonics": reference.harmonics,
@@ -158,22 +165,29 @@ def compare(
             **reference.work,
         },
         "points": {
-            "all": n_points,
-            "steady": len(steady),
+            "all": len(every),
+            "steady": sum(p.steady and not p.fragile for p in every),
             "steady_with_hbm": len(errors),
-            "not_settled": sum(p.status == "not_settled" for pts in sweeps.values() for p in pts),
-            "aperiodic": sum(p.status == APERIODIC for pts in sweeps.values() for p in pts),
+            "not_settled": sum(p.status == NOT_SETTLED and not p.fragile for p in every),
+            "aperiodic": sum(p.status == APERIODIC and not p.fragile for p in every),
+            "fragile": sum(p.fragile for p in every),
+            "fragile_steady": sum(p.steady and p.fragile for p in every),
         },
         "amplitude_error": {
             "median_relative": float(np.median(rel)) if rel.size else math.nan,
             "max_relative": float(rel.max()) if rel.size else math.nan,
             "points": errors,
         },
-        "jumps": jumps,
-        "unmatched_jumps": sum(j["matched_fold"] is None for j in jumps),
+        "jumps": robust_jumps,
+        "unmatched_jumps": sum(j["matched_fold"] is None for j in robust_jumps),
+        "fragile_jumps": [j for j in jumps if j["fragile"]],
         "jumps_from_unsteady_motion": unsteady,
         "unmatched_branch_ends": ends,
-        "aperiodic_with_stable_hbm": {"count": len(coexisting), "points": coexisting},
+        "aperiodic_with_stable_hbm": {
+            "count": sum(not c["fragile"] for c in coexisting),
+            "fragile": sum(c["fragile"] for c in coexisting),
+            "points": coexisting,
+        },
         "options": asdict(options),
     }
 
@@ -230,7 +244,7 @@ def _crossed_folds(
     narrower than the sweep step, lying inside the interval, can be stepped over unnoticed.)"""
     out = []
     for a, b in zip(points, points[1:]):
-        if not (a.steady and b.steady) or (direction, a.omega) in jumped:
+        if not (a.steady and b.steady) or a.fragile or b.fragile or (direction, a.omega) in jumped:
             continue
         pa, pb = reference.projection(direction, a.index), reference.projection(direction, b.index)
         if (

@@ -14,7 +14,8 @@ class SweepPoint:
     """One FMU sweep point. direction: 'up' or 'down'. index: position in its sweep. status:
     PERIODIC, NOT_SETTLED or APERIODIC. order: n of a period-n motion (0 when not periodic).
     amplitude: of the compared mesh. poincare: its deflection once per mesh period (b_d), the
-    last samples of the point."""
+    last samples of the point. fragile: its label could flip with the last bits of the run
+    (``harness.sweeps.robustness``): counted apart from the robust points."""
 
     direction: str
     index: int
@@ -23,6 +24,7 @@ class SweepPoint:
     order: int
     amplitude: float
     poincare: tuple[float, ...] = ()
+    fragile: bool = False
 
     @property
     def steady(self) -> bool:

@@ -51,13 +51,24 @@ def check_now(done: int, st: SteadyOptions) -> bool:
     return done >= st.min_periods and due
 
 
-def cycle_features(reads: np.ndarray, n_meshes: int, b_d: float) -> np.ndarray:
+def cycle_features(reads: np.ndarray, n_meshes: int, b_d: float, samples: int) -> np.ndarray:
     """Per period and mesh, what the detector compares (b_d): the deflection at the period's end
-    (the Poincare sample), the cycle's min, max, mean and harmonic coefficients."""
+    (the Poincare sample), the cycle's min and max, and its waveform rebuilt from the mean and
+    harmonics at ``samples`` phases of the period. So the block differences are, as on
+    communication samples, the largest change of the deflection over a period (of its first
+    harmonics): the detector settles a slow transient when the sampled one does."""
     n_r = len(CYCLE_READS)
     cycle = reads[:, n_meshes:].reshape(reads.shape[0], n_meshes, n_r) / b_d
-    keep = [CYCLE_READS.index(s) for s in CYCLE_READS if s != "rms"]  # min, max, mean, a, b
-    return np.concatenate([reads[:, None, :n_meshes], cycle[:, :, keep].transpose(0, 2, 1)], axis=1)
+    col = {name: cycle[:, :, j] for j, name in enumerate(CYCLE_READS)}
+    wave = np.repeat(col["mean"][:, None, :], samples, axis=1)
+    for h in range(1, CYCLE_HARMONICS + 1):
+        # math.cos / math.sin: the phases' basis must not depend on numpy's CPU dispatch
+        phases = [2 * math.pi * h * (j + 1) / samples for j in range(samples)]
+        cos = np.array([math.cos(a) for a in phases])[None, :, None]
+        sin = np.array([math.sin(a) for a in phases])[None, :, None]
+        wave = wave + col[f"a[{h}]"][:, None, :] * cos + col[f"b[{h}]"][:, None, :] * sin
+    ends = reads[:, None, :n_meshes]
+    return np.concatenate([ends, col["min"][:, None, :], col["max"][:, None, :], wave], axis=1)
 
 
 class PointDiverged(RuntimeError):
@@ -162,6 +173,7 @@ class PointRunner:
     def _point_from_cycles(self, omega: float, direction: str, index: int) -> list[float]:
         opt, st = self.options, self.options.steady
         n_m, n_r = len(opt.meshes), len(CYCLE_READS)
+        spp = st.samples_per_period  # phases of the rebuilt waveform the detector compares
         w = omega * self.model.w_d
         period = 2 * math.pi / w
         self.session.set({"mesh_frequency": w})
@@ -188,12 +200,12 @@ class PointRunner:
                 )
             last = count
             if check_now(done, st):
-                verdict = detect_cycles(cycle_features(reads[max(0, done - hist) : done], n_m, b_d), st)
+                verdict = detect_cycles(cycle_features(reads[max(0, done - hist) : done], n_m, b_d, spp), st)
                 if verdict.settled:
                     break
         record = reads[:done]
         if verdict is None:
-            verdict = detect_cycles(cycle_features(record, n_m, b_d), st)
+            verdict = detect_cycles(cycle_features(record, n_m, b_d, spp), st)
         win = window(record, 1, verdict.order, st.keep_periods)
         stats = []
         for k in range(n_m):

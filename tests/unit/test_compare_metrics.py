@@ -133,3 +133,21 @@ def test_a_wrong_label_is_counted_as_a_coexisting_attractor(case):
     m = compare({"up": up, "down": sweeps["down"]}, ref)
     assert m["aperiodic_with_stable_hbm"]["count"] == 1
     assert m["aperiodic_with_stable_hbm"]["points"][0]["omega"] == up[5].omega
+
+
+def test_fragile_points_and_their_jumps_are_counted_apart(case):
+    sweeps, _, ref = case
+    whole = compare(sweeps, ref)
+    jump = whole["jumps"][0]
+    pts = list(sweeps[jump["direction"]])
+    k = next(i for i, p in enumerate(pts) if p.omega == jump["omega_from"])
+    pts[k] = dataclasses.replace(pts[k], fragile=True)  # the point the jump leaves from
+    pts[2] = dataclasses.replace(pts[2], status=APERIODIC, order=0, fragile=True)
+    m = compare(sweeps | {jump["direction"]: pts}, ref)
+    assert m["points"]["steady"] == whole["points"]["steady"] - 2
+    assert m["points"]["fragile"] == 2 and m["points"]["fragile_steady"] == 1
+    assert len(m["jumps"]) == len(whole["jumps"]) - 1
+    assert [j["omega_from"] for j in m["fragile_jumps"]] == [jump["omega_from"]]
+    # a fragile aperiodic point is listed, not counted as a coexisting attractor
+    assert m["aperiodic_with_stable_hbm"]["count"] == 0
+    assert m["aperiodic_with_stable_hbm"]["fragile"] == 1
