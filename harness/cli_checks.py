@@ -69,18 +69,6 @@ def check_point_count(omega_min: float, omega_max: float, step: float, force: bo
         raise ParameterError([problem], "sweep options")
 
 
-def check_hbm_options(method: str, harmonics: int) -> None:
-    """The reference solver's own option check, run before the sweeps."""
-    from harness.hbm.options import HarmonicOptions
-
-    try:
-        HarmonicOptions(method=method, harmonics=harmonics)
-    except ValueError as exc:
-        raise ParameterError(
-            [f"--hbm-method {method} --hbm-harmonics {harmonics}: {exc}"], "HBM options"
-        ) from exc
-
-
 def saved_points(out: str | Path) -> int:
     """Complete sweep rows (newline-terminated, header excluded) in the CSV files under ``out``."""
     total = 0

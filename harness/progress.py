@@ -55,27 +55,6 @@ class Progress:
             self.stream.flush()
 
 
-class Ticker:
-    """Refreshes a Progress line every ``interval_s`` while work that reports rarely runs, so a
-    long phase never looks stalled."""
-
-    def __init__(self, bar: Progress, interval_s: float = 5.0) -> None:
-        import threading
-
-        self.bar = bar
-        self._stop = threading.Event()
-        self.thread = threading.Thread(target=self._run, args=(interval_s,), daemon=True)
-        self.thread.start()
-
-    def _run(self, interval_s: float) -> None:
-        while not self._stop.wait(interval_s):
-            self.bar.update(self.bar.done)
-
-    def stop(self) -> None:
-        self._stop.set()
-        self.thread.join()
-
-
 class Phases:
     """Numbered phase lines on stderr: ``[1/3] FMU build and kernel compile ...`` when a phase
     starts and ``... done in 6.1 s`` when it ends."""

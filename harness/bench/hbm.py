@@ -98,7 +98,7 @@ def _traced(harmonics: int, max_points: int, stability: bool, branches: int):
 def time_aft(harmonics: int = 10, max_points: int = 800, stability: bool = True) -> dict:
     """(b) H-harmonic AFT with continuation from both ends of the range and (by default) Floquet
     stability at every point, within a budget of ``max_points`` per branch."""
-    from harness.hbm.cli import covered
+    from harness.hbm.job import covered
 
     problem, result, seconds = _traced(harmonics, max_points, stability, branches=2)
     out = {

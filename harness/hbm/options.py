@@ -12,6 +12,13 @@ CORRECTORS = ("newton", "broyden")
 MODES = ("continuation", "sweep")
 
 
+def _raise(problems: list[str], context: str) -> None:
+    if problems:
+        from gearset.errors import ParameterError
+
+        raise ParameterError(problems, context)
+
+
 @dataclass(frozen=True)
 class NewtonOptions:
     """method: 'newton' (analytic Jacobian each iteration) or 'broyden' (paper's inverse update).
@@ -27,12 +34,15 @@ class NewtonOptions:
     line_search: int = 8
 
     def __post_init__(self) -> None:
+        problems = []
         if self.method not in CORRECTORS:
-            raise ValueError(f"unknown corrector {self.method!r}; choose from {', '.join(CORRECTORS)}")
-        if not (self.tolerance > 0 and self.step_tolerance > 0 and self.max_step > 0):
-            raise ValueError("Newton tolerances and max_step must be positive")
+            problems.append(f"corrector = {self.method!r}: choose from {', '.join(CORRECTORS)}")
+        for name in ("tolerance", "step_tolerance", "max_step"):
+            if not getattr(self, name) > 0:
+                problems.append(f"{name} = {getattr(self, name)}: must be positive")
         if self.max_iterations < 1:
-            raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
+            problems.append(f"max_iterations = {self.max_iterations}: must be >= 1")
+        _raise(problems, "Newton options")
 
 
 @dataclass(frozen=True)
@@ -46,17 +56,19 @@ class HarmonicOptions:
     samples: int | None = None
 
     def __post_init__(self) -> None:
+        problems = []
         if self.method not in METHODS:
-            raise ValueError(f"unknown method {self.method!r}; choose from {', '.join(METHODS)}")
+            problems.append(f"method = {self.method!r}: choose from {', '.join(METHODS)}")
         if self.harmonics < 1:
-            raise ValueError(f"harmonics must be >= 1, got {self.harmonics}")
-        if self.method == "df" and self.harmonics != 1:
-            raise ValueError("the describing-function method has exactly one harmonic (harmonics = 1)")
-        if self.samples is not None and self.samples < n_coefficients(self.harmonics):
-            raise ValueError(
-                f"samples = {self.samples} < 2H + 1 = {n_coefficients(self.harmonics)} for H = "
+            problems.append(f"harmonics = {self.harmonics}: must be >= 1")
+        elif self.method == "df" and self.harmonics != 1:
+            problems.append(f"harmonics = {self.harmonics}: the describing-function method has exactly one")
+        elif self.samples is not None and self.samples < n_coefficients(self.harmonics):
+            problems.append(
+                f"samples = {self.samples}: fewer than 2H + 1 = {n_coefficients(self.harmonics)} for H = "
                 f"{self.harmonics}"
             )
+        _raise(problems, "harmonic-balance options")
 
     @property
     def n_samples(self) -> int:
@@ -74,7 +86,6 @@ class ContinuationOptions:
         point density: long straight stretches are crossed in a few steps, folds get many.
     max_parameter_step: largest change of lam per step (a flat curve still gets points).
     max_points: stop after this many converged points (status 'max_points').
-    max_arclength: stop once the branch is this long in (x, lam) (status 'max_arclength').
     """
 
     step: float = 0.02
@@ -84,25 +95,36 @@ class ContinuationOptions:
     target_angle: float = 0.12
     max_parameter_step: float = 0.02
     max_points: int = 5000
-    max_arclength: float = math.inf
     newton: NewtonOptions = NewtonOptions(max_iterations=12)
 
     def __post_init__(self) -> None:
+        problems = []
         if not (0 < self.min_step <= self.step <= self.max_step):
-            raise ValueError(
-                f"need 0 < min_step <= step <= max_step, got {self.min_step}, {self.step}, {self.max_step}"
+            problems.append(
+                f"min_step = {self.min_step}, step = {self.step}, max_step = {self.max_step}: "
+                "need 0 < min_step <= step <= max_step"
             )
-        if self.target_iterations < 1 or self.max_points < 1:
-            raise ValueError("target_iterations and max_points must be >= 1")
-        if not self.max_arclength > 0:
-            raise ValueError(f"max_arclength must be positive, got {self.max_arclength}")
-        if not (0 < self.target_angle < 1.0 and self.max_parameter_step > 0):
-            raise ValueError("need 0 < target_angle < 1 rad and max_parameter_step > 0")
+        for name in ("target_iterations", "max_points"):
+            if getattr(self, name) < 1:
+                problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
+        if not 0 < self.target_angle < 1.0:
+            problems.append(f"target_angle = {self.target_angle} rad: must lie in (0, 1)")
+        if not self.max_parameter_step > 0:
+            problems.append(f"max_parameter_step = {self.max_parameter_step}: must be positive")
+        if problems:
+            from gearset.errors import ParameterError
+
+            raise ParameterError(problems, "continuation options")
+
+
+def range_problems(lam_min: float, lam_max: float, positive: bool = False) -> list[str]:
+    """A parameter range must be finite and non-empty (and positive for a frequency)."""
+    if not (math.isfinite(lam_min) and math.isfinite(lam_max)) or not lam_min < lam_max:
+        return [f"parameter range [{lam_min}, {lam_max}]: must be finite with min < max"]
+    if positive and lam_min <= 0:
+        return [f"Omega_min = {lam_min}: the frequency range must be positive"]
+    return []
 
 
 def check_range(lam_min: float, lam_max: float, positive: bool = False) -> None:
-    """A parameter range must be finite and non-empty (and positive for a frequency)."""
-    if not (math.isfinite(lam_min) and math.isfinite(lam_max)) or not lam_min < lam_max:
-        raise ValueError(f"empty or invalid parameter range [{lam_min}, {lam_max}]")
-    if positive and lam_min <= 0:
-        raise ValueError(f"the frequency range must be positive, got Omega_min = {lam_min}")
+    _raise(range_problems(lam_min, lam_max, positive), "parameter range")

@@ -30,7 +30,7 @@ from harness.hbm.continuation import (
 )
 from harness.hbm.fourier import resize
 from harness.hbm.gear_problem import GearHarmonicBalance
-from harness.hbm.options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, check_range
+from harness.hbm.options import MODES, ContinuationOptions, HarmonicOptions, NewtonOptions, range_problems
 from harness.hbm.output import PointRecord, record
 from harness.hbm.stability import FOLD, PERIOD_DOUBLING, Bifurcation, detect, floquet
 from harness.hbm.threads import single_threaded_blas
@@ -63,19 +63,23 @@ class ResponseOptions:
     newton: NewtonOptions = field(default_factory=NewtonOptions)
 
     def __post_init__(self) -> None:
-        check_range(self.omega_min, self.omega_max, positive=True)
+        problems = range_problems(self.omega_min, self.omega_max, positive=True)
         if self.mode not in MODES:
-            raise ValueError(f"unknown mode {self.mode!r}; choose from {', '.join(MODES)}")
+            problems.append(f"mode = {self.mode!r}: choose from {', '.join(MODES)}")
         if not self.sweep_step > 0:
-            raise ValueError(f"sweep_step must be positive, got {self.sweep_step}")
-        if self.doublings < 0 or self.max_branches < 1:
-            raise ValueError(
-                f"need doublings >= 0 and max_branches >= 1, got {self.doublings}, {self.max_branches}"
-            )
+            problems.append(f"sweep_step = {self.sweep_step}: must be positive")
+        if self.doublings < 0:
+            problems.append(f"doublings = {self.doublings}: must be >= 0")
+        if self.max_branches < 1:
+            problems.append(f"max_branches = {self.max_branches}: must be >= 1")
         if self.doublings and not self.locate_doublings:
-            raise ValueError("following period doublings needs them localised (locate_doublings)")
+            problems.append(f"doublings = {self.doublings}: following them needs locate_doublings")
         if self.doublings and not self.stability:
-            raise ValueError("following period doublings needs stability (the multipliers find them)")
+            problems.append(f"doublings = {self.doublings}: following them needs stability (the multipliers)")
+        if problems:
+            from gearset.errors import ParameterError
+
+            raise ParameterError(problems, "frequency-response options")
 
     def sweep_grid(self) -> np.ndarray:
         n = max(2, int(math.floor((self.omega_max - self.omega_min) / self.sweep_step + 1e-9)) + 1)

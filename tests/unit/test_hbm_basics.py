@@ -109,21 +109,33 @@ def _assert_jacobian_matches_differences(problem, seed: int, scale: float, lam: 
     assert np.abs(lin.parameter_derivative - dlam).max() <= 1e-6 * np.abs(dlam).max()
 
 
-def test_invalid_options_raise_clear_errors():
-    with pytest.raises(ValueError, match="unknown method"):
-        HarmonicOptions(method="shooting")
-    with pytest.raises(ValueError, match="harmonics must be >= 1"):
-        HarmonicOptions(harmonics=0)
-    with pytest.raises(ValueError, match="2H \\+ 1"):
-        HarmonicOptions(harmonics=5, samples=10)
-    with pytest.raises(ValueError, match="empty"):
-        ResponseOptions(omega_min=1.0, omega_max=1.0)
-    with pytest.raises(ValueError, match="unknown mode"):
-        ResponseOptions(mode="jump")
-    with pytest.raises(ValueError, match="unknown corrector"):
-        NewtonOptions(method="secant")
-    with pytest.raises(ValueError, match="min_step"):
-        ContinuationOptions(step=1.0, max_step=0.1)
+@pytest.mark.parametrize(
+    ("make", "problem"),
+    [
+        (lambda: HarmonicOptions(method="shooting"), "method = 'shooting'"),
+        (lambda: HarmonicOptions(harmonics=0), "harmonics = 0"),
+        (lambda: HarmonicOptions(harmonics=3, samples=6), "samples = 6: fewer than 2H + 1 = 7"),
+        (lambda: HarmonicOptions(method="df", harmonics=3), "harmonics = 3: the describing-function"),
+        (lambda: ResponseOptions(omega_min=1.0, omega_max=1.0), "parameter range [1.0, 1.0]"),
+        (lambda: ResponseOptions(omega_min=1.5, omega_max=0.5), "parameter range [1.5, 0.5]"),
+        (lambda: ResponseOptions(omega_min=-0.1, omega_max=0.5), "Omega_min = -0.1"),
+        (lambda: ResponseOptions(mode="jump"), "mode = 'jump'"),
+        (lambda: NewtonOptions(method="secant"), "corrector = 'secant'"),
+        (lambda: ContinuationOptions(step=1.0, max_step=0.1), "step = 1.0, max_step = 0.1"),
+        (lambda: ContinuationOptions(target_angle=0.0), "target_angle = 0.0"),
+    ],
+)
+def test_invalid_options_name_the_option_and_its_value(make, problem):
+    with pytest.raises(gearset.ParameterError) as info:
+        make()
+    assert any(problem in p for p in info.value.problems), info.value.problems
+
+
+def test_every_problem_of_an_option_set_is_listed_at_once():
+    with pytest.raises(gearset.ParameterError) as info:
+        ResponseOptions(omega_min=2.0, omega_max=1.0, mode="jump", sweep_step=0.0, max_branches=0)
+    assert len(info.value.problems) == 4, info.value.problems
+    HarmonicOptions(harmonics=3, samples=7)  # N = 2H + 1 is the smallest allowed
 
 
 def test_unbalanced_mean_torque_is_rejected():
@@ -147,20 +159,6 @@ def test_non_convergence_is_reported_per_point():
     pts = list(iter_sweep(problem, problem.static_guess(), [0.6, 0.7], NewtonOptions(max_iterations=1)))
     assert [p.converged for p in pts] == [False, False]
     assert all(p.status == "max_iterations" and "no convergence" in p.message for p in pts)
-
-
-def test_more_invalid_options_raise_clear_errors():
-    with pytest.raises(ValueError, match="empty"):
-        ResponseOptions(omega_min=1.5, omega_max=0.5)  # inverted
-    with pytest.raises(ValueError, match="positive"):
-        ResponseOptions(omega_min=-0.1, omega_max=0.5)
-    with pytest.raises(ValueError, match="2H \\+ 1"):
-        HarmonicOptions(harmonics=3, samples=6)  # N = 2H is one short
-    HarmonicOptions(harmonics=3, samples=7)  # N = 2H + 1 is the smallest allowed
-    with pytest.raises(ValueError, match="exactly one harmonic"):
-        HarmonicOptions(method="df", harmonics=3)
-    with pytest.raises(ValueError, match="target_angle"):
-        ContinuationOptions(target_angle=0.0)
 
 
 def test_a_branch_that_cannot_continue_ends_with_an_explicit_status():
