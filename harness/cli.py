@@ -1,4 +1,5 @@
-"""Command line: a thin layer over library functions (lazy imports per command)."""
+"""Command line: each command parses and checks its arguments, calls one library function and
+prints what it returns (imports are lazy, per command)."""
 
 from __future__ import annotations
 
@@ -383,30 +384,9 @@ def cmd_figures(args: argparse.Namespace) -> int:
     print(plan(options), file=sys.stderr)
     with _client(args) as client:
         result = run_figures(options, args.out, client, resume=args.resume)
-    print("claim | describing function | converged HBM | FMU | cause of a no")
-    for row in result["claims"]:
-        verdicts = " | ".join(
-            "-" if row[m] is None else {True: "yes", False: "no", None: "n/a"}[row[m]["holds"]]
-            for m in ("describing_function", "hbm", "fmu")
-        )
-        cause = row["cause"]["kind"] if row["cause"] else ""
-        print(f"{row['key']} | {verdicts} | {cause}")
-    counts = result["counts"]
-    print(
-        "holds: "
-        + ", ".join(f"{m} {c['holds']} of {c['judged']} ({c['cannot_judge']} n/a)" for m, c in counts.items())
-    )
-    if result["fit"] is not None:
-        fit = result["fit"]
-        print(
-            f"fit: {fit['best_label']}: rms {fit['rms']:.3g}, largest range-end distance "
-            f"{fit['largest_end_distance']:.3g} (within {fit['tolerance']:g}: "
-            f"{'yes' if fit['within_tolerance'] else 'no'})"
-        )
-    print(
-        f"wrote {result['out']}/ (claims.json, claims.md, fit.json, fig4-8 and open_parameters PNG with "
-        f"their CSV, figures.json); total wall time {result['elapsed_s']:.1f} s"
-    )
+    from harness.studies.claims_table import figures_report
+
+    print(figures_report(result))
     return 0
 
 

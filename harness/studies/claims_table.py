@@ -152,5 +152,36 @@ __all__ = [
     "cause",
     "counts",
     "evaluate",
+    "figures_report",
     "markdown",
 ]
+
+
+def figures_report(result: dict) -> str:
+    """What ``figures`` prints: a line per claim with each method's verdict, the counts, the
+    fit and where the files went."""
+    lines = ["claim | describing function | converged HBM | FMU | cause of a no"]
+    for row in result["claims"]:
+        verdicts = " | ".join(
+            "-" if row[m] is None else {True: "yes", False: "no", None: "n/a"}[row[m]["holds"]]
+            for m in ("describing_function", "hbm", "fmu")
+        )
+        cause = row["cause"]["kind"] if row["cause"] else ""
+        lines.append(f"{row['key']} | {verdicts} | {cause}")
+    counts = result["counts"]
+    lines.append(
+        "holds: "
+        + ", ".join(f"{m} {c['holds']} of {c['judged']} ({c['cannot_judge']} n/a)" for m, c in counts.items())
+    )
+    if result["fit"] is not None:
+        fit = result["fit"]
+        lines.append(
+            f"fit: {fit['best_label']}: rms {fit['rms']:.3g}, largest range-end distance "
+            f"{fit['largest_end_distance']:.3g} (within {fit['tolerance']:g}: "
+            f"{'yes' if fit['within_tolerance'] else 'no'})"
+        )
+    lines.append(
+        f"wrote {result['out']}/ (claims.json, claims.md, fit.json, fig4-8 and open_parameters PNG with "
+        f"their CSV, figures.json); total wall time {result['elapsed_s']:.1f} s"
+    )
+    return "\n".join(lines)
