@@ -54,8 +54,9 @@ def time_serial(model, options) -> dict[str, Any]:
 
 def time_dask(model, options, workers: int = 2) -> dict[str, Any]:
     """Up and down as two tasks on a local cluster of ``workers`` processes."""
-    from harness.cluster.local import dask_client, run_tasks
+    from harness.cluster.local import dask_client
     from harness.sweeps.sweep import run_direction
+    from harness.sweeps.tasks import run_tasks
 
     t0 = time.perf_counter()
     with dask_client(None, workers) as client:

@@ -153,9 +153,9 @@ def run_compare(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Every study's sweeps (as parallel tasks), then every study's reference, then the files."""
-    from harness.cluster.local import run_tasks
     from harness.sweeps.robustness import PERTURBATION, perturbed
     from harness.sweeps.sweep import csv_path, fmu_model, run_direction
+    from harness.sweeps.tasks import run_tasks
 
     out = Path(out)
     mesh = options.reference.mesh

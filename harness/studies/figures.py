@@ -309,8 +309,8 @@ class _Run:
         self, reading: OpenParameters, points: list[PaperDesign] | None = None
     ) -> dict[PaperDesign, BranchAnswer]:
         """The describing function's answers under one reading (run here if not on disk)."""
-        from harness.cluster.local import run_tasks
         from harness.studies.paper_tasks import describing_function_task
+        from harness.sweeps.tasks import run_tasks
 
         o = self.options
         points = self.points if points is None else points
@@ -469,8 +469,8 @@ def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: d
     """Where the describing function's best fit brings every range end within the tolerance,
     the FMU and the converged HBM on the fitted designs at that reading, and the range claims
     judged on them; otherwise why not, with the number."""
-    from harness.cluster.local import run_tasks_with_progress
     from harness.studies import claims_table
+    from harness.sweeps.tasks import run_tasks_with_progress
 
     if not fit["within_tolerance"]:
         return (
@@ -528,9 +528,9 @@ def run_figures(
     resume: bool = False,
 ) -> dict[str, Any]:
     """Run every phase and write the figures, their data, claims.json and fit.json."""
-    from harness.cluster.local import run_tasks_with_progress
     from harness.progress import Phases
     from harness.studies import claims_table, paper_plots
+    from harness.sweeps.tasks import run_tasks_with_progress
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -61,7 +61,7 @@ def run_directions(
 
 def worker_models(client, models: list[FmuModel]) -> list[FmuModel]:
     """The models as the workers run them: a remote cluster gets each FMU file shipped once."""
-    from harness.cluster.remote_tasks import is_remote
+    from harness.cluster.local import is_remote
 
     if not is_remote(client):  # a local cluster sees this filesystem
         return models

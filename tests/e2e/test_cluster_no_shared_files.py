@@ -16,11 +16,11 @@ import pytest
 
 from harness.cli import main
 from harness.cluster.fmu_cache import sha256_of, worker_cache_dir
-from harness.cluster.local import run_tasks
 from harness.cluster.processes import DaskProcesses, can_hide_folders
 from harness.comparison.studies import study
 from harness.fmi.fmu_runner import build_dir, ensure_fmu
 from harness.sweeps.sweep import fmu_model, time_history
+from harness.sweeps.tasks import run_tasks
 
 COMPARE = "compare --study showcase --omega-step 0.7 --hbm-points 20".split()
 #: wall time differs by nature; every other column must match exactly

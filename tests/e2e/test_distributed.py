@@ -8,9 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from harness.cluster.local import dask_client, run_tasks
+from harness.cluster.local import dask_client
 from harness.sweeps.steady import SteadyOptions
 from harness.sweeps.sweep import SweepOptions, fmu_model, run_direction
+from harness.sweeps.tasks import run_tasks
 
 from ..support import jump_design
 
