@@ -28,7 +28,8 @@ PERTURBATION = 1e-15
 #: the FMU input the perturbation acts on (N m)
 INPUT_TORQUE = "input_flange.tau"
 #: a steady point that took more than this fraction of max_periods to settle is near the limit
-LATE_FRACTION = 0.9
+#: (the sampled and the cycle detector settle the same slow transient up to ~10 % apart)
+LATE_FRACTION = 0.8
 
 
 def perturbed(model: FmuModel, relative: float = PERTURBATION) -> FmuModel:
