@@ -14,8 +14,17 @@ def _xml(fmu) -> ET.Element:
         return ET.fromstring(z.read("modelDescription.xml"))
 
 
-def test_fmpy_validate_finds_no_problems(built_fmu):
+def test_fmpy_validate_finds_no_problems_and_would_find_a_broken_description(built_fmu, tmp_path):
     assert validate_fmu(str(built_fmu)) == []
+    # the same FMU with one Real's unit undeclared: the validation must say no
+    broken = tmp_path / "broken.fmu"
+    with zipfile.ZipFile(built_fmu) as src, zipfile.ZipFile(broken, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = data.decode().replace('unit="N.m"', 'unit="N.mm"', 1).encode()
+            dst.writestr(item, data)
+    assert validate_fmu(str(broken)), "a unit that is not defined passed the validation"
 
 
 def test_model_description_is_complete(built_fmu):
@@ -71,8 +80,11 @@ def test_documentation_and_requirements_are_bundled(built_fmu):
         names = z.namelist()
     root = _xml(built_fmu)
     for sv in root.find("ModelVariables").findall("ScalarVariable"):
-        assert f"<code>{sv.get('name')}</code>" in docs
-    assert "reconstructed" in docs.lower() and "392" in docs
+        # each variable's row states what the model description declares
+        kind = next(child.tag for child in sv)
+        cells = (f"<code>{sv.get('name')}</code>", sv.get("causality"), sv.get("variability"), kind)
+        row = "</td><td>".join(cells) + "</td>"
+        assert row in docs, sv.get("name")
     assert "numpy" in requirements
     assert "resources/gearset/kernel.py" in names and not any("__pycache__" in n for n in names)
 
