@@ -14,7 +14,9 @@ from harness.drivetrain.system import MASTERS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--master", choices=MASTERS, default="libcosim")
+    parser.add_argument(
+        "--master", choices=MASTERS, default="libcosim", help="the co-simulation master that runs the system"
+    )
     parser.add_argument("--out", type=Path, default=Path("results/drivetrain"), help="output folder")
     parser.add_argument(
         "--build-dir", type=Path, default=None, help="FMU/SSP folder (default build/drivetrain)"

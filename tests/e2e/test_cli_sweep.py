@@ -6,15 +6,18 @@ import pytest
 
 from harness.cli import main
 
-COMMANDS = "build sweep compare hbm params bench demo figures study drivetrain".split()
 
+def test_every_command_says_what_it_does_and_documents_every_option(capsys):
+    import argparse
 
-@pytest.mark.parametrize("command", COMMANDS)
-def test_every_command_has_help(command, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main([command, "--help"])
-    assert exc.value.code == 0
-    assert "usage" in capsys.readouterr().out
+    from harness.cli import build_parser
+
+    commands = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    described = {c.dest: c.help for c in commands._choices_actions}
+    for name, parser in commands.choices.items():
+        assert described.get(name), f"{name}: no help line in the command list"
+        undocumented = [a.dest for a in parser._actions if not a.help and a.dest != "help"]
+        assert not undocumented, (name, undocumented)
 
 
 @pytest.mark.parametrize(

@@ -30,8 +30,9 @@ def test_geometry_closes():
     r_a, r_b = d.module * (d.z_s1 + d.z_a) / 2, d.module * (d.z_s2 + d.z_b) / 2
     a_ab = d.module * (d.z_a + d.z_b) / 2
     assert abs(r_a - r_b) < a_ab < r_a + r_b
-    assert (d.z_r + d.z_s2) % 3 == 0 and (d.z_r - d.z_s1) % 3 == 0
-    assert d.n_planets == 3 and not d.problems()
+    # equally spaced planets assemble when both sun-ring tooth sums divide by the planet count
+    assert (d.z_r + d.z_s2) % d.n_planets == 0 and (d.z_r - d.z_s1) % d.n_planets == 0
+    assert not d.problems()
 
 
 def test_assembled_equations_carry_the_papers_base_study():
