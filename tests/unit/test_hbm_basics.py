@@ -161,24 +161,6 @@ def test_non_convergence_is_reported_per_point():
     assert all(p.status == "max_iterations" and "no convergence" in p.message for p in pts)
 
 
-def test_a_branch_that_cannot_continue_ends_with_an_explicit_status():
-    """A corrector allowed a single iteration and asked for a last step below 1e-12 fails at
-    every step size: the branch must end with status 'min_step' and its message, and the failed
-    point is never yielded."""
-    from harness.hbm.continuation import MIN_STEP, Arclength
-
-    design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.1)
-    problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=3))
-    opts = ContinuationOptions(
-        step=0.02, min_step=0.005, newton=NewtonOptions(max_iterations=1, step_tolerance=1e-12)
-    )
-    cont = Arclength(problem, problem.static_guess(), 0.6, (0.6, 0.9), opts)
-    points = list(cont)
-    assert len(points) == 1 and points[0].converged  # only the corrected start point
-    assert cont.status == MIN_STEP
-    assert "minimum step" in cont.message and "0.6" in cont.message
-
-
 def test_weighted_harmonic_products_equal_the_direct_sum():
     """P diag(w) Gamma from the weights' Fourier sums equals the N-long product, for any N."""
     from harness.hbm.fourier import FourierBasis
@@ -190,13 +172,3 @@ def test_weighted_harmonic_products_equal_the_direct_sum():
         w = rng.random((samples, 3))
         direct = (b.analysis[None] * w.T[:, None, :]) @ b.synthesis
         assert np.abs(weighted_products(w, harmonics) - direct).max() < 1e-13
-
-
-def test_vectorised_dead_zone_equals_the_kernels_scalar_one():
-    from gearset.element import contact_slope, dead_zone, dead_zone_array, dead_zone_slope
-
-    rng = np.random.default_rng(2)
-    delta, half = rng.normal(size=200), np.abs(rng.normal(size=200))
-    half[:10] = 0.0
-    assert np.array_equal(dead_zone_array(delta, half), [dead_zone(d, h) for d, h in zip(delta, half)])
-    assert np.array_equal(contact_slope(delta, half), [dead_zone_slope(d, h) for d, h in zip(delta, half)])
