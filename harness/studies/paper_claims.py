@@ -22,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from gearset.presets.reference import PAPER_FIG8_CASES
 from harness.studies.answers import (
     HARDENING,
     SOFTENING,
@@ -50,18 +51,15 @@ PAPER_DOUBLE_VALUED_CK = {
 }
 PAPER_EFFECTS = {1.0: [HARDENING], 2.0: [HARDENING, SOFTENING], 4.0: [SOFTENING]}
 NOT_DOUBLE_SIDED = "not double-sided"
-#: Fig. 8: (b, Omega) -> the impact regime the paper reports
-PAPER_FIG8 = {
-    (1.0, 0.65): DOUBLE_SIDED,
-    (1.0, 0.95): SINGLE_SIDED,
-    (1.0, 1.5): NO_IMPACT,
-    (2.0, 0.52): DOUBLE_SIDED,
-    (2.0, 0.95): SINGLE_SIDED,
-    (2.0, 1.5): NO_IMPACT,
-    (4.0, 0.55): NOT_DOUBLE_SIDED,
-    (4.0, 0.88): NOT_DOUBLE_SIDED,
-    (4.0, 1.5): NOT_DOUBLE_SIDED,
-}
+#: Fig. 8: (b, Omega) -> the impact regime the paper reports, for the cases of ``PAPER_FIG8_CASES``
+#: in their order (three Omega values per backlash b = 1, 2, 4)
+PAPER_FIG8 = dict(
+    zip(
+        ((float(b), float(w)) for b, w in PAPER_FIG8_CASES),
+        (DOUBLE_SIDED, SINGLE_SIDED, NO_IMPACT) * 2 + (NOT_DOUBLE_SIDED,) * 3,
+        strict=True,
+    )
+)
 PAPER_DELTA_MIN = {(1.0, 0.65): -2.5}
 #: Omega spans of Sect. 4.1 without contact loss
 OFF_RESONANCE = ((0.0, 0.52), (1.1, 2.0))
