@@ -1,6 +1,6 @@
 """Metrics of an FMU sweep against the harmonic-balance reference, built to say no.
 
-- Amplitude error: every steady FMU point against the harmonic-balance solution of the same
+- Amplitude error: every robust steady FMU point against the harmonic-balance solution of the same
   period corrected from that point's own state (its projection), relative to the HBM amplitude
   or, where that is smaller (an antiresonance), to ``amplitude_floor``.
 - Jumps: consecutive sweep points whose amplitudes differ by more than ``jump_relative`` of the
@@ -98,7 +98,7 @@ def compare(
 ) -> dict[str, Any]:
     """The metrics as JSON-able data (see the module docstring)."""
     errors = []
-    steady = [p for pts in sweeps.values() for p in pts if p.steady]
+    steady = [p for pts in sweeps.values() for p in pts if p.steady and not p.fragile]
     for p in steady:
         proj = reference.projection(p.direction, p.index)
         if proj is None or not proj.converged:
@@ -166,7 +166,7 @@ def compare(
         },
         "points": {
             "all": len(every),
-            "steady": sum(p.steady and not p.fragile for p in every),
+            "steady": len(steady),
             "steady_with_hbm": len(errors),
             "not_settled": sum(p.status == NOT_SETTLED and not p.fragile for p in every),
             "aperiodic": sum(p.status == APERIODIC and not p.fragile for p in every),
