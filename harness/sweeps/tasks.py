@@ -37,19 +37,25 @@ def run_tasks(
             if on_done:
                 on_done(i, out[-1])
         return out
-    from dask.distributed import as_completed
-
     if is_remote(client):  # its workers see none of this machine's files
         return run_remote_tasks(tasks, client, on_done)
     futures = [client.submit(fn, *args, pure=False, **kwargs) for fn, args, kwargs in tasks]
-    index = {f.key: i for i, f in enumerate(futures)}
     results: list[Any] = [None] * len(futures)
-    for fut in as_completed(futures):
-        i = index[fut.key]
-        results[i] = fut.result()
+    _gather(futures, {f.key: i for i, f in enumerate(futures)}, results, on_done)
+    return results
+
+
+def _gather(
+    futures: list, index: dict, results: list[Any], on_done: Callable[[int, Any], None] | None
+) -> None:
+    """Each future's result into ``results[index[key]]`` as it finishes."""
+    from dask.distributed import as_completed
+
+    for future in as_completed(futures):
+        i = index[future.key]
+        results[i] = future.result()
         if on_done:
             on_done(i, results[i])
-    return results
 
 
 def run_tasks_with_progress(
@@ -90,8 +96,6 @@ def run_remote_tasks(
     on_done: Callable[[int, Any], None] | None = None,
 ) -> list[Any]:
     """run_tasks on a remote cluster (see the module's docstring)."""
-    from dask.distributed import as_completed
-
     from harness.sweeps.point_stream import DirectionJob, run_directions
 
     signature = inspect.signature(run_direction)
@@ -118,11 +122,7 @@ def run_remote_tasks(
                 results[i] = result
                 if on_done:
                     on_done(i, result)
-    for future in as_completed(futures):
-        i = index[future.key]
-        results[i] = future.result()
-        if on_done:
-            on_done(i, results[i])
+    _gather(futures, index, results, on_done)
     return results
 
 

@@ -95,3 +95,20 @@ def test_a_weak_period_doubling_is_period_2_from_both():
 def test_a_motion_that_never_repeats_is_aperiodic_from_both():
     samples, cycles = first_verdicts(signal(OPTIONS.max_periods, 0.9, 0.0, chaos=True))
     assert samples[0] == cycles[0] == "aperiodic"
+
+
+def test_the_detector_runs_from_min_periods_every_check_every_and_at_the_limit():
+    st = SteadyOptions(min_periods=20, max_periods=25, check_every=2)
+    assert [done for done in range(1, st.max_periods + 1) if check_now(done, st)] == [20, 22, 24, 25]
+
+
+def test_the_rebuilt_waveform_is_the_signal_at_the_sample_phases():
+    """For a motion with harmonics up to the FMU's last one, the waveform the detector compares
+    is the motion itself at the communication samples' phases."""
+    t = np.arange(1, 3 * DENSE + 1) / DENSE
+    phi = 2 * math.pi * t
+    x = 0.3 + sum((0.5 / h) * np.cos(h * phi + 0.2 * h) for h in range(1, CYCLE_HARMONICS + 1))
+    spp = OPTIONS.samples_per_period
+    features = cycle_features(cycle_reads(x), 1, 1.0, spp)
+    samples = x.reshape(3, DENSE)[:, DENSE // spp - 1 :: DENSE // spp]
+    assert np.max(np.abs(features[:, 3:, 0] - samples)) < 1e-12

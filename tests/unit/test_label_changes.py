@@ -19,55 +19,31 @@ from harness.sweeps.steady import SteadyOptions
 OPTIONS = SweepOptions(steady=SteadyOptions(tolerance=1e-4, max_periods=300))
 P, NS, AP = STATUS_CODES["periodic"], STATUS_CODES["not_settled"], STATUS_CODES["aperiodic"]
 
-#: (study, direction, Omega, samples (status, order, periods), cycles (status, order, periods), why)
+#: study, direction, Omega | samples: status order periods | cycles: status order periods | why
+TABLE = """
+paper up 0.66     | aperiodic 0 300 | not_settled 0 300 | a long transient, aperiodic or decaying at the limit
+paper up 0.68     | aperiodic 0 300 | not_settled 0 300 | a long transient, aperiodic or decaying at the limit
+paper up 0.74     | aperiodic 0 300 | not_settled 0 300 | a long transient, aperiodic or decaying at the limit
+paper up 1.38     | periodic 4 200  | not_settled 0 300 | period-4 reached slowly, unconfirmed by the cycles
+paper up 1.70     | not_settled 0 300 | periodic 2 242  | period-2 found late by the cycles
+paper up 1.82     | not_settled 0 300 | periodic 1 290  | a slow transient settled at the limit
+paper down 1.44   | aperiodic 0 300 | not_settled 0 300 | a long transient, aperiodic or decaying at the limit
+paper down 1.40   | not_settled 0 300 | aperiodic 0 300 | a long transient, aperiodic or decaying at the limit
+paper down 1.36   | aperiodic 0 300 | periodic 4 268  | period-4 found late by the cycles
+paper down 1.34   | aperiodic 0 300 | periodic 4 242  | period-4 found late by the cycles
+paper down 0.24   | aperiodic 0 300 | periodic 1 280  | period-1 found at the limit
+showcase down 0.38 | periodic 1 236 | not_settled 0 300 | a slow transient the cycles cut off at the limit
+"""
+
+
+def _verdict(text: str) -> tuple[int, int, int]:
+    status, order, periods = text.split()
+    return STATUS_CODES[status], int(order), int(periods)
+
+
 CHANGES = [
-    ("paper", "up", 0.66, (AP, 0, 300), (NS, 0, 300), "a long transient: aperiodic or decaying at the limit"),
-    ("paper", "up", 0.68, (AP, 0, 300), (NS, 0, 300), "a long transient: aperiodic or decaying at the limit"),
-    ("paper", "up", 0.74, (AP, 0, 300), (NS, 0, 300), "a long transient: aperiodic or decaying at the limit"),
-    (
-        "paper",
-        "up",
-        1.38,
-        (P, 4, 200),
-        (NS, 0, 300),
-        "period-4 approached slowly; the cycles never confirm it",
-    ),
-    ("paper", "up", 1.70, (NS, 0, 300), (P, 2, 242), "period-2 found late by the cycles, not by 300 samples"),
-    ("paper", "up", 1.82, (NS, 0, 300), (P, 1, 290), "a slow transient settled at the limit"),
-    (
-        "paper",
-        "down",
-        1.44,
-        (AP, 0, 300),
-        (NS, 0, 300),
-        "a long transient: aperiodic or decaying at the limit",
-    ),
-    (
-        "paper",
-        "down",
-        1.40,
-        (NS, 0, 300),
-        (AP, 0, 300),
-        "a long transient: aperiodic or decaying at the limit",
-    ),
-    (
-        "paper",
-        "down",
-        1.36,
-        (AP, 0, 300),
-        (P, 4, 268),
-        "period-4 found late by the cycles (period-4 vs aperiodic)",
-    ),
-    (
-        "paper",
-        "down",
-        1.34,
-        (AP, 0, 300),
-        (P, 4, 242),
-        "period-4 found late by the cycles (period-4 vs aperiodic)",
-    ),
-    ("paper", "down", 0.24, (AP, 0, 300), (P, 1, 280), "period-1 found at the limit (aperiodic vs period-1)"),
-    ("showcase", "down", 0.38, (P, 1, 236), (NS, 0, 300), "a slow transient the cycles cut off at the limit"),
+    (*place.split(), _verdict(samples), _verdict(cycles), why.strip())
+    for place, samples, cycles, why in (line.split("|") for line in TABLE.strip().splitlines())
 ]
 
 
