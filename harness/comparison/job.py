@@ -186,8 +186,8 @@ def run_compare(
                 files.append(csv_path(where, d))
             total += len(sopt.grid()) * len(sopt.directions)
     phases.start(
-        f"{total} points up and down over {len(plan)} studies: {', '.join(plan)}, each also with the "
-        f"input torque changed by {PERTURBATION:g} relative"
+        f"{total // 2} points up and down over {len(plan)} studies: {', '.join(plan)}, each run twice (the "
+        f"second with the input torque changed by {PERTURBATION:g} relative, to find fragile labels)"
     )
     t1 = time.perf_counter()
     watcher = FileProgress(files, total, "FMU sweep points") if progress else None

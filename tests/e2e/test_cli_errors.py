@@ -32,7 +32,7 @@ def _cases(tmp):
         ("out holds results", ["compare", "--serial", "--out", str(tmp / "full")], "--resume"),
         ("resume and overwrite", ["sweep", *QUICK, "--resume", "--overwrite", *out], "exclude each other"),
         ("hbm harmonics 0", ["compare", "--hbm-harmonics", "0", *out], "harmonics = 0: must be >= 1"),
-        ("hbm method misspelt", ["hbm", "--method", "dff", *out], "unknown method 'dff'"),
+        ("hbm method misspelt", ["hbm", "--method", "dff", *out], "method = 'dff': choose from"),
         ("workers 0", ["compare", "--workers", "0", *out], "--workers 0"),
         ("workers negative", ["study", "--workers", "-3", *out], "--workers -3"),
         ("omega step too fine", ["sweep", "--omega-step", "1e-9", *out], "pass --force"),
@@ -42,7 +42,7 @@ def _cases(tmp):
         (
             "describing function with doublings",
             ["hbm", "--method", "df", "--doublings", "1", *out],
-            "--doublings 1: the describing-function method has period-1 solutions only",
+            "doublings = 1: the describing-function method has period-1 solutions only",
         ),
         ("fmu name of no design field", ["sweep", "--set", "input_flange.mode=motion", *out], "not a design"),
     ]

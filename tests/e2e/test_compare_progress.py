@@ -39,7 +39,8 @@ def test_compare_labels_its_phases_and_shows_progress(tmp_path):
     assert starts == sorted(starts)
     sweep_progress = [line for line in lines[starts[1] : starts[2]] if "FMU sweep points" in line]
     hbm_progress = [line for line in lines[starts[2] : starts[3]] if "HBM references" in line]
-    assert sweep_progress[-1].startswith("[########################] 10/10 FMU sweep points")
+    # every point twice: the perturbed twin sweep that finds the fragile labels
+    assert sweep_progress[-1].startswith("[########################] 20/20 FMU sweep points")
     assert hbm_progress[-1].startswith("[########################] 1/1 HBM references")
     for label in ("[1/4]", "[2/4]", "[3/4]", "[4/4]"):
         assert any(line.startswith(label) and "done in" in line for line in lines), label
