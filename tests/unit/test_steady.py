@@ -121,3 +121,26 @@ def test_regime_and_amplitude_of_analytic_signals(mean, amplitude, regime):
     assert s.amplitude == pytest.approx(amplitude, rel=1e-12)
     assert (s.minimum, s.maximum) == pytest.approx((mean - amplitude, mean + amplitude), rel=1e-12)
     assert s.harmonics == pytest.approx((amplitude, 0.0), abs=1e-12)
+
+
+def test_the_largest_order_tried_is_found():
+    """A period-6 motion with OPTS.max_order = 6: found, and every divisor's blocks differ."""
+    t = times(80)
+    x = np.sin(2 * np.pi * t) + 0.5 * np.cos(2 * np.pi * t / OPTS.max_order)
+    v = detect(x, OPTS)
+    assert (v.label, v.order) == (f"period-{OPTS.max_order}", OPTS.max_order)
+
+
+def test_a_period_2_part_of_a_few_tolerances_is_not_called_period_2():
+    """Alternate periods differing by 4 tolerances: too close to period-1 to tell from a beating
+    transient (a period-n answer needs every divisor at least SUBHARMONIC_MARGIN tolerances off)."""
+    t = times(60)
+    tol = OPTS.tolerance + OPTS.rel_tolerance * 2.0  # the record's range is about 2
+    x = np.sin(2 * np.pi * t) + 2 * tol * np.cos(np.pi * t)
+    v = detect(x, OPTS)
+    assert not v.settled, v
+
+
+def test_a_short_record_gives_a_window_of_whole_n_period_cycles():
+    x = np.sin(2 * np.pi * times(8))
+    assert steady.window(x, SPP, 3, 8).size == 6 * SPP  # 8 periods hold two whole 3-period cycles
