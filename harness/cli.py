@@ -194,18 +194,13 @@ def _sweep_options(args: argparse.Namespace):
     check_workers(args)
     check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
 
-    try:
-        steady = SteadyOptions(
-            samples_per_period=args.samples_per_period,
-            tolerance=args.tolerance,
-            min_periods=args.min_periods,
-            max_periods=args.max_periods,
-            max_order=args.max_order,
-        )
-    except ValueError as exc:
-        from gearset.errors import ParameterError
-
-        raise ParameterError([str(exc)], "steady-state options") from exc
+    steady = SteadyOptions(
+        samples_per_period=args.samples_per_period,
+        tolerance=args.tolerance,
+        min_periods=args.min_periods,
+        max_periods=args.max_periods,
+        max_order=args.max_order,
+    )
     meshes = tuple(args.mesh) if args.mesh else PLANET_1_MESHES
     if args.mesh == ["all"]:  # every mesh of the FMU, from its own variables
         from harness.fmi.fmu_runner import ensure_fmu, mesh_names

@@ -54,16 +54,25 @@ class SteadyOptions:
     check_every: int = 2
 
     def __post_init__(self) -> None:
+        problems = []
         if self.samples_per_period < 4:
-            raise ValueError(f"samples_per_period must be >= 4, got {self.samples_per_period}")
-        if not (self.tolerance > 0 and self.rel_tolerance >= 0):
-            raise ValueError("tolerance must be positive and rel_tolerance non-negative")
-        if min(self.max_order, self.confirm, self.keep_periods, self.check_every) < 1:
-            raise ValueError("max_order, confirm, keep_periods and check_every must be >= 1")
+            problems.append(f"samples_per_period = {self.samples_per_period}: must be >= 4")
+        if not self.tolerance > 0:
+            problems.append(f"tolerance = {self.tolerance}: must be positive")
+        if not self.rel_tolerance >= 0:
+            problems.append(f"rel_tolerance = {self.rel_tolerance}: must be >= 0")
+        for name in ("max_order", "confirm", "keep_periods", "check_every"):
+            if getattr(self, name) < 1:
+                problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
         if not 1 <= self.min_periods <= self.max_periods:
-            raise ValueError(
-                f"need 1 <= min_periods <= max_periods, got {self.min_periods}, {self.max_periods}"
+            problems.append(
+                f"min_periods = {self.min_periods}, max_periods = {self.max_periods}: "
+                "need 1 <= min_periods <= max_periods"
             )
+        if problems:
+            from gearset.errors import ParameterError
+
+            raise ParameterError(problems, "steady-state options")
 
     @property
     def history_periods(self) -> int:
