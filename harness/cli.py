@@ -1,4 +1,5 @@
-"""Command line: a thin layer over library functions (lazy imports per command)."""
+"""Command line: each command parses and checks its arguments, calls one library function and
+prints what it returns (imports are lazy, per command)."""
 
 from __future__ import annotations
 
@@ -227,24 +228,23 @@ def _add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
 
 def _sweep_options(args: argparse.Namespace):
     from harness.sweeps.steady import SteadyOptions
-    from harness.sweeps.sweep import ALL_MESHES, PLANET_1_MESHES, SweepOptions
+    from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
 
     check_workers(args)
     check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
 
-    try:
-        steady = SteadyOptions(
-            samples_per_period=args.samples_per_period,
-            tolerance=args.tolerance,
-            min_periods=args.min_periods,
-            max_periods=args.max_periods,
-            max_order=args.max_order,
-        )
-    except ValueError as exc:
-        from gearset.errors import ParameterError
+    steady = SteadyOptions(
+        samples_per_period=args.samples_per_period,
+        tolerance=args.tolerance,
+        min_periods=args.min_periods,
+        max_periods=args.max_periods,
+        max_order=args.max_order,
+    )
+    meshes = tuple(args.mesh) if args.mesh else PLANET_1_MESHES
+    if args.mesh == ["all"]:  # every mesh of the FMU, from its own variables
+        from harness.fmi.fmu_runner import ensure_fmu, mesh_names
 
-        raise ParameterError([str(exc)], "steady-state options") from exc
-    meshes = (ALL_MESHES if args.mesh == ["all"] else tuple(args.mesh)) if args.mesh else PLANET_1_MESHES
+        meshes = mesh_names(ensure_fmu())
     return SweepOptions(
         omega_min=args.omega_min,
         omega_max=args.omega_max,
@@ -320,30 +320,14 @@ def _study_names(args: argparse.Namespace) -> tuple[str, ...]:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    from gearset.errors import ParameterError
     from harness.comparison.hbm_reference import ReferenceSpec
     from harness.comparison.job import CompareOptions, remove_previous_results, run_compare
     from harness.comparison.studies import STUDIES
 
     check_workers(args)
     names = _study_names(args)
-    for flag, value in (("--hbm-harmonics", args.hbm_harmonics), ("--hbm-points", args.hbm_points)):
-        if value < 1:
-            raise ParameterError([f"{flag} {value}: must be >= 1"], "compare options")
-    try:
-        spec = dataclasses.replace(
-            ReferenceSpec(),
-            harmonics=args.hbm_harmonics,
-            max_points=args.hbm_points,
-            seeded_points=max(1, args.hbm_points // 2),
-        )
-        options = CompareOptions(studies=names, step=args.omega_step, reference=spec)
-    except ValueError as exc:
-        raise ParameterError(
-            [f"--hbm-harmonics / --hbm-points / --omega-step: {exc}"], "compare options"
-        ) from exc
+    spec = ReferenceSpec.with_budget(args.hbm_harmonics, args.hbm_points)
+    options = CompareOptions(studies=names, step=args.omega_step, reference=spec, perturbation=args.perturb)
     if args.omega_step is not None:
         for n in names:
             check_point_count(STUDIES[n].omega_min, STUDIES[n].omega_max, args.omega_step, args.force)
@@ -390,6 +374,13 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
         default=150,
         help="points per HBM branch from the range ends at most (half that per seeded branch)",
     )
+    g.add_argument(
+        "--perturb",
+        type=float,
+        default=0.0,
+        metavar="REL",
+        help="change every study's input torque by REL relative (shows what turns on the last bits)",
+    )
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     g.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     g.add_argument("--out", default="results/compare", help="output folder")
@@ -427,30 +418,9 @@ def cmd_figures(args: argparse.Namespace) -> int:
     print(plan(options), file=sys.stderr)
     with _client(args) as client:
         result = run_figures(options, args.out, client, resume=args.resume)
-    print("claim | describing function | converged HBM | FMU | cause of a no")
-    for row in result["claims"]:
-        verdicts = " | ".join(
-            "-" if row[m] is None else {True: "yes", False: "no", None: "n/a"}[row[m]["holds"]]
-            for m in ("describing_function", "hbm", "fmu")
-        )
-        cause = row["cause"]["kind"] if row["cause"] else ""
-        print(f"{row['key']} | {verdicts} | {cause}")
-    counts = result["counts"]
-    print(
-        "holds: "
-        + ", ".join(f"{m} {c['holds']} of {c['judged']} ({c['cannot_judge']} n/a)" for m, c in counts.items())
-    )
-    if result["fit"] is not None:
-        fit = result["fit"]
-        print(
-            f"fit: {fit['best_label']}: rms {fit['rms']:.3g}, largest range-end distance "
-            f"{fit['largest_end_distance']:.3g} (within {fit['tolerance']:g}: "
-            f"{'yes' if fit['within_tolerance'] else 'no'})"
-        )
-    print(
-        f"wrote {result['out']}/ (claims.json, claims.md, fit.json, fig4-8 and open_parameters PNG with "
-        f"their CSV, figures.json); total wall time {result['elapsed_s']:.1f} s"
-    )
+    from harness.studies.claims_table import figures_report
+
+    print(figures_report(result))
     return 0
 
 

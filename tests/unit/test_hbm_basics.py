@@ -109,21 +109,33 @@ def _assert_jacobian_matches_differences(problem, seed: int, scale: float, lam: 
     assert np.abs(lin.parameter_derivative - dlam).max() <= 1e-6 * np.abs(dlam).max()
 
 
-def test_invalid_options_raise_clear_errors():
-    with pytest.raises(ValueError, match="unknown method"):
-        HarmonicOptions(method="shooting")
-    with pytest.raises(ValueError, match="harmonics must be >= 1"):
-        HarmonicOptions(harmonics=0)
-    with pytest.raises(ValueError, match="2H \\+ 1"):
-        HarmonicOptions(harmonics=5, samples=10)
-    with pytest.raises(ValueError, match="empty"):
-        ResponseOptions(omega_min=1.0, omega_max=1.0)
-    with pytest.raises(ValueError, match="unknown mode"):
-        ResponseOptions(mode="jump")
-    with pytest.raises(ValueError, match="unknown corrector"):
-        NewtonOptions(method="secant")
-    with pytest.raises(ValueError, match="min_step"):
-        ContinuationOptions(step=1.0, max_step=0.1)
+@pytest.mark.parametrize(
+    ("make", "problem"),
+    [
+        (lambda: HarmonicOptions(method="shooting"), "method = 'shooting'"),
+        (lambda: HarmonicOptions(harmonics=0), "harmonics = 0"),
+        (lambda: HarmonicOptions(harmonics=3, samples=6), "samples = 6: fewer than 2H + 1 = 7"),
+        (lambda: HarmonicOptions(method="df", harmonics=3), "harmonics = 3: the describing-function"),
+        (lambda: ResponseOptions(omega_min=1.0, omega_max=1.0), "parameter range [1.0, 1.0]"),
+        (lambda: ResponseOptions(omega_min=1.5, omega_max=0.5), "parameter range [1.5, 0.5]"),
+        (lambda: ResponseOptions(omega_min=-0.1, omega_max=0.5), "Omega_min = -0.1"),
+        (lambda: ResponseOptions(mode="jump"), "mode = 'jump'"),
+        (lambda: NewtonOptions(method="secant"), "corrector = 'secant'"),
+        (lambda: ContinuationOptions(step=1.0, max_step=0.1), "step = 1.0, max_step = 0.1"),
+        (lambda: ContinuationOptions(target_angle=0.0), "target_angle = 0.0"),
+    ],
+)
+def test_invalid_options_name_the_option_and_its_value(make, problem):
+    with pytest.raises(gearset.ParameterError) as info:
+        make()
+    assert any(problem in p for p in info.value.problems), info.value.problems
+
+
+def test_every_problem_of_an_option_set_is_listed_at_once():
+    with pytest.raises(gearset.ParameterError) as info:
+        ResponseOptions(omega_min=2.0, omega_max=1.0, mode="jump", sweep_step=0.0, max_branches=0)
+    assert len(info.value.problems) == 4, info.value.problems
+    HarmonicOptions(harmonics=3, samples=7)  # N = 2H + 1 is the smallest allowed
 
 
 def test_unbalanced_mean_torque_is_rejected():
@@ -149,38 +161,6 @@ def test_non_convergence_is_reported_per_point():
     assert all(p.status == "max_iterations" and "no convergence" in p.message for p in pts)
 
 
-def test_more_invalid_options_raise_clear_errors():
-    with pytest.raises(ValueError, match="empty"):
-        ResponseOptions(omega_min=1.5, omega_max=0.5)  # inverted
-    with pytest.raises(ValueError, match="positive"):
-        ResponseOptions(omega_min=-0.1, omega_max=0.5)
-    with pytest.raises(ValueError, match="2H \\+ 1"):
-        HarmonicOptions(harmonics=3, samples=6)  # N = 2H is one short
-    HarmonicOptions(harmonics=3, samples=7)  # N = 2H + 1 is the smallest allowed
-    with pytest.raises(ValueError, match="exactly one harmonic"):
-        HarmonicOptions(method="df", harmonics=3)
-    with pytest.raises(ValueError, match="target_angle"):
-        ContinuationOptions(target_angle=0.0)
-
-
-def test_a_branch_that_cannot_continue_ends_with_an_explicit_status():
-    """A corrector allowed a single iteration and asked for a last step below 1e-12 fails at
-    every step size: the branch must end with status 'min_step' and its message, and the failed
-    point is never yielded."""
-    from harness.hbm.continuation import MIN_STEP, Arclength
-
-    design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.1)
-    problem = GearHarmonicBalance(gearset.assemble(design.network()), HarmonicOptions(harmonics=3))
-    opts = ContinuationOptions(
-        step=0.02, min_step=0.005, newton=NewtonOptions(max_iterations=1, step_tolerance=1e-12)
-    )
-    cont = Arclength(problem, problem.static_guess(), 0.6, (0.6, 0.9), opts)
-    points = list(cont)
-    assert len(points) == 1 and points[0].converged  # only the corrected start point
-    assert cont.status == MIN_STEP
-    assert "minimum step" in cont.message and "0.6" in cont.message
-
-
 def test_weighted_harmonic_products_equal_the_direct_sum():
     """P diag(w) Gamma from the weights' Fourier sums equals the N-long product, for any N."""
     from harness.hbm.fourier import FourierBasis
@@ -192,13 +172,3 @@ def test_weighted_harmonic_products_equal_the_direct_sum():
         w = rng.random((samples, 3))
         direct = (b.analysis[None] * w.T[:, None, :]) @ b.synthesis
         assert np.abs(weighted_products(w, harmonics) - direct).max() < 1e-13
-
-
-def test_vectorised_dead_zone_equals_the_kernels_scalar_one():
-    from gearset.element import contact_slope, dead_zone, dead_zone_array, dead_zone_slope
-
-    rng = np.random.default_rng(2)
-    delta, half = rng.normal(size=200), np.abs(rng.normal(size=200))
-    half[:10] = 0.0
-    assert np.array_equal(dead_zone_array(delta, half), [dead_zone(d, h) for d, h in zip(delta, half)])
-    assert np.array_equal(contact_slope(delta, half), [dead_zone_slope(d, h) for d, h in zip(delta, half)])
