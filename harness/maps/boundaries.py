@@ -1,0 +1,236 @@
+"""Two-parameter continuation of one boundary (grazing or fold) in the (Omega, p) plane.
+
+A boundary is traced both ways from a start on a seed line, by the pseudo-arclength
+continuation of its augmented system (``harness.hbm.augmented``) in the parameter p. It ends by
+rule: the plane box is left (p by the continuation's range, Omega by a check here), it closes on
+itself, or the budget in points or arclength (scaled plane units) is spent. Where a fold curve
+turns in p, two folds meet and end: the point is localised and reported (a cusp when the
+curve's tangent has almost no component in the plane there, the tell-tale of a cusp).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from harness.hbm.continuation import (
+    CLOSED,
+    MAX_ARCLENGTH,
+    MAX_POINTS,
+    REACHED_END,
+    Arclength,
+    Point,
+    localise_on_arclength,
+)
+from harness.hbm.options import ContinuationOptions
+
+LEFT_BOX = "left_box"
+BUDGET = "budget"
+STALLED = "stalled"  # the corrector failed at the minimum step (or at the start)
+STATUSES = (CLOSED, LEFT_BOX, BUDGET, STALLED)
+
+GRAZING = "grazing"
+FOLD = "fold"
+PERIOD_DOUBLING = "period_doubling"
+#: a turning point of a fold curve counts as a cusp when the unit tangent's part in the plane
+#: (Omega, p) is below this (at a cusp the fold curve runs along x only)
+CUSP_PLANAR_TANGENT = 0.1
+#: regula-falsi steps that localise a meeting (dp/ds is linear in s there: a few suffice)
+MEETING_ITERATIONS = 8
+
+
+@dataclass(frozen=True)
+class TraceOptions:
+    """Budget per boundary and the continuation's steps, in scaled units (Omega and scaled p).
+    max_points: points per direction. max_arclength: arclength per direction in the full space
+    of the augmented unknowns. step / max_step: arclength steps. max_parameter_step: largest
+    change of p per step."""
+
+    max_points: int = 200
+    max_arclength: float = 50.0
+    step: float = 0.01
+    max_step: float = 0.05
+    max_parameter_step: float = 0.03
+    target_angle: float = 0.1
+
+    def continuation(self) -> ContinuationOptions:
+        return ContinuationOptions(
+            step=self.step,
+            min_step=1e-6,
+            max_step=self.max_step,
+            target_angle=self.target_angle,
+            max_parameter_step=self.max_parameter_step,
+            max_points=self.max_points,
+            max_arclength=self.max_arclength,
+        )
+
+
+@dataclass(frozen=True)
+class Meeting:
+    """Where a fold curve turns in p: omega, p (scaled), cusp: whether it is a cusp, planar:
+    the unit tangent's part in the plane there."""
+
+    omega: float
+    p: float
+    cusp: bool
+    planar: float
+
+
+@dataclass(frozen=True, eq=False)
+class Boundary:
+    """A traced boundary. kind: GRAZING (with grazing_kind and mesh), FOLD or PERIOD_DOUBLING.
+    omega / p: the curve in the plane (p scaled), in arclength order. arclength: along it.
+    status: CLOSED, LEFT_BOX, BUDGET or STALLED (the worse of both ways); ends: each way's
+    (status, message). origin: the seed line's p (scaled) and start Omega. meetings: fold
+    turning points (cusps)."""
+
+    kind: str
+    omega: np.ndarray
+    p: np.ndarray
+    arclength: np.ndarray
+    status: str
+    ends: tuple[tuple[str, str], ...]
+    origin: tuple[float, float]
+    grazing_kind: str = ""
+    mesh: str = ""
+    meetings: tuple[Meeting, ...] = ()
+    sign: float = 1.0  # grazing: the driving flank's sign
+    states: tuple[np.ndarray, ...] = ()  # the augmented unknowns y per point (not written out)
+
+    @property
+    def label(self) -> str:
+        return f"{self.grazing_kind} ({self.mesh})" if self.kind == GRAZING else self.kind
+
+    def distance_to(self, omega: float, p: float) -> float:
+        """Distance in the scaled plane from (omega, p) to the polyline."""
+        return polyline_distance(self.omega, self.p, omega, p)
+
+
+def polyline_distance(xs: np.ndarray, ys: np.ndarray, x: float, y: float) -> float:
+    pts = np.column_stack([xs, ys])
+    if len(pts) == 0:
+        return math.inf
+    if len(pts) == 1:
+        return float(np.hypot(*(pts[0] - (x, y))))
+    a, b = pts[:-1], pts[1:]
+    seg = b - a
+    length2 = np.maximum((seg * seg).sum(axis=1), 1e-300)
+    f = np.clip(((np.array([x, y]) - a) * seg).sum(axis=1) / length2, 0.0, 1.0)
+    near = a + f[:, None] * seg
+    return float(np.hypot(near[:, 0] - x, near[:, 1] - y).min())
+
+
+def _status(status: str) -> str:
+    if status == CLOSED:
+        return CLOSED
+    if status == REACHED_END:
+        return LEFT_BOX
+    if status in (MAX_POINTS, MAX_ARCLENGTH):
+        return BUDGET
+    return STALLED
+
+
+def _one_way(
+    problem,
+    y0: np.ndarray,
+    p0: float,
+    box: tuple[float, float, float, float],
+    options: TraceOptions,
+    direction: int,
+) -> tuple[list[Point], str, str]:
+    """Points of one way from (y0, p0), the Omega box enforced here; (points, status, message)."""
+    omega_lo, omega_hi, p_lo, p_hi = box
+    cont = Arclength(problem, y0, p0, (p_lo, p_hi), options.continuation(), direction)
+    points: list[Point] = []
+    for pt in cont:
+        omega = float(pt.x[-1])
+        if not omega_lo <= omega <= omega_hi:
+            if points:
+                points.append(_clip_to_omega(points[-1], pt, omega_hi if omega > omega_hi else omega_lo))
+            return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
+        points.append(pt)
+    return points, _status(cont.status), cont.message
+
+
+def _clip_to_omega(a: Point, b: Point, bound: float) -> Point:
+    """The point on the chord a-b at Omega = bound (for drawing; the curve leaves the box)."""
+    f = (bound - a.x[-1]) / (b.x[-1] - a.x[-1])
+    x = a.x + f * (b.x - a.x)
+    x[-1] = bound
+    return replace(
+        a,
+        x=x,
+        lam=float(a.lam + f * (b.lam - a.lam)),
+        arclength=a.arclength + f * (b.arclength - a.arclength),
+    )
+
+
+def trace(
+    problem,
+    y0: np.ndarray,
+    p0: float,
+    box: tuple[float, float, float, float],
+    options: TraceOptions,
+    kind: str,
+    **labels: object,
+) -> tuple[Boundary, list[Point]]:
+    """Trace the boundary through the solution (y0, p0) of ``problem`` both ways. Returns the
+    boundary and its points in arclength order (for localising meetings)."""
+    forward, st_f, msg_f = _one_way(problem, y0, p0, box, options, 1)
+    ends = [(st_f, msg_f)]
+    points = forward
+    if st_f != CLOSED:
+        back, st_b, msg_b = _one_way(problem, y0, p0, box, options, -1)
+        ends.append((st_b, msg_b))
+        back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
+        points = back[::-1] + forward
+    statuses = [s for s, _ in ends]
+    status = next((s for s in (STALLED, BUDGET, CLOSED) if s in statuses), LEFT_BOX)
+    boundary = Boundary(
+        kind,
+        np.array([float(p.x[-1]) for p in points]),
+        np.array([p.lam for p in points]),
+        np.array([p.arclength for p in points]),
+        status,
+        tuple(ends),
+        (float(p0), float(y0[-1])),
+        **labels,
+        states=tuple(p.x for p in points),
+    )
+    return boundary, points
+
+
+def fold_meetings(problem, points: list[Point], options: TraceOptions) -> tuple[Meeting, ...]:
+    """Turning points in p of a fold curve (sign changes of dp/ds), localised on the curve."""
+    out = []
+    cont = options.continuation()
+    for a, b in zip(points[:-1], points[1:]):
+        if a.tangent is None or b.tangent is None or a.tangent[-1] * b.tangent[-1] >= 0:
+            continue
+        if not (math.isfinite(a.arclength) and math.isfinite(b.arclength)) or b.arclength <= a.arclength:
+            continue
+        at = localise_on_arclength(problem, a, b, lambda z, t: float(t[-1]), cont, MEETING_ITERATIONS, 1e-8)
+        t = at.tangent if at.tangent is not None else a.tangent
+        planar = float(np.hypot(t[-2], t[-1]))
+        out.append(Meeting(float(at.x[-1]), float(at.lam), planar < CUSP_PLANAR_TANGENT, planar))
+    return tuple(out)
+
+
+def omega_at(problem, boundary: Boundary, p: float) -> list[float]:
+    """Omega of every crossing of the boundary with the line p (scaled), each corrected on the
+    augmented system at that fixed p from the chord between the bracketing points."""
+    from harness.hbm.continuation import correct
+
+    out = []
+    ps = boundary.p
+    for i in range(len(ps) - 1):
+        if (ps[i] - p) * (ps[i + 1] - p) > 0 or ps[i] == ps[i + 1]:
+            continue
+        f = (p - ps[i]) / (ps[i + 1] - ps[i])
+        guess = (1 - f) * boundary.states[i] + f * boundary.states[i + 1]
+        pt = correct(problem, guess, p)
+        if pt.converged:
+            out.append(float(pt.x[-1]))
+    return sorted(set(out))

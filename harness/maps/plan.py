@@ -1,0 +1,109 @@
+"""What a map computes, validated at once (every problem with its name and value), and its plan text."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gearset.errors import ParameterError
+from harness.hbm.family import ParameterAxis, box_span
+from harness.maps.boundaries import TraceOptions
+
+
+@dataclass(frozen=True)
+class MapPlan:
+    """design: the design dataclass (its other fields fixed). key / low / high: the varied scalar
+    field and its range (SI, the field's unit). omega_low / omega_high: the Omega box
+    (dimensionless). harmonics: H of the harmonic balance. seeds: one-parameter seed lines, from
+    the top of the p range down (the boundaries start on them; they also label the regions).
+    doublings: localise period doublings on the seed lines (needs their stability: slower).
+    trace: budget per boundary. max_boundaries: boundaries at most. seed_points: points per
+    seed line at most. verify: N of an N x N FMU grid (0: none). name: for titles and files."""
+
+    design: object
+    key: str
+    low: float
+    high: float
+    omega_low: float = 0.2
+    omega_high: float = 1.6
+    harmonics: int = 4
+    seeds: int = 4
+    doublings: bool = False
+    trace: TraceOptions = field(default_factory=TraceOptions)
+    max_boundaries: int = 12
+    seed_points: int = 600
+    verify: int = 0
+    name: str = ""
+
+    def problems(self) -> list[str]:
+        out = []
+        fields = {f.name: f for f in dataclasses.fields(self.design)}
+        hints = typing.get_type_hints(type(self.design))
+        if self.key not in fields:
+            out.append(f"--vary {self.key!r}: no such parameter of {type(self.design).__name__}")
+        elif hints[self.key] is not float:
+            out.append(f"--vary {self.key!r}: not a scalar real field (it is {hints[self.key]})")
+        if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high):
+            out.append(f"--vary range [{self.low}, {self.high}]: need finite low < high")
+        if not (
+            math.isfinite(self.omega_low)
+            and math.isfinite(self.omega_high)
+            and 0 < self.omega_low < self.omega_high
+        ):
+            out.append(f"--omega [{self.omega_low}, {self.omega_high}]: need 0 < low < high")
+        if self.harmonics < 1:
+            out.append(f"--harmonics = {self.harmonics}: must be >= 1")
+        if self.seeds < 1:
+            out.append(f"--seeds = {self.seeds}: must be >= 1")
+        if self.verify < 0 or self.verify == 1:
+            out.append(f"--verify = {self.verify}: 0 (none) or N >= 2")
+        if self.trace.max_points < 2:
+            out.append(f"--max-points = {self.trace.max_points}: must be >= 2")
+        if not out:
+            for value in (self.low, self.high):
+                try:
+                    dataclasses.replace(self.design, **{self.key: value}).network()
+                except ParameterError as exc:
+                    out += [f"--vary {self.key} = {value:g}: {p}" for p in exc.problems]
+        return out
+
+    def check(self) -> None:
+        problems = self.problems()
+        if problems:
+            raise ParameterError(problems, "map")
+
+    @property
+    def axis(self) -> ParameterAxis:
+        return ParameterAxis(self.key, self.low, self.high, box_span(self.omega_low, self.omega_high))
+
+    def seed_values(self) -> list[float]:
+        """Scaled p of the seed lines: the top of the box first, evenly spaced downwards."""
+        span = self.axis.span
+        return [float(v) for v in np.linspace(span, 0.0, self.seeds, endpoint=False)]
+
+    def text(self) -> str:
+        axis = self.axis
+        seeds = ", ".join(f"{axis.physical(p):.4g}" for p in self.seed_values())
+        t = self.trace
+        lines = [
+            f"map of {self.name or type(self.design).__name__}: Omega {self.omega_low:g}..{self.omega_high:g} "
+            f"x {self.key} {self.low:g}..{self.high:g}",
+            f"  harmonic balance: H = {self.harmonics} (AFT), period-1 branches",
+            f"  {self.seeds} seed lines at {self.key} = {seeds}",
+            "  boundaries: grazing (single- and double-sided onset) and fold curves by two-parameter "
+            f"continuation, at most {self.max_boundaries}, each <= {t.max_points} points and arclength "
+            f"{t.max_arclength:g} per direction",
+            "  period doubling: "
+            + ("localised on the seed lines" if self.doublings else "off (--doublings)"),
+            "  FMU check: "
+            + (
+                f"{self.verify} x {self.verify} grid of stepped sweeps"
+                if self.verify
+                else "none (--verify N)"
+            ),
+        ]
+        return "\n".join(lines)

@@ -1,0 +1,105 @@
+"""``run_map``: the plan printed, the boundaries traced, regions labelled, files and figure written
+(each boundary's CSV as soon as it is traced), optionally checked against an FMU grid."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from harness.hbm.family import DesignFamily
+from harness.hbm.options import HarmonicOptions
+from harness.maps.build import MapBoundaries, trace_boundaries
+from harness.maps.files import boundary_metadata, write_boundary, write_raster
+from harness.maps.plan import MapPlan
+from harness.maps.plots import draw_map
+from harness.maps.regions import REGION_CODES, RegionRaster, label_regions
+
+
+def compute_map(
+    plan: MapPlan, report: Callable[[str], None] = lambda _: None
+) -> tuple[DesignFamily, MapBoundaries, RegionRaster]:
+    """The boundaries and the region raster of a plan (no files)."""
+    plan.check()
+    family = DesignFamily(plan.design, plan.axis, HarmonicOptions(harmonics=plan.harmonics))
+    omega_range = (plan.omega_low, plan.omega_high)
+    result = trace_boundaries(
+        family,
+        omega_range,
+        plan.seed_values(),
+        plan.trace,
+        plan.doublings,
+        plan.seed_points,
+        plan.max_boundaries,
+        report,
+    )
+    hb = family.reference.system.half_backlash
+    raster = label_regions(list(result.boundaries), list(result.seeds), omega_range, plan.axis.span, hb)
+    return family, result, raster
+
+
+def run_map(
+    plan: MapPlan, out: str | Path = "results/map", report: Callable[[str], None] = print, client=None
+) -> dict[str, Any]:
+    """Compute and write the map: map.png, boundary_*.csv, regions.csv, map.json."""
+    from harness.results import write_metadata
+
+    out = Path(out)
+    plan.check()
+    report(plan.text())
+    t0 = time.perf_counter()
+    family, result, raster = compute_map(plan, report)
+    map_seconds = time.perf_counter() - t0
+    axis = plan.axis
+    out.mkdir(parents=True, exist_ok=True)
+    files = [str(write_boundary(out, i, b, axis)) for i, b in enumerate(result.boundaries)]
+    write_raster(out, raster, axis)
+    verification = None
+    grid_points = None
+    if plan.verify:
+        from harness.maps.verify import verify_map
+
+        verification = verify_map(plan, family, result, raster, out / "verify", client, report)
+        grid_points = verification.pop("points")
+    length = family.length()
+    in_lengths = axis.key in ("backlash", "te_amplitude", "te_mean")
+    png = draw_map(
+        out / "map.png",
+        raster,
+        list(result.boundaries),
+        axis,
+        plan.text().splitlines()[0],
+        grid_points,
+        unit_scale=length if in_lengths else 1.0,
+        unit_label="b_d" if in_lengths else "SI",
+    )
+    meta = write_metadata(
+        out / "map.json",
+        plan.design,
+        varied={"key": axis.key, "low": axis.low, "high": axis.high, "p_scaled_span": axis.span},
+        omega=[plan.omega_low, plan.omega_high],
+        harmonics=plan.harmonics,
+        seeds=[axis.physical(p) for p in plan.seed_values()],
+        doublings=plan.doublings,
+        trace=dict(vars(plan.trace)),
+        boundaries=[boundary_metadata(i, b, axis) for i, b in enumerate(result.boundaries)],
+        skipped_starts=result.skipped,
+        notes=list(result.notes),
+        region_codes=REGION_CODES,
+        map_seconds=map_seconds,
+        verification=verification,
+        units={
+            "omega": "w / w_d",
+            axis.key: "SI (the design field's unit)",
+            "arclength": "scaled plane units",
+        },
+    )
+    report(f"map: {len(result.boundaries)} boundaries in {map_seconds:.1f} s -> {png}")
+    return {
+        "png": str(png),
+        "json": str(meta),
+        "boundaries": files,
+        "map_seconds": map_seconds,
+        "verification": verification,
+    }
