@@ -471,6 +471,19 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_map(args: argparse.Namespace) -> int:
+    from harness.maps.cli import plan_from_args
+    from harness.maps.run import run_map
+
+    plan = plan_from_args(args, _design(args))
+    check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
+    with contextlib.ExitStack() as stack:
+        client = stack.enter_context(_client(args)) if plan.verify else None
+        result = run_map(plan, args.out, client=client)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
 def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (crossed; dimensionless values in b_d, applied after --set)")
     for name, what in STUDY_VALUES:
@@ -570,6 +583,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_study_grid_options(p)
     _add_sweep_options(p, "results/study")
     p.set_defaults(func=cmd_study)
+    p = sub.add_parser(
+        "map", help="rattle and stability map: regime boundaries over Omega and one design field"
+    )
+    _add_design_options(p)
+    from harness.maps.cli import add_arguments as add_map_arguments
+
+    add_map_arguments(p)
+    _add_parallel_options(p)
+    p.set_defaults(func=cmd_map)
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     _add_design_options(p)
     _add_study_options(p)

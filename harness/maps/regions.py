@@ -1,11 +1,14 @@
-"""Regions of the map: the plane cut by the boundaries, each piece labelled from the seed lines.
+"""Regions of the map: the plane cut by the boundaries, labelled from the seed lines and the curves.
 
-A raster over the (Omega, p) box is split along the traced boundaries (drawn into it as
-walls) into connected pieces; each piece takes the label most of the seed-line cells inside it
-carry. A seed-line cell's label comes from the one-parameter response there: double-valued
-where two stable period-1 solutions coexist (or three solutions without stability), period-2
-where no period-1 solution is stable and the line has a period doubling, otherwise the impact
-regime of the solution. Pieces no seed line crosses take the label of the nearest labelled cell.
+Impact regime: a raster over the (Omega, p) box is split along the grazing curves (drawn into
+it as walls) into connected pieces; each piece takes the regime most of the seed-line cells
+inside it carry, a cell's regime being the mildest among the period-1 solutions there (the
+grazing curve of a branch separates where that branch impacts). Pieces no seed line crosses
+take the label of the nearest labelled cell.
+
+Double-valued and period-2 are then laid over it, row by row, between pairs of crossings of the
+fold (period-doubling) curves with the row: the two crossings of one curve that turns at a
+cusp bound its wedge; the crossings left over pair in Omega order.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from gearset.regimes import DOUBLE_SIDED, NO_IMPACT, REGIME_CODES, SINGLE_SIDED
-from harness.maps.boundaries import Boundary
+from harness.maps.boundaries import FOLD, GRAZING, PERIOD_DOUBLING, Boundary
 from harness.maps.seeds import SeedLine, branch_pairs, regime_code
 
 DOUBLE_VALUED = "double_valued"
@@ -49,7 +52,7 @@ def line_labels(line: SeedLine, omegas: np.ndarray, half_backlash: np.ndarray) -
         inside = np.nonzero((omegas >= lo) & (omegas < hi))[0]
         if not inside.size:
             continue
-        code = max(regime_code(a, half_backlash), regime_code(b, half_backlash))
+        code = min(regime_code(a, half_backlash), regime_code(b, half_backlash))
         stable = None if a.stability is None else bool(a.stability.stable and b.stability.stable)
         for k in inside:
             solutions[k].append((code, stable))
@@ -60,12 +63,10 @@ def line_labels(line: SeedLine, omegas: np.ndarray, half_backlash: np.ndarray) -
             continue
         known = all(s is not None for _, s in sols)
         stable = [c for c, s in sols if s]
-        if (known and len(stable) >= 2) or (not known and len(sols) >= 3):
-            out[k] = REGION_CODES[DOUBLE_VALUED]
-        elif known and not stable:
-            out[k] = REGION_CODES[PERIOD_2] if doubling else REGION_CODES[UNKNOWN]
+        if known and not stable and doubling:
+            out[k] = REGION_CODES[PERIOD_2]
         else:
-            code = stable[0] if known else sols[0][0]
+            code = min(stable) if (known and stable) else min(c for c, _ in sols)
             out[k] = REGION_CODES[_REGIME_NAMES[code]]
     return out
 
@@ -99,7 +100,7 @@ def label_regions(
     d_om = (omega_range[1] - omega_range[0]) / n_om
     omega = omega_range[0] + d_om * (np.arange(n_om) + 0.5)
     p = p_span * (np.arange(n_p) + 0.5) / n_p
-    walls = _walls(boundaries, omega, p)
+    walls = _walls([b for b in boundaries if b.kind == GRAZING], omega, p)
     pieces, count = ndimage.label(~walls)
     votes: dict[int, dict[int, int]] = {}
     seed_cells = np.full((n_p, n_om), REGION_CODES[UNKNOWN])
@@ -118,4 +119,34 @@ def label_regions(
     if known.any() and not known.all():
         _, (ii, jj) = ndimage.distance_transform_edt(~known, return_indices=True)
         codes = codes[ii, jj]
+    for kind, label in ((FOLD, DOUBLE_VALUED), (PERIOD_DOUBLING, PERIOD_2)):
+        curves = [b for b in boundaries if b.kind == kind]
+        for i, row in enumerate(p):
+            for lo, hi in _pairs(curves, row):
+                codes[i, (omega >= lo) & (omega <= hi)] = REGION_CODES[label]
     return RegionRaster(omega, p, codes)
+
+
+def crossings(boundary: Boundary, p: float) -> list[float]:
+    """Omega where the boundary's polyline crosses the line p (linear between its points)."""
+    out = []
+    ps, om = boundary.p, boundary.omega
+    for k in range(len(ps) - 1):
+        if (ps[k] - p) * (ps[k + 1] - p) <= 0 and ps[k] != ps[k + 1]:
+            f = (p - ps[k]) / (ps[k + 1] - ps[k])
+            out.append(float(om[k] + f * (om[k + 1] - om[k])))
+    return sorted(out)
+
+
+def _pairs(curves: list[Boundary], p: float) -> list[tuple[float, float]]:
+    """Omega intervals bounded by the curves on the line p: a curve crossing it an even number of
+    times pairs its own crossings; single crossings of the rest pair in Omega order."""
+    pairs, loose = [], []
+    for c in curves:
+        xs = crossings(c, p)
+        if len(xs) % 2 == 0:
+            pairs += list(zip(xs[0::2], xs[1::2]))
+        else:
+            loose += xs
+    loose.sort()
+    return pairs + list(zip(loose[0::2], loose[1::2]))

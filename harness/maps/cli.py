@@ -1,0 +1,64 @@
+"""Arguments of ``python -m harness map`` and the plan they make (parsing only)."""
+
+from __future__ import annotations
+
+import argparse
+
+from harness.maps.boundaries import TraceOptions
+from harness.maps.plan import MapPlan
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("map")
+    g.add_argument(
+        "--vary",
+        nargs=3,
+        metavar=("KEY", "LOW", "HIGH"),
+        default=["te_amplitude", "0.01e-6", "6e-6"],
+        help="the scalar design field on the vertical axis and its range, SI (default te_amplitude 0.01e-6 6e-6)",
+    )
+    g.add_argument(
+        "--omega", nargs=2, type=float, metavar=("LOW", "HIGH"), default=[0.2, 1.6], help="Omega box"
+    )
+    g.add_argument("--harmonics", type=int, default=3, help="H of the harmonic balance (default 3: fast)")
+    g.add_argument("--seeds", type=int, default=3, help="one-parameter seed lines (top of the range down)")
+    g.add_argument(
+        "--doublings", action="store_true", help="period-doubling curves (Floquet on the seed lines)"
+    )
+    g.add_argument("--max-points", type=int, default=200, help="points per boundary and direction")
+    g.add_argument("--max-boundaries", type=int, default=12, help="boundaries at most")
+    g.add_argument("--verify", type=int, default=0, metavar="N", help="check against an N x N FMU grid")
+    g.add_argument("--out", default="results/map", help="output folder")
+    g.add_argument("--overwrite", action="store_true", help="replace the files already in --out")
+
+
+def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
+    from gearset.errors import ParameterError
+
+    key, low, high = args.vary
+    problems = []
+    values = []
+    for name, text in (("LOW", low), ("HIGH", high)):
+        try:
+            values.append(float(text))
+        except ValueError:
+            problems.append(f"--vary {key} {name} = {text!r}: not a number")
+    if problems:
+        raise ParameterError(problems, "map")
+    plan = MapPlan(
+        design,
+        key,
+        values[0],
+        values[1],
+        args.omega[0],
+        args.omega[1],
+        harmonics=args.harmonics,
+        seeds=args.seeds,
+        doublings=args.doublings,
+        trace=TraceOptions(max_points=args.max_points),
+        max_boundaries=args.max_boundaries,
+        verify=args.verify,
+        name=args.params or args.preset,
+    )
+    plan.check()
+    return plan
