@@ -54,8 +54,7 @@ class Minimum:
 
 def flank_sign(family: DesignFamily, x: np.ndarray, omega: float, p: float, mesh: int) -> float:
     """+1 if mesh ``mesh`` is driven on its positive flank (mean deflection > 0), else -1."""
-    prob = family.problem(p)
-    delta = family.deflection(x, omega, p, prob.basis.phases)[:, mesh]
+    delta = family.deflection(x, omega, p, family.reference.basis.phases)[:, mesh]
     return 1.0 if float(np.mean(delta)) >= 0.0 else -1.0
 
 
@@ -64,8 +63,7 @@ def deflection_minimum(
 ) -> Minimum:
     """The smallest s delta_mesh over one period: smallest time sample, then parabolas through
     three phases around it, the spacing shrinking eightfold each time."""
-    prob = family.problem(p)
-    phases = prob.basis.phases
+    phases = family.reference.basis.phases
     values = sign * family.deflection(x, omega, p, phases)[:, mesh]
     k = int(np.argmin(values))
     theta, h = float(phases[k]), float(phases[1] - phases[0])
@@ -95,7 +93,7 @@ class GrazingSystem:
 
     def level(self, p: float) -> float:
         """The gap edge the minimum must reach, m."""
-        hb = float(self.family.problem(p).system.half_backlash[self.mesh])
+        hb = float(self.family.half_backlash(p)[self.mesh])
         return hb if self.kind == DRIVE_FLANK_OPENS else -hb
 
     def margin(self, x: np.ndarray, omega: float, p: float) -> tuple[float, float]:
@@ -109,11 +107,11 @@ class GrazingSystem:
         lin = fam.linearise(x, omega, lam)
         g, phase = self.margin(x, omega, lam)
         g_x = self.sign * fam.deflection_gradient(lam, self.mesh, phase) / fam.length()
-        h = fam.parameter_step()
-        g_p = (self.margin(x, omega, lam + h)[0] - g) / h
+        p_q, h = fam.derivative_base(lam)
+        g_p = (self.margin(x, omega, p_q + h)[0] - self.margin(x, omega, p_q)[0]) / h
         # delta does not depend on Omega at fixed coefficients (only its rate does): g_Omega = 0
         jac = np.block([[lin.jacobian, lin.parameter_derivative[:, None]], [g_x[None, :], np.zeros((1, 1))]])
-        dp = np.append((fam.residual(x, omega, lam + h) - lin.residual) / h, g_p)
+        dp = np.append(fam.parameter_derivative(x, omega, lam), g_p)
         return Linearisation(np.append(lin.residual, g), jac, dp)
 
     def residual(self, y: np.ndarray, lam: float) -> np.ndarray:
@@ -137,7 +135,8 @@ class FoldSystem:
 
     def linearise(self, y: np.ndarray, lam: float) -> Linearisation:
         # forward differences: the Jacobian only steers Newton (the residual is exact) and
-        # sets the tangent, so O(h) = 1e-6 is ample and costs 4 linearisations instead of 7
+        # sets the tangent, so O(h) = 1e-6 is ample and costs 5 linearisations instead of 7, at two
+        # new problems fewer per iterate
         fam, h = self.family, SECOND_DERIVATIVE_STEP
         x, v, omega = self.split(y)
         n = x.size
@@ -146,10 +145,10 @@ class FoldSystem:
         jv = j @ v
         jv_x = (fam.linearise(x + h * v, omega, lam).jacobian - j) / h
         jv_omega = (fam.linearise(x, omega + h, lam).jacobian @ v - jv) / h
-        hp = fam.parameter_step()
-        lin_p = fam.linearise(x, omega, lam + hp)
-        r_p = (lin_p.residual - lin.residual) / hp
-        jv_p = (lin_p.jacobian @ v - jv) / hp
+        p_q, hp = fam.derivative_base(lam)
+        lin_q, lin_p = fam.linearise(x, omega, p_q), fam.linearise(x, omega, p_q + hp)
+        r_p = (lin_p.residual - lin_q.residual) / hp
+        jv_p = (lin_p.jacobian - lin_q.jacobian) @ v / hp
         zeros = np.zeros((n, n))
         jac = np.block(
             [
@@ -170,3 +169,17 @@ class FoldSystem:
 def null_vector(jacobian: np.ndarray) -> np.ndarray:
     """Unit right singular vector of the smallest singular value (the fold's v)."""
     return np.linalg.svd(jacobian)[2][-1]
+
+
+def fold_side(family: DesignFamily, y: np.ndarray, p: float) -> float:
+    """On which side in Omega of the fold y = [x, v, Omega] the two solutions lie: +1 larger,
+    -1 smaller. Near the fold w^T R_xx[v, v] s^2 / 2 + w^T R_Omega dOmega = 0 (w the left null
+    vector), so the solutions exist where dOmega has the sign of -(w^T R_xx[v, v])(w^T R_Omega);
+    R_xx[v, v] by a difference of R_x along v. It flips at a cusp."""
+    n = family.size
+    x, v, omega = y[:n], y[n : 2 * n], float(y[-1])
+    h = SECOND_DERIVATIVE_STEP
+    lin = family.linearise(x, omega, p)
+    w = np.linalg.svd(lin.jacobian)[0][:, -1]
+    curvature = float(w @ ((family.linearise(x + h * v, omega, p).jacobian - lin.jacobian) @ v) / h)
+    return -float(np.sign(curvature * float(w @ lin.parameter_derivative))) or 1.0

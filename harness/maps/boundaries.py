@@ -97,6 +97,7 @@ class Boundary:
     mesh: str = ""
     meetings: tuple[Meeting, ...] = ()
     sign: float = 1.0  # grazing: the driving flank's sign
+    sides: np.ndarray | None = None  # fold: +1 where the two solutions lie at larger Omega
     states: tuple[np.ndarray, ...] = ()  # the augmented unknowns y per point (not written out)
 
     @property

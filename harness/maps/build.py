@@ -8,6 +8,7 @@ localised on the seed lines (see ``harness.hbm.augmented`` for why).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -142,6 +143,7 @@ def trace_boundaries(
                 if any(b.distance_to(float(start.y0[-1]), start.p) < SAME_CURVE for b in same):
                     skipped += 1
                     continue
+                t0 = time.perf_counter()
                 boundary = _trace_start(family, start, box, options)
                 if boundary is None:
                     notes.append(
@@ -151,7 +153,7 @@ def trace_boundaries(
                 boundaries.append(boundary)
                 report(
                     f"boundary {len(boundaries)}: {boundary.label}, {len(boundary.omega)} points, "
-                    f"{boundary.status}"
+                    f"{boundary.status} ({time.perf_counter() - t0:.1f} s)"
                     + (f", {len(boundary.meetings)} fold meeting(s)" if boundary.meetings else "")
                 )
     if doublings:
@@ -177,8 +179,27 @@ def _trace_start(family: DesignFamily, start: Start, box, options: TraceOptions)
     if start.kind == FOLD:
         from dataclasses import replace
 
-        boundary = replace(boundary, meetings=fold_meetings(system, points, options))
+        from harness.hbm.augmented import fold_side
+
+        sides = _monotone_majority(
+            np.array([fold_side(family, pt.x, pt.lam) for pt in points]),
+            np.array([pt.tangent[-1] for pt in points]),
+        )
+        boundary = replace(boundary, meetings=fold_meetings(system, points, options), sides=sides)
     return boundary
+
+
+def _monotone_majority(sides: np.ndarray, dp: np.ndarray) -> np.ndarray:
+    """The side per run of points along which p is monotone, by majority: along such a run the
+    curve is a graph Omega(p) and its double-valued side cannot change (it changes only where the
+    curve turns in p); a majority rides over single points where the curvature estimate is
+    unreliable (a contact switch at the fold point)."""
+    out = sides.copy()
+    cut = np.nonzero(np.sign(dp[1:]) != np.sign(dp[:-1]))[0] + 1
+    for run in np.split(np.arange(sides.size), cut):
+        if run.size:
+            out[run] = 1.0 if sides[run].sum() >= 0 else -1.0
+    return out
 
 
 def system_of(family: DesignFamily, boundary: Boundary):

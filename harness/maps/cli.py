@@ -15,7 +15,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         nargs=3,
         metavar=("KEY", "LOW", "HIGH"),
         default=["te_amplitude", "0.01e-6", "6e-6"],
-        help="the scalar design field on the vertical axis and its range, SI (default te_amplitude 0.01e-6 6e-6)",
+        help="the scalar design field on the vertical axis and its range, SI "
+        "(default te_amplitude 0.01e-6 6e-6)",
     )
     g.add_argument(
         "--omega", nargs=2, type=float, metavar=("LOW", "HIGH"), default=[0.2, 1.6], help="Omega box"

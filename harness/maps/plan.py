@@ -89,8 +89,9 @@ class MapPlan:
         axis = self.axis
         seeds = ", ".join(f"{axis.physical(p):.4g}" for p in self.seed_values())
         t = self.trace
+        name = self.name or type(self.design).__name__
         lines = [
-            f"map of {self.name or type(self.design).__name__}: Omega {self.omega_low:g}..{self.omega_high:g} "
+            f"map of {name}: Omega {self.omega_low:g}..{self.omega_high:g} "
             f"x {self.key} {self.low:g}..{self.high:g}",
             f"  harmonic balance: H = {self.harmonics} (AFT), period-1 branches",
             f"  {self.seeds} seed lines at {self.key} = {seeds}",

@@ -1,14 +1,18 @@
-"""Regions of the map: the plane cut by the boundaries, labelled from the seed lines and the curves.
+"""Regions of the map: the plane cut by the boundaries, each piece labelled from the seed lines.
 
-Impact regime: a raster over the (Omega, p) box is split along the grazing curves (drawn into
-it as walls) into connected pieces; each piece takes the regime most of the seed-line cells
-inside it carry, a cell's regime being the mildest among the period-1 solutions there (the
-grazing curve of a branch separates where that branch impacts). Pieces no seed line crosses
-take the label of the nearest labelled cell.
+Two layers over a raster of the (Omega, p) box, each split into connected pieces by its walls
+(the curves drawn into it), each piece taking the label most of the seed-line cells inside it
+carry; pieces no seed line crosses take the label of the nearest labelled cell:
 
-Double-valued and period-2 are then laid over it, row by row, between pairs of crossings of the
-fold (period-doubling) curves with the row: the two crossings of one curve that turns at a
-cusp bound its wedge; the crossings left over pair in Omega order.
+- impact regime, walls the grazing curves; a seed cell's regime is the mildest among the
+  period-1 solutions there (the grazing curve of a branch separates where that branch impacts);
+- period-2, walls the period-doubling curves; a seed cell is period-2 where no period-1
+  solution is stable and the line has a period doubling.
+
+Double-valued cells are laid over both, row by row, from the fold curves alone: the number of
+period-1 solutions changes by two across each fold, on the side each fold point carries
+(``harness.hbm.augmented.fold_side``), so counting along a row from one solution at the box's
+low-Omega edge gives the multiplicity without any closed walls.
 """
 
 from __future__ import annotations
@@ -44,8 +48,11 @@ class RegionRaster:
         return {v: k for k, v in REGION_CODES.items()}[int(self.codes[i, j])]
 
 
-def line_labels(line: SeedLine, omegas: np.ndarray, half_backlash: np.ndarray) -> np.ndarray:
-    """REGION_CODES along a seed line at the given Omegas (UNKNOWN where no solution is)."""
+def line_labels(
+    line: SeedLine, omegas: np.ndarray, half_backlash: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(regime, multiplicity) REGION_CODES along a seed line at the Omegas: the mildest regime
+    there, and DOUBLE_VALUED, PERIOD_2 or NO_IMPACT (single-valued) (UNKNOWN: no solution)."""
     solutions: list[list[tuple[int, bool | None]]] = [[] for _ in omegas]
     for a, b in branch_pairs(line):
         lo, hi = sorted((a.omega, b.omega))
@@ -57,18 +64,21 @@ def line_labels(line: SeedLine, omegas: np.ndarray, half_backlash: np.ndarray) -
         for k in inside:
             solutions[k].append((code, stable))
     doubling = bool(line.doublings())
-    out = np.full(omegas.size, REGION_CODES[UNKNOWN])
+    regime = np.full(omegas.size, REGION_CODES[UNKNOWN])
+    multiplicity = regime.copy()
     for k, sols in enumerate(solutions):
         if not sols:
             continue
         known = all(s is not None for _, s in sols)
         stable = [c for c, s in sols if s]
-        if known and not stable and doubling:
-            out[k] = REGION_CODES[PERIOD_2]
+        regime[k] = REGION_CODES[_REGIME_NAMES[min(stable) if stable else min(c for c, _ in sols)]]
+        if (known and len(stable) >= 2) or (not known and len(sols) >= 3):
+            multiplicity[k] = REGION_CODES[DOUBLE_VALUED]
+        elif known and not stable and doubling:
+            multiplicity[k] = REGION_CODES[PERIOD_2]
         else:
-            code = min(stable) if (known and stable) else min(c for c, _ in sols)
-            out[k] = REGION_CODES[_REGIME_NAMES[code]]
-    return out
+            multiplicity[k] = REGION_CODES[NO_IMPACT]
+    return regime, multiplicity
 
 
 def _walls(boundaries: list[Boundary], omega: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -87,6 +97,25 @@ def _walls(boundaries: list[Boundary], omega: np.ndarray, p: np.ndarray) -> np.n
     return walls
 
 
+def _layer(walls: np.ndarray, seed_rows: list[tuple[int, np.ndarray]]) -> np.ndarray:
+    """Pieces of the raster between the walls, each labelled by majority of its seed cells."""
+    pieces, _ = ndimage.label(~walls)
+    votes: dict[int, dict[int, int]] = {}
+    for i, labels in seed_rows:
+        for j, code in enumerate(labels):
+            if code != REGION_CODES[UNKNOWN] and pieces[i, j]:
+                piece = votes.setdefault(int(pieces[i, j]), {})
+                piece[int(code)] = piece.get(int(code), 0) + 1
+    codes = np.full(walls.shape, REGION_CODES[UNKNOWN])
+    for piece, tally in votes.items():
+        codes[pieces == piece] = max(tally, key=tally.get)
+    known = codes != REGION_CODES[UNKNOWN]
+    if known.any() and not known.all():
+        _, (ii, jj) = ndimage.distance_transform_edt(~known, return_indices=True)
+        codes = codes[ii, jj]
+    return codes
+
+
 def label_regions(
     boundaries: list[Boundary],
     seeds: list[SeedLine],
@@ -100,53 +129,43 @@ def label_regions(
     d_om = (omega_range[1] - omega_range[0]) / n_om
     omega = omega_range[0] + d_om * (np.arange(n_om) + 0.5)
     p = p_span * (np.arange(n_p) + 0.5) / n_p
-    walls = _walls([b for b in boundaries if b.kind == GRAZING], omega, p)
-    pieces, count = ndimage.label(~walls)
-    votes: dict[int, dict[int, int]] = {}
-    seed_cells = np.full((n_p, n_om), REGION_CODES[UNKNOWN])
+    regime_rows, multiplicity_rows = [], []
     for line in seeds:
         i = int(np.clip(round(line.p / p_span * n_p - 0.5), 0, n_p - 1))
-        labels = line_labels(line, omega, half_backlash)
-        seed_cells[i] = labels
-        for j, code in enumerate(labels):
-            if code != REGION_CODES[UNKNOWN] and pieces[i, j]:
-                piece = votes.setdefault(int(pieces[i, j]), {})
-                piece[int(code)] = piece.get(int(code), 0) + 1
-    codes = np.full((n_p, n_om), REGION_CODES[UNKNOWN])
-    for piece, tally in votes.items():
-        codes[pieces == piece] = max(tally, key=tally.get)
-    known = codes != REGION_CODES[UNKNOWN]
-    if known.any() and not known.all():
-        _, (ii, jj) = ndimage.distance_transform_edt(~known, return_indices=True)
-        codes = codes[ii, jj]
-    for kind, label in ((FOLD, DOUBLE_VALUED), (PERIOD_DOUBLING, PERIOD_2)):
-        curves = [b for b in boundaries if b.kind == kind]
-        for i, row in enumerate(p):
-            for lo, hi in _pairs(curves, row):
-                codes[i, (omega >= lo) & (omega <= hi)] = REGION_CODES[label]
+        regime, counted = line_labels(line, omega, half_backlash)
+        regime_rows.append((i, regime))
+        multiplicity_rows.append((i, counted))
+    grazing = [b for b in boundaries if b.kind == GRAZING]
+    doubling = [b for b in boundaries if b.kind == PERIOD_DOUBLING]
+    codes = _layer(_walls(grazing, omega, p), regime_rows)
+    if doubling:
+        overlay = _layer(_walls(doubling, omega, p), multiplicity_rows)
+        codes[overlay == REGION_CODES[PERIOD_2]] = REGION_CODES[PERIOD_2]
+    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
+    for i, row in enumerate(p):
+        codes[i, multiplicity(folds, row, omega) >= 3] = REGION_CODES[DOUBLE_VALUED]
     return RegionRaster(omega, p, codes)
 
 
-def crossings(boundary: Boundary, p: float) -> list[float]:
-    """Omega where the boundary's polyline crosses the line p (linear between its points)."""
-    out = []
-    ps, om = boundary.p, boundary.omega
-    for k in range(len(ps) - 1):
-        if (ps[k] - p) * (ps[k + 1] - p) <= 0 and ps[k] != ps[k + 1]:
-            f = (p - ps[k]) / (ps[k + 1] - ps[k])
-            out.append(float(om[k] + f * (om[k + 1] - om[k])))
-    return sorted(out)
-
-
-def _pairs(curves: list[Boundary], p: float) -> list[tuple[float, float]]:
-    """Omega intervals bounded by the curves on the line p: a curve crossing it an even number of
-    times pairs its own crossings; single crossings of the rest pair in Omega order."""
-    pairs, loose = [], []
-    for c in curves:
-        xs = crossings(c, p)
-        if len(xs) % 2 == 0:
-            pairs += list(zip(xs[0::2], xs[1::2]))
-        else:
-            loose += xs
-    loose.sort()
-    return pairs + list(zip(loose[0::2], loose[1::2]))
+def multiplicity(folds: list[Boundary], p: float, omega: np.ndarray) -> np.ndarray:
+    """Period-1 solutions at each Omega on the line p, counted from one at the box's low-Omega
+    edge across the fold crossings and their sides; the running count is kept at one or more
+    (a fold that is not traced, e.g. beyond a stalled end, then costs only its own interval)."""
+    steps = []
+    for b in folds:
+        ps, om = b.p, b.omega
+        for k in range(len(ps) - 1):
+            if (ps[k] - p) * (ps[k + 1] - p) <= 0 and ps[k] != ps[k + 1]:
+                f = (p - ps[k]) / (ps[k + 1] - ps[k])
+                side = b.sides[k] if f < 0.5 else b.sides[k + 1]
+                steps.append((float(om[k] + f * (om[k + 1] - om[k])), 2 * int(side)))
+    count = np.ones(omega.size, int)
+    running = 1
+    start = 0
+    for at, change in sorted(steps):
+        j = int(np.searchsorted(omega, at))
+        count[start:j] = running
+        running = max(1, running + change)
+        start = j
+    count[start:] = running
+    return count

@@ -118,5 +118,15 @@ def test_cusp_where_two_fold_curves_meet_and_end(oscillator_map):
         ]
         near.append(sorted(crossings))
     assert len(near[0]) == 0 and len(near[1]) == 2, near
-    assert raster.label_at(0.5 * sum(near[1]), plan.axis.scaled(1.2 * ea)) == DOUBLE_VALUED
+    # the region between them, where the wedge is wider than a few raster cells, is double-valued
+    cell = raster.omega[1] - raster.omega[0]
+    for factor in (1.5, 2.0, 3.0, 4.0):
+        p = plan.axis.scaled(factor * ea)
+        pair = sorted(
+            w for b in folds for w in omega_at(system_of(family, b), b, p) if abs(w - m.omega) < 0.3
+        )
+        if len(pair) == 2 and pair[1] - pair[0] > 6 * cell:
+            break
+    assert raster.label_at(0.5 * sum(pair), p) == DOUBLE_VALUED, (factor, pair)
+    assert raster.label_at(m.omega, plan.axis.scaled(0.8 * ea)) != DOUBLE_VALUED
     print(f"cusp at Omega = {m.omega:.4f}, e_a = {ea / B_D:.4f} b_d; folds below/above: {counts}")
