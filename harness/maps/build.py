@@ -117,8 +117,9 @@ def trace_boundaries(
     seed_points: int = 600,
     max_boundaries: int = 16,
     report: Callable[[str], None] = lambda _: None,
+    kinds: tuple[str, ...] = (GRAZING, FOLD),
 ) -> MapBoundaries:
-    """Seed lines at the scaled values ``seeds`` and the boundaries traced from them."""
+    """Seed lines at the scaled values ``seeds`` and the boundaries of ``kinds`` traced from them."""
     box = (*omega_range, 0.0, family.axis.span)
     lines: list[SeedLine] = []
     boundaries: list[Boundary] = []
@@ -133,7 +134,10 @@ def trace_boundaries(
                 f"{len(line.doublings())} period doublings"
             )
         for line in lines:
-            for start in grazing_starts(family, line) + fold_starts(family, line):
+            starts = (grazing_starts(family, line) if GRAZING in kinds else []) + (
+                fold_starts(family, line) if FOLD in kinds else []
+            )
+            for start in starts:
                 if len(boundaries) >= max_boundaries:
                     notes.append(f"boundary budget of {max_boundaries} reached: further starts skipped")
                     break

@@ -28,6 +28,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--max-points", type=int, default=200, help="points per boundary and direction")
     g.add_argument("--max-boundaries", type=int, default=12, help="boundaries at most")
+    g.add_argument(
+        "--boundaries", nargs="+", default=["grazing", "fold"], help="boundaries to continue: grazing, fold"
+    )
     g.add_argument("--verify", type=int, default=0, metavar="N", help="check against an N x N FMU grid")
     g.add_argument("--out", default="results/map", help="output folder")
     g.add_argument("--overwrite", action="store_true", help="replace the files already in --out")
@@ -59,6 +62,7 @@ def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
         trace=TraceOptions(max_points=args.max_points),
         max_boundaries=args.max_boundaries,
         verify=args.verify,
+        kinds=tuple(args.boundaries),
         name=args.params or args.preset,
     )
     plan.check()

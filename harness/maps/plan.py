@@ -22,7 +22,8 @@ class MapPlan:
     the top of the p range down (the boundaries start on them; they also label the regions).
     doublings: localise period doublings on the seed lines (needs their stability: slower).
     trace: budget per boundary. max_boundaries: boundaries at most. seed_points: points per
-    seed line at most. verify: N of an N x N FMU grid (0: none). name: for titles and files."""
+    seed line at most. verify: N of an N x N FMU grid (0: none). name: for titles and files.
+    kinds: the continued boundaries, 'grazing' and/or 'fold'."""
 
     design: object
     key: str
@@ -38,6 +39,7 @@ class MapPlan:
     seed_points: int = 600
     verify: int = 0
     name: str = ""
+    kinds: tuple[str, ...] = ("grazing", "fold")
 
     def problems(self) -> list[str]:
         out = []
@@ -61,6 +63,9 @@ class MapPlan:
             out.append(f"--seeds = {self.seeds}: must be >= 1")
         if self.verify < 0 or self.verify == 1:
             out.append(f"--verify = {self.verify}: 0 (none) or N >= 2")
+        unknown = [k for k in self.kinds if k not in ("grazing", "fold")]
+        if unknown or not self.kinds:
+            out.append(f"--boundaries {list(self.kinds)}: choose from grazing, fold")
         if self.trace.max_points < 2:
             out.append(f"--max-points = {self.trace.max_points}: must be >= 2")
         if not out:

@@ -169,3 +169,14 @@ def multiplicity(folds: list[Boundary], p: float, omega: np.ndarray) -> np.ndarr
         start = j
     count[start:] = running
     return count
+
+
+def crossings_of(boundary: Boundary, p: float) -> list[float]:
+    """Omega where the boundary's polyline crosses the line p (linear between its points)."""
+    out = []
+    ps, om = boundary.p, boundary.omega
+    for k in range(len(ps) - 1):
+        if (ps[k] - p) * (ps[k + 1] - p) <= 0 and ps[k] != ps[k + 1]:
+            f = (p - ps[k]) / (ps[k + 1] - ps[k])
+            out.append(float(om[k] + f * (om[k + 1] - om[k])))
+    return sorted(out)

@@ -33,6 +33,7 @@ def compute_map(
         plan.seed_points,
         plan.max_boundaries,
         report,
+        plan.kinds,
     )
     hb = family.reference.system.half_backlash
     raster = label_regions(list(result.boundaries), list(result.seeds), omega_range, plan.axis.span, hb)

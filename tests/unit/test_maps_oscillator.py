@@ -36,6 +36,17 @@ def design():
     return with_dimensionless(preset("spur_pair"), backlash=1.0)
 
 
+TRACE = TraceOptions(max_points=80, step=0.02, max_step=0.1, max_parameter_step=0.05, target_angle=0.15)
+
+
+@pytest.fixture(scope="module")
+def grazing_map():
+    plan = MapPlan(
+        design(), "te_amplitude", *EA, *OMEGA, harmonics=5, seeds=1, trace=TRACE, kinds=("grazing",)
+    )
+    return (plan, *compute_map(plan))
+
+
 @pytest.fixture(scope="module")
 def oscillator_map():
     trace = TraceOptions(max_points=80, step=0.02, max_step=0.1, max_parameter_step=0.05, target_angle=0.15)
@@ -53,8 +64,8 @@ def closed_form_grazing(omega: np.ndarray) -> np.ndarray:
     return mean_minus_gap * np.sqrt((1 - omega**2) ** 2 + (2 * z * omega) ** 2) / omega**2
 
 
-def test_grazing_boundary_matches_the_closed_form(oscillator_map):
-    plan, family, result, _ = oscillator_map
+def test_grazing_boundary_matches_the_closed_form(grazing_map):
+    plan, family, result, _ = grazing_map
     onset = [b for b in result.boundaries if b.kind == GRAZING and b.grazing_kind == DRIVE_FLANK_OPENS]
     assert len(onset) == 1, [b.label for b in result.boundaries]
     b = onset[0]
@@ -66,6 +77,7 @@ def test_grazing_boundary_matches_the_closed_form(oscillator_map):
     assert error.max() <= 1e-3
 
 
+@pytest.mark.slow
 def test_fold_curves_match_one_parameter_folds(oscillator_map):
     plan, family, result, _ = oscillator_map
     folds = [b for b in result.boundaries if b.kind == FOLD]
@@ -90,6 +102,7 @@ def test_fold_curves_match_one_parameter_folds(oscillator_map):
     assert worst <= 1e-3
 
 
+@pytest.mark.slow
 def test_cusp_where_two_fold_curves_meet_and_end(oscillator_map):
     plan, family, result, raster = oscillator_map
     cusps = [(m, b) for b in result.boundaries if b.kind == FOLD for m in b.meetings if m.cusp]
