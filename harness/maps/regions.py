@@ -155,7 +155,7 @@ def multiplicity(folds: list[Boundary], p: float, omega: np.ndarray) -> np.ndarr
     for b in folds:
         ps, om = b.p, b.omega
         for k in range(len(ps) - 1):
-            if (ps[k] - p) * (ps[k + 1] - p) <= 0 and ps[k] != ps[k + 1]:
+            if min(ps[k], ps[k + 1]) <= p < max(ps[k], ps[k + 1]):  # half-open: a vertex counts once
                 f = (p - ps[k]) / (ps[k + 1] - ps[k])
                 side = b.sides[k] if f < 0.5 else b.sides[k + 1]
                 steps.append((float(om[k] + f * (om[k + 1] - om[k])), 2 * int(side)))
@@ -176,7 +176,7 @@ def crossings_of(boundary: Boundary, p: float) -> list[float]:
     out = []
     ps, om = boundary.p, boundary.omega
     for k in range(len(ps) - 1):
-        if (ps[k] - p) * (ps[k + 1] - p) <= 0 and ps[k] != ps[k + 1]:
+        if min(ps[k], ps[k + 1]) <= p < max(ps[k], ps[k + 1]):
             f = (p - ps[k]) / (ps[k + 1] - ps[k])
             out.append(float(om[k] + f * (om[k + 1] - om[k])))
     return sorted(out)

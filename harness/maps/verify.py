@@ -6,9 +6,9 @@ The FMU grid is the only call into the sweep machinery (``run_fmu_grid``). Class
 point: 'aperiodic' (no steady state in the sweep's budget), 'period_n' (n > 1 in both
 directions), 'double_valued' (up and down settle on different motions), else the impact regime
 (the most severe over the recorded meshes). Boundary distances are in grid steps of Omega,
-measured on each grid row between a boundary's crossings of the row and the intervals where
-the grid's class of that boundary's kind changes (and back: every such change to the nearest
-crossing); the check passes when every distance is at most one step.
+measured on each grid row between the grid intervals a boundary changes the class in and the
+intervals where the grid's class of that boundary's kind changes (and back); the check passes
+when every distance is at most one step.
 """
 
 from __future__ import annotations
@@ -131,37 +131,45 @@ def _indicator(boundary: Boundary, pt: GridPoint, half_backlash: Callable[[float
     return float(all(o == 2 for o in pt.orders.values()))
 
 
+def _on_row(boundary: Boundary, p: float) -> float:
+    """p nudged inside a curve that ends exactly on it (a curve leaving the box is closed on the
+    box's edge, where the grid's first or last row lies; crossings count half-open)."""
+    if boundary.p.size and abs(p - float(boundary.p.max())) < 1e-9:
+        return p - 1e-9
+    return p
+
+
 def boundary_distance(
     boundary: Boundary,
     rows: dict[float, list[GridPoint]],
     to_scaled: Callable[[float], float],
     hb: Callable[[float], float],
 ) -> dict[str, Any]:
-    """Largest distance (grid steps) between the boundary's row crossings and the grid's changes."""
-    worst, crossings_seen, changes_seen = 0.0, 0, 0
+    """Largest distance (grid steps) between the grid intervals where the boundary changes the
+    class (an odd number of its crossings of the row inside the interval: two crossings in one
+    interval leave both grid points alike) and the intervals where the FMU's class changes,
+    each way; 0 when they are the same interval, inf when one side has no counterpart."""
+    worst, expected_seen, changes_seen = 0.0, 0, 0
     for value, row in rows.items():
         om = np.array([p.omega for p in row])
-        step = om[1] - om[0]
         ind = np.array([_indicator(boundary, p, hb) for p in row])
         if np.isnan(ind).all():
             return {
                 "distance_steps": math.nan,
-                "crossings": 0,
+                "expected": 0,
                 "changes": 0,
                 "note": "mesh not recorded by the FMU",
             }
-        changes = [(om[k], om[k + 1]) for k in range(len(om) - 1) if ind[k] != ind[k + 1]]
-        lo, hi = om[0], om[-1]
-        xs = [x for x in crossings_of(boundary, to_scaled(value)) if lo <= x <= hi]
-        crossings_seen += len(xs)
+        changes = [k for k in range(len(om) - 1) if ind[k] != ind[k + 1]]
+        xs = [x for x in crossings_of(boundary, _on_row(boundary, to_scaled(value))) if om[0] <= x < om[-1]]
+        counts = np.bincount(np.searchsorted(om, xs, side="right") - 1, minlength=len(om) - 1)
+        expected = [k for k in range(len(om) - 1) if counts[k] % 2]
+        expected_seen += len(expected)
         changes_seen += len(changes)
-        for x in xs:
-            d = min((max(a - x, x - b, 0.0) / step for a, b in changes), default=math.inf)
-            worst = max(worst, d)
-        for a, b in changes:
-            d = min((max(a - x, x - b, 0.0) / step for x in xs), default=math.inf)
-            worst = max(worst, d)
-    return {"distance_steps": worst, "crossings": crossings_seen, "changes": changes_seen}
+        for ours, theirs in ((expected, changes), (changes, expected)):
+            for k in ours:
+                worst = max(worst, min((abs(k - j) for j in theirs), default=math.inf))
+    return {"distance_steps": float(worst), "expected": expected_seen, "changes": changes_seen}
 
 
 def compare(

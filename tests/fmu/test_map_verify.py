@@ -1,0 +1,51 @@
+"""The map's boundaries against an FMU grid of stepped sweeps (the FMU models the Ravigneaux set
+only; this is its reference set, Omega 0.5..0.6 around the contact-loss tongue at 0.555, TE
+amplitude 0.001..0.06 b_d): every boundary within one grid step of the grid's own class changes.
+The same check must fail for the map drawn for a shifted parameter."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from gearset.presets import preset
+from harness.maps.boundaries import TraceOptions
+from harness.maps.plan import MapPlan
+from harness.maps.run import compute_map
+from harness.maps.verify import compare, grid_values, read_grid, run_fmu_grid
+
+N = 6
+
+
+@pytest.mark.slow
+def test_map_boundaries_within_one_grid_step_of_the_fmu_grid(tmp_path):
+    plan = MapPlan(
+        preset("ravigneaux_reference"),
+        "te_amplitude",
+        0.05e-6,
+        3e-6,
+        0.5,
+        0.6,
+        harmonics=3,
+        seeds=3,
+        trace=TraceOptions(max_points=80),
+    )
+    family, result, raster = compute_map(plan)
+    table = run_fmu_grid(plan.design, plan.key, grid_values(plan.low, plan.high, N), (0.5, 0.6), N, tmp_path)
+    points = read_grid(table, plan.key)
+
+    def hb(value: float) -> float:
+        return float(family.half_backlash(plan.axis.scaled(value)).max()) / family.length()
+
+    found = compare(list(result.boundaries), raster, points, plan.axis.scaled, hb)
+    print({k: found[k] for k in ("disagreeing_cells", "max_boundary_distance_steps", "boundaries")})
+    assert any(b["expected"] > 0 for b in found["boundaries"])  # the grid resolves a boundary
+    assert found["passes"], found["boundaries"]
+    assert found["disagreeing_cells"] <= 2, found["disagreements"]
+    # the same map for a TE amplitude 0.25 box widths higher: its boundaries miss the grid's
+    shift = 0.25 * plan.axis.span
+    shifted = [dataclasses.replace(b, p=b.p + shift) for b in result.boundaries]
+    wrong = compare(shifted, raster, points, plan.axis.scaled, hb)
+    print("shifted:", wrong["max_boundary_distance_steps"])
+    assert not wrong["passes"], wrong["boundaries"]
