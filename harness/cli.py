@@ -90,6 +90,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from harness.bench.cluster import run_cluster_benchmark
 
         report["cluster"] = run_cluster_benchmark()
+    if not args.no_map:
+        from harness.bench.map import run_map_benchmark
+
+        report["map"] = run_map_benchmark()
     if not args.no_c_host:
         from harness.bench.c_host import run_c_host_benchmark
 
@@ -539,6 +543,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip the benchmark on a separately started Dask cluster (1-2 minutes)",
     )
     p.add_argument("--no-c-host", action="store_true", help="skip the C host against fmpy (about 20 s)")
+    p.add_argument(
+        "--no-map", action="store_true", help="skip the rattle map against an FMU grid (about 1 minute)"
+    )
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
