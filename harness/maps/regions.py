@@ -6,8 +6,8 @@ carry; pieces no seed line crosses take the label of the nearest labelled cell:
 
 - impact regime, walls the grazing curves; a seed cell's regime is the mildest among the
   period-1 solutions there (the grazing curve of a branch separates where that branch impacts);
-- period-2, walls the period-doubling curves; a seed cell is period-2 where no period-1
-  solution is stable and the line has a period doubling.
+- period-2: between each pair (in Omega order) of period-doubling crossings of a row, the two
+  edges of a tongue where the period-1 solution is unstable through -1.
 
 Double-valued cells are laid over both, row by row, from the fold curves alone: the number of
 period-1 solutions changes by two across each fold, on the side each fold point carries
@@ -138,12 +138,18 @@ def label_regions(
     grazing = [b for b in boundaries if b.kind == GRAZING]
     doubling = [b for b in boundaries if b.kind == PERIOD_DOUBLING]
     codes = _layer(_walls(grazing, omega, p), regime_rows)
-    if doubling:
-        overlay = _layer(_walls(doubling, omega, p), multiplicity_rows)
-        codes[overlay == REGION_CODES[PERIOD_2]] = REGION_CODES[PERIOD_2]
-    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
     for i, row in enumerate(p):
-        codes[i, multiplicity(folds, row, omega) >= 3] = REGION_CODES[DOUBLE_VALUED]
+        xs = sorted(x for b in doubling for x in crossings_of(b, row))
+        for lo, hi in zip(xs[0::2], xs[1::2]):  # a tongue between each pair of its edges
+            codes[i, (omega >= lo) & (omega <= hi)] = REGION_CODES[PERIOD_2]
+    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
+    double = np.array([multiplicity(folds, row, omega) >= 3 for row in p])
+    # a row through the vertex where a fold curve turns may miscount one crossing: a
+    # double-valued cell needs a double-valued neighbour row (streaks one row thick are dropped)
+    neighbour = np.zeros_like(double)
+    neighbour[1:] |= double[:-1]
+    neighbour[:-1] |= double[1:]
+    codes[double & neighbour] = REGION_CODES[DOUBLE_VALUED]
     return RegionRaster(omega, p, codes)
 
 
