@@ -46,7 +46,9 @@ class TraceOptions:
     """Budget per boundary and the continuation's steps, in scaled units (Omega and scaled p).
     max_points: points per direction. max_arclength: arclength per direction in the full space
     of the augmented unknowns. step / max_step: arclength steps. max_parameter_step: largest
-    change of p per step."""
+    change of p per step. min_step: a corrector failing at this step ends the way (STALLED):
+    a fold curve stalls where its point meets a contact switch (the residual is only once
+    differentiable there), and halving on to 1e-6 there costs much and gains nothing visible."""
 
     max_points: int = 200
     max_arclength: float = 50.0
@@ -54,11 +56,12 @@ class TraceOptions:
     max_step: float = 0.05
     max_parameter_step: float = 0.03
     target_angle: float = 0.1
+    min_step: float = 1e-4
 
     def continuation(self) -> ContinuationOptions:
         return ContinuationOptions(
             step=self.step,
-            min_step=1e-6,
+            min_step=self.min_step,
             max_step=self.max_step,
             target_angle=self.target_angle,
             max_parameter_step=self.max_parameter_step,

@@ -9,10 +9,11 @@ carry; pieces no seed line crosses take the label of the nearest labelled cell:
 - period-2: between each pair (in Omega order) of period-doubling crossings of a row, the two
   edges of a tongue where the period-1 solution is unstable through -1.
 
-Double-valued cells are laid over both, row by row, from the fold curves alone: the number of
-period-1 solutions changes by two across each fold, on the side each fold point carries
-(``harness.hbm.augmented.fold_side``), so counting along a row from one solution at the box's
-low-Omega edge gives the multiplicity without any closed walls.
+Double-valued cells are laid over both, row by row, from the fold curves: the number of period-1
+solutions changes by two across each fold, on the side each fold point carries
+(``harness.hbm.augmented.fold_side``), counted along a row from one solution at the box's
+low-Omega edge; a run of cells with three is kept when one curve bounds it on both sides (a
+cusp's wedge) or the nearest seed line confirms it (see ``double_valued_row``).
 """
 
 from __future__ import annotations
@@ -143,7 +144,8 @@ def label_regions(
         for lo, hi in zip(xs[0::2], xs[1::2]):  # a tongue between each pair of its edges
             codes[i, (omega >= lo) & (omega <= hi)] = REGION_CODES[PERIOD_2]
     folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
-    double = np.array([multiplicity(folds, row, omega) >= 3 for row in p])
+    nearest = [min(multiplicity_rows, key=lambda r: abs(r[0] - i), default=(0, None))[1] for i in range(n_p)]
+    double = np.array([double_valued_row(folds, row, omega, nearest[i]) for i, row in enumerate(p)])
     # a row through the vertex where a fold curve turns may miscount one crossing: a
     # double-valued cell needs a double-valued neighbour row (streaks one row thick are dropped)
     neighbour = np.zeros_like(double)
@@ -153,28 +155,52 @@ def label_regions(
     return RegionRaster(omega, p, codes)
 
 
-def multiplicity(folds: list[Boundary], p: float, omega: np.ndarray) -> np.ndarray:
-    """Period-1 solutions at each Omega on the line p, counted from one at the box's low-Omega
-    edge across the fold crossings and their sides; the running count is kept at one or more
-    (a fold that is not traced, e.g. beyond a stalled end, then costs only its own interval)."""
+def fold_steps(folds: list[Boundary], p: float) -> list[tuple[float, int, int]]:
+    """(Omega, change of the solution count, curve index) of each fold crossing of the line p."""
     steps = []
-    for b in folds:
+    for n, b in enumerate(folds):
         ps, om = b.p, b.omega
         for k in range(len(ps) - 1):
             if min(ps[k], ps[k + 1]) <= p < max(ps[k], ps[k + 1]):  # half-open: a vertex counts once
                 f = (p - ps[k]) / (ps[k + 1] - ps[k])
                 side = b.sides[k] if f < 0.5 else b.sides[k + 1]
-                steps.append((float(om[k] + f * (om[k + 1] - om[k])), 2 * int(side)))
+                steps.append((float(om[k] + f * (om[k + 1] - om[k])), 2 * int(side), n))
+    return sorted(steps)
+
+
+def multiplicity(steps: list[tuple[float, int, int]], omega: np.ndarray) -> np.ndarray:
+    """Period-1 solutions at each Omega of a line, counted from one at the box's low-Omega edge
+    across the fold crossings ``fold_steps``; the running count is kept at one or more."""
     count = np.ones(omega.size, int)
-    running = 1
-    start = 0
-    for at, change in sorted(steps):
+    running, start = 1, 0
+    for at, change, _ in steps:
         j = int(np.searchsorted(omega, at))
         count[start:j] = running
         running = max(1, running + change)
         start = j
     count[start:] = running
     return count
+
+
+def double_valued_row(
+    folds: list[Boundary], p: float, omega: np.ndarray, seed: np.ndarray | None
+) -> np.ndarray:
+    """Cells of the line p with three or more solutions, each run of them kept when one fold
+    curve bounds it on both sides (a wedge) or the nearest seed line's own count (``seed``,
+    multiplicity codes) is double-valued at its middle: a fold that was not traced (beyond a
+    stalled end) would otherwise leave the count high up to the next fold."""
+    steps = fold_steps(folds, p)
+    high = multiplicity(steps, omega) >= 3
+    out = np.zeros(omega.size, bool)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], high.astype(int), [0]])))
+    for j0, j1 in zip(edges[0::2], edges[1::2]):
+        left = [n for at, change, n in steps if change > 0 and at <= omega[j0]]
+        right = [n for at, change, n in steps if change < 0 and at >= omega[j1 - 1]]
+        wedge = bool(left and right and left[-1] == right[0])
+        middle = (j0 + j1 - 1) // 2
+        confirmed = seed is not None and seed[middle] == REGION_CODES[DOUBLE_VALUED]
+        out[j0:j1] = wedge or confirmed
+    return out
 
 
 def crossings_of(boundary: Boundary, p: float) -> list[float]:
