@@ -33,6 +33,8 @@ UNKNOWN = "unknown"
 #: region labels and their codes in the raster file
 REGION_CODES = {UNKNOWN: -1, NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2, DOUBLE_VALUED: 3, PERIOD_2: 4}
 _REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
+#: share of a run of cells counted double-valued that the nearest seed line must confirm
+SEED_CONFIRMS = 0.8
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,7 +189,7 @@ def double_valued_row(
 ) -> np.ndarray:
     """Cells of the line p with three or more solutions, each run of them kept when one fold
     curve bounds it on both sides (a wedge) or the nearest seed line's own count (``seed``,
-    multiplicity codes) is double-valued at its middle: a fold that was not traced (beyond a
+    multiplicity codes) is double-valued over SEED_CONFIRMS of it: a fold that was not traced (beyond a
     stalled end) would otherwise leave the count high up to the next fold."""
     steps = fold_steps(folds, p)
     high = multiplicity(steps, omega) >= 3
@@ -197,8 +199,7 @@ def double_valued_row(
         left = [n for at, change, n in steps if change > 0 and at <= omega[j0]]
         right = [n for at, change, n in steps if change < 0 and at >= omega[j1 - 1]]
         wedge = bool(left and right and left[-1] == right[0])
-        middle = (j0 + j1 - 1) // 2
-        confirmed = seed is not None and seed[middle] == REGION_CODES[DOUBLE_VALUED]
+        confirmed = seed is not None and np.mean(seed[j0:j1] == REGION_CODES[DOUBLE_VALUED]) >= SEED_CONFIRMS
         out[j0:j1] = wedge or confirmed
     return out
 
