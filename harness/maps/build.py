@@ -118,8 +118,10 @@ def trace_boundaries(
     max_boundaries: int = 16,
     report: Callable[[str], None] = lambda _: None,
     kinds: tuple[str, ...] = (GRAZING, FOLD),
+    on_boundary: Callable[[int, Boundary], None] | None = None,
 ) -> MapBoundaries:
-    """Seed lines at the scaled values ``seeds`` and the boundaries of ``kinds`` traced from them."""
+    """Seed lines at the scaled values ``seeds`` and the boundaries of ``kinds`` traced from them;
+    ``on_boundary(index, boundary)`` as each is finished (to write it at once)."""
     box = (*omega_range, 0.0, family.axis.span)
     lines: list[SeedLine] = []
     boundaries: list[Boundary] = []
@@ -155,6 +157,8 @@ def trace_boundaries(
                     )
                     continue
                 boundaries.append(boundary)
+                if on_boundary is not None:
+                    on_boundary(len(boundaries) - 1, boundary)
                 report(
                     f"boundary {len(boundaries)}: {boundary.label}, {len(boundary.omega)} points, "
                     f"{boundary.status} ({time.perf_counter() - t0:.1f} s)"

@@ -10,6 +10,7 @@ from typing import Any
 
 from harness.hbm.family import DesignFamily
 from harness.hbm.options import HarmonicOptions
+from harness.maps.boundaries import Boundary
 from harness.maps.build import MapBoundaries, trace_boundaries
 from harness.maps.files import boundary_metadata, write_boundary, write_raster
 from harness.maps.plan import MapPlan
@@ -18,9 +19,12 @@ from harness.maps.regions import REGION_CODES, RegionRaster, label_regions
 
 
 def compute_map(
-    plan: MapPlan, report: Callable[[str], None] = lambda _: None
+    plan: MapPlan,
+    report: Callable[[str], None] = lambda _: None,
+    on_boundary: Callable[[int, Boundary], None] | None = None,
 ) -> tuple[DesignFamily, MapBoundaries, RegionRaster]:
-    """The boundaries and the region raster of a plan (no files)."""
+    """The boundaries and the region raster of a plan (no files; ``on_boundary`` as each
+    boundary is traced)."""
     plan.check()
     family = DesignFamily(plan.design, plan.axis, HarmonicOptions(harmonics=plan.harmonics))
     omega_range = (plan.omega_low, plan.omega_high)
@@ -34,6 +38,7 @@ def compute_map(
         plan.max_boundaries,
         report,
         plan.kinds,
+        on_boundary,
     )
     hb = family.reference.system.half_backlash
     raster = label_regions(list(result.boundaries), list(result.seeds), omega_range, plan.axis.span, hb)
@@ -49,12 +54,20 @@ def run_map(
     out = Path(out)
     plan.check()
     report(plan.text())
-    t0 = time.perf_counter()
-    family, result, raster = compute_map(plan, report)
-    map_seconds = time.perf_counter() - t0
     axis = plan.axis
     out.mkdir(parents=True, exist_ok=True)
-    files = [str(write_boundary(out, i, b, axis)) for i, b in enumerate(result.boundaries)]
+    files: list[str] = []
+    t0 = time.perf_counter()
+    # each boundary's CSV is written as soon as it is traced (a long map keeps what it has)
+    family, result, raster = compute_map(
+        plan, report, lambda i, b: files.append(str(write_boundary(out, i, b, axis)))
+    )
+    map_seconds = time.perf_counter() - t0
+    files += [
+        str(write_boundary(out, i, b, axis))
+        for i, b in enumerate(result.boundaries)
+        if b.kind == "period_doubling"
+    ]
     write_raster(out, raster, axis)
     verification = None
     grid_points = None
