@@ -29,7 +29,10 @@ from harness.hbm.options import ContinuationOptions
 LEFT_BOX = "left_box"
 BUDGET = "budget"
 STALLED = "stalled"  # the corrector failed at the minimum step (or at the start)
-STATUSES = (CLOSED, LEFT_BOX, BUDGET, STALLED)
+JOINED = "joined"  # ran onto a boundary traced before (the rest of it is that one)
+STATUSES = (CLOSED, LEFT_BOX, BUDGET, STALLED, JOINED)
+#: distance (scaled full-space units) at which a way has reached a boundary traced before
+JOIN_TOLERANCE = 2e-3
 
 GRAZING = "grazing"
 FOLD = "fold"
@@ -85,7 +88,7 @@ class Meeting:
 class Boundary:
     """A traced boundary. kind: GRAZING (with grazing_kind and mesh), FOLD or PERIOD_DOUBLING.
     omega / p: the curve in the plane (p scaled), in arclength order. arclength: along it.
-    status: CLOSED, LEFT_BOX, BUDGET or STALLED (the worse of both ways); ends: each way's
+    status: CLOSED, LEFT_BOX, BUDGET, STALLED or JOINED (the worse of both ways); ends: each way's
     (status, message). origin: the seed line's p (scaled) and start Omega. meetings: fold
     turning points (cusps)."""
 
@@ -143,8 +146,12 @@ def _one_way(
     box: tuple[float, float, float, float],
     options: TraceOptions,
     direction: int,
+    others: tuple[np.ndarray, ...] = (),
 ) -> tuple[list[Point], str, str]:
-    """Points of one way from (y0, p0), the Omega box enforced here; (points, status, message)."""
+    """Points of one way from (y0, p0), the Omega box enforced here; (points, status, message).
+    others: the states [y, p] of boundaries of the same kind already traced; reaching one of
+    them (in the full space of the augmented unknowns: two fold curves may cross in the plane)
+    ends the way with status JOINED."""
     omega_lo, omega_hi, p_lo, p_hi = box
     cont = Arclength(problem, y0, p0, (p_lo, p_hi), options.continuation(), direction)
     points: list[Point] = []
@@ -155,7 +162,19 @@ def _one_way(
                 points.append(_clip_to_omega(points[-1], pt, omega_hi if omega > omega_hi else omega_lo))
             return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
         points.append(pt)
+        z = np.append(pt.x, pt.lam)
+        if len(points) > 1 and any(_state_distance(o, z) < JOIN_TOLERANCE for o in others):
+            return points, JOINED, f"met a boundary traced before at p = {pt.lam:.6g}"
     return points, _status(cont.status), cont.message
+
+
+def _state_distance(states: np.ndarray, z: np.ndarray) -> float:
+    """Distance from z to the polyline through the rows of ``states``."""
+    if len(states) < 2:
+        return float(np.linalg.norm(states - z, axis=1).min()) if len(states) else math.inf
+    a, seg = states[:-1], np.diff(states, axis=0)
+    f = np.clip(((z - a) * seg).sum(axis=1) / np.maximum((seg * seg).sum(axis=1), 1e-300), 0.0, 1.0)
+    return float(np.linalg.norm(a + f[:, None] * seg - z, axis=1).min())
 
 
 def _clip_to_omega(a: Point, b: Point, bound: float) -> Point:
@@ -178,20 +197,21 @@ def trace(
     box: tuple[float, float, float, float],
     options: TraceOptions,
     kind: str,
+    others: tuple[np.ndarray, ...] = (),
     **labels: object,
 ) -> tuple[Boundary, list[Point]]:
     """Trace the boundary through the solution (y0, p0) of ``problem`` both ways. Returns the
     boundary and its points in arclength order (for localising meetings)."""
-    forward, st_f, msg_f = _one_way(problem, y0, p0, box, options, 1)
+    forward, st_f, msg_f = _one_way(problem, y0, p0, box, options, 1, others)
     ends = [(st_f, msg_f)]
     points = forward
     if st_f != CLOSED:
-        back, st_b, msg_b = _one_way(problem, y0, p0, box, options, -1)
+        back, st_b, msg_b = _one_way(problem, y0, p0, box, options, -1, others)
         ends.append((st_b, msg_b))
         back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
         points = back[::-1] + forward
     statuses = [s for s, _ in ends]
-    status = next((s for s in (STALLED, BUDGET, CLOSED) if s in statuses), LEFT_BOX)
+    status = next((s for s in (STALLED, BUDGET, CLOSED, JOINED) if s in statuses), LEFT_BOX)
     boundary = Boundary(
         kind,
         np.array([float(p.x[-1]) for p in points]),

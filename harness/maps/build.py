@@ -150,7 +150,8 @@ def trace_boundaries(
                     skipped += 1
                     continue
                 t0 = time.perf_counter()
-                boundary = _trace_start(family, start, box, options)
+                others = _joinable(family, same)
+                boundary = _trace_start(family, start, box, options, others)
                 if boundary is None:
                     notes.append(
                         f"{start.kind} start at Omega = {start.y0[-1]:.6g}, p = {start.p:.6g} failed"
@@ -169,7 +170,26 @@ def trace_boundaries(
     return MapBoundaries(tuple(lines), tuple(boundaries), skipped, tuple(dict.fromkeys(notes)))
 
 
-def _trace_start(family: DesignFamily, start: Start, box, options: TraceOptions) -> Boundary | None:
+def _joinable(family: DesignFamily, boundaries: list[Boundary]) -> tuple[np.ndarray, ...]:
+    """States [y, p] of traced boundaries a new way may run onto; a fold's with v and -v (the
+    null vector's sign is arbitrary, so one curve traced from two starts may carry either)."""
+    out = []
+    n = family.size
+    for b in boundaries:
+        if not b.states:
+            continue
+        states = np.column_stack([np.array(b.states), b.p])
+        out.append(states)
+        if b.kind == FOLD:
+            flipped = states.copy()
+            flipped[:, n : 2 * n] *= -1.0
+            out.append(flipped)
+    return tuple(out)
+
+
+def _trace_start(
+    family: DesignFamily, start: Start, box, options: TraceOptions, others: tuple[np.ndarray, ...] = ()
+) -> Boundary | None:
     sign = 1.0
     if start.kind == GRAZING:
         from harness.hbm.augmented import flank_sign
@@ -183,7 +203,7 @@ def _trace_start(family: DesignFamily, start: Start, box, options: TraceOptions)
     if start.kind == GRAZING:
         mesh = family.reference.system.mesh_names[start.mesh]
         labels = {"grazing_kind": start.grazing_kind, "mesh": mesh, "sign": sign}
-    boundary, points = trace(system, first.x, start.p, box, options, start.kind, **labels)
+    boundary, points = trace(system, first.x, start.p, box, options, start.kind, others, **labels)
     if start.kind == FOLD:
         from dataclasses import replace
 
