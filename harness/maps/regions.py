@@ -187,18 +187,25 @@ def multiplicity(steps: list[tuple[float, int, int]], omega: np.ndarray) -> np.n
 def double_valued_row(
     folds: list[Boundary], p: float, omega: np.ndarray, seed: np.ndarray | None
 ) -> np.ndarray:
-    """Cells of the line p with three or more solutions, each run of them kept when one fold
-    curve bounds it on both sides (a wedge) or the nearest seed line's own count (``seed``,
-    multiplicity codes) is double-valued over SEED_CONFIRMS of it: a fold that was not traced (beyond a
-    stalled end) would otherwise leave the count high up to the next fold."""
+    """Cells of the line p with three or more solutions, each run of them kept when the fold
+    curves crossing it (its bounds included) each cross it as often each way (wedges), or when
+    the nearest seed line's own count (``seed``, multiplicity codes) is double-valued over
+    SEED_CONFIRMS of it: a fold that was not traced (beyond a stalled end) would otherwise
+    leave the count high up to the next fold."""
     steps = fold_steps(folds, p)
     high = multiplicity(steps, omega) >= 3
     out = np.zeros(omega.size, bool)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], high.astype(int), [0]])))
     for j0, j1 in zip(edges[0::2], edges[1::2]):
-        left = [n for at, change, n in steps if change > 0 and at <= omega[j0]]
-        right = [n for at, change, n in steps if change < 0 and at >= omega[j1 - 1]]
-        wedge = bool(left and right and left[-1] == right[0])
+        opened = [at for at, change, _ in steps if change > 0 and at <= omega[j0]]
+        closed = [at for at, change, _ in steps if change < 0 and at >= omega[j1 - 1]]
+        wedge = False
+        if opened and closed:  # every curve crossing in the run comes back: wedges only
+            inside = [(change, n) for at, change, n in steps if opened[-1] <= at <= closed[0]]
+            balance: dict[int, int] = {}
+            for change, n in inside:
+                balance[n] = balance.get(n, 0) + change
+            wedge = not any(balance.values())
         confirmed = seed is not None and np.mean(seed[j0:j1] == REGION_CODES[DOUBLE_VALUED]) >= SEED_CONFIRMS
         out[j0:j1] = wedge or confirmed
     return out
