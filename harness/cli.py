@@ -130,6 +130,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from harness.bench.cluster import run_cluster_benchmark
 
         report["cluster"] = run_cluster_benchmark()
+    if not args.no_map:
+        from harness.bench.map import run_map_benchmark
+
+        report["map"] = run_map_benchmark()
     if not args.no_c_host:
         from harness.bench.c_host import run_c_host_benchmark
 
@@ -480,6 +484,19 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_map(args: argparse.Namespace) -> int:
+    from harness.maps.cli import plan_from_args
+    from harness.maps.run import run_map
+
+    plan = plan_from_args(args, _design(args))
+    check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
+    with contextlib.ExitStack() as stack:
+        client = stack.enter_context(_client(args)) if plan.verify else None
+        result = run_map(plan, args.out, client=client)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
 def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (crossed; dimensionless values in b_d, applied after --set)")
     for name, what in STUDY_VALUES:
@@ -545,6 +562,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip the benchmark on a separately started Dask cluster (1-2 minutes)",
     )
     p.add_argument("--no-c-host", action="store_true", help="skip the C host against fmpy (about 20 s)")
+    p.add_argument(
+        "--no-map", action="store_true", help="skip the rattle map against an FMU grid (about 1 minute)"
+    )
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
     _add_design_options(p)
@@ -595,6 +615,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_study_grid_options(p)
     _add_sweep_options(p, "results/study")
     p.set_defaults(func=cmd_study)
+    p = sub.add_parser(
+        "map", help="rattle and stability map: regime boundaries over Omega and one design field"
+    )
+    _add_design_options(p)
+    from harness.maps.cli import add_arguments as add_map_arguments
+
+    add_map_arguments(p)
+    _add_parallel_options(p)
+    p.set_defaults(func=cmd_map)
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     _add_design_options(p)
     _add_study_options(p)
