@@ -21,6 +21,7 @@ from harness.hbm.problem import Problem
 REACHED_END = "reached_end"
 MIN_STEP = "min_step"  # corrector failed at the minimum step: the branch ends there
 MAX_POINTS = "max_points"
+MAX_ARCLENGTH = "max_arclength"
 CLOSED = "closed"  # the branch came back to its start (an isola, or a loop through images)
 REJOINED = "rejoined"  # a symmetry-breaking branch returned to the symmetric solutions
 START_FAILED = "start_failed"
@@ -183,6 +184,9 @@ class Arclength:
         while True:
             if count >= opt.max_points:
                 self._end(MAX_POINTS, f"stopped after {count} points")
+                return
+            if s >= opt.max_arclength:
+                self._end(MAX_ARCLENGTH, f"stopped after arclength {s:.6g}")
                 return
             # a flat stretch of the curve must still be sampled in lam
             ds = min(ds, opt.max_parameter_step / max(abs(t[-1]), 1e-12))

@@ -86,6 +86,7 @@ class ContinuationOptions:
         point density: long straight stretches are crossed in a few steps, folds get many.
     max_parameter_step: largest change of lam per step (a flat curve still gets points).
     max_points: stop after this many converged points (status 'max_points').
+    max_arclength: stop once the branch is this long in (x, lam) (status 'max_arclength').
     """
 
     step: float = 0.02
@@ -95,6 +96,7 @@ class ContinuationOptions:
     target_angle: float = 0.12
     max_parameter_step: float = 0.02
     max_points: int = 5000
+    max_arclength: float = math.inf
     newton: NewtonOptions = NewtonOptions(max_iterations=12)
 
     def __post_init__(self) -> None:
@@ -111,6 +113,8 @@ class ContinuationOptions:
             problems.append(f"target_angle = {self.target_angle} rad: must lie in (0, 1)")
         if not self.max_parameter_step > 0:
             problems.append(f"max_parameter_step = {self.max_parameter_step}: must be positive")
+        if not self.max_arclength > 0:
+            problems.append(f"max_arclength = {self.max_arclength}: must be positive")
         if problems:
             from gearset.errors import ParameterError
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from harness.hbm.continuation import MIN_STEP, Arclength, correct
+from harness.hbm.continuation import MAX_ARCLENGTH, MIN_STEP, Arclength, correct
 from harness.hbm.fourier import FourierBasis
 from harness.hbm.options import ContinuationOptions
 from harness.hbm.problem import Linearisation, Monodromy
@@ -160,3 +160,19 @@ def test_branch_that_cannot_continue_ends_with_explicit_status():
     assert points and all(p.converged for p in points)
     assert all(abs(problem.residual(p.x, p.lam)[0]) < 1e-8 for p in points)
     assert max(p.lam for p in points) <= 0.5
+
+
+def test_an_arclength_budget_ends_the_branch_within_one_step_of_it():
+    problem = Duffing()
+    budget = 0.4
+    cont = Arclength(
+        problem, np.zeros(problem.size), 0.5, (0.5, 2.5), ContinuationOptions(step=0.05, max_arclength=budget)
+    )
+    points = list(cont)
+    assert cont.status == MAX_ARCLENGTH and "arclength" in cont.message
+    # the branch's chords in (x, lam) reach the budget, and it stopped within the last step
+    z = np.array([np.append(p.x, p.lam) for p in points])
+    chords = np.linalg.norm(np.diff(z, axis=0), axis=1)
+    assert chords.sum() >= 0.9 * budget
+    assert chords[:-1].sum() < 1.05 * budget
+    assert points[-1].lam < 2.5
