@@ -62,7 +62,7 @@ HARNESS_LAYERS = (
     {"cluster", "drivetrain"},
     {"sweeps"},
     {"comparison"},
-    {"studies"},
+    {"studies", "docs_findings"},
     {"maps", "bench", "docs_pages", "doc_pictures"},
     {"cli_checks"},
     {"cli"},
