@@ -41,6 +41,10 @@ def _unjudged(rows: list[dict[str, Any]], method: str) -> list[str]:
     return [r["claim"] for r in rows if not r["calibrated"] and r[method]["holds"] is None]
 
 
+def _rows(n: int) -> str:
+    return f"{n} row" if n == 1 else f"{n} rows"
+
+
 def _quoted(claims: list[str]) -> str:
     return "; ".join(f'"{c}"' for c in claims)
 
@@ -108,12 +112,14 @@ def verdict_findings(rows: list[dict[str, Any]]) -> list[str]:
     ):
         claims = _claims_with(rows, kind)
         if claims:
-            out.append(f"- {lead} {len(claims)} rows: {_quoted(claims)}.")
+            out.append(f"- {lead} {_rows(len(claims))}: {_quoted(claims)}.")
     for method in ("hbm", "fmu"):
         claims = _unjudged(rows, method)
         if claims:
             name = METHOD_NAMES[method]
-            out.append(f"- {name[0].upper() + name[1:]} cannot judge {len(claims)} rows: {_quoted(claims)}.")
+            out.append(
+                f"- {name[0].upper() + name[1:]} cannot judge {_rows(len(claims))}: {_quoted(claims)}."
+            )
     return out
 
 
