@@ -25,23 +25,10 @@ RESOLVED = (200, 120)
 
 
 def run_map_benchmark(grid: int = 6) -> dict[str, Any]:
-    from gearset.presets import preset
-    from harness.maps.boundaries import TraceOptions
-    from harness.maps.plan import MapPlan
     from harness.maps.run import compute_map
-    from harness.maps.verify import compare, grid_values, read_grid, run_fmu_grid
+    from harness.maps.verify import compare, grid_values, read_grid, reference_check_plan, run_fmu_grid
 
-    plan = MapPlan(
-        preset("ravigneaux_reference"),
-        "te_amplitude",
-        0.05e-6,
-        3e-6,
-        0.5,
-        0.6,
-        harmonics=3,
-        seeds=3,
-        trace=TraceOptions(max_points=80),
-    )
+    plan = reference_check_plan()
     t0 = time.perf_counter()
     family, result, raster = compute_map(plan)
     map_seconds = time.perf_counter() - t0

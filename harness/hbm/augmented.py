@@ -12,7 +12,7 @@ minimum is found on the time samples of the harmonic balance and refined by para
 interpolation of the Fourier series around the smallest sample; since d delta / dt = 0 there,
 dg/dx is d delta_j / dx at the fixed minimising phase (envelope theorem), analytic.
 
-Fold: y = [x, v, Omega], R = 0, R_x v = 0, |v|^2 = 1 (the issue's standard form). The
+Fold: y = [x, v, Omega], R = 0, R_x v = 0, |v|^2 = 1 (the standard extended system). The
 second-derivative block d(R_x v)/dx is a difference of R_x along v: the symmetry of
 the second derivatives makes sum_j R_i,jk v_j = d/dh [R_x(x + h v)]_ik, one pair of Jacobians
 instead of one per unknown. At a cusp the fold curve turns in p (dp/ds changes sign) and the

@@ -46,6 +46,26 @@ class GridPoint:
     meshes: dict[str, dict[str, tuple[float, float, float, float]]]
 
 
+def reference_check_plan():
+    """The case the FMU check and the ``map`` benchmark share: the reference set's contact-loss
+    tongue of s2-b1, Omega 0.5-0.6 x TE amplitude 0.05-3 um, H = 3."""
+    from gearset.presets import preset
+    from harness.maps.boundaries import TraceOptions
+    from harness.maps.plan import MapPlan
+
+    return MapPlan(
+        preset("ravigneaux_reference"),
+        "te_amplitude",
+        0.05e-6,
+        3e-6,
+        0.5,
+        0.6,
+        harmonics=3,
+        seeds=3,
+        trace=TraceOptions(max_points=80),
+    )
+
+
 def grid_values(low: float, high: float, n: int) -> np.ndarray:
     return np.linspace(low, high, n)
 

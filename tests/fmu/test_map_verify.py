@@ -9,28 +9,15 @@ import dataclasses
 
 import pytest
 
-from gearset.presets import preset
-from harness.maps.boundaries import TraceOptions
-from harness.maps.plan import MapPlan
 from harness.maps.run import compute_map
-from harness.maps.verify import compare, grid_values, read_grid, run_fmu_grid
+from harness.maps.verify import compare, grid_values, read_grid, reference_check_plan, run_fmu_grid
 
 N = 6
 
 
 @pytest.mark.slow
 def test_map_boundaries_within_one_grid_step_of_the_fmu_grid(tmp_path):
-    plan = MapPlan(
-        preset("ravigneaux_reference"),
-        "te_amplitude",
-        0.05e-6,
-        3e-6,
-        0.5,
-        0.6,
-        harmonics=3,
-        seeds=3,
-        trace=TraceOptions(max_points=80),
-    )
+    plan = reference_check_plan()
     family, result, raster = compute_map(plan)
     table = run_fmu_grid(plan.design, plan.key, grid_values(plan.low, plan.high, N), (0.5, 0.6), N, tmp_path)
     points = read_grid(table, plan.key)
