@@ -84,5 +84,13 @@ def interrupted_message(out: str | Path | None, can_resume: bool) -> str:
     """The one line printed for Ctrl-C."""
     if out is None or not Path(out).is_dir():
         return "interrupted: nothing was saved"
-    again = "; re-run the same command with --resume to continue" if can_resume else ""
-    return f"interrupted: {saved_points(out)} points saved in {out}{again}"
+    again = (
+        "; re-run the same command with --resume to continue"
+        if can_resume
+        else "; this command cannot resume: re-run it with --overwrite to start again"
+    )
+    points = saved_points(out)
+    if points:
+        return f"interrupted: {points} points saved in {out}{again}"
+    files = sum(1 for f in Path(out).rglob("*") if f.is_file())
+    return f"interrupted: {files} {'file' if files == 1 else 'files'} saved in {out}{again}"
