@@ -35,6 +35,9 @@ def test_the_wheel_holds_the_fmu_sources_and_the_examples(wheel):
         names = set(z.namelist())
     expected = {f"gearset/{p}" for p in _sources(ROOT / "fmu_src" / "gearset")}
     expected |= {f"gearset_fmu/{p}" for p in _sources(ROOT / "fmu_src" / "gearset_fmu")}
+    # every harness module: a subpackage missing from pyproject's list breaks the installed CLI
+    expected |= {f"harness/{p}" for p in _sources(ROOT / "harness")}
+    assert "harness/maps/cli.py" in expected
     examples = _sources(ROOT / "examples", "*")  # sources, not a built c_host or hidden files
     expected |= {f"harness/examples/{p}" for p in examples if "/." not in p and ("." in p or "Makefile" in p)}
     assert "gearset_fmu/slave/RavigneauxGearset.py" in expected  # the slave rides in the adapter
