@@ -20,6 +20,7 @@ import argparse
 import html
 import importlib.util
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -329,7 +330,10 @@ def build(out: Path | None = None, planets: int = 3, assignments: tuple[str, ...
         completed = complete_model_description(xml_text, units, REQUIRED_UNITS)
         rewrite_member(built, "modelDescription.xml", completed)
         out.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(built, out)
+        # written beside and renamed: a process reading ``out`` never sees half an FMU
+        partial = out.with_name(f".{out.name}.{os.getpid()}.partial")
+        shutil.copy2(built, partial)
+        os.replace(partial, out)
     check_fmu(out)
     return out
 

@@ -68,6 +68,7 @@ def test_study_on_the_cluster_equals_the_serial_run(cluster, serial_study, tmp_p
         assert len(shipped) == 1, home
 
 
+@pytest.mark.slow  # the compare on workers without the client's files covers the same plugin path
 def test_sweep_on_the_cluster_equals_the_serial_run(cluster, tmp_path):
     assert main([*SWEEP, "--serial", "--out", str(tmp_path / "serial")]) == 0
     assert main([*SWEEP, "--scheduler", cluster.address, "--out", str(tmp_path / "remote")]) == 0
