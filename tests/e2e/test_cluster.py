@@ -198,7 +198,9 @@ def _start_study(address: str, out: Path, *extra: str) -> subprocess.Popen:
 
 
 def _wait_for_points(out: Path, proc: subprocess.Popen, n: int) -> int:
-    deadline = time.monotonic() + 120
+    # only a guard against a hang: each fresh worker compiles the kernel first, which on a
+    # loaded 2-core machine has taken over two minutes
+    deadline = time.monotonic() + 600
     while _points_on_disk(out) < n:
         assert proc.poll() is None, proc.stderr.read()
         assert time.monotonic() < deadline, "no progress"
