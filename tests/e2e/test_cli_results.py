@@ -50,7 +50,12 @@ def _interrupt_after_points(out: Path, extra: list[str], points: int = 2) -> sub
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
-@pytest.mark.parametrize("parallel", [["--serial"], ["--workers", "2"]], ids=["serial", "dask"])
+@pytest.mark.parametrize(
+    "parallel",
+    # on Dask the same handler runs; the cluster study's interruption test covers the workers
+    [["--serial"], pytest.param(["--workers", "2"], marks=pytest.mark.slow)],
+    ids=["serial", "dask"],
+)
 def test_ctrl_c_prints_one_line_with_the_saved_points(tmp_path, parallel):
     out = tmp_path / "run"
     run = _interrupt_after_points(out, parallel)

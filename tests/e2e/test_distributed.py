@@ -20,6 +20,7 @@ OPTIONS = SweepOptions(
 )
 
 
+@pytest.mark.slow  # the compare on a real cluster (test_cluster_no_shared_files) equals its serial run
 def test_serial_and_dask_are_identical():
     model = fmu_model(jump_design())
     tasks = [(run_direction, (model, OPTIONS, d), {}) for d in OPTIONS.directions]
@@ -34,7 +35,7 @@ def test_serial_and_dask_are_identical():
         assert s["model_hash"] == d["model_hash"]
 
 
-@pytest.mark.parametrize("mode", ["stepped", "independent"])
+@pytest.mark.parametrize("mode", ["stepped", pytest.param("independent", marks=pytest.mark.slow)])
 def test_point_tasks_equal_the_serial_sweep(mode, tmp_path):
     """Two designs: with one worker, the stepped sweep's four chains run two at a time."""
     from harness.sweeps.point_stream import DirectionJob, run_directions

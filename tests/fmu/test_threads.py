@@ -66,7 +66,7 @@ def _step_at_once(instances) -> tuple[list, int]:
     return results, sum(t.is_alive() for t in threads)
 
 
-@pytest.mark.parametrize("n", [2, 4])
+@pytest.mark.parametrize("n", [2, pytest.param(4, marks=pytest.mark.slow)])
 def test_instances_stepped_from_threads_equal_serial_stepping(extracted, alone, n):
     differing = 0
     instances = [extracted.instance(f"thread{k}", logging=False) for k in range(n)]
