@@ -195,7 +195,7 @@ def _study_design(args: argparse.Namespace):
         _design(args), backlash=args.b, stiffness_ratio=args.ck, te_mean=args.em, te_amplitude=args.ea
     )
     design.network()  # validate now: one clear message for out-of-range values
-    from harness.sweeps.sweep import fmu_start_values
+    from gearset_fmu.interface import fmu_start_values
 
     fmu_start_values(design)  # and one for a design the FMU does not model
     return design

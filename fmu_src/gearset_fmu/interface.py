@@ -221,6 +221,32 @@ def variable(name: str) -> Variable:
     return {v.name: v for v in all_variables()}[name]
 
 
+def fmu_start_values(design: RavigneauxDesign) -> dict[str, Any]:
+    """FMU parameter values (SI, by FMU name) for a design, for those that differ from the FMU's
+    defaults; a ParameterError for a design the FMU does not model."""
+    if not isinstance(design, RavigneauxDesign):
+        raise ParameterError(
+            [f"the FMU models the Ravigneaux set only; this design is a {type(design).__name__}"],
+            "design",
+        )
+    out = {}
+    for var in parameters():
+        obj, _, name = var.target.partition(".")
+        if obj == "design" and getattr(design, name) != getattr(REFERENCE, name):
+            out[var.name] = getattr(design, name)
+    # the load acts through the flange torque inputs; the load.* parameters only set the
+    # initial equilibrium, so a changed load must also be applied there
+    static = {t.member: t.mean for t in design.network().torques}
+    ref = {t.member: t.mean for t in REFERENCE.network().torques}
+    for flange, member in (
+        ("input_flange", design.input_member),
+        ("output_flange", design.output_member),
+    ):
+        if static[member] != ref.get(member):
+            out[f"{flange}.tau"] = static[member]
+    return out
+
+
 def build_model_inputs(values: dict[str, Any]) -> tuple[RavigneauxDesign, CoSimConfig]:
     """Design and configuration from parameter values keyed by FMU name."""
     design_changes: dict[str, Any] = {}

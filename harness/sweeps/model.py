@@ -1,4 +1,4 @@
-"""The FMU behind a sweep: one design's start values, and a session that runs it.
+"""The FMU behind a sweep: one design's FMU, and a session that runs it.
 
 ``FmuModel`` is what a worker needs to run the FMU for one design; ``open_session`` starts the
 FMU at one Omega through any master of ``harness.fmi.masters`` (fmpy by default: the one with
@@ -43,37 +43,10 @@ class FmuModel:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def fmu_start_values(design) -> dict[str, Any]:
-    """FMU parameter values for a design, for those that differ from the FMU's defaults."""
-    from gearset.presets import RavigneauxDesign
-    from gearset_fmu.interface import REFERENCE, parameters
-
-    if not isinstance(design, RavigneauxDesign):
-        raise ParameterError(
-            [f"the FMU models the Ravigneaux set only; this design is a {type(design).__name__}"],
-            "design",
-        )
-    out = {}
-    for var in parameters():
-        obj, _, name = var.target.partition(".")
-        if obj == "design" and getattr(design, name) != getattr(REFERENCE, name):
-            out[var.name] = getattr(design, name)
-    # the load acts through the flange torque inputs; the load.* parameters only set the
-    # initial equilibrium, so a changed load must also be applied there
-    static = {t.member: t.mean for t in design.network().torques}
-    ref = {t.member: t.mean for t in REFERENCE.network().torques}
-    for flange, member in (
-        ("input_flange", design.input_member),
-        ("output_flange", design.output_member),
-    ):
-        if static[member] != ref.get(member):
-            out[f"{flange}.tau"] = static[member]
-    return out
-
-
 def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | None = None) -> FmuModel:
     """Validate the design, build the FMU if needed and unpack it once (stable folder)."""
     from gearset import scales
+    from gearset_fmu.interface import fmu_start_values
     from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
 
     network = design.network()  # raises ParameterError listing every problem

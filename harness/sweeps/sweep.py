@@ -20,7 +20,6 @@ from harness.sweeps.files import ResumeError, csv_path
 from harness.sweeps.model import (
     FmuModel,
     fmu_model,
-    fmu_start_values,
     model_meshes,
     open_session,
     time_history,
@@ -58,7 +57,6 @@ __all__ = [
     "csv_path",
     "direction_files",
     "fmu_model",
-    "fmu_start_values",
     "load_sweep",
     "model_meshes",
     "open_session",
