@@ -161,7 +161,7 @@ def cmd_drivetrain(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from harness.studies.demo import run_demo
+    from harness.paper.demo import run_demo
 
     run_demo(_design(args), args.out, args.omega)
     return 0
@@ -393,7 +393,7 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     from gearset.errors import ParameterError
-    from harness.studies.figures import FigureOptions, plan, run_figures
+    from harness.paper.figures import FigureOptions, plan, run_figures
 
     check_workers(args)
     given = {
@@ -410,7 +410,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
         figures=tuple(args.figure or FigureOptions.figures),
         fit=not args.no_fit,
     )
-    from harness.studies.paper_designs import figure_designs
+    from harness.paper.designs import figure_designs
 
     most = max(len(options.sweep_options(p).grid()) for p in figure_designs(options.figures))
     if most > MAX_POINTS:
@@ -422,7 +422,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
     print(plan(options), file=sys.stderr)
     with _client(args) as client:
         result = run_figures(options, args.out, client, resume=args.resume)
-    from harness.studies.claims_table import figures_report
+    from harness.paper.claims_table import figures_report
 
     print(figures_report(result))
     return 0
@@ -471,15 +471,15 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     _add_parallel_options(p)
 
 
-def cmd_study(args: argparse.Namespace) -> int:
-    from harness.studies.study import combinations, parse_grid, run_study
+def cmd_grid(args: argparse.Namespace) -> int:
+    from harness.sweeps.grid import combinations, parse_grid, run_grid
 
     values = {"b": args.b, "ck": args.ck, "em": args.em, "ea": args.ea}
     combos = combinations(values, parse_grid(args.grid))
     design, options = _design(args), _sweep_options(args)
     check_output_folder(args.out, args.resume, args.overwrite)
     with _client(args) as client:
-        result = run_study(design, combos, options, args.out, client, resume=args.resume)
+        result = run_grid(design, combos, options, args.out, client, resume=args.resume)
     print(json.dumps(result, indent=2))
     return 0
 
@@ -497,7 +497,7 @@ def cmd_map(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_study_grid_options(p: argparse.ArgumentParser) -> None:
+def _add_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (crossed; dimensionless values in b_d, applied after --set)")
     for name, what in STUDY_VALUES:
         g.add_argument(f"--{name}", type=float, nargs="+", default=None, help=f"dimensionless {what} values")
@@ -610,11 +610,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_figures_options(p)
     p.set_defaults(func=cmd_figures)
-    p = sub.add_parser("study", help="parameter grid (e.g. b x C_k x e_a) of FMU sweeps into one tidy table")
+    p = sub.add_parser(
+        "grid",
+        aliases=["study"],
+        help="parameter grid (e.g. b x C_k x e_a) of FMU sweeps into one tidy table",
+    )
     _add_design_options(p)
-    _add_study_grid_options(p)
-    _add_sweep_options(p, "results/study")
-    p.set_defaults(func=cmd_study)
+    _add_grid_options(p)
+    _add_sweep_options(p, "results/grid")
+    p.set_defaults(func=cmd_grid)
     p = sub.add_parser(
         "map", help="rattle and stability map: regime boundaries over Omega and one design field"
     )

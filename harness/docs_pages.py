@@ -111,14 +111,14 @@ def _cycle_harmonics() -> int:
 
 def claims_table(claims: Path) -> str:
     """The claims table of a ``figures`` run, as ``figures`` writes it into its claims.md."""
-    from harness.studies.claims_table import markdown
+    from harness.paper.claims_table import markdown
 
     return markdown(json.loads(claims.read_text())) + "\n"
 
 
 def claims_counts(claims: Path) -> str:
     """Per method, over the claims that are not calibrated: how many hold, say no, or cannot judge."""
-    from harness.studies.claims_table import counts
+    from harness.paper.claims_table import counts
 
     labels = {
         "describing_function": "the paper's method (describing function) on our set",

@@ -12,9 +12,9 @@ from gearset import assemble
 from gearset.presets import preset, with_dimensionless
 
 ROOT = Path(__file__).resolve().parents[1]
-#: a 2 x 1 study grid on three Omega values, short enough for the default suite
-SMALL_STUDY = (
-    "study --b 1 2 --ck 0.25 --omega-min 0.9 --omega-max 1.0 --omega-step 0.05 --mesh s2b[1] "
+#: a 2 x 1 grid on three Omega values, short enough for the default suite
+SMALL_GRID = (
+    "grid --b 1 2 --ck 0.25 --omega-min 0.9 --omega-max 1.0 --omega-step 0.05 --mesh s2b[1] "
     "--min-periods 10 --max-periods 40"
 ).split()
 

@@ -74,7 +74,7 @@ def run_fmu_grid(
     design, key: str, values: np.ndarray, omega_range: tuple[float, float], n: int, out: Path, client=None
 ) -> Path:
     """The N x N FMU grid through ``harness.studies.study.run_study``; the table's path."""
-    from harness.studies.study import combinations, run_study
+    from harness.sweeps.grid import combinations, run_grid
     from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
 
     step = (omega_range[1] - omega_range[0]) / (n - 1)
@@ -82,7 +82,7 @@ def run_fmu_grid(
         omega_range[0], omega_range[0] + step * (n - 1) + 1e-12, step, meshes=PLANET_1_MESHES
     )
     combos = combinations({}, {key: [repr(float(v)) for v in values]})
-    return Path(run_study(design, combos, options, out, client)["table"])
+    return Path(run_grid(design, combos, options, out, client)["table"])
 
 
 def read_grid(table: Path, key: str) -> list[GridPoint]:

@@ -33,9 +33,9 @@ def test_every_command_says_what_it_does_and_documents_every_option(capsys):
         ("compare", "--study nope", "--study nope"),
         ("compare", "--omega-step 0", "step = 0.0: must be positive"),
         ("compare", "--hbm-points 0", "max_points = 0"),
-        ("study", "--b -1", "backlash"),
-        ("study", "--grid damping_ratio", "KEY=V1"),
-        ("study", "--grid nope=1,2", "no such"),
+        ("grid", "--b -1", "backlash"),
+        ("grid", "--grid damping_ratio", "KEY=V1"),
+        ("grid", "--grid nope=1,2", "no such"),
     ],
 )
 def test_bad_input_is_one_message_and_exit_2(command, args, message, capsys, tmp_path):

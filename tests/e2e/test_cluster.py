@@ -1,4 +1,4 @@
-"""Sweeps and studies on a Dask cluster started as a user starts one (``dask scheduler`` and two
+"""Sweeps and grids on a Dask cluster started as a user starts one (``dask scheduler`` and two
 ``dask worker`` processes, each with its own folder and HOME): the FMU is shipped to the
 workers, the client writes every file, and the results equal the serial run's row for row.
 A cluster that cannot serve gives one ``error:`` line and exit code 2."""
@@ -19,10 +19,10 @@ import pytest
 from harness.cli import main
 from harness.cluster.processes import DaskProcesses
 
-from ..support import SMALL_STUDY
+from ..support import SMALL_GRID
 
 ROOT = Path(__file__).resolve().parents[2]
-STUDY = SMALL_STUDY
+GRID = SMALL_GRID
 SWEEP = (
     "sweep --ea 0.8 --ck 0 --set input_torque=1500 --omega-min 0.30 --omega-max 0.36 --mesh "
     "s2b[1] --max-periods 60"
@@ -44,24 +44,24 @@ def cluster(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def serial_study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("serial") / "study"
-    assert main([*STUDY, "--serial", "--out", str(out)]) == 0
+def serial_grid(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial") / "grid"
+    assert main([*GRID, "--serial", "--out", str(out)]) == 0
     return out
 
 
 @pytest.mark.slow  # 25 s; the compare on workers without the client's files covers the cluster path
-def test_study_on_the_cluster_equals_the_serial_run(cluster, serial_study, tmp_path):
-    out = tmp_path / "study"
-    assert main([*STUDY, "--scheduler", cluster.address, "--out", str(out)]) == 0
-    serial, remote = read_rows(serial_study / "study.csv"), read_rows(out / "study.csv")
+def test_grid_on_the_cluster_equals_the_serial_run(cluster, serial_grid, tmp_path):
+    out = tmp_path / "grid"
+    assert main([*GRID, "--scheduler", cluster.address, "--out", str(out)]) == 0
+    serial, remote = read_rows(serial_grid / "grid.csv"), read_rows(out / "grid.csv")
     assert len(serial) == 12  # 2 combinations x 3 Omega x 2 directions
     assert remote == serial
     # the client wrote the raw files; each worker ran the FMU from its own cache in its HOME
     for combo in ("b1_ck0.25", "b2_ck0.25"):
         for d in ("up", "down"):
             assert read_rows(out / "data" / combo / f"sweep_{d}.csv") == read_rows(
-                serial_study / "data" / combo / f"sweep_{d}.csv"
+                serial_grid / "data" / combo / f"sweep_{d}.csv"
             )
     for home in cluster.homes():
         shipped = list((home / ".cache" / "ravigneaux-fmu").glob("*/RavigneauxGearset.fmu"))
@@ -91,7 +91,7 @@ def _one_error_line(proc: subprocess.CompletedProcess, message: str) -> None:
     assert message in lines[0], lines[0]
 
 
-@pytest.mark.parametrize("command", [STUDY, SWEEP])
+@pytest.mark.parametrize("command", [GRID, SWEEP])
 def test_unreachable_scheduler_is_one_error_line(command, tmp_path):
     with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
@@ -119,7 +119,7 @@ def test_worker_without_the_package_is_one_error_line(tmp_path):
     assert "No module named 'harness'" in check.stderr  # the worker really lacks the package
     with DaskProcesses(tmp_path / "cluster", workers=1, python=python) as procs:
         procs.wait_for_workers(1)
-        proc = _cli(*STUDY, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
+        proc = _cli(*GRID, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
     _one_error_line(proc, "cannot run the harness")
     assert "No module named 'harness'" in proc.stderr
 
@@ -141,7 +141,7 @@ def other_sources_python(tmp_path: Path) -> str:
 def test_worker_with_other_package_sources_is_one_error_line(tmp_path):
     with DaskProcesses(tmp_path / "cluster", workers=1, python=other_sources_python(tmp_path)) as procs:
         procs.wait_for_workers(1)
-        proc = _cli(*STUDY, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
+        proc = _cli(*GRID, "--scheduler", procs.address, "--out", str(tmp_path / "out"))
     _one_error_line(proc, "differs from the client: harness sources")
 
 
@@ -168,17 +168,17 @@ def test_a_worker_that_joins_after_the_check_is_refused(kind, tmp_path):
 
 
 # A longer grid for the interruption tests: 2 combinations x 7 Omega x 2 directions = 28 points.
-LONG_STUDY = [
-    *STUDY[: STUDY.index("--omega-min")],
+LONG_GRID = [
+    *GRID[: GRID.index("--omega-min")],
     *"--omega-min 0.8 --omega-max 1.1 --omega-step 0.05".split(),
-    *STUDY[STUDY.index("--mesh") :],
+    *GRID[GRID.index("--mesh") :],
 ]
 
 
 @pytest.fixture(scope="module")
-def serial_long_study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("serial_long") / "study"
-    assert main([*LONG_STUDY, "--serial", "--out", str(out)]) == 0
+def serial_long_grid(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial_long") / "grid"
+    assert main([*LONG_GRID, "--serial", "--out", str(out)]) == 0
     return out
 
 
@@ -186,9 +186,9 @@ def _points_on_disk(out: Path) -> int:
     return sum(max(0, p.read_text().count("\n") - 1) for p in out.glob("data/*/sweep_*.csv"))
 
 
-def _start_study(address: str, out: Path, *extra: str) -> subprocess.Popen:
+def _start_grid(address: str, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "harness", *LONG_STUDY, "--scheduler", address, "--out", str(out), *extra],
+        [sys.executable, "-m", "harness", *LONG_GRID, "--scheduler", address, "--out", str(out), *extra],
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
@@ -205,9 +205,9 @@ def _wait_for_points(out: Path, proc: subprocess.Popen, n: int) -> int:
     return _points_on_disk(out)
 
 
-def _assert_same_study(out: Path, serial: Path) -> None:
-    rows = read_rows(out / "study.csv")
-    assert rows == read_rows(serial / "study.csv")
+def _assert_same_grid(out: Path, serial: Path) -> None:
+    rows = read_rows(out / "grid.csv")
+    assert rows == read_rows(serial / "grid.csv")
     keys = [(r["combination"], r["direction_name"], r["index"]) for r in rows]
     assert len(keys) == len(set(keys)) == 28  # every point once
     for raw in out.glob("data/*/sweep_*.csv"):
@@ -215,52 +215,52 @@ def _assert_same_study(out: Path, serial: Path) -> None:
         assert sorted(indices, key=float) == indices and len(set(indices)) == 7, raw
 
 
-def test_a_worker_killed_mid_study_loses_nothing(cluster, serial_long_study, tmp_path):
+def test_a_worker_killed_mid_grid_loses_nothing(cluster, serial_long_grid, tmp_path):
     from dask.distributed import Client
 
     with Client(cluster.address, timeout=30) as client:
         pids = client.run(os.getpid)  # worker address -> process id (the nanny restarts a killed one)
-    out = tmp_path / "study"
-    proc = _start_study(cluster.address, out)
+    out = tmp_path / "grid"
+    proc = _start_grid(cluster.address, out)
     at_kill = _wait_for_points(out, proc, 6)
     os.kill(next(iter(pids.values())), signal.SIGKILL)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
-    assert at_kill < 28, "the worker was killed before the study finished"
-    _assert_same_study(out, serial_long_study)
+    assert at_kill < 28, "the worker was killed before the grid finished"
+    _assert_same_grid(out, serial_long_grid)
     with Client(cluster.address, timeout=30) as client:
         client.wait_for_workers(2, timeout=60)
         assert set(client.run(os.getpid).values()) != set(pids.values())  # one worker process was replaced
 
 
-def test_an_interrupted_cluster_study_resumes(cluster, serial_long_study, tmp_path):
-    out = tmp_path / "study"
-    proc = _start_study(cluster.address, out)
+def test_an_interrupted_cluster_grid_resumes(cluster, serial_long_grid, tmp_path):
+    out = tmp_path / "grid"
+    proc = _start_grid(cluster.address, out)
     _wait_for_points(out, proc, 8)
     proc.send_signal(signal.SIGKILL)  # the client dies: only what is on disk survives
     proc.wait()
     before = {p.name + p.parent.name: p.read_text().splitlines() for p in out.glob("data/*/sweep_*.csv")}
     assert 8 <= sum(len(v) - 1 for v in before.values()) < 28
-    resumed = _start_study(cluster.address, out, "--resume")
+    resumed = _start_grid(cluster.address, out, "--resume")
     _, err = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, err
-    _assert_same_study(out, serial_long_study)
+    _assert_same_grid(out, serial_long_grid)
     for p in out.glob("data/*/sweep_*.csv"):  # finished points were not redone
         lines = p.read_text().splitlines()
         assert lines[: len(before[p.name + p.parent.name]) - 1] == before[p.name + p.parent.name][:-1]
 
 
 @pytest.mark.slow
-def test_losing_every_worker_is_one_error_line_and_the_run_resumes(serial_long_study, tmp_path):
+def test_losing_every_worker_is_one_error_line_and_the_run_resumes(serial_long_grid, tmp_path):
     with DaskProcesses(tmp_path / "cluster", workers=1, nanny=False) as procs:  # nothing restarts it
         procs.wait_for_workers(1)
-        out = tmp_path / "study"
-        proc = _start_study(procs.address, out)
+        out = tmp_path / "grid"
+        proc = _start_grid(procs.address, out)
         _wait_for_points(out, proc, 4)
         procs.workers[0].send_signal(signal.SIGKILL)
         _, err = proc.communicate(timeout=120)
     errors = [line for line in err.splitlines() if line.startswith("error:")]
     assert proc.returncode == 2 and len(errors) == 1 and "every worker" in errors[0], err
     assert "Traceback" not in err
-    assert main([*LONG_STUDY, "--serial", "--resume", "--out", str(out)]) == 0
-    _assert_same_study(out, serial_long_study)
+    assert main([*LONG_GRID, "--serial", "--resume", "--out", str(out)]) == 0
+    _assert_same_grid(out, serial_long_grid)

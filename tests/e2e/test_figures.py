@@ -8,11 +8,11 @@ import json
 
 import numpy as np
 
+from harness.paper.claims import CLAIMS
+from harness.paper.designs import PaperDesign
+from harness.paper.figures import FigureOptions, run_figures
+from harness.paper.tasks import fig8_task
 from harness.results import read_csv
-from harness.studies.figures import FigureOptions, run_figures
-from harness.studies.paper_claims import CLAIMS
-from harness.studies.paper_designs import PaperDesign
-from harness.studies.paper_tasks import fig8_task
 from harness.sweeps.steady import SteadyOptions
 from harness.sweeps.sweep import fmu_model
 

@@ -51,7 +51,7 @@ def test_a_change_of_the_data_makes_the_pages_stale(tmp_path):
 def test_the_claims_page_is_the_table_figures_wrote():
     """docs/paper/claims.md came from the figures run; the generator writes it from that run's
     claims.json character for character, so the two writers agree."""
-    from harness.studies.claims_table import markdown
+    from harness.paper.claims_table import markdown
 
     rows = json.loads((ROOT / CLAIMS_JSON).read_text())
     assert (ROOT / "docs/paper/claims.md").read_text() == markdown(rows) + "\n"

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.studies.figures import FigureOptions
-from harness.studies.paper_designs import PaperDesign, figure_designs
+from harness.paper.designs import PaperDesign, figure_designs
+from harness.paper.figures import FigureOptions
 
 
 def test_the_figures_need_the_papers_seven_designs_with_refined_windows():

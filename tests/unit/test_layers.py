@@ -62,7 +62,7 @@ HARNESS_LAYERS = (
     {"cluster", "drivetrain"},
     {"sweeps"},
     {"comparison"},
-    {"studies", "docs_findings"},
+    {"paper", "docs_findings"},
     {"maps"},
     {"bench", "docs_pages", "doc_pictures"},
     {"cli_checks"},

@@ -13,11 +13,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from harness.studies import claims_table
-from harness.studies.answers import Branch, BranchAnswer, SweepAnswer, SweepPointRow
-from harness.studies.figures import method_answers
-from harness.studies.paper_claims import CLAIMS, Verdict, claim, range_residuals, ranges_agree
-from harness.studies.paper_designs import family_point
+from harness.paper import claims_table
+from harness.paper.answers import Branch, BranchAnswer, SweepAnswer, SweepPointRow
+from harness.paper.claims import CLAIMS, Verdict, claim, range_residuals, ranges_agree
+from harness.paper.designs import family_point
+from harness.paper.figures import method_answers
 
 RESONANCES = (0.389, 1.287, 2.0758)
 LINEAR = {

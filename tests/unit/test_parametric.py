@@ -15,7 +15,7 @@ import gearset
 from gearset.parametric import GROWTH_MARGIN, contact_monodromy, contact_stability
 from gearset.presets import preset
 from gearset.simulate import Simulator
-from harness.studies.paper_designs import PaperDesign
+from harness.paper.designs import PaperDesign
 
 
 def _spur(stiffness_ratio: float, damping_ratio: float):

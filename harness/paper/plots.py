@@ -12,11 +12,11 @@ from typing import Any
 
 import numpy as np
 
+from harness.paper import methods
+from harness.paper.answers import BranchAnswer, SweepAnswer
+from harness.paper.claims import MethodAnswers
+from harness.paper.designs import FAMILIES, FIG8_CASES, PaperDesign, family_point, fitted_designs
 from harness.results import write_csv
-from harness.studies import methods
-from harness.studies.answers import BranchAnswer, SweepAnswer
-from harness.studies.paper_claims import MethodAnswers
-from harness.studies.paper_designs import FAMILIES, FIG8_CASES, PaperDesign, family_point, fitted_designs
 
 LABELS = {"b": "b", "ck": "C_k", "ea": "e_a"}
 

@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from harness.studies import methods
-from harness.studies.paper_designs import PaperDesign
-from harness.studies.paper_open import OpenParameters
+from harness.paper import methods
+from harness.paper.designs import PaperDesign
+from harness.paper.open_parameters import OpenParameters
 
 
 def describing_function_task(

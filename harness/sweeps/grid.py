@@ -1,9 +1,9 @@
-"""Parameter-grid studies: every combination of dimensionless values (b, C_k, e_m, e_a) and SI
+"""Parameter grids: every combination of dimensionless values (b, C_k, e_m, e_a) and SI
 field values is swept through the FMU (up and down, or independent points), the points running
-as Dask tasks (``harness.sweeps.point_stream``), into one tidy table ``study.csv``: one row
+as Dask tasks (``harness.sweeps.point_stream``), into one tidy table ``grid.csv``: one row
 per combination x Omega x direction with the per-point statistics, the steady-state label and
 the impact regime of the s2-b1 mesh (the paper's; else the first recorded mesh).
-``study.json`` holds the metadata.
+``grid.json`` holds the metadata.
 
 Each combination's raw sweep files live in ``<out>/data/<combination>/`` (so ``resume`` works
 per combination as it does for ``sweep``).
@@ -22,7 +22,7 @@ from harness.sweeps.options import DIRECTION_CODES, STATUS_CODES, SweepOptions, 
 from harness.sweeps.postprocess import REGIME_CODES
 from harness.sweeps.steady import NOT_SETTLED, period_label
 
-#: dimensionless study names -> with_dimensionless keyword
+#: dimensionless grid names -> with_dimensionless keyword
 DIMENSIONLESS = {"b": "backlash", "ck": "stiffness_ratio", "em": "te_mean", "ea": "te_amplitude"}
 _DIRECTIONS = {v: k for k, v in DIRECTION_CODES.items()}
 _REGIMES = {v: k for k, v in REGIME_CODES.items()}
@@ -122,16 +122,16 @@ def write_table(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
     return table.path
 
 
-def run_study(
+def run_grid(
     base,
     combos: list[Combination],
     options: SweepOptions,
-    out: str | Path = "results/study",
+    out: str | Path = "results/grid",
     client=None,
     resume: bool = False,
 ) -> dict[str, Any]:
     """Sweep every combination (each point one task on Dask; the client writes every file) and
-    write study.csv + study.json."""
+    write grid.csv + grid.json."""
     from harness.progress import Progress
     from harness.results import write_metadata
     from harness.sweeps.point_stream import DirectionJob, run_directions
@@ -145,16 +145,16 @@ def run_study(
         for c, design in zip(combos, designs)
         for d in options.directions
     ]
-    bar = Progress(len(jobs) * len(options.grid()), "study points")
+    bar = Progress(len(jobs) * len(options.grid()), "grid points")
     results = run_directions(jobs, client, resume, on_point=lambda row: bar.advance())
     bar.close()
     header, rows = tidy_rows(combos, results, options)
-    table = write_table(out / "study.csv", header, rows)
+    table = write_table(out / "grid.csv", header, rows)
     from dataclasses import asdict
 
     elapsed = time.perf_counter() - t0
     write_metadata(
-        out / "study.json",
+        out / "grid.json",
         base,
         sweep=asdict(options),
         combinations=[
@@ -177,4 +177,4 @@ def run_study(
     return {"table": str(table), "rows": len(rows), "combinations": len(combos), "elapsed_s": elapsed}
 
 
-__all__ = ["Combination", "combinations", "parse_grid", "run_study", "tidy_rows", "write_table"]
+__all__ = ["Combination", "combinations", "parse_grid", "run_grid", "tidy_rows", "write_table"]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from harness.studies.paper_claims import CLAIMS, METHODS, Claim, MethodAnswers, Verdict
+from harness.paper.claims import CLAIMS, METHODS, Claim, MethodAnswers, Verdict
 
 CALIBRATED = "calibrated"
 ARTEFACT = "single-harmonic artefact"

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 from gearset.presets.reference import PAPER_BASE_STUDY, PAPER_FIG8_CASES, reference_gear_data
 from harness.intervals import merge
-from harness.studies.paper_claims import PAPER_DOUBLE_VALUED_B, PAPER_DOUBLE_VALUED_CK
-from harness.studies.paper_open import BASE, OpenParameters, apply
+from harness.paper.claims import PAPER_DOUBLE_VALUED_B, PAPER_DOUBLE_VALUED_CK
+from harness.paper.open_parameters import BASE, OpenParameters, apply
 
 BASE_POINT = (
     PAPER_BASE_STUDY["backlash"],

@@ -1,5 +1,5 @@
 """``python -m harness figures``: the paper's Figs. 4-8 on the reconstructed set, each claim judged
-three times (``paper_claims``), what the paper leaves open measured, and its free parameters fitted.
+three times (``claims``), what the paper leaves open measured, and its free parameters fitted.
 
 Phases (each prints its progress; every result is a file, so ``resume`` skips what is done):
 1. the FMU models are built (once; their hash names every result);
@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.studies import methods
-from harness.studies.answers import BranchAnswer, Solution
-from harness.studies.paper_claims import (
+from harness.paper import methods
+from harness.paper.answers import BranchAnswer, Solution
+from harness.paper.claims import (
     PAPER_DOUBLE_VALUED_B,
     PAPER_DOUBLE_VALUED_CK,
     PAPER_RESONANCES,
@@ -35,7 +35,7 @@ from harness.studies.paper_claims import (
     MethodAnswers,
     range_residuals,
 )
-from harness.studies.paper_designs import (
+from harness.paper.designs import (
     FAMILIES,
     FIG8_CASES,
     PaperDesign,
@@ -43,7 +43,7 @@ from harness.studies.paper_designs import (
     figure_designs,
     fitted_designs,
 )
-from harness.studies.paper_open import BASE, XI_GRID, OpenParameters, golden_section, rms, scan_grid
+from harness.paper.open_parameters import BASE, XI_GRID, OpenParameters, golden_section, rms, scan_grid
 from harness.sweeps.steady import SteadyOptions
 
 MESH = methods.MESH
@@ -248,7 +248,7 @@ class _Run:
         return tasks
 
     def independent_tasks(self) -> list[tuple]:
-        from harness.studies.paper_tasks import describing_function_task, fig8_task
+        from harness.paper.tasks import describing_function_task, fig8_task
         from harness.sweeps.sweep import run_direction
 
         o, tasks = self.options, self.sweep_tasks()
@@ -288,7 +288,7 @@ class _Run:
 
     def hbm_tasks(self) -> list[tuple]:
         from harness.comparison.job import points_and_seeds
-        from harness.studies.paper_tasks import hbm_task
+        from harness.paper.tasks import hbm_task
 
         o, tasks = self.options, []
         for p in self.points:
@@ -309,7 +309,7 @@ class _Run:
         self, reading: OpenParameters, points: list[PaperDesign] | None = None
     ) -> dict[PaperDesign, BranchAnswer]:
         """The describing function's answers under one reading (run here if not on disk)."""
-        from harness.studies.paper_tasks import describing_function_task
+        from harness.paper.tasks import describing_function_task
         from harness.sweeps.tasks import run_tasks
 
         o = self.options
@@ -340,7 +340,7 @@ class _Run:
         }
 
     def fig8(self) -> dict[tuple[float, float], dict[str, Any]]:
-        from harness.studies.paper_tasks import load_fig8
+        from harness.paper.tasks import load_fig8
 
         out = {}
         if "fig8" in self.options.figures:
@@ -447,7 +447,7 @@ def run_fit(run: _Run, scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer
 def open_parameters(scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer]]) -> list[dict[str, Any]]:
     """Per reading of the open parameters, the describing function's double-valued ranges and
     the impact regimes near resonance (0.52 <= Omega <= 1.1) of every design."""
-    from harness.studies.paper_claims import NEAR_RESONANCE
+    from harness.paper.claims import NEAR_RESONANCE
 
     return [
         dataclasses.asdict(r)
@@ -469,7 +469,7 @@ def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: d
     """Where the describing function's best fit brings every range end within the tolerance,
     the FMU and the converged HBM on the fitted designs at that reading, and the range claims
     judged on them; otherwise why not, with the number."""
-    from harness.studies import claims_table
+    from harness.paper import claims_table
     from harness.sweeps.tasks import run_tasks_with_progress
 
     if not fit["within_tolerance"]:
@@ -528,8 +528,8 @@ def run_figures(
     resume: bool = False,
 ) -> dict[str, Any]:
     """Run every phase and write the figures, their data, claims.json and fit.json."""
+    from harness.paper import claims_table, plots
     from harness.progress import Phases
-    from harness.studies import claims_table, paper_plots
     from harness.sweeps.tasks import run_tasks_with_progress
 
     out = Path(out)
@@ -624,7 +624,7 @@ def run_figures(
         reading = fit.pop("reading")
         fit["best_label"] = reading.label()
         (out / "fit.json").write_text(json.dumps(fit, indent=2) + "\n")
-    drawn = paper_plots.draw_all(
+    drawn = plots.draw_all(
         out,
         options.figures,
         per_method,

@@ -1,8 +1,8 @@
-"""The study command's grid: dimensionless and SI values crossed into named combinations."""
+"""The grid command: dimensionless and SI values crossed into named combinations."""
 
 from __future__ import annotations
 
-from harness.studies.study import combinations, parse_grid
+from harness.sweeps.grid import combinations, parse_grid
 
 
 def test_combinations_cross_dimensionless_and_si_values():

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from harness.comparison.types import HbmReference
-from harness.studies.answers import Branch, BranchAnswer, SweepAnswer, SweepPointRow
+from harness.paper.answers import Branch, BranchAnswer, SweepAnswer, SweepPointRow
 
 MESH = "s2b[1]"
 

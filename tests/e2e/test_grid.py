@@ -1,4 +1,4 @@
-"""The study command through the real FMU: a 2 x 1 grid on a narrow Omega range gives one tidy
+"""The grid command through the real FMU: a 2 x 1 grid on a narrow Omega range gives one tidy
 table (one row per combination x Omega x direction) with parameters, statistics and labels."""
 
 from __future__ import annotations
@@ -10,14 +10,14 @@ import pytest
 
 from harness.cli import main
 
-from ..support import SMALL_STUDY
+from ..support import SMALL_GRID
 
 
-def test_study_writes_a_tidy_table(tmp_path, capsys):
-    out = tmp_path / "study"
-    args = [*SMALL_STUDY, "--serial", "--out", str(out)]
+def test_grid_writes_a_tidy_table(tmp_path, capsys):
+    out = tmp_path / "grid"
+    args = [*SMALL_GRID, "--serial", "--out", str(out)]
     assert main(args) == 0
-    with (out / "study.csv").open() as f:
+    with (out / "grid.csv").open() as f:
         rows = list(csv.DictReader(f))
     # 2 combinations x 3 Omega values x 2 directions
     assert len(rows) == 12
@@ -53,5 +53,5 @@ def test_study_writes_a_tidy_table(tmp_path, capsys):
             if r["status"] == "1"
             else {"0": "not_settled", "-1": "aperiodic"}[r["status"]]
         )
-    meta = json.loads((out / "study.json").read_text())
+    meta = json.loads((out / "grid.json").read_text())
     assert meta["rows"] == 12 and len(meta["combinations"]) == 2 and meta["regime_mesh"] == "s2b[1]"

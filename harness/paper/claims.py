@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from gearset.presets.reference import PAPER_FIG8_CASES
-from harness.studies.answers import (
+from harness.paper.answers import (
     HARDENING,
     SOFTENING,
     Answer,
