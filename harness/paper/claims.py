@@ -60,6 +60,8 @@ PAPER_FIG8 = dict(
         strict=True,
     )
 )
+#: The Fig. 8 cases (b, Omega), in the paper's order: the figures, the claims and the demo run these.
+FIG8_CASES = tuple(PAPER_FIG8)
 PAPER_DELTA_MIN = {(1.0, 0.65): -2.5}
 #: Omega spans of Sect. 4.1 without contact loss
 OFF_RESONANCE = ((0.0, 0.52), (1.1, 2.0))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from gearset import Simulator, StepPolicy, assemble, scales
 from gearset.presets import with_dimensionless
-from gearset.presets.reference import PAPER_FIG8_CASES
+from harness.paper.claims import FIG8_CASES
 from harness.results import write_csv, write_metadata
 from harness.sweeps.postprocess import impact_regime, poincare_spread
 
@@ -42,7 +42,7 @@ def run_case(design, backlash: float, omega: float, settle: int = 300, keep: int
 
 
 def run_demo(design, out: str, omegas: list[float] | None = None) -> list[dict]:
-    cases = PAPER_FIG8_CASES if not omegas else [(design.backlash / design.length_scale, o) for o in omegas]
+    cases = FIG8_CASES if not omegas else [(design.backlash / design.length_scale, o) for o in omegas]
     folder = Path(out)
     summaries, curves = [], []
     for b, omega in cases:

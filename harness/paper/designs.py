@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gearset.presets.reference import PAPER_BASE_STUDY, PAPER_FIG8_CASES, reference_gear_data
+from gearset.presets.reference import PAPER_BASE_STUDY, reference_gear_data
 from harness.intervals import merge
-from harness.paper.claims import PAPER_DOUBLE_VALUED_B, PAPER_DOUBLE_VALUED_CK
+from harness.paper.claims import FIG8_CASES, PAPER_DOUBLE_VALUED_B, PAPER_DOUBLE_VALUED_CK
 from harness.paper.open_parameters import BASE, OpenParameters, apply
 
 BASE_POINT = (
@@ -26,7 +26,6 @@ FAMILIES = {
     "fig6": ("ck", (0.0, 0.25, 0.5)),
     "fig7": ("ea", (0.2, 1.0, 2.0)),
 }
-FIG8_CASES = tuple((float(b), float(w)) for b, w in PAPER_FIG8_CASES)
 
 
 @dataclass(frozen=True)
