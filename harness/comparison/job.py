@@ -1,11 +1,12 @@
-"""The compare job: for each study, stepped FMU sweeps up and down (fmpy, on Dask workers), the
-harmonic-balance reference seeded by the sweeps' steady states, the metrics and the figure,
-written to one folder per study, and one summary of all studies.
+"""The compare job: every study through the pipeline (``pipeline``: stepped FMU sweeps up and
+down on Dask workers, the harmonic-balance reference seeded by the sweeps' steady states, the
+metrics), then each study's tables, text and figure, and one summary of all studies.
 
 Files per study (``<out>/<study>/``): sweep_up.csv, sweep_down.csv (the FMU points, with the
-model state at each point's end), hbm_branches.csv, hbm_projections.csv, metrics.json,
-metrics.txt, compare.png and compare.json (parameters, model hash, versions, command line,
-timings). ``<out>/summary.json`` and ``summary.txt`` put the studies side by side.
+model state at each point's end) and the perturbed twin's in perturbed/, hbm_reference.json,
+hbm_branches.csv, hbm_projections.csv, metrics.json, metrics.txt, compare.png and compare.json
+(parameters, model hash, versions, command line, timings). ``<out>/summary.json`` and
+``summary.txt`` put the studies side by side.
 """
 
 from __future__ import annotations
@@ -20,15 +21,14 @@ from typing import Any
 
 import numpy as np
 
-from harness.comparison.hbm_reference import ReferenceSpec, Seed, branch_table, run_reference
-from harness.comparison.metrics import MetricOptions, compare
+from harness.comparison.hbm_reference import ReferenceSpec, branch_table
+from harness.comparison.metrics import MetricOptions
+from harness.comparison.pipeline import Case, CaseResult, model_state_size, run_pipeline
 from harness.comparison.plots import comparison_figure
 from harness.comparison.studies import Study, study
-from harness.comparison.types import PERIODIC, HbmReference, SweepPoint
-from harness.progress import FileProgress, Phases, Progress
-
-#: the sub-folder of a study's perturbed twin sweep
-TWIN = "perturbed"
+from harness.comparison.types import HbmReference
+from harness.progress import Phases
+from harness.results import write_csv
 
 
 @dataclass(frozen=True)
@@ -60,13 +60,6 @@ class CompareOptions:
             raise ParameterError(problems, "compare options")
 
 
-def model_state_size(design) -> int:
-    """Entries of the model's state [q, q', phi] for a design: 2 n + 1."""
-    from gearset import assemble
-
-    return 2 * assemble(design.network()).n_dof + 1
-
-
 def sweep_options(s: Study, step: float | None, mesh: str, design):
     """Stepped sweeps of the study, recording the compared mesh first and the model's state."""
     from harness.sweeps.steady import SteadyOptions
@@ -91,46 +84,6 @@ def sweep_options(s: Study, step: float | None, mesh: str, design):
     )
 
 
-def points_and_seeds(
-    out: Path, options, mesh: str, twin: Path | None = None
-) -> tuple[dict[str, list[SweepPoint]], list[Seed]]:
-    """The sweep files of a study as typed points, and the steady ones' model states. ``twin``:
-    the folder of the perturbed twin sweep, if one ran (its label changes mark fragile points)."""
-    from harness.sweeps.robustness import fragile
-    from harness.sweeps.sweep import STATUS_CODES, load_sweep, poincare_names, state_names
-
-    status_names = {v: k for k, v in STATUS_CODES.items()}
-    twins = load_sweep(twin, options) if twin is not None and twin.exists() else {}
-    sweeps, seeds = {}, []
-    for direction, cols in load_sweep(out, options).items():
-        states = state_names(cols)
-        weak = fragile(cols, twins.get(direction), options)
-        pts = []
-        for i in range(len(cols["omega"])):
-            status = status_names[int(cols["status"][i])]
-            order = int(cols["order"][i])
-            poincare = tuple(
-                float(cols[c][i]) for c in poincare_names(mesh, options) if math.isfinite(cols[c][i])
-            )
-            pts.append(
-                SweepPoint(
-                    direction,
-                    int(cols["index"][i]),
-                    float(cols["omega"][i]),
-                    status,
-                    order,
-                    float(cols[f"{mesh}.amplitude"][i]),
-                    poincare,
-                    bool(weak[i]),
-                )
-            )
-            state = tuple(float(cols[c][i]) for c in states)
-            if status == PERIODIC and states and all(math.isfinite(v) for v in state):
-                seeds.append(Seed(direction, int(cols["index"][i]), float(cols["omega"][i]), order, state))
-        sweeps[direction] = pts
-    return sweeps, seeds
-
-
 def remove_previous_results(out: str | Path) -> None:
     """Delete what a compare run writes into ``out`` (every study's folder, the summary), so
     that ``--overwrite`` leaves no study of an earlier run beside this run's; other files stay."""
@@ -145,6 +98,22 @@ def remove_previous_results(out: str | Path) -> None:
         (out / name).unlink(missing_ok=True)
 
 
+def study_case(s: Study, options: CompareOptions, out: Path) -> Case:
+    """A study as a case of the pipeline: swept twice (as designed and as a perturbed twin)
+    and referenced over its own range, into ``out/<name>``."""
+    design = s.design()
+    return Case(
+        s.name,
+        design,
+        sweep_options(s, options.step, options.reference.mesh, design),
+        out / s.name,
+        options.reference,
+        (s.omega_min, s.omega_max),
+        twin=True,
+        perturbation=options.perturbation,
+    )
+
+
 def run_compare(
     options: CompareOptions = CompareOptions(),
     out: str | Path = "results/compare",
@@ -152,86 +121,19 @@ def run_compare(
     resume: bool = False,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Every study's sweeps (as parallel tasks), then every study's reference, then the files."""
-    from harness.sweeps.robustness import PERTURBATION, perturbed
-    from harness.sweeps.sweep import csv_path, fmu_model, run_direction
-    from harness.sweeps.tasks import run_tasks
-
+    """The pipeline over every study, then each study's files and the summary."""
     out = Path(out)
-    mesh = options.reference.mesh
-    timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    plan = {}
-    for name in options.studies:
-        s = study(name)
-        design = s.design()
-        sopt = sweep_options(s, options.step, mesh, design)
-        plan[name] = (s, design, sopt, out / name)
     phases = Phases(
         ["FMU build and kernel compile", "FMU sweeps", "harmonic-balance reference", "metrics and figures"],
         stream=None if progress else io.StringIO(),
     )
-    phases.start("building the FMU if its sources changed")
-    models = {name: fmu_model(design) for name, (_, design, _, _) in plan.items()}
-    if options.perturbation:
-        models = {name: perturbed(m, options.perturbation) for name, m in models.items()}
-    timings["fmu"] = time.perf_counter() - t0
-    phases.finish()
-    tasks, files, total = [], [], 0
-    for name, (_, _, sopt, folder) in plan.items():
-        # each study twice: as given, and with the input torque a few ulps off (fragile labels)
-        for model, where in ((models[name], folder), (perturbed(models[name]), folder / TWIN)):
-            for d in sopt.directions:
-                tasks.append((run_direction, (model, sopt, d), {"out": str(where), "resume": resume}))
-                files.append(csv_path(where, d))
-            total += len(sopt.grid()) * len(sopt.directions)
-    phases.start(
-        f"{total // 2} points up and down over {len(plan)} studies: {', '.join(plan)}, each run twice (the "
-        f"second with the input torque changed by {PERTURBATION:g} relative, to find fragile labels)"
-    )
-    t1 = time.perf_counter()
-    watcher = FileProgress(files, total, "FMU sweep points") if progress else None
-    try:
-        sweep_results = run_tasks(tasks, client)
-    finally:
-        if watcher:
-            watcher.stop()
-    timings["sweeps"] = time.perf_counter() - t1
-    phases.finish()
-    loaded = {
-        name: points_and_seeds(folder, sopt, mesh, folder / TWIN)
-        for name, (_, _, sopt, folder) in plan.items()
-    }
-    seeds_total = sum(len(seeds) for _, seeds in loaded.values())
-    phases.start(
-        f"H = {options.reference.harmonics}, branches from the range ends and from {seeds_total} "
-        f"steady FMU states, at most {options.reference.max_points} points per branch"
-    )
-    t2 = time.perf_counter()
-    ref_tasks = [
-        (run_reference, (design, s.omega_min, s.omega_max, options.reference, tuple(loaded[name][1])), {})
-        for name, (s, design, _, _) in plan.items()
-    ]
-    bar = Progress(len(ref_tasks), "HBM references", stream=None if progress else io.StringIO())
-    references = dict(zip(plan, run_tasks(ref_tasks, client, on_done=lambda i, r: bar.advance())))
-    bar.close()
-    timings["hbm"] = time.perf_counter() - t2
-    phases.finish(
-        ", ".join(
-            f"{n}: {len(r.branches)} branches, {r.work['points']} points" for n, r in references.items()
-        )
-    )
+    cases = [study_case(study(name), options, out) for name in options.studies]
+    result = run_pipeline(cases, client, resume, phases, progress, metrics=options.metrics)
     phases.start()
-    t3 = time.perf_counter()
-    summary = {}
-    for k, (name, (s, design, sopt, folder)) in enumerate(plan.items()):
-        sweeps = loaded[name][0]
-        m = compare(sweeps, references[name], options.metrics)
-        runs = sweep_results[2 * k * len(sopt.directions) : (2 * k + 1) * len(sopt.directions)]
-        summary[name] = _write_study(
-            folder, s, design, sopt, models[name], runs, sweeps, references[name], m, options.reference
-        )
-    timings["metrics_and_plots"] = time.perf_counter() - t3
+    t1 = time.perf_counter()
+    summary = {name: _write_study(study(name), r, options.reference) for name, r in result.cases.items()}
+    timings = result.timings_s | {"metrics_and_plots": time.perf_counter() - t1}
     phases.finish()
     timings["total"] = time.perf_counter() - t0
     table = format_summary(summary)
@@ -241,20 +143,44 @@ def run_compare(
     return {"summary": summary, "table": table, "timings_s": timings, "out": str(out)}
 
 
-def _write_study(
-    folder: Path, s: Study, design, sopt, model, runs, sweeps, ref: HbmReference, m: dict, spec: ReferenceSpec
-) -> dict:
-    from gearset import assemble, static_equilibrium
-    from gearset.presets.reference import dominant_resonances
-    from harness.results import write_csv, write_metadata
+def _write_study(s: Study, r: CaseResult, spec: ReferenceSpec) -> dict:
+    """A study's files beside its sweeps, reference and metrics; its summary line."""
+    from harness.results import write_metadata
     from harness.sweeps.sweep import sweep_metadata
 
-    mesh = sopt.meshes[0]
-    (folder / "metrics.json").write_text(json.dumps(m, indent=2, default=float) + "\n")
-    (folder / "metrics.txt").write_text(format_metrics(s, m) + "\n")
+    folder, ref = r.case.folder, r.reference
+    (folder / "metrics.txt").write_text(format_metrics(s, r.metrics) + "\n")
     write_csv(folder / "hbm_branches.csv", branch_table(ref))
-    pcols = ("omega", "period", "converged", "amplitude", "stable", "branch", "arclength")
-    proj = [
+    write_csv(folder / "hbm_projections.csv", projection_table(ref))
+    _figure(folder / "compare.png", s, r)
+    sweep_result = {
+        "model_hash": r.runs[0]["model_hash"],
+        "elapsed_s": {run["direction"]: run["elapsed_s"] for run in r.runs},
+        "resumed_points": {run["direction"]: run["resumed_points"] for run in r.runs},
+    }
+    branches = [
+        {
+            "index": b.index,
+            "period": b.period,
+            "origin": b.origin,
+            "status": b.status,
+            "points": len(b.points),
+        }
+        for b in ref.branches
+    ]
+    write_metadata(
+        folder / "compare.json",
+        r.case.design,
+        study=asdict(s),
+        **sweep_metadata(r.case.sweep, r.model, sweep_result),
+        hbm={"spec": asdict(spec), "work": ref.work, "branches": branches},
+    )
+    return _headline(r.metrics)
+
+
+def projection_table(ref: HbmReference) -> dict[str, np.ndarray]:
+    """The projections of the FMU's steady states as CSV columns (NaN: not computed or none)."""
+    rows = [
         (
             p.omega,
             p.period,
@@ -266,9 +192,16 @@ def _write_study(
         )
         for p in ref.projections
     ]
-    write_csv(
-        folder / "hbm_projections.csv", {c: np.array([r[i] for r in proj]) for i, c in enumerate(pcols)}
-    )
+    names = ("omega", "period", "converged", "amplitude", "stable", "branch", "arclength")
+    return {c: np.array([row[i] for row in rows]) for i, c in enumerate(names)}
+
+
+def _figure(path: Path, s: Study, r: CaseResult) -> None:
+    """The overlay with the contact-loss and double-sided-impact levels of the static deflection."""
+    from gearset import assemble, static_equilibrium
+    from gearset.presets.reference import dominant_resonances
+
+    design, mesh = r.case.design, r.case.mesh
     system = assemble(design.network())
     k = system.mesh_index(mesh)
     b_d = design.length_scale
@@ -279,33 +212,7 @@ def _write_study(
         f"double-sided impacts (A = static + b/2 = {static + hb:.3g})": static + hb,
     }
     resonances = tuple(float(w) for w in dominant_resonances(design))
-    comparison_figure(folder / "compare.png", sweeps, ref, s.label(), mesh, hb, levels, resonances)
-    sweep_result = {
-        "model_hash": runs[0]["model_hash"],
-        "elapsed_s": {r["direction"]: r["elapsed_s"] for r in runs},
-        "resumed_points": {r["direction"]: r["resumed_points"] for r in runs},
-    }
-    write_metadata(
-        folder / "compare.json",
-        design,
-        study=asdict(s),
-        **sweep_metadata(sopt, model, sweep_result),
-        hbm={
-            "spec": asdict(spec),
-            "work": ref.work,
-            "branches": [
-                {
-                    "index": b.index,
-                    "period": b.period,
-                    "origin": b.origin,
-                    "status": b.status,
-                    "points": len(b.points),
-                }
-                for b in ref.branches
-            ],
-        },
-    )
-    return _headline(m)
+    comparison_figure(path, r.sweeps, r.reference, s.label(), mesh, hb, levels, resonances)
 
 
 def _headline(m: dict) -> dict:

@@ -4,7 +4,8 @@ peak-to-peak mesh deflections in b_d; Omega is w / w_d."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 PERIODIC, NOT_SETTLED, APERIODIC = "periodic", "not_settled", "aperiodic"
 
@@ -105,3 +106,24 @@ class HbmReference:
 
     def projection(self, direction: str, index: int) -> Projection | None:
         return next((p for p in self.projections if p.direction == direction and p.index == index), None)
+
+
+def reference_to_json(reference: HbmReference) -> dict[str, Any]:
+    """A reference as JSON-able data (floats written exactly: ``reference_from_json`` gives it back)."""
+    return asdict(reference)
+
+
+def reference_from_json(data: dict[str, Any]) -> HbmReference:
+    branches = tuple(
+        HbmBranch(
+            b["index"],
+            b["period"],
+            b["origin"],
+            b["status"],
+            tuple(HbmPoint(**p) for p in b["points"]),
+            tuple(Bifurcation(**f) for f in b["bifurcations"]),
+        )
+        for b in data["branches"]
+    )
+    projections = tuple(Projection(**p) for p in data["projections"])
+    return HbmReference(data["harmonics"], branches, projections, dict(data["work"]))

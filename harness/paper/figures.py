@@ -2,13 +2,14 @@
 three times (``claims``), what the paper leaves open measured, and its free parameters fitted.
 
 Phases (each prints its progress; every result is a file, so ``resume`` skips what is done):
-1. the FMU models are built (once; their hash names every result);
-2. independent tasks, serially or on Dask: the FMU's stepped sweeps up and down per design
-   (refined to ``fine_step`` within ``fine_margin`` of each range the paper reports), the Fig. 8
-   time histories, the linear set's FMU response at the paper's resonances, and the
-   describing-function continuation per design under every reading of the open parameters;
-3. the converged HBM per design (H = ``hbm_harmonics``, Floquet stability, seeded by every
-   steady FMU point, as in the main job);
+1-3. the study's pipeline (``harness.comparison.pipeline``, as for the main job): the FMU models
+   built once; the FMU's stepped sweeps up and down per design (refined to ``fine_step`` within
+   ``fine_margin`` of each range the paper reports), with the Fig. 8 time histories, the linear
+   set's FMU response at the paper's resonances and the describing-function continuation per
+   design under every reading of the open parameters beside them; the converged HBM per design
+   (H = ``hbm_harmonics``, Floquet stability, seeded by every steady FMU point and started from
+   describing-function solutions) and its metrics against the sweeps (``metrics.json`` beside each
+   design's sweeps);
 4. the fit: a golden-section refinement of the damping ratio around the best grid reading;
 5. claims.json / claims.md, fit.json, the figures (PNG) and their data (CSV).
 
@@ -194,7 +195,7 @@ def plan(options: FigureOptions) -> str:
 
 # --- the run --------------------------------------------------------------------------------------
 class _Run:
-    """Folders and the work of one figures run."""
+    """The designs of one figures run through the pipeline, and the answers read from its files."""
 
     def __init__(
         self,
@@ -212,98 +213,63 @@ class _Run:
         self.points = points if points is not None else figure_designs(options.figures)
         self.designs = {p: p.design(reading) for p in self.points}
         self.root = out / folder if folder else out
-        self.models: dict[Any, Any] = {}
-
-    def sweep_folder(self, p: PaperDesign) -> Path:
-        return self.root / "fmu" / p.key
+        self.result = None
 
     def df_path(self, reading: OpenParameters, p: PaperDesign) -> Path:
         return self.out / "describing_function" / reading.key / f"{p.key}.json"
 
-    def hbm_path(self, p: PaperDesign) -> Path:
-        return self.root / "hbm" / f"{p.key}.json"
+    def cases(self, linear: bool) -> list:
+        """Per design its sweeps and converged HBM (started also from describing-function
+        solutions); with ``linear``, the linear set's FMU points at the paper's resonances."""
+        from harness.comparison.pipeline import Case, model_state_size
+        from harness.paper.tasks import DescribingFunctionGuesses
 
-    def _state_size(self, p: PaperDesign) -> int:
-        from harness.comparison.job import model_state_size
-
-        return model_state_size(self.designs[p])
-
-    def build_models(self, linear: bool = True) -> None:
-        from harness.sweeps.sweep import fmu_model
-
-        for p in self.points:
-            self.models[p] = fmu_model(self.designs[p])
-        if linear:
-            self.models["linear"] = fmu_model(linear_design())
-
-    def sweep_tasks(self) -> list[tuple]:
-        from harness.sweeps.sweep import run_direction
-
-        tasks = []
-        for p in self.points:
-            opt = self.options.sweep_options(p, self._state_size(p))
-            for d in opt.directions:
-                kwargs = {"out": str(self.sweep_folder(p)), "resume": self.resume}
-                tasks.append((run_direction, (self.models[p], opt, d), kwargs))
-        return tasks
-
-    def independent_tasks(self) -> list[tuple]:
-        from harness.paper.tasks import describing_function_task, fig8_task
-        from harness.sweeps.sweep import run_direction
-
-        o, tasks = self.options, self.sweep_tasks()
-        lin = o.linear_options()
-        tasks.append(
-            (
-                run_direction,
-                (self.models["linear"], lin, "independent"),
-                {"out": str(self.out / "fmu" / "linear"), "resume": self.resume},
+        o = self.options
+        guesses = DescribingFunctionGuesses(o.omega_min, o.omega_max, o.df_points)
+        cases = [
+            Case(
+                p.key,
+                d,
+                o.sweep_options(p, model_state_size(d)),
+                self.root / "fmu" / p.key,
+                o.reference_spec(),
+                (o.omega_min, o.omega_max),
+                guesses=guesses,
             )
-        )
+            for p, d in self.designs.items()
+        ]
+        if linear:
+            cases.append(Case("linear", linear_design(), o.linear_options(), self.out / "fmu" / "linear"))
+        return cases
+
+    def more_tasks(self, models: dict[str, Any]) -> list[tuple]:
+        """The Fig. 8 time histories and the describing function under every reading."""
+        from harness.paper.tasks import describing_function_task, fig8_task
+
+        o, tasks = self.options, []
         if "fig8" in o.figures:
             folder = self.out / "fmu" / "fig8"
             for b, w in FIG8_CASES:
                 if self.resume and (folder / f"fig8_b{b:g}_Omega{w:g}.json").exists():
                     continue
-                model = self.models[family_point("b", b)]
-                tasks.append(
-                    (
-                        fig8_task,
-                        (model, b, w, o.fig8_settle, o.fig8_keep, o.fig8_spp, o.steady, str(folder)),
-                        {},
-                    )
-                )
+                model = models[family_point("b", b).key]
+                args = (model, b, w, o.fig8_settle, o.fig8_keep, o.fig8_spp, o.steady, str(folder))
+                tasks.append((fig8_task, args, {}))
         for reading in o.readings():
             for p in self.points:
                 path = self.df_path(reading, p)
                 if not (self.resume and path.exists()):
-                    tasks.append(
-                        (
-                            describing_function_task,
-                            (p, reading, o.omega_min, o.omega_max, o.df_points, str(path)),
-                            {},
-                        )
-                    )
+                    args = (p, reading, o.omega_min, o.omega_max, o.df_points, str(path))
+                    tasks.append((describing_function_task, args, {}))
         return tasks
 
-    def hbm_tasks(self) -> list[tuple]:
-        from harness.comparison.job import points_and_seeds
-        from harness.paper.tasks import hbm_task
+    def run(self, phases=None, linear: bool = True, more: bool = True) -> None:
+        from harness.comparison.pipeline import run_pipeline
 
-        o, tasks = self.options, []
-        for p in self.points:
-            path = self.hbm_path(p)
-            if self.resume and path.exists():
-                continue
-            _, seeds = points_and_seeds(self.sweep_folder(p), o.sweep_options(p, self._state_size(p)), MESH)
-            tasks.append(
-                (
-                    hbm_task,
-                    (self.designs[p], o.omega_min, o.omega_max, o.reference_spec(), tuple(seeds), str(path)),
-                    {"df_points": o.df_points},
-                )
-            )
-        return tasks
+        more_tasks = self.more_tasks if more else None
+        self.result = run_pipeline(
+            self.cases(linear), self.client, self.resume, phases, more_tasks=more_tasks
+        )
 
     def df_answers(
         self, reading: OpenParameters, points: list[PaperDesign] | None = None
@@ -328,15 +294,17 @@ class _Run:
         )
         return {p: methods.load_answer(self.df_path(reading, p)) for p in points}
 
+    def hbm_answers(self) -> dict[PaperDesign, BranchAnswer]:
+        cases = self.result.cases
+        return {p: methods.hbm(cases[p.key].reference, d) for p, d in self.designs.items()}
+
     def fmu_answers(self) -> dict[PaperDesign, Any]:
         from harness.sweeps.sweep import load_sweep
 
+        cases = self.result.cases
         return {
-            p: methods.sweeps(
-                load_sweep(self.sweep_folder(p), self.options.sweep_options(p, self._state_size(p))),
-                self.designs[p],
-            )
-            for p in self.points
+            p: methods.sweeps(load_sweep(cases[p.key].case.folder, cases[p.key].case.sweep), d)
+            for p, d in self.designs.items()
         }
 
     def fig8(self) -> dict[tuple[float, float], dict[str, Any]]:
@@ -470,7 +438,6 @@ def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: d
     the FMU and the converged HBM on the fitted designs at that reading, and the range claims
     judged on them; otherwise why not, with the number."""
     from harness.paper import claims_table
-    from harness.sweeps.tasks import run_tasks_with_progress
 
     if not fit["within_tolerance"]:
         return (
@@ -479,10 +446,8 @@ def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: d
         )
     points = [p for p in fitted_designs() if p in figure_designs(options.figures)]
     at = _Run(options, out, client, resume, fit["reading"], points, "at_fit")
-    at.build_models(linear=False)
-    run_tasks_with_progress(at.sweep_tasks(), client, "FMU sweeps at the fit")
-    run_tasks_with_progress(at.hbm_tasks(), client, "HBM at the fit")
-    per = {"hbm": {p: methods.load_answer(at.hbm_path(p)) for p in points}, "fmu": at.fmu_answers()}
+    at.run(linear=False, more=False)
+    per = {"hbm": at.hbm_answers(), "fmu": at.fmu_answers()}
     resonances = methods.in_phase_resonances(at.designs[points[0]])
     omega_range = (options.omega_min, options.omega_max)
     answers = {m: method_answers(m, a, {}, {}, resonances, omega_range) for m, a in per.items()}
@@ -492,7 +457,7 @@ def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: d
 
 OPTIONS_FILE = "figures_options.json"
 #: The folders a run fills (its tasks' files), removed when a run starts afresh.
-RESULT_FOLDERS = ("fmu", "describing_function", "hbm", "at_fit")
+RESULT_FOLDERS = ("fmu", "describing_function", "at_fit")
 
 
 def check_resume(out: Path, options: FigureOptions, resume: bool) -> None:
@@ -530,7 +495,6 @@ def run_figures(
     """Run every phase and write the figures, their data, claims.json and fit.json."""
     from harness.paper import claims_table, plots
     from harness.progress import Phases
-    from harness.sweeps.tasks import run_tasks_with_progress
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -544,86 +508,17 @@ def run_figures(
     ]
     names += ["fit of the open parameters", "converged truth at the fitted reading"] if options.fit else []
     phases = Phases([*names, "claims and figures"])
-    timings: dict[str, float] = {}
-
-    def timed(key: str, fn, *args):
-        t = time.perf_counter()
-        result = fn(*args)
-        timings[key] = round(time.perf_counter() - t, 2)
-        return result
-
-    phases.start()
-    timed("fmu_build", run.build_models)
-    phases.finish()
-    tasks = run.independent_tasks()
-    phases.start(f"{len(tasks)} tasks")
-    timed("independent_tasks", run_tasks_with_progress, tasks, client, "tasks")
-    phases.finish()
-    tasks = run.hbm_tasks()
-    phases.start(f"{len(tasks)} designs")
-    timed("hbm", run_tasks_with_progress, tasks, client, "HBM references")
-    phases.finish()
+    run.run(phases)
+    timings = {k: round(v, 2) for k, v in run.result.timings_s.items()}
     scan = {r: run.df_answers(r) for r in options.readings()}
-    fit = None
-    if options.fit:
-        phases.start()
-        fit = timed("fit", run_fit, run, scan)
-        phases.finish(f"best {fit['reading'].label()}, rms {fit['rms']:.3g}")
-        phases.start()
-        fit["truth_at_fit"] = timed("truth_at_fit", truth_at_fit, options, out, client, resume, fit)
-        phases.finish(fit["truth_at_fit"] if isinstance(fit["truth_at_fit"], str) else "")
+    fit = _fit(run, scan, phases, timings) if options.fit else None
     phases.start()
     t = time.perf_counter()
-    resonances = methods.in_phase_resonances(run.designs[run.points[0]])
-    omega_range = (options.omega_min, options.omega_max)
-    linear = methods.linear_mesh_amplitudes(linear_design(), PAPER_RESONANCES, LINEAR_MESHES)
-    per_method = {
-        "describing_function": scan[BASE],
-        "hbm": {p: methods.load_answer(run.hbm_path(p)) for p in run.points},
-        "fmu": run.fmu_answers(),
-    }
+    per_method = {"describing_function": scan[BASE], "hbm": run.hbm_answers(), "fmu": run.fmu_answers()}
     fig8 = run.fig8()
-    fmu_fig8 = {
-        k: (
-            Solution(
-                k[1],
-                0.5 * (c["summary"]["max"] - c["summary"]["min"]),
-                c["summary"]["min"],
-                c["summary"]["max"],
-            ),
-        )
-        for k, c in fig8.items()
-    }
-    answers = {
-        m: method_answers(
-            m,
-            a,
-            fmu_fig8 if m == "fmu" else None,
-            run.linear_fmu() if m == "fmu" else linear,
-            resonances,
-            omega_range,
-        )
-        for m, a in per_method.items()
-    }
-
-    def df_reading(r: OpenParameters, a: dict[PaperDesign, BranchAnswer]) -> MethodAnswers:
-        lin = methods.linear_mesh_amplitudes(
-            PaperDesign(0.0, 0.0, 2.0).design(r), PAPER_RESONANCES, LINEAR_MESHES
-        )
-        return method_answers("describing_function", a, None, lin, resonances, omega_range)
-
-    readings = {r.label(): df_reading(r, a) for r, a in scan.items()}
-    (out / "open_parameters.json").write_text(json.dumps(open_parameters(scan), indent=2) + "\n")
-    rows = claims_table.evaluate(answers, readings)
-    (out / "claims.json").write_text(json.dumps(rows, indent=2) + "\n")
-    (out / "claims.md").write_text(claims_table.markdown(rows) + "\n")
-    if fit is not None:
-        best = df_reading(fit["reading"], run.df_answers(fit["reading"]))
-        fit_rows = claims_table.evaluate({"describing_function": best}, {})
-        fit["claims_at_best"] = {r["key"]: r["describing_function"] for r in fit_rows}
-        reading = fit.pop("reading")
-        fit["best_label"] = reading.label()
-        (out / "fit.json").write_text(json.dumps(fit, indent=2) + "\n")
+    answers = _answers(run, per_method, fig8)
+    rows = _write_claims(out, run, scan, answers, fit)
+    omega_range = (options.omega_min, options.omega_max)
     drawn = plots.draw_all(
         out,
         options.figures,
@@ -637,21 +532,7 @@ def run_figures(
     timings["claims_and_figures"] = round(time.perf_counter() - t, 2)
     phases.finish()
     elapsed = time.perf_counter() - t0
-    from harness.results import write_metadata
-
-    write_metadata(
-        out / "figures.json",
-        run.designs[run.points[0]],
-        options=dataclasses.asdict(options),
-        designs={p.key: dataclasses.asdict(p) for p in run.points},
-        mesh=MESH,
-        units={"omega": "w / w_d", "amplitude": "half peak-to-peak delta / b_d", "time": "tau = w_d t"},
-        counts=claims_table.counts(rows),
-        files=drawn,
-        timings_s=timings,
-        elapsed_s=elapsed,
-        dask=None if client is None else str(client.scheduler_info().get("address")),
-    )
+    _write_metadata(out, run, claims_table.counts(rows), drawn, timings, elapsed)
     return {
         "out": str(out),
         "elapsed_s": elapsed,
@@ -660,6 +541,95 @@ def run_figures(
         "counts": claims_table.counts(rows),
         "files": drawn,
     }
+
+
+def _fit(run: _Run, scan, phases, timings: dict[str, float]) -> dict[str, Any]:
+    """The fit of the open parameters, then the converged truth at the fitted reading."""
+    phases.start()
+    t = time.perf_counter()
+    fit = run_fit(run, scan)
+    timings["fit"] = round(time.perf_counter() - t, 2)
+    phases.finish(f"best {fit['reading'].label()}, rms {fit['rms']:.3g}")
+    phases.start()
+    t = time.perf_counter()
+    fit["truth_at_fit"] = truth_at_fit(run.options, run.out, run.client, run.resume, fit)
+    timings["truth_at_fit"] = round(time.perf_counter() - t, 2)
+    phases.finish(fit["truth_at_fit"] if isinstance(fit["truth_at_fit"], str) else "")
+    return fit
+
+
+def _linear_answer(reading: OpenParameters) -> dict[float, dict[str, float]]:
+    """The linear set's mesh amplitudes at the paper's resonances under one reading."""
+    design = PaperDesign(0.0, 0.0, 2.0).design(reading)
+    return methods.linear_mesh_amplitudes(design, PAPER_RESONANCES, LINEAR_MESHES)
+
+
+def _answers(run: _Run, per_method: dict[str, Any], fig8: dict) -> dict[str, MethodAnswers]:
+    """Every method's answers as the claims read them (the FMU's Fig. 8 from its time histories)."""
+    resonances = methods.in_phase_resonances(run.designs[run.points[0]])
+    omega_range = (run.options.omega_min, run.options.omega_max)
+    fmu_fig8 = {
+        k: (
+            Solution(
+                k[1],
+                0.5 * (c["summary"]["max"] - c["summary"]["min"]),
+                c["summary"]["min"],
+                c["summary"]["max"],
+            ),
+        )
+        for k, c in fig8.items()
+    }
+    linear = _linear_answer(BASE)
+    out = {}
+    for m, a in per_method.items():
+        fmu = m == "fmu"
+        out[m] = method_answers(
+            m, a, fmu_fig8 if fmu else None, run.linear_fmu() if fmu else linear, resonances, omega_range
+        )
+    return out
+
+
+def _write_claims(out: Path, run: _Run, scan, answers: dict[str, MethodAnswers], fit) -> list[dict]:
+    """open_parameters.json, claims.json / claims.md and fit.json (with the claims at the best reading)."""
+    from harness.paper import claims_table
+
+    resonances = methods.in_phase_resonances(run.designs[run.points[0]])
+    omega_range = (run.options.omega_min, run.options.omega_max)
+
+    def df_reading(r: OpenParameters, a: dict[PaperDesign, BranchAnswer]) -> MethodAnswers:
+        return method_answers("describing_function", a, None, _linear_answer(r), resonances, omega_range)
+
+    readings = {r.label(): df_reading(r, a) for r, a in scan.items()}
+    (out / "open_parameters.json").write_text(json.dumps(open_parameters(scan), indent=2) + "\n")
+    rows = claims_table.evaluate(answers, readings)
+    (out / "claims.json").write_text(json.dumps(rows, indent=2) + "\n")
+    (out / "claims.md").write_text(claims_table.markdown(rows) + "\n")
+    if fit is not None:
+        best = df_reading(fit["reading"], run.df_answers(fit["reading"]))
+        fit_rows = claims_table.evaluate({"describing_function": best}, {})
+        fit["claims_at_best"] = {r["key"]: r["describing_function"] for r in fit_rows}
+        fit["best_label"] = fit.pop("reading").label()
+        (out / "fit.json").write_text(json.dumps(fit, indent=2) + "\n")
+    return rows
+
+
+def _write_metadata(out: Path, run: _Run, counts, drawn, timings: dict[str, float], elapsed: float) -> None:
+    from harness.results import write_metadata
+
+    client = run.client
+    write_metadata(
+        out / "figures.json",
+        run.designs[run.points[0]],
+        options=dataclasses.asdict(run.options),
+        designs={p.key: dataclasses.asdict(p) for p in run.points},
+        mesh=MESH,
+        units={"omega": "w / w_d", "amplitude": "half peak-to-peak delta / b_d", "time": "tau = w_d t"},
+        counts=counts,
+        files=drawn,
+        timings_s=timings,
+        elapsed_s=elapsed,
+        dask=None if client is None else str(client.scheduler_info().get("address")),
+    )
 
 
 __all__ = ["FigureOptions", "fit_residuals", "method_answers", "plan", "run_figures"]

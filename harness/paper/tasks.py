@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,24 +31,22 @@ def describing_function_task(
 GUESS_OMEGAS = (0.45, 0.55, 0.65, 0.75, 0.85, 0.95, 1.05)
 
 
-def hbm_task(
-    design, omega_min: float, omega_max: float, spec, seeds: tuple, path: str, df_points: int = 1000
-) -> str:
-    from harness.comparison.hbm_reference import run_reference
+@dataclass(frozen=True)
+class DescribingFunctionGuesses:
+    """Starts of the converged HBM from the describing function: called with a design, its
+    solutions at ``GUESS_OMEGAS`` within [omega_min, omega_max] (continued with at most
+    ``max_points`` points per branch). A frozen dataclass, so its repr names it in the
+    reference's signature."""
 
-    guesses = ()
-    if spec.max_guess_branches:
-        omegas = tuple(w for w in GUESS_OMEGAS if omega_min <= w <= omega_max)
-        guesses = methods.describing_function_guesses(design, omegas, omega_min, omega_max, df_points)
-    reference = run_reference(design, omega_min, omega_max, spec, seeds, guesses)
-    answer = methods.hbm(reference, design)
-    methods.save_answer(Path(path), answer)
-    summary = {
-        "work": reference.work,
-        "branches": [(b.index, b.period, b.origin, b.status) for b in reference.branches],
-    }
-    Path(path).with_suffix(".work.json").write_text(json.dumps(summary) + "\n")
-    return path
+    omega_min: float
+    omega_max: float
+    max_points: int = 1000
+
+    def __call__(self, design) -> tuple[tuple[float, np.ndarray], ...]:
+        omegas = tuple(w for w in GUESS_OMEGAS if self.omega_min <= w <= self.omega_max)
+        return methods.describing_function_guesses(
+            design, omegas, self.omega_min, self.omega_max, self.max_points
+        )
 
 
 def fig8_task(
@@ -97,4 +96,4 @@ def load_fig8(folder: Path, b: float, omega: float) -> tuple[dict[str, Any], dic
     return summary, read_csv(folder / summary["csv"])
 
 
-__all__ = ["describing_function_task", "fig8_task", "hbm_task", "load_fig8"]
+__all__ = ["DescribingFunctionGuesses", "describing_function_task", "fig8_task", "load_fig8"]

@@ -89,8 +89,9 @@ def test_hysteresis_through_the_fmu_agrees_with_the_hbm(tmp_path):
     """The stepped FMU sweeps over a softening jump against the HBM seeded by their own steady
     states: every jump matched to a fold of the branch the sweep was on, amplitudes within 1 %."""
     from harness.comparison.hbm_reference import ReferenceSpec, run_reference
-    from harness.comparison.job import model_state_size, points_and_seeds
     from harness.comparison.metrics import compare
+    from harness.comparison.pipeline import model_state_size
+    from harness.comparison.sweep_points import points_and_seeds
 
     options = dataclasses.replace(JUMP_OPTIONS, state_size=model_state_size(jump_design()))
     model = fmu_model(jump_design())
