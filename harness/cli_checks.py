@@ -1,18 +1,15 @@
 """Checks of command-line input made before any work starts, so a mistake costs one `error:`
-line (exit code 2) and never a run's results: output folders, worker counts, point counts and
-the HBM options."""
+line (exit code 2) and never a run's results: output folders, worker counts and point counts;
+and the one line a Ctrl-C prints."""
 
 from __future__ import annotations
 
 import argparse
-import math
 import tempfile
 from pathlib import Path
 
 from gearset.errors import ParameterError
-
-#: sweep points per direction beyond which a run must be asked for with --force
-MAX_POINTS = 5000
+from harness.sweeps.options import MAX_POINTS, check_point_count, points_per_direction  # noqa: F401
 
 
 def check_output_folder(
@@ -50,23 +47,6 @@ def check_workers(args: argparse.Namespace) -> None:
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise ParameterError([f"--workers {workers}: must be at least 1 (or use --serial)"], "options")
-
-
-def points_per_direction(omega_min: float, omega_max: float, step: float) -> int:
-    """How many Omega points a sweep grid holds (without building it)."""
-    return max(2, int(math.floor((omega_max - omega_min) / step + 1e-9)) + 1)
-
-
-def check_point_count(omega_min: float, omega_max: float, step: float, force: bool) -> None:
-    if not (math.isfinite(omega_min) and math.isfinite(omega_max) and step > 0 and math.isfinite(step)):
-        return  # the sweep options report these themselves
-    n = points_per_direction(omega_min, omega_max, step)
-    if n > MAX_POINTS and not force:
-        problem = (
-            f"--omega-step {step:g} plans {n} points per direction (more than {MAX_POINTS}); "
-            "choose a larger step, or pass --force to run them"
-        )
-        raise ParameterError([problem], "sweep options")
 
 
 def saved_points(out: str | Path) -> int:

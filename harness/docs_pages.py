@@ -345,6 +345,19 @@ def require_checkout(root: Path) -> Path:
     return root
 
 
+def docs_command(
+    root: Path | None = None, figures: Path | None = None, check: bool = False
+) -> tuple[list[str], int]:
+    """The docs command: copy a figures run's files in (``figures``), then list the stale pages
+    (``check``: exit code 1 if any) or rewrite them. The lines to print and the exit code."""
+    root = require_checkout(root or ROOT)
+    lines = [f"copied {path}" for path in import_figures(figures, root)] if figures else []
+    if check:
+        stale = stale_pages(root)
+        return lines + [f"stale: {path} (run python -m harness docs)" for path in stale], 1 if stale else 0
+    return lines + [f"wrote {root / path}" for path in write_pages(root)], 0
+
+
 def expected_pages(root: Path = ROOT) -> dict[Path, str]:
     """Every generated page, as the generator writes it now (paths relative to ``root``)."""
     pages = {path: write(root) for path, write in WHOLE_PAGES.items()}
@@ -376,6 +389,7 @@ def write_pages(root: Path = ROOT) -> list[Path]:
 __all__ = [
     "expected_pages",
     "fill_blocks",
+    "docs_command",
     "import_figures",
     "interface_page",
     "require_checkout",

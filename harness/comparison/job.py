@@ -60,6 +60,33 @@ class CompareOptions:
             raise ParameterError(problems, "compare options")
 
 
+def compare_options(
+    studies: tuple[str, ...] | None = None,
+    step: float | None = None,
+    harmonics: int = 8,
+    max_points: int = 150,
+    perturbation: float = 0.0,
+    force: bool = False,
+) -> CompareOptions:
+    """The main job's options from what a user gives: the studies (None: all), the Omega step
+    (None: each study's; more than ``MAX_POINTS`` per direction only with ``force``), the HBM's
+    H and points per branch from the range ends (half that per seeded branch)."""
+    from gearset.errors import ParameterError
+    from harness.comparison.studies import STUDIES
+    from harness.sweeps.options import check_point_count
+
+    names = tuple(studies or STUDIES)
+    unknown = [n for n in names if n not in STUDIES]
+    if unknown:
+        raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
+    spec = ReferenceSpec.with_budget(harmonics, max_points)
+    options = CompareOptions(studies=names, step=step, reference=spec, perturbation=perturbation)
+    if step is not None:
+        for n in names:
+            check_point_count(STUDIES[n].omega_min, STUDIES[n].omega_max, step, force)
+    return options
+
+
 def sweep_options(s: Study, step: float | None, mesh: str, design):
     """Stepped sweeps of the study, recording the compared mesh first and the model's state."""
     from harness.sweeps.steady import SteadyOptions
@@ -120,9 +147,13 @@ def run_compare(
     client=None,
     resume: bool = False,
     progress: bool = True,
+    overwrite: bool = False,
 ) -> dict[str, Any]:
-    """The pipeline over every study, then each study's files and the summary."""
+    """The pipeline over every study, then each study's files and the summary. ``overwrite``:
+    first remove what an earlier run left in ``out`` (``remove_previous_results``)."""
     out = Path(out)
+    if overwrite:
+        remove_previous_results(out)
     t0 = time.perf_counter()
     phases = Phases(
         ["FMU build and kernel compile", "FMU sweeps", "harmonic-balance reference", "metrics and figures"],

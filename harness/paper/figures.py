@@ -164,6 +164,28 @@ class FigureOptions:
         return grid if BASE in grid else [BASE, *grid]
 
 
+def figure_options(
+    given: dict[str, Any], figures: tuple[str, ...] | None = None, fit: bool = True
+) -> FigureOptions:
+    """The options of a run from what a user gives (``given``: FigureOptions fields, None for
+    the default; ``figures``: None for all); more than ``MAX_POINTS`` per sweep direction refused."""
+    from gearset.errors import ParameterError
+    from harness.sweeps.options import MAX_POINTS
+
+    options = FigureOptions(
+        **{k: v for k, v in given.items() if v is not None},
+        figures=tuple(figures or FigureOptions.figures),
+        fit=fit,
+    )
+    most = max(len(options.sweep_options(p).grid()) for p in figure_designs(options.figures))
+    if most > MAX_POINTS:
+        raise ParameterError(
+            [f"--omega-step / --fine-step plan {most} points per sweep direction (more than {MAX_POINTS})"],
+            "figures options",
+        )
+    return options
+
+
 def linear_design():
     """Fig. 4's linear set: no backlash, constant stiffness, the base TE (dimensionless 2)."""
     return PaperDesign(0.0, 0.0, 2.0).design()
@@ -632,4 +654,4 @@ def _write_metadata(out: Path, run: _Run, counts, drawn, timings: dict[str, floa
     )
 
 
-__all__ = ["FigureOptions", "fit_residuals", "method_answers", "plan", "run_figures"]
+__all__ = ["FigureOptions", "figure_options", "fit_residuals", "method_answers", "plan", "run_figures"]

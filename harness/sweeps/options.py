@@ -35,6 +35,8 @@ DIVERGED = "diverged"
 #: and the sweep goes on from rest at that Omega)
 STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1, DIVERGED: -2}
 STATS = ("mean", "min", "max", "amplitude", "rms", "rms_ac")
+#: sweep points per direction beyond which a run must be asked for with --force
+MAX_POINTS = 5000
 
 
 @dataclass(frozen=True)
@@ -131,6 +133,24 @@ class SweepOptions:
 
     def omegas(self, direction: str) -> np.ndarray:
         return self.grid()[::-1] if direction == DOWN else self.grid()
+
+
+def points_per_direction(omega_min: float, omega_max: float, step: float) -> int:
+    """How many Omega points a sweep grid holds (without building it)."""
+    return max(2, int(math.floor((omega_max - omega_min) / step + 1e-9)) + 1)
+
+
+def check_point_count(omega_min: float, omega_max: float, step: float, force: bool) -> None:
+    """Refuse more than ``MAX_POINTS`` per direction unless ``force``."""
+    if not (math.isfinite(omega_min) and math.isfinite(omega_max) and step > 0 and math.isfinite(step)):
+        return  # the sweep options report these themselves
+    n = points_per_direction(omega_min, omega_max, step)
+    if n > MAX_POINTS and not force:
+        problem = (
+            f"--omega-step {step:g} plans {n} points per direction (more than {MAX_POINTS}); "
+            "choose a larger step, or pass --force to run them"
+        )
+        raise ParameterError([problem], "sweep options")
 
 
 def missing_meshes(options: SweepOptions, fmu_meshes: tuple[str, ...]) -> list[str]:

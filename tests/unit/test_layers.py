@@ -61,7 +61,7 @@ HARNESS_LAYERS = (
     {"fmi", "hbm"},
     {"cluster", "drivetrain"},
     {"sweeps"},
-    {"comparison"},
+    {"comparison", "params_report"},
     {"paper", "docs_findings"},
     {"maps"},
     {"bench", "docs_pages", "doc_pictures"},
