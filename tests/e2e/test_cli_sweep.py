@@ -13,8 +13,12 @@ def test_every_command_says_what_it_does_and_documents_every_option(capsys):
     from harness.cli import build_parser
 
     commands = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    described = {c.dest: c.help for c in commands._choices_actions}
+    described = {c.dest.split(" ")[0]: c.help for c in commands._choices_actions}  # "grid (study)"
+    seen = set()
     for name, parser in commands.choices.items():
+        if id(parser) in seen:  # an alias of a command already checked
+            continue
+        seen.add(id(parser))
         assert described.get(name), f"{name}: no help line in the command list"
         undocumented = [a.dest for a in parser._actions if not a.help and a.dest != "help"]
         assert not undocumented, (name, undocumented)
