@@ -24,6 +24,14 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = ROOT / "docs" / "img"
 
 
+def _save(plt, fig, path: Path) -> Path:
+    """Lay the figure out, write it as PNG and free it."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _pyplot():
     import matplotlib
 
@@ -99,10 +107,7 @@ def draw_schematic(path: Path) -> Path:
     ax.set_aspect("equal")
     ax.axis("off")
     ax.set_title("Ravigneaux gear set (reference design), seen along its axis")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def _block(ax, title: str, inputs: list[str], outputs: list[str], notes: str) -> None:
@@ -163,10 +168,7 @@ def draw_fmu_block(path: Path) -> Path:
         "shaft ends drive the\nmembers through\n*.shaft_stiffness,\n*.shaft_damping\n\n"
         "rolling: mesh phase\nfrom z_s1 (w_s1 - w_c)\n+ mesh_frequency (set 0)",
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def draw_force_law(path: Path) -> Path:
@@ -201,10 +203,7 @@ def draw_force_law(path: Path) -> Path:
     )
     ax.legend(fontsize=7.5, loc="upper left")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def draw_campbell(path: Path) -> Path:
@@ -243,10 +242,7 @@ def draw_campbell(path: Path) -> Path:
     ax.set_title("Campbell diagram of the reference set (linear modes, mean stiffness)", fontsize=10)
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def copy_run_picture(source: Path, path: Path) -> Path | None:

@@ -19,6 +19,19 @@ SMALL_GRID = (
 ).split()
 
 
+def assert_problems_listed(call, *fragments: str) -> None:
+    """``call()`` raises one ParameterError whose problems name every fragment together."""
+    import pytest
+
+    from gearset.errors import ParameterError
+
+    with pytest.raises(ParameterError) as info:
+        call()
+    text = "\n".join(info.value.problems)
+    missing = [f for f in fragments if f not in text]
+    assert not missing, (missing, text)
+
+
 def reference(**dimensionless) -> object:
     """The reference gear data with dimensionless study values (b, C_k, e_m, e_a) set."""
     base = dataclasses.replace(preset("ravigneaux"))

@@ -109,13 +109,8 @@ def sweep_options(args: argparse.Namespace):
 
     check_workers(args)
     check_point_count(args.omega_min, args.omega_max, args.omega_step, args.force)
-    steady = SteadyOptions(
-        samples_per_period=args.samples_per_period,
-        tolerance=args.tolerance,
-        min_periods=args.min_periods,
-        max_periods=args.max_periods,
-        max_order=args.max_order,
-    )
+    given = ("samples_per_period", "tolerance", "min_periods", "max_periods", "max_order")
+    steady = SteadyOptions(**{name: getattr(args, name) for name in given})
     meshes = tuple(args.mesh) if args.mesh else PLANET_1_MESHES
     if args.mesh == ["all"]:  # every mesh of the FMU, from its own variables
         from harness.fmi.fmu_runner import ensure_fmu, mesh_names

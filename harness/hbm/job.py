@@ -73,29 +73,17 @@ def hbm_run(
         )
     harmonic = _collect(problems, lambda: HarmonicOptions(method=method, harmonics=h, samples=samples))
     newton = _collect(problems, lambda: NewtonOptions(method=corrector))
+    arc = dict(step=step, max_step=max_step, max_points=max_points, target_angle=target_angle)
+    corrector_12 = dataclasses.replace(newton or NewtonOptions(), max_iterations=12)
     cont = _collect(
-        problems,
-        lambda: ContinuationOptions(
-            step=step,
-            max_step=max_step,
-            max_points=max_points,
-            target_angle=target_angle,
-            max_parameter_step=max_omega_step,
-            newton=dataclasses.replace(newton or NewtonOptions(), max_iterations=12),
-        ),
+        problems, lambda: ContinuationOptions(**arc, max_parameter_step=max_omega_step, newton=corrector_12)
     )
+    span = dict(omega_min=omega_min, omega_max=omega_max, mode=mode, sweep_step=sweep_step)
+    budget = dict(doublings=levels if stability else 0, max_branches=max_branches, stability=stability)
     response = _collect(
         problems,
         lambda: ResponseOptions(
-            omega_min=omega_min,
-            omega_max=omega_max,
-            mode=mode,
-            sweep_step=sweep_step,
-            stability=stability,
-            continuation=cont or ContinuationOptions(),
-            newton=newton or NewtonOptions(),
-            doublings=levels if stability else 0,
-            max_branches=max_branches,
+            **span, **budget, continuation=cont or ContinuationOptions(), newton=newton or NewtonOptions()
         ),
     )
     if start_period < 1:
@@ -141,47 +129,33 @@ def covered(result, period: int) -> list[list[float]]:
     )
 
 
-def run_hbm(design, run: HbmRun, out: str | Path, log: TextIO | None = None) -> dict[str, Any]:
-    """Trace the design's frequency response, writing every point as it is found; returns the
-    summary (branches, points, Omega covered per period, bifurcations, files, status)."""
-    import gearset
-    from harness.hbm.branching import start_from_simulation
-    from harness.hbm.gear_problem import GearHarmonicBalance
-    from harness.hbm.output import REGIME_CODES, column_names, row
-    from harness.hbm.solve import frequency_response
-    from harness.progress import Progress
-    from harness.results import CsvAppender, write_metadata
+class _PointFiles:
+    """The run's CSV files, one per period (hbm.csv, hbm_period<n>.csv), each opened when its
+    first point arrives."""
 
-    log = log if log is not None else sys.stderr
-    harmonic, response = run.harmonic, run.response
-    problem = GearHarmonicBalance(gearset.assemble(design.network()), harmonic)
-    print(describe(run), file=log)
-    start = None
-    if run.start_omega is not None:
-        start, sim = start_from_simulation(problem, run.start_omega, run.start_period)
-        print(
-            f"hbm: time integration at Omega = {run.start_omega:g}: once-per-{run.start_period}-"
-            f"period spread {sim.spread:.2g} (0 for an exactly period-{run.start_period} motion)",
-            file=log,
-        )
-    out = Path(out)
-    files: dict[int, CsvAppender] = {}
-    problems = {1: problem}
+    def __init__(self, out: Path, problem) -> None:
+        self.out, self.problems, self.files = out, {1: problem}, {}
 
-    def csv_for(period: int) -> CsvAppender:
-        if period not in files:
-            problems.setdefault(period, problem.with_period(period))
+    def append(self, rec) -> None:
+        from harness.hbm.output import column_names, row
+        from harness.results import CsvAppender
+
+        period = rec.period
+        if period not in self.files:
+            problem = self.problems.setdefault(period, self.problems[1].with_period(period))
             name = "hbm.csv" if period == 1 else f"hbm_period{period}.csv"
-            files[period] = CsvAppender(out / name, column_names(problems[period]))
-        return files[period]
+            self.files[period] = CsvAppender(self.out / name, column_names(problem))
+        self.files[period].append(row(self.problems[period], rec))
 
-    bar = Progress(response.continuation.max_points * response.max_branches, "HBM points (upper bound)")
+    def paths(self) -> list[str]:
+        return sorted(str(f.path) for f in self.files.values())
 
-    def on_point(rec) -> None:
-        csv_for(rec.period).append(row(problems[rec.period], rec))
-        bar.advance()
 
-    meta = {
+def _metadata(harmonic, response, problem) -> dict[str, Any]:
+    """What hbm.json says of the run besides its result."""
+    from harness.hbm.output import REGIME_CODES
+
+    return {
         "harmonic_balance": dataclasses.asdict(harmonic) | {"samples": harmonic.n_samples},
         "response": dataclasses.asdict(response),
         "units": {
@@ -196,6 +170,58 @@ def run_hbm(design, run: HbmRun, out: str | Path, log: TextIO | None = None) -> 
         "x = a0 + sum a_k cos(k theta) + b_k sin(k theta); files hbm_period<n>.csv hold "
         "period-n branches",
     }
+
+
+def _summary(result, branches: list[dict], files: list[str], elapsed: float) -> dict[str, Any]:
+    """The run's summary: branches, points, Omega covered per period, bifurcations, files."""
+    counts: dict[str, int] = {}
+    for b in result.bifurcations:
+        key = f"{b.kind} (period {b.period})"
+        counts[key] = counts.get(key, 0) + 1
+    return {
+        "branches": [{k: b[k] for k in ("index", "period", "origin", "status", "points")} for b in branches],
+        "points": len(result.points),
+        "omega_covered": {
+            f"period {n}": covered(result, n) for n in sorted({b.period for b in result.branches})
+        },
+        "bifurcations": counts,
+        "elapsed_s": round(elapsed, 3),
+        "files": files,
+        "status": result.status,
+    }
+
+
+def run_hbm(design, run: HbmRun, out: str | Path, log: TextIO | None = None) -> dict[str, Any]:
+    """Trace the design's frequency response, writing every point as it is found; returns the
+    summary (branches, points, Omega covered per period, bifurcations, files, status)."""
+    import gearset
+    from harness.hbm.branching import start_from_simulation
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.solve import frequency_response
+    from harness.progress import Progress
+    from harness.results import write_metadata
+
+    log = log if log is not None else sys.stderr
+    harmonic, response = run.harmonic, run.response
+    problem = GearHarmonicBalance(gearset.assemble(design.network()), harmonic)
+    print(describe(run), file=log)
+    start = None
+    if run.start_omega is not None:
+        start, sim = start_from_simulation(problem, run.start_omega, run.start_period)
+        print(
+            f"hbm: time integration at Omega = {run.start_omega:g}: once-per-{run.start_period}-"
+            f"period spread {sim.spread:.2g} (0 for an exactly period-{run.start_period} motion)",
+            file=log,
+        )
+    out = Path(out)
+    files = _PointFiles(out, problem)
+    bar = Progress(response.continuation.max_points * response.max_branches, "HBM points (upper bound)")
+
+    def on_point(rec) -> None:
+        files.append(rec)
+        bar.advance()
+
+    meta = _metadata(harmonic, response, problem)
     write_metadata(out / "hbm.json", design, **meta, status="running")
     t0 = time.perf_counter()
     result = frequency_response(problem, response, start=start, on_point=on_point)
@@ -221,18 +247,4 @@ def run_hbm(design, run: HbmRun, out: str | Path, log: TextIO | None = None) -> 
         bifurcations=bifs,
         elapsed_s=elapsed,
     )
-    counts: dict[str, int] = {}
-    for b in result.bifurcations:
-        key = f"{b.kind} (period {b.period})"
-        counts[key] = counts.get(key, 0) + 1
-    return {
-        "branches": [{k: b[k] for k in ("index", "period", "origin", "status", "points")} for b in branches],
-        "points": len(result.points),
-        "omega_covered": {
-            f"period {n}": covered(result, n) for n in sorted({b.period for b in result.branches})
-        },
-        "bifurcations": counts,
-        "elapsed_s": round(elapsed, 3),
-        "files": sorted(str(f.path) for f in files.values()) + [str(out / "hbm.json")],
-        "status": result.status,
-    }
+    return _summary(result, branches, files.paths() + [str(out / "hbm.json")], elapsed)

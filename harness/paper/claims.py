@@ -469,6 +469,18 @@ def claim_fig8_delta_min(m: MethodAnswers) -> Verdict:
     return Verdict(mins, any(abs(v - PAPER_DELTA_MIN[(1.0, 0.65)]) <= DELTA_MIN_TOLERANCE for v in mins))
 
 
+def _double_valued_claim(figure: str, family: str, what: str, paper: dict[float, list]) -> Claim:
+    """The paper's double-valued ranges of one family (its base-range quote is inconsistent)."""
+    return Claim(
+        f"double_valued_{family}",
+        figure,
+        f"double-valued ranges per {what}",
+        {f"{k:g}": v for k, v in paper.items()},
+        claim_double_valued(family, paper),
+        inconsistency=BASE_RANGE_QUOTE,
+    )
+
+
 CLAIMS: tuple[Claim, ...] = (
     Claim(
         "linear_resonances",
@@ -514,14 +526,7 @@ CLAIMS: tuple[Claim, ...] = (
         [NO_IMPACT],
         claim_no_contact_loss_off_resonance,
     ),
-    Claim(
-        "double_valued_b",
-        "Fig. 5",
-        "double-valued ranges per backlash b",
-        {f"{k:g}": v for k, v in PAPER_DOUBLE_VALUED_B.items()},
-        claim_double_valued("b", PAPER_DOUBLE_VALUED_B),
-        inconsistency=BASE_RANGE_QUOTE,
-    ),
+    _double_valued_claim("Fig. 5", "b", "backlash b", PAPER_DOUBLE_VALUED_B),
     Claim(
         "effects_b",
         "Fig. 5",
@@ -536,14 +541,7 @@ CLAIMS: tuple[Claim, ...] = (
         {"1": [DOUBLE_SIDED], "4": [SINGLE_SIDED]},
         claim_regimes_with_b,
     ),
-    Claim(
-        "double_valued_ck",
-        "Fig. 6",
-        "double-valued ranges per stiffness ratio C_k",
-        {f"{k:g}": v for k, v in PAPER_DOUBLE_VALUED_CK.items()},
-        claim_double_valued("ck", PAPER_DOUBLE_VALUED_CK),
-        inconsistency=BASE_RANGE_QUOTE,
-    ),
+    _double_valued_claim("Fig. 6", "ck", "stiffness ratio C_k", PAPER_DOUBLE_VALUED_CK),
     Claim(
         "jumps_every_ck",
         "Fig. 6",

@@ -22,6 +22,8 @@ from gearset import (
 from gearset.params_io import apply_overrides
 from gearset.presets import RavigneauxDesign
 
+from ..support import assert_problems_listed
+
 
 def _problems(design) -> list[str]:
     with pytest.raises(ParameterError) as info:
@@ -73,17 +75,14 @@ def test_generic_network_checks():
         stiffness_harmonics=(Harmonic(1, 1.1), Harmonic(2, 0.3, math.pi)),
     )
     net = GearNetwork("bad", members, (mesh,), torques=())
-    with pytest.raises(ParameterError) as info:
-        assemble(net)
-    text = "\n".join(info.value.problems)
-    for fragment in (
+    assert_problems_listed(
+        lambda: assemble(net),
         "g1.inertia = -1.0",
         "mesh m.stiffness = -5.0",
         "mesh m.backlash = -1.0",
         "base_radius = 0.0",
         "k(t)/k_m reaches",
-    ):
-        assert fragment in text
+    )
 
 
 def test_bad_overrides_listed_together():

@@ -18,26 +18,24 @@ from gearset.params_io import apply_overrides
 from gearset.presets import SpurPairDesign, ravigneaux_reference, with_dimensionless
 from gearset_fmu.interface import design_field_names
 
-from ..support import elastobacklash, reference
+from ..support import assert_problems_listed, elastobacklash, reference
 
 
 # --------------------------------------------------------------------------- torque ripple
 def test_ripple_fields_validate_all_at_once():
-    with pytest.raises(ParameterError) as info:
-        SpurPairDesign(
-            input_ripple_amplitude_1=math.nan,
-            output_ripple_phase_2=math.inf,
-            damping_model="coulomb",
-            fixed_member_damping="heavy",
-        ).network()
-    text = "\n".join(info.value.problems)
-    for fragment in (
+    bad = dict(
+        input_ripple_amplitude_1=math.nan,
+        output_ripple_phase_2=math.inf,
+        damping_model="coulomb",
+        fixed_member_damping="heavy",
+    )
+    assert_problems_listed(
+        lambda: SpurPairDesign(**bad).network(),
         "input_ripple_amplitude_1 = nan",
         "output_ripple_phase_2 = inf",
         "damping_model = 'coulomb'",
         "fixed_member_damping = 'heavy'",
-    ):
-        assert fragment in text
+    )
 
 
 # --------------------------------------------------------------------------- contact-only damping

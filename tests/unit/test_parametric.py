@@ -64,12 +64,17 @@ def test_damping_lowers_the_growth_at_the_tongue_centre_as_averaging_says():
         assert got == pytest.approx(math.pi * (eps / 4 - zeta), rel=1e-3), (eps, zeta)
 
 
-def test_a_motion_without_gap_grows_by_the_largest_multiplier_per_mesh_period():
-    net = PaperDesign(0.001, 0.25, 2.0).design().network()
-    system = gearset.assemble(net)
-    sim = Simulator(system)
+def _near_the_first_tongue(point: PaperDesign):
+    """The design's system, simulator and scales, and w = 0.77 w_d: near twice the first
+    in-phase mode, inside its parametric tongue."""
+    net = point.design().network()
     sc = gearset.scales(net)
-    w = 0.77 * sc.frequency
+    system = gearset.assemble(net)
+    return system, Simulator(system), sc, 0.77 * sc.frequency
+
+
+def test_a_motion_without_gap_grows_by_the_largest_multiplier_per_mesh_period():
+    system, sim, sc, w = _near_the_first_tongue(PaperDesign(0.001, 0.25, 2.0))
     mu = _largest(sim, w)
     assert mu > 1.1  # inside the tongue near twice the first in-phase mode
     period = 2 * math.pi / w
@@ -84,11 +89,7 @@ def test_a_motion_without_gap_grows_by_the_largest_multiplier_per_mesh_period():
 
 
 def test_inside_a_tongue_the_gap_holds_a_motion_from_rest_but_not_a_large_one():
-    net = PaperDesign(2.0, 0.5, 2.0).design().network()
-    system = gearset.assemble(net)
-    sim = Simulator(system)
-    sc = gearset.scales(net)
-    w = 0.77 * sc.frequency
+    system, sim, sc, w = _near_the_first_tongue(PaperDesign(2.0, 0.5, 2.0))
     assert _largest(sim, w) > 1.3
     period = 2 * math.pi / w
     shape = system.elastic_basis[:, 0]
