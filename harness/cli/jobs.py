@@ -31,25 +31,24 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     from harness.paper.claims_table import figures_report
-    from harness.paper.figures import figure_options, plan, run_figures
+    from harness.paper.figures import plan, run_figures
 
     check_workers(args)
-    given = {
-        "omega_min": args.omega_min,
-        "omega_max": args.omega_max,
-        "step": args.omega_step,
-        "fine_step": args.fine_step,
-        "hbm_harmonics": args.hbm_harmonics,
-        "hbm_points": args.hbm_points,
-        "df_points": args.df_points,
-    }
-    options = figure_options(given, args.figure, fit=not args.no_fit)
+    options = figures_options_from(args)
     check_output_folder(args.out, args.resume, args.overwrite)
     print(plan(options), file=sys.stderr)
     with client(args) as c:
         result = run_figures(options, args.out, c, resume=args.resume)
     print(figures_report(result))
     return 0
+
+
+def figures_options_from(args: argparse.Namespace):
+    """The figures run the arguments ask for (an option not given: the library's default)."""
+    from harness.paper.figures import figure_options
+
+    given = {name: getattr(args, name) for _, name, _, _ in FIGURE_VALUES}
+    return figure_options(given, args.figure, fit=not args.no_fit)
 
 
 def _add_compare_options(p: argparse.ArgumentParser) -> None:
@@ -84,40 +83,34 @@ def _add_compare_options(p: argparse.ArgumentParser) -> None:
     add_parallel_options(p)
 
 
+#: figures options that override a FigureOptions field: flag, field, type, meaning
+FIGURE_VALUES = (
+    ("--omega-min", "omega_min", float, "dimensionless Omega_min of every method"),
+    ("--omega-max", "omega_max", float, "dimensionless Omega_max"),
+    ("--omega-step", "step", float, "FMU sweep step outside the paper's ranges"),
+    ("--fine-step", "fine_step", float, "FMU sweep step near each range the paper gives"),
+    ("--hbm-harmonics", "hbm_harmonics", int, "harmonics H of the converged HBM"),
+    ("--hbm-points", "hbm_points", int, "points per HBM branch from the range ends"),
+    ("--df-points", "df_points", int, "points per describing-function branch at most"),
+)
+
+
 def _add_figures_options(p: argparse.ArgumentParser) -> None:
+    from harness.paper.figures import ALL_FIGURES, FigureOptions
+
     g = p.add_argument_group("figures")
-    g.add_argument(
-        "--omega-min", type=float, default=None, help="dimensionless Omega_min of every method (default 0.05)"
-    )
-    g.add_argument("--omega-max", type=float, default=None, help="dimensionless Omega_max (default 2)")
-    g.add_argument(
-        "--omega-step",
-        type=float,
-        default=None,
-        help="FMU sweep step outside the paper's ranges (default 0.05)",
-    )
-    g.add_argument(
-        "--fine-step",
-        type=float,
-        default=None,
-        help="FMU sweep step within 0.05 of each range the paper gives (default 0.005)",
-    )
-    g.add_argument(
-        "--hbm-harmonics", type=int, default=None, help="harmonics H of the converged HBM (default 8)"
-    )
-    g.add_argument(
-        "--hbm-points", type=int, default=None, help="points per HBM branch from the range ends (default 100)"
-    )
-    g.add_argument(
-        "--df-points",
-        type=int,
-        default=None,
-        help="points per describing-function branch at most (default 1000)",
-    )
+    for flag, name, kind, what in FIGURE_VALUES:
+        g.add_argument(
+            flag,
+            dest=name,
+            type=kind,
+            default=None,
+            help=f"{what} (default {getattr(FigureOptions, name):g})",
+        )
     g.add_argument(
         "--figure",
         action="append",
-        choices=("fig4", "fig5", "fig6", "fig7", "fig8"),
+        choices=ALL_FIGURES,
         help="make only this figure (repeatable; default all; the claims need all)",
     )
     g.add_argument("--no-fit", action="store_true", help="skip the scan and fit of the open parameters")

@@ -1,5 +1,5 @@
 """What the figures run plans, without running it: the paper's designs with their refined
-windows, and the command's help stating the library's defaults."""
+windows, and the command giving the library its defaults or the options it is told."""
 
 from __future__ import annotations
 
@@ -24,23 +24,33 @@ def test_the_figures_need_the_papers_seven_designs_with_refined_windows():
     assert np.allclose(np.diff(inside), 0.005) and np.diff(grid).max() <= 0.05 + 1e-12
 
 
-def test_the_figures_help_states_the_librarys_defaults():
-    import re
-
+def test_the_figures_command_runs_the_librarys_defaults_unless_told_otherwise():
     from harness.cli import build_parser
+    from harness.cli.jobs import figures_options_from
 
-    sub = next(a for a in build_parser()._subparsers._group_actions if a.dest == "command" or a.choices)
-    helps = {a.dest: a.help for a in sub.choices["figures"]._actions}
-    opt = FigureOptions()
-    fields = {
-        "omega_min": opt.omega_min,
-        "omega_max": opt.omega_max,
-        "omega_step": opt.step,
-        "fine_step": opt.fine_step,
-        "hbm_harmonics": opt.hbm_harmonics,
-        "hbm_points": opt.hbm_points,
-        "df_points": opt.df_points,
-    }
-    for dest, value in fields.items():
-        stated = re.search(r"\(default ([0-9.]+)\)", helps[dest])
-        assert stated and float(stated.group(1)) == value, (dest, helps[dest], value)
+    parser = build_parser()
+    assert figures_options_from(parser.parse_args(["figures"])) == FigureOptions()
+    argv = ["figures", "--omega-step", "0.1", "--fine-step", "0.01", "--hbm-points", "7", "--df-points", "9"]
+    argv += [
+        "--omega-min",
+        "0.2",
+        "--omega-max",
+        "1.5",
+        "--hbm-harmonics",
+        "3",
+        "--figure",
+        "fig5",
+        "--no-fit",
+    ]
+    given = FigureOptions(
+        omega_min=0.2,
+        omega_max=1.5,
+        step=0.1,
+        fine_step=0.01,
+        hbm_harmonics=3,
+        hbm_points=7,
+        df_points=9,
+        figures=("fig5",),
+        fit=False,
+    )
+    assert figures_options_from(parser.parse_args(argv)) == given
