@@ -42,15 +42,6 @@ def test_the_figures_command_runs_the_librarys_defaults_unless_told_otherwise():
         "fig5",
         "--no-fit",
     ]
-    given = FigureOptions(
-        omega_min=0.2,
-        omega_max=1.5,
-        step=0.1,
-        fine_step=0.01,
-        hbm_harmonics=3,
-        hbm_points=7,
-        df_points=9,
-        figures=("fig5",),
-        fit=False,
-    )
-    assert figures_options_from(parser.parse_args(argv)) == given
+    given = dict(omega_min=0.2, omega_max=1.5, step=0.1, fine_step=0.01, hbm_harmonics=3, hbm_points=7)
+    want = FigureOptions(**given, df_points=9, figures=("fig5",), fit=False)
+    assert figures_options_from(parser.parse_args(argv)) == want
