@@ -31,7 +31,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     from harness.paper.claims_table import figures_report
-    from harness.paper.figures import plan, run_figures
+    from harness.paper.figure_options import plan
+    from harness.paper.figures import run_figures
 
     check_workers(args)
     options = figures_options_from(args)
@@ -45,7 +46,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 def figures_options_from(args: argparse.Namespace):
     """The figures run the arguments ask for (an option not given: the library's default)."""
-    from harness.paper.figures import figure_options
+    from harness.paper.figure_options import figure_options
 
     given = {name: getattr(args, name) for _, name, _, _ in FIGURE_VALUES}
     return figure_options(given, args.figure, fit=not args.no_fit)
@@ -96,7 +97,7 @@ FIGURE_VALUES = (
 
 
 def _add_figures_options(p: argparse.ArgumentParser) -> None:
-    from harness.paper.figures import ALL_FIGURES, FigureOptions
+    from harness.paper.figure_options import ALL_FIGURES, FigureOptions
 
     g = p.add_argument_group("figures")
     for flag, name, kind, what in FIGURE_VALUES:

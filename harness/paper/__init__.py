@@ -10,6 +10,8 @@ Module map (one job each):
     tasks            the work a Dask worker runs for the figures
     claims_table     claims.json / claims.md: verdicts and the cause of every "no"
     plots            the figures as the paper draws them
-    figures          the figures command: phases, resume, files
+    figure_options   what a figures run is asked to do, and the plan it states
+    fit              the fit of the open parameters to the paper's double-valued ranges
+    figures          the figures command: the pipeline's results, the fit, claims and files
     demo             the Fig. 8 time histories with the in-process model
 """

@@ -20,21 +20,15 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from harness.paper import methods
 from harness.paper.answers import BranchAnswer, Solution
 from harness.paper.claims import (
-    PAPER_DOUBLE_VALUED_B,
-    PAPER_DOUBLE_VALUED_CK,
     PAPER_RESONANCES,
-    RANGE_TOLERANCE,
     MethodAnswers,
-    range_residuals,
 )
 from harness.paper.designs import (
     FAMILIES,
@@ -44,175 +38,17 @@ from harness.paper.designs import (
     figure_designs,
     fitted_designs,
 )
-from harness.paper.open_parameters import BASE, XI_GRID, OpenParameters, golden_section, rms, scan_grid
-from harness.sweeps.steady import SteadyOptions
-
-MESH = methods.MESH
-LINEAR_MESHES = ("s1a[1]", "s2b[1]", "rb[1]", "ab[1]")
-ALL_FIGURES = ("fig4", "fig5", "fig6", "fig7", "fig8")
-
-
-@dataclass(frozen=True)
-class FigureOptions:
-    """omega_min / omega_max: Omega range of every method. step: the FMU sweeps' step, refined
-    to fine_step within fine_margin of the paper's ranges of each design. steady: settling of
-    the FMU points (the main job's: 300 periods at most, 1e-4 b_d). hbm_harmonics / hbm_points:
-    the converged HBM's H and points per branch from the range ends (half that per branch
-    seeded from an FMU state, at most hbm_seeded_branches of those, and hbm_guess_branches from
-    describing-function solutions across the paper's jumps). df_points: points per
-    describing-function branch. figures: which of fig4..fig8. fig8_settle / fig8_keep /
-    fig8_spp: Fig. 8 periods settled from rest, periods kept, samples per period. fit: scan and
-    fit the open parameters. xi_grid: damping ratios scanned; fit_evaluations: golden-section
-    evaluations of the refinement."""
-
-    omega_min: float = 0.05
-    omega_max: float = 2.0
-    step: float = 0.05
-    fine_step: float = 0.005
-    fine_margin: float = 0.05
-    steady: SteadyOptions = field(default_factory=lambda: SteadyOptions(tolerance=1e-4, max_periods=300))
-    hbm_harmonics: int = 8
-    hbm_points: int = 100
-    hbm_seeded_branches: int = 4
-    hbm_guess_branches: int = 4
-    df_points: int = 1000
-    figures: tuple[str, ...] = ALL_FIGURES
-    fig8_settle: int = 260
-    fig8_keep: int = 40
-    fig8_spp: int = 64
-    fit: bool = True
-    xi_grid: tuple[float, ...] = XI_GRID
-    fit_evaluations: int = 6
-
-    def __post_init__(self) -> None:
-        problems = []
-        if not (
-            math.isfinite(self.omega_min)
-            and math.isfinite(self.omega_max)
-            and 0 < self.omega_min < self.omega_max
-        ):
-            problems.append(
-                f"Omega range [{self.omega_min}, {self.omega_max}]: need 0 < omega_min < omega_max"
-            )
-        for name in ("step", "fine_step"):
-            if not getattr(self, name) > 0:
-                problems.append(f"{name} = {getattr(self, name)}: must be positive")
-        if self.fine_margin < 0:
-            problems.append(f"fine_margin = {self.fine_margin}: must be >= 0")
-        for name in ("hbm_seeded_branches", "hbm_guess_branches"):
-            if getattr(self, name) < 0:
-                problems.append(f"{name} = {getattr(self, name)}: must be >= 0")
-        for name in ("hbm_harmonics", "hbm_points", "df_points", "fig8_settle", "fig8_keep", "fig8_spp"):
-            if getattr(self, name) < 1:
-                problems.append(f"{name} = {getattr(self, name)}: must be >= 1")
-        unknown = [f for f in self.figures if f not in ALL_FIGURES]
-        if unknown or not self.figures:
-            problems.append(f"figures {unknown or '(none)'}: choose from {', '.join(ALL_FIGURES)}")
-        if self.fit and (not self.xi_grid or min(self.xi_grid) <= 0 or self.fit_evaluations < 2):
-            problems.append("the fit needs positive damping ratios in xi_grid and fit_evaluations >= 2")
-        if problems:
-            from gearset.errors import ParameterError
-
-            raise ParameterError(problems, "figures options")
-
-    def sweep_options(self, point: PaperDesign, state_size: int = 0):
-        from harness.sweeps.sweep import SweepOptions
-
-        return SweepOptions(
-            omega_min=self.omega_min,
-            omega_max=self.omega_max,
-            step=self.step,
-            meshes=(MESH,),
-            steady=self.steady,
-            state_size=state_size,
-            source="cycles",
-            refine=point.refine_windows(self.fine_margin),
-            refine_step=self.fine_step,
-        )
-
-    def linear_options(self):
-        """Independent FMU points at the paper's two linear resonances, every planet-1 mesh."""
-        from harness.sweeps.sweep import SweepOptions
-
-        lo, hi = PAPER_RESONANCES
-        return SweepOptions(
-            omega_min=lo,
-            omega_max=hi,
-            step=hi - lo,
-            mode="independent",
-            meshes=LINEAR_MESHES,
-            steady=self.steady,
-        )
-
-    def reference_spec(self):
-        from harness.comparison.hbm_reference import ReferenceSpec
-
-        return ReferenceSpec(
-            harmonics=self.hbm_harmonics,
-            max_points=self.hbm_points,
-            seeded_points=max(1, self.hbm_points // 2),
-            max_seeded_branches=self.hbm_seeded_branches,
-            max_guess_branches=self.hbm_guess_branches,
-            mesh=MESH,
-        )
-
-    def readings(self) -> list[OpenParameters]:
-        """Every reading of the open parameters the describing function is run under."""
-        if not self.fit:
-            return [BASE]
-        grid = scan_grid(self.xi_grid)
-        return grid if BASE in grid else [BASE, *grid]
-
-
-def figure_options(
-    given: dict[str, Any], figures: tuple[str, ...] | None = None, fit: bool = True
-) -> FigureOptions:
-    """The options of a run from what a user gives (``given``: FigureOptions fields, None for
-    the default; ``figures``: None for all); more than ``MAX_POINTS`` per sweep direction refused."""
-    from gearset.errors import ParameterError
-    from harness.sweeps.options import MAX_POINTS
-
-    options = FigureOptions(
-        **{k: v for k, v in given.items() if v is not None},
-        figures=tuple(figures or FigureOptions.figures),
-        fit=fit,
-    )
-    most = max(len(options.sweep_options(p).grid()) for p in figure_designs(options.figures))
-    if most > MAX_POINTS:
-        raise ParameterError(
-            [f"--omega-step / --fine-step plan {most} points per sweep direction (more than {MAX_POINTS})"],
-            "figures options",
-        )
-    return options
-
-
-def linear_design():
-    """Fig. 4's linear set: no backlash, constant stiffness, the base TE (dimensionless 2)."""
-    return PaperDesign(0.0, 0.0, 2.0).design()
-
-
-def plan(options: FigureOptions) -> str:
-    """What a run covers, said before it starts."""
-    points = figure_designs(options.figures)
-    n_fmu = sum(2 * len(options.sweep_options(p).grid()) for p in points)
-    n_df = len(points) * len(options.readings())
-    fit = (
-        f"; the fit: damping ratio {', '.join(f'{x:g}' for x in options.xi_grid)} x gap (+-b/2, +-b) x "
-        f"phasing, the other load case, then {options.fit_evaluations} golden-section steps"
-        if options.fit
-        else ""
-    )
-    return (
-        f"figures: {', '.join(options.figures)} on the paper's base study: {len(points)} designs; FMU "
-        f"sweeps up and down over Omega {options.omega_min:g}..{options.omega_max:g} (step "
-        f"{options.step:g}, {options.fine_step:g} within {options.fine_margin:g} of the paper's ranges; "
-        f"{n_fmu} points, at most {options.steady.max_periods} periods each), {len(FIG8_CASES)} Fig. 8 "
-        f"time histories, {n_df} describing-function curves (at most {options.df_points} points per "
-        f"branch), the HBM per design (H = {options.hbm_harmonics}, at most {options.hbm_points} points "
-        f"per branch, started from the range ends, from up to {options.hbm_seeded_branches} steady FMU "
-        f"points and up to {options.hbm_guess_branches} describing-function solutions){fit}; then "
-        "claims.json"
-    )
+from harness.paper.figure_options import (  # noqa: F401 - FigureOptions and plan: public here
+    ALL_FIGURES,
+    LINEAR_MESHES,
+    MESH,
+    FigureOptions,
+    figure_options,
+    linear_design,
+    plan,
+)
+from harness.paper.fit import fit_residuals, open_parameters, run_fit  # noqa: F401
+from harness.paper.open_parameters import BASE, OpenParameters
 
 
 # --- the run --------------------------------------------------------------------------------------
@@ -375,84 +211,6 @@ def method_answers(
             if family_point("b", b) in per_design
         }
     return MethodAnswers(method, fams, fig8, linear, resonances, omega_range)
-
-
-def fit_residuals(per_design: dict[PaperDesign, BranchAnswer]) -> dict[str, list[float]]:
-    """Per curve with ranges in the paper, each range end's distance from the paper's."""
-    out = {}
-    for family, paper in (("b", PAPER_DOUBLE_VALUED_B), ("ck", PAPER_DOUBLE_VALUED_CK)):
-        for v, ranges in paper.items():
-            a = per_design.get(family_point(family, v))
-            if a is not None:
-                out[f"{family} = {v:g}"] = range_residuals(ranges, a.double_valued_ranges())
-    return out
-
-
-def _fit_score(residuals: dict[str, list[float]]) -> float:
-    return rms([r for rs in residuals.values() for r in rs])
-
-
-def run_fit(run: _Run, scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer]]) -> dict[str, Any]:
-    """The best grid reading, refined in the damping ratio by golden section."""
-    o = run.options
-    fitted = [p for p in fitted_designs() if p in run.points]
-    graded = {
-        r: fit_residuals({p: a for p, a in answers.items() if p in fitted}) for r, answers in scan.items()
-    }
-    best = min(graded, key=lambda r: _fit_score(graded[r]))
-    xs = sorted(o.xi_grid)
-    i = xs.index(best.damping_ratio) if best.damping_ratio in xs else 0
-    lo, hi = xs[max(0, i - 1)], xs[min(len(xs) - 1, i + 1)]
-
-    def score(xi: float) -> float:
-        reading = dataclasses.replace(best, damping_ratio=round(xi, 6))
-        return _fit_score(fit_residuals(run.df_answers(reading, fitted)))
-
-    if hi > lo:
-        xi, _, tried = golden_section(score, lo, hi, o.fit_evaluations)
-    else:
-        xi, tried = best.damping_ratio, []
-    refined = dataclasses.replace(best, damping_ratio=round(xi, 6))
-    if _fit_score(graded[best]) <= score(refined.damping_ratio):
-        refined = best
-    residuals = fit_residuals(run.df_answers(refined, fitted))
-    worst = max((r for rs in residuals.values() for r in rs), default=math.nan)
-    return {
-        "best": dataclasses.asdict(refined) | {"label": refined.label()},
-        "rms": _fit_score(residuals),
-        "largest_end_distance": worst,
-        "within_tolerance": bool(worst <= RANGE_TOLERANCE),
-        "tolerance": RANGE_TOLERANCE,
-        "residuals_per_curve": residuals,
-        "grid": [
-            dataclasses.asdict(r)
-            | {"rms": _fit_score(g), "largest_end_distance": max(x for rs in g.values() for x in rs)}
-            for r, g in graded.items()
-        ],
-        "golden_section": [{"damping_ratio": x, "rms": f} for x, f in tried],
-        "reading": refined,
-    }
-
-
-def open_parameters(scan: dict[OpenParameters, dict[PaperDesign, BranchAnswer]]) -> list[dict[str, Any]]:
-    """Per reading of the open parameters, the describing function's double-valued ranges and
-    the impact regimes near resonance (0.52 <= Omega <= 1.1) of every design."""
-    from harness.paper.claims import NEAR_RESONANCE
-
-    return [
-        dataclasses.asdict(r)
-        | {
-            "label": r.label(),
-            "designs": {
-                p.key: {
-                    "ranges": [[round(lo, 4), round(hi, 4)] for lo, hi in a.double_valued_ranges()],
-                    "regimes_near_resonance": sorted(a.regimes_in(*NEAR_RESONANCE)),
-                }
-                for p, a in answers.items()
-            },
-        }
-        for r, answers in scan.items()
-    ]
 
 
 def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: dict[str, Any]) -> dict | str:
