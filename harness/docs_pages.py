@@ -140,10 +140,9 @@ def claims_counts(claims: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def performance_table(bench: Path) -> str:
-    """The time-domain rows of a ``bench`` run: kernel, FMU through fmpy, C master."""
-    b = json.loads(bench.read_text())
-    lines = ["| case | ours | baseline | ratio |", "|---|---|---|---|"]
+def _kernel_rows(b: dict) -> list[str]:
+    """The kernel against solve_ivp (compiled and interpreted RHS), per benchmark case."""
+    lines = []
     for key, label in (
         ("paper_base_case", "paper base case"),
         ("periodic_case", "periodic case (e_a = 0.2)"),
@@ -154,7 +153,7 @@ def performance_table(bench: Path) -> str:
         k, ivp = case["kernel"], case["solve_ivp_RK45_rtol1e-6_numba_rhs"]
         py = case["solve_ivp_RK45_rtol1e-6_python_rhs"]
         periods = case["study"]["periods"]
-        lines.append(
+        lines += [
             _row(
                 [
                     f"kernel, {label}, {periods} mesh periods ({k['steps']} RK4 steps)",
@@ -162,9 +161,7 @@ def performance_table(bench: Path) -> str:
                     f"solve_ivp RK45 rtol 1e-6, same compiled RHS: {ivp['seconds']:.3g} s",
                     f"{ivp['speedup_of_kernel']:.0f}x",
                 ]
-            )
-        )
-        lines.append(
+            ),
             _row(
                 [
                     "same, baseline with the interpreted RHS",
@@ -172,9 +169,7 @@ def performance_table(bench: Path) -> str:
                     f"{py['seconds']:.3g} s",
                     f"{py['speedup_of_kernel']:.0f}x",
                 ]
-            )
-        )
-        lines.append(
+            ),
             _row(
                 [
                     f"amplitude difference to solve_ivp, {label}",
@@ -182,8 +177,14 @@ def performance_table(bench: Path) -> str:
                     "",
                     f"{ivp['max_amplitude_difference_relative']:.2g}",
                 ]
-            )
-        )
+            ),
+        ]
+    return lines
+
+
+def _fmu_rows(b: dict) -> list[str]:
+    """The FMU through fmpy, its start in a fresh process and the C master against fmpy."""
+    lines = []
     for key in ("fmu_fmpy", "fmu_fmpy_one_doStep_per_period"):
         f = b.get(key)
         if not f:
@@ -202,14 +203,10 @@ def performance_table(bench: Path) -> str:
         )
     if "fmu_startup" in b:
         s = b["fmu_startup"]
+        first = f"{s['first_seconds']:.2g} s / {s['second_seconds']:.2g} s"
         lines.append(
             _row(
-                [
-                    "FMU start in a fresh process (`fmu_startup`), first on the machine / later",
-                    f"{s['first_seconds']:.2g} s / {s['second_seconds']:.2g} s",
-                    "",
-                    "",
-                ]
+                ["FMU start in a fresh process (`fmu_startup`), first on the machine / later", first, "", ""]
             )
         )
     if "c_host" in b:
@@ -224,6 +221,13 @@ def performance_table(bench: Path) -> str:
                 ]
             )
         )
+    return lines
+
+
+def performance_table(bench: Path) -> str:
+    """The time-domain rows of a ``bench`` run: kernel, FMU through fmpy, C master."""
+    b = json.loads(bench.read_text())
+    lines = ["| case | ours | baseline | ratio |", "|---|---|---|---|", *_kernel_rows(b), *_fmu_rows(b)]
     v = b.get("versions", {})
     cpu = b.get("numerics", {}).get("cpu", "")
     lines += [
