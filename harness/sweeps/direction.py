@@ -102,16 +102,11 @@ def load_sweep(out: str | Path, options: SweepOptions) -> dict[str, dict[str, np
     return {d: rows_to_columns(sorted(r, key=lambda row: row[index]), options) for d, r in rows.items()}
 
 
-def run_sweep(
-    model: FmuModel,
-    options: SweepOptions,
-    out: str | Path | None = None,
-    resume: bool = False,
-    on_point: Callable[[list[float]], None] | None = None,
-) -> dict[str, Any]:
-    """All directions of a sweep in this process. Each direction starts from rest at its first
-    frequency, so a direction's result does not depend on which process or order runs it."""
-    results = [run_direction(model, options, d, out, resume, on_point) for d in options.directions]
+def run_sweep(model: FmuModel, options: SweepOptions, out: str | Path | None = None) -> dict[str, Any]:
+    """All directions of a sweep in this process (into ``out``, if given). Each direction starts
+    from rest at its first frequency, so a direction's result does not depend on which process
+    or order runs it."""
+    results = [run_direction(model, options, d, out) for d in options.directions]
     return {
         "directions": {r["direction"]: r["rows"] for r in results},
         "model_hash": results[0]["model_hash"],
