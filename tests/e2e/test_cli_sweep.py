@@ -13,8 +13,12 @@ def test_every_command_says_what_it_does_and_documents_every_option(capsys):
     from harness.cli import build_parser
 
     commands = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    described = {c.dest: c.help for c in commands._choices_actions}
+    described = {c.dest.split(" ")[0]: c.help for c in commands._choices_actions}  # "grid (study)"
+    seen = set()
     for name, parser in commands.choices.items():
+        if id(parser) in seen:  # an alias of a command already checked
+            continue
+        seen.add(id(parser))
         assert described.get(name), f"{name}: no help line in the command list"
         undocumented = [a.dest for a in parser._actions if not a.help and a.dest != "help"]
         assert not undocumented, (name, undocumented)
@@ -33,9 +37,9 @@ def test_every_command_says_what_it_does_and_documents_every_option(capsys):
         ("compare", "--study nope", "--study nope"),
         ("compare", "--omega-step 0", "step = 0.0: must be positive"),
         ("compare", "--hbm-points 0", "max_points = 0"),
-        ("study", "--b -1", "backlash"),
-        ("study", "--grid damping_ratio", "KEY=V1"),
-        ("study", "--grid nope=1,2", "no such"),
+        ("grid", "--b -1", "backlash"),
+        ("grid", "--grid damping_ratio", "KEY=V1"),
+        ("grid", "--grid nope=1,2", "no such"),
     ],
 )
 def test_bad_input_is_one_message_and_exit_2(command, args, message, capsys, tmp_path):
