@@ -9,6 +9,13 @@ separated fraction as the phase measure of the line inside the gap. A cycle whos
 within CYCLE_SNAP of a step, or PHASE_SNAP of the phase, before a grid point ends at that grid
 point (prescribed mode with whole periods: the ends are grid points up to the rounding of the
 integrated phase, which over many steps grows to ~1e-11 of the phase).
+
+Storage (flat float64 arrays, bound once): the accumulators ``acc`` are ACC_ROWS rows of one
+entry per mesh, so that every per-point loop runs over the meshes in contiguous memory; the
+last cycle's published statistics ``out`` are OUT_COLUMNS entries per mesh; ``glob`` holds
+the entries shared by all meshes. A grid point's products with the harmonic basis are kept
+(ACC_PCOS / ACC_PSIN) for the next segment, whose start it is: each point's cos(h phi) and
+sin(h phi) come from one cos and one sin (angle-sum recurrence) and each product is formed once.
 """
 
 from __future__ import annotations
@@ -24,20 +31,34 @@ from .layout import D_MESH, MESH_HB, KernelData
 CYCLE_HARMONICS = 4
 CYCLE_SNAP = 1e-6
 PHASE_SNAP = 1e-10
-# accumulator columns per mesh (CYC_COS / CYC_SIN + h: integrals of x cos / sin((h+1) phi))
-CYC_PREV, CYC_MIN, CYC_MAX, CYC_INT, CYC_INT2, CYC_SEP, CYC_START, CYC_COS = 0, 1, 2, 3, 4, 5, 6, 7
-CYC_SIN = CYC_COS + CYCLE_HARMONICS
-CYC_COLUMNS = CYC_SIN + CYCLE_HARMONICS
-# global accumulator entries
+# accumulator rows (each one entry per mesh): the previous point's deflection, its square,
+# min, max, integrals of x and x^2, separated phase, the cycle's start, integrals of
+# x cos / sin((h+1) phi) (ACC_COS / ACC_SIN + h), the previous point's x cos / sin((h+1) phi)
+ACC_PREV, ACC_PREV_SQ, ACC_MIN, ACC_MAX, ACC_INT, ACC_INT2, ACC_SEP, ACC_START = range(8)
+ACC_COS = 8
+ACC_SIN = ACC_COS + CYCLE_HARMONICS
+ACC_PCOS = ACC_SIN + CYCLE_HARMONICS
+ACC_PSIN = ACC_PCOS + CYCLE_HARMONICS
+ACC_ROWS = ACC_PSIN + CYCLE_HARMONICS
+#: rows a new cycle starts from zero (the integrals)
+ACC_SUMS = (ACC_INT, ACC_INT2, ACC_SEP)
+# global entries
 CG_PHI, CG_TIME, CG_INDEX, CG_START_PHI, CG_COUNT, CG_END_TIME = 0, 1, 2, 3, 4, 5
-CG_BASIS = 6  # cos(h phi), then sin(h phi), h = 1..CYCLE_HARMONICS, at CG_PHI
-CG_SIZE = CG_BASIS + 2 * CYCLE_HARMONICS
+CG_SIZE = 6
 # published columns per mesh: min, max, mean, rms, Poincare (cycle start), separated fraction,
 # cos / sin coefficients a_h, b_h (x ~ mean + sum a_h cos(h phi) + b_h sin(h phi)), amplitudes
 OUT_MIN, OUT_MAX, OUT_MEAN, OUT_RMS, OUT_POINCARE, OUT_SEPARATED, OUT_A = 0, 1, 2, 3, 4, 5, 6
 OUT_B = OUT_A + CYCLE_HARMONICS
 OUT_AMP = OUT_B + CYCLE_HARMONICS
 OUT_COLUMNS = OUT_AMP + CYCLE_HARMONICS
+#: cycle_advance's scratch: the harmonic basis at two phases, then one entry per mesh
+BASIS_SIZE = 4 * CYCLE_HARMONICS
+
+
+@register_jitable
+def storage_sizes(n_mesh: int) -> tuple:
+    """(acc, out, glob) sizes for ``n_mesh`` meshes."""
+    return ACC_ROWS * n_mesh, OUT_COLUMNS * n_mesh, CG_SIZE
 
 
 @register_jitable
@@ -67,25 +88,46 @@ def harmonic_basis(phi: float, out: np.ndarray, offset: int) -> None:
 
 
 @register_jitable
-def _start_row(acc: np.ndarray, m: int, x: float) -> None:
-    """Mesh m's accumulator row for a cycle starting at deflection x (m)."""
-    for j in range(acc.shape[1]):
-        acc[m, j] = 0.0
-    acc[m, CYC_PREV] = x
-    acc[m, CYC_MIN] = x
-    acc[m, CYC_MAX] = x
-    acc[m, CYC_START] = x
+def _start_cycle(acc: np.ndarray, nm: int) -> None:
+    """Every mesh's cycle starts at its previous point: sums zeroed, min, max and start there."""
+    for r in ACC_SUMS:
+        for j in range(nm):
+            acc[r * nm + j] = 0.0
+    for r in range(ACC_COS, ACC_PCOS):
+        for j in range(nm):
+            acc[r * nm + j] = 0.0
+    for j in range(nm):
+        x = acc[ACC_PREV * nm + j]
+        acc[ACC_MIN * nm + j] = x
+        acc[ACC_MAX * nm + j] = x
+        acc[ACC_START * nm + j] = x
+
+
+@register_jitable
+def _set_previous(acc: np.ndarray, x: np.ndarray, basis: np.ndarray, offset: int) -> None:
+    """The previous point of every mesh: deflections ``x`` (m), harmonic basis at basis[offset:]."""
+    nm = x.shape[0]
+    n_h = CYCLE_HARMONICS
+    for j in range(nm):
+        acc[ACC_PREV * nm + j] = x[j]
+        acc[ACC_PREV_SQ * nm + j] = x[j] * x[j]
+    for h in range(n_h):
+        c, s = basis[offset + h], basis[offset + n_h + h]
+        for j in range(nm):
+            acc[(ACC_PCOS + h) * nm + j] = x[j] * c
+            acc[(ACC_PSIN + h) * nm + j] = x[j] * s
 
 
 @register_jitable
 def cycle_reset(phi: float, t: float, x: np.ndarray, acc: np.ndarray, glob: np.ndarray) -> None:
     """Start a cycle at phase ``phi`` (rad), time ``t`` (s) with deflections ``x`` (m)."""
-    for m in range(acc.shape[0]):
-        _start_row(acc, m, x[m])
+    basis = np.empty(2 * CYCLE_HARMONICS)
+    harmonic_basis(phi, basis, 0)
+    _set_previous(acc, x, basis, 0)
+    _start_cycle(acc, x.shape[0])
     glob[CG_PHI] = phi
     glob[CG_TIME] = t
     glob[CG_START_PHI] = phi
-    harmonic_basis(phi, glob, CG_BASIS)
 
 
 @register_jitable
@@ -99,51 +141,53 @@ def cycle_index(phi: float) -> float:
 
 
 @register_jitable
-def _cycle_segment(
-    dphi: float,
-    x0: float,
-    x1: float,
-    half_gap: float,
-    b0: np.ndarray,
-    o0: int,
-    b1: np.ndarray,
-    o1: int,
-    acc: np.ndarray,
-    m: int,
+def _segments(
+    dphi: float, x1: np.ndarray, d: KernelData, basis: np.ndarray, offset: int, acc: np.ndarray
 ) -> None:
-    """Add the line from x0 to x1 over a phase ``dphi`` to mesh m's accumulator row; b0[o0:] and
-    b1[o1:] hold the harmonic basis at its ends."""
+    """Add every mesh's line from its previous point to ``x1`` over a phase ``dphi``; basis[offset:]
+    holds the harmonic basis at the line's end, which becomes the previous point."""
+    nm = x1.shape[0]
     w = 0.5 * dphi
-    acc[m, CYC_INT] += w * (x0 + x1)
-    acc[m, CYC_INT2] += w * (x0 * x0 + x1 * x1)
-    acc[m, CYC_SEP] += dphi * gap_fraction(x0, x1, half_gap)
+    for j in range(nm):
+        x0, x = acc[ACC_PREV * nm + j], x1[j]
+        sq = x * x
+        acc[ACC_INT * nm + j] += w * (x0 + x)
+        acc[ACC_INT2 * nm + j] += w * (acc[ACC_PREV_SQ * nm + j] + sq)
+        acc[ACC_SEP * nm + j] += dphi * gap_fraction(x0, x, d[D_MESH][j, MESH_HB])
+        if x < acc[ACC_MIN * nm + j]:
+            acc[ACC_MIN * nm + j] = x
+        if x > acc[ACC_MAX * nm + j]:
+            acc[ACC_MAX * nm + j] = x
+        acc[ACC_PREV * nm + j] = x
+        acc[ACC_PREV_SQ * nm + j] = sq
     n_h = CYCLE_HARMONICS
     for h in range(n_h):
-        acc[m, CYC_COS + h] += w * (x0 * b0[o0 + h] + x1 * b1[o1 + h])
-        acc[m, CYC_SIN + h] += w * (x0 * b0[o0 + n_h + h] + x1 * b1[o1 + n_h + h])
-    if x1 < acc[m, CYC_MIN]:
-        acc[m, CYC_MIN] = x1
-    if x1 > acc[m, CYC_MAX]:
-        acc[m, CYC_MAX] = x1
-    acc[m, CYC_PREV] = x1
+        c, s = basis[offset + h], basis[offset + n_h + h]
+        rc, rs, pc, ps = (ACC_COS + h) * nm, (ACC_SIN + h) * nm, (ACC_PCOS + h) * nm, (ACC_PSIN + h) * nm
+        for j in range(nm):
+            xc, xs = x1[j] * c, x1[j] * s
+            acc[rc + j] += w * (acc[pc + j] + xc)
+            acc[rs + j] += w * (acc[ps + j] + xs)
+            acc[pc + j] = xc
+            acc[ps + j] = xs
 
 
 @register_jitable
-def _cycle_publish(span: float, acc: np.ndarray, out: np.ndarray) -> None:
-    for m in range(acc.shape[0]):
-        row, o = acc[m], out[m]
-        o[OUT_MIN] = row[CYC_MIN]
-        o[OUT_MAX] = row[CYC_MAX]
-        o[OUT_MEAN] = row[CYC_INT] / span
-        o[OUT_RMS] = math.sqrt(max(row[CYC_INT2] / span, 0.0))
-        o[OUT_POINCARE] = row[CYC_START]
-        o[OUT_SEPARATED] = row[CYC_SEP] / span
+def _cycle_publish(span: float, acc: np.ndarray, out: np.ndarray, nm: int) -> None:
+    for j in range(nm):
+        o = j * OUT_COLUMNS
+        out[o + OUT_MIN] = acc[ACC_MIN * nm + j]
+        out[o + OUT_MAX] = acc[ACC_MAX * nm + j]
+        out[o + OUT_MEAN] = acc[ACC_INT * nm + j] / span
+        out[o + OUT_RMS] = math.sqrt(max(acc[ACC_INT2 * nm + j] / span, 0.0))
+        out[o + OUT_POINCARE] = acc[ACC_START * nm + j]
+        out[o + OUT_SEPARATED] = acc[ACC_SEP * nm + j] / span
         for h in range(CYCLE_HARMONICS):
-            a = 2.0 * row[CYC_COS + h] / span
-            b = 2.0 * row[CYC_SIN + h] / span
-            o[OUT_A + h] = a
-            o[OUT_B + h] = b
-            o[OUT_AMP + h] = math.sqrt(a * a + b * b)
+            a = 2.0 * acc[(ACC_COS + h) * nm + j] / span
+            b = 2.0 * acc[(ACC_SIN + h) * nm + j] / span
+            out[o + OUT_A + h] = a
+            out[o + OUT_B + h] = b
+            out[o + OUT_AMP + h] = math.sqrt(a * a + b * b)
 
 
 @register_jitable
@@ -155,15 +199,16 @@ def cycle_advance(
     acc: np.ndarray,
     glob: np.ndarray,
     out: np.ndarray,
-    basis: np.ndarray,
+    scratch: np.ndarray,
 ) -> None:
     """Extend the current cycle to the next committed grid point (phase ``phi1``, time ``t1``,
-    deflections ``x``), publishing into ``out`` every cycle that ends on the way. ``basis``:
-    scratch of 4 CYCLE_HARMONICS entries."""
+    deflections ``x``), publishing into ``out`` every cycle that ends on the way. ``scratch``:
+    BASIS_SIZE entries, then one per mesh."""
     phi0, t0 = glob[CG_PHI], glob[CG_TIME]
-    n_m = acc.shape[0]
+    nm = x.shape[0]
     nb = 2 * CYCLE_HARMONICS
-    harmonic_basis(phi1, basis, 0)
+    x_cut = scratch[BASIS_SIZE : BASIS_SIZE + nm]
+    harmonic_basis(phi1, scratch, 0)
     while True:
         span = phi1 - phi0
         phi_end = 2.0 * math.pi * (glob[CG_INDEX] + 1.0)
@@ -172,36 +217,18 @@ def cycle_advance(
         s = min(1.0, max(0.0, (phi_end - phi0) / span))
         phi_c = phi0 + s * span if s < 1.0 else phi1
         t_c = t0 + s * (t1 - t0)
-        harmonic_basis(phi_c, basis, nb)
-        for m in range(n_m):
-            x0 = acc[m, CYC_PREV]
-            _cycle_segment(
-                phi_c - phi0,
-                x0,
-                x0 + s * (x[m] - x0),
-                d[D_MESH][m, MESH_HB],
-                glob,
-                CG_BASIS,
-                basis,
-                nb,
-                acc,
-                m,
-            )
-        _cycle_publish(phi_c - glob[CG_START_PHI], acc, out)
+        harmonic_basis(phi_c, scratch, nb)
+        for j in range(nm):
+            x0 = acc[ACC_PREV * nm + j]
+            x_cut[j] = x0 + s * (x[j] - x0)
+        _segments(phi_c - phi0, x_cut, d, scratch, nb, acc)
+        _cycle_publish(phi_c - glob[CG_START_PHI], acc, out, nm)
         glob[CG_COUNT] += 1.0
         glob[CG_END_TIME] = t_c
         glob[CG_INDEX] += 1.0
-        for m in range(n_m):
-            _start_row(acc, m, acc[m, CYC_PREV])
+        _start_cycle(acc, nm)
         glob[CG_START_PHI] = phi_c
-        for j in range(nb):
-            glob[CG_BASIS + j] = basis[nb + j]
         phi0, t0 = phi_c, t_c
-    for m in range(n_m):
-        _cycle_segment(
-            phi1 - phi0, acc[m, CYC_PREV], x[m], d[D_MESH][m, MESH_HB], glob, CG_BASIS, basis, 0, acc, m
-        )
-    for j in range(nb):
-        glob[CG_BASIS + j] = basis[j]
+    _segments(phi1 - phi0, x, d, scratch, 0, acc)
     glob[CG_PHI] = phi1
     glob[CG_TIME] = t1

@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .cycles import CG_SIZE, CYC_COLUMNS, CYCLE_HARMONICS, OUT_COLUMNS, cycle_advance
+from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
 from .element import contact_flank
 from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
 from .jit import register_jitable
@@ -85,16 +85,12 @@ BUF_MESH = ("delta", "delta_rate", "stiffness", "force", "delta_bar", "te", "con
 
 
 @register_jitable
-def cycle_width() -> int:
-    return max(CYC_COLUMNS, OUT_COLUMNS, CG_SIZE)
-
-
-@register_jitable
 def segment_sizes(n: int, m: int, gw: int, mc: int, dc: int, nh: int) -> tuple:
     """Sizes of the float arena's SEGMENTS."""
     ny = 2 * n + 1
-    cyc = (2 * m + 1) * cycle_width()
-    scratch = 5 * ny + m + 4 * CYCLE_HARMONICS + ny + cyc + n + ny + 2 * nh + 4 * m + n + ny
+    acc, out, glob = storage_sizes(m)
+    cyc = acc + out + glob
+    scratch = 5 * ny + m + BASIS_SIZE + m + ny + cyc + n + ny + 2 * nh + 4 * m + n + ny
     return (N_CONTROL, ny, 2 * n, 2 * ny + len(BUF_MESH) * m + 2, cyc, n * n, m * gw, m * mc, n * dc, scratch)
 
 
@@ -121,9 +117,13 @@ class Bound(NamedTuple):
 
     ctrl: np.ndarray
     y: np.ndarray  # committed grid state
-    base: np.ndarray  # base angle at the step's start and speed (motion flanges), 2 x n
+    qb0: np.ndarray  # base angle at the step's start (motion flanges)
+    vb: np.ndarray  # base speed (motion flanges)
     buf: np.ndarray  # outputs at the communication point
-    cyc: np.ndarray  # mesh-cycle statistics: accumulators (m rows), last cycle (m), globals (1)
+    cyc: np.ndarray  # mesh-cycle statistics (gearset.cycles): accumulators, last cycle, globals
+    acc: np.ndarray  # the pieces of cyc
+    out: np.ndarray
+    glob: np.ndarray
     d: tuple  # KernelData as a plain tuple
     w: Workspace
     wo: Workspace  # writes the outputs' deflection, rate, stiffness and force into buf
@@ -133,9 +133,9 @@ class Bound(NamedTuple):
     k4: np.ndarray
     tmp: np.ndarray
     x: np.ndarray
-    basis: np.ndarray
-    yc: np.ndarray
-    cc: np.ndarray
+    cycle_scratch: np.ndarray
+    yc: np.ndarray  # the committed state before the step (restored on a non-finite state)
+    cc: np.ndarray  # the statistics before the step (likewise)
     qb: np.ndarray
     yo: np.ndarray
     deriv: np.ndarray
@@ -163,7 +163,8 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     n, m, gw, mc, dc, nh = ints[I_N], ints[I_M], ints[I_GW], ints[I_MC], ints[I_DC], ints[I_NH]
     ny = 2 * n + 1
     o = segment_starts(n, m, gw, mc, dc, nh)
-    wc = cycle_width()
+    n_acc, n_out, n_glob = storage_sizes(m)
+    n_cyc = n_acc + n_out + n_glob
     buf = reals[o[3] : o[4]]
     m0 = 2 * ny
     d = (
@@ -184,12 +185,12 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     s += 5 * ny
     x = reals[s : s + m]
     s += m
-    basis = reals[s : s + 4 * CYCLE_HARMONICS]
-    s += 4 * CYCLE_HARMONICS
+    cycle_scratch = reals[s : s + BASIS_SIZE + m]
+    s += BASIS_SIZE + m
     yc = reals[s : s + ny]
     s += ny
-    cc = reals[s : s + (2 * m + 1) * wc].reshape((2 * m + 1, wc))
-    s += (2 * m + 1) * wc
+    cc = reals[s : s + n_cyc]
+    s += n_cyc
     qb = reals[s : s + n]
     s += n
     yo = reals[s : s + ny]
@@ -200,12 +201,17 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     s += 4 * m + n
     deriv = reals[s : s + ny]
     wo = _workspace(buf, m0, m, cos_b, sin_b, w.gen)  # the outputs' mesh blocks of buf
+    cyc = reals[o[4] : o[5]]
     return Bound(
         reals[o[0] : o[1]],
         reals[o[1] : o[2]],
-        reals[o[2] : o[3]].reshape((2, n)),
+        reals[o[2] : o[2] + n],
+        reals[o[2] + n : o[3]],
         buf,
-        reals[o[4] : o[5]].reshape((2 * m + 1, wc)),
+        cyc,
+        cyc[:n_acc],
+        cyc[n_acc : n_acc + n_out],
+        cyc[n_acc + n_out :],
         d,
         w,
         wo,
@@ -215,7 +221,7 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
         k4,
         tmp,
         x,
-        basis,
+        cycle_scratch,
         yc,
         cc,
         qb,
@@ -280,8 +286,7 @@ def _write_outputs(
     ny = 2 * n + 1
     d = b.d
     m = d[D_MESH].shape[0]
-    vb = b.base[1]
-    rhs(t, y, omega, qb, vb, t_base, d, b.wo, b.deriv)
+    rhs(t, y, omega, qb, b.vb, t_base, d, b.wo, b.deriv)
     m0 = buf_offsets(ny, m)[0]
     for i in range(ny):
         b.buf[i] = y[i]
@@ -310,8 +315,8 @@ def _inputs_to_kernel(b: Bound, t_start: float) -> None:
             b.d[D_DOF][i, DOF_TM] = c[C_TAU_IN] if flange == 0 else c[C_TAU_OUT]
         else:
             phi, w = (c[C_PHI_IN], c[C_W_IN]) if flange == 0 else (c[C_PHI_OUT], c[C_W_OUT])
-            b.base[0, i] = phi + w * (t_start - c[C_INPUT_TIME])
-            b.base[1, i] = w
+            b.qb0[i] = phi + w * (t_start - c[C_INPUT_TIME])
+            b.vb[i] = w
 
 
 @register_jitable
@@ -330,6 +335,13 @@ def grid_step(c: np.ndarray) -> float:
 
 
 @register_jitable
+def _roll_back(b: Bound) -> None:
+    """The committed point and statistics as they were before the step."""
+    b.y[:] = b.yc
+    b.cyc[:] = b.cc
+
+
+@register_jitable
 def _advance(
     b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
 ) -> tuple:
@@ -340,47 +352,40 @@ def _advance(
     (STATUS_NONFINITE, bad step) is returned."""
     d = b.d
     n = d[0].shape[0]
-    n_m = d[D_MESH].shape[0]
-    qb0, vb = b.base[0], b.base[1]
-    w, yc, cc = b.w, b.yc, b.cc
-    yc[:] = b.y
-    cc[:, :] = b.cyc
-    acc, out, glob = cc[:n_m, :CYC_COLUMNS], cc[n_m : 2 * n_m, :OUT_COLUMNS], cc[2 * n_m, :CG_SIZE]
-    k1, k2, k3, k4, tmp, x, basis = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x, b.basis
+    y, w, qb0, vb = b.y, b.w, b.qb0, b.vb
+    acc, out, glob, scratch = b.acc, b.out, b.glob, b.cycle_scratch
+    k1, k2, k3, k4, tmp, x = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x
+    b.yc[:] = y
+    b.cc[:] = b.cyc
     for step in range(n_steps):
-        phi = yc[2 * n]
-        if not rk4_step(yc, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
+        phi = y[2 * n]
+        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
+            _roll_back(b)
             return STATUS_NONFINITE, step + 1
         if step > 0:  # the deflections at the step's start: grid point ``step``
-            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, basis)
+            cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, scratch)
     t_grid = t0 + n_steps * dt
     qb = b.qb
     for i in range(n):
         qb[i] = qb0[i] + vb[i] * (t_grid - t0)
-    if n_steps > 0:
-        phase_basis(yc[2 * n], w.cos_b, w.sin_b)
-        mesh_state(
-            yc[:n],
-            yc[n : 2 * n],
-            phase_rate(yc[n : 2 * n], omega, d),
-            w.cos_b,
-            w.sin_b,
-            d,
-            w.delta,
-            w.ddelta,
-            w.k,
-            w.force,
-        )
-        cycle_advance(yc[2 * n], t_grid, w.delta, d, acc, glob, out, basis)
-    yo = b.yo
-    yo[:] = yc
+    yo = y
     if remainder > 0.0:
+        if n_steps > 0:
+            phase_basis(y[2 * n], w.cos_b, w.sin_b)
+            v = y[n : 2 * n]
+            rate = phase_rate(v, omega, d)
+            mesh_state(y[:n], v, rate, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
+            cycle_advance(y[2 * n], t_grid, w.delta, d, acc, glob, out, scratch)
+        yo = b.yo
+        yo[:] = y
         if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
+            _roll_back(b)
             return STATUS_NONFINITE, n_steps + 1
-    b.y[:] = yc
-    b.cyc[:, :] = cc
     b.ctrl[C_TIME] = t_out
     _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
+    if remainder == 0.0 and n_steps > 0:
+        # on the grid the outputs' mesh state is the grid point's (the same function, same state)
+        cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
     return STATUS_OK, n_steps
 
 
@@ -433,7 +438,7 @@ def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: flo
     n = b.d[0].shape[0]
     t = b.ctrl[C_TIME]
     _inputs_to_kernel(b, t)
-    _write_outputs(b, n, t, y, omega, b.base[0], t)
+    _write_outputs(b, n, t, y, omega, b.qb0, t)
 
 
 @register_jitable

@@ -17,11 +17,10 @@ import numpy as np
 
 from gearset.assembly import GearSystem, assemble
 from gearset.cycles import (
+    ACC_ROWS,
     CG_COUNT,
     CG_END_TIME,
     CG_INDEX,
-    CG_SIZE,
-    CYC_COLUMNS,
     CYCLE_HARMONICS,
     OUT_A,
     OUT_AMP,
@@ -35,6 +34,7 @@ from gearset.cycles import (
     OUT_SEPARATED,
     cycle_index,
     cycle_reset,
+    storage_sizes,
 )
 from gearset.errors import ParameterError, SimulationError
 from gearset.kernel import entry_point
@@ -261,7 +261,7 @@ class CoSimModel:
         self._reals, self._ints = bind(self.sim.data)
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
         bound = views(self._reals, self._ints)
-        self._ctrl, self._y, self._base = bound.ctrl, bound.y, bound.base
+        self._ctrl, self._y = bound.ctrl, bound.y
         n = self.system.n_dof
         m = self.system.n_mesh
         ny = 2 * n + 1
@@ -301,9 +301,10 @@ class CoSimModel:
         self.grid_frequency = math.nan
         # mesh-cycle statistics (gearset.cycles): running sums, last cycle, global entries
         self._cycles = bound.cyc
-        self.cycle_acc = self._cycles[:m, :CYC_COLUMNS]
-        self.cycle_out = self._cycles[m : 2 * m, :OUT_COLUMNS]
-        self.cycle_glob = self._cycles[2 * m, :CG_SIZE]
+        self._acc = bound.acc
+        self.cycle_acc = bound.acc.reshape((ACC_ROWS, m))
+        self.cycle_out = bound.out.reshape((m, OUT_COLUMNS))
+        self.cycle_glob = bound.glob
         self.cycle_out[:] = math.nan
 
     @property
@@ -364,7 +365,7 @@ class CoSimModel:
         self.cycle_out[:] = math.nan
         y_out = self._y_out.copy()
         self._evaluate_outputs(self.y)  # the deflections at the grid point
-        cycle_reset(phi, self.t_grid, self.delta.copy(), self.cycle_acc, self.cycle_glob)
+        cycle_reset(phi, self.t_grid, self.delta.copy(), self._acc, self.cycle_glob)
         self._evaluate_outputs(y_out)
 
     # --- stepping ------------------------------------------------------------------------------
@@ -447,13 +448,12 @@ class CoSimModel:
         for k, name in enumerate(system.mesh_names):
             for q in ("delta", "delta_bar", "force", "te"):
                 out[f"{name}.{q}"] = blocks[q] + k
-        cyc = self._cyc_start
-        width = self._cycles.shape[1]
-        m = system.n_mesh
+        n_acc, n_out, _ = storage_sizes(system.n_mesh)
+        cyc_out, cyc_glob = self._cyc_start + n_acc, self._cyc_start + n_acc + n_out
         for k, name in enumerate(system.mesh_names):
             for stat, col in CYCLE_COLUMNS.items():
-                out[f"{name}.cycle.{stat}"] = cyc + (m + k) * width + col
-        out["cycle.end_time"] = cyc + 2 * m * width + CG_END_TIME
+                out[f"{name}.cycle.{stat}"] = cyc_out + k * OUT_COLUMNS + col
+        out["cycle.end_time"] = cyc_glob + CG_END_TIME
         out["input_flange.shaft_torque"] = at + self._shaft
         out["output_flange.shaft_torque"] = at + self._shaft + 1
         return out
