@@ -162,9 +162,10 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
         )
     t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
     steps = periods * per_period
-    from harness.bench.dostep import breakdown
+    from harness.bench.dostep import BATCH, breakdown
 
-    layers = breakdown(fmu, start, period, per_period, steps)
+    span = BATCH * period / per_period
+    layers = breakdown(fmu, start, period, per_period, steps, lambda: sim.run(span, w, y0=y0))
     return {
         "periods": periods,
         "communication_steps_per_period": per_period,
@@ -178,8 +179,10 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
         "per_doStep_seconds": t_fmu / steps,
         "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
         "per_doStep_fmi_overhead_over_in_process_seconds": (t_fmu - t_cosim) / steps,
-        # where one doStep's time goes (harness.bench.dostep), same run
+        # where one doStep's time goes (harness.bench.dostep), same run, and the floor: the
+        # ratio an FMU through pythonfmu would reach if its step cost the kernel's alone
         "doStep_breakdown": layers,
+        "lowest_fmu_over_kernel_with_pythonfmu": layers["lowest_fmu_over_kernel_with_pythonfmu"],
     }
 
 

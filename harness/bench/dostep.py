@@ -3,7 +3,9 @@
 Each layer is timed alone over the same steps, from the outside in, and the breakdown is the
 difference between neighbours:
 
-- ``fmpy_wrapper``: fmpy's Python ``doStep`` around the ctypes call (argument checks, status);
+- ``fmpy_wrapper``: fmpy's Python ``doStep`` around the library's function (its call logger
+  hook and status check); the harness's own stepping loop (``FmuInstance.run``) calls the
+  library's function itself and does not pay it;
 - ``ctypes_and_pythonfmu``: the ctypes call into the FMU's C++ and pythonfmu's way back into
   Python (GIL, argument conversion, the method lookup);
 - ``slave_python``: the slave's ``do_step`` (guard, time check) around the adapter's step;
@@ -13,9 +15,9 @@ difference between neighbours:
 - ``kernel``: the compiled step itself (input check, grid arithmetic, RK4 steps, cycle
   statistics, outputs).
 
-Reads are timed the same way for one Real per call: fmpy's ``getReal``, ctypes'
-``fmi2GetReal`` on a preallocated buffer, the slave's ``get_real`` (pythonfmu's Python side),
-and the adapter's reader.
+Reads are timed the same way for one Real per call: fmpy's ``getReal``, the library's
+``fmi2GetReal`` on buffers bound once (what the harness's loop calls), the slave's ``get_real``
+(pythonfmu's Python side), and the adapter's reader.
 """
 
 from __future__ import annotations
@@ -28,19 +30,27 @@ from pathlib import Path
 from typing import Any
 
 OUTPUT = "s2b[1].delta"
+#: calls per timed batch
+BATCH = 64
 
 
-def _interleaved(fns: dict[str, Any], calls: int, repeats: int = 5) -> dict[str, float]:
-    """Best-of-``repeats`` seconds per call of each function, timed in turns (each round times
-    every function once), so that a state that drifts over the run weighs on all alike."""
+def _interleaved(fns: dict[str, Any], calls: int, repeats: int = 5, batch: int = BATCH) -> dict[str, float]:
+    """Seconds per call of each function: ``repeats`` x ``calls`` calls each, timed in turns in
+    batches of ``batch`` calls (each turn times one batch of every function), and the fastest
+    batch of each kept. The clock is this thread's CPU time (every layer, pythonfmu's C++
+    included, runs on it). The layers are differences of a few microseconds: on a shared
+    machine the time a thread waits for a core, or a burst of another process on the same
+    core, would swamp them, and the fastest of many short batches taken in turns sees the
+    calls' own cost."""
     best = dict.fromkeys(fns, math.inf)
-    for _ in range(repeats):
+    size = max(1, min(batch, calls))
+    for _ in range(repeats * max(1, calls // size)):
         for name, fn in fns.items():
-            t0 = time.perf_counter()
-            for _ in range(calls):
+            t0 = time.thread_time()
+            for _ in range(size):
                 fn()
-            best[name] = min(best[name], time.perf_counter() - t0)
-    return {name: seconds / calls for name, seconds in best.items()}
+            best[name] = min(best[name], time.thread_time() - t0)
+    return {name: seconds / size for name, seconds in best.items()}
 
 
 class _Clock:
@@ -74,17 +84,20 @@ def _slave_in_process(extracted, start: dict[str, float]):
 
 
 def breakdown(
-    extracted, start: dict[str, float], period: float, per_period: int, steps: int
+    extracted, start: dict[str, float], period: float, per_period: int, steps: int, kernel=None
 ) -> dict[str, Any]:
-    """Seconds per doStep (and per one-value read) of each layer, and the differences."""
+    """Seconds per doStep (and per one-value read) of each layer, and the differences; with
+    ``kernel`` (a call integrating the span of BATCH doSteps with the plain kernel, from the same
+    state each time) also the kernel per doStep on the same clock, the harness loop's ratio to
+    it, and the floor: pythonfmu's own cost per step (``floor``) on top of the kernel's."""
     h = period / per_period
     vr = extracted.variables[OUTPUT].valueReference
 
     inst = extracted.instance("breakdown", logging=False)
     inst.initialize(start)
     clock = _Clock(h)
-    raw, component = inst.slave.fmi2DoStep, inst.slave.component
-    raw_read = inst.slave.fmi2GetReal
+    raw, component = inst.slave.dll.fmi2DoStep, inst.slave.component
+    raw_read = inst.slave.dll.fmi2GetReal
     refs, values = (ctypes.c_uint * 1)(vr), (ctypes.c_double * 1)()
     fmi = _interleaved(
         {
@@ -95,8 +108,6 @@ def breakdown(
         },
         steps,
     )
-    fmpy_step, ctypes_step, fmpy_read = fmi["fmpy_step"], fmi["ctypes_step"], fmi["fmpy_read"]
-    ctypes_read = fmi["ctypes_read"]
     inst.free()
 
     slave = _slave_in_process(extracted, start)
@@ -118,10 +129,26 @@ def breakdown(
         },
         steps,
     )
-    slave_step, model_step = inner["slave_step"], inner["model_step"]
-    compiled_step, compiled_empty = inner["compiled_step"], inner["compiled_empty"]
-    slave_read, reader = inner["slave_read"], inner["reader"]
     slave.terminate()
+    out = _layers({**fmi, **inner}, steps_per_call, floor(steps, h))
+    if kernel is not None:
+        per_step = _interleaved({"kernel": kernel}, max(1, steps // BATCH), batch=1)["kernel"] / BATCH
+        fixed = out["pythonfmu_floor_seconds"]["per_communication_step"]
+        out["kernel_per_doStep_seconds"] = per_step
+        out["harness_loop_over_kernel"] = out["per_doStep_harness_loop_seconds"] / per_step
+        # the best an FMU through pythonfmu can do when its step costs what the kernel's does
+        out["lowest_fmu_over_kernel_with_pythonfmu"] = (per_step + fixed) / per_step
+    return out
+
+
+def _layers(v: dict[str, float], steps_per_call: int, floor_cost: dict[str, float]) -> dict[str, Any]:
+    """The breakdown's JSON from ``breakdown``'s timings ``v`` (seconds per call, by name)."""
+    fmpy_step, ctypes_step, slave_step, model_step = (
+        v["fmpy_step"], v["ctypes_step"], v["slave_step"], v["model_step"]
+    )  # fmt: skip
+    compiled_step, compiled_empty = v["compiled_step"], v["compiled_empty"]
+    fmpy_read, ctypes_read = v["fmpy_read"], v["ctypes_read"]
+    slave_read, reader = v["slave_read"], v["reader"]
     layers = {
         "fmpy_wrapper": fmpy_step - ctypes_step,
         "ctypes_and_pythonfmu": ctypes_step - slave_step,
@@ -131,6 +158,7 @@ def breakdown(
         "kernel": compiled_step - compiled_empty,
     }
     return {
+        "clock": "thread CPU time, fastest of batches of 64 calls timed in turns",
         "internal_steps_per_doStep": steps_per_call,
         "per_doStep_seconds": {
             "fmpy_doStep": fmpy_step,
@@ -153,4 +181,51 @@ def breakdown(
             "slave_and_pythonfmu_python": slave_read - reader,
             "adapter_reader": reader,
         },
+        # a communication step of the harness's stepping loop: the library's doStep, one read
+        "per_doStep_harness_loop_seconds": ctypes_step + ctypes_read,
+        "pythonfmu_floor_seconds": floor_cost,
+    }
+
+
+def empty_fmu() -> Path:
+    """The do-nothing pythonfmu FMU (``empty_slave``), built once into the build folder."""
+    from gearset_fmu.build import run_pythonfmu_builder
+    from harness.fmi.fmu_runner import build_dir
+
+    dest = build_dir() / "bench-empty"
+    fmu = dest / "EmptySlave.fmu"
+    script = Path(__file__).with_name("empty_slave.py")
+    if not fmu.exists() or fmu.stat().st_mtime < script.stat().st_mtime:
+        dest.mkdir(parents=True, exist_ok=True)
+        run_pythonfmu_builder(script, dest)
+    return fmu
+
+
+def floor(steps: int, h: float) -> dict[str, float]:
+    """pythonfmu's fixed cost per communication step: the library's fmi2DoStep and a one-value
+    fmi2GetReal on the do-nothing slave, through fmpy's instance, timed like ``breakdown``."""
+    from harness.fmi.fmu_runner import ExtractedFmu
+
+    extracted = ExtractedFmu(empty_fmu())
+    try:
+        inst = extracted.instance("floor", logging=False)
+        inst.initialize({})
+        clock = _Clock(h)
+        component = inst.slave.component
+        do_step, get_real = inst.slave.dll.fmi2DoStep, inst.slave.dll.fmi2GetReal
+        refs, values = (ctypes.c_uint * 1)(extracted.variables["y"].valueReference), (ctypes.c_double * 1)()
+        best = _interleaved(
+            {
+                "doStep": lambda: do_step(component, clock.next(), h, 1),
+                "getReal": lambda: get_real(component, refs, 1, values),
+            },
+            steps,
+        )
+        inst.free()
+    finally:
+        extracted.cleanup()
+    return {
+        "empty_slave_fmi2DoStep": best["doStep"],
+        "empty_slave_fmi2GetReal_one_value": best["getReal"],
+        "per_communication_step": best["doStep"] + best["getReal"],
     }

@@ -97,6 +97,9 @@ class FmuInstance:
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging)
         self.time = 0.0
+        # the library's own fmi2DoStep and fmi2GetReal (fmpy set their argument types): a
+        # stepping loop calls them with buffers bound once and reads the status itself
+        self._do_step, self._get_real = self.slave.dll.fmi2DoStep, self.slave.dll.fmi2GetReal
 
     def _log(self, env, instance, status, category, message) -> None:
         text = (message or b"").decode(errors="replace")
@@ -145,34 +148,43 @@ class FmuInstance:
 
     def step(self, step_size: float) -> int:
         """One doStep from the current time; returns the FMI status (time advances on OK)."""
-        try:
-            self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=step_size)
-        except FMICallException as exc:
-            return exc.status
+        status = self._do_step(self.slave.component, self.time, step_size, 1)
+        if status > FMI_WARNING:
+            return status
         self.time += step_size
         return FMI_OK
+
+    def real_reader(self, names: list[str]):
+        """A prepared read of Real variables: one fmi2GetReal into a buffer allocated once; the
+        returned callable gives that buffer (a numpy view: copy it to keep the values)."""
+        refs = self.real_references(names)
+        vrs, values = (ctypes.c_uint * len(refs))(*refs), (ctypes.c_double * len(refs))()
+        buffer = np.ctypeslib.as_array(values) if refs else np.empty(0)
+        get_real, component, count = self._get_real, self.slave.component, len(refs)
+
+        def read() -> np.ndarray:
+            status = get_real(component, vrs, count, values)
+            if status > FMI_WARNING:
+                raise RuntimeError(f"fmi2GetReal status {status}: {self.messages[-3:]}")
+            return buffer
+
+        return read
 
     def run(self, stop_time: float, step_size: float, outputs: list[str]) -> np.ndarray:
         """Fixed communication steps to ``stop_time``; rows [time, outputs...] incl. the start.
         Outputs must be Real; a non-OK doStep raises RuntimeError with the FMU's messages."""
-        refs = self.real_references(outputs)
         n = int(round((stop_time - self.time) / step_size))
         rows = np.empty((n + 1, len(outputs) + 1))
         start = self.time
-        # one fmi2GetReal per step into a buffer allocated once (fmpy's getReal allocates two
-        # ctypes arrays and a list per call)
-        vrs, values = (ctypes.c_uint * len(refs))(*refs), (ctypes.c_double * len(refs))()
-        buffer = np.ctypeslib.as_array(values)
-        get_real, component = self.slave.fmi2GetReal, self.slave.component
-        get_real(component, vrs, len(refs), values)
-        rows[0, 0], rows[0, 1:] = self.time, buffer
+        read = self.real_reader(outputs)  # fmpy's getReal allocates two arrays and a list a call
+        do_step, component = self._do_step, self.slave.component
+        rows[0, 0], rows[0, 1:] = self.time, read()
         for i in range(1, n + 1):
-            status = self.step(step_size)
-            if status != FMI_OK:
+            status = do_step(component, self.time, step_size, 1)
+            if status > FMI_WARNING:
                 raise RuntimeError(f"doStep status {status} at t = {self.time}: {self.messages[-3:]}")
             self.time = start + i * step_size  # no accumulated rounding in the communication times
-            get_real(component, vrs, len(refs), values)
-            rows[i, 0], rows[i, 1:] = self.time, buffer
+            rows[i, 0], rows[i, 1:] = self.time, read()
         return rows
 
     def get_state(self):

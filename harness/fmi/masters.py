@@ -136,7 +136,8 @@ class FmpySession:
         refs = [v.valueReference for v in variables]
         if all(v.type == "Integer" for v in variables):
             return lambda: inst.slave.getInteger(refs)
-        return lambda: inst.slave.getReal(refs)
+        read = inst.real_reader([v for _, v in parts])
+        return lambda: read().tolist()
 
     def read(self, names: Sequence[str]) -> np.ndarray:
         return np.array([self.instances[c].get([v])[0] for c, v in self._split(names)])

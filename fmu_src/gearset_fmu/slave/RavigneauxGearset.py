@@ -290,8 +290,10 @@ _RESTORED = (
     "_initialised",
     "_problems",
 )
-#: at most this many distinct reference lists get a vectorised read plan
+#: at most this many distinct reference lists get a prepared read plan
 _READ_PLANS = 64
+#: a plan of at most this many values reads them one by one (cheaper than a gather for a few)
+_FEW_VALUES = 4
 
 
 def _named(function, name):
@@ -451,19 +453,26 @@ class RavigneauxGearset(Fmi2Slave):
     _get_real = _getter("fmi2GetReal", Real, 0.0, float)
 
     def get_real(self, vrs):
-        """fmi2GetReal: a list of references read before is one vectorised read of the model's
+        """fmi2GetReal: a list of references read before is a prepared read of the model's
         output arena; anything else (parameters, a first read, a mistake) the general path."""
         plan = self._read_plans.get(tuple(vrs))
         if plan is not None:
-            return self._arena.take(plan).tolist()
+            return plan()
         values = self._get_real(vrs)
         self._plan_reads(vrs)
         return values
 
     def _plan_reads(self, vrs) -> None:
         slots = [self._real_slots.get(vr) for vr in vrs]
-        if self._arena is not None and None not in slots and len(self._read_plans) < _READ_PLANS:
-            self._read_plans[tuple(vrs)] = np.array(slots, dtype=np.intp)
+        arena = self._arena
+        if arena is None or None in slots or len(self._read_plans) >= _READ_PLANS:
+            return
+        if len(slots) <= _FEW_VALUES:
+            item, few = arena.item, tuple(slots)
+            self._read_plans[tuple(vrs)] = lambda: list(map(item, few))
+        else:
+            gather = np.array(slots, dtype=np.intp)
+            self._read_plans[tuple(vrs)] = lambda: arena.take(gather).tolist()
 
     def _bind_outputs(self) -> None:
         """Output getters and vectorised reads for the current model (none without one)."""
