@@ -6,6 +6,20 @@ communication step, initialised, then stepped; after every step the outputs are 
 component steps, then the connections pass outputs to inputs), so they can be compared sample
 by sample. libcosim counts time in integer nanoseconds, so steps are whole nanoseconds.
 
+Where the outputs are sampled. In FMI 2.0 co-simulation an output with direct feedthrough
+(declared in ModelStructure as depending on an input) is a function of the state and the
+current inputs: after fmi2SetReal of such an input, fmi2GetReal must return the output
+computed with the new value (the gear set's shaft torques follow its flange angle and speed
+inputs at once). Both points of a master's cycle are therefore legal reads, and they differ by
+one step's input change: right after doStep, the output at the end of the step with the inputs
+the step was taken with; after the connections have passed new inputs on, the output with the
+next step's inputs. libcosim's observers can only give the first (libcosim reads a component's
+outputs once, after its doStep, and passes the new inputs at the next doStep). Every session
+here samples at that point: after every component's doStep, before any value is passed on. The
+fmpy and Ecos sessions therefore pass the values at the start of the next step (the inputs each
+doStep is taken with are the same), and the Ecos session couples the components itself: Ecos
+passes them on inside its step, after which an output read gives the second point.
+
 Each master is imported only when used. Run each in its own process when comparing them
 (``run_isolated``): each loads its own copy of the pythonfmu binary, and mixing them in one
 process, with loads and unloads, can crash it.
@@ -99,6 +113,7 @@ class FmpySession:
             inst.initialize(dict(c.start_values))
             self.instances[c.name] = inst
         self._transfer()  # inputs start from the initialised outputs, as in libcosim and Ecos
+        self._pending = False  # outputs of the last step not yet passed on (see the module doc)
 
     @property
     def time(self) -> float:
@@ -110,6 +125,8 @@ class FmpySession:
             self.instances[b].set({y: value})
 
     def step(self, h: float | None = None) -> None:
+        if self._pending:
+            self._transfer()
         for name, inst in self.instances.items():
             status = inst.step(self.step_size if h is None else h)
             if status != 0:
@@ -118,7 +135,7 @@ class FmpySession:
             if h is None:
                 inst.time = (self.steps + 1) * self.step_size  # no accumulated rounding
         self.steps += 1
-        self._transfer()
+        self._pending = bool(self.system.connections)
 
     def _split(self, names: Sequence[str]) -> list[tuple[str, str]]:
         return [split_name(n, self.system) for n in names]
@@ -264,30 +281,36 @@ class EcosSession:
         from ecospy.EcosSimulationStructure import EcosSimulationStructure
 
         self.system = system
-        if system.ssp is not None:
-            self.sim = EcosSimulation(ssp_path=str(system.ssp), step_size=step_ns * 1e-9)
-            parameter_set = PARAMETER_SET
-        else:
-            structure = EcosSimulationStructure()
-            values = {}
-            for c in system.components:
-                structure.add_model(c.name, str(c.fmu))
-                values |= {f"{c.name}::{k}": v for k, v in c.start_values.items()}
-            for (a, x), (b, y) in system.connections:
-                structure.make_real_connection(f"{a}::{x}", f"{b}::{y}")
-            parameter_set = "start"
-            structure.add_parameter_set(parameter_set, values)
-            self.sim = EcosSimulation(structure=structure, step_size=step_ns * 1e-9)
-        self.sim.init(parameter_set=parameter_set)
+        # Ecos steps the components; the connections are passed here (see the module doc), so
+        # an SSP's system is set up from its components (read_ssp), not from the archive
+        structure = EcosSimulationStructure()
+        values = {}
+        for c in system.components:
+            structure.add_model(c.name, str(c.fmu))
+            values |= {f"{c.name}::{k}": v for k, v in c.start_values.items()}
+        structure.add_parameter_set(PARAMETER_SET, values)
+        self.sim = EcosSimulation(structure=structure, step_size=step_ns * 1e-9)
+        self.sim.init(parameter_set=PARAMETER_SET)
         self.step_size = step_ns * 1e-9
+        self._links = [(f"{a}::{x}", f"{b}::{y}") for (a, x), (b, y) in system.connections]
+        self._transfer()  # inputs start from the initialised outputs
+        self._pending = False
 
     @property
     def time(self) -> float:
         return self.sim.get_time()
 
+    def _transfer(self) -> None:
+        values = [self.sim.get_real(source) for source, _ in self._links]
+        for (_, target), value in zip(self._links, values):
+            self.sim.set_real(target, value)
+
     def step(self, h: float | None = None) -> None:
         _fixed_step(h, self.step_size, "Ecos")
+        if self._pending:
+            self._transfer()
         self.sim.step()
+        self._pending = bool(self._links)
 
     def _name(self, name: str) -> str:
         return "::".join(split_name(name, self.system))

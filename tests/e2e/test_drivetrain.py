@@ -14,8 +14,8 @@ from harness import drivetrain as dt
 
 ROOT = Path(__file__).resolve().parents[2]
 MASTERS = ("libcosim", "ecos", "fmpy")
-#: outputs that depend directly on the gear's inputs: Ecos reads them after it has already passed
-#: the new inputs on, fmpy and libcosim before, so they differ by one step's input change
+#: outputs that depend directly on the gear's inputs: read after the new inputs were passed on
+#: they would differ from a read right after doStep by one step's input change (2e-3 of range)
 FEEDTHROUGH = ("gear.input_flange.shaft_torque", "gear.output_flange.shaft_torque")
 
 
@@ -50,8 +50,9 @@ def runs(ssp, tmp_path_factory) -> dict[str, dict[str, np.ndarray]]:
 
 
 def test_masters_agree(runs):
-    """States agree to 1e-9 of each signal's range (all three step the same FMUs in the same
-    Jacobi order with the same inputs); the direct-feedthrough shaft torques to 1e-2."""
+    """Every recorded output agrees to 2e-10 of its range (measured: ~3e-12): all three step
+    the same FMUs in the same Jacobi order with the same inputs and sample at the same point of
+    the cycle, the direct-feedthrough shaft torques included (harness.fmi.masters)."""
     reference = runs["fmpy"]
     for name in ("libcosim", "ecos"):
         rows = runs[name]
@@ -59,7 +60,8 @@ def test_masters_agree(runs):
         for key, ref in reference.items():
             scale = max(np.ptp(ref), np.abs(ref).max(), 1e-30)
             diff = np.abs(rows[key] - ref).max() / scale
-            assert diff < (1e-2 if key in FEEDTHROUGH else 1e-9), (name, key, diff)
+            assert diff < 2e-10, (name, key, diff)
+    assert set(FEEDTHROUGH) <= set(reference)
 
 
 @pytest.mark.parametrize("master", MASTERS)
