@@ -51,7 +51,8 @@ class TraceOptions:
     of the augmented unknowns. step / max_step: arclength steps. max_parameter_step: largest
     change of p per step. min_step: a corrector failing at this step ends the way (STALLED):
     a fold curve stalls where its point meets a contact switch (the residual is only once
-    differentiable there), and halving on to 1e-6 there costs much and gains nothing visible."""
+    differentiable there; ``harness.maps.reseed`` continues it past), and halving on to small
+    steps there costs much and gains nothing visible."""
 
     max_points: int = 200
     max_arclength: float = 50.0
@@ -59,7 +60,7 @@ class TraceOptions:
     max_step: float = 0.05
     max_parameter_step: float = 0.03
     target_angle: float = 0.1
-    min_step: float = 1e-4
+    min_step: float = 1e-3
 
     def continuation(self) -> ContinuationOptions:
         return ContinuationOptions(
@@ -105,6 +106,8 @@ class Boundary:
     sign: float = 1.0  # grazing: the driving flank's sign
     sides: np.ndarray | None = None  # fold: +1 where the two solutions lie at larger Omega
     states: tuple[np.ndarray, ...] = ()  # the augmented unknowns y per point (not written out)
+    bridges: int = 0  # fold: contact-switch bands crossed by re-seeding (``harness.maps.reseed``)
+    leading: np.ndarray | None = None  # grazing: per point, its mesh grazes first (the region's edge)
 
     @property
     def label(self) -> str:
@@ -139,7 +142,7 @@ def _status(status: str) -> str:
     return STALLED
 
 
-def _one_way(
+def one_way(
     problem,
     y0: np.ndarray,
     p0: float,
@@ -202,28 +205,41 @@ def trace(
 ) -> tuple[Boundary, list[Point]]:
     """Trace the boundary through the solution (y0, p0) of ``problem`` both ways. Returns the
     boundary and its points in arclength order (for localising meetings)."""
-    forward, st_f, msg_f = _one_way(problem, y0, p0, box, options, 1, others)
+    forward, st_f, msg_f = one_way(problem, y0, p0, box, options, 1, others)
     ends = [(st_f, msg_f)]
     points = forward
     if st_f != CLOSED:
-        back, st_b, msg_b = _one_way(problem, y0, p0, box, options, -1, others)
+        back, st_b, msg_b = one_way(problem, y0, p0, box, options, -1, others)
         ends.append((st_b, msg_b))
         back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
         points = back[::-1] + forward
+    boundary = boundary_from_points(kind, points, ends, (float(p0), float(y0[-1])), **labels)
+    return boundary, points
+
+
+def boundary_from_points(
+    kind: str,
+    points: list[Point],
+    ends: list[tuple[str, str]],
+    origin: tuple[float, float],
+    bridges: int = 0,
+    **labels: object,
+) -> Boundary:
+    """The Boundary of points in arclength order; its status the worse of its ways' ends."""
     statuses = [s for s, _ in ends]
     status = next((s for s in (STALLED, BUDGET, CLOSED, JOINED) if s in statuses), LEFT_BOX)
-    boundary = Boundary(
+    return Boundary(
         kind,
         np.array([float(p.x[-1]) for p in points]),
         np.array([p.lam for p in points]),
         np.array([p.arclength for p in points]),
         status,
         tuple(ends),
-        (float(p0), float(y0[-1])),
+        origin,
         **labels,
         states=tuple(p.x for p in points),
+        bridges=bridges,
     )
-    return boundary, points
 
 
 def fold_meetings(problem, points: list[Point], options: TraceOptions) -> tuple[Meeting, ...]:

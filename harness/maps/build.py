@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -119,12 +119,16 @@ def trace_boundaries(
     report: Callable[[str], None] = lambda _: None,
     kinds: tuple[str, ...] = (GRAZING, FOLD),
     on_boundary: Callable[[int, Boundary], None] | None = None,
+    done: tuple[Boundary, ...] = (),
 ) -> MapBoundaries:
     """Seed lines at the scaled values ``seeds`` and the boundaries of ``kinds`` traced from them;
-    ``on_boundary(index, boundary)`` as each is finished (to write it at once)."""
+    ``on_boundary(index, boundary)`` as each is finished (to write it at once). done: boundaries
+    an interrupted run traced (their starts are skipped as on them)."""
     box = (*omega_range, 0.0, family.axis.span)
     lines: list[SeedLine] = []
-    boundaries: list[Boundary] = []
+    boundaries: list[Boundary] = list(done)
+    if done:
+        report(f"resumed {len(done)} boundaries traced before")
     skipped, notes = 0, []
     with single_threaded_blas():
         for i, p in enumerate(seeds):
@@ -204,11 +208,17 @@ def _trace_start(
         mesh = family.reference.system.mesh_names[start.mesh]
         labels = {"grazing_kind": start.grazing_kind, "mesh": mesh, "sign": sign}
     boundary, points = trace(system, first.x, start.p, box, options, start.kind, others, **labels)
+    if start.kind == GRAZING:
+        from harness.maps.leading import leading
+
+        return replace(boundary, leading=leading(family, boundary))
     if start.kind == FOLD:
-        from dataclasses import replace
-
         from harness.hbm.augmented import fold_side
+        from harness.maps.boundaries import boundary_from_points
+        from harness.maps.reseed import continue_past_kinks
 
+        points, ends, bridges = continue_past_kinks(family, points, list(boundary.ends), box, options, others)
+        boundary = boundary_from_points(FOLD, points, ends, boundary.origin, bridges)
         sides = _monotone_majority(
             np.array([fold_side(family, pt.x, pt.lam) for pt in points]),
             np.array([pt.tangent[-1] for pt in points]),

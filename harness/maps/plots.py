@@ -68,6 +68,9 @@ def draw_map(
         label = b.grazing_kind.replace("_", " ") if b.kind == GRAZING else b.kind.replace("_", " ")
         ax.plot(b.omega, to_axis(b.p), color=colour, ls=style, lw=1.6, label=None if label in seen else label)
         seen.add(label)
+        if b.leading is not None and not b.leading.all():  # another mesh grazes first there
+            hidden = np.where(b.leading, np.nan, 1.0)
+            ax.plot(b.omega, to_axis(b.p) * hidden, color="white", ls=":", lw=1.6, label=None)
         for m in b.meetings:
             ax.plot(
                 m.omega,

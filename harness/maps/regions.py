@@ -4,8 +4,9 @@ Two layers over a raster of the (Omega, p) box, each split into connected pieces
 (the curves drawn into it), each piece taking the label most of the seed-line cells inside it
 carry; pieces no seed line crosses take the label of the nearest labelled cell:
 
-- impact regime, walls the grazing curves; a seed cell's regime is the mildest among the
-  period-1 solutions there (the grazing curve of a branch separates where that branch impacts);
+- impact regime, walls the grazing curves where their mesh grazes first (``leading``); a seed
+  cell's regime is the mildest among the period-1 solutions there (the grazing curve of a branch
+  separates where that branch impacts);
 - period-2: between each pair (in Omega order) of period-doubling crossings of a row, the two
   edges of a tongue where the period-1 solution is unstable through -1.
 
@@ -90,6 +91,8 @@ def _walls(boundaries: list[Boundary], omega: np.ndarray, p: np.ndarray) -> np.n
     d_om, d_p = omega[1] - omega[0], p[1] - p[0]
     for b in boundaries:
         for k in range(len(b.omega) - 1):
+            if b.leading is not None and not (b.leading[k] or b.leading[k + 1]):
+                continue  # another mesh grazed first: no regime changes across this stretch
             n = int(max(abs(b.omega[k + 1] - b.omega[k]) / d_om, abs(b.p[k + 1] - b.p[k]) / d_p) * 4) + 2
             f = np.linspace(0.0, 1.0, n)
             om = b.omega[k] + f * (b.omega[k + 1] - b.omega[k])

@@ -12,7 +12,14 @@ from harness.hbm.family import DesignFamily
 from harness.hbm.options import HarmonicOptions
 from harness.maps.boundaries import Boundary
 from harness.maps.build import MapBoundaries, trace_boundaries
-from harness.maps.files import boundary_metadata, write_boundary, write_raster
+from harness.maps.files import (
+    boundary_metadata,
+    boundary_name,
+    read_progress,
+    write_boundary,
+    write_progress,
+    write_raster,
+)
 from harness.maps.plan import MapPlan
 from harness.maps.plots import draw_map
 from harness.maps.regions import REGION_CODES, RegionRaster, label_regions
@@ -22,9 +29,10 @@ def compute_map(
     plan: MapPlan,
     report: Callable[[str], None] = lambda _: None,
     on_boundary: Callable[[int, Boundary], None] | None = None,
+    done: tuple[Boundary, ...] = (),
 ) -> tuple[DesignFamily, MapBoundaries, RegionRaster]:
     """The boundaries and the region raster of a plan (no files; ``on_boundary`` as each
-    boundary is traced)."""
+    boundary is traced; ``done``: boundaries traced before, not traced again)."""
     plan.check()
     family = DesignFamily(plan.design, plan.axis, HarmonicOptions(harmonics=plan.harmonics))
     omega_range = (plan.omega_low, plan.omega_high)
@@ -39,6 +47,7 @@ def compute_map(
         report,
         plan.kinds,
         on_boundary,
+        done,
     )
     hb = family.reference.system.half_backlash
     raster = label_regions(list(result.boundaries), list(result.seeds), omega_range, plan.axis.span, hb)
@@ -46,9 +55,14 @@ def compute_map(
 
 
 def run_map(
-    plan: MapPlan, out: str | Path = "results/map", report: Callable[[str], None] = print, client=None
+    plan: MapPlan,
+    out: str | Path = "results/map",
+    report: Callable[[str], None] = print,
+    client=None,
+    resume: bool = False,
 ) -> dict[str, Any]:
-    """Compute and write the map: map.png, boundary_*.csv, regions.csv, map.json."""
+    """Compute and write the map: map.png, boundary_*.csv, regions.csv, map.json. resume: take
+    the boundaries an interrupted run of the same plan wrote to ``out`` and trace the rest."""
     from harness.results import write_metadata
 
     out = Path(out)
@@ -56,12 +70,18 @@ def run_map(
     report(plan.text())
     axis = plan.axis
     out.mkdir(parents=True, exist_ok=True)
-    files: list[str] = []
+    done = tuple(read_progress(out, plan.text(), axis)) if resume else ()
+    traced = list(done)
+    files: list[str] = [str(out / boundary_name(i, b)) for i, b in enumerate(done)]
+
+    def on_boundary(index: int, boundary: Boundary) -> None:
+        # each boundary's CSV as soon as it is traced, then the record: a long map keeps what it has
+        files.append(str(write_boundary(out, index, boundary, axis)))
+        traced.append(boundary)
+        write_progress(out, plan.text(), traced, axis)
+
     t0 = time.perf_counter()
-    # each boundary's CSV is written as soon as it is traced (a long map keeps what it has)
-    family, result, raster = compute_map(
-        plan, report, lambda i, b: files.append(str(write_boundary(out, i, b, axis)))
-    )
+    family, result, raster = compute_map(plan, report, on_boundary, done)
     map_seconds = time.perf_counter() - t0
     files += [
         str(write_boundary(out, i, b, axis))
@@ -102,6 +122,7 @@ def run_map(
         notes=list(result.notes),
         region_codes=REGION_CODES,
         map_seconds=map_seconds,
+        resumed_boundaries=len(done),
         verification=verification,
         units={
             "omega": "w / w_d",
