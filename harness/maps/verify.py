@@ -73,7 +73,8 @@ def grid_values(low: float, high: float, n: int) -> np.ndarray:
 def run_fmu_grid(
     design, key: str, values: np.ndarray, omega_range: tuple[float, float], n: int, out: Path, client=None
 ) -> Path:
-    """The N x N FMU grid through ``harness.studies.study.run_study``; the table's path."""
+    """The FMU grid through ``harness.studies.study.run_study``: a stepped sweep of n Omega points
+    up and down at each of ``values``; the table's path."""
     from harness.studies.study import combinations, run_study
     from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
 

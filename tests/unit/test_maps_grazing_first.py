@@ -69,7 +69,11 @@ def test_a_grazing_curve_is_marked_where_another_mesh_grazes_first(grazing_map):
     assert checked >= 20
     # the marked stretch is no wall: cells just left and right of it share the regime
     b = cut[0]
-    inner = [i for i in range(len(b.omega)) if not b.leading[i] and 0.1 < b.p[i] < plan.axis.span - 0.1]
+    inner = [
+        i
+        for i in range(len(b.omega))
+        if not b.leading[i] and 0.1 * plan.axis.span < b.p[i] < 0.9 * plan.axis.span
+    ]
     d_om = raster.omega[1] - raster.omega[0]
     same = [
         raster.label_at(b.omega[i] - 2 * d_om, b.p[i]) == raster.label_at(b.omega[i] + 2 * d_om, b.p[i])
