@@ -13,6 +13,7 @@ p_scaled = (p - p_lo) / (p_hi - p_lo) * span: order one, like Omega.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -192,6 +193,14 @@ class DesignFamily:
 #: relative to each field's largest magnitude.
 AFFINE_NODES = (0.3, 0.7)
 AFFINE_TOLERANCE = 1e-12
+#: cached bases of an assembled system and the fields they derive from: an affine family whose
+#: p changes none of those fields shares them (each costs a correctly rounded decomposition)
+DERIVED_FIELDS = {
+    "mass_inverse": ("mass",),
+    "rigid_modes": ("mesh_matrix", "support_stiffness"),
+    "kinematic_modes": ("mesh_matrix",),
+    "elastic_basis": ("mesh_matrix", "support_stiffness", "mass"),
+}
 
 
 def _affine_systems(family: DesignFamily, span: float):
@@ -223,8 +232,17 @@ def _affine_systems(family: DesignFamily, span: float):
         if not np.array_equal(a, b):
             changing[f.name] = (a, b - a)
 
+    kept = {
+        name: getattr(first, name)
+        for name, inputs in DERIVED_FIELDS.items()
+        if isinstance(getattr(type(first), name, None), functools.cached_property)
+        and not set(inputs) & changing.keys()
+    }
+
     def system_at(p: float) -> gearset.GearSystem:
-        return dataclasses.replace(first, **{k: a + p / span * d for k, (a, d) in changing.items()})
+        system = dataclasses.replace(first, **{k: a + p / span * d for k, (a, d) in changing.items()})
+        system.__dict__.update(kept)  # cached bases whose inputs p leaves alone: the same arrays
+        return system
 
     return system_at
 
