@@ -11,6 +11,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from harness.maps.boundaries import TraceOptions
 from harness.maps.plan import MapPlan
 
 B_D = 50e-6  # m: the reference set's b_d (the studies' dimensionless lengths are in it)
@@ -49,7 +50,9 @@ def plan_of(m: PaperMap) -> MapPlan:
         max(s.omega_min, 0.2),
         min(s.omega_max, 1.6),
         harmonics=3,
-        seeds=3,
+        seeds=2,
+        trace=TraceOptions(max_points=120),
+        max_boundaries=8,
         name=f"{m.study} study",
     )
 

@@ -70,7 +70,16 @@ def draw_map(
         seen.add(label)
         if b.leading is not None and not b.leading.all():  # another mesh grazes first there
             hidden = np.where(b.leading, np.nan, 1.0)
-            ax.plot(b.omega, to_axis(b.p) * hidden, color="white", ls=":", lw=1.6, label=None)
+            tag = "another mesh grazes first"
+            ax.plot(
+                b.omega,
+                to_axis(b.p) * hidden,
+                color="white",
+                ls=":",
+                lw=1.6,
+                label=None if tag in seen else tag,
+            )
+            seen.add(tag)
         for m in b.meetings:
             ax.plot(
                 m.omega,
