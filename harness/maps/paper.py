@@ -20,7 +20,8 @@ B_D = 50e-6  # m: the reference set's b_d (the studies' dimensionless lengths ar
 @dataclass(frozen=True)
 class PaperMap:
     """name: folder. study: 'showcase' or 'paper'. key / low / high: the varied field (SI).
-    figure: the paper's figure whose effect the map shows."""
+    figure: the paper's figure whose effect the map shows. seeds / max_points / max_boundaries:
+    the plan's (a backlash moves the mean deflection with it, so its curves need more points)."""
 
     name: str
     study: str
@@ -28,10 +29,13 @@ class PaperMap:
     low: float
     high: float
     figure: str
+    seeds: int = 2
+    max_points: int = 120
+    max_boundaries: int = 8
 
 
 PAPER_MAPS = (
-    PaperMap("showcase_backlash", "showcase", "backlash", 0.5 * B_D, 4.0 * B_D, "Fig. 5"),
+    PaperMap("showcase_backlash", "showcase", "backlash", 0.5 * B_D, 4.0 * B_D, "Fig. 5", 5, 600, 12),
     PaperMap("showcase_stiffness_ratio", "showcase", "stiffness_ratio", 0.01, 0.3, "Fig. 6"),
     PaperMap("showcase_te_amplitude", "showcase", "te_amplitude", 0.005 * B_D, 0.2 * B_D, "Fig. 7"),
     PaperMap("paper_te_amplitude", "paper", "te_amplitude", 0.005 * B_D, 0.2 * B_D, "Fig. 7"),
@@ -50,9 +54,9 @@ def plan_of(m: PaperMap) -> MapPlan:
         max(s.omega_min, 0.2),
         min(s.omega_max, 1.6),
         harmonics=3,
-        seeds=2,
-        trace=TraceOptions(max_points=120),
-        max_boundaries=8,
+        seeds=m.seeds,
+        trace=TraceOptions(max_points=m.max_points),
+        max_boundaries=m.max_boundaries,
         name=f"{m.study} study",
     )
 
