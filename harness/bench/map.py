@@ -27,7 +27,11 @@ OMEGA_STEP = 0.002
 ROWS = 10
 
 
-def run_map_benchmark(rows: int = ROWS, omega_step: float = OMEGA_STEP, workers: int = 2) -> dict[str, Any]:
+def run_map_benchmark(
+    rows: int = ROWS, omega_step: float = OMEGA_STEP, workers: int = 2, keep: Path | None = None
+) -> dict[str, Any]:
+    """The map and its resolving grid timed; ``keep``: a folder for the grid's study files
+    (else a temporary one)."""
     from harness.cluster.local import dask_client
     from harness.maps.run import compute_map
     from harness.maps.verify import compare, grid_values, read_grid, reference_check_plan, run_fmu_grid
@@ -42,7 +46,13 @@ def run_map_benchmark(rows: int = ROWS, omega_step: float = OMEGA_STEP, workers:
         t0 = time.perf_counter()
         with dask_client(None, workers) as client:
             table = run_fmu_grid(
-                plan.design, plan.key, values, (plan.omega_low, plan.omega_high), n_omega, Path(tmp), client
+                plan.design,
+                plan.key,
+                values,
+                (plan.omega_low, plan.omega_high),
+                n_omega,
+                Path(keep or tmp),
+                client,
             )
         grid_seconds = time.perf_counter() - t0
         points = read_grid(table, plan.key)
@@ -68,6 +78,8 @@ def run_map_benchmark(rows: int = ROWS, omega_step: float = OMEGA_STEP, workers:
         "speedup": grid_seconds / map_seconds,
         "speedup_goal": 20.0,
         "boundary_distance_steps": found["max_boundary_distance_steps"],
+        "boundary_distances": found["boundaries"],
         "disagreeing_cells": found["disagreeing_cells"],
+        "disagreements": found["disagreements"],
         "verify_passes": found["passes"],
     }
