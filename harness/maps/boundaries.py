@@ -166,12 +166,12 @@ def one_way(
             return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
         points.append(pt)
         z = np.append(pt.x, pt.lam)
-        if len(points) > 1 and any(_state_distance(o, z) < JOIN_TOLERANCE for o in others):
+        if len(points) > 1 and any(state_distance(o, z) < JOIN_TOLERANCE for o in others):
             return points, JOINED, f"met a boundary traced before at p = {pt.lam:.6g}"
     return points, _status(cont.status), cont.message
 
 
-def _state_distance(states: np.ndarray, z: np.ndarray) -> float:
+def state_distance(states: np.ndarray, z: np.ndarray) -> float:
     """Distance from z to the polyline through the rows of ``states``."""
     if len(states) < 2:
         return float(np.linalg.norm(states - z, axis=1).min()) if len(states) else math.inf

@@ -22,7 +22,7 @@ from harness.hbm.continuation import Arclength, Point, correct, localise_on_arcl
 from harness.hbm.family import DesignFamily
 from harness.hbm.options import ContinuationOptions
 from harness.hbm.problem import Linearisation
-from harness.maps.boundaries import STALLED, TraceOptions, one_way
+from harness.maps.boundaries import JOIN_TOLERANCE, STALLED, TraceOptions, one_way, state_distance
 
 #: the far side's line: this share of the box's p width beyond the stall
 RESEED_JUMP = 0.01
@@ -32,6 +32,8 @@ RESEED_OFFSET = 0.01
 RESEED_TOLERANCE = 0.05
 #: re-seeds per way at most
 MAX_RESEEDS = 8
+#: points over which the secant direction is taken where the tangent has too little part in p
+SECANT = 5
 #: a way moving in p by less than this share of its plane direction is not re-seeded on a p line
 MIN_P_SHARE = 0.05
 LOCAL = ContinuationOptions(step=0.002, min_step=1e-5, max_step=0.01, max_parameter_step=0.004, max_points=60)
@@ -104,10 +106,13 @@ def continue_past_kinks(
             if way >= len(ends) or ends[way][0] != STALLED:
                 break
             end = points[-1] if sign > 0 else points[0]
-            found = far_fold(family, end, sign * end.tangent, box[:2])
+            found = far_fold(family, end, _travel(points, sign), box[:2])
             if found is None:
                 break
             y0, p_new = found
+            own = np.array([np.append(p.x, p.lam) for p in points])
+            if state_distance(own, np.append(y0, p_new)) < JOIN_TOLERANCE:
+                break  # the fold found is the curve's own (its other arm, next to a cusp)
             first = correct(system, y0, p_new)
             if not first.converged:
                 break
@@ -122,6 +127,17 @@ def continue_past_kinks(
             else:
                 points = [replace(p, tangent=-p.tangent) for p in piece[::-1]] + points
     return _renumbered(points), ends, bridges
+
+
+def _travel(points: list[Point], sign: float) -> np.ndarray:
+    """The way's direction at its end: the tangent, or where that has too little part in p
+    (just past a cusp, where the curve runs along x) the secant over its last SECANT points."""
+    end = points[-1] if sign > 0 else points[0]
+    t = sign * end.tangent
+    if abs(t[-1]) >= MIN_P_SHARE * math.hypot(t[-2], t[-1]) or len(points) < 2:
+        return t
+    inner = points[-min(SECANT, len(points))] if sign > 0 else points[min(SECANT, len(points)) - 1]
+    return np.append(end.x, end.lam) - np.append(inner.x, inner.lam)
 
 
 def _renumbered(points: list[Point]) -> list[Point]:
