@@ -32,10 +32,14 @@ class PaperMap:
     seeds: int = 2
     max_points: int = 120
     max_boundaries: int = 8
+    max_step: float = 0.05
+    max_arclength: float = 50.0
 
 
 PAPER_MAPS = (
-    PaperMap("showcase_backlash", "showcase", "backlash", 0.5 * B_D, 4.0 * B_D, "Fig. 5", 5, 600, 12),
+    PaperMap(
+        "showcase_backlash", "showcase", "backlash", 0.5 * B_D, 4.0 * B_D, "Fig. 5", 5, 150, 10, 2.0, 2000.0
+    ),
     PaperMap("showcase_stiffness_ratio", "showcase", "stiffness_ratio", 0.01, 0.3, "Fig. 6"),
     PaperMap("showcase_te_amplitude", "showcase", "te_amplitude", 0.005 * B_D, 0.2 * B_D, "Fig. 7"),
     PaperMap("paper_te_amplitude", "paper", "te_amplitude", 0.005 * B_D, 0.2 * B_D, "Fig. 7"),
@@ -55,7 +59,7 @@ def plan_of(m: PaperMap) -> MapPlan:
         min(s.omega_max, 1.6),
         harmonics=3,
         seeds=m.seeds,
-        trace=TraceOptions(max_points=m.max_points),
+        trace=TraceOptions(max_points=m.max_points, max_step=m.max_step, max_arclength=m.max_arclength),
         max_boundaries=m.max_boundaries,
         name=f"{m.study} study",
     )

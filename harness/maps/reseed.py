@@ -31,12 +31,12 @@ RESEED_OFFSET = 0.01
 #: a fold found further than this (Omega) from the predicted one is another fold
 RESEED_TOLERANCE = 0.05
 #: re-seeds per way at most
-MAX_RESEEDS = 8
+MAX_RESEEDS = 24
 #: points over which the secant direction is taken where the tangent has too little part in p
 SECANT = 5
 #: a way moving in p by less than this share of its plane direction is not re-seeded on a p line
 MIN_P_SHARE = 0.05
-LOCAL = ContinuationOptions(step=0.002, min_step=1e-5, max_step=0.01, max_parameter_step=0.004, max_points=60)
+LOCAL = ContinuationOptions(step=0.01, min_step=1e-5, max_step=1.0, max_parameter_step=0.001, max_points=200)
 
 
 class FrequencyAtP:
@@ -73,18 +73,20 @@ def far_fold(
     predicted = float(end.x[-1]) + d_omega / d_p * jump
     side = fold_side(family, end.x, end.lam)  # the two solutions lie at larger Omega when +1
     problem = FrequencyAtP(family, p_new)
-    start = float(np.clip(predicted + side * RESEED_OFFSET, *omega_range))
-    cont = Arclength(problem, x, start, omega_range, LOCAL, direction=-int(side))
-    previous = None
-    for pt in cont:
-        if previous is not None and previous.tangent[-1] * pt.tangent[-1] < 0:
-            fold = localise_on_arclength(problem, previous, pt, lambda z, t: float(t[-1]), LOCAL, 8, 1e-8)
-            if abs(fold.lam - predicted) > RESEED_TOLERANCE:
-                return None
-            v_new = null_vector(family.linearise(fold.x, fold.lam, p_new).jacobian)
-            v_new = v_new if v_new @ v >= 0 else -v_new
-            return np.concatenate([fold.x, v_new, [fold.lam]]), p_new
-        previous = pt
+    # from the predicted fold, else from the stalled one's Omega (its x is closest there)
+    for centre, offset in ((predicted, RESEED_OFFSET), (float(end.x[-1]), RESEED_OFFSET), (predicted, 0.0)):
+        start = float(np.clip(centre + side * offset, *omega_range))
+        cont = Arclength(problem, x, start, omega_range, LOCAL, direction=-int(side))
+        previous = None
+        for pt in cont:
+            if previous is not None and previous.tangent[-1] * pt.tangent[-1] < 0:
+                fold = localise_on_arclength(problem, previous, pt, lambda z, t: float(t[-1]), LOCAL, 8, 1e-8)
+                if abs(fold.lam - predicted) > RESEED_TOLERANCE:
+                    break
+                v_new = null_vector(family.linearise(fold.x, fold.lam, p_new).jacobian)
+                v_new = v_new if v_new @ v >= 0 else -v_new
+                return np.concatenate([fold.x, v_new, [fold.lam]]), p_new
+            previous = pt
     return None
 
 
