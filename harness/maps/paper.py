@@ -41,8 +41,32 @@ PAPER_MAPS = (
         "showcase_backlash", "showcase", "backlash", 0.5 * B_D, 4.0 * B_D, "Fig. 5", 5, 150, 10, 2.0, 2000.0
     ),
     PaperMap("showcase_stiffness_ratio", "showcase", "stiffness_ratio", 0.01, 0.3, "Fig. 6"),
-    PaperMap("showcase_te_amplitude", "showcase", "te_amplitude", 0.005 * B_D, 0.2 * B_D, "Fig. 7"),
-    PaperMap("paper_te_amplitude", "paper", "te_amplitude", 0.005 * B_D, 0.2 * B_D, "Fig. 7"),
+    PaperMap(
+        "showcase_te_amplitude",
+        "showcase",
+        "te_amplitude",
+        0.005 * B_D,
+        0.12 * B_D,
+        "Fig. 7",
+        2,
+        150,
+        8,
+        2.0,
+        2000.0,
+    ),
+    PaperMap(
+        "paper_te_amplitude",
+        "paper",
+        "te_amplitude",
+        0.005 * B_D,
+        0.2 * B_D,
+        "Fig. 7",
+        2,
+        150,
+        8,
+        2.0,
+        2000.0,
+    ),
 )
 
 
