@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 
 from harness.maps.boundaries import TraceOptions
 from harness.maps.plan import MapPlan
@@ -72,18 +71,3 @@ def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
     plan.check()
     return plan
 
-
-def run_command(args: argparse.Namespace, design: object, open_client: Callable) -> dict:
-    """``python -m harness map``: the plan, the output folder checked (``--resume`` continues an
-    interrupted map there), the map run; ``open_client(args)`` (a context manager of a Dask
-    client) is entered only for ``--verify``."""
-    import contextlib
-
-    from harness.cli_checks import check_output_folder
-    from harness.maps.run import run_map
-
-    plan = plan_from_args(args, design)
-    check_output_folder(args.out, args.resume, args.overwrite)
-    with contextlib.ExitStack() as stack:
-        client = stack.enter_context(open_client(args)) if plan.verify else None
-        return run_map(plan, args.out, client=client, resume=args.resume)
