@@ -70,4 +70,3 @@ def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
     )
     plan.check()
     return plan
-
