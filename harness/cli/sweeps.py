@@ -50,10 +50,10 @@ def cmd_map(args: argparse.Namespace) -> int:
     from harness.maps.run import run_map
 
     plan = plan_from_args(args, design(args))
-    check_output_folder(args.out, overwrite=args.overwrite, can_resume=False)
+    check_output_folder(args.out, args.resume, args.overwrite)
     with contextlib.ExitStack() as stack:
         c = stack.enter_context(client(args)) if plan.verify else None
-        result = run_map(plan, args.out, client=c)
+        result = run_map(plan, args.out, client=c, resume=args.resume)
     print(json.dumps(result, indent=2))
     return 0
 

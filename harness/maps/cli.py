@@ -34,6 +34,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--verify", type=int, default=0, metavar="N", help="check against an N x N FMU grid")
     g.add_argument("--out", default="results/map", help="output folder")
     g.add_argument("--overwrite", action="store_true", help="replace the files already in --out")
+    g.add_argument(
+        "--resume", action="store_true", help="continue an interrupted map in --out from its boundary files"
+    )
 
 
 def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
