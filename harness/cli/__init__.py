@@ -17,7 +17,12 @@ from harness.cli_checks import interrupted_message
 def build_parser() -> argparse.ArgumentParser:
     from harness.cli import docs, jobs, model, sweeps
 
-    parser = argparse.ArgumentParser(prog="python -m harness", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m harness",
+        description="Drive the Ravigneaux gear-set FMU through frequency sweeps, check it against "
+        "the bundled harmonic-balance solver, and draw rattle maps; `python -m harness COMMAND "
+        "--help` for each command.",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     for group in (model, docs, sweeps, jobs):
         group.add_commands(sub)
