@@ -63,6 +63,7 @@ def draw_map(
         raster.codes, origin="lower", extent=extent, aspect="auto", cmap=cmap, vmin=lo - 0.5, vmax=hi + 0.5
     )
     seen = set()
+    others_first: dict[str, None] = {}  # colours of curves drawn dotted, in order
     for b in boundaries:
         colour, style = LINES[(b.kind, b.grazing_kind if b.kind == GRAZING else "")]
         label = b.grazing_kind.replace("_", " ") if b.kind == GRAZING else b.kind.replace("_", " ")
@@ -70,16 +71,9 @@ def draw_map(
         seen.add(label)
         if b.leading is not None and not b.leading.all():  # another mesh grazes first there
             hidden = np.where(b.leading, np.nan, 1.0)
-            tag = "another mesh grazes first"
-            ax.plot(
-                b.omega,
-                to_axis(b.p) * hidden,
-                color="white",
-                ls=":",
-                lw=1.6,
-                label=None if tag in seen else tag,
-            )
-            seen.add(tag)
+            # white gaps cut into the curve: dotted in its own colour where it bounds nothing
+            ax.plot(b.omega, to_axis(b.p) * hidden, color="white", ls=":", lw=1.6)
+            others_first.setdefault(colour, None)
         for m in b.meetings:
             ax.plot(
                 m.omega,
@@ -114,6 +108,9 @@ def draw_map(
         if REGION_CODES[n] in present
     ]
     handles, _ = ax.get_legend_handles_labels()
+    if others_first:  # the legend's sample: the dotted curve as drawn, not its white gaps
+        colour = next(iter(others_first))
+        handles.append(Line2D([], [], color=colour, ls=":", lw=1.6, label="another mesh grazes first"))
     if grid_points:
         handles += [
             Line2D([], [], marker="o", ls="none", mec="black", mfc="white", label="FMU agrees"),
