@@ -7,11 +7,14 @@ set-up computation that feeds the time-domain stepping (the mass inverse, the ri
 elastic bases, the static equilibrium, the natural-frequency step bound) goes through these
 routines instead: plain Python floats in a fixed order, sums by ``math.fsum`` (correctly
 rounded), square roots by ``math.sqrt`` (correctly rounded). The matrices are a few dozen rows
-at most and each routine runs once per model, so speed does not matter here.
+at most; the costly factorisations (``svd``, ``generalized_sym_eig``, ``inv``) remember their
+last results by the exact bytes of their inputs, so a sweep that rebuilds the same model at
+every point pays for them once.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import operator
 
@@ -20,6 +23,31 @@ import numpy as np
 EPS = float(np.finfo(np.float64).eps)
 #: sweeps of the Jacobi methods before giving up (they converge quadratically, in under 15)
 MAX_SWEEPS = 60
+
+
+#: results each factorisation remembers (a few models' worth)
+_REMEMBERED = 64
+
+
+def _remembered(routine):
+    """``routine`` of float64 arrays, computed once per distinct input (bytes and shape) and
+    handed out as fresh copies: the result is a pure function of the input's bits."""
+
+    @functools.lru_cache(maxsize=_REMEMBERED)
+    def by_key(*key):
+        args = [np.frombuffer(data, dtype=np.float64).reshape(shape) for data, shape in key]
+        return routine(*args)
+
+    @functools.wraps(routine)
+    def wrapper(*arrays):
+        key = []
+        for a in arrays:
+            a = np.ascontiguousarray(a, dtype=np.float64)
+            key.append((a.tobytes(), a.shape))
+        result = by_key(*key)
+        return tuple(r.copy() for r in result) if isinstance(result, tuple) else result.copy()
+
+    return wrapper
 
 
 def _rows(a) -> list[list[float]]:
@@ -79,12 +107,14 @@ def solve(a, b) -> np.ndarray:
     return out[:, 0] if vector else out
 
 
+@_remembered
 def inv(a) -> np.ndarray:
     """A^-1 (square, nonsingular)."""
     n = np.shape(a)[0]
     return solve(a, np.eye(n))
 
 
+@_remembered
 def svd(a) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(U, s, V) with A = U diag(s) V^T by one-sided Jacobi rotations on A's columns (m x n A;
     U is m x n, its columns unit vectors where s > 0; s >= 0 descending; V n x n orthogonal).
@@ -201,6 +231,7 @@ def cholesky(a) -> np.ndarray:
     return np.array(lo).reshape(n, n)
 
 
+@_remembered
 def generalized_sym_eig(k, m) -> tuple[np.ndarray, np.ndarray]:
     """w2 and vectors X (columns, X^T M X = I) with K X = M X diag(w2): symmetric K, symmetric
     positive definite M (through M = L L^T and L^-1 K L^-T)."""

@@ -6,6 +6,7 @@ the global mesh phase (rad, 2*pi per tooth) and offset is a mesh's own phase off
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -53,8 +54,10 @@ def series_values(cos: np.ndarray, sin: np.ndarray, phi) -> np.ndarray:
     return np.tensordot(cos, np.cos(angles), axes=1) + np.tensordot(sin, np.sin(angles), axes=1)
 
 
+@functools.lru_cache(maxsize=256)
 def series_minimum(series: tuple[Harmonic, ...], samples: int = 4096) -> float:
-    """Minimum over one period of 1 + sum of the series (used to check k(t) > 0)."""
+    """Minimum over one period of 1 + sum of the series (used to check k(t) > 0); remembered,
+    since every assembly of a model validates the same series again."""
     if not series:
         return 1.0
     c, s = cos_sin_coefficients(series, max_order((series,)))

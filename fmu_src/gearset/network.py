@@ -236,7 +236,7 @@ def _mesh_problems(mesh: Mesh, by_name: dict[str, Member], p: Problems) -> None:
     if mesh.stiffness_harmonics and all(
         math.isfinite(h.amplitude) and math.isfinite(h.phase) for h in mesh.stiffness_harmonics
     ):
-        kmin = series_minimum(mesh.stiffness_harmonics)
+        kmin = series_minimum(tuple(mesh.stiffness_harmonics))
         if kmin <= 0:
             p.add(
                 f"mesh {n}.stiffness_harmonics: k(t)/k_m reaches {kmin:.4g} <= 0; the mesh "
