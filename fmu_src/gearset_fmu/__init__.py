@@ -2,11 +2,12 @@
 
 cosim: co-simulation stepping (inputs, a fixed internal grid, outputs, saved state).
 interface: the FMU's variable table (names, units, defaults, meaning, mapping to the design).
+instance: one FMU instance's values and model, and what a master's calls do to them.
 settings: build-time settings (planet count, design defaults), rewritten in each FMU's copy.
 build: builds, completes and validates the FMU with pythonfmu and fmpy (not bundled).
 
-Inside an FMU this package is loaded beside its own copy of gearset (see the slave); it imports
-gearset only at module level, so that copy is the one it binds to.
+Inside an FMU this package is loaded beside its own copy of gearset (see slave/bootstrap.py); it
+imports gearset only at module level, so that copy is the one it binds to.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 
 from gearset.report import model_hash
 
-from . import cosim, interface
+from . import cosim, instance, interface
 
 ADAPTER_DIR = Path(__file__).resolve().parent
 #: adapter files that make the FMU but never run in it: not bundled, not in the model hash
@@ -37,4 +38,4 @@ def fmu_uuid(extra: bytes = b"") -> str:
     return str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu:{fmu_hash()}:{extra_hash}"))
 
 
-__all__ = ["ADAPTER_DIR", "BUILD_ONLY", "cosim", "fmu_hash", "fmu_uuid", "interface"]
+__all__ = ["ADAPTER_DIR", "BUILD_ONLY", "cosim", "fmu_hash", "fmu_uuid", "instance", "interface"]
