@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import html
-import importlib.util
 import json
 import os
 import shutil
@@ -34,6 +33,7 @@ from gearset.report import PACKAGE_DIR, model_hash
 
 from . import BUILD_ONLY
 from .interface import design_field_names
+from .slave.bootstrap import import_package
 
 
 class BuildError(ParameterError):
@@ -94,16 +94,7 @@ REQUIRED_UNITS = ("rad", "rad/s", "rad/s2", "N.m", "N", "m", "s", "Hz")
 def _adapter_copy(adapter: Path):
     """The adapter package at ``adapter`` (a copy with its own build settings), loaded under its
     own module name so that it never mixes with the installed one."""
-    name = "ravigneaux_fmu_build_copy"
-    for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
-        del sys.modules[key]
-    spec = importlib.util.spec_from_file_location(
-        name, adapter / "__init__.py", submodule_search_locations=[str(adapter)]
-    )
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return import_package(adapter, "ravigneaux_fmu_build_copy")
 
 
 def build_settings(planets: int = 3, assignments: tuple[str, ...] = ()) -> dict:

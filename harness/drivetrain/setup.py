@@ -112,15 +112,7 @@ def gear_design(setup: DrivetrainSetup):
     """The gear FMU's reference design with the study values of ``setup``."""
     from gearset_fmu.interface import REFERENCE
 
-    g = setup.gear
-    return dataclasses.replace(
-        REFERENCE,
-        backlash=g.backlash,
-        te_amplitude=g.te_amplitude,
-        te_mean=g.te_mean,
-        stiffness_ratio=g.stiffness_ratio,
-        damping_ratio=g.damping_ratio,
-    )
+    return dataclasses.replace(REFERENCE, **dataclasses.asdict(setup.gear))  # GearStudy: design fields
 
 
 @dataclass(frozen=True)

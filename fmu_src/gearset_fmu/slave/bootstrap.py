@@ -78,7 +78,9 @@ def _own_modules(name: str) -> list[str]:
     return [k for k in sys.modules if k == name or k.startswith(name + ".")]
 
 
-def _import_package(package: Path, name: str):
+def import_package(package: Path, name: str):
+    """The package in folder ``package`` imported as ``name`` (a module of that name from another
+    folder is dropped first, with its submodules)."""
     loaded = sys.modules.get(name)
     if loaded is not None and Path(loaded.__file__).resolve().parent == package.resolve():
         return loaded
@@ -103,7 +105,7 @@ def _import_adapter(package: Path, physics):
     try:
         for key in _own_modules(physics.__name__):
             sys.modules["gearset" + key[len(physics.__name__) :]] = sys.modules[key]
-        return _import_package(package, _ADAPTER)
+        return import_package(package, _ADAPTER)
     finally:
         for key in _own_modules("gearset"):
             del sys.modules[key]
@@ -118,11 +120,11 @@ def _load_bundled_model(here: Path):
     digest = stamp.read_text().strip() if stamp.exists() else ""
     if digest:
         folder = _stable_copy(here, digest)
-        physics = _import_package(folder / "gearset", _MODULE)
+        physics = import_package(folder / "gearset", _MODULE)
         adapter = _import_adapter(folder / "gearset_fmu", physics)
         if adapter.fmu_hash() == digest:
             return physics, adapter
-    physics = _import_package(here / "gearset", _MODULE)
+    physics = import_package(here / "gearset", _MODULE)
     return physics, _import_adapter(here / "gearset_fmu", physics)
 
 
