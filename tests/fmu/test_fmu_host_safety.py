@@ -194,8 +194,9 @@ def test_300_fresh_host_processes_exit_cleanly(built_fmu):
 
 
 def test_simulate_fmu_twice_in_one_process_with_fresh_extractions(built_fmu):
-    """fmpy deletes each extraction after its run, while pythonfmu keeps the first import of the
-    slave module: the second run must not depend on the first one's (deleted) files."""
+    """fmpy deletes each extraction after its run, while pythonfmu re-executes the slave script
+    at every instantiation in the globals of its first import (whose folder is gone by then): an
+    exception there would crash the host, so the second run must not depend on those files."""
     report = _fresh_process(f"""
         import json
         from fmpy import simulate_fmu

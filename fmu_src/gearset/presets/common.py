@@ -15,6 +15,7 @@ from ..network import (
     FIXED_MEMBER_DAMPING,
     ExternalTorque,
     GearNetwork,
+    Member,
     Mesh,
 )
 
@@ -76,10 +77,37 @@ class MeshStudy:
                 out.append(Harmonic(h, amplitude, getattr(self, f"{role}_ripple_phase_{h}")))
         return tuple(out)
 
-    def with_load(self, network: GearNetwork, input_member: str, output_member: str) -> GearNetwork:
-        """The network with the design's load case: ``input_torque`` (N m) and the input ripple on
-        the input member, ``output_torque`` (by default the torque that balances the input) and
-        the output ripple on the output member."""
+    def raise_problems(self, kind: str) -> None:
+        """Raise one ParameterError listing every problem of the design (``kind`` names it)."""
+        p = Problems()
+        p.extend(self.problems())
+        p.raise_if_any(kind)
+
+    def loaded_network(
+        self,
+        name: str,
+        members: tuple[Member, ...],
+        meshes: tuple[Mesh, ...],
+        reference_mesh: str,
+        roles: tuple[str, str],
+        fixed: tuple[str, ...] = (),
+    ) -> GearNetwork:
+        """The gear network of ``members`` and ``meshes`` with the study's excitation and the
+        design's load case on ``roles`` = (input member, output member): ``input_torque`` (N m)
+        and the input ripple on the input member, ``output_torque`` (by default the torque that
+        balances the input) and the output ripple on the output member."""
+        input_member, output_member = roles
+        network = GearNetwork(
+            name=name,
+            members=members,
+            meshes=meshes,
+            fixed=fixed,
+            excitation=self.excitation,
+            reference_mesh=reference_mesh,
+            length_scale=self.length_scale,
+            output_member=output_member,
+            fixed_member_damping=self.fixed_member_damping,
+        )
         out = self.output_torque
         if out is None:
             out = equilibrium_output_torque(network, input_member, output_member, self.input_torque)
@@ -189,6 +217,28 @@ def annulus_inertia(inner: float, outer: float, width: float, density: float = S
 def base_radius(module: float, teeth: int, pressure_angle: float) -> float:
     """Base-circle radius r_b = m z cos(alpha) / 2, m."""
     return 0.5 * module * teeth * math.cos(pressure_angle)
+
+
+def planet(
+    name: str,
+    module: float,
+    teeth: int,
+    pressure_angle: float,
+    width: float,
+    orbit: float,
+    density: float = STEEL_DENSITY,
+) -> Member:
+    """A planet on carrier c: a steel disk at its pitch radius, ``width`` wide (m), whose mass
+    orbits at radius ``orbit`` (m)."""
+    radius = 0.5 * module * teeth
+    return Member(
+        name,
+        disk_inertia(radius, width, density),
+        base_radius(module, teeth, pressure_angle),
+        teeth,
+        carrier="c",
+        orbit_inertia=disk_mass(radius, width, density) * orbit**2,
+    )
 
 
 def load_case_problems(

@@ -21,7 +21,7 @@ from .common import (
     annulus_inertia,
     base_radius,
     disk_inertia,
-    disk_mass,
+    planet,
 )
 
 CENTRAL = ("s1", "s2", "r", "c")
@@ -193,23 +193,15 @@ class RavigneauxDesign(MeshStudy):
             Member("r", body["r"] + self.shaft_inertia_r, rb_(self.z_r), self.z_r),
             Member("c", self.carrier_inertia),
         )
-        planets = []
-        for n in range(1, self.n_planets + 1):
+        planets = tuple(
+            planet(f"{kind}{n}", self.module, z, self.pressure_angle, width, orbit, rho)
+            for n in range(1, self.n_planets + 1)
             for kind, z, width, orbit in (
                 ("a", self.z_a, self.face_width_short, self.centre_distance_s1a),
                 ("b", self.z_b, wide, self.centre_distance_s2b),
-            ):
-                planets.append(
-                    Member(
-                        f"{kind}{n}",
-                        disk_inertia(r(z), width, rho),
-                        rb_(z),
-                        z,
-                        carrier="c",
-                        orbit_inertia=disk_mass(r(z), width, rho) * orbit**2,
-                    )
-                )
-        return central + tuple(planets)
+            )
+        )
+        return central + planets
 
     def mesh_phases(self, n: int) -> dict[str, float]:
         if self.mesh_phasing == "in_phase":
@@ -231,18 +223,6 @@ class RavigneauxDesign(MeshStudy):
 
     def network(self) -> GearNetwork:
         """Validate the design and build its gear network, with the load case applied."""
-        p = Problems()
-        p.extend(self.problems())
-        p.raise_if_any("Ravigneaux design")
-        net = GearNetwork(
-            name="ravigneaux",
-            members=self.members(),
-            meshes=self.meshes(),
-            fixed=(self.fixed,),
-            excitation=self.excitation,
-            reference_mesh="s1a[1]",
-            length_scale=self.length_scale,
-            output_member=self.output_member,
-            fixed_member_damping=self.fixed_member_damping,
-        )
-        return self.with_load(net, self.input_member, self.output_member)
+        self.raise_problems("Ravigneaux design")
+        roles, fixed = (self.input_member, self.output_member), (self.fixed,)
+        return self.loaded_network("ravigneaux", self.members(), self.meshes(), "s1a[1]", roles, fixed)

@@ -12,7 +12,7 @@ from .common import (
     annulus_inertia,
     base_radius,
     disk_inertia,
-    disk_mass,
+    planet,
 )
 
 CENTRAL = ("s", "r", "c")
@@ -73,9 +73,7 @@ class SimplePlanetaryDesign(MeshStudy):
         return p.items
 
     def network(self) -> GearNetwork:
-        p = Problems()
-        p.extend(self.problems())
-        p.raise_if_any("simple planetary design")
+        self.raise_problems("simple planetary design")
         m, a = self.module, self.pressure_angle
         r = lambda z: 0.5 * m * z  # noqa: E731
         orbit = r(self.z_s + self.z_p)
@@ -97,29 +95,12 @@ class SimplePlanetaryDesign(MeshStudy):
         ]
         meshes = []
         for n in range(1, self.n_planets + 1):
-            members.append(
-                Member(
-                    f"p{n}",
-                    disk_inertia(r(self.z_p), self.face_width),
-                    base_radius(m, self.z_p, a),
-                    self.z_p,
-                    carrier="c",
-                    orbit_inertia=disk_mass(r(self.z_p), self.face_width) * orbit**2,
-                )
-            )
+            members.append(planet(f"p{n}", m, self.z_p, a, self.face_width, orbit))
             meshes += [
                 self.mesh(f"sp[{n}]", "s", f"p{n}", self.k_sp),
                 self.mesh(f"rp[{n}]", f"p{n}", "r", self.k_rp, internal=True),
             ]
-        net = GearNetwork(
-            name="simple_planetary",
-            members=tuple(members),
-            meshes=tuple(meshes),
-            fixed=(self.fixed,),
-            excitation=self.excitation,
-            reference_mesh="sp[1]",
-            length_scale=self.length_scale,
-            output_member=self.output_member,
-            fixed_member_damping=self.fixed_member_damping,
+        roles = (self.input_member, self.output_member)
+        return self.loaded_network(
+            "simple_planetary", tuple(members), tuple(meshes), "sp[1]", roles, (self.fixed,)
         )
-        return self.with_load(net, self.input_member, self.output_member)

@@ -49,9 +49,7 @@ class SpurPairDesign(MeshStudy):
         return p.items
 
     def network(self) -> GearNetwork:
-        p = Problems()
-        p.extend(self.problems())
-        p.raise_if_any("spur pair design")
+        self.raise_problems("spur pair design")
         members = tuple(
             Member(
                 name,
@@ -64,13 +62,6 @@ class SpurPairDesign(MeshStudy):
                 ("g2", self.z_2, self.shaft_inertia_2),
             )
         )
-        net = GearNetwork(
-            name="spur_pair",
-            members=members,
-            meshes=(self.mesh("g12", "g1", "g2", self.stiffness),),
-            reference_mesh="g12",
-            excitation=self.excitation,
-            length_scale=self.length_scale,
-            output_member="g2",
+        return self.loaded_network(
+            "spur_pair", members, (self.mesh("g12", "g1", "g2", self.stiffness),), "g12", ("g1", "g2")
         )
-        return self.with_load(net, "g1", "g2")
