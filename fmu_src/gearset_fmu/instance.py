@@ -32,7 +32,7 @@ _RESTORED = (
 _STATE_KEYS = ("model_hash", "values", "model", "dirty", "explicit", "initialised")
 
 
-class FmuInstance:
+class GearsetInstance:
     """Values (FMI name -> value) of the parameters and inputs, the names the master has set,
     and the model built from them (None before initialisation or while they are invalid).
     ``readers``, ``arena`` and ``slots`` (FMI name -> arena index) read the current model's

@@ -2,7 +2,7 @@
 
 It declares the variables and steps. The variable list and parameter mapping come from the
 bundled adapter ``gearset_fmu`` (interface), what the master's calls do to the values and the
-model from its FmuInstance (instance), the physics from the bundled ``gearset``; the package
+model from its GearsetInstance (instance), the physics from the bundled ``gearset``; the package
 loader, the pythonfmu workarounds and the entry points that never raise from the bundled
 ``gearset_fmu/slave/bootstrap.py``.
 
@@ -55,7 +55,7 @@ class RavigneauxGearset(Fmi2Slave):
         boot, folder = _bootstrap(self.resources)
         physics, adapter = boot.prepare(self, folder)
         iface = adapter.interface
-        self._fmu = adapter.instance.FmuInstance(
+        self._fmu = adapter.instance.GearsetInstance(
             adapter.fmu_hash(), lambda message, severity: self.log(message, getattr(Fmi2Status, severity))
         )
         source = folder / "RavigneauxGearset.py"  # same sources, same GUID

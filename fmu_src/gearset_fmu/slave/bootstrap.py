@@ -319,7 +319,7 @@ def _setter(call, kind):
 
 class EntryPoints:
     """The FMI calls of ``slave`` (a pythonfmu slave whose variables are declared), answered by
-    ``fmu`` (the adapter's FmuInstance): none of them raises."""
+    ``fmu`` (the adapter's GearsetInstance): none of them raises."""
 
     #: the calls pythonfmu makes by name on the slave instance
     NAMES = (
