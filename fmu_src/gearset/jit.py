@@ -26,6 +26,70 @@ except ImportError:  # pragma: no cover - exercised on machines without numba
         return args[0] if args and callable(args[0]) else (lambda fn: fn)
 
 
+def borrowed(array):
+    """``array`` itself, for code that only reads and writes it during one call. Compiled, it is
+    a view that owns no reference: numba counts references to every array a function keeps,
+    with an atomic operation each time, and a view of a borrowed array is free. Only for
+    arrays the caller holds for the whole call (a compiled entry point's arguments)."""
+    return array
+
+
+def matrix(flat, rows: int, cols: int):
+    """The first ``rows * cols`` entries of the contiguous 1-D ``flat`` as a C-ordered
+    rows x cols view; compiled, without the generic reshape's out-of-line call and, like
+    ``borrowed``, owning no reference (the same rule applies)."""
+    return flat[: rows * cols].reshape((rows, cols))
+
+
+if numba is not None:
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic, overload
+
+    @intrinsic
+    def _borrowed(typingctx, array):
+        def codegen(context, builder, signature, args):
+            source = context.make_array(array)(context, builder, value=args[0])
+            view = context.make_array(array)(context, builder)
+            for field in ("parent", "nitems", "itemsize", "data", "shape", "strides"):
+                setattr(view, field, getattr(source, field))
+            view.meminfo = cgutils.get_null_value(view.meminfo.type)
+            return view._getvalue()
+
+        return array(array), codegen
+
+    @intrinsic
+    def _matrix(typingctx, flat, rows, cols):
+        result = types.Array(flat.dtype, 2, "C")
+
+        def codegen(context, builder, signature, args):
+            source = context.make_array(flat)(context, builder, value=args[0])
+            view = context.make_array(result)(context, builder)
+            intp = context.get_value_type(types.intp)
+            n_rows, n_cols = (builder.sext(a, intp) if a.type.width < intp.width else a for a in args[1:])
+            size = context.get_abi_sizeof(context.get_data_type(flat.dtype))
+            itemsize = context.get_constant(types.intp, size)
+            context.populate_array(
+                view,
+                data=source.data,
+                shape=cgutils.pack_array(builder, [n_rows, n_cols]),
+                strides=cgutils.pack_array(builder, [builder.mul(n_cols, itemsize), itemsize]),
+                itemsize=itemsize,
+                meminfo=cgutils.get_null_value(source.meminfo.type),
+                parent=source.parent,
+            )
+            return view._getvalue()
+
+        return result(flat, rows, cols), codegen
+
+    @overload(borrowed)
+    def _borrowed_impl(array):
+        return lambda array: _borrowed(array)
+
+    @overload(matrix)
+    def _matrix_impl(flat, rows, cols):
+        return lambda flat, rows, cols: _matrix(flat, rows, cols)
+
+
 #: what users are told once when the kernel runs interpreted
 INTERPRETED_WARNING = (
     f"{_WHY_INTERPRETED}: the time-domain kernel runs interpreted, about 80x slower than compiled"

@@ -20,7 +20,7 @@ import numpy as np
 from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
 from .element import contact_flank
 from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
-from .jit import register_jitable
+from .jit import borrowed, matrix, register_jitable
 from .layout import (
     D_DOF,
     D_MESH,
@@ -54,9 +54,11 @@ TIME_SNAP = 2e-15
 C_TIME, C_T_GRID, C_T_ANCHOR, C_H, C_GRID_FREQ, C_INPUT_TIME, C_OMEGA, C_BAD_STEP = range(8)
 C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT = range(8, 15)
 C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE, C_ZERO = range(15, 21)
+#: 1.0: the mesh-cycle statistics are kept; 0.0: not computed (cyc keeps its values)
+C_CYCLE_STATISTICS = 21
 #: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
 #: stiffness N m/rad and damping N m s/rad
-C_FLANGES = 21
+C_FLANGES = 22
 F_COORD, F_MOTION, F_STIFFNESS, F_DAMPING = range(4)
 N_CONTROL = C_FLANGES + 8
 #: the inputs, in the order of the co-simulation model's INPUTS
@@ -159,7 +161,8 @@ def _workspace(
 
 @register_jitable
 def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
-    """The arenas' pieces as arrays (views: no copy)."""
+    """The arenas' pieces as arrays (views: no copy, owning no reference: see jit.borrowed)."""
+    reals, ints = borrowed(reals), borrowed(ints)
     n, m, gw, mc, dc, nh = ints[I_N], ints[I_M], ints[I_GW], ints[I_MC], ints[I_DC], ints[I_NH]
     ny = 2 * n + 1
     o = segment_starts(n, m, gw, mc, dc, nh)
@@ -168,11 +171,11 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     buf = reals[o[3] : o[4]]
     m0 = 2 * ny
     d = (
-        reals[o[5] : o[6]].reshape((n, n)),
-        ints[I_HEADER : I_HEADER + m * gw].reshape((m, gw)),
-        reals[o[6] : o[7]].reshape((m, gw)),
-        reals[o[7] : o[8]].reshape((m, mc)),
-        reals[o[8] : o[9]].reshape((n, dc)),
+        matrix(reals[o[5] :], n, n),
+        matrix(ints[I_HEADER:], m, gw),
+        matrix(reals[o[6] :], m, gw),
+        matrix(reals[o[7] :], m, mc),
+        matrix(reals[o[8] :], n, dc),
     )
     s = o[9]
     k1, k2, k3, k4, tmp = (
@@ -335,10 +338,11 @@ def grid_step(c: np.ndarray) -> float:
 
 
 @register_jitable
-def _roll_back(b: Bound) -> None:
-    """The committed point and statistics as they were before the step."""
+def _roll_back(b: Bound, cycles: bool) -> None:
+    """The committed point and statistics (if kept) as they were before the step."""
     b.y[:] = b.yc
-    b.cyc[:] = b.cc
+    if cycles:
+        b.cyc[:] = b.cc
 
 
 @register_jitable
@@ -355,14 +359,16 @@ def _advance(
     y, w, qb0, vb = b.y, b.w, b.qb0, b.vb
     acc, out, glob, scratch = b.acc, b.out, b.glob, b.cycle_scratch
     k1, k2, k3, k4, tmp, x = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x
+    cycles = b.ctrl[C_CYCLE_STATISTICS] != 0.0
     b.yc[:] = y
-    b.cc[:] = b.cyc
+    if cycles:
+        b.cc[:] = b.cyc
     for step in range(n_steps):
         phi = y[2 * n]
         if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
-            _roll_back(b)
+            _roll_back(b, cycles)
             return STATUS_NONFINITE, step + 1
-        if step > 0:  # the deflections at the step's start: grid point ``step``
+        if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
             cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, scratch)
     t_grid = t0 + n_steps * dt
     qb = b.qb
@@ -370,7 +376,7 @@ def _advance(
         qb[i] = qb0[i] + vb[i] * (t_grid - t0)
     yo = y
     if remainder > 0.0:
-        if n_steps > 0:
+        if cycles and n_steps > 0:
             phase_basis(y[2 * n], w.cos_b, w.sin_b)
             v = y[n : 2 * n]
             rate = phase_rate(v, omega, d)
@@ -379,11 +385,11 @@ def _advance(
         yo = b.yo
         yo[:] = y
         if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
-            _roll_back(b)
+            _roll_back(b, cycles)
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
     _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
-    if remainder == 0.0 and n_steps > 0:
+    if cycles and remainder == 0.0 and n_steps > 0:
         # on the grid the outputs' mesh state is the grid point's (the same function, same state)
         cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
     return STATUS_OK, n_steps

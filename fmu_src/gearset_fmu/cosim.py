@@ -46,6 +46,7 @@ from gearset.simulate import Simulator, StepPolicy
 from gearset.stepper import (
     BUF_MESH,
     C_BAD_STEP,
+    C_CYCLE_STATISTICS,
     C_FLANGES,
     C_GRID_FREQ,
     C_H,
@@ -84,6 +85,9 @@ from gearset.stepper import (
 )
 
 FLANGE_MODES = ("torque", "motion")
+CYCLE_STATISTICS_MODES = ("on", "off")
+#: cycle.count when the statistics are off
+CYCLE_COUNT_OFF = -1
 #: FMI input variable -> CoSimModel attribute
 INPUT_ATTRIBUTES = {
     "mesh_frequency": "mesh_frequency", "input_flange.tau": "input_torque",
@@ -122,6 +126,8 @@ class CoSimConfig:
     max_mesh_frequency: rolling mode only: the mesh frequency (rad/s) the fixed internal step is
         sized for, since the actual one follows the motion.
     initial_input_speed: rigid-body speed at t = 0, as the input member's speed, rad/s.
+    cycle_statistics: "on": the per-mesh-cycle statistics are kept (gearset.cycles); "off": they
+        are not computed (their outputs read NaN, the cycle count -1) and a step costs less.
     """
 
     input_flange: Flange = Flange()
@@ -129,6 +135,7 @@ class CoSimConfig:
     policy: StepPolicy = StepPolicy()
     max_mesh_frequency: float = 0.0
     initial_input_speed: float = 0.0
+    cycle_statistics: str = "on"
 
     def problems(self) -> list[str]:
         out = []
@@ -149,6 +156,8 @@ class CoSimConfig:
             out.append(f"solver.max_mesh_frequency = {self.max_mesh_frequency!r}: must be >= 0")
         if not math.isfinite(self.initial_input_speed):
             out.append(f"initial.input_speed = {self.initial_input_speed!r}: must be finite")
+        if self.cycle_statistics not in CYCLE_STATISTICS_MODES:
+            out.append(f"cycle.statistics = {self.cycle_statistics!r}: must be 'on' or 'off'")
         return out
 
 
@@ -284,6 +293,7 @@ class CoSimModel:
         c[C_ROLLING] = 1.0 if self.network.excitation == "rolling" else 0.0
         c[C_MAX_MESH_FREQ] = config.max_mesh_frequency
         c[C_LENGTH_SCALE] = self.scales.length
+        c[C_CYCLE_STATISTICS] = 1.0 if config.cycle_statistics == "on" else 0.0
         for k, (idx, flange) in enumerate(
             ((self._in, config.input_flange), (self._out, config.output_flange))
         ):
@@ -356,13 +366,17 @@ class CoSimModel:
         return applied
 
     def _restart_cycles(self) -> None:
-        """A new (first) cycle from the committed grid point; no cycle published yet."""
+        """A new (first) cycle from the committed grid point; no cycle published yet (nor ever,
+        with the statistics off: the count stays CYCLE_COUNT_OFF)."""
         n = self.system.n_dof
         phi = float(self.y[2 * n])
         self.cycle_glob[:] = 0.0
         self.cycle_glob[CG_INDEX] = cycle_index(phi)
         self.cycle_glob[CG_END_TIME] = math.nan
         self.cycle_out[:] = math.nan
+        if self.config.cycle_statistics == "off":
+            self.cycle_glob[CG_COUNT] = CYCLE_COUNT_OFF
+            return
         y_out = self._y_out.copy()
         self._evaluate_outputs(self.y)  # the deflections at the grid point
         cycle_reset(phi, self.t_grid, self.delta.copy(), self._acc, self.cycle_glob)

@@ -18,11 +18,14 @@ from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales
 from gearset.simulate import StepPolicy
 
-from .cosim import INPUT_ATTRIBUTES, CoSimConfig, Flange  # noqa: F401 - INPUT_ATTRIBUTES: public here
+from .cosim import CYCLE_COUNT_OFF, INPUT_ATTRIBUTES, CoSimConfig, Flange  # noqa: F401 - INPUT_ATTRIBUTES: public here
 from .settings import DESIGN_DEFAULTS, N_PLANETS
 
 #: the design the FMU's parameters start from: the reference gear data, for the build's planet count
 REFERENCE = dataclasses.replace(RavigneauxDesign(), n_planets=N_PLANETS, **DESIGN_DEFAULTS)
+
+#: what the per-mesh-cycle outputs read with cycle.statistics = off
+CYCLES_OFF = f"every *.cycle.* output and cycle.end_time stay NaN, cycle.count is {CYCLE_COUNT_OFF}"
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,7 @@ def parameters() -> list[Variable]:
         _p("solver.steps_per_natural_period", "Integer", g, "", "internal steps per period of the highest natural frequency (at least)", "config.policy.steps_per_natural_period"),
         _p("solver.max_mesh_frequency", "Real", g, "rad/s", "rolling mode: mesh frequency the fixed internal step is sized for (0: natural bound only)", "config.max_mesh_frequency"),
         _p("initial.input_speed", "Real", g, "rad/s", "rigid-body speed at the start, as the input member's speed", "config.initial_input_speed"),
+        _p("cycle.statistics", "String", g, "", f"on: the per-mesh-cycle outputs are computed; off: they are not ({CYCLES_OFF}) and a doStep costs less", "config.cycle_statistics"),
     ]  # fmt: skip
     static = dict((t.member, t.mean) for t in REFERENCE.network().torques)
     out.append(Variable("load.output_torque", "Real", "calculatedParameter", "fixed", "N.m",
@@ -196,11 +200,26 @@ CYCLE_HARMONIC_STATISTICS = (
 
 def cycle_outputs(n_planets: int = REFERENCE.n_planets) -> list[Variable]:
     """The per-mesh-cycle outputs: published when the global mesh phase passes a multiple of
-    2 pi, from the committed internal steps (not the communication points)."""
+    2 pi, from the committed internal steps (not the communication points); with
+    cycle.statistics = off, never (see CYCLES_OFF)."""
     d = "discrete"
     out = [
-        Variable("cycle.count", "Integer", "output", d, "", "mesh cycles completed since initialisation"),
-        Variable("cycle.end_time", "Real", "output", d, "s", "time at which the last mesh cycle ended"),
+        Variable(
+            "cycle.count",
+            "Integer",
+            "output",
+            d,
+            "",
+            f"mesh cycles completed since initialisation ({CYCLE_COUNT_OFF} with cycle.statistics = off)",
+        ),
+        Variable(
+            "cycle.end_time",
+            "Real",
+            "output",
+            d,
+            "s",
+            "time at which the last mesh cycle ended (NaN with cycle.statistics = off)",
+        ),
     ]
     for n in range(1, n_planets + 1):
         for kind, label in (("s1a", "s1-a"), ("s2b", "s2-b"), ("rb", "r-b"), ("ab", "a-b")):
@@ -276,5 +295,6 @@ def build_model_inputs(values: dict[str, Any]) -> tuple[RavigneauxDesign, CoSimC
         policy=StepPolicy(**config["policy"]),
         max_mesh_frequency=config["max_mesh_frequency"],
         initial_input_speed=config["initial_input_speed"],
+        cycle_statistics=config["cycle_statistics"],
     )
     return design, cfg

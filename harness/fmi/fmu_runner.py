@@ -172,19 +172,29 @@ class FmuInstance:
 
     def run(self, stop_time: float, step_size: float, outputs: list[str]) -> np.ndarray:
         """Fixed communication steps to ``stop_time``; rows [time, outputs...] incl. the start.
-        Outputs must be Real; a non-OK doStep raises RuntimeError with the FMU's messages."""
+        Outputs must be Real; a non-OK doStep raises RuntimeError with the FMU's messages.
+        Each step is the library's fmi2DoStep and one fmi2GetReal straight into its row: the
+        loop allocates nothing and copies nothing."""
         n = int(round((stop_time - self.time) / step_size))
-        rows = np.empty((n + 1, len(outputs) + 1))
+        width = len(outputs) + 1
+        rows = np.empty((n + 1, width))
         start = self.time
-        read = self.real_reader(outputs)  # fmpy's getReal allocates two arrays and a list a call
-        do_step, component = self._do_step, self.slave.component
-        rows[0, 0], rows[0, 1:] = self.time, read()
+        rows[:, 0] = start + step_size * np.arange(n + 1)  # no accumulated rounding in the times
+        refs = self.real_references(outputs)
+        vrs, count = (ctypes.c_uint * len(refs))(*refs), len(refs)
+        cells = ctypes.c_double.from_buffer(rows)  # the first cell; a row is an offset from it
+        do_step, get_real, byref = self._do_step, self._get_real, ctypes.byref
+        component = self.slave.component
+        times = rows[:, 0].tolist()
+        if get_real(component, vrs, count, byref(cells, 8)) > FMI_WARNING:
+            raise RuntimeError(f"fmi2GetReal failed at t = {start}: {self.messages[-3:]}")
         for i in range(1, n + 1):
-            status = do_step(component, self.time, step_size, 1)
+            status = do_step(component, times[i - 1], step_size, 1)
             if status > FMI_WARNING:
                 raise RuntimeError(f"doStep status {status} at t = {self.time}: {self.messages[-3:]}")
-            self.time = start + i * step_size  # no accumulated rounding in the communication times
-            rows[i, 0], rows[i, 1:] = self.time, read()
+            self.time = times[i]
+            if get_real(component, vrs, count, byref(cells, 8 * (i * width + 1))) > FMI_WARNING:
+                raise RuntimeError(f"fmi2GetReal failed at t = {self.time}: {self.messages[-3:]}")
         return rows
 
     def get_state(self):
