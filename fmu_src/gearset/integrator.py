@@ -119,11 +119,29 @@ def rhs(
 ) -> None:
     """dy/dt of M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate."""
     n = d[D_MINV].shape[0]
-    q = y[:n]
     v = y[n : 2 * n]
     phase_basis(y[2 * n], w.cos_b, w.sin_b)
     phidot = phase_rate(v, omega, d)
-    mesh_state(q, v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
+    mesh_state(y[:n], v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
+    rhs_given_mesh_state(t, y, phidot, qb0, vb, t_base, d, w, out)
+
+
+@register_jitable
+def rhs_given_mesh_state(
+    t: float,
+    y: np.ndarray,
+    phidot: float,
+    qb0: np.ndarray,
+    vb: np.ndarray,
+    t_base: float,
+    d: KernelData,
+    w: Workspace,
+    out: np.ndarray,
+) -> None:
+    """``rhs`` when ``w`` holds the harmonic basis and mesh state at ``y`` already."""
+    n = d[D_MINV].shape[0]
+    q = y[:n]
+    v = y[n : 2 * n]
     n_h = w.cos_b.shape[0]
     tc, ts, ksup = DOF_HARMONICS, DOF_HARMONICS + n_h, DOF_HARMONICS + 2 * n_h
     for i in range(n):
@@ -170,12 +188,18 @@ def rk4_step(
     k4: np.ndarray,
     tmp: np.ndarray,
     start_delta: np.ndarray,
+    start_ready: bool = False,
 ) -> bool:
     """One classic RK4 step of ``dt`` from ``t`` on ``y`` in place; False (``y`` unchanged) if the
     new state is not finite. ``start_delta`` receives the mesh deflections at the step's start
-    (the first stage computes them anyway)."""
+    (the first stage computes them anyway); ``start_ready``: ``w`` holds the basis and mesh
+    state at ``y`` already (``rhs_given_mesh_state``)."""
     ny = y.shape[0]
-    rhs(t, y, omega, qb0, vb, t_base, d, w, k1)
+    if start_ready:
+        n = d[D_MINV].shape[0]
+        rhs_given_mesh_state(t, y, phase_rate(y[n : 2 * n], omega, d), qb0, vb, t_base, d, w, k1)
+    else:
+        rhs(t, y, omega, qb0, vb, t_base, d, w, k1)
     for m in range(start_delta.shape[0]):
         start_delta[m] = w.delta[m]
     for i in range(ny):

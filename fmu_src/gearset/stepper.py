@@ -56,9 +56,13 @@ C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT = range(8
 C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE, C_ZERO = range(15, 21)
 #: 1.0: the mesh-cycle statistics are kept; 0.0: not computed (cyc keeps its values)
 C_CYCLE_STATISTICS = 21
+#: 1.0: the outputs were taken at the committed grid point with the grid's mesh frequency, so the
+#: workspace's harmonic basis and mesh state (copied from the outputs') are the next step's
+#: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it
+C_MESH_READY = 22
 #: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
 #: stiffness N m/rad and damping N m s/rad
-C_FLANGES = 22
+C_FLANGES = 23
 F_COORD, F_MOTION, F_STIFFNESS, F_DAMPING = range(4)
 N_CONTROL = C_FLANGES + 8
 #: the inputs, in the order of the co-simulation model's INPUTS
@@ -346,6 +350,16 @@ def _roll_back(b: Bound, cycles: bool) -> None:
 
 
 @register_jitable
+def _keep_mesh_state(b: Bound) -> None:
+    """The outputs' mesh state (at the committed grid point) into the workspace: the next
+    step's first stage (see C_MESH_READY). The harmonic basis is shared already."""
+    w, wo = b.w, b.wo
+    for j in range(w.delta.shape[0]):
+        w.delta[j], w.ddelta[j], w.k[j], w.force[j] = wo.delta[j], wo.ddelta[j], wo.k[j], wo.force[j]
+    b.ctrl[C_MESH_READY] = 1.0
+
+
+@register_jitable
 def _advance(
     b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
 ) -> tuple:
@@ -360,12 +374,15 @@ def _advance(
     acc, out, glob, scratch = b.acc, b.out, b.glob, b.cycle_scratch
     k1, k2, k3, k4, tmp, x = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x
     cycles = b.ctrl[C_CYCLE_STATISTICS] != 0.0
+    ready = b.ctrl[C_MESH_READY] != 0.0
+    b.ctrl[C_MESH_READY] = 0.0
     b.yc[:] = y
     if cycles:
         b.cc[:] = b.cyc
     for step in range(n_steps):
         phi = y[2 * n]
-        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
+        start_ready = ready and step == 0
+        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x, start_ready):
             _roll_back(b, cycles)
             return STATUS_NONFINITE, step + 1
         if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
@@ -389,9 +406,11 @@ def _advance(
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
     _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
-    if cycles and remainder == 0.0 and n_steps > 0:
+    if remainder == 0.0:
         # on the grid the outputs' mesh state is the grid point's (the same function, same state)
-        cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
+        if cycles and n_steps > 0:
+            cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
+        _keep_mesh_state(b)
     return STATUS_OK, n_steps
 
 
@@ -420,6 +439,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
         c[C_T_ANCHOR] = c[C_T_GRID]
         c[C_GRID_FREQ] = c[C_MESH_FREQ]
         c[C_OMEGA] = 0.0 if c[C_ROLLING] != 0.0 else c[C_MESH_FREQ]
+        c[C_MESH_READY] = 0.0
     target = current_time + step_size
     h, t_anchor, t_now = c[C_H], c[C_T_ANCHOR], c[C_T_GRID]
     k_now = round((t_now - t_anchor) / h)
@@ -443,6 +463,7 @@ def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: flo
     b = views(reals, ints)
     n = b.d[0].shape[0]
     t = b.ctrl[C_TIME]
+    b.ctrl[C_MESH_READY] = 0.0  # the basis is ``y``'s from here on, and ``y`` may be any state
     _inputs_to_kernel(b, t)
     _write_outputs(b, n, t, y, omega, b.qb0, t)
 

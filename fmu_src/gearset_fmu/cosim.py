@@ -55,6 +55,7 @@ from gearset.stepper import (
     C_LENGTH_SCALE,
     C_MAX_MESH_FREQ,
     C_MESH_FREQ,
+    C_MESH_READY,
     C_OMEGA,
     C_PHI_IN,
     C_PHI_OUT,
@@ -325,6 +326,7 @@ class CoSimModel:
     @y.setter
     def y(self, value) -> None:
         self._y[:] = value
+        self._ctrl[C_MESH_READY] = 0.0  # the kept mesh state is another state's
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None

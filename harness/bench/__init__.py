@@ -100,7 +100,9 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
 
 def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     """The paper's base case through the FMU with fmpy (one output read per step, as a sweep
-    does), against the in-process co-simulation model and the plain kernel, same run.
+    does), against the in-process co-simulation model and the plain kernel, same run: with the
+    FMU's defaults, and with its per-mesh-cycle statistics off (cycle.statistics = off, for a
+    master that reads none of them; the in-process model keeps the defaults).
     ``per_period``: communication steps per mesh period (32: a sampled sweep; 1: a sweep
     through the per-mesh-cycle outputs)."""
     from gearset_fmu.cosim import CoSimModel
@@ -120,10 +122,12 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     period = 2 * math.pi / w
     start["mesh_frequency"] = w
     fmu = ExtractedFmu(ensure_fmu(), build_dir() / "bench-unzip")
+    #: the FMU's default, and the configuration of a master that reads no per-mesh-cycle output
+    configurations = {"default": start, "cycle_statistics_off": {**start, "cycle.statistics": "off"}}
 
-    def through_fmu() -> float:
+    def through_fmu(values: dict[str, Any]) -> float:
         inst = fmu.instance()
-        inst.initialize(start)
+        inst.initialize(values)
         t0 = time.perf_counter()
         inst.run(periods * period, period / per_period, ["s2b[1].delta"])
         elapsed = time.perf_counter() - t0
@@ -151,38 +155,52 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
         sim.run(periods * period, w, y0=y0)
         return time.perf_counter() - t0
 
-    through_fmu()  # warm-up: JIT compile (or cache load) inside the FMU
-    # timed in turns, best of 5 each: a load that drifts over the run weighs on all three alike
-    t_fmu = t_cosim = t_kernel = math.inf
+    through_fmu(start)  # warm-up: JIT compile (or cache load) inside the FMU
+    # timed in turns, best of 5 each: a load that drifts over the run weighs on all alike
+    timings = {"kernel": kernel, "in_process": in_process}
+    timings.update({name: (lambda v=values: through_fmu(v)) for name, values in configurations.items()})
+    best = dict.fromkeys(timings, math.inf)
     for _ in range(5):
-        t_fmu, t_cosim, t_kernel = (
-            min(t_fmu, through_fmu()),
-            min(t_cosim, in_process()),
-            min(t_kernel, kernel()),
-        )
+        for name, fn in timings.items():
+            best[name] = min(best[name], fn())
+    # solve_ivp is timed once between the FMU runs' turns and follows the load as they do
     t_ivp, _ = _solve_ivp(sim, y0, w, periods * period, None, "numba" if HAVE_NUMBA else "python")
+    t_kernel, t_cosim = best["kernel"], best["in_process"]
     steps = periods * per_period
     from harness.bench.dostep import BATCH, breakdown
 
     span = BATCH * period / per_period
-    layers = breakdown(fmu, start, period, per_period, steps, lambda: sim.run(span, w, y0=y0))
+
+    def kernel_span() -> None:
+        sim.run(span, w, y0=y0)
+
+    def against_baselines(name: str) -> dict[str, Any]:
+        t_fmu = best[name]
+        layers = breakdown(fmu, configurations[name], period, per_period, steps, kernel_span)
+        return {
+            "fmu_fmpy_seconds": t_fmu,
+            "fmu_speedup_over_solve_ivp": t_ivp / t_fmu,
+            "fmu_time_over_kernel_time": t_fmu / t_kernel,
+            "per_doStep_seconds": t_fmu / steps,
+            "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
+            # where one doStep's time goes (harness.bench.dostep), same run, and the floor: the
+            # ratio an FMU through pythonfmu would reach if its step cost the kernel's alone
+            "doStep_breakdown": layers,
+            "lowest_fmu_over_kernel_with_pythonfmu": layers["lowest_fmu_over_kernel_with_pythonfmu"],
+        }
+
+    default = against_baselines("default")
     return {
         "periods": periods,
         "communication_steps_per_period": per_period,
         "doSteps": steps,
-        "fmu_fmpy_seconds": t_fmu,
+        "cycle_statistics": "on (the FMU's default; the cycle_statistics_off entry: cycle.statistics = off)",
         "in_process_cosim_seconds": t_cosim,
         "kernel_seconds": t_kernel,
         "solve_ivp_seconds": t_ivp,
-        "fmu_speedup_over_solve_ivp": t_ivp / t_fmu,
-        "fmu_time_over_kernel_time": t_fmu / t_kernel,
-        "per_doStep_seconds": t_fmu / steps,
-        "per_doStep_overhead_over_kernel_seconds": (t_fmu - t_kernel) / steps,
-        "per_doStep_fmi_overhead_over_in_process_seconds": (t_fmu - t_cosim) / steps,
-        # where one doStep's time goes (harness.bench.dostep), same run, and the floor: the
-        # ratio an FMU through pythonfmu would reach if its step cost the kernel's alone
-        "doStep_breakdown": layers,
-        "lowest_fmu_over_kernel_with_pythonfmu": layers["lowest_fmu_over_kernel_with_pythonfmu"],
+        **default,
+        "per_doStep_fmi_overhead_over_in_process_seconds": (best["default"] - t_cosim) / steps,
+        "cycle_statistics_off": against_baselines("cycle_statistics_off"),
     }
 
 

@@ -78,7 +78,11 @@ def _slave_in_process(extracted, start: dict[str, float]):
     slave.setup_experiment(0.0)
     slave.enter_initialization_mode()
     for name, value in start.items():
-        slave.set_real([extracted.variables[name].valueReference], [float(value)])
+        var = extracted.variables[name]
+        if var.type == "String":
+            slave.set_string([var.valueReference], [str(value)])
+        else:
+            slave.set_real([var.valueReference], [float(value)])
     slave.exit_initialization_mode()
     return slave
 
