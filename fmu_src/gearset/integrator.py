@@ -38,6 +38,37 @@ from .layout import (
 
 
 @register_jitable
+def row_element(row: np.ndarray, delta: float, rate: float, k: float) -> tuple[float, float, float]:
+    """``element.mesh_element`` of the mesh whose KernelData.mesh row is ``row``, at stiffness k."""
+    return mesh_element(delta, rate, k, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING])
+
+
+@register_jitable
+def mesh_dot(d: KernelData, m: int, x: np.ndarray, offset: int, start: float) -> float:
+    """``start`` + (G x[offset:])_m, the row of mesh m of the mesh matrix applied to coordinates."""
+    acc = start
+    for j in range(d[D_GIDX].shape[1]):
+        acc += d[D_GVAL][m, j] * x[offset + d[D_GIDX][m, j]]
+    return acc
+
+
+@register_jitable
+def mesh_scatter(d: KernelData, m: int, f: float, gen: np.ndarray) -> None:
+    """gen -= G_m^T f: mesh m's force ``f`` on the generalised forces."""
+    for j in range(d[D_GIDX].shape[1]):
+        gen[d[D_GIDX][m, j]] -= d[D_GVAL][m, j] * f
+
+
+@register_jitable
+def inverse_mass_row(d: KernelData, i: int, gen: np.ndarray) -> float:
+    """(M^-1 gen)_i."""
+    acc = 0.0
+    for j in range(d[D_MINV].shape[0]):
+        acc += d[D_MINV][i, j] * gen[j]
+    return acc
+
+
+@register_jitable
 def mesh_state(
     q: np.ndarray,
     v: np.ndarray,
@@ -61,15 +92,12 @@ def mesh_state(
         de = 0.0
         for h in range(n_h):
             de += (h + 1) * (row[es + h] * cos_b[h] - row[ec + h] * sin_b[h])
-        x = -e
-        xd = -de * phidot
-        for j in range(d[D_GIDX].shape[1]):
-            x += d[D_GVAL][m, j] * q[d[D_GIDX][m, j]]
-            xd += d[D_GVAL][m, j] * v[d[D_GIDX][m, j]]
+        x = mesh_dot(d, m, q, 0, -e)
+        xd = mesh_dot(d, m, v, 0, -de * phidot)
         delta[m] = x
         ddelta[m] = xd
         k[m] = km
-        force[m] = mesh_element(x, xd, km, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING])[0]
+        force[m] = row_element(row, x, xd, km)[0]
 
 
 @register_jitable
@@ -116,32 +144,17 @@ def rhs(
     d: KernelData,
     w: Workspace,
     out: np.ndarray,
+    mesh_ready: bool = False,
 ) -> None:
-    """dy/dt of M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate."""
-    n = d[D_MINV].shape[0]
-    v = y[n : 2 * n]
-    phase_basis(y[2 * n], w.cos_b, w.sin_b)
-    phidot = phase_rate(v, omega, d)
-    mesh_state(y[:n], v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
-    rhs_given_mesh_state(t, y, phidot, qb0, vb, t_base, d, w, out)
-
-
-@register_jitable
-def rhs_given_mesh_state(
-    t: float,
-    y: np.ndarray,
-    phidot: float,
-    qb0: np.ndarray,
-    vb: np.ndarray,
-    t_base: float,
-    d: KernelData,
-    w: Workspace,
-    out: np.ndarray,
-) -> None:
-    """``rhs`` when ``w`` holds the harmonic basis and mesh state at ``y`` already."""
+    """dy/dt of M q'' + G^T F + K_s (q - q_b) + C_s (q' - w_b) = T(phi), phi' = phase_rate.
+    ``mesh_ready``: ``w`` holds the harmonic basis and the mesh state at ``y`` already."""
     n = d[D_MINV].shape[0]
     q = y[:n]
     v = y[n : 2 * n]
+    phidot = phase_rate(v, omega, d)
+    if not mesh_ready:
+        phase_basis(y[2 * n], w.cos_b, w.sin_b)
+        mesh_state(q, v, phidot, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
     n_h = w.cos_b.shape[0]
     tc, ts, ksup = DOF_HARMONICS, DOF_HARMONICS + n_h, DOF_HARMONICS + 2 * n_h
     for i in range(n):
@@ -152,14 +165,10 @@ def rhs_given_mesh_state(
         gen += support_torque(row[ksup], row[ksup + 1], q[i], v[i], qb0[i], vb[i], t - t_base)
         w.gen[i] = gen
     for m in range(d[D_MESH].shape[0]):
-        for j in range(d[D_GIDX].shape[1]):
-            w.gen[d[D_GIDX][m, j]] -= d[D_GVAL][m, j] * w.force[m]
+        mesh_scatter(d, m, w.force[m], w.gen)
     for i in range(n):
-        acc = 0.0
-        for j in range(n):
-            acc += d[D_MINV][i, j] * w.gen[j]
         out[i] = v[i]
-        out[n + i] = acc
+        out[n + i] = inverse_mass_row(d, i, w.gen)
     out[2 * n] = phidot
 
 
@@ -193,13 +202,9 @@ def rk4_step(
     """One classic RK4 step of ``dt`` from ``t`` on ``y`` in place; False (``y`` unchanged) if the
     new state is not finite. ``start_delta`` receives the mesh deflections at the step's start
     (the first stage computes them anyway); ``start_ready``: ``w`` holds the basis and mesh
-    state at ``y`` already (``rhs_given_mesh_state``)."""
+    state at ``y`` already (see ``rhs``)."""
     ny = y.shape[0]
-    if start_ready:
-        n = d[D_MINV].shape[0]
-        rhs_given_mesh_state(t, y, phase_rate(y[n : 2 * n], omega, d), qb0, vb, t_base, d, w, k1)
-    else:
-        rhs(t, y, omega, qb0, vb, t_base, d, w, k1)
+    rhs(t, y, omega, qb0, vb, t_base, d, w, k1, start_ready)
     for m in range(start_delta.shape[0]):
         start_delta[m] = w.delta[m]
     for i in range(ny):
@@ -260,16 +265,9 @@ def run_rk4(
 
 
 @register_jitable
-def mesh_history(
-    states: np.ndarray,
-    omega: float,
-    d: KernelData,
-    delta: np.ndarray,
-    ddelta: np.ndarray,
-    k: np.ndarray,
-    force: np.ndarray,
-) -> None:
-    """mesh_state for every row of ``states`` (samples x (2n+1)); outputs are samples x n_mesh."""
+def mesh_history(states: np.ndarray, omega: float, d: KernelData, out: np.ndarray) -> None:
+    """mesh_state for every row of ``states`` (samples x (2n+1)) into ``out`` (4 x samples x
+    n_mesh: deflection, its rate, stiffness, force)."""
     n = d[D_MINV].shape[0]
     n_h = n_harmonics(d)
     cos_b = np.zeros(n_h)
@@ -279,4 +277,4 @@ def mesh_history(
         phase_basis(y[2 * n], cos_b, sin_b)
         v = y[n : 2 * n]
         phidot = phase_rate(v, omega, d)
-        mesh_state(y[:n], v, phidot, cos_b, sin_b, d, delta[s], ddelta[s], k[s], force[s])
+        mesh_state(y[:n], v, phidot, cos_b, sin_b, d, out[0, s], out[1, s], out[2, s], out[3, s])

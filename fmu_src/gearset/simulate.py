@@ -149,9 +149,9 @@ class Simulator:
         """(delta m, delta' m/s, k N/m, force N), each samples x n_mesh, for states (samples x ny)."""
         states = np.ascontiguousarray(np.atleast_2d(states), dtype=np.float64)
         shape = (states.shape[0], self.system.n_mesh)
-        out = tuple(np.zeros(shape) for _ in range(4))
-        self._history(states, float(mesh_frequency), self.args, *out)
-        return out
+        out = np.zeros((4, *shape))
+        self._history(states, float(mesh_frequency), self.args, out)
+        return tuple(out)
 
     def propagate_variations(
         self,

@@ -10,23 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .element import mesh_element
+from .integrator import inverse_mass_row, mesh_dot, mesh_scatter, row_element
 from .jit import register_jitable
-from .layout import (
-    D_DOF,
-    D_GIDX,
-    D_GVAL,
-    D_MESH,
-    D_MINV,
-    DOF_HARMONICS,
-    MESH_C,
-    MESH_CONTACT_DAMPING,
-    MESH_HB,
-    KernelData,
-    mesh_stiffness,
-    n_harmonics,
-    phase_basis,
-)
+from .layout import D_DOF, D_MESH, D_MINV, DOF_HARMONICS, KernelData, mesh_stiffness, n_harmonics, phase_basis
 
 
 @register_jitable
@@ -51,30 +37,18 @@ def variational_rhs(
     phase_basis(phi, cos_b, sin_b)
     for m in range(d[D_MESH].shape[0]):
         row = d[D_MESH][m]
-        k = mesh_stiffness(row, cos_b, sin_b)
-        _, slope, damping = mesh_element(
-            delta[m], rate[m], k, row[MESH_C], row[MESH_HB], row[MESH_CONTACT_DAMPING]
-        )
+        _, slope, damping = row_element(row, delta[m], rate[m], mesh_stiffness(row, cos_b, sin_b))
         kd[m] = slope
         cd[m] = damping
     for col in range(p.shape[1]):
+        pc = p[:, col]
         for i in range(n):
-            gen[i] = -d[D_DOF][i, ksup] * p[i, col] - d[D_DOF][i, ksup + 1] * p[n + i, col]
+            gen[i] = -d[D_DOF][i, ksup] * pc[i] - d[D_DOF][i, ksup + 1] * pc[n + i]
         for m in range(d[D_MESH].shape[0]):
-            x = 0.0
-            xd = 0.0
-            for j in range(d[D_GIDX].shape[1]):
-                x += d[D_GVAL][m, j] * p[d[D_GIDX][m, j], col]
-                xd += d[D_GVAL][m, j] * p[n + d[D_GIDX][m, j], col]
-            f = kd[m] * x + cd[m] * xd
-            for j in range(d[D_GIDX].shape[1]):
-                gen[d[D_GIDX][m, j]] -= d[D_GVAL][m, j] * f
+            mesh_scatter(d, m, kd[m] * mesh_dot(d, m, pc, 0, 0.0) + cd[m] * mesh_dot(d, m, pc, n, 0.0), gen)
         for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += d[D_MINV][i, j] * gen[j]
-            out[i, col] = p[n + i, col]
-            out[n + i, col] = acc
+            out[i, col] = pc[n + i]
+            out[n + i, col] = inverse_mass_row(d, i, gen)
 
 
 @register_jitable

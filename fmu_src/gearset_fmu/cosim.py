@@ -52,22 +52,16 @@ from gearset.stepper import (
     C_H,
     C_H_NATURAL,
     C_INPUT_TIME,
+    C_INPUTS,
     C_LENGTH_SCALE,
     C_MAX_MESH_FREQ,
-    C_MESH_FREQ,
     C_MESH_READY,
     C_OMEGA,
-    C_PHI_IN,
-    C_PHI_OUT,
     C_ROLLING,
     C_STEPS_PER_MESH_PERIOD,
     C_T_ANCHOR,
     C_T_GRID,
-    C_TAU_IN,
-    C_TAU_OUT,
     C_TIME,
-    C_W_IN,
-    C_W_OUT,
     C_ZERO,
     F_COORD,
     F_DAMPING,
@@ -96,16 +90,26 @@ INPUT_ATTRIBUTES = {
     "output_flange.tau": "output_torque", "output_flange.phi": "output_angle",
     "output_flange.w": "output_speed",
 }  # fmt: skip
-#: the co-simulation inputs (attributes of CoSimModel), SI: rad/s, N m, N m, rad, rad/s, rad, rad/s
-INPUTS = (
-    "mesh_frequency",
-    "input_torque",
-    "output_torque",
-    "input_angle",
-    "input_speed",
-    "output_angle",
-    "output_speed",
-)
+#: the co-simulation inputs (attributes of CoSimModel, SI) and their meaning, in the order of
+#: gearset.stepper.C_INPUTS
+INPUTS = {
+    "mesh_frequency": "prescribed mesh frequency, rad/s",
+    "input_torque": "torque on the input flange, N m",
+    "output_torque": "torque on the output flange, N m",
+    "input_angle": "input flange base angle, rad",
+    "input_speed": "input flange base speed, rad/s",
+    "output_angle": "output flange base angle, rad",
+    "output_speed": "output flange base speed, rad/s",
+}
+#: the clock and grid state of CoSimModel (attribute -> control scalar, meaning)
+CLOCK = {
+    "time": (C_TIME, "communication time, s"),
+    "t_grid": (C_T_GRID, "last committed grid point, s"),
+    "t_anchor": (C_T_ANCHOR, "the grid's anchor, s"),
+    "h": (C_H, "internal grid step, s (0: not laid yet)"),
+    "grid_frequency": (C_GRID_FREQ, "mesh frequency the grid was laid for, rad/s"),
+    "input_time": (C_INPUT_TIME, "when the inputs were last set, s"),
+}
 
 
 @dataclass(frozen=True)
@@ -219,12 +223,19 @@ def _control(index: int, doc: str, feeds_outputs: bool = False) -> property:
     return property(get, put, doc=doc)
 
 
-def _input(index: int, doc: str) -> property:
-    return _control(index, doc, feeds_outputs=True)
+def _with_controls(cls):
+    """The CLOCK entries and the INPUTS as properties over the control scalars."""
+    for name, (index, doc) in CLOCK.items():
+        setattr(cls, name, _control(index, doc))
+    for (name, doc), index in zip(INPUTS.items(), C_INPUTS):
+        setattr(cls, name, _control(index, f"input: {doc}", feeds_outputs=True))
+    return cls
 
 
+@_with_controls
 class CoSimModel:
-    """One co-simulated gear set. Inputs are plain attributes (``INPUTS``, SI units).
+    """One co-simulated gear set. Inputs are plain attributes (``INPUTS``, SI units), as are
+    the clock and grid state (``CLOCK``).
 
     Call order: construct (the design and configuration are validated, every problem listed);
     set the inputs; ``initialize(start_time)`` once (static equilibrium, the internal grid);
@@ -237,20 +248,6 @@ class CoSimModel:
 
     Everything the compiled step reads or writes is bound once in two arrays (gearset.stepper),
     so a step passes two arrays and two floats and allocates nothing."""
-
-    time = _control(C_TIME, "communication time, s")
-    t_grid = _control(C_T_GRID, "last committed grid point, s")
-    t_anchor = _control(C_T_ANCHOR, "the grid's anchor, s")
-    h = _control(C_H, "internal grid step, s (0: not laid yet)")
-    grid_frequency = _control(C_GRID_FREQ, "mesh frequency the grid was laid for, rad/s")
-    input_time = _control(C_INPUT_TIME, "when the inputs were last set, s")
-    mesh_frequency = _input(C_MESH_FREQ, "input: prescribed mesh frequency, rad/s")
-    input_torque = _input(C_TAU_IN, "input: torque on the input flange, N m")
-    output_torque = _input(C_TAU_OUT, "input: torque on the output flange, N m")
-    input_angle = _input(C_PHI_IN, "input: input flange base angle, rad")
-    input_speed = _input(C_W_IN, "input: input flange base speed, rad/s")
-    output_angle = _input(C_PHI_OUT, "input: output flange base angle, rad")
-    output_speed = _input(C_W_OUT, "input: output flange base speed, rad/s")
 
     def __init__(
         self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(), backend: str | None = None
