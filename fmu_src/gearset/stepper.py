@@ -147,7 +147,7 @@ class Bound(NamedTuple):
     deriv: np.ndarray
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _workspace(
     arena: np.ndarray, at: int, m: int, cos_b: np.ndarray, sin_b: np.ndarray, gen: np.ndarray
 ) -> Workspace:
@@ -163,7 +163,7 @@ def _workspace(
     )
 
 
-@register_jitable(inline="always")
+@register_jitable
 def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     """The arenas' pieces as arrays (views: no copy, owning no reference: see jit.borrowed)."""
     reals, ints = borrowed(reals), borrowed(ints)
@@ -276,7 +276,7 @@ def flange_torque(ctrl: np.ndarray, flange: int, y: np.ndarray, n: int, t: float
     )
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _feedthrough(b: Bound, n: int, m: int) -> None:
     """The outputs that follow the inputs directly (the shaft torques), at the current time."""
     ny = 2 * n + 1
@@ -285,7 +285,7 @@ def _feedthrough(b: Bound, n: int, m: int) -> None:
         b.buf[s0 + flange] = flange_torque(b.ctrl, flange, b.buf, n, b.ctrl[C_TIME])
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _write_outputs(
     b: Bound, n: int, t: float, y: np.ndarray, omega: float, qb: np.ndarray, t_base: float
 ) -> None:
@@ -308,7 +308,7 @@ def _write_outputs(
     _feedthrough(b, n, m)
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _inputs_to_kernel(b: Bound, t_start: float) -> None:
     """Torque inputs into the kernel's torque column; base angle (at ``t_start``) and speed of
     motion-driven flanges."""
@@ -341,7 +341,7 @@ def grid_step(c: np.ndarray) -> float:
     return period / max(spm, math.ceil(period / h_nat - 1e-12))
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _roll_back(b: Bound, cycles: bool) -> None:
     """The committed point and statistics (if kept) as they were before the step."""
     b.y[:] = b.yc
@@ -349,7 +349,7 @@ def _roll_back(b: Bound, cycles: bool) -> None:
         b.cyc[:] = b.cc
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _keep_mesh_state(b: Bound) -> None:
     """The outputs' mesh state (at the committed grid point) into the workspace: the next
     step's first stage (see C_MESH_READY). The harmonic basis is shared already."""
@@ -359,7 +359,7 @@ def _keep_mesh_state(b: Bound) -> None:
     b.ctrl[C_MESH_READY] = 1.0
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _advance(
     b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
 ) -> tuple:
