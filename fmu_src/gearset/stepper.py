@@ -20,7 +20,7 @@ import numpy as np
 from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
 from .element import contact_flank
 from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
-from .jit import register_jitable
+from .jit import borrowed, matrix, register_jitable
 from .layout import (
     D_DOF,
     D_MESH,
@@ -54,9 +54,15 @@ TIME_SNAP = 2e-15
 C_TIME, C_T_GRID, C_T_ANCHOR, C_H, C_GRID_FREQ, C_INPUT_TIME, C_OMEGA, C_BAD_STEP = range(8)
 C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT = range(8, 15)
 C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE, C_ZERO = range(15, 21)
+#: 1.0: the mesh-cycle statistics are kept; 0.0: not computed (cyc keeps its values)
+C_CYCLE_STATISTICS = 21
+#: 1.0: the outputs were taken at the committed grid point with the grid's mesh frequency, so the
+#: workspace's harmonic basis and mesh state (copied from the outputs') are the next step's
+#: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it
+C_MESH_READY = 22
 #: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
 #: stiffness N m/rad and damping N m s/rad
-C_FLANGES = 21
+C_FLANGES = 23
 F_COORD, F_MOTION, F_STIFFNESS, F_DAMPING = range(4)
 N_CONTROL = C_FLANGES + 8
 #: the inputs, in the order of the co-simulation model's INPUTS
@@ -159,7 +165,8 @@ def _workspace(
 
 @register_jitable
 def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
-    """The arenas' pieces as arrays (views: no copy)."""
+    """The arenas' pieces as arrays (views: no copy, owning no reference: see jit.borrowed)."""
+    reals, ints = borrowed(reals), borrowed(ints)
     n, m, gw, mc, dc, nh = ints[I_N], ints[I_M], ints[I_GW], ints[I_MC], ints[I_DC], ints[I_NH]
     ny = 2 * n + 1
     o = segment_starts(n, m, gw, mc, dc, nh)
@@ -168,11 +175,11 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     buf = reals[o[3] : o[4]]
     m0 = 2 * ny
     d = (
-        reals[o[5] : o[6]].reshape((n, n)),
-        ints[I_HEADER : I_HEADER + m * gw].reshape((m, gw)),
-        reals[o[6] : o[7]].reshape((m, gw)),
-        reals[o[7] : o[8]].reshape((m, mc)),
-        reals[o[8] : o[9]].reshape((n, dc)),
+        matrix(reals[o[5] :], n, n),
+        matrix(ints[I_HEADER:], m, gw),
+        matrix(reals[o[6] :], m, gw),
+        matrix(reals[o[7] :], m, mc),
+        matrix(reals[o[8] :], n, dc),
     )
     s = o[9]
     k1, k2, k3, k4, tmp = (
@@ -335,10 +342,21 @@ def grid_step(c: np.ndarray) -> float:
 
 
 @register_jitable
-def _roll_back(b: Bound) -> None:
-    """The committed point and statistics as they were before the step."""
+def _roll_back(b: Bound, cycles: bool) -> None:
+    """The committed point and statistics (if kept) as they were before the step."""
     b.y[:] = b.yc
-    b.cyc[:] = b.cc
+    if cycles:
+        b.cyc[:] = b.cc
+
+
+@register_jitable
+def _keep_mesh_state(b: Bound) -> None:
+    """The outputs' mesh state (at the committed grid point) into the workspace: the next
+    step's first stage (see C_MESH_READY). The harmonic basis is shared already."""
+    w, wo = b.w, b.wo
+    for j in range(w.delta.shape[0]):
+        w.delta[j], w.ddelta[j], w.k[j], w.force[j] = wo.delta[j], wo.ddelta[j], wo.k[j], wo.force[j]
+    b.ctrl[C_MESH_READY] = 1.0
 
 
 @register_jitable
@@ -355,14 +373,19 @@ def _advance(
     y, w, qb0, vb = b.y, b.w, b.qb0, b.vb
     acc, out, glob, scratch = b.acc, b.out, b.glob, b.cycle_scratch
     k1, k2, k3, k4, tmp, x = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x
+    cycles = b.ctrl[C_CYCLE_STATISTICS] != 0.0
+    ready = b.ctrl[C_MESH_READY] != 0.0
+    b.ctrl[C_MESH_READY] = 0.0
     b.yc[:] = y
-    b.cc[:] = b.cyc
+    if cycles:
+        b.cc[:] = b.cyc
     for step in range(n_steps):
         phi = y[2 * n]
-        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x):
-            _roll_back(b)
+        start_ready = ready and step == 0
+        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x, start_ready):
+            _roll_back(b, cycles)
             return STATUS_NONFINITE, step + 1
-        if step > 0:  # the deflections at the step's start: grid point ``step``
+        if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
             cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, scratch)
     t_grid = t0 + n_steps * dt
     qb = b.qb
@@ -370,7 +393,7 @@ def _advance(
         qb[i] = qb0[i] + vb[i] * (t_grid - t0)
     yo = y
     if remainder > 0.0:
-        if n_steps > 0:
+        if cycles and n_steps > 0:
             phase_basis(y[2 * n], w.cos_b, w.sin_b)
             v = y[n : 2 * n]
             rate = phase_rate(v, omega, d)
@@ -379,13 +402,15 @@ def _advance(
         yo = b.yo
         yo[:] = y
         if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
-            _roll_back(b)
+            _roll_back(b, cycles)
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
     _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
-    if remainder == 0.0 and n_steps > 0:
+    if remainder == 0.0:
         # on the grid the outputs' mesh state is the grid point's (the same function, same state)
-        cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
+        if cycles and n_steps > 0:
+            cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
+        _keep_mesh_state(b)
     return STATUS_OK, n_steps
 
 
@@ -414,6 +439,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
         c[C_T_ANCHOR] = c[C_T_GRID]
         c[C_GRID_FREQ] = c[C_MESH_FREQ]
         c[C_OMEGA] = 0.0 if c[C_ROLLING] != 0.0 else c[C_MESH_FREQ]
+        c[C_MESH_READY] = 0.0
     target = current_time + step_size
     h, t_anchor, t_now = c[C_H], c[C_T_ANCHOR], c[C_T_GRID]
     k_now = round((t_now - t_anchor) / h)
@@ -437,6 +463,7 @@ def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: flo
     b = views(reals, ints)
     n = b.d[0].shape[0]
     t = b.ctrl[C_TIME]
+    b.ctrl[C_MESH_READY] = 0.0  # the basis is ``y``'s from here on, and ``y`` may be any state
     _inputs_to_kernel(b, t)
     _write_outputs(b, n, t, y, omega, b.qb0, t)
 

@@ -46,26 +46,22 @@ from gearset.simulate import Simulator, StepPolicy
 from gearset.stepper import (
     BUF_MESH,
     C_BAD_STEP,
+    C_CYCLE_STATISTICS,
     C_FLANGES,
     C_GRID_FREQ,
     C_H,
     C_H_NATURAL,
     C_INPUT_TIME,
+    C_INPUTS,
     C_LENGTH_SCALE,
     C_MAX_MESH_FREQ,
-    C_MESH_FREQ,
+    C_MESH_READY,
     C_OMEGA,
-    C_PHI_IN,
-    C_PHI_OUT,
     C_ROLLING,
     C_STEPS_PER_MESH_PERIOD,
     C_T_ANCHOR,
     C_T_GRID,
-    C_TAU_IN,
-    C_TAU_OUT,
     C_TIME,
-    C_W_IN,
-    C_W_OUT,
     C_ZERO,
     F_COORD,
     F_DAMPING,
@@ -84,6 +80,9 @@ from gearset.stepper import (
 )
 
 FLANGE_MODES = ("torque", "motion")
+CYCLE_STATISTICS_MODES = ("on", "off")
+#: cycle.count when the statistics are off
+CYCLE_COUNT_OFF = -1
 #: FMI input variable -> CoSimModel attribute
 INPUT_ATTRIBUTES = {
     "mesh_frequency": "mesh_frequency", "input_flange.tau": "input_torque",
@@ -91,16 +90,26 @@ INPUT_ATTRIBUTES = {
     "output_flange.tau": "output_torque", "output_flange.phi": "output_angle",
     "output_flange.w": "output_speed",
 }  # fmt: skip
-#: the co-simulation inputs (attributes of CoSimModel), SI: rad/s, N m, N m, rad, rad/s, rad, rad/s
-INPUTS = (
-    "mesh_frequency",
-    "input_torque",
-    "output_torque",
-    "input_angle",
-    "input_speed",
-    "output_angle",
-    "output_speed",
-)
+#: the co-simulation inputs (attributes of CoSimModel, SI) and their meaning, in the order of
+#: gearset.stepper.C_INPUTS
+INPUTS = {
+    "mesh_frequency": "prescribed mesh frequency, rad/s",
+    "input_torque": "torque on the input flange, N m",
+    "output_torque": "torque on the output flange, N m",
+    "input_angle": "input flange base angle, rad",
+    "input_speed": "input flange base speed, rad/s",
+    "output_angle": "output flange base angle, rad",
+    "output_speed": "output flange base speed, rad/s",
+}
+#: the clock and grid state of CoSimModel (attribute -> control scalar, meaning)
+CLOCK = {
+    "time": (C_TIME, "communication time, s"),
+    "t_grid": (C_T_GRID, "last committed grid point, s"),
+    "t_anchor": (C_T_ANCHOR, "the grid's anchor, s"),
+    "h": (C_H, "internal grid step, s (0: not laid yet)"),
+    "grid_frequency": (C_GRID_FREQ, "mesh frequency the grid was laid for, rad/s"),
+    "input_time": (C_INPUT_TIME, "when the inputs were last set, s"),
+}
 
 
 @dataclass(frozen=True)
@@ -122,6 +131,8 @@ class CoSimConfig:
     max_mesh_frequency: rolling mode only: the mesh frequency (rad/s) the fixed internal step is
         sized for, since the actual one follows the motion.
     initial_input_speed: rigid-body speed at t = 0, as the input member's speed, rad/s.
+    cycle_statistics: "on": the per-mesh-cycle statistics are kept (gearset.cycles); "off": they
+        are not computed (their outputs read NaN, the cycle count -1) and a step costs less.
     """
 
     input_flange: Flange = Flange()
@@ -129,6 +140,7 @@ class CoSimConfig:
     policy: StepPolicy = StepPolicy()
     max_mesh_frequency: float = 0.0
     initial_input_speed: float = 0.0
+    cycle_statistics: str = "on"
 
     def problems(self) -> list[str]:
         out = []
@@ -149,6 +161,8 @@ class CoSimConfig:
             out.append(f"solver.max_mesh_frequency = {self.max_mesh_frequency!r}: must be >= 0")
         if not math.isfinite(self.initial_input_speed):
             out.append(f"initial.input_speed = {self.initial_input_speed!r}: must be finite")
+        if self.cycle_statistics not in CYCLE_STATISTICS_MODES:
+            out.append(f"cycle.statistics = {self.cycle_statistics!r}: must be 'on' or 'off'")
         return out
 
 
@@ -209,12 +223,19 @@ def _control(index: int, doc: str, feeds_outputs: bool = False) -> property:
     return property(get, put, doc=doc)
 
 
-def _input(index: int, doc: str) -> property:
-    return _control(index, doc, feeds_outputs=True)
+def _with_controls(cls):
+    """The CLOCK entries and the INPUTS as properties over the control scalars."""
+    for name, (index, doc) in CLOCK.items():
+        setattr(cls, name, _control(index, doc))
+    for (name, doc), index in zip(INPUTS.items(), C_INPUTS):
+        setattr(cls, name, _control(index, f"input: {doc}", feeds_outputs=True))
+    return cls
 
 
+@_with_controls
 class CoSimModel:
-    """One co-simulated gear set. Inputs are plain attributes (``INPUTS``, SI units).
+    """One co-simulated gear set. Inputs are plain attributes (``INPUTS``, SI units), as are
+    the clock and grid state (``CLOCK``).
 
     Call order: construct (the design and configuration are validated, every problem listed);
     set the inputs; ``initialize(start_time)`` once (static equilibrium, the internal grid);
@@ -227,20 +248,6 @@ class CoSimModel:
 
     Everything the compiled step reads or writes is bound once in two arrays (gearset.stepper),
     so a step passes two arrays and two floats and allocates nothing."""
-
-    time = _control(C_TIME, "communication time, s")
-    t_grid = _control(C_T_GRID, "last committed grid point, s")
-    t_anchor = _control(C_T_ANCHOR, "the grid's anchor, s")
-    h = _control(C_H, "internal grid step, s (0: not laid yet)")
-    grid_frequency = _control(C_GRID_FREQ, "mesh frequency the grid was laid for, rad/s")
-    input_time = _control(C_INPUT_TIME, "when the inputs were last set, s")
-    mesh_frequency = _input(C_MESH_FREQ, "input: prescribed mesh frequency, rad/s")
-    input_torque = _input(C_TAU_IN, "input: torque on the input flange, N m")
-    output_torque = _input(C_TAU_OUT, "input: torque on the output flange, N m")
-    input_angle = _input(C_PHI_IN, "input: input flange base angle, rad")
-    input_speed = _input(C_W_IN, "input: input flange base speed, rad/s")
-    output_angle = _input(C_PHI_OUT, "input: output flange base angle, rad")
-    output_speed = _input(C_W_OUT, "input: output flange base speed, rad/s")
 
     def __init__(
         self, design: RavigneauxDesign, config: CoSimConfig = CoSimConfig(), backend: str | None = None
@@ -284,6 +291,7 @@ class CoSimModel:
         c[C_ROLLING] = 1.0 if self.network.excitation == "rolling" else 0.0
         c[C_MAX_MESH_FREQ] = config.max_mesh_frequency
         c[C_LENGTH_SCALE] = self.scales.length
+        c[C_CYCLE_STATISTICS] = 1.0 if config.cycle_statistics == "on" else 0.0
         for k, (idx, flange) in enumerate(
             ((self._in, config.input_flange), (self._out, config.output_flange))
         ):
@@ -315,6 +323,7 @@ class CoSimModel:
     @y.setter
     def y(self, value) -> None:
         self._y[:] = value
+        self._ctrl[C_MESH_READY] = 0.0  # the kept mesh state is another state's
 
     def _coordinate(self, member: str) -> int | None:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
@@ -356,13 +365,17 @@ class CoSimModel:
         return applied
 
     def _restart_cycles(self) -> None:
-        """A new (first) cycle from the committed grid point; no cycle published yet."""
+        """A new (first) cycle from the committed grid point; no cycle published yet (nor ever,
+        with the statistics off: the count stays CYCLE_COUNT_OFF)."""
         n = self.system.n_dof
         phi = float(self.y[2 * n])
         self.cycle_glob[:] = 0.0
         self.cycle_glob[CG_INDEX] = cycle_index(phi)
         self.cycle_glob[CG_END_TIME] = math.nan
         self.cycle_out[:] = math.nan
+        if self.config.cycle_statistics == "off":
+            self.cycle_glob[CG_COUNT] = CYCLE_COUNT_OFF
+            return
         y_out = self._y_out.copy()
         self._evaluate_outputs(self.y)  # the deflections at the grid point
         cycle_reset(phi, self.t_grid, self.delta.copy(), self._acc, self.cycle_glob)
