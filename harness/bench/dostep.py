@@ -115,7 +115,7 @@ def breakdown(
     inst.free()
 
     slave = _slave_in_process(extracted, start)
-    model = slave._model
+    model = slave._fmu.model
     read = model.readers()[OUTPUT]
 
     step, reals, ints = model._dostep, model._reals, model._ints

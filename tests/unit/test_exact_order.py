@@ -1,6 +1,7 @@
 """The machine-independent factorisations: what they remember is what they would compute."""
 
 import numpy as np
+
 from gearset import exact_order
 
 
