@@ -22,6 +22,8 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 
+from gearset.errors import SimulationError
+
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = range(5)
 _libc = ctypes.CDLL(None)
 _libc.calloc.restype = ctypes.c_void_p
@@ -85,17 +87,25 @@ class FmuInstance:
         self.fmu = fmu
         self.messages: list[LogMessage] = []
         md = fmu.description
-        self.slave = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=str(fmu.unzip_dir),
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging)
+        try:
+            self.slave = FMU2Slave(
+                guid=md.guid,
+                unzipDirectory=str(fmu.unzip_dir),
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging)
+        except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception here
+            # one line for the user (a task on a Dask worker re-raises it on the client)
+            logged = "; ".join(m.message for m in self.messages if m.message)
+            raise SimulationError(
+                f"the FMU unpacked in {fmu.unzip_dir} could not be instantiated ({exc})"
+                + (f": {logged}" if logged else "")
+            ) from None
         self.time = 0.0
         # the library's own fmi2DoStep and fmi2GetReal (fmpy set their argument types): a
         # stepping loop calls them with buffers bound once and reads the status itself
