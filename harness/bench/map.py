@@ -2,7 +2,7 @@
 the same precision, both run here, on the same case.
 
 Case: the reference set over Omega 0.5..0.6 and TE amplitude 0.05..3 um (the contact-loss tongue
-of s2-b1 at Omega 0.555 and the fold pair beside it), H = 3 (``reference_check_plan``).
+of s2b[2] at Omega 0.555 and the fold pair beside it), H = 5 (``reference_check_plan``).
 
 Precision target: every boundary's Omega on each of ROWS TE-amplitude rows to within half of
 OMEGA_STEP. The grid that reaches it is a stepped sweep at OMEGA_STEP, up and down, on each row
@@ -34,7 +34,14 @@ def run_map_benchmark(
     (else a temporary one)."""
     from harness.cluster.local import dask_client
     from harness.maps.run import compute_map
-    from harness.maps.verify import compare, grid_values, read_grid, reference_check_plan, run_fmu_grid
+    from harness.maps.verify import (
+        compare,
+        grid_meshes,
+        grid_values,
+        read_grid,
+        reference_check_plan,
+        run_fmu_grid,
+    )
 
     plan = reference_check_plan()
     t0 = time.perf_counter()
@@ -53,6 +60,7 @@ def run_map_benchmark(
                 n_omega,
                 Path(keep or tmp),
                 client,
+                grid_meshes(list(result.boundaries)),
             )
         grid_seconds = time.perf_counter() - t0
         points = read_grid(table, plan.key)
@@ -62,7 +70,7 @@ def run_map_benchmark(
 
     found = compare(list(result.boundaries), raster, points, plan.axis.scaled, hb)
     return {
-        "case": "ravigneaux_reference, Omega 0.5..0.6 x te_amplitude 0.05..3 um, H = 3",
+        "case": f"ravigneaux_reference, Omega 0.5..0.6 x te_amplitude 0.05..3 um, H = {plan.harmonics}",
         "precision_target": f"each boundary's Omega to +-{omega_step / 2:g} on {rows} te_amplitude rows",
         "map_seconds": map_seconds,
         "boundaries": len(result.boundaries),

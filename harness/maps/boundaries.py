@@ -142,33 +142,50 @@ def _status(status: str) -> str:
     return STALLED
 
 
-def one_way(
-    problem,
-    y0: np.ndarray,
-    p0: float,
-    box: tuple[float, float, float, float],
-    options: TraceOptions,
-    direction: int,
-    others: tuple[np.ndarray, ...] = (),
-) -> tuple[list[Point], str, str]:
-    """Points of one way from (y0, p0), the Omega box enforced here; (points, status, message).
-    others: the states [y, p] of boundaries of the same kind already traced; reaching one of
-    them (in the full space of the augmented unknowns: two fold curves may cross in the plane)
-    ends the way with status JOINED."""
-    omega_lo, omega_hi, p_lo, p_hi = box
-    cont = Arclength(problem, y0, p0, (p_lo, p_hi), options.continuation(), direction)
-    points: list[Point] = []
-    for pt in cont:
-        omega = float(pt.x[-1])
-        if not omega_lo <= omega <= omega_hi:
-            if points:
-                points.append(_clip_to_omega(points[-1], pt, omega_hi if omega > omega_hi else omega_lo))
-            return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
-        points.append(pt)
-        z = np.append(pt.x, pt.lam)
-        if len(points) > 1 and any(state_distance(o, z) < JOIN_TOLERANCE for o in others):
-            return points, JOINED, f"met a boundary traced before at p = {pt.lam:.6g}"
-    return points, _status(cont.status), cont.message
+@dataclass(frozen=True)
+class Tracer:
+    """What every way of one boundary shares: the augmented ``problem``, the plane box
+    (Omega low, high, p low, high; scaled), the budget, and ``others``: the states [y, p] of
+    boundaries of the same kind already traced (reaching one ends a way with status JOINED)."""
+
+    problem: object
+    box: tuple[float, float, float, float]
+    options: TraceOptions
+    others: tuple[np.ndarray, ...] = ()
+
+    def one_way(self, y0: np.ndarray, p0: float, direction: int) -> tuple[list[Point], str, str]:
+        """Points of one way from (y0, p0), the Omega box enforced here; (points, status,
+        message). A way joins another boundary in the full space of the augmented unknowns
+        (two fold curves may cross in the plane)."""
+        omega_lo, omega_hi, p_lo, p_hi = self.box
+        cont = Arclength(self.problem, y0, p0, (p_lo, p_hi), self.options.continuation(), direction)
+        points: list[Point] = []
+        for pt in cont:
+            omega = float(pt.x[-1])
+            if not omega_lo <= omega <= omega_hi:
+                if points:
+                    bound = omega_hi if omega > omega_hi else omega_lo
+                    points.append(_clip_to_omega(points[-1], pt, bound))
+                return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
+            points.append(pt)
+            z = np.append(pt.x, pt.lam)
+            if len(points) > 1 and any(state_distance(o, z) < JOIN_TOLERANCE for o in self.others):
+                return points, JOINED, f"met a boundary traced before at p = {pt.lam:.6g}"
+        return points, _status(cont.status), cont.message
+
+    def trace(self, y0: np.ndarray, p0: float, kind: str, **labels: object) -> tuple[Boundary, list[Point]]:
+        """The boundary through the solution (y0, p0) traced both ways, and its points in
+        arclength order (for localising meetings)."""
+        forward, st_f, msg_f = self.one_way(y0, p0, 1)
+        ends = [(st_f, msg_f)]
+        points = forward
+        if st_f != CLOSED:
+            back, st_b, msg_b = self.one_way(y0, p0, -1)
+            ends.append((st_b, msg_b))
+            back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
+            points = back[::-1] + forward
+        boundary = boundary_from_points(kind, points, ends, (float(p0), float(y0[-1])), **labels)
+        return boundary, points
 
 
 def state_distance(states: np.ndarray, z: np.ndarray) -> float:
@@ -191,30 +208,6 @@ def _clip_to_omega(a: Point, b: Point, bound: float) -> Point:
         lam=float(a.lam + f * (b.lam - a.lam)),
         arclength=a.arclength + f * (b.arclength - a.arclength),
     )
-
-
-def trace(
-    problem,
-    y0: np.ndarray,
-    p0: float,
-    box: tuple[float, float, float, float],
-    options: TraceOptions,
-    kind: str,
-    others: tuple[np.ndarray, ...] = (),
-    **labels: object,
-) -> tuple[Boundary, list[Point]]:
-    """Trace the boundary through the solution (y0, p0) of ``problem`` both ways. Returns the
-    boundary and its points in arclength order (for localising meetings)."""
-    forward, st_f, msg_f = one_way(problem, y0, p0, box, options, 1, others)
-    ends = [(st_f, msg_f)]
-    points = forward
-    if st_f != CLOSED:
-        back, st_b, msg_b = one_way(problem, y0, p0, box, options, -1, others)
-        ends.append((st_b, msg_b))
-        back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
-        points = back[::-1] + forward
-    boundary = boundary_from_points(kind, points, ends, (float(p0), float(y0[-1])), **labels)
-    return boundary, points
 
 
 def boundary_from_points(

@@ -31,8 +31,8 @@ from harness.maps.boundaries import (
     PERIOD_DOUBLING,
     Boundary,
     TraceOptions,
+    Tracer,
     fold_meetings,
-    trace,
 )
 from harness.maps.seeds import SeedLine, branch_pairs, margins, seed_line
 
@@ -207,7 +207,8 @@ def _trace_start(
     if start.kind == GRAZING:
         mesh = family.reference.system.mesh_names[start.mesh]
         labels = {"grazing_kind": start.grazing_kind, "mesh": mesh, "sign": sign}
-    boundary, points = trace(system, first.x, start.p, box, options, start.kind, others, **labels)
+    tracer = Tracer(system, box, options, others)
+    boundary, points = tracer.trace(first.x, start.p, start.kind, **labels)
     if start.kind == GRAZING:
         from harness.maps.leading import leading
 
@@ -217,7 +218,7 @@ def _trace_start(
         from harness.maps.boundaries import boundary_from_points
         from harness.maps.reseed import continue_past_kinks
 
-        points, ends, bridges = continue_past_kinks(family, points, list(boundary.ends), box, options, others)
+        points, ends, bridges = continue_past_kinks(family, tracer, points, list(boundary.ends))
         boundary = boundary_from_points(FOLD, points, ends, boundary.origin, bridges)
         sides = _monotone_majority(
             np.array([fold_side(family, pt.x, pt.lam) for pt in points]),

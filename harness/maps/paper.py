@@ -8,7 +8,7 @@ CSV per boundary, regions, JSON) under OUT.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from harness.maps.boundaries import TraceOptions
@@ -17,75 +17,63 @@ from harness.maps.plan import MapPlan
 B_D = 50e-6  # m: the reference set's b_d (the studies' dimensionless lengths are in it)
 
 
+#: the backlash and TE maps' curves run far in x for a small change of the parameter: long steps
+LONG_CURVES = TraceOptions(max_points=150, max_step=2.0, max_arclength=2000.0)
+
+
 @dataclass(frozen=True)
 class PaperMap:
-    """name: folder. study: 'showcase' or 'paper'. key / low / high: the varied field (SI).
-    figure: the paper's figure whose effect the map shows. seeds / max_points / max_boundaries:
-    the plan's (a backlash moves the mean deflection with it, so its curves need more points)."""
+    """name: folder. study: 'showcase' or 'paper'. vary: the varied field and its range (SI).
+    figure: the paper's figure whose effect the map shows. budget: MapPlan fields that differ
+    from the paper maps' defaults (``plan_of``)."""
 
     name: str
     study: str
-    key: str
-    low: float
-    high: float
+    vary: tuple[str, float, float]
     figure: str
-    seeds: int = 2
-    max_points: int = 120
-    max_boundaries: int = 8
-    max_step: float = 0.05
-    max_arclength: float = 50.0
+    budget: dict = field(default_factory=dict)
 
 
 PAPER_MAPS = (
     PaperMap(
-        "showcase_backlash", "showcase", "backlash", 0.5 * B_D, 4.0 * B_D, "Fig. 5", 5, 150, 10, 2.0, 2000.0
+        "showcase_backlash",
+        "showcase",
+        ("backlash", 0.5 * B_D, 4.0 * B_D),
+        "Fig. 5",
+        {"seeds": 5, "max_boundaries": 10, "trace": LONG_CURVES},
     ),
-    PaperMap("showcase_stiffness_ratio", "showcase", "stiffness_ratio", 0.01, 0.3, "Fig. 6"),
+    PaperMap("showcase_stiffness_ratio", "showcase", ("stiffness_ratio", 0.01, 0.3), "Fig. 6"),
     PaperMap(
         "showcase_te_amplitude",
         "showcase",
-        "te_amplitude",
-        0.005 * B_D,
-        0.12 * B_D,
+        ("te_amplitude", 0.005 * B_D, 0.12 * B_D),
         "Fig. 7",
-        2,
-        150,
-        8,
-        2.0,
-        2000.0,
+        {"trace": LONG_CURVES},
     ),
     PaperMap(
         "paper_te_amplitude",
         "paper",
-        "te_amplitude",
-        0.005 * B_D,
-        0.2 * B_D,
+        ("te_amplitude", 0.005 * B_D, 0.2 * B_D),
         "Fig. 7",
-        2,
-        150,
-        8,
-        2.0,
-        2000.0,
+        {"trace": LONG_CURVES},
     ),
 )
 
 
 def plan_of(m: PaperMap) -> MapPlan:
+    """H = 3, two seed lines, at most 8 boundaries of 120 points a way, unless ``m.budget`` says."""
     from harness.comparison.studies import study
 
     s = study(m.study)
+    budget = {"seeds": 2, "max_boundaries": 8, "trace": TraceOptions(max_points=120), **m.budget}
     return MapPlan(
         s.design(),
-        m.key,
-        m.low,
-        m.high,
+        *m.vary,
         max(s.omega_min, 0.2),
         min(s.omega_max, 1.6),
         harmonics=3,
-        seeds=m.seeds,
-        trace=TraceOptions(max_points=m.max_points, max_step=m.max_step, max_arclength=m.max_arclength),
-        max_boundaries=m.max_boundaries,
         name=f"{m.study} study",
+        **budget,
     )
 
 

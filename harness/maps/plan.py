@@ -113,3 +113,27 @@ class MapPlan:
             ),
         ]
         return "\n".join(lines)
+
+
+def reference_te_plan(
+    omega: tuple[float, float],
+    te_amplitude: tuple[float, float],
+    seeds: int = 1,
+    max_points: int = 120,
+    kinds: tuple[str, ...] = ("grazing", "fold"),
+    harmonics: int = 3,
+) -> MapPlan:
+    """A map of the Ravigneaux reference set over the Omega box and the TE amplitude range (m),
+    with ``max_points`` per boundary and direction."""
+    from gearset.presets import preset
+
+    return MapPlan(
+        preset("ravigneaux_reference"),
+        "te_amplitude",
+        *te_amplitude,
+        *omega,
+        harmonics=harmonics,
+        seeds=seeds,
+        trace=TraceOptions(max_points=max_points),
+        kinds=kinds,
+    )

@@ -17,12 +17,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from harness.hbm.augmented import FoldSystem, fold_side, null_vector
+from harness.hbm.augmented import fold_side, null_vector
 from harness.hbm.continuation import Arclength, Point, correct, localise_on_arclength
 from harness.hbm.family import DesignFamily
 from harness.hbm.options import ContinuationOptions
 from harness.hbm.problem import Linearisation
-from harness.maps.boundaries import JOIN_TOLERANCE, STALLED, TraceOptions, one_way, state_distance
+from harness.maps.boundaries import JOIN_TOLERANCE, STALLED, Tracer, state_distance
 
 #: the far side's line: this share of the box's p width beyond the stall
 RESEED_JUMP = 0.01
@@ -91,16 +91,12 @@ def far_fold(
 
 
 def continue_past_kinks(
-    family: DesignFamily,
-    points: list[Point],
-    ends: list[tuple[str, str]],
-    box: tuple[float, float, float, float],
-    options: TraceOptions,
-    others: tuple[np.ndarray, ...] = (),
+    family: DesignFamily, tracer: Tracer, points: list[Point], ends: list[tuple[str, str]]
 ) -> tuple[list[Point], list[tuple[str, str]], int]:
-    """A traced fold curve's points (arclength order) and its ways' ends (forward, back) with
-    each stalled way continued past its kinks: (points, ends, bridges)."""
-    system = FoldSystem(family)
+    """A fold curve's points (arclength order) and its ways' ends (forward, back), traced by
+    ``tracer`` (a FoldSystem's), with each stalled way continued past its kinks: (points, ends,
+    bridges)."""
+    system = tracer.problem
     points, ends = list(points), list(ends)
     bridges = 0
     for way, sign in ((0, 1.0), (1, -1.0)):
@@ -108,7 +104,7 @@ def continue_past_kinks(
             if way >= len(ends) or ends[way][0] != STALLED:
                 break
             end = points[-1] if sign > 0 else points[0]
-            found = far_fold(family, end, _travel(points, sign), box[:2])
+            found = far_fold(family, end, _travel(points, sign), tracer.box[:2])
             if found is None:
                 break
             y0, p_new = found
@@ -119,7 +115,7 @@ def continue_past_kinks(
             if not first.converged:
                 break
             direction = 1 if sign * end.tangent[-1] > 0 else -1
-            piece, status, message = one_way(system, first.x, p_new, box, options, direction, others)
+            piece, status, message = tracer.one_way(first.x, p_new, direction)
             if len(piece) < 2:
                 break
             bridges += 1

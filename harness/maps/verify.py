@@ -27,12 +27,19 @@ from harness.hbm.augmented import DRIVE_FLANK_OPENS
 from harness.maps.boundaries import FOLD, GRAZING, PERIOD_DOUBLING, Boundary
 from harness.maps.regions import DOUBLE_VALUED, PERIOD_2, RegionRaster, crossings_of
 
-#: up and down differ when a recorded mesh's amplitude differs by more than this (relative to
-#: the larger) or its regime differs
+#: up and down differ when a recorded mesh's amplitude, minimum or maximum differs by more than
+#: this share of the larger amplitude
 HYSTERESIS_TOLERANCE = 0.05
 APERIODIC = "aperiodic"
 #: the largest boundary distance that passes, in grid steps
 PASS_DISTANCE = 1.0
+#: harmonics of the checked map (converged to 1e-4 in Omega at the folds of the check's box)
+CHECK_HARMONICS = 5
+#: settling of the grid's sweeps: near the resonance a period removes only about a tenth of the
+#: transient, so the study default (1e-3 b_d per period) leaves up and down sweeps apart by up
+#: to 5 % in amplitude where there is no hysteresis; 1e-5 b_d leaves them within 0.1 %
+GRID_STEADY_TOLERANCE = 1e-5
+GRID_MAX_PERIODS = 1000
 
 
 @dataclass(frozen=True)
@@ -48,39 +55,52 @@ class GridPoint:
 
 def reference_check_plan():
     """The case the FMU check and the ``map`` benchmark share: the reference set's contact-loss
-    tongue of s2-b1, Omega 0.5-0.6 x TE amplitude 0.05-3 um, H = 3."""
-    from gearset.presets import preset
-    from harness.maps.boundaries import TraceOptions
-    from harness.maps.plan import MapPlan
+    tongue and fold wedge, Omega 0.5-0.6 x TE amplitude 0.05-3 um. H = CHECK_HARMONICS: at
+    H = 3 the wedge's low-Omega fold lies 0.0035 too low at 3 um (0.5331 against 0.5366 at
+    H = 5 and 0.5367 at H = 8), wider than the grid step the check resolves."""
+    from harness.maps.plan import reference_te_plan
 
-    return MapPlan(
-        preset("ravigneaux_reference"),
-        "te_amplitude",
-        0.05e-6,
-        3e-6,
-        0.5,
-        0.6,
-        harmonics=3,
-        seeds=3,
-        trace=TraceOptions(max_points=80),
-    )
+    return reference_te_plan((0.5, 0.6), (0.05e-6, 3e-6), seeds=3, max_points=80, harmonics=CHECK_HARMONICS)
 
 
 def grid_values(low: float, high: float, n: int) -> np.ndarray:
     return np.linspace(low, high, n)
 
 
+def grid_meshes(boundaries: list[Boundary]) -> tuple[str, ...]:
+    """The meshes the FMU grid records: one of each kind (planet 1) and every mesh a grazing
+    boundary belongs to (so that each grazing curve is checked)."""
+    from harness.sweeps.sweep import PLANET_1_MESHES
+
+    own = [b.mesh for b in boundaries if b.kind == GRAZING]
+    return tuple(dict.fromkeys([*PLANET_1_MESHES, *own]))
+
+
 def run_fmu_grid(
-    design, key: str, values: np.ndarray, omega_range: tuple[float, float], n: int, out: Path, client=None
+    design,
+    key: str,
+    values: np.ndarray,
+    omega_range: tuple[float, float],
+    n: int,
+    out: Path,
+    client=None,
+    meshes: tuple[str, ...] | None = None,
 ) -> Path:
     """The FMU grid through ``harness.sweeps.grid.run_grid``: a stepped sweep of n Omega points
-    up and down at each of ``values``; the table's path."""
+    up and down at each of ``values``, recording ``meshes`` (default: one of each kind); the
+    table's path."""
     from harness.sweeps.grid import combinations, run_grid
+    from harness.sweeps.steady import SteadyOptions
     from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
 
     step = (omega_range[1] - omega_range[0]) / (n - 1)
+    steady = SteadyOptions(tolerance=GRID_STEADY_TOLERANCE, rel_tolerance=0.0, max_periods=GRID_MAX_PERIODS)
     options = SweepOptions(
-        omega_range[0], omega_range[0] + step * (n - 1) + 1e-12, step, meshes=PLANET_1_MESHES
+        omega_range[0],
+        omega_range[0] + step * (n - 1) + 1e-12,
+        step,
+        meshes=meshes or PLANET_1_MESHES,
+        steady=steady,
     )
     combos = combinations({}, {key: [repr(float(v)) for v in values]})
     return Path(run_grid(design, combos, options, out, client)["table"])
@@ -110,16 +130,18 @@ def mesh_regime(stats: tuple[float, float, float, float], half_backlash: float) 
     return REGIME_CODES[name]
 
 
-def differs(pt: GridPoint, half_backlash: Callable[[float], float]) -> bool:
-    hb = half_backlash(pt.value)
+def differs(pt: GridPoint) -> bool:
+    """Up and down settled on different motions: a recorded mesh's amplitude, minimum or maximum
+    apart by more than HYSTERESIS_TOLERANCE of the larger amplitude. The regime alone is not
+    compared: a point on a contact-loss edge may count as impacting one way and not the other
+    with the same motion (its minimum within the sweep's tolerance of the gap edge)."""
     if len(pt.meshes) < 2:
         return False
     up, down = (pt.meshes[d] for d in sorted(pt.meshes))
     for m in up:
-        a, b = up[m][3], down[m][3]
-        if abs(a - b) > HYSTERESIS_TOLERANCE * max(abs(a), abs(b), 1e-12):
-            return True
-        if mesh_regime(up[m], hb) != mesh_regime(down[m], hb):
+        (_, lo_u, hi_u, amp_u), (_, lo_d, hi_d, amp_d) = up[m], down[m]
+        scale = HYSTERESIS_TOLERANCE * max(abs(amp_u), abs(amp_d), 1e-12)
+        if max(abs(amp_u - amp_d), abs(lo_u - lo_d), abs(hi_u - hi_d)) > scale:
             return True
     return False
 
@@ -128,7 +150,7 @@ def classify(pt: GridPoint, half_backlash: Callable[[float], float]) -> str:
     orders = list(pt.orders.values())
     if any(o == 0 for o in orders):
         return APERIODIC
-    if differs(pt, half_backlash):
+    if differs(pt):
         return DOUBLE_VALUED
     if all(o > 1 for o in orders):
         return f"period_{max(orders)}"
@@ -148,7 +170,7 @@ def _indicator(boundary: Boundary, pt: GridPoint, half_backlash: Callable[[float
         hb = half_backlash(pt.value)
         return float(np.mean([mesh_regime(s[mesh], hb) >= level for s in pt.meshes.values()]))
     if boundary.kind == FOLD:
-        return float(differs(pt, half_backlash))
+        return float(differs(pt))
     return float(all(o == 2 for o in pt.orders.values()))
 
 
@@ -238,7 +260,8 @@ def verify_map(
     n = plan.verify
     values = grid_values(plan.low, plan.high, n)
     report(f"verify: {n} x {n} FMU grid of stepped sweeps up and down ({2 * n * n} points)")
-    table = run_fmu_grid(plan.design, plan.key, values, (plan.omega_low, plan.omega_high), n, out, client)
+    box, meshes = (plan.omega_low, plan.omega_high), grid_meshes(list(result.boundaries))
+    table = run_fmu_grid(plan.design, plan.key, values, box, n, out, client, meshes)
 
     def hb(value: float) -> float:  # b/2 in b_d (the FMU table's unit) on a grid row
         return float(family.half_backlash(plan.axis.scaled(value)).max()) / family.length()

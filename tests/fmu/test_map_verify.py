@@ -10,7 +10,14 @@ import dataclasses
 import pytest
 
 from harness.maps.run import compute_map
-from harness.maps.verify import compare, grid_values, read_grid, reference_check_plan, run_fmu_grid
+from harness.maps.verify import (
+    compare,
+    grid_meshes,
+    grid_values,
+    read_grid,
+    reference_check_plan,
+    run_fmu_grid,
+)
 
 N = 6
 
@@ -19,7 +26,9 @@ N = 6
 def test_map_boundaries_within_one_grid_step_of_the_fmu_grid(tmp_path):
     plan = reference_check_plan()
     family, result, raster = compute_map(plan)
-    table = run_fmu_grid(plan.design, plan.key, grid_values(plan.low, plan.high, N), (0.5, 0.6), N, tmp_path)
+    values = grid_values(plan.low, plan.high, N)
+    meshes = grid_meshes(list(result.boundaries))
+    table = run_fmu_grid(plan.design, plan.key, values, (0.5, 0.6), N, tmp_path, meshes=meshes)
     points = read_grid(table, plan.key)
 
     def hb(value: float) -> float:

@@ -12,12 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gearset.presets import preset
 from harness.hbm.options import ContinuationOptions
 from harness.hbm.solve import ResponseOptions, frequency_response
 from harness.hbm.stability import FOLD as FOLD_KIND
-from harness.maps.boundaries import FOLD, STALLED, TraceOptions
-from harness.maps.plan import MapPlan
+from harness.maps.boundaries import FOLD, STALLED
+from harness.maps.plan import reference_te_plan
 from harness.maps.regions import DOUBLE_VALUED, REGION_CODES, fold_steps, multiplicity
 from harness.maps.run import compute_map
 
@@ -33,16 +32,7 @@ EDGE = 0.01
 
 @pytest.fixture(scope="module")
 def kink_map():
-    plan = MapPlan(
-        preset("ravigneaux_reference"),
-        "te_amplitude",
-        *TE,
-        *OMEGA,
-        harmonics=3,
-        seeds=1,
-        trace=TraceOptions(max_points=120),
-        kinds=("fold",),
-    )
+    plan = reference_te_plan(OMEGA, TE, kinds=("fold",))
     return (plan, *compute_map(plan))
 
 

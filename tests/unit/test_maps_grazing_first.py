@@ -11,10 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gearset.presets import preset
 from harness.hbm.output import summarise
-from harness.maps.boundaries import GRAZING, TraceOptions
-from harness.maps.plan import MapPlan
+from harness.maps.boundaries import GRAZING
+from harness.maps.plan import reference_te_plan
 from harness.maps.run import compute_map
 
 #: margins (b_d) clear of the cut point: where the reference must agree with the mark
@@ -23,18 +22,7 @@ CLEAR = 0.01
 
 @pytest.fixture(scope="module")
 def grazing_map():
-    plan = MapPlan(
-        preset("ravigneaux_reference"),
-        "te_amplitude",
-        0.01e-6,
-        6e-6,
-        0.95,
-        1.2,
-        harmonics=3,
-        seeds=1,
-        trace=TraceOptions(max_points=120),
-        kinds=("grazing",),
-    )
+    plan = reference_te_plan((0.95, 1.2), (0.01e-6, 6e-6), kinds=("grazing",))
     return (plan, *compute_map(plan))
 
 
