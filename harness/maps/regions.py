@@ -19,6 +19,7 @@ cusp's wedge) or the nearest seed line confirms it (see ``double_valued_row``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,18 +105,34 @@ def _walls(boundaries: list[Boundary], omega: np.ndarray, p: np.ndarray) -> np.n
 
 
 def _layer(walls: np.ndarray, seed_rows: list[tuple[int, np.ndarray]]) -> np.ndarray:
-    """Pieces of the raster between the walls, each labelled by majority of its seed cells."""
-    pieces, _ = ndimage.label(~walls)
-    votes: dict[int, dict[int, int]] = {}
+    """Each cell labelled by the seed cell nearest to it along paths that cross no wall (a
+    wavefront from every labelled seed cell at once, one cell per step, rows before columns on a
+    tie); cells no path reaches (walls, closed pieces no seed line crosses) take the label of the
+    nearest labelled cell. A piece whose walls leak (a curve's stretch where another mesh grazes
+    first, or an untraced boundary) thus keeps the labels of its own seed cells near them
+    instead of one label for all of it."""
+    unknown = REGION_CODES[UNKNOWN]
+    codes = np.full(walls.shape, unknown)
     for i, labels in seed_rows:
-        for j, code in enumerate(labels):
-            if code != REGION_CODES[UNKNOWN] and pieces[i, j]:
-                piece = votes.setdefault(int(pieces[i, j]), {})
-                piece[int(code)] = piece.get(int(code), 0) + 1
-    codes = np.full(walls.shape, REGION_CODES[UNKNOWN])
-    for piece, tally in votes.items():
-        codes[pieces == piece] = max(tally, key=tally.get)
-    known = codes != REGION_CODES[UNKNOWN]
+        known = (labels != unknown) & ~walls[i]
+        codes[i, known] = labels[known]
+    open_cells = ~walls
+    while True:
+        todo = open_cells & (codes == unknown)
+        if not todo.any():
+            break
+        grown = codes.copy()
+        for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
+            near = np.roll(codes, shift, axis=axis)
+            edge = [slice(None)] * 2
+            edge[axis] = 0 if shift > 0 else -1
+            near[tuple(edge)] = unknown  # no wrap-around
+            take = (grown == unknown) & todo & (near != unknown)
+            grown[take] = near[take]
+        if np.array_equal(grown, codes):
+            break
+        codes = grown
+    known = codes != unknown
     if known.any() and not known.all():
         _, (ii, jj) = ndimage.distance_transform_edt(~known, return_indices=True)
         codes = codes[ii, jj]
@@ -127,10 +144,12 @@ def label_regions(
     seeds: list[SeedLine],
     omega_range: tuple[float, float],
     p_span: float,
-    half_backlash: np.ndarray,
+    half_backlash: Callable[[float], np.ndarray],
     shape: tuple[int, int] = (120, 200),
 ) -> RegionRaster:
-    """The region raster (shape = (n_p, n_omega)) of the traced boundaries and seed lines."""
+    """The region raster (shape = (n_p, n_omega)) of the traced boundaries and seed lines;
+    half_backlash(p): b/2 per mesh (m) at the scaled p (a seed line's regimes are its own
+    design's: the backlash may be the varied field)."""
     n_p, n_om = shape
     d_om = (omega_range[1] - omega_range[0]) / n_om
     omega = omega_range[0] + d_om * (np.arange(n_om) + 0.5)
@@ -138,17 +157,18 @@ def label_regions(
     regime_rows, multiplicity_rows = [], []
     for line in seeds:
         i = int(np.clip(round(line.p / p_span * n_p - 0.5), 0, n_p - 1))
-        regime, counted = line_labels(line, omega, half_backlash)
+        regime, counted = line_labels(line, omega, half_backlash(line.p))
         regime_rows.append((i, regime))
         multiplicity_rows.append((i, counted))
     grazing = [b for b in boundaries if b.kind == GRAZING]
     doubling = [b for b in boundaries if b.kind == PERIOD_DOUBLING]
-    codes = _layer(_walls(grazing, omega, p), regime_rows)
+    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
+    # the mildest regime changes where a branch impacts (grazing) or ends (fold)
+    codes = _layer(_walls(grazing + folds, omega, p), regime_rows)
     for i, row in enumerate(p):
         xs = sorted(x for b in doubling for x in crossings_of(b, row))
         for lo, hi in zip(xs[0::2], xs[1::2]):  # a tongue between each pair of its edges
             codes[i, (omega >= lo) & (omega <= hi)] = REGION_CODES[PERIOD_2]
-    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
     nearest = [min(multiplicity_rows, key=lambda r: abs(r[0] - i), default=(0, None))[1] for i in range(n_p)]
     double = np.array([double_valued_row(folds, row, omega, nearest[i]) for i, row in enumerate(p)])
     # a row through the vertex where a fold curve turns may miscount one crossing: a

@@ -49,8 +49,9 @@ def compute_map(
         on_boundary,
         done,
     )
-    hb = family.reference.system.half_backlash
-    raster = label_regions(list(result.boundaries), list(result.seeds), omega_range, plan.axis.span, hb)
+    raster = label_regions(
+        list(result.boundaries), list(result.seeds), omega_range, plan.axis.span, family.half_backlash
+    )
     return family, result, raster
 
 
