@@ -4,13 +4,14 @@ A boundary is traced both ways from a start on a seed line, by the pseudo-arclen
 continuation of its augmented system (``harness.hbm.augmented``) in the parameter p. It ends by
 rule: the plane box is left (p by the continuation's range, Omega by a check here), it closes on
 itself, or the budget in points or arclength (scaled plane units) is spent. Where a fold curve
-turns in p, two folds meet and end: the point is localised and reported (a cusp when the
-curve's tangent has almost no component in the plane there, the tell-tale of a cusp).
+turns in p, the turning point is localised and reported; it is a cusp (two folds meet and end)
+only when one-parameter runs on both sides say so (``harness.maps.cusps``).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -37,9 +38,6 @@ JOIN_TOLERANCE = 2e-3
 GRAZING = "grazing"
 FOLD = "fold"
 PERIOD_DOUBLING = "period_doubling"
-#: a turning point of a fold curve counts as a cusp when the unit tangent's part in the plane
-#: (Omega, p) is below this (at a cusp the fold curve runs along x only)
-CUSP_PLANAR_TANGENT = 0.1
 #: regula-falsi steps that localise a meeting (dp/ds is linear in s there: a few suffice)
 MEETING_ITERATIONS = 8
 
@@ -76,8 +74,10 @@ class TraceOptions:
 
 @dataclass(frozen=True)
 class Meeting:
-    """Where a fold curve turns in p: omega, p (scaled), cusp: whether it is a cusp, planar:
-    the unit tangent's part in the plane there."""
+    """Where a fold curve turns in p: omega, p (scaled), cusp: whether it is a cusp (checked by
+    one-parameter runs on both sides, ``harness.maps.cusps``), planar: the unit tangent's part
+    in the plane there (small at a cusp, where the fold curve runs along x, but also wherever
+    it runs far in x for a small change in the plane)."""
 
     omega: float
     p: float
@@ -235,10 +235,14 @@ def boundary_from_points(
     )
 
 
-def fold_meetings(problem, points: list[Point], options: TraceOptions) -> tuple[Meeting, ...]:
-    """Turning points in p of a fold curve (sign changes of dp/ds), localised on the curve."""
+def fold_meetings(
+    problem, points: list[Point], options: TraceOptions, is_cusp: Callable[..., bool]
+) -> tuple[Meeting, ...]:
+    """Turning points in p of a fold curve (sign changes of dp/ds), localised on the curve;
+    is_cusp(x, omega, p, side) says whether one is a cusp (side: where the curve lies in p)."""
     out = []
     cont = options.continuation()
+    n = (len(points[0].x) - 1) // 2 if points else 0
     for a, b in zip(points[:-1], points[1:]):
         if a.tangent is None or b.tangent is None or a.tangent[-1] * b.tangent[-1] >= 0:
             continue
@@ -247,7 +251,9 @@ def fold_meetings(problem, points: list[Point], options: TraceOptions) -> tuple[
         at = localise_on_arclength(problem, a, b, lambda z, t: float(t[-1]), cont, MEETING_ITERATIONS, 1e-8)
         t = at.tangent if at.tangent is not None else a.tangent
         planar = float(np.hypot(t[-2], t[-1]))
-        out.append(Meeting(float(at.x[-1]), float(at.lam), planar < CUSP_PLANAR_TANGENT, planar))
+        side = 1.0 if a.lam + b.lam > 2.0 * at.lam else -1.0
+        cusp = is_cusp(at.x[:n], float(at.x[-1]), float(at.lam), side)
+        out.append(Meeting(float(at.x[-1]), float(at.lam), cusp, planar))
     return tuple(out)
 
 

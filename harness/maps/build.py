@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import numpy as np
 
@@ -167,11 +168,16 @@ def trace_boundaries(
                 report(
                     f"boundary {len(boundaries)}: {boundary.label}, {len(boundary.omega)} points, "
                     f"{boundary.status} ({time.perf_counter() - t0:.1f} s)"
-                    + (f", {len(boundary.meetings)} fold meeting(s)" if boundary.meetings else "")
+                    + (_meeting_text(boundary.meetings) if boundary.meetings else "")
                 )
     if doublings:
         boundaries += doubling_curves(lines)
     return MapBoundaries(tuple(lines), tuple(boundaries), skipped, tuple(dict.fromkeys(notes)))
+
+
+def _meeting_text(meetings) -> str:
+    cusps = sum(m.cusp for m in meetings)
+    return f", {len(meetings)} turning point(s) in p, {cusps} cusp(s)"
 
 
 def _joinable(family: DesignFamily, boundaries: list[Boundary]) -> tuple[np.ndarray, ...]:
@@ -216,6 +222,7 @@ def _trace_start(
     if start.kind == FOLD:
         from harness.hbm.augmented import fold_side
         from harness.maps.boundaries import boundary_from_points
+        from harness.maps.cusps import is_cusp
         from harness.maps.reseed import continue_past_kinks
 
         points, ends, bridges = continue_past_kinks(family, tracer, points, list(boundary.ends))
@@ -224,7 +231,8 @@ def _trace_start(
             np.array([fold_side(family, pt.x, pt.lam) for pt in points]),
             np.array([pt.tangent[-1] for pt in points]),
         )
-        boundary = replace(boundary, meetings=fold_meetings(system, points, options), sides=sides)
+        meetings = fold_meetings(system, points, options, partial(is_cusp, family))
+        boundary = replace(boundary, meetings=meetings, sides=sides)
     return boundary
 
 

@@ -74,7 +74,7 @@ def draw_map(
             # white gaps cut into the curve: dotted in its own colour where it bounds nothing
             ax.plot(b.omega, to_axis(b.p) * hidden, color="white", ls=":", lw=1.6)
             others_first.setdefault(colour, None)
-        for m in b.meetings:
+        for m in (m for m in b.meetings if m.cusp):  # other turning points end no double-valued region
             ax.plot(
                 m.omega,
                 to_axis(m.p)[0],

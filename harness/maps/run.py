@@ -55,6 +55,23 @@ def compute_map(
     return family, result, raster
 
 
+def field_unit(key: str) -> str:
+    """The SI unit of a design field as the FMU declares it ('1': dimensionless; '' unknown)."""
+    from gearset_fmu.interface import parameters
+
+    units = {v.target.partition(".")[2]: v.unit for v in parameters() if v.target.startswith("design.")}
+    return units.get(key, "")
+
+
+def axis_units(key: str, length: float) -> tuple[float, str]:
+    """(scale, label) of the map's vertical axis: lengths in b_d (``length``, m), dimensionless
+    fields marked '-', other fields in their SI unit."""
+    unit = field_unit(key)
+    if unit == "m":
+        return length, "b_d"
+    return 1.0, {"1": "-", "": ""}.get(unit, unit)
+
+
 def run_map(
     plan: MapPlan,
     out: str | Path = "results/map",
@@ -97,8 +114,7 @@ def run_map(
 
         verification = verify_map(plan, family, result, raster, out / "verify", client, report)
         grid_points = verification.pop("points")
-    length = family.length()
-    in_lengths = axis.key in ("backlash", "te_amplitude", "te_mean")
+    unit_scale, unit_label = axis_units(axis.key, family.length())
     png = draw_map(
         out / "map.png",
         raster,
@@ -106,8 +122,8 @@ def run_map(
         axis,
         plan.text().splitlines()[0],
         grid_points,
-        unit_scale=length if in_lengths else 1.0,
-        unit_label="b_d" if in_lengths else "SI",
+        unit_scale=unit_scale,
+        unit_label=unit_label,
     )
     meta = write_metadata(
         out / "map.json",
@@ -127,7 +143,7 @@ def run_map(
         verification=verification,
         units={
             "omega": "w / w_d",
-            axis.key: "SI (the design field's unit)",
+            axis.key: field_unit(axis.key) or "SI (the design field's unit)",
             "arclength": "scaled plane units",
         },
     )
