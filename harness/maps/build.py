@@ -215,6 +215,8 @@ def _trace_start(
         labels = {"grazing_kind": start.grazing_kind, "mesh": mesh, "sign": sign}
     tracer = Tracer(system, box, options, others)
     boundary, points = tracer.trace(first.x, start.p, start.kind, **labels)
+    if not points:  # both ways failed at their first step: no curve (noted as a failed start)
+        return None
     if start.kind == GRAZING:
         from harness.maps.leading import leading
 

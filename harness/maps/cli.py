@@ -7,6 +7,11 @@ import argparse
 from harness.maps.boundaries import TraceOptions
 from harness.maps.plan import MapPlan
 
+#: the default map: the reference set's contact-loss tongue of s2b[2] and the fold wedge beside
+#: it, a box a default run covers within a minute or two on one core
+DEFAULT_VARY = ("te_amplitude", "0.05e-6", "3e-6")
+DEFAULT_OMEGA = (0.45, 0.65)
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("map")
@@ -14,14 +19,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--vary",
         nargs=3,
         metavar=("KEY", "LOW", "HIGH"),
-        default=["te_amplitude", "0.01e-6", "6e-6"],
+        default=list(DEFAULT_VARY),
         help="the scalar design field on the vertical axis and its range, SI "
-        "(default te_amplitude 0.01e-6 6e-6)",
+        f"(default {' '.join(DEFAULT_VARY)})",
     )
     g.add_argument(
-        "--omega", nargs=2, type=float, metavar=("LOW", "HIGH"), default=[0.2, 1.6], help="Omega box"
+        "--omega",
+        nargs=2,
+        type=float,
+        metavar=("LOW", "HIGH"),
+        default=list(DEFAULT_OMEGA),
+        help=f"Omega box (default {DEFAULT_OMEGA[0]:g} {DEFAULT_OMEGA[1]:g}: the reference set's "
+        "contact-loss tongue and jump at 0.55; the whole range 0.2 1.6 takes minutes)",
     )
-    g.add_argument("--harmonics", type=int, default=3, help="H of the harmonic balance (default 3: fast)")
+    g.add_argument(
+        "--harmonics",
+        type=int,
+        default=5,
+        help="H of the harmonic balance (default 5; 3 is faster but puts folds up to 0.004 off)",
+    )
     g.add_argument("--seeds", type=int, default=3, help="one-parameter seed lines (top of the range down)")
     g.add_argument(
         "--doublings", action="store_true", help="period-doubling curves (Floquet on the seed lines)"

@@ -31,7 +31,7 @@ class MapPlan:
     high: float
     omega_low: float = 0.2
     omega_high: float = 1.6
-    harmonics: int = 4
+    harmonics: int = 5
     seeds: int = 4
     doublings: bool = False
     trace: TraceOptions = field(default_factory=TraceOptions)
@@ -99,10 +99,13 @@ class MapPlan:
             f"map of {name}: Omega {self.omega_low:g}..{self.omega_high:g} "
             f"x {self.key} {self.low:g}..{self.high:g}",
             f"  harmonic balance: H = {self.harmonics} (AFT), period-1 branches",
-            f"  {self.seeds} seed lines at {self.key} = {seeds}",
+            f"  {self.seeds} seed lines at {self.key} = {seeds}, each <= {self.seed_points} points",
             "  boundaries: grazing (single- and double-sided onset) and fold curves by two-parameter "
             f"continuation, at most {self.max_boundaries}, each <= {t.max_points} points and arclength "
             f"{t.max_arclength:g} per direction",
+            "  covers: the boxed plane only; a boundary is found when it passes through a fold or "
+            "grazing point of a seed line (a closed curve between two seed lines is missed: add "
+            "--seeds); below the lowest seed line the shading is carried down from it",
             "  period doubling: "
             + ("localised on the seed lines" if self.doublings else "off (--doublings)"),
             "  FMU check: "

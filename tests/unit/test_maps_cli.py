@@ -48,3 +48,15 @@ def test_a_non_scalar_field_and_an_invalid_end_value_are_refused(capsys, tmp_pat
     assert "--vary stiffness_ratio = 1.5" in err and "C_k >= 1" in err, err
     assert main(["map", "--vary", "te_amplitude", "x", "1e-6", "--out", str(tmp_path / "c")]) == 2
     assert "LOW = 'x': not a number" in capsys.readouterr().err
+
+
+def test_the_map_s_vertical_axis_is_labelled_in_the_field_s_unit():
+    from harness.maps.run import axis_units
+
+    length = 50e-6
+    # lengths in b_d (scaled by it), dimensionless fields '-', others in their SI unit
+    assert axis_units("te_amplitude", length) == (length, "b_d")
+    assert axis_units("backlash", length) == (length, "b_d")
+    assert axis_units("stiffness_ratio", length) == (1.0, "-")
+    assert axis_units("damping_ratio", length) == (1.0, "-")
+    assert axis_units("input_torque", length) == (1.0, "N.m")
