@@ -6,7 +6,7 @@ It also seems to turn where it does not: at a bridge across a contact-switch ban
 along x and the localised turning point is noise. So a turning point counts as a cusp only when
 the frequency response at fixed p a little on the curve's side of it has two folds more near its
 Omega than the response a little beyond it (CUSP_DP, CUSP_WINDOW); both responses are continued
-locally from the fold curve's own state, so they follow its branch.
+locally, across the window, from the fold curve's own state, so they follow its branch.
 """
 
 from __future__ import annotations
@@ -28,22 +28,21 @@ LOCAL = ContinuationOptions(
 
 
 def local_folds(family: DesignFamily, x: np.ndarray, omega: float, p: float) -> int | None:
-    """Folds of the period-1 response at p over Omega +- CUSP_WINDOW, continued both ways from
-    x at omega (None: the start did not converge or a way stopped inside the window)."""
+    """Folds of the period-1 response at p over Omega +- CUSP_WINDOW: the most that a
+    continuation from either edge of the window across it meets, each started from x (not at
+    omega itself: next to a fold the corrector's Jacobian is singular); None when neither
+    crosses the window."""
     from harness.maps.reseed import FrequencyAtP
 
     problem = FrequencyAtP(family, p)
     window = (omega - CUSP_WINDOW, omega + CUSP_WINDOW)
-    ways = []
-    for direction in (-1, 1):
-        cont = Arclength(problem, x, omega, window, LOCAL, direction)
-        points = list(cont)
-        if not points or cont.status not in (REACHED_END, CLOSED):
-            return None
-        ways.append([direction * pt.tangent[-1] for pt in points])
-    # the path from one end of the window to the other: the way back reversed, then forward
-    dlam = np.array(ways[0][::-1] + ways[1])
-    return int(np.sum(np.sign(dlam[1:]) != np.sign(dlam[:-1])))
+    counts = []
+    for start, direction in ((window[0], 1), (window[1], -1)):
+        cont = Arclength(problem, x, start, window, LOCAL, direction)
+        dlam = np.array([direction * pt.tangent[-1] for pt in cont])
+        if cont.status in (REACHED_END, CLOSED) and dlam.size:
+            counts.append(int(np.sum(np.sign(dlam[1:]) != np.sign(dlam[:-1]))))
+    return max(counts) if counts else None
 
 
 def is_cusp(family: DesignFamily, x: np.ndarray, omega: float, p: float, side: float) -> bool:
