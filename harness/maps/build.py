@@ -57,7 +57,8 @@ class Start:
 
 @dataclass(frozen=True, eq=False)
 class MapBoundaries:
-    """Seed lines and boundaries (in the order traced)."""
+    """Seed lines (the boundaries' starts; the last one the box's low edge, a line for the region
+    labels only) and boundaries (in the order traced)."""
 
     seeds: tuple[SeedLine, ...]
     boundaries: tuple[Boundary, ...]
@@ -140,6 +141,14 @@ def trace_boundaries(
                 f"{len(line.period_one())} points, {len(line.folds())} folds, "
                 f"{len(line.doublings())} period doublings"
             )
+        if min(seeds) > 0.0:
+            # the box's low edge as well, for the region labels only (no starts): below the
+            # lowest seed line a label carried down from it crosses curves no seed line met
+            edge = seed_line(family, 0.0, omega_range, doublings, seed_points)
+            report(
+                f"label line at {family.axis.key} = {family.axis.physical(0.0):.6g} (the box's low edge): "
+                f"{len(edge.period_one())} points"
+            )
         for line in lines:
             starts = (grazing_starts(family, line) if GRAZING in kinds else []) + (
                 fold_starts(family, line) if FOLD in kinds else []
@@ -170,6 +179,8 @@ def trace_boundaries(
                     f"{boundary.status} ({time.perf_counter() - t0:.1f} s)"
                     + (_meeting_text(boundary.meetings) if boundary.meetings else "")
                 )
+    if min(seeds) > 0.0:
+        lines.append(edge)
     if doublings:
         boundaries += doubling_curves(lines)
     return MapBoundaries(tuple(lines), tuple(boundaries), skipped, tuple(dict.fromkeys(notes)))

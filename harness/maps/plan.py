@@ -105,7 +105,7 @@ class MapPlan:
             f"{t.max_arclength:g} per direction",
             "  covers: the boxed plane only; a boundary is found when it passes through a fold or "
             "grazing point of a seed line (a closed curve between two seed lines is missed: add "
-            "--seeds); below the lowest seed line the shading is carried down from it",
+            "--seeds); regions are labelled from the seed lines and a line at the box's low edge",
             "  period doubling: "
             + ("localised on the seed lines" if self.doublings else "off (--doublings)"),
             "  FMU check: "
