@@ -53,16 +53,12 @@ def folds_near(family, p: float, omega: float, omega_low: float) -> int:
             omega + WINDOW + 0.02,
             stability=False,
             continuation=ContinuationOptions(max_points=2000, max_parameter_step=0.001),
-            max_branches=2,
+            max_branches=1,  # the branch from the static state (a second one may retrace it)
         ),
     )
-    # a second branch may retrace part of the first: each fold counted once
-    found = {
-        round(b.lam, 4)
-        for b in response.bifurcations
-        if b.kind == FOLD_KIND and b.period == 1 and abs(b.lam - omega) < WINDOW
-    }
-    return len(found)
+    return sum(
+        b.kind == FOLD_KIND and b.period == 1 and abs(b.lam - omega) < WINDOW for b in response.bifurcations
+    )
 
 
 def places(meetings) -> list[list]:
