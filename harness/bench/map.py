@@ -12,7 +12,11 @@ says it is at least as precise there. Timed in the same run:
 
 - map_seconds: the map (seed lines, grazing and fold boundaries, regions), one process;
 - grid_seconds: the resolving FMU grid, run in full through the study machinery on a local Dask
-  cluster of ``workers`` processes (as ``--verify`` runs it), start-up included.
+  cluster of ``workers`` processes (as ``--verify`` runs it, its sweeps settled to
+  ``GRID_STEADY_TOLERANCE``: looser settling shows hysteresis that is not there), start-up
+  included.
+
+The grid resolves the TE amplitude only to its row spacing (``precision_note``).
 """
 
 from __future__ import annotations
@@ -34,44 +38,26 @@ def run_map_benchmark(
     (else a temporary one)."""
     from harness.cluster.local import dask_client
     from harness.maps.run import compute_map
-    from harness.maps.verify import (
-        compare,
-        grid_meshes,
-        grid_values,
-        read_grid,
-        reference_check_plan,
-        run_fmu_grid,
-    )
+    from harness.maps.verify import GRID_STEADY_TOLERANCE, fmu_check, reference_check_plan
 
     plan = reference_check_plan()
     t0 = time.perf_counter()
     family, result, raster = compute_map(plan)
     map_seconds = time.perf_counter() - t0
     n_omega = int(round((plan.omega_high - plan.omega_low) / omega_step)) + 1
-    values = grid_values(plan.low, plan.high, rows)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         with dask_client(None, workers) as client:
-            table = run_fmu_grid(
-                plan.design,
-                plan.key,
-                values,
-                (plan.omega_low, plan.omega_high),
-                n_omega,
-                Path(keep or tmp),
-                client,
-                grid_meshes(list(result.boundaries)),
-            )
+            found, _ = fmu_check(plan, family, result, raster, rows, n_omega, Path(keep or tmp), client)
         grid_seconds = time.perf_counter() - t0
-        points = read_grid(table, plan.key)
-
-    def hb(value: float) -> float:
-        return float(family.half_backlash(plan.axis.scaled(value)).max()) / family.length()
-
-    found = compare(list(result.boundaries), raster, points, plan.axis.scaled, hb)
     return {
         "case": f"ravigneaux_reference, Omega 0.5..0.6 x te_amplitude 0.05..3 um, H = {plan.harmonics}",
         "precision_target": f"each boundary's Omega to +-{omega_step / 2:g} on {rows} te_amplitude rows",
+        "precision_note": "the grid resolves te_amplitude only to its row spacing "
+        f"({(plan.high - plan.low) / (rows - 1):.3g} m): a boundary running across the rows (the "
+        "tongue's tip, the cusp) is located by it far less precisely than by the map; a grid as "
+        "fine in te_amplitude as in Omega (box-normalised) needs about as many rows as Omega points",
+        "grid_settling": f"sweeps settled to {GRID_STEADY_TOLERANCE:g} b_d per period",
         "map_seconds": map_seconds,
         "boundaries": len(result.boundaries),
         "grid": {

@@ -253,20 +253,32 @@ def compare(
     }
 
 
+def grid_half_backlash(plan, family) -> Callable[[float], float]:
+    """b/2 in b_d (the FMU table's unit) on the grid row of a field value."""
+    return lambda value: float(family.half_backlash(plan.axis.scaled(value)).max()) / family.length()
+
+
+def fmu_check(
+    plan, family, result, raster: RegionRaster, rows: int, n_omega: int, out: Path, client=None
+) -> tuple[dict[str, Any], list[GridPoint]]:
+    """The FMU grid of ``rows`` values of the plan's field x ``n_omega`` Omega points over its box
+    (up and down), compared with the map: ``compare``'s result and the grid's points."""
+    values = grid_values(plan.low, plan.high, rows)
+    box, meshes = (plan.omega_low, plan.omega_high), grid_meshes(list(result.boundaries))
+    table = run_fmu_grid(plan.design, plan.key, values, box, n_omega, out, client, meshes)
+    points = read_grid(table, plan.key)
+    hb = grid_half_backlash(plan, family)
+    return compare(list(result.boundaries), raster, points, plan.axis.scaled, hb), points
+
+
 def verify_map(
     plan, family, result, raster: RegionRaster, out: Path, client=None, report=print
 ) -> dict[str, Any]:
-    """Run the plan's FMU grid and compare it with the map (what ``run_map --verify`` reports)."""
+    """Run the plan's N x N FMU grid and compare it with the map (what ``run_map --verify``
+    reports)."""
     n = plan.verify
-    values = grid_values(plan.low, plan.high, n)
     report(f"verify: {n} x {n} FMU grid of stepped sweeps up and down ({2 * n * n} points)")
-    box, meshes = (plan.omega_low, plan.omega_high), grid_meshes(list(result.boundaries))
-    table = run_fmu_grid(plan.design, plan.key, values, box, n, out, client, meshes)
-
-    def hb(value: float) -> float:  # b/2 in b_d (the FMU table's unit) on a grid row
-        return float(family.half_backlash(plan.axis.scaled(value)).max()) / family.length()
-
-    found = compare(list(result.boundaries), raster, read_grid(table, plan.key), plan.axis.scaled, hb)
+    found, _ = fmu_check(plan, family, result, raster, n, n, out, client)
     report(
         f"verify: {found['disagreeing_cells']} of {found['cells']} cells differ from the map; largest "
         f"boundary distance {found['max_boundary_distance_steps']:.3g} grid steps "
@@ -275,4 +287,12 @@ def verify_map(
     return found
 
 
-__all__ = ["NO_IMPACT", "compare", "read_grid", "run_fmu_grid", "verify_map"]
+__all__ = [
+    "NO_IMPACT",
+    "compare",
+    "fmu_check",
+    "grid_half_backlash",
+    "read_grid",
+    "run_fmu_grid",
+    "verify_map",
+]

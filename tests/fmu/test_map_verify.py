@@ -10,14 +10,7 @@ import dataclasses
 import pytest
 
 from harness.maps.run import compute_map
-from harness.maps.verify import (
-    compare,
-    grid_meshes,
-    grid_values,
-    read_grid,
-    reference_check_plan,
-    run_fmu_grid,
-)
+from harness.maps.verify import compare, fmu_check, grid_half_backlash, reference_check_plan
 
 N = 6
 
@@ -26,15 +19,7 @@ N = 6
 def test_map_boundaries_within_one_grid_step_of_the_fmu_grid(tmp_path):
     plan = reference_check_plan()
     family, result, raster = compute_map(plan)
-    values = grid_values(plan.low, plan.high, N)
-    meshes = grid_meshes(list(result.boundaries))
-    table = run_fmu_grid(plan.design, plan.key, values, (0.5, 0.6), N, tmp_path, meshes=meshes)
-    points = read_grid(table, plan.key)
-
-    def hb(value: float) -> float:
-        return float(family.half_backlash(plan.axis.scaled(value)).max()) / family.length()
-
-    found = compare(list(result.boundaries), raster, points, plan.axis.scaled, hb)
+    found, points = fmu_check(plan, family, result, raster, N, N, tmp_path)
     print({k: found[k] for k in ("disagreeing_cells", "max_boundary_distance_steps", "boundaries")})
     assert any(b["expected"] > 0 for b in found["boundaries"])  # the grid resolves a boundary
     assert found["passes"], found["boundaries"]
@@ -42,6 +27,6 @@ def test_map_boundaries_within_one_grid_step_of_the_fmu_grid(tmp_path):
     # the same map for a TE amplitude 0.25 box widths higher: its boundaries miss the grid's
     shift = 0.25 * plan.axis.span
     shifted = [dataclasses.replace(b, p=b.p + shift) for b in result.boundaries]
-    wrong = compare(shifted, raster, points, plan.axis.scaled, hb)
+    wrong = compare(shifted, raster, points, plan.axis.scaled, grid_half_backlash(plan, family))
     print("shifted:", wrong["max_boundary_distance_steps"])
     assert not wrong["passes"], wrong["boundaries"]
