@@ -161,14 +161,17 @@ def classify(pt: GridPoint, half_backlash: Callable[[float], float]) -> str:
 
 def _indicator(boundary: Boundary, pt: GridPoint, half_backlash: Callable[[float], float]) -> float:
     """The grid's class of the boundary's kind at a point (a change of it is the FMU's
-    boundary): the mesh's regime level for grazing, hysteresis for folds, period-2 for doublings."""
+    boundary): the mesh's regime level for grazing (in both directions), hysteresis for folds,
+    period-2 for doublings."""
     if boundary.kind == GRAZING:
         level = REGIME_CODES[SINGLE_SIDED if boundary.grazing_kind == DRIVE_FLANK_OPENS else DOUBLE_SIDED]
         mesh = boundary.mesh if boundary.mesh in next(iter(pt.meshes.values())) else None
         if mesh is None:
             return math.nan
         hb = half_backlash(pt.value)
-        return float(np.mean([mesh_regime(s[mesh], hb) >= level for s in pt.meshes.values()]))
+        # the mildest over the directions, as the map's regime is the mildest of coexisting
+        # solutions: inside a fold wedge one sweep rides the impacting branch down to the fold
+        return float(min(mesh_regime(s[mesh], hb) >= level for s in pt.meshes.values()))
     if boundary.kind == FOLD:
         return float(differs(pt))
     return float(all(o == 2 for o in pt.orders.values()))
