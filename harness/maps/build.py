@@ -179,10 +179,10 @@ def trace_boundaries(
                     f"{boundary.status} ({time.perf_counter() - t0:.1f} s)"
                     + (_meeting_text(boundary.meetings) if boundary.meetings else "")
                 )
+    if doublings:  # from the seed lines (the label line only labels)
+        boundaries += doubling_curves(lines)
     if min(seeds) > 0.0:
         lines.append(edge)
-    if doublings:
-        boundaries += doubling_curves(lines)
     return MapBoundaries(tuple(lines), tuple(boundaries), skipped, tuple(dict.fromkeys(notes)))
 
 
