@@ -4,13 +4,14 @@ A boundary is traced both ways from a start on a seed line, by the pseudo-arclen
 continuation of its augmented system (``harness.hbm.augmented``) in the parameter p. It ends by
 rule: the plane box is left (p by the continuation's range, Omega by a check here), it closes on
 itself, or the budget in points or arclength (scaled plane units) is spent. Where a fold curve
-turns in p, two folds meet and end: the point is localised and reported (a cusp when the
-curve's tangent has almost no component in the plane there, the tell-tale of a cusp).
+turns in p, the turning point is localised and reported; it is a cusp (two folds meet and end)
+only when one-parameter runs on both sides say so (``harness.maps.cusps``).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -37,9 +38,6 @@ JOIN_TOLERANCE = 2e-3
 GRAZING = "grazing"
 FOLD = "fold"
 PERIOD_DOUBLING = "period_doubling"
-#: a turning point of a fold curve counts as a cusp when the unit tangent's part in the plane
-#: (Omega, p) is below this (at a cusp the fold curve runs along x only)
-CUSP_PLANAR_TANGENT = 0.1
 #: regula-falsi steps that localise a meeting (dp/ds is linear in s there: a few suffice)
 MEETING_ITERATIONS = 8
 
@@ -76,8 +74,10 @@ class TraceOptions:
 
 @dataclass(frozen=True)
 class Meeting:
-    """Where a fold curve turns in p: omega, p (scaled), cusp: whether it is a cusp, planar:
-    the unit tangent's part in the plane there."""
+    """Where a fold curve turns in p: omega, p (scaled), cusp: whether it is a cusp (checked by
+    one-parameter runs on both sides, ``harness.maps.cusps``), planar: the unit tangent's part
+    in the plane there (small at a cusp, where the fold curve runs along x, but also wherever
+    it runs far in x for a small change in the plane)."""
 
     omega: float
     p: float
@@ -142,33 +142,50 @@ def _status(status: str) -> str:
     return STALLED
 
 
-def one_way(
-    problem,
-    y0: np.ndarray,
-    p0: float,
-    box: tuple[float, float, float, float],
-    options: TraceOptions,
-    direction: int,
-    others: tuple[np.ndarray, ...] = (),
-) -> tuple[list[Point], str, str]:
-    """Points of one way from (y0, p0), the Omega box enforced here; (points, status, message).
-    others: the states [y, p] of boundaries of the same kind already traced; reaching one of
-    them (in the full space of the augmented unknowns: two fold curves may cross in the plane)
-    ends the way with status JOINED."""
-    omega_lo, omega_hi, p_lo, p_hi = box
-    cont = Arclength(problem, y0, p0, (p_lo, p_hi), options.continuation(), direction)
-    points: list[Point] = []
-    for pt in cont:
-        omega = float(pt.x[-1])
-        if not omega_lo <= omega <= omega_hi:
-            if points:
-                points.append(_clip_to_omega(points[-1], pt, omega_hi if omega > omega_hi else omega_lo))
-            return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
-        points.append(pt)
-        z = np.append(pt.x, pt.lam)
-        if len(points) > 1 and any(state_distance(o, z) < JOIN_TOLERANCE for o in others):
-            return points, JOINED, f"met a boundary traced before at p = {pt.lam:.6g}"
-    return points, _status(cont.status), cont.message
+@dataclass(frozen=True)
+class Tracer:
+    """What every way of one boundary shares: the augmented ``problem``, the plane box
+    (Omega low, high, p low, high; scaled), the budget, and ``others``: the states [y, p] of
+    boundaries of the same kind already traced (reaching one ends a way with status JOINED)."""
+
+    problem: object
+    box: tuple[float, float, float, float]
+    options: TraceOptions
+    others: tuple[np.ndarray, ...] = ()
+
+    def one_way(self, y0: np.ndarray, p0: float, direction: int) -> tuple[list[Point], str, str]:
+        """Points of one way from (y0, p0), the Omega box enforced here; (points, status,
+        message). A way joins another boundary in the full space of the augmented unknowns
+        (two fold curves may cross in the plane)."""
+        omega_lo, omega_hi, p_lo, p_hi = self.box
+        cont = Arclength(self.problem, y0, p0, (p_lo, p_hi), self.options.continuation(), direction)
+        points: list[Point] = []
+        for pt in cont:
+            omega = float(pt.x[-1])
+            if not omega_lo <= omega <= omega_hi:
+                if points:
+                    bound = omega_hi if omega > omega_hi else omega_lo
+                    points.append(_clip_to_omega(points[-1], pt, bound))
+                return points, LEFT_BOX, f"left the Omega range at p = {pt.lam:.6g}"
+            points.append(pt)
+            z = np.append(pt.x, pt.lam)
+            if len(points) > 1 and any(state_distance(o, z) < JOIN_TOLERANCE for o in self.others):
+                return points, JOINED, f"met a boundary traced before at p = {pt.lam:.6g}"
+        return points, _status(cont.status), cont.message
+
+    def trace(self, y0: np.ndarray, p0: float, kind: str, **labels: object) -> tuple[Boundary, list[Point]]:
+        """The boundary through the solution (y0, p0) traced both ways, and its points in
+        arclength order (for localising meetings)."""
+        forward, st_f, msg_f = self.one_way(y0, p0, 1)
+        ends = [(st_f, msg_f)]
+        points = forward
+        if st_f != CLOSED:
+            back, st_b, msg_b = self.one_way(y0, p0, -1)
+            ends.append((st_b, msg_b))
+            back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
+            points = back[::-1] + forward
+        boundary = boundary_from_points(kind, points, ends, (float(p0), float(y0[-1])), **labels)
+        return boundary, points
 
 
 def state_distance(states: np.ndarray, z: np.ndarray) -> float:
@@ -191,30 +208,6 @@ def _clip_to_omega(a: Point, b: Point, bound: float) -> Point:
         lam=float(a.lam + f * (b.lam - a.lam)),
         arclength=a.arclength + f * (b.arclength - a.arclength),
     )
-
-
-def trace(
-    problem,
-    y0: np.ndarray,
-    p0: float,
-    box: tuple[float, float, float, float],
-    options: TraceOptions,
-    kind: str,
-    others: tuple[np.ndarray, ...] = (),
-    **labels: object,
-) -> tuple[Boundary, list[Point]]:
-    """Trace the boundary through the solution (y0, p0) of ``problem`` both ways. Returns the
-    boundary and its points in arclength order (for localising meetings)."""
-    forward, st_f, msg_f = one_way(problem, y0, p0, box, options, 1, others)
-    ends = [(st_f, msg_f)]
-    points = forward
-    if st_f != CLOSED:
-        back, st_b, msg_b = one_way(problem, y0, p0, box, options, -1, others)
-        ends.append((st_b, msg_b))
-        back = [replace(p, arclength=-p.arclength, tangent=-p.tangent) for p in back[1:]]
-        points = back[::-1] + forward
-    boundary = boundary_from_points(kind, points, ends, (float(p0), float(y0[-1])), **labels)
-    return boundary, points
 
 
 def boundary_from_points(
@@ -242,10 +235,14 @@ def boundary_from_points(
     )
 
 
-def fold_meetings(problem, points: list[Point], options: TraceOptions) -> tuple[Meeting, ...]:
-    """Turning points in p of a fold curve (sign changes of dp/ds), localised on the curve."""
+def fold_meetings(
+    problem, points: list[Point], options: TraceOptions, is_cusp: Callable[..., bool]
+) -> tuple[Meeting, ...]:
+    """Turning points in p of a fold curve (sign changes of dp/ds), localised on the curve;
+    is_cusp(x, omega, p, side) says whether one is a cusp (side: where the curve lies in p)."""
     out = []
     cont = options.continuation()
+    n = (len(points[0].x) - 1) // 2 if points else 0
     for a, b in zip(points[:-1], points[1:]):
         if a.tangent is None or b.tangent is None or a.tangent[-1] * b.tangent[-1] >= 0:
             continue
@@ -254,7 +251,9 @@ def fold_meetings(problem, points: list[Point], options: TraceOptions) -> tuple[
         at = localise_on_arclength(problem, a, b, lambda z, t: float(t[-1]), cont, MEETING_ITERATIONS, 1e-8)
         t = at.tangent if at.tangent is not None else a.tangent
         planar = float(np.hypot(t[-2], t[-1]))
-        out.append(Meeting(float(at.x[-1]), float(at.lam), planar < CUSP_PLANAR_TANGENT, planar))
+        side = 1.0 if a.lam + b.lam > 2.0 * at.lam else -1.0
+        cusp = is_cusp(at.x[:n], float(at.x[-1]), float(at.lam), side)
+        out.append(Meeting(float(at.x[-1]), float(at.lam), cusp, planar))
     return tuple(out)
 
 

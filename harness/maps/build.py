@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import numpy as np
 
@@ -31,8 +32,8 @@ from harness.maps.boundaries import (
     PERIOD_DOUBLING,
     Boundary,
     TraceOptions,
+    Tracer,
     fold_meetings,
-    trace,
 )
 from harness.maps.seeds import SeedLine, branch_pairs, margins, seed_line
 
@@ -56,7 +57,8 @@ class Start:
 
 @dataclass(frozen=True, eq=False)
 class MapBoundaries:
-    """Seed lines and boundaries (in the order traced)."""
+    """Seed lines (the boundaries' starts; the last one the box's low edge, a line for the region
+    labels only) and boundaries (in the order traced)."""
 
     seeds: tuple[SeedLine, ...]
     boundaries: tuple[Boundary, ...]
@@ -139,6 +141,14 @@ def trace_boundaries(
                 f"{len(line.period_one())} points, {len(line.folds())} folds, "
                 f"{len(line.doublings())} period doublings"
             )
+        if min(seeds) > 0.0:
+            # the box's low edge as well, for the region labels only (no starts): below the
+            # lowest seed line a label carried down from it crosses curves no seed line met
+            edge = seed_line(family, 0.0, omega_range, doublings, seed_points)
+            report(
+                f"label line at {family.axis.key} = {family.axis.physical(0.0):.6g} (the box's low edge): "
+                f"{len(edge.period_one())} points"
+            )
         for line in lines:
             starts = (grazing_starts(family, line) if GRAZING in kinds else []) + (
                 fold_starts(family, line) if FOLD in kinds else []
@@ -167,11 +177,18 @@ def trace_boundaries(
                 report(
                     f"boundary {len(boundaries)}: {boundary.label}, {len(boundary.omega)} points, "
                     f"{boundary.status} ({time.perf_counter() - t0:.1f} s)"
-                    + (f", {len(boundary.meetings)} fold meeting(s)" if boundary.meetings else "")
+                    + (_meeting_text(boundary.meetings) if boundary.meetings else "")
                 )
-    if doublings:
+    if doublings:  # from the seed lines (the label line only labels)
         boundaries += doubling_curves(lines)
+    if min(seeds) > 0.0:
+        lines.append(edge)
     return MapBoundaries(tuple(lines), tuple(boundaries), skipped, tuple(dict.fromkeys(notes)))
+
+
+def _meeting_text(meetings) -> str:
+    cusps = sum(m.cusp for m in meetings)
+    return f", {len(meetings)} turning point(s) in p, {cusps} cusp(s)"
 
 
 def _joinable(family: DesignFamily, boundaries: list[Boundary]) -> tuple[np.ndarray, ...]:
@@ -207,7 +224,10 @@ def _trace_start(
     if start.kind == GRAZING:
         mesh = family.reference.system.mesh_names[start.mesh]
         labels = {"grazing_kind": start.grazing_kind, "mesh": mesh, "sign": sign}
-    boundary, points = trace(system, first.x, start.p, box, options, start.kind, others, **labels)
+    tracer = Tracer(system, box, options, others)
+    boundary, points = tracer.trace(first.x, start.p, start.kind, **labels)
+    if not points:  # both ways failed at their first step: no curve (noted as a failed start)
+        return None
     if start.kind == GRAZING:
         from harness.maps.leading import leading
 
@@ -215,15 +235,17 @@ def _trace_start(
     if start.kind == FOLD:
         from harness.hbm.augmented import fold_side
         from harness.maps.boundaries import boundary_from_points
+        from harness.maps.cusps import is_cusp
         from harness.maps.reseed import continue_past_kinks
 
-        points, ends, bridges = continue_past_kinks(family, points, list(boundary.ends), box, options, others)
+        points, ends, bridges = continue_past_kinks(family, tracer, points, list(boundary.ends))
         boundary = boundary_from_points(FOLD, points, ends, boundary.origin, bridges)
         sides = _monotone_majority(
             np.array([fold_side(family, pt.x, pt.lam) for pt in points]),
             np.array([pt.tangent[-1] for pt in points]),
         )
-        boundary = replace(boundary, meetings=fold_meetings(system, points, options), sides=sides)
+        meetings = fold_meetings(system, points, options, partial(is_cusp, family))
+        boundary = replace(boundary, meetings=meetings, sides=sides)
     return boundary
 
 
