@@ -22,8 +22,6 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 
-from gearset.errors import SimulationError
-
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL = range(5)
 _libc = ctypes.CDLL(None)
 _libc.calloc.restype = ctypes.c_void_p
@@ -100,7 +98,10 @@ class FmuInstance:
             )
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging)
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception here
-            # one line for the user (a task on a Dask worker re-raises it on the client)
+            # one line for the user (a task on a Dask worker re-raises it on the client); imported
+            # here, so a host whose own ``gearset`` is another package can still run the FMU
+            from gearset.errors import SimulationError
+
             logged = "; ".join(m.message for m in self.messages if m.message)
             raise SimulationError(
                 f"the FMU unpacked in {fmu.unzip_dir} could not be instantiated ({exc})"
