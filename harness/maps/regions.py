@@ -34,6 +34,7 @@ PERIOD_2 = "period_2"
 UNKNOWN = "unknown"
 #: region labels and their codes in the raster file
 REGION_CODES = {UNKNOWN: -1, NO_IMPACT: 0, SINGLE_SIDED: 1, DOUBLE_SIDED: 2, DOUBLE_VALUED: 3, PERIOD_2: 4}
+REGION_NAMES = {v: k for k, v in REGION_CODES.items()}
 _REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
 #: share of a run of cells counted double-valued that the nearest seed line must confirm
 SEED_CONFIRMS = 0.8
@@ -41,16 +42,22 @@ SEED_CONFIRMS = 0.8
 
 @dataclass(frozen=True, eq=False)
 class RegionRaster:
-    """omega (n_omega), p (n_p, scaled) cell centres; codes (n_p x n_omega) REGION_CODES."""
+    """omega (n_omega), p (n_p, scaled) cell centres; codes (n_p x n_omega) REGION_CODES.
+    regime: the impact-regime layer under the overlays (REGION_CODES); walls: the cells a
+    grazing or fold curve passes through (their labels come from the nearest other cell, so
+    either side of the curve)."""
 
     omega: np.ndarray
     p: np.ndarray
     codes: np.ndarray
+    regime: np.ndarray | None = None
+    walls: np.ndarray | None = None
+
+    def cell(self, omega: float, p: float) -> tuple[int, int]:
+        return int(np.argmin(np.abs(self.p - p))), int(np.argmin(np.abs(self.omega - omega)))
 
     def label_at(self, omega: float, p: float) -> str:
-        i = int(np.argmin(np.abs(self.p - p)))
-        j = int(np.argmin(np.abs(self.omega - omega)))
-        return {v: k for k, v in REGION_CODES.items()}[int(self.codes[i, j])]
+        return REGION_NAMES[int(self.codes[self.cell(omega, p)])]
 
 
 def line_labels(
@@ -86,14 +93,21 @@ def line_labels(
     return regime, multiplicity
 
 
+def is_wall(boundary: Boundary, k: int) -> bool:
+    """Whether the curve's segment k bounds a region: not a grazing stretch where another mesh
+    grazed first (no regime changes across it)."""
+    leading = boundary.leading
+    return leading is None or bool(leading[k] or leading[k + 1])
+
+
 def _walls(boundaries: list[Boundary], omega: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Cells the boundaries pass through (each segment sampled at a quarter cell)."""
     walls = np.zeros((p.size, omega.size), bool)
     d_om, d_p = omega[1] - omega[0], p[1] - p[0]
     for b in boundaries:
         for k in range(len(b.omega) - 1):
-            if b.leading is not None and not (b.leading[k] or b.leading[k + 1]):
-                continue  # another mesh grazed first: no regime changes across this stretch
+            if not is_wall(b, k):
+                continue
             n = int(max(abs(b.omega[k + 1] - b.omega[k]) / d_om, abs(b.p[k + 1] - b.p[k]) / d_p) * 4) + 2
             f = np.linspace(0.0, 1.0, n)
             om = b.omega[k] + f * (b.omega[k + 1] - b.omega[k])
@@ -160,15 +174,13 @@ def label_regions(
         regime, counted = line_labels(line, omega, half_backlash(line.p))
         regime_rows.append((i, regime))
         multiplicity_rows.append((i, counted))
-    grazing = [b for b in boundaries if b.kind == GRAZING]
-    doubling = [b for b in boundaries if b.kind == PERIOD_DOUBLING]
-    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
+    walls_of, doubling, folds = region_curves(boundaries)
     # the mildest regime changes where a branch impacts (grazing) or ends (fold)
-    codes = _layer(_walls(grazing + folds, omega, p), regime_rows)
+    walls = _walls(walls_of, omega, p)
+    regime = _layer(walls, regime_rows)
+    codes = regime.copy()
     for i, row in enumerate(p):
-        xs = sorted(x for b in doubling for x in crossings_of(b, row))
-        for lo, hi in zip(xs[0::2], xs[1::2]):  # a tongue between each pair of its edges
-            codes[i, (omega >= lo) & (omega <= hi)] = REGION_CODES[PERIOD_2]
+        codes[i, period_2_row(doubling, row, omega)] = REGION_CODES[PERIOD_2]
     nearest = [min(multiplicity_rows, key=lambda r: abs(r[0] - i), default=(0, None))[1] for i in range(n_p)]
     double = np.array([double_valued_row(folds, row, omega, nearest[i]) for i, row in enumerate(p)])
     # a row through the vertex where a fold curve turns may miscount one crossing: a
@@ -177,19 +189,36 @@ def label_regions(
     neighbour[1:] |= double[:-1]
     neighbour[:-1] |= double[1:]
     codes[double & neighbour] = REGION_CODES[DOUBLE_VALUED]
-    return RegionRaster(omega, p, codes)
+    return RegionRaster(omega, p, codes, regime, walls)
+
+
+def region_curves(boundaries: list[Boundary]) -> tuple[list[Boundary], list[Boundary], list[Boundary]]:
+    """(walls of the regime layer: grazing and fold curves, period-doubling curves, fold curves
+    that carry their sides)."""
+    grazing = [b for b in boundaries if b.kind == GRAZING]
+    doubling = [b for b in boundaries if b.kind == PERIOD_DOUBLING]
+    folds = [b for b in boundaries if b.kind == FOLD and b.sides is not None]
+    return grazing + folds, doubling, folds
+
+
+def period_2_row(doubling: list[Boundary], p: float, omega: np.ndarray) -> np.ndarray:
+    """Cells of the line p inside a period-2 tongue: between each pair (in Omega order) of its
+    period-doubling crossings."""
+    inside = np.zeros(omega.size, bool)
+    xs = sorted(x for b in doubling for x in crossings_of(b, p))
+    for lo, hi in zip(xs[0::2], xs[1::2]):
+        inside |= (omega >= lo) & (omega <= hi)
+    return inside
 
 
 def fold_steps(folds: list[Boundary], p: float) -> list[tuple[float, int, int]]:
     """(Omega, change of the solution count, curve index) of each fold crossing of the line p."""
     steps = []
     for n, b in enumerate(folds):
-        ps, om = b.p, b.omega
-        for k in range(len(ps) - 1):
-            if min(ps[k], ps[k + 1]) <= p < max(ps[k], ps[k + 1]):  # half-open: a vertex counts once
-                f = (p - ps[k]) / (ps[k + 1] - ps[k])
-                side = b.sides[k] if f < 0.5 else b.sides[k + 1]
-                steps.append((float(om[k] + f * (om[k + 1] - om[k])), 2 * int(side), n))
+        for k, x in segment_crossings(b, p):
+            f = (p - b.p[k]) / (b.p[k + 1] - b.p[k])
+            side = b.sides[k] if f < 0.5 else b.sides[k + 1]
+            steps.append((x, 2 * int(side), n))
     return sorted(steps)
 
 
@@ -234,12 +263,18 @@ def double_valued_row(
     return out
 
 
-def crossings_of(boundary: Boundary, p: float) -> list[float]:
-    """Omega where the boundary's polyline crosses the line p (linear between its points)."""
+def segment_crossings(boundary: Boundary, p: float) -> list[tuple[int, float]]:
+    """(segment, Omega) where the boundary's polyline crosses the line p (linear between its
+    points; half-open in p, so a vertex on the line counts once)."""
     out = []
     ps, om = boundary.p, boundary.omega
     for k in range(len(ps) - 1):
         if min(ps[k], ps[k + 1]) <= p < max(ps[k], ps[k + 1]):
             f = (p - ps[k]) / (ps[k + 1] - ps[k])
-            out.append(float(om[k] + f * (om[k + 1] - om[k])))
-    return sorted(out)
+            out.append((k, float(om[k] + f * (om[k + 1] - om[k]))))
+    return out
+
+
+def crossings_of(boundary: Boundary, p: float) -> list[float]:
+    """Omega where the boundary's polyline crosses the line p (linear between its points)."""
+    return sorted(x for _, x in segment_crossings(boundary, p))

@@ -5,10 +5,12 @@ boundary's distance to the grid's own class changes.
 The FMU grid is the only call into the sweep machinery (``run_fmu_grid``). Classes of a grid
 point: 'aperiodic' (no steady state in the sweep's budget), 'period_n' (n > 1 in both
 directions), 'double_valued' (up and down settle on different motions), else the impact regime
-(the most severe over the recorded meshes). Boundary distances are in grid steps of Omega,
-measured on each grid row between the grid intervals a boundary changes the class in and the
-intervals where the grid's class of that boundary's kind changes (and back); the check passes
-when every distance is at most one step.
+(the most severe over the recorded meshes). The map's region at a grid point is read against
+the curves (``harness.maps.point_regions``), not from the raster cell it falls in. Boundary
+distances are in grid steps of Omega, measured on each grid row between the grid intervals a
+boundary changes the class in and the intervals where the grid's class of that boundary's kind
+changes (and back); the check passes when every distance is at most one step and every cell
+whose class differs from the map's lies within one step of a boundary.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import numpy as np
 from gearset.regimes import DOUBLE_SIDED, NO_IMPACT, REGIME_CODES, SINGLE_SIDED, impact_regime
 from harness.hbm.augmented import DRIVE_FLANK_OPENS
 from harness.maps.boundaries import FOLD, GRAZING, PERIOD_DOUBLING, Boundary
+from harness.maps.point_regions import region_row, seed_multiplicity
 from harness.maps.regions import DOUBLE_VALUED, PERIOD_2, RegionRaster, crossings_of
 
 #: up and down differ when a recorded mesh's amplitude, minimum or maximum differs by more than
@@ -33,8 +36,10 @@ HYSTERESIS_TOLERANCE = 0.05
 APERIODIC = "aperiodic"
 #: the largest boundary distance that passes, in grid steps
 PASS_DISTANCE = 1.0
-#: harmonics of the checked map (converged to 1e-4 in Omega at the folds of the check's box)
-CHECK_HARMONICS = 5
+#: harmonics of the checked map: its folds within 4e-6 in Omega of H = 16-24 at TE 2.29 and
+#: 2.41 um, where H = 5 leaves them 3e-5 off (0.54397 against 0.54400 at 2.41 um), enough to
+#: put a grid point 1e-5 from a fold on the wrong side of it
+CHECK_HARMONICS = 8
 #: settling of the grid's sweeps: near the resonance a period removes only about a tenth of the
 #: transient, so the study default (1e-3 b_d per period) leaves up and down sweeps apart by up
 #: to 5 % in amplitude where there is no hysteresis; 1e-5 b_d leaves them within 0.1 %
@@ -191,10 +196,13 @@ def boundary_distance(
     to_scaled: Callable[[float], float],
     hb: Callable[[float], float],
 ) -> dict[str, Any]:
-    """Largest distance (grid steps) between the grid intervals where the boundary changes the
-    class (an odd number of its crossings of the row inside the interval: two crossings in one
-    interval leave both grid points alike) and the intervals where the FMU's class changes,
-    each way; 0 when they are the same interval, inf when one side has no counterpart."""
+    """Largest distance (grid steps) between the boundary and the grid's class changes, each
+    way, on every row: from each interval where the boundary changes the class (an odd number
+    of its crossings of the row inside it) to the nearest interval where the FMU's class
+    changes, and from each FMU change to the nearest interval the boundary crosses at all. Two
+    crossings in one interval leave its grid points alike on the map, yet the boundary is
+    there: a curve a hundredth of a step off puts a grid point between them or not. 0 when
+    they are the same interval, inf when one side has no counterpart on the row."""
     worst, expected_seen, changes_seen = 0.0, 0, 0
     for value, row in rows.items():
         om = np.array([p.omega for p in row])
@@ -208,14 +216,24 @@ def boundary_distance(
             }
         changes = [k for k in range(len(om) - 1) if ind[k] != ind[k + 1]]
         xs = [x for x in crossings_of(boundary, _on_row(boundary, to_scaled(value))) if om[0] <= x < om[-1]]
-        counts = np.bincount(np.searchsorted(om, xs, side="right") - 1, minlength=len(om) - 1)
+        where = np.searchsorted(om, xs, side="right") - 1
+        counts = np.bincount(where, minlength=len(om) - 1)
         expected = [k for k in range(len(om) - 1) if counts[k] % 2]
+        crossed = sorted(set(where.tolist()))
         expected_seen += len(expected)
         changes_seen += len(changes)
-        for ours, theirs in ((expected, changes), (changes, expected)):
+        for ours, theirs in ((expected, changes), (changes, crossed)):
             for k in ours:
                 worst = max(worst, min((abs(k - j) for j in theirs), default=math.inf))
     return {"distance_steps": float(worst), "expected": expected_seen, "changes": changes_seen}
+
+
+def steps_to_boundary(boundaries: list[Boundary], row: list[GridPoint], omega: float, p: float) -> float:
+    """Omega distance (grid steps of the row) from a point to the nearest crossing of its row by
+    any boundary (inf: none crosses it)."""
+    step = row[1].omega - row[0].omega
+    xs = [x for b in boundaries for x in crossings_of(b, _on_row(b, p))]
+    return min((abs(x - omega) / step for x in xs), default=math.inf)
 
 
 def compare(
@@ -224,19 +242,33 @@ def compare(
     points: list[GridPoint],
     to_scaled: Callable[[float], float],
     half_backlash: Callable[[float], float],
+    seed_counts: Callable[[float, np.ndarray], np.ndarray | None] | None = None,
 ) -> dict[str, Any]:
-    """Cells whose FMU class differs from the map's region, and each boundary's distance."""
-    cells, disagree = [], []
-    for pt in points:
-        fmu = classify(pt, half_backlash)
-        region = raster.label_at(pt.omega, to_scaled(pt.value))
-        same = fmu == region or (fmu.startswith("period_") and region == PERIOD_2)
-        cells.append((pt.omega, pt.value, region, same))
-        if not same:
-            disagree.append({"omega": pt.omega, "value": pt.value, "fmu": fmu, "map": region})
+    """Cells whose FMU class differs from the map's region (at the grid point, against the
+    curves: ``region_row``), each with its distance to the nearest boundary, and each
+    boundary's distance. ``seed_counts(p, omegas)``: the nearest seed line's multiplicity codes
+    (``seed_multiplicity``). Passes when every boundary lies within PASS_DISTANCE of the
+    grid's class changes and every disagreeing cell within PASS_DISTANCE of a boundary (a
+    cell nearer a curve than the check resolves may fall either side: the curve's distance
+    says how far off it is)."""
     rows: dict[float, list[GridPoint]] = {}
     for pt in points:
         rows.setdefault(pt.value, []).append(pt)
+    cells, disagree = [], []
+    for value, row in rows.items():
+        p = min((_on_row(b, to_scaled(value)) for b in boundaries), default=to_scaled(value))
+        omegas = np.array([pt.omega for pt in row])
+        seed = seed_counts(p, omegas) if seed_counts else None
+        for pt, region in zip(row, region_row(raster, boundaries, omegas, p, seed)):
+            fmu = classify(pt, half_backlash)
+            same = fmu == region or (fmu.startswith("period_") and region == PERIOD_2)
+            cells.append((pt.omega, pt.value, region, same))
+            if not same:
+                steps = steps_to_boundary(boundaries, row, pt.omega, p)
+                disagree.append(
+                    {"omega": pt.omega, "value": pt.value, "fmu": fmu, "map": region}
+                    | {"steps_to_boundary": steps}
+                )
     # the grazing curves of meshes in the recorded set, folds and period doublings
     per_boundary = [
         {"boundary": i, "label": b.label, **boundary_distance(b, rows, to_scaled, half_backlash)}
@@ -245,13 +277,15 @@ def compare(
     ]
     measured = [d["distance_steps"] for d in per_boundary if not math.isnan(d["distance_steps"])]
     worst = max(measured, default=math.nan)
+    far = [d for d in disagree if d["steps_to_boundary"] > PASS_DISTANCE]
     return {
         "cells": len(points),
         "disagreeing_cells": len(disagree),
         "disagreements": disagree,
+        "disagreeing_cells_beyond_one_step": len(far),
         "boundaries": per_boundary,
         "max_boundary_distance_steps": worst,
-        "passes": bool(measured) and worst <= PASS_DISTANCE,
+        "passes": bool(measured) and worst <= PASS_DISTANCE and not far,
         "points": cells,
     }
 
@@ -271,7 +305,12 @@ def fmu_check(
     table = run_fmu_grid(plan.design, plan.key, values, box, n_omega, out, client, meshes)
     points = read_grid(table, plan.key)
     hb = grid_half_backlash(plan, family)
-    return compare(list(result.boundaries), raster, points, plan.axis.scaled, hb), points
+    seeds = result.seeds
+
+    def seed_counts(p: float, omegas: np.ndarray) -> np.ndarray | None:
+        return seed_multiplicity(seeds, p, omegas, family.half_backlash)
+
+    return compare(list(result.boundaries), raster, points, plan.axis.scaled, hb, seed_counts), points
 
 
 def verify_map(

@@ -9,6 +9,7 @@ import dataclasses
 
 import pytest
 
+from harness.maps.point_regions import seed_multiplicity
 from harness.maps.run import compute_map
 from harness.maps.verify import compare, fmu_check, grid_half_backlash, reference_check_plan
 
@@ -27,6 +28,11 @@ def test_map_boundaries_within_one_grid_step_of_the_fmu_grid(tmp_path):
     # the same map for a TE amplitude 0.25 box widths higher: its boundaries miss the grid's
     shift = 0.25 * plan.axis.span
     shifted = [dataclasses.replace(b, p=b.p + shift) for b in result.boundaries]
-    wrong = compare(shifted, raster, points, plan.axis.scaled, grid_half_backlash(plan, family))
+    hb = grid_half_backlash(plan, family)
+
+    def seed_counts(p, omegas):
+        return seed_multiplicity(result.seeds, p, omegas, family.half_backlash)
+
+    wrong = compare(shifted, raster, points, plan.axis.scaled, hb, seed_counts)
     print("shifted:", wrong["max_boundary_distance_steps"])
     assert not wrong["passes"], wrong["boundaries"]
