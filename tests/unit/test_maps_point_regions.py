@@ -75,14 +75,18 @@ def test_a_wedge_narrower_than_a_cell_is_double_valued_between_its_folds():
     assert labels == [NO_IMPACT, DOUBLE_VALUED, NO_IMPACT]
 
 
-def grid_row(omegas: np.ndarray, hysteretic: set[int], value: float = 0.0) -> list[GridPoint]:
-    """A grid row whose up and down sweeps differ (amplitude 1 against 2) at the given indices,
-    in contact everywhere (minimum 2 b_d above a half backlash of 1)."""
+def grid_row(
+    omegas: np.ndarray, hysteretic: set[int], value: float = 0.0, unsettled: frozenset[int] = frozenset()
+) -> list[GridPoint]:
+    """A grid row whose up and down sweeps differ (amplitude 1 against 2) at the ``hysteretic``
+    indices and never settle at the ``unsettled`` ones, in contact everywhere (minimum 2 b_d
+    above a half backlash of 1)."""
     row = []
     for k, om in enumerate(omegas):
         up = {"m": (3.0, 2.0, 4.0, 1.0)}
         down = {"m": (3.0, 2.0, 6.0, 2.0)} if k in hysteretic else up
-        row.append(GridPoint(float(om), value, {"up": 1, "down": 1}, {"up": up, "down": down}))
+        order = 0 if k in unsettled else 1
+        row.append(GridPoint(float(om), value, {"up": order, "down": 1}, {"up": up, "down": down}))
     return row
 
 
@@ -101,9 +105,9 @@ def test_an_fmu_change_next_to_two_crossings_in_one_interval_is_one_step_off():
 
 
 def test_a_disagreeing_cell_far_from_every_boundary_fails_the_check():
-    """Boundaries in place, but the FMU sees hysteresis at one point 20 steps from any curve:
-    the check fails, with that cell listed beyond one step. Mutation: pass on the boundary
-    distances alone and it passes."""
+    """Boundaries in place, but the FMU's sweep does not settle at one point 22 steps from any
+    curve (no class change of the fold's kind): the check fails, with that cell listed beyond
+    one step. Mutation: pass on the boundary distances alone and it passes."""
     omegas = np.round(0.5 + 0.002 * np.arange(51), 9)
     raster = raster_split_at(0.7)  # no impact anywhere in the box
     curves = [wedge(0.54290, 0.54397)]
@@ -111,8 +115,9 @@ def test_a_disagreeing_cell_far_from_every_boundary_fails_the_check():
     found = compare(curves, raster, near, lambda v: v, lambda v: 1.0)
     assert found["passes"] and found["disagreeing_cells"] == 1, found["disagreements"]
     assert math.isclose(found["disagreements"][0]["steps_to_boundary"], (0.544 - 0.54397) / 0.002)
-    far = grid_row(omegas, {22, 44}, 0.05)
+    far = grid_row(omegas, {22}, 0.05, frozenset({44}))
     found = compare(curves, raster, far, lambda v: v, lambda v: 1.0)
+    assert found["max_boundary_distance_steps"] == 1.0
     assert not found["passes"]
     assert found["disagreeing_cells_beyond_one_step"] == 1
     assert math.isclose(found["disagreements"][-1]["steps_to_boundary"], (0.588 - 0.54397) / 0.002)
