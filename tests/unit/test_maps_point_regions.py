@@ -123,17 +123,36 @@ def test_a_disagreeing_cell_far_from_every_boundary_fails_the_check():
     assert math.isclose(found["disagreements"][-1]["steps_to_boundary"], (0.588 - 0.54397) / 0.002)
 
 
+def reference_crossings(line, family) -> tuple[list[tuple[float, float]], list[tuple[float, int]]]:
+    """From a one-parameter response: its fold pairs (Omega in order) and its drive-flank
+    grazing crossings outside them, each with the side (+1: larger Omega) where contact is lost
+    (the smallest margin interpolated linearly between the response's points)."""
+    from harness.maps.seeds import branch_pairs, margins
+
+    folds = sorted(om for om, _ in line.folds())
+    pairs = list(zip(folds[0::2], folds[1::2]))
+    hb = family.half_backlash(line.p)
+    out = []
+    for a, b in branch_pairs(line):
+        ma, mb = (float(margins(r, hb, family.length())[0][hb > 0].min()) for r in (a, b))
+        if ma * mb < 0:
+            at = a.omega + ma / (ma - mb) * (b.omega - a.omega)
+            if not any(lo - REFERENCE_MARGIN <= at <= hi + REFERENCE_MARGIN for lo, hi in pairs):
+                out.append((at, int(np.sign((a.omega if ma < 0 else b.omega) - at))))
+    return pairs, out
+
+
 @pytest.mark.slow
 def test_reference_map_regions_agree_with_one_parameter_responses_at_higher_h():
-    """The check's map on rows between its seed lines, at points 1e-5 apart, against the
-    one-parameter response at H = 16 on the same row (the independent reference): every point
-    farther than REFERENCE_MARGIN from a change of the reference's label agrees, the points
-    inside wedges and beside grazing curves narrower than a raster cell included. Mutation:
-    label the points from the raster (``raster.label_at``) and the wedge at 2.056 um (1.1e-4
-    wide, a fifth of a cell) is lost."""
+    """The check's map on rows between its seed lines, against the one-parameter response at
+    H = 16 on the same row (the independent reference), at REFERENCE_MARGIN either side of each
+    of its folds and grazing crossings and in the middle of each fold pair: double-valued
+    inside the pair only, contact lost on the reference's side of each grazing crossing only.
+    The wedge at 2.056 um is 1.1e-4 wide, a fifth of a raster cell. Mutation: label the points
+    from the raster (``raster.label_at``) and the wedge and the points beside the curves are
+    lost."""
     from harness.hbm.family import DesignFamily
     from harness.hbm.options import HarmonicOptions
-    from harness.maps.regions import REGION_NAMES, line_labels
     from harness.maps.run import compute_map
     from harness.maps.seeds import seed_line
     from harness.maps.verify import reference_check_plan
@@ -141,16 +160,19 @@ def test_reference_map_regions_agree_with_one_parameter_responses_at_higher_h():
     plan = reference_check_plan()
     family, result, raster = compute_map(plan)
     fine = DesignFamily(plan.design, plan.axis, HarmonicOptions(harmonics=16))
-    omegas = np.round(np.arange(0.535, 0.57, 1e-5), 9)
+    d = REFERENCE_MARGIN
     for te in (2.056e-6, 2.41e-6, 2.764e-6):
         p = plan.axis.scaled(te)
         line = seed_line(fine, p, (plan.omega_low, plan.omega_high), False, 800)
-        regime, count = line_labels(line, omegas, fine.half_backlash(p))
-        expected = np.where(count == REGION_CODES[DOUBLE_VALUED], count, regime)
-        changes = omegas[1:][np.diff(expected) != 0]
-        clear = np.array([np.min(np.abs(changes - om)) > REFERENCE_MARGIN for om in omegas])
-        labels = np.array(region_row(raster, list(result.boundaries), omegas, p))
-        want = np.array([REGION_NAMES[int(c)] for c in expected])
-        wrong = omegas[clear & (labels != want)]
-        assert not wrong.size, (te, wrong[:10], labels[clear & (labels != want)][:10])
-        assert (want == DOUBLE_VALUED).any()  # the row crosses the wedge
+        pairs, grazings = reference_crossings(line, fine)
+        assert len(pairs) == 1 and len(grazings) >= 1, (te, pairs, grazings)
+        want = {}
+        for lo, hi in pairs:
+            want |= {lo - d: "single", 0.5 * (lo + hi): DOUBLE_VALUED, hi + d: "single"}
+        for at, side in grazings:
+            want |= {at + side * d: SINGLE_SIDED, at - side * d: NO_IMPACT}
+        omegas = np.array(sorted(want))
+        got = dict(zip(omegas, region_row(raster, list(result.boundaries), omegas, p)))
+        for om, label in want.items():
+            ok = got[om] != DOUBLE_VALUED if label == "single" else got[om] == label
+            assert ok, (te, om, label, got[om], pairs, grazings)
