@@ -145,19 +145,25 @@ static const struct variable *find(const struct model *model, const char *name)
     return NULL;
 }
 
+/* The FMI functions this host calls: each named once, for the struct and for the dlsym table. */
+#define FMI_FUNCTIONS(X)                                  \
+    X(Instantiate, instantiate)                           \
+    X(SetupExperiment, setup_experiment)                  \
+    X(EnterInitializationMode, enter_initialization)      \
+    X(ExitInitializationMode, exit_initialization)        \
+    X(SetReal, set_real)                                  \
+    X(SetInteger, set_integer)                            \
+    X(SetBoolean, set_boolean)                            \
+    X(SetString, set_string)                              \
+    X(GetReal, get_real)                                  \
+    X(DoStep, do_step)                                    \
+    X(Terminate, terminate)                               \
+    X(FreeInstance, free_instance)
+
 struct api {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2SetupExperimentTYPE *setup_experiment;
-    fmi2EnterInitializationModeTYPE *enter_initialization;
-    fmi2ExitInitializationModeTYPE *exit_initialization;
-    fmi2SetRealTYPE *set_real;
-    fmi2SetIntegerTYPE *set_integer;
-    fmi2SetBooleanTYPE *set_boolean;
-    fmi2SetStringTYPE *set_string;
-    fmi2GetRealTYPE *get_real;
-    fmi2DoStepTYPE *do_step;
-    fmi2TerminateTYPE *terminate;
-    fmi2FreeInstanceTYPE *free_instance;
+#define API_FIELD(function, field) fmi2##function##TYPE *field;
+    FMI_FUNCTIONS(API_FIELD)
+#undef API_FIELD
 };
 
 static int load_api(void *library, struct api *api)
@@ -166,18 +172,9 @@ static int load_api(void *library, struct api *api)
         const char *name;
         void **slot;
     } table[] = {
-        {"fmi2Instantiate", (void **)&api->instantiate},
-        {"fmi2SetupExperiment", (void **)&api->setup_experiment},
-        {"fmi2EnterInitializationMode", (void **)&api->enter_initialization},
-        {"fmi2ExitInitializationMode", (void **)&api->exit_initialization},
-        {"fmi2SetReal", (void **)&api->set_real},
-        {"fmi2SetInteger", (void **)&api->set_integer},
-        {"fmi2SetBoolean", (void **)&api->set_boolean},
-        {"fmi2SetString", (void **)&api->set_string},
-        {"fmi2GetReal", (void **)&api->get_real},
-        {"fmi2DoStep", (void **)&api->do_step},
-        {"fmi2Terminate", (void **)&api->terminate},
-        {"fmi2FreeInstance", (void **)&api->free_instance},
+#define API_ENTRY(function, field) {"fmi2" #function, (void **)&api->field},
+        FMI_FUNCTIONS(API_ENTRY)
+#undef API_ENTRY
     };
     for (size_t i = 0; i < sizeof table / sizeof table[0]; i++) {
         *table[i].slot = dlsym(library, table[i].name);

@@ -31,25 +31,28 @@ from harness.hbm.threads import single_threaded_blas
 
 @dataclass(frozen=True)
 class ReferenceSpec:
-    """harmonics: H per mesh frequency (period-n branches get n H base harmonics).
-    max_points: points per branch from the range ends. seeded_points: per branch traced from
-    an FMU state. max_seeded_branches: branches traced from FMU states at most. doublings:
-    period-doubling levels followed from the range-end branches. max_period: FMU steady states
-    of a longer period are not projected. on_branch: a projection lies on a traced branch when
-    its rotation harmonics differ from the branch's (interpolated at its Omega, any time shift)
-    by less than this fraction. mesh: the mesh whose amplitude is compared.
-    max_guess_branches: branches traced at most from guesses (e.g. describing-function
-    solutions where the FMU's motion is not periodic, so no FMU state can seed a branch)."""
+    """What the harmonic-balance reference traces, and its budget in points."""
 
     harmonics: int = 8
+    """H per mesh frequency (a period-n branch gets n H base harmonics)."""
     max_points: int = 150
+    """Points per branch traced from a range end."""
     seeded_points: int = 75
+    """Points per branch traced from an FMU state."""
     max_seeded_branches: int = 8
+    """Branches traced from FMU states, at most."""
     doublings: int = 0
+    """Period-doubling levels followed from the range-end branches."""
     max_period: int = 4
+    """FMU steady states of a longer period are not projected."""
     on_branch: float = 0.02
+    """A projection lies on a traced branch when its rotation harmonics differ from the
+    branch's (interpolated at its Omega, any time shift) by less than this fraction, -."""
     mesh: str = "s2b[1]"
+    """The mesh whose amplitude is compared."""
     max_guess_branches: int = 0
+    """Branches traced from guesses, at most (e.g. describing-function solutions where the
+    FMU's motion is not periodic, so no FMU state can seed a branch)."""
 
     def __post_init__(self) -> None:
         problems = []
