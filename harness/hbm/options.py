@@ -21,17 +21,20 @@ def _raise(problems: list[str], context: str) -> None:
 
 @dataclass(frozen=True)
 class NewtonOptions:
-    """method: 'newton' (analytic Jacobian each iteration) or 'broyden' (paper's inverse update).
-    tolerance: max-norm of the scaled residual (dimensionless). step_tolerance: relative max-norm
-    of the last step. max_iterations: per solve. max_step: step cap relative to 1 + |x|.
-    line_search: backtracking halvings allowed per Newton step (0: full steps)."""
+    """The corrector of one harmonic-balance solve."""
 
     method: str = "newton"
+    """'newton' (analytic Jacobian each iteration) or 'broyden' (the paper's inverse update)."""
     tolerance: float = 1e-9
+    """Max-norm of the scaled residual, -."""
     step_tolerance: float = 1e-5
+    """Relative max-norm of the last step, -."""
     max_iterations: int = 30
+    """Iterations per solve, at most."""
     max_step: float = 2.0
+    """Step cap relative to 1 + |x|, -."""
     line_search: int = 8
+    """Backtracking halvings allowed per Newton step (0: full steps)."""
 
     def __post_init__(self) -> None:
         problems = []
@@ -47,13 +50,15 @@ class NewtonOptions:
 
 @dataclass(frozen=True)
 class HarmonicOptions:
-    """method: 'aft' (multi-harmonic alternating frequency-time) or 'df' (the paper's
-    describing-function method, mean + first harmonic). harmonics: H (AFT; DF uses 1).
-    samples: N time samples per period for AFT (None: 32 H)."""
+    """The harmonic-balance discretisation."""
 
     method: str = "aft"
+    """'aft' (multi-harmonic alternating frequency-time) or 'df' (the paper's describing-function
+    method, mean + first harmonic)."""
     harmonics: int = 10
+    """H harmonics of the mesh frequency (AFT; DF uses 1)."""
     samples: int | None = None
+    """N time samples per period for AFT (None: 32 H)."""
 
     def __post_init__(self) -> None:
         problems = []
@@ -77,27 +82,28 @@ class HarmonicOptions:
 
 @dataclass(frozen=True)
 class ContinuationOptions:
-    """Pseudo-arclength continuation in (x, lam), both in the problem's scaled units.
-
-    step: initial arclength step. min_step / max_step: bounds of the adaptive step.
-    target_iterations: corrector iterations the step control aims at.
-    target_angle: turn of the unit tangent per step the step control aims at (rad); a step
-        turning more than 3 x this is retried at half the size. This, not max_step, sets the
-        point density: long straight stretches are crossed in a few steps, folds get many.
-    max_parameter_step: largest change of lam per step (a flat curve still gets points).
-    max_points: stop after this many converged points (status 'max_points').
-    max_arclength: stop once the branch is this long in (x, lam) (status 'max_arclength').
-    """
+    """Pseudo-arclength continuation in (x, lam), both in the problem's scaled units."""
 
     step: float = 0.02
+    """Initial arclength step."""
     min_step: float = 1e-6
+    """Smallest adaptive step."""
     max_step: float = 20.0
+    """Largest adaptive step."""
     target_iterations: int = 4
+    """Corrector iterations the step control aims at."""
     target_angle: float = 0.12
+    """Turn of the unit tangent per step the step control aims at, rad; a step turning more
+    than 3 x this is retried at half the size. This, not max_step, sets the point density:
+    long straight stretches are crossed in a few steps, folds get many."""
     max_parameter_step: float = 0.02
+    """Largest change of lam per step (a flat curve still gets points)."""
     max_points: int = 5000
+    """Stop after this many converged points (status 'max_points')."""
     max_arclength: float = math.inf
+    """Stop once the branch is this long in (x, lam) (status 'max_arclength')."""
     newton: NewtonOptions = NewtonOptions(max_iterations=12)
+    """The corrector."""
 
     def __post_init__(self) -> None:
         problems = []

@@ -28,30 +28,28 @@ RATIO_CAP = 0.99
 
 @dataclass(frozen=True)
 class SteadyOptions:
-    """How a point is settled.
-
-    samples_per_period: samples per mesh period (integer, so blocks line up with the phase).
-    tolerance: accepted distance from the repeating motion, in the signal's units (for the
-        dimensionless deflection delta_bar that is b_d; 1e-3 b_d = 50 nm for the reference set).
-    rel_tolerance: added tolerance relative to the peak-to-peak value of the last period, -.
-    min_periods: mesh periods always integrated before testing (lets the transient start decaying).
-    max_periods: mesh periods after which a point that has not repeated is given up on.
-    max_order: largest n tried for period-n motion.
-    confirm: consecutive n-period block pairs that must agree (guards against near-misses).
-    keep_periods: whole periods the statistics are taken over (rounded up to a multiple of n).
-    check_every: periods between detector calls while stepping (detection costs about as much
-        as stepping a period when it runs every period).
-    """
+    """How a point is settled."""
 
     samples_per_period: int = 32
+    """Samples per mesh period (an integer, so blocks line up with the phase)."""
     tolerance: float = 1e-3
+    """Accepted distance from the repeating motion, in the signal's units (for the
+    dimensionless deflection delta_bar that is b_d; 1e-3 b_d = 50 nm for the reference set)."""
     rel_tolerance: float = 1e-4
+    """Added tolerance relative to the peak-to-peak value of the last period, -."""
     min_periods: int = 20
+    """Mesh periods always integrated before testing (the transient starts decaying)."""
     max_periods: int = 200
+    """Mesh periods after which a point that has not repeated is given up on."""
     max_order: int = 8
+    """Largest n tried for period-n motion."""
     confirm: int = 2
+    """Consecutive n-period block pairs that must agree (guards against near-misses)."""
     keep_periods: int = 8
+    """Whole periods the statistics are taken over (rounded up to a multiple of n)."""
     check_every: int = 2
+    """Periods between detector calls while stepping (detection costs about as much as
+    stepping a period when it runs every period)."""
 
     def __post_init__(self) -> None:
         problems = []
