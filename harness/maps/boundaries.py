@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -42,34 +43,27 @@ PERIOD_DOUBLING = "period_doubling"
 MEETING_ITERATIONS = 8
 
 
-@dataclass(frozen=True)
-class TraceOptions:
-    """Budget per boundary and the continuation's steps, in scaled units (Omega and scaled p).
-    max_points: points per direction. max_arclength: arclength per direction in the full space
-    of the augmented unknowns. step / max_step: arclength steps. max_parameter_step: largest
-    change of p per step. min_step: a corrector failing at this step ends the way (STALLED):
-    a fold curve stalls where its point meets a contact switch (the residual is only once
-    differentiable there; ``harness.maps.reseed`` continues it past), and halving on to small
-    steps there costs much and gains nothing visible."""
+#: The maps' continuation, in scaled units (Omega and scaled p). max_points and max_arclength
+#: hold per direction, the arclength in the full space of the augmented unknowns. min_step: a
+#: corrector failing at this step ends the way (STALLED): a fold curve stalls where its point
+#: meets a contact switch (the residual is only once differentiable there;
+#: ``harness.maps.reseed`` continues it past), and halving on to small steps there costs much
+#: and gains nothing visible.
+MAP_CONTINUATION = ContinuationOptions(
+    step=0.01,
+    min_step=1e-3,
+    max_step=0.05,
+    target_angle=0.1,
+    max_parameter_step=0.03,
+    max_points=200,
+    max_arclength=50.0,
+)
 
-    max_points: int = 200
-    max_arclength: float = 50.0
-    step: float = 0.01
-    max_step: float = 0.05
-    max_parameter_step: float = 0.03
-    target_angle: float = 0.1
-    min_step: float = 1e-3
 
-    def continuation(self) -> ContinuationOptions:
-        return ContinuationOptions(
-            step=self.step,
-            min_step=self.min_step,
-            max_step=self.max_step,
-            target_angle=self.target_angle,
-            max_parameter_step=self.max_parameter_step,
-            max_points=self.max_points,
-            max_arclength=self.max_arclength,
-        )
+def trace_options(**changes: Any) -> ContinuationOptions:
+    """The budget per boundary and the steps of its continuation: the maps' defaults with
+    ``changes`` (fields of ``ContinuationOptions``)."""
+    return replace(MAP_CONTINUATION, **changes)
 
 
 @dataclass(frozen=True)
@@ -150,7 +144,7 @@ class Tracer:
 
     problem: object
     box: tuple[float, float, float, float]
-    options: TraceOptions
+    options: ContinuationOptions
     others: tuple[np.ndarray, ...] = ()
 
     def one_way(self, y0: np.ndarray, p0: float, direction: int) -> tuple[list[Point], str, str]:
@@ -158,7 +152,7 @@ class Tracer:
         message). A way joins another boundary in the full space of the augmented unknowns
         (two fold curves may cross in the plane)."""
         omega_lo, omega_hi, p_lo, p_hi = self.box
-        cont = Arclength(self.problem, y0, p0, (p_lo, p_hi), self.options.continuation(), direction)
+        cont = Arclength(self.problem, y0, p0, (p_lo, p_hi), self.options, direction)
         points: list[Point] = []
         for pt in cont:
             omega = float(pt.x[-1])
@@ -236,12 +230,12 @@ def boundary_from_points(
 
 
 def fold_meetings(
-    problem, points: list[Point], options: TraceOptions, is_cusp: Callable[..., bool]
+    problem, points: list[Point], options: ContinuationOptions, is_cusp: Callable[..., bool]
 ) -> tuple[Meeting, ...]:
     """Turning points in p of a fold curve (sign changes of dp/ds), localised on the curve;
     is_cusp(x, omega, p, side) says whether one is a cusp (side: where the curve lies in p)."""
     out = []
-    cont = options.continuation()
+    cont = options
     n = (len(points[0].x) - 1) // 2 if points else 0
     for a, b in zip(points[:-1], points[1:]):
         if a.tangent is None or b.tangent is None or a.tangent[-1] * b.tangent[-1] >= 0:

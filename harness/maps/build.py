@@ -24,6 +24,7 @@ from harness.hbm.augmented import (
 )
 from harness.hbm.continuation import correct
 from harness.hbm.family import DesignFamily
+from harness.hbm.options import ContinuationOptions
 from harness.hbm.output import PointRecord
 from harness.hbm.threads import single_threaded_blas
 from harness.maps.boundaries import (
@@ -31,7 +32,6 @@ from harness.maps.boundaries import (
     GRAZING,
     PERIOD_DOUBLING,
     Boundary,
-    TraceOptions,
     Tracer,
     fold_meetings,
 )
@@ -114,7 +114,7 @@ def trace_boundaries(
     family: DesignFamily,
     omega_range: tuple[float, float],
     seeds: list[float],
-    options: TraceOptions,
+    options: ContinuationOptions,
     doublings: bool = False,
     seed_points: int = 600,
     max_boundaries: int = 16,
@@ -209,7 +209,7 @@ def _joinable(family: DesignFamily, boundaries: list[Boundary]) -> tuple[np.ndar
 
 
 def _trace_start(
-    family: DesignFamily, start: Start, box, options: TraceOptions, others: tuple[np.ndarray, ...] = ()
+    family: DesignFamily, start: Start, box, options: ContinuationOptions, others: tuple[np.ndarray, ...] = ()
 ) -> Boundary | None:
     sign = 1.0
     if start.kind == GRAZING:

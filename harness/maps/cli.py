@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from harness.maps.boundaries import TraceOptions
+from harness.maps.boundaries import trace_options
 from harness.maps.plan import MapPlan
 
 #: the default map: the reference set's contact-loss tongue of s2b[2] and the fold wedge beside
@@ -78,7 +78,7 @@ def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
         harmonics=args.harmonics,
         seeds=args.seeds,
         doublings=args.doublings,
-        trace=TraceOptions(max_points=args.max_points),
+        trace=trace_options(max_points=args.max_points),
         max_boundaries=args.max_boundaries,
         verify=args.verify,
         kinds=tuple(args.boundaries),

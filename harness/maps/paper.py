@@ -11,14 +11,14 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from harness.maps.boundaries import TraceOptions
+from harness.maps.boundaries import trace_options
 from harness.maps.plan import MapPlan
 
 B_D = 50e-6  # m: the reference set's b_d (the studies' dimensionless lengths are in it)
 
 
 #: the backlash and TE maps' curves run far in x for a small change of the parameter: long steps
-LONG_CURVES = TraceOptions(max_points=150, max_step=2.0, max_arclength=2000.0)
+LONG_CURVES = trace_options(max_points=150, max_step=2.0, max_arclength=2000.0)
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ def plan_of(m: PaperMap) -> MapPlan:
     from harness.comparison.studies import study
 
     s = study(m.study)
-    budget = {"seeds": 2, "max_boundaries": 8, "trace": TraceOptions(max_points=120), **m.budget}
+    budget = {"seeds": 2, "max_boundaries": 8, "trace": trace_options(max_points=120), **m.budget}
     return MapPlan(
         s.design(),
         *m.vary,

@@ -11,7 +11,8 @@ import numpy as np
 
 from gearset.errors import ParameterError
 from harness.hbm.family import ParameterAxis, box_span
-from harness.maps.boundaries import TraceOptions
+from harness.hbm.options import ContinuationOptions
+from harness.maps.boundaries import trace_options
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,7 @@ class MapPlan:
     harmonics: int = 5
     seeds: int = 4
     doublings: bool = False
-    trace: TraceOptions = field(default_factory=TraceOptions)
+    trace: ContinuationOptions = field(default_factory=trace_options)
     max_boundaries: int = 12
     seed_points: int = 600
     verify: int = 0
@@ -137,6 +138,6 @@ def reference_te_plan(
         *omega,
         harmonics=harmonics,
         seeds=seeds,
-        trace=TraceOptions(max_points=max_points),
+        trace=trace_options(max_points=max_points),
         kinds=kinds,
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -133,7 +134,7 @@ def run_map(
         harmonics=plan.harmonics,
         seeds=[axis.physical(p) for p in plan.seed_values()],
         doublings=plan.doublings,
-        trace=dict(vars(plan.trace)),
+        trace=asdict(plan.trace),
         boundaries=[boundary_metadata(i, b, axis) for i, b in enumerate(result.boundaries)],
         skipped_starts=result.skipped,
         notes=list(result.notes),

@@ -16,7 +16,7 @@ from harness.comparison.studies import study
 from harness.hbm.options import ContinuationOptions
 from harness.hbm.solve import ResponseOptions, frequency_response
 from harness.hbm.stability import FOLD as FOLD_KIND
-from harness.maps.boundaries import FOLD, TraceOptions
+from harness.maps.boundaries import FOLD, trace_options
 from harness.maps.plan import MapPlan
 from harness.maps.run import compute_map
 
@@ -38,7 +38,7 @@ def stiffness_map():
         0.6,
         harmonics=3,
         seeds=2,
-        trace=TraceOptions(max_points=120),
+        trace=trace_options(max_points=120),
         kinds=("fold",),
         max_boundaries=4,
     )

@@ -21,7 +21,7 @@ from harness.hbm.augmented import DRIVE_FLANK_OPENS
 from harness.hbm.options import ContinuationOptions
 from harness.hbm.solve import ResponseOptions, frequency_response
 from harness.hbm.stability import FOLD as FOLD_KIND
-from harness.maps.boundaries import FOLD, GRAZING, TraceOptions, omega_at
+from harness.maps.boundaries import FOLD, GRAZING, omega_at, trace_options
 from harness.maps.build import system_of
 from harness.maps.plan import MapPlan
 from harness.maps.regions import DOUBLE_VALUED
@@ -36,7 +36,7 @@ def design():
     return with_dimensionless(preset("spur_pair"), backlash=1.0)
 
 
-TRACE = TraceOptions(max_points=80, step=0.02, max_step=0.1, max_parameter_step=0.05, target_angle=0.15)
+TRACE = trace_options(max_points=80, step=0.02, max_step=0.1, max_parameter_step=0.05, target_angle=0.15)
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +49,7 @@ def grazing_map():
 
 @pytest.fixture(scope="module")
 def oscillator_map():
-    trace = TraceOptions(max_points=80, step=0.02, max_step=0.1, max_parameter_step=0.05, target_angle=0.15)
+    trace = trace_options(max_points=80, step=0.02, max_step=0.1, max_parameter_step=0.05, target_angle=0.15)
     plan = MapPlan(design(), "te_amplitude", *EA, *OMEGA, harmonics=5, seeds=1, trace=trace)
     family, result, raster = compute_map(plan)
     return plan, family, result, raster

@@ -15,7 +15,7 @@ import pytest
 
 from gearset.presets import preset, with_dimensionless
 from gearset.regimes import REGIME_CODES, impact_regime
-from harness.maps.boundaries import TraceOptions
+from harness.maps.boundaries import trace_options
 from harness.maps.plan import MapPlan
 from harness.maps.regions import REGION_CODES, _walls
 from harness.maps.run import compute_map
@@ -28,7 +28,7 @@ CLEAR = 2
 @pytest.fixture(scope="module")
 def backlash_map():
     design = with_dimensionless(preset("spur_pair"), backlash=1.0, te_amplitude=0.2)
-    trace = TraceOptions(max_points=40, step=0.02, max_step=0.5, max_parameter_step=0.2)
+    trace = trace_options(max_points=40, step=0.02, max_step=0.5, max_parameter_step=0.2)
     plan = MapPlan(design, "backlash", 0.5 * B_D, 4 * B_D, 0.55, 1.45, harmonics=3, seeds=2, trace=trace)
     return (plan, *compute_map(plan))
 

@@ -8,7 +8,7 @@ import pytest
 from gearset.errors import ParameterError
 from gearset.presets import preset, with_dimensionless
 from harness.cli_checks import interrupted_message
-from harness.maps.boundaries import TraceOptions
+from harness.maps.boundaries import trace_options
 from harness.maps.plan import MapPlan
 from harness.maps.run import run_map
 from harness.results import read_csv
@@ -17,7 +17,7 @@ B_D = 50e-6
 
 
 def plan(**changes) -> MapPlan:
-    base = dict(harmonics=3, seeds=1, trace=TraceOptions(max_points=30, step=0.02, max_step=0.1))
+    base = dict(harmonics=3, seeds=1, trace=trace_options(max_points=30, step=0.02, max_step=0.1))
     base.update(changes)
     design = with_dimensionless(preset("spur_pair"), backlash=1.0)
     return MapPlan(design, "te_amplitude", 0.001 * B_D, 0.25 * B_D, 0.55, 1.45, kinds=("grazing",), **base)
