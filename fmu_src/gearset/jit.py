@@ -7,6 +7,7 @@ run the identical arithmetic and give the same answer to rounding.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -99,6 +100,15 @@ INTERPRETED_WARNING = (
 def compiled(fn):
     """An entry point compiled by numba (cached next to its source file)."""
     return numba.njit(cache=True, nogil=True)(fn)
+
+
+def bound_call(fn, leading: tuple, trailing: tuple):
+    """``fn`` with its ``leading`` arguments bound, called with the rest (of the types of the
+    examples ``trailing``). Compiled, it calls the overload for exactly those types: numba's
+    dispatcher would look the types of every argument up again at each call."""
+    if numba is not None and isinstance(fn, numba.core.registry.CPUDispatcher):
+        fn = fn.compile(tuple(numba.typeof(a) for a in (*leading, *trailing)))
+    return functools.partial(fn, *leading)
 
 
 def cache_folders(package: Path) -> list[Path]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,6 +38,7 @@ from gearset.cycles import (
     storage_sizes,
 )
 from gearset.errors import ParameterError, SimulationError
+from gearset.jit import bound_call
 from gearset.kernel import entry_point
 from gearset.layout import STATUS_OK
 from gearset.network import GearNetwork
@@ -266,6 +268,7 @@ class CoSimModel:
         self._outputs_at = entry_point("cosim_outputs", backend)
         self._feedthrough = entry_point("cosim_feedthrough", backend)
         self._reals, self._ints = bind(self.sim.data)
+        self._run = bound_call(self._dostep, (self._reals, self._ints), (0.0, 0.0))
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
         bound = views(self._reals, self._ints)
         self._ctrl, self._y = bound.ctrl, bound.y
@@ -414,11 +417,19 @@ class CoSimModel:
         """Advance from ``current_time`` (the model's time, to TIME_TOLERANCE) by ``step_size``
         seconds. Raises SimulationError (state unchanged) on another time, bad inputs or a
         non-finite state."""
-        status = self._dostep(self._reals, self._ints, current_time, step_size)
+        status = self._run(current_time, step_size)
         if status != STATUS_OK:
-            self._refused(status, current_time, step_size)
+            self.refused(status, current_time, step_size)
 
-    def _refused(self, status: int, current_time: float, step_size: float) -> None:
+    def stepper(self) -> Callable[[float, float], int]:
+        """The compiled step on this model's arenas as one call (current_time, step_size) ->
+        status: what ``step`` does, without its check; STATUS_OK, or another status for
+        ``refused`` (the model is then unchanged)."""
+        return self._run
+
+    def refused(self, status: int, current_time: float, step_size: float) -> None:
+        """Raise the SimulationError of a step from ``current_time`` by ``step_size`` that the
+        compiled step answered with ``status`` (not STATUS_OK)."""
         if status == STATUS_TIME:
             now = self.time
             side = "behind" if current_time < now else "ahead of"

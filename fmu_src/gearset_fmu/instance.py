@@ -24,6 +24,7 @@ _RESTORED = (
     "arena",
     "slots",
     "read_plans",
+    "_run",
     "dirty",
     "initialised",
     "problems",
@@ -73,6 +74,7 @@ class GearsetInstance:
             self.model.set_input(name, value)
         else:
             self.dirty = True  # a tunable parameter: rebuild the model before the next step
+            self._run = None
 
     def calculated_output_torque(self) -> float:
         if self.model is not None:
@@ -105,6 +107,10 @@ class GearsetInstance:
 
     def step(self, current_time: float, step_size: float) -> bool:
         """One communication step; False (and a logged reason) if it is refused or discarded."""
+        run = self._run
+        if run is not None:  # a model without a pending rebuild: the compiled step at once
+            status = run(current_time, step_size)
+            return status == cosim.STATUS_OK or self._discarded(status, current_time, step_size)
         if self.model is None:
             reason = "; ".join(self.problems) or "not initialised"
             self.log(f"doStep refused: invalid parameters: {reason}", "discard")
@@ -114,9 +120,20 @@ class GearsetInstance:
         try:
             self.model.step(current_time, step_size)
         except Exception as exc:  # noqa: BLE001 - SimulationError, or anything unexpected
-            self.log(f"step from t = {current_time!r} s by {step_size!r} s discarded: {exc}", "discard")
+            self._log_discard(exc, current_time, step_size)
             return False
         return True
+
+    def _discarded(self, status: int, current_time: float, step_size: float) -> bool:
+        """False, and the reason the compiled step gave ``status`` logged."""
+        try:
+            self.model.refused(status, current_time, step_size)
+        except Exception as exc:  # noqa: BLE001 - SimulationError, or anything unexpected
+            self._log_discard(exc, current_time, step_size)
+        return False
+
+    def _log_discard(self, exc: Exception, current_time: float, step_size: float) -> None:
+        self.log(f"step from t = {current_time!r} s by {step_size!r} s discarded: {exc}", "discard")
 
     def _rebuild(self) -> bool:
         """The model rebuilt from the changed tunable parameters, in the old model's state; the
@@ -165,6 +182,7 @@ class GearsetInstance:
 
     def _bind_outputs(self) -> None:
         self.read_plans: dict = {}
+        self._run = None if self.model is None or self.dirty or not self.initialised else self.model.stepper()
         if self.model is None:
             self.readers, self.arena, self.slots = {}, None, {}
             return

@@ -8,10 +8,12 @@ difference between neighbours:
   library's function itself and does not pay it;
 - ``ctypes_and_pythonfmu``: the ctypes call into the FMU's C++ and pythonfmu's way back into
   Python (GIL, argument conversion, the method lookup);
-- ``slave_python``: the slave's ``do_step`` (guard, time check) around the adapter's step;
-- ``adapter_python``: ``CoSimModel.step`` around the compiled call;
-- ``numba_dispatch``: the compiled call's dispatch and the unboxing of its two arrays (a
-  call that returns at once: a communication point other than the instance's time);
+- ``slave_python``: the slave's ``do_step`` (guard, the instance's step) around the compiled
+  call (the in-process model's ``CoSimModel.step`` around it: ``cosim_step_python``, not a
+  layer of the FMU's doStep);
+- ``numba_dispatch``: the compiled call's entry (the overload bound once: the unboxing of its
+  two arrays and the views of them), timed on a call that returns at once (a communication
+  point other than the instance's time);
 - ``kernel``: the compiled step itself (input check, grid arithmetic, RK4 steps, cycle
   statistics, outputs).
 
@@ -118,7 +120,7 @@ def breakdown(
     model = slave._fmu.model
     read = model.readers()[OUTPUT]
 
-    step, reals, ints = model._dostep, model._reals, model._ints
+    step = model.stepper()  # the call the slave makes: the compiled step, arenas bound
 
     slave.do_step(model.time, h)  # the first step lays the internal grid
     steps_per_call = round(h / model.h)
@@ -126,8 +128,8 @@ def breakdown(
         {
             "slave_step": lambda: slave.do_step(model.time, h),
             "model_step": lambda: model.step(model.time, h),
-            "compiled_step": lambda: step(reals, ints, model.time, h),
-            "compiled_empty": lambda: step(reals, ints, -1.0, h),
+            "compiled_step": lambda: step(model.time, h),
+            "compiled_empty": lambda: step(-1.0, h),
             "slave_read": lambda: slave.get_real([vr]),
             "reader": read,
         },
@@ -156,8 +158,7 @@ def _layers(v: dict[str, float], steps_per_call: int, floor_cost: dict[str, floa
     layers = {
         "fmpy_wrapper": fmpy_step - ctypes_step,
         "ctypes_and_pythonfmu": ctypes_step - slave_step,
-        "slave_python": slave_step - model_step,
-        "adapter_python": model_step - compiled_step,
+        "slave_python": slave_step - compiled_step,
         "numba_dispatch": compiled_empty,
         "kernel": compiled_step - compiled_empty,
     }
@@ -173,6 +174,7 @@ def _layers(v: dict[str, float], steps_per_call: int, floor_cost: dict[str, floa
             "compiled_call_no_step": compiled_empty,
         },
         "per_doStep_layers_seconds": layers,
+        "cosim_step_python_seconds": model_step - compiled_step,
         "per_read_seconds": {
             "fmpy_getReal_one_value": fmpy_read,
             "ctypes_fmi2GetReal_one_value": ctypes_read,

@@ -191,6 +191,8 @@ def _finalize_at_exit(resources, model_identifier: str) -> None:
 
 #: host threads whose Python thread state is kept (hosts without Python)
 _HOST_THREADS: set[int] = set()
+#: the host embeds the interpreter (it has no command line of its own)
+_HOST_WITHOUT_PYTHON = not sys.orig_argv
 
 
 def keep_host_thread_state() -> None:
@@ -200,7 +202,7 @@ def keep_host_thread_state() -> None:
     PyGILState_Ensure per host thread, never released, keeps that thread's state for the life of
     the process (pythonfmu's release then only hands the GIL back); Py_Finalize clears it with
     the interpreter. A Python host's threads have their own thread states already."""
-    if sys.orig_argv:
+    if not _HOST_WITHOUT_PYTHON:
         return
     thread = threading.get_ident()
     if thread in _HOST_THREADS:
@@ -441,7 +443,8 @@ class EntryPoints:
 
     @_guarded(_no_step)
     def do_step(self, current_time, step_size):
-        keep_host_thread_state()  # the master may step from another thread than it instantiated on
+        if _HOST_WITHOUT_PYTHON:  # it may step from another thread than it instantiated on
+            keep_host_thread_state()
         return self._fmu.step(current_time, step_size)
 
     @_guarded(_unusable_state)
