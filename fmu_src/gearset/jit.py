@@ -42,6 +42,13 @@ def matrix(flat, rows: int, cols: int):
     return flat[: rows * cols].reshape((rows, cols))
 
 
+def window(flat, start: int, size: int):
+    """``flat[start : start + size]`` of the contiguous 1-D ``flat`` (0 <= start, start + size <=
+    its length: not checked); compiled, a view built in place of the generic slice's bounds
+    arithmetic and, like ``borrowed``, owning no reference (the same rule applies)."""
+    return flat[start : start + size]
+
+
 if numba is not None:
     from numba.core import cgutils, types
     from numba.extending import intrinsic, overload
@@ -81,6 +88,34 @@ if numba is not None:
             return view._getvalue()
 
         return result(flat, rows, cols), codegen
+
+    @intrinsic
+    def _window(typingctx, flat, start, size):
+        result = types.Array(flat.dtype, 1, "C")
+
+        def codegen(context, builder, signature, args):
+            source = context.make_array(flat)(context, builder, value=args[0])
+            view = context.make_array(result)(context, builder)
+            intp = context.get_value_type(types.intp)
+            first, count = (builder.sext(a, intp) if a.type.width < intp.width else a for a in args[1:])
+            size = context.get_abi_sizeof(context.get_data_type(flat.dtype))
+            itemsize = context.get_constant(types.intp, size)
+            context.populate_array(
+                view,
+                data=builder.gep(source.data, [first]),
+                shape=cgutils.pack_array(builder, [count]),
+                strides=cgutils.pack_array(builder, [itemsize]),
+                itemsize=itemsize,
+                meminfo=cgutils.get_null_value(source.meminfo.type),
+                parent=source.parent,
+            )
+            return view._getvalue()
+
+        return result(flat, start, size), codegen
+
+    @overload(window)
+    def _window_impl(flat, start, size):
+        return lambda flat, start, size: _window(flat, start, size)
 
     @overload(borrowed)
     def _borrowed_impl(array):

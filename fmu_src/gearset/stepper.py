@@ -20,7 +20,7 @@ import numpy as np
 from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
 from .element import contact_flank
 from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
-from .jit import borrowed, matrix, register_jitable
+from .jit import borrowed, matrix, register_jitable, window
 from .layout import (
     D_DOF,
     D_MESH,
@@ -155,10 +155,10 @@ def _workspace(
     return Workspace(
         cos_b,
         sin_b,
-        arena[at : at + m],
-        arena[at + m : at + 2 * m],
-        arena[at + 2 * m : at + 3 * m],
-        arena[at + 3 * m : at + 4 * m],
+        window(arena, at, m),
+        window(arena, at + m, m),
+        window(arena, at + 2 * m, m),
+        window(arena, at + 3 * m, m),
         gen,
     )
 
@@ -172,53 +172,53 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     o = segment_starts(n, m, gw, mc, dc, nh)
     n_acc, n_out, n_glob = storage_sizes(m)
     n_cyc = n_acc + n_out + n_glob
-    buf = reals[o[3] : o[4]]
+    buf = window(reals, o[3], o[4] - o[3])
     m0 = 2 * ny
     d = (
-        matrix(reals[o[5] :], n, n),
-        matrix(ints[I_HEADER:], m, gw),
-        matrix(reals[o[6] :], m, gw),
-        matrix(reals[o[7] :], m, mc),
-        matrix(reals[o[8] :], n, dc),
+        matrix(window(reals, o[5], n * n), n, n),
+        matrix(window(ints, I_HEADER, m * gw), m, gw),
+        matrix(window(reals, o[6], m * gw), m, gw),
+        matrix(window(reals, o[7], m * mc), m, mc),
+        matrix(window(reals, o[8], n * dc), n, dc),
     )
     s = o[9]
     k1, k2, k3, k4, tmp = (
-        reals[s : s + ny],
-        reals[s + ny : s + 2 * ny],
-        reals[s + 2 * ny : s + 3 * ny],
-        reals[s + 3 * ny : s + 4 * ny],
-        reals[s + 4 * ny : s + 5 * ny],
+        window(reals, s, ny),
+        window(reals, s + ny, ny),
+        window(reals, s + 2 * ny, ny),
+        window(reals, s + 3 * ny, ny),
+        window(reals, s + 4 * ny, ny),
     )
     s += 5 * ny
-    x = reals[s : s + m]
+    x = window(reals, s, m)
     s += m
-    cycle_scratch = reals[s : s + BASIS_SIZE + m]
+    cycle_scratch = window(reals, s, BASIS_SIZE + m)
     s += BASIS_SIZE + m
-    yc = reals[s : s + ny]
+    yc = window(reals, s, ny)
     s += ny
-    cc = reals[s : s + n_cyc]
+    cc = window(reals, s, n_cyc)
     s += n_cyc
-    qb = reals[s : s + n]
+    qb = window(reals, s, n)
     s += n
-    yo = reals[s : s + ny]
+    yo = window(reals, s, ny)
     s += ny
-    cos_b, sin_b = reals[s : s + nh], reals[s + nh : s + 2 * nh]
+    cos_b, sin_b = window(reals, s, nh), window(reals, s + nh, nh)
     s += 2 * nh
-    w = _workspace(reals, s, m, cos_b, sin_b, reals[s + 4 * m : s + 4 * m + n])
+    w = _workspace(reals, s, m, cos_b, sin_b, window(reals, s + 4 * m, n))
     s += 4 * m + n
-    deriv = reals[s : s + ny]
+    deriv = window(reals, s, ny)
     wo = _workspace(buf, m0, m, cos_b, sin_b, w.gen)  # the outputs' mesh blocks of buf
-    cyc = reals[o[4] : o[5]]
+    cyc = window(reals, o[4], n_cyc)
     return Bound(
-        reals[o[0] : o[1]],
-        reals[o[1] : o[2]],
-        reals[o[2] : o[2] + n],
-        reals[o[2] + n : o[3]],
+        window(reals, o[0], o[1] - o[0]),
+        window(reals, o[1], ny),
+        window(reals, o[2], n),
+        window(reals, o[2] + n, n),
         buf,
         cyc,
-        cyc[:n_acc],
-        cyc[n_acc : n_acc + n_out],
-        cyc[n_acc + n_out :],
+        window(cyc, 0, n_acc),
+        window(cyc, n_acc, n_out),
+        window(cyc, n_acc + n_out, n_glob),
         d,
         w,
         wo,
