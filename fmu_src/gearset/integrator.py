@@ -133,14 +133,28 @@ def workspace(d: KernelData) -> Workspace:
     )
 
 
+class Drive(NamedTuple):
+    """What drives the equations besides the state: the prescribed mesh frequency ``omega``
+    (rad/s; 0 in rolling mode), and the supports' base angles ``qb0`` (rad) at time ``t_base``
+    (s) and base speeds ``vb`` (rad/s), one per coordinate."""
+
+    omega: float
+    qb0: np.ndarray
+    vb: np.ndarray
+    t_base: float
+
+
 @register_jitable
-def rhs(
+def rhs(t: float, y: np.ndarray, omega: float, qb0: np.ndarray, vb: np.ndarray, t_base: float, *rest) -> None:
+    """``drive_rhs`` with the Drive's fields one by one, then (d, w, out[, mesh_ready])."""
+    drive_rhs(t, y, Drive(omega, qb0, vb, t_base), *rest)
+
+
+@register_jitable
+def drive_rhs(
     t: float,
     y: np.ndarray,
-    omega: float,
-    qb0: np.ndarray,
-    vb: np.ndarray,
-    t_base: float,
+    drive: Drive,
     d: KernelData,
     w: Workspace,
     out: np.ndarray,
@@ -151,6 +165,7 @@ def rhs(
     n = d[D_MINV].shape[0]
     q = y[:n]
     v = y[n : 2 * n]
+    omega, qb0, vb, t_base = drive
     phidot = phase_rate(v, omega, d)
     if not mesh_ready:
         phase_basis(y[2 * n], w.cos_b, w.sin_b)
@@ -185,10 +200,7 @@ def rk4_step(
     y: np.ndarray,
     t: float,
     dt: float,
-    omega: float,
-    qb0: np.ndarray,
-    vb: np.ndarray,
-    t_base: float,
+    drive: Drive,
     d: KernelData,
     w: Workspace,
     k1: np.ndarray,
@@ -198,24 +210,26 @@ def rk4_step(
     tmp: np.ndarray,
     start_delta: np.ndarray,
     start_ready: bool = False,
+    k1_ready: bool = False,
 ) -> bool:
     """One classic RK4 step of ``dt`` from ``t`` on ``y`` in place; False (``y`` unchanged) if the
     new state is not finite. ``start_delta`` receives the mesh deflections at the step's start
     (the first stage computes them anyway); ``start_ready``: ``w`` holds the basis and mesh
-    state at ``y`` already (see ``rhs``)."""
+    state at ``y`` already (see ``drive_rhs``); ``k1_ready``: and ``k1`` the first stage."""
     ny = y.shape[0]
-    rhs(t, y, omega, qb0, vb, t_base, d, w, k1, start_ready)
+    if not k1_ready:
+        drive_rhs(t, y, drive, d, w, k1, start_ready)
     for m in range(start_delta.shape[0]):
         start_delta[m] = w.delta[m]
     for i in range(ny):
         tmp[i] = y[i] + 0.5 * dt * k1[i]
-    rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t_base, d, w, k2)
+    drive_rhs(t + 0.5 * dt, tmp, drive, d, w, k2)
     for i in range(ny):
         tmp[i] = y[i] + 0.5 * dt * k2[i]
-    rhs(t + 0.5 * dt, tmp, omega, qb0, vb, t_base, d, w, k3)
+    drive_rhs(t + 0.5 * dt, tmp, drive, d, w, k3)
     for i in range(ny):
         tmp[i] = y[i] + dt * k3[i]
-    rhs(t + dt, tmp, omega, qb0, vb, t_base, d, w, k4)
+    drive_rhs(t + dt, tmp, drive, d, w, k4)
     for i in range(ny):
         tmp[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     if not _all_finite(tmp):
@@ -255,8 +269,9 @@ def run_rk4(
     n_rec = records.shape[0]
     if n_rec > 0:
         records[0, :] = y
+    drive = Drive(omega, qb0, vb, t0)
     for step in range(n_steps):
-        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, start_delta):
+        if not rk4_step(y, t0 + step * dt, dt, drive, d, w, k1, k2, k3, k4, tmp, start_delta):
             return STATUS_NONFINITE, step + 1
         r = (step + 1) // record_every
         if (step + 1) % record_every == 0 and r < n_rec:

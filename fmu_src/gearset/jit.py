@@ -65,53 +65,45 @@ if numba is not None:
 
         return array(array), codegen
 
+    def _view(context, builder, flat, value, first, shape):
+        """A C-ordered view of ``shape`` (intp values) on the data of the 1-D array ``value`` (of
+        type ``flat``) from element ``first``, owning no reference."""
+        source = context.make_array(flat)(context, builder, value=value)
+        view = context.make_array(types.Array(flat.dtype, len(shape), "C"))(context, builder)
+        size = context.get_abi_sizeof(context.get_data_type(flat.dtype))
+        strides = [context.get_constant(types.intp, size)]
+        for extent in reversed(shape[1:]):
+            strides.insert(0, builder.mul(extent, strides[0]))
+        context.populate_array(
+            view,
+            data=builder.gep(source.data, [first]),
+            shape=cgutils.pack_array(builder, shape),
+            strides=cgutils.pack_array(builder, strides),
+            itemsize=strides[-1],
+            meminfo=cgutils.get_null_value(source.meminfo.type),
+            parent=source.parent,
+        )
+        return view._getvalue()
+
+    def _intp(context, builder, values):
+        intp = context.get_value_type(types.intp)
+        return [builder.sext(a, intp) if a.type.width < intp.width else a for a in values]
+
     @intrinsic
     def _matrix(typingctx, flat, rows, cols):
-        result = types.Array(flat.dtype, 2, "C")
-
         def codegen(context, builder, signature, args):
-            source = context.make_array(flat)(context, builder, value=args[0])
-            view = context.make_array(result)(context, builder)
-            intp = context.get_value_type(types.intp)
-            n_rows, n_cols = (builder.sext(a, intp) if a.type.width < intp.width else a for a in args[1:])
-            size = context.get_abi_sizeof(context.get_data_type(flat.dtype))
-            itemsize = context.get_constant(types.intp, size)
-            context.populate_array(
-                view,
-                data=source.data,
-                shape=cgutils.pack_array(builder, [n_rows, n_cols]),
-                strides=cgutils.pack_array(builder, [builder.mul(n_cols, itemsize), itemsize]),
-                itemsize=itemsize,
-                meminfo=cgutils.get_null_value(source.meminfo.type),
-                parent=source.parent,
-            )
-            return view._getvalue()
+            zero = context.get_constant(types.intp, 0)
+            return _view(context, builder, flat, args[0], zero, _intp(context, builder, args[1:]))
 
-        return result(flat, rows, cols), codegen
+        return types.Array(flat.dtype, 2, "C")(flat, rows, cols), codegen
 
     @intrinsic
     def _window(typingctx, flat, start, size):
-        result = types.Array(flat.dtype, 1, "C")
-
         def codegen(context, builder, signature, args):
-            source = context.make_array(flat)(context, builder, value=args[0])
-            view = context.make_array(result)(context, builder)
-            intp = context.get_value_type(types.intp)
-            first, count = (builder.sext(a, intp) if a.type.width < intp.width else a for a in args[1:])
-            size = context.get_abi_sizeof(context.get_data_type(flat.dtype))
-            itemsize = context.get_constant(types.intp, size)
-            context.populate_array(
-                view,
-                data=builder.gep(source.data, [first]),
-                shape=cgutils.pack_array(builder, [count]),
-                strides=cgutils.pack_array(builder, [itemsize]),
-                itemsize=itemsize,
-                meminfo=cgutils.get_null_value(source.meminfo.type),
-                parent=source.parent,
-            )
-            return view._getvalue()
+            first, count = _intp(context, builder, args[1:])
+            return _view(context, builder, flat, args[0], first, [count])
 
-        return result(flat, start, size), codegen
+        return types.Array(flat.dtype, 1, "C")(flat, start, size), codegen
 
     @overload(window)
     def _window_impl(flat, start, size):

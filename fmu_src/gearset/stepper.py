@@ -19,7 +19,7 @@ import numpy as np
 
 from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
 from .element import contact_flank
-from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
+from .integrator import Drive, Workspace, drive_rhs, mesh_state, rk4_step, support_torque
 from .jit import borrowed, matrix, register_jitable, window
 from .layout import (
     D_DOF,
@@ -293,7 +293,7 @@ def _write_outputs(
     ny = 2 * n + 1
     d = b.d
     m = d[D_MESH].shape[0]
-    rhs(t, y, omega, qb, b.vb, t_base, d, b.wo, b.deriv)
+    drive_rhs(t, y, Drive(omega, qb, b.vb, t_base), d, b.wo, b.deriv)
     m0 = buf_offsets(ny, m)[0]
     for i in range(ny):
         b.buf[i] = y[i]
@@ -342,11 +342,19 @@ def grid_step(c: np.ndarray) -> float:
 
 
 @register_jitable
+def _copy(dst: np.ndarray, src: np.ndarray) -> None:
+    """dst[:] = src as a plain loop (which compiles to a block copy; numba's generic slice
+    assignment costs several times that)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@register_jitable
 def _roll_back(b: Bound, cycles: bool) -> None:
     """The committed point and statistics (if kept) as they were before the step."""
-    b.y[:] = b.yc
+    _copy(b.y, b.yc)
     if cycles:
-        b.cyc[:] = b.cc
+        _copy(b.cyc, b.cc)
 
 
 @register_jitable
@@ -376,13 +384,14 @@ def _advance(
     cycles = b.ctrl[C_CYCLE_STATISTICS] != 0.0
     ready = b.ctrl[C_MESH_READY] != 0.0
     b.ctrl[C_MESH_READY] = 0.0
-    b.yc[:] = y
+    _copy(b.yc, y)
     if cycles:
-        b.cc[:] = b.cyc
+        _copy(b.cc, b.cyc)
+    drive = Drive(omega, qb0, vb, t0)
     for step in range(n_steps):
         phi = y[2 * n]
         start_ready = ready and step == 0
-        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x, start_ready):
+        if not rk4_step(y, t0 + step * dt, dt, drive, d, w, k1, k2, k3, k4, tmp, x, start_ready):
             _roll_back(b, cycles)
             return STATUS_NONFINITE, step + 1
         if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
@@ -400,8 +409,8 @@ def _advance(
             mesh_state(y[:n], v, rate, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
             cycle_advance(y[2 * n], t_grid, w.delta, d, acc, glob, out, scratch)
         yo = b.yo
-        yo[:] = y
-        if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
+        _copy(yo, y)
+        if not rk4_step(yo, t_grid, remainder, Drive(omega, qb, vb, t_grid), d, w, k1, k2, k3, k4, tmp, x):
             _roll_back(b, cycles)
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
