@@ -58,8 +58,11 @@ C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE
 C_CYCLE_STATISTICS = 21
 #: 1.0: the outputs were taken at the committed grid point with the grid's mesh frequency, so the
 #: workspace's harmonic basis and mesh state (copied from the outputs') are the next step's
-#: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it
+#: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it.
+#: MESH_AND_K1: and the outputs' derivative is that first stage (no flange is motion-driven, so
+#: the stage's base angles are the outputs'); setting an input lowers it to 1.0
 C_MESH_READY = 22
+MESH_AND_K1 = 2.0
 #: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
 #: stiffness N m/rad and damping N m s/rad
 C_FLANGES = 23
@@ -365,6 +368,10 @@ def _keep_mesh_state(b: Bound) -> None:
     for j in range(w.delta.shape[0]):
         w.delta[j], w.ddelta[j], w.k[j], w.force[j] = wo.delta[j], wo.ddelta[j], wo.k[j], wo.force[j]
     b.ctrl[C_MESH_READY] = 1.0
+    c = b.ctrl
+    if c[C_FLANGES + F_MOTION] == 0.0 and c[C_FLANGES + 4 + F_MOTION] == 0.0:
+        _copy(b.k1, b.deriv)
+        c[C_MESH_READY] = MESH_AND_K1
 
 
 @register_jitable
@@ -382,7 +389,7 @@ def _advance(
     acc, out, glob, scratch = b.acc, b.out, b.glob, b.cycle_scratch
     k1, k2, k3, k4, tmp, x = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x
     cycles = b.ctrl[C_CYCLE_STATISTICS] != 0.0
-    ready = b.ctrl[C_MESH_READY] != 0.0
+    ready = b.ctrl[C_MESH_READY]
     b.ctrl[C_MESH_READY] = 0.0
     _copy(b.yc, y)
     if cycles:
@@ -390,8 +397,8 @@ def _advance(
     drive = Drive(omega, qb0, vb, t0)
     for step in range(n_steps):
         phi = y[2 * n]
-        start_ready = ready and step == 0
-        if not rk4_step(y, t0 + step * dt, dt, drive, d, w, k1, k2, k3, k4, tmp, x, start_ready):
+        start_ready, k1_ready = ready != 0.0 and step == 0, ready == MESH_AND_K1 and step == 0
+        if not rk4_step(y, t0 + step * dt, dt, drive, d, w, k1, k2, k3, k4, tmp, x, start_ready, k1_ready):
             _roll_back(b, cycles)
             return STATUS_NONFINITE, step + 1
         if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
@@ -482,3 +489,5 @@ def cosim_feedthrough(reals: np.ndarray, ints: np.ndarray) -> None:
     """Refresh the outputs that follow the inputs directly (after an input was set)."""
     b = views(reals, ints)
     _feedthrough(b, b.d[0].shape[0], b.d[D_MESH].shape[0])
+    if b.ctrl[C_MESH_READY] == MESH_AND_K1:  # the first stage has the inputs as they were
+        b.ctrl[C_MESH_READY] = 1.0
