@@ -312,18 +312,25 @@ def _write_outputs(
 
 
 @register_jitable
-def _inputs_to_kernel(b: Bound, t_start: float) -> None:
-    """Torque inputs into the kernel's torque column; base angle (at ``t_start``) and speed of
-    motion-driven flanges."""
+def _torques_to_kernel(b: Bound) -> None:
+    """Torque inputs of torque-driven flanges into the kernel's torque column (when an input is
+    set: the step itself writes nothing into the kernel data, which keeps it fast)."""
     c = b.ctrl
     for flange in range(2):
         f = C_FLANGES + 4 * flange
         i = int(c[f + F_COORD])
-        if i < 0:
-            continue
-        if c[f + F_MOTION] == 0.0:
+        if i >= 0 and c[f + F_MOTION] == 0.0:
             b.d[D_DOF][i, DOF_TM] = c[C_TAU_IN] if flange == 0 else c[C_TAU_OUT]
-        else:
+
+
+@register_jitable
+def _bases_to_kernel(b: Bound, t_start: float) -> None:
+    """Base angle (at ``t_start``) and speed of motion-driven flanges."""
+    c = b.ctrl
+    for flange in range(2):
+        f = C_FLANGES + 4 * flange
+        i = int(c[f + F_COORD])
+        if i >= 0 and c[f + F_MOTION] != 0.0:
             phi, w = (c[C_PHI_IN], c[C_W_IN]) if flange == 0 else (c[C_PHI_OUT], c[C_W_OUT])
             b.qb0[i] = phi + w * (t_start - c[C_INPUT_TIME])
             b.vb[i] = w
@@ -464,7 +471,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
     t_grid = t_anchor + k_target * h
     remainder = target - t_grid
     remainder = remainder if remainder > snap * h else 0.0
-    _inputs_to_kernel(b, t_now)
+    _bases_to_kernel(b, t_now)
     status, bad_step = _advance(b, t_now, h, k_target - k_now, remainder, c[C_OMEGA], target)
     if status != STATUS_OK:
         c[C_BAD_STEP] = bad_step
@@ -480,14 +487,17 @@ def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: flo
     n = b.d[0].shape[0]
     t = b.ctrl[C_TIME]
     b.ctrl[C_MESH_READY] = 0.0  # the basis is ``y``'s from here on, and ``y`` may be any state
-    _inputs_to_kernel(b, t)
+    _torques_to_kernel(b)
+    _bases_to_kernel(b, t)
     _write_outputs(b, n, t, y, omega, b.qb0, t)
 
 
 @register_jitable
 def cosim_feedthrough(reals: np.ndarray, ints: np.ndarray) -> None:
-    """Refresh the outputs that follow the inputs directly (after an input was set)."""
+    """After an input was set: the torque inputs into the kernel data, and the outputs that
+    follow the inputs directly."""
     b = views(reals, ints)
+    _torques_to_kernel(b)
     _feedthrough(b, b.d[0].shape[0], b.d[D_MESH].shape[0])
     if b.ctrl[C_MESH_READY] == MESH_AND_K1:  # the first stage has the inputs as they were
         b.ctrl[C_MESH_READY] = 1.0
