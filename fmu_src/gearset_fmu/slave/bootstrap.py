@@ -21,6 +21,7 @@ import _thread
 import ctypes
 import functools
 import importlib.util
+import inspect
 import os
 import pkgutil
 import shutil
@@ -220,14 +221,15 @@ def _inside_this_fmu(frame) -> bool:
 
 
 #: a Ctrl-C that arrived inside an FMI call, to be passed on to the host when the call returns
-_PENDING_CTRL_C = threading.Event()
+#: (a list, not an Event: every entry point checks it, and a list's truth costs no call)
+_PENDING_CTRL_C: list[bool] = []
 
 
 def _ctrl_c_outside_this_fmu(signum, frame):
     """SIGINT handler: a KeyboardInterrupt raised inside an FMI call would make pythonfmu return
     fmi2Fatal, so inside one it is deferred until the call has returned to the host."""
     if _inside_this_fmu(frame):
-        _PENDING_CTRL_C.set()
+        _PENDING_CTRL_C.append(True)
         return
     raise KeyboardInterrupt
 
@@ -246,29 +248,49 @@ def _keep_ctrl_c_out() -> None:
 def _guarded(fallback):
     """Run an FMI entry point; any exception is logged as an error and ``fallback(self, *args)``
     is returned instead, so the master gets an answer and the instance stays usable. A Ctrl-C
-    that lands in here is handed back to the host, to be raised once this call has returned."""
+    that lands in here is handed back to the host, to be raised once this call has returned.
+    A method of two arguments (doStep's) gets a wrapper of two: packing ``*args`` would cost
+    as much as the rest of the guard."""
 
     def decorate(method):
-        @functools.wraps(method)
+        def failed(self, exc, args):
+            if isinstance(exc, KeyboardInterrupt):
+                _PENDING_CTRL_C.append(True)  # passed on to the host below, once this call returns
+            elif isinstance(exc, Exception):  # an exception here would be fmi2Fatal
+                self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
+            else:
+                raise exc
+            return fallback(self, *args)
+
         def wrapper(self, *args):
             try:
                 return method(self, *args)
-            except KeyboardInterrupt:
-                _PENDING_CTRL_C.set()  # passed on to the host below, once this call returns
-                return fallback(self, *args)
-            except Exception as exc:  # noqa: BLE001 - an exception here would be fmi2Fatal
-                self.log(f"{method.__name__} failed: {type(exc).__name__}: {exc}", Fmi2Status.error)
-                return fallback(self, *args)
+            except BaseException as exc:  # noqa: BLE001 - see failed
+                return failed(self, exc, args)
             finally:
-                if _PENDING_CTRL_C.is_set():
-                    _PENDING_CTRL_C.clear()
-                    # signal it again a moment later, when the host is most likely running its
-                    # own code (if not, it is deferred again, and again signalled later)
-                    threading.Timer(0.02, _thread.interrupt_main).start()
+                if _PENDING_CTRL_C:
+                    _hand_back_ctrl_c()
 
-        return wrapper
+        def wrapper2(self, a, b):
+            try:
+                return method(self, a, b)
+            except BaseException as exc:  # noqa: BLE001 - see failed
+                return failed(self, exc, (a, b))
+            finally:
+                if _PENDING_CTRL_C:
+                    _hand_back_ctrl_c()
+
+        two = method.__code__.co_argcount == 3 and not method.__code__.co_flags & inspect.CO_VARARGS
+        return functools.wraps(method)(wrapper2 if two else wrapper)
 
     return decorate
+
+
+def _hand_back_ctrl_c() -> None:
+    """A Ctrl-C deferred during an FMI call is signalled again a moment later, when the host is
+    most likely running its own code (if not, it is deferred again, and again signalled later)."""
+    _PENDING_CTRL_C.clear()
+    threading.Timer(0.02, _thread.interrupt_main).start()
 
 
 def prepare(slave, folder: Path):
@@ -343,6 +365,7 @@ class EntryPoints:
 
     def __init__(self, slave, fmu) -> None:
         self.vars, self.log, self._fmu = slave.vars, slave.log, fmu
+        self._step = fmu.step
         self._real_names = {vr: var.name for vr, var in slave.vars.items() if isinstance(var, Real)}
 
     def bound(self) -> dict:
@@ -411,7 +434,10 @@ class EntryPoints:
         arena = fmu.arena
         if arena is None or None in slots or len(fmu.read_plans) >= _READ_PLANS:
             return
-        if len(slots) <= _FEW_VALUES:
+        if len(slots) == 1:  # the common read (a master's output, one reference a call)
+            item, slot = arena.item, slots[0]
+            fmu.read_plans[tuple(vrs)] = lambda: [item(slot)]
+        elif len(slots) <= _FEW_VALUES:
             item, few = arena.item, tuple(slots)
             fmu.read_plans[tuple(vrs)] = lambda: list(map(item, few))
         else:
@@ -445,7 +471,7 @@ class EntryPoints:
     def do_step(self, current_time, step_size):
         if _HOST_WITHOUT_PYTHON:  # it may step from another thread than it instantiated on
             keep_host_thread_state()
-        return self._fmu.step(current_time, step_size)
+        return self._step(current_time, step_size)
 
     @_guarded(_unusable_state)
     def _get_fmu_state(self):
