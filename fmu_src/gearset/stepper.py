@@ -381,7 +381,7 @@ def _keep_mesh_state(b: Bound) -> None:
         c[C_MESH_READY] = MESH_AND_K1
 
 
-@register_jitable
+@register_jitable(inline="always")
 def _advance(
     b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
 ) -> tuple:
