@@ -290,9 +290,19 @@ def _feedthrough(b: Bound, n: int, m: int) -> None:
 
 @register_jitable
 def _write_outputs(
-    b: Bound, n: int, t: float, y: np.ndarray, omega: float, qb: np.ndarray, t_base: float
+    reals: np.ndarray,
+    ints: np.ndarray,
+    n: int,
+    t: float,
+    y: np.ndarray,
+    omega: float,
+    qb: np.ndarray,
+    t_base: float,
 ) -> None:
-    """Outputs at state ``y`` and time ``t`` into the buffer (base angle ``qb`` at ``t_base``)."""
+    """Outputs at state ``y`` and time ``t`` into the buffer (base angle ``qb`` at ``t_base``).
+    The helpers that are not inlined take the arenas, not their views: a call passes every
+    array of its arguments field by field."""
+    b = views(reals, ints)
     ny = 2 * n + 1
     d = b.d
     m = d[D_MESH].shape[0]
@@ -368,9 +378,10 @@ def _roll_back(b: Bound, cycles: bool) -> None:
 
 
 @register_jitable
-def _keep_mesh_state(b: Bound) -> None:
+def _keep_mesh_state(reals: np.ndarray, ints: np.ndarray) -> None:
     """The outputs' mesh state (at the committed grid point) into the workspace: the next
     step's first stage (see C_MESH_READY). The harmonic basis is shared already."""
+    b = views(reals, ints)
     w, wo = b.w, b.wo
     for j in range(w.delta.shape[0]):
         w.delta[j], w.ddelta[j], w.k[j], w.force[j] = wo.delta[j], wo.ddelta[j], wo.k[j], wo.force[j]
@@ -381,15 +392,23 @@ def _keep_mesh_state(b: Bound) -> None:
         c[C_MESH_READY] = MESH_AND_K1
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _advance(
-    b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
+    reals: np.ndarray,
+    ints: np.ndarray,
+    t0: float,
+    dt: float,
+    n_steps: int,
+    remainder: float,
+    omega: float,
+    t_out: float,
 ) -> tuple:
     """``n_steps`` committed grid steps on y, then an uncommitted partial step of ``remainder``
     s, the mesh-cycle statistics over every committed grid point, and the outputs at the
     communication point ``t_out`` (the instance's time from now on). All or nothing: on a
     non-finite state nothing is written (y, cyc and buf keep their values) and
     (STATUS_NONFINITE, bad step) is returned."""
+    b = views(reals, ints)
     d = b.d
     n = d[0].shape[0]
     y, w, qb0, vb = b.y, b.w, b.qb0, b.vb
@@ -428,12 +447,12 @@ def _advance(
             _roll_back(b, cycles)
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
-    _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
+    _write_outputs(reals, ints, n, t_grid + remainder, yo, omega, qb, t_grid)
     if remainder == 0.0:
         # on the grid the outputs' mesh state is the grid point's (the same function, same state)
         if cycles and n_steps > 0:
             cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
-        _keep_mesh_state(b)
+        _keep_mesh_state(reals, ints)
     return STATUS_OK, n_steps
 
 
@@ -444,6 +463,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
     committed point: the mesh phase is a state, so it stays continuous), the steps and the
     outputs. Returns STATUS_OK, or STATUS_TIME / STATUS_BAD_INPUT / STATUS_NONFINITE (then
     nothing changed; the bad step is in the control entry C_BAD_STEP)."""
+    reals, ints = borrowed(reals), borrowed(ints)  # passed on to helpers
     b = views(reals, ints)
     c = b.ctrl
     now = c[C_TIME]
@@ -472,7 +492,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
     remainder = target - t_grid
     remainder = remainder if remainder > snap * h else 0.0
     _bases_to_kernel(b, t_now)
-    status, bad_step = _advance(b, t_now, h, k_target - k_now, remainder, c[C_OMEGA], target)
+    status, bad_step = _advance(reals, ints, t_now, h, k_target - k_now, remainder, c[C_OMEGA], target)
     if status != STATUS_OK:
         c[C_BAD_STEP] = bad_step
         return status
@@ -483,13 +503,14 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
 @register_jitable
 def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: float) -> None:
     """The outputs at state ``y`` at the instance's time (no step), with the inputs as set."""
+    reals, ints = borrowed(reals), borrowed(ints)  # passed on to helpers
     b = views(reals, ints)
     n = b.d[0].shape[0]
     t = b.ctrl[C_TIME]
     b.ctrl[C_MESH_READY] = 0.0  # the basis is ``y``'s from here on, and ``y`` may be any state
     _torques_to_kernel(b)
     _bases_to_kernel(b, t)
-    _write_outputs(b, n, t, y, omega, b.qb0, t)
+    _write_outputs(reals, ints, n, t, y, omega, b.qb0, t)
 
 
 @register_jitable
