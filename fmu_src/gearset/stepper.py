@@ -19,8 +19,8 @@ import numpy as np
 
 from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
 from .element import contact_flank
-from .integrator import Workspace, mesh_state, rhs, rk4_step, support_torque
-from .jit import borrowed, matrix, register_jitable
+from .integrator import Drive, Workspace, drive_rhs, mesh_state, rk4_step, support_torque
+from .jit import borrowed, matrix, register_jitable, window
 from .layout import (
     D_DOF,
     D_MESH,
@@ -58,8 +58,11 @@ C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE
 C_CYCLE_STATISTICS = 21
 #: 1.0: the outputs were taken at the committed grid point with the grid's mesh frequency, so the
 #: workspace's harmonic basis and mesh state (copied from the outputs') are the next step's
-#: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it
+#: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it.
+#: MESH_AND_K1: and the outputs' derivative is that first stage (no flange is motion-driven, so
+#: the stage's base angles are the outputs'); setting an input lowers it to 1.0
 C_MESH_READY = 22
+MESH_AND_K1 = 2.0
 #: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
 #: stiffness N m/rad and damping N m s/rad
 C_FLANGES = 23
@@ -155,10 +158,10 @@ def _workspace(
     return Workspace(
         cos_b,
         sin_b,
-        arena[at : at + m],
-        arena[at + m : at + 2 * m],
-        arena[at + 2 * m : at + 3 * m],
-        arena[at + 3 * m : at + 4 * m],
+        window(arena, at, m),
+        window(arena, at + m, m),
+        window(arena, at + 2 * m, m),
+        window(arena, at + 3 * m, m),
         gen,
     )
 
@@ -172,53 +175,53 @@ def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
     o = segment_starts(n, m, gw, mc, dc, nh)
     n_acc, n_out, n_glob = storage_sizes(m)
     n_cyc = n_acc + n_out + n_glob
-    buf = reals[o[3] : o[4]]
+    buf = window(reals, o[3], o[4] - o[3])
     m0 = 2 * ny
     d = (
-        matrix(reals[o[5] :], n, n),
-        matrix(ints[I_HEADER:], m, gw),
-        matrix(reals[o[6] :], m, gw),
-        matrix(reals[o[7] :], m, mc),
-        matrix(reals[o[8] :], n, dc),
+        matrix(window(reals, o[5], n * n), n, n),
+        matrix(window(ints, I_HEADER, m * gw), m, gw),
+        matrix(window(reals, o[6], m * gw), m, gw),
+        matrix(window(reals, o[7], m * mc), m, mc),
+        matrix(window(reals, o[8], n * dc), n, dc),
     )
     s = o[9]
     k1, k2, k3, k4, tmp = (
-        reals[s : s + ny],
-        reals[s + ny : s + 2 * ny],
-        reals[s + 2 * ny : s + 3 * ny],
-        reals[s + 3 * ny : s + 4 * ny],
-        reals[s + 4 * ny : s + 5 * ny],
+        window(reals, s, ny),
+        window(reals, s + ny, ny),
+        window(reals, s + 2 * ny, ny),
+        window(reals, s + 3 * ny, ny),
+        window(reals, s + 4 * ny, ny),
     )
     s += 5 * ny
-    x = reals[s : s + m]
+    x = window(reals, s, m)
     s += m
-    cycle_scratch = reals[s : s + BASIS_SIZE + m]
+    cycle_scratch = window(reals, s, BASIS_SIZE + m)
     s += BASIS_SIZE + m
-    yc = reals[s : s + ny]
+    yc = window(reals, s, ny)
     s += ny
-    cc = reals[s : s + n_cyc]
+    cc = window(reals, s, n_cyc)
     s += n_cyc
-    qb = reals[s : s + n]
+    qb = window(reals, s, n)
     s += n
-    yo = reals[s : s + ny]
+    yo = window(reals, s, ny)
     s += ny
-    cos_b, sin_b = reals[s : s + nh], reals[s + nh : s + 2 * nh]
+    cos_b, sin_b = window(reals, s, nh), window(reals, s + nh, nh)
     s += 2 * nh
-    w = _workspace(reals, s, m, cos_b, sin_b, reals[s + 4 * m : s + 4 * m + n])
+    w = _workspace(reals, s, m, cos_b, sin_b, window(reals, s + 4 * m, n))
     s += 4 * m + n
-    deriv = reals[s : s + ny]
+    deriv = window(reals, s, ny)
     wo = _workspace(buf, m0, m, cos_b, sin_b, w.gen)  # the outputs' mesh blocks of buf
-    cyc = reals[o[4] : o[5]]
+    cyc = window(reals, o[4], n_cyc)
     return Bound(
-        reals[o[0] : o[1]],
-        reals[o[1] : o[2]],
-        reals[o[2] : o[2] + n],
-        reals[o[2] + n : o[3]],
+        window(reals, o[0], o[1] - o[0]),
+        window(reals, o[1], ny),
+        window(reals, o[2], n),
+        window(reals, o[2] + n, n),
         buf,
         cyc,
-        cyc[:n_acc],
-        cyc[n_acc : n_acc + n_out],
-        cyc[n_acc + n_out :],
+        window(cyc, 0, n_acc),
+        window(cyc, n_acc, n_out),
+        window(cyc, n_acc + n_out, n_glob),
         d,
         w,
         wo,
@@ -287,13 +290,23 @@ def _feedthrough(b: Bound, n: int, m: int) -> None:
 
 @register_jitable
 def _write_outputs(
-    b: Bound, n: int, t: float, y: np.ndarray, omega: float, qb: np.ndarray, t_base: float
+    reals: np.ndarray,
+    ints: np.ndarray,
+    n: int,
+    t: float,
+    y: np.ndarray,
+    omega: float,
+    qb: np.ndarray,
+    t_base: float,
 ) -> None:
-    """Outputs at state ``y`` and time ``t`` into the buffer (base angle ``qb`` at ``t_base``)."""
+    """Outputs at state ``y`` and time ``t`` into the buffer (base angle ``qb`` at ``t_base``).
+    The helpers that are not inlined take the arenas, not their views: a call passes every
+    array of its arguments field by field."""
+    b = views(reals, ints)
     ny = 2 * n + 1
     d = b.d
     m = d[D_MESH].shape[0]
-    rhs(t, y, omega, qb, b.vb, t_base, d, b.wo, b.deriv)
+    drive_rhs(t, y, Drive(omega, qb, b.vb, t_base), d, b.wo, b.deriv)
     m0 = buf_offsets(ny, m)[0]
     for i in range(ny):
         b.buf[i] = y[i]
@@ -309,18 +322,25 @@ def _write_outputs(
 
 
 @register_jitable
-def _inputs_to_kernel(b: Bound, t_start: float) -> None:
-    """Torque inputs into the kernel's torque column; base angle (at ``t_start``) and speed of
-    motion-driven flanges."""
+def _torques_to_kernel(b: Bound) -> None:
+    """Torque inputs of torque-driven flanges into the kernel's torque column (when an input is
+    set: the step itself writes nothing into the kernel data, which keeps it fast)."""
     c = b.ctrl
     for flange in range(2):
         f = C_FLANGES + 4 * flange
         i = int(c[f + F_COORD])
-        if i < 0:
-            continue
-        if c[f + F_MOTION] == 0.0:
+        if i >= 0 and c[f + F_MOTION] == 0.0:
             b.d[D_DOF][i, DOF_TM] = c[C_TAU_IN] if flange == 0 else c[C_TAU_OUT]
-        else:
+
+
+@register_jitable
+def _bases_to_kernel(b: Bound, t_start: float) -> None:
+    """Base angle (at ``t_start``) and speed of motion-driven flanges."""
+    c = b.ctrl
+    for flange in range(2):
+        f = C_FLANGES + 4 * flange
+        i = int(c[f + F_COORD])
+        if i >= 0 and c[f + F_MOTION] != 0.0:
             phi, w = (c[C_PHI_IN], c[C_W_IN]) if flange == 0 else (c[C_PHI_OUT], c[C_W_OUT])
             b.qb0[i] = phi + w * (t_start - c[C_INPUT_TIME])
             b.vb[i] = w
@@ -342,47 +362,69 @@ def grid_step(c: np.ndarray) -> float:
 
 
 @register_jitable
-def _roll_back(b: Bound, cycles: bool) -> None:
-    """The committed point and statistics (if kept) as they were before the step."""
-    b.y[:] = b.yc
-    if cycles:
-        b.cyc[:] = b.cc
+def _copy(dst: np.ndarray, src: np.ndarray) -> None:
+    """dst[:] = src as a plain loop (which compiles to a block copy; numba's generic slice
+    assignment costs several times that)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
 
 
 @register_jitable
-def _keep_mesh_state(b: Bound) -> None:
+def _roll_back(b: Bound, cycles: bool) -> None:
+    """The committed point and statistics (if kept) as they were before the step."""
+    _copy(b.y, b.yc)
+    if cycles:
+        _copy(b.cyc, b.cc)
+
+
+@register_jitable
+def _keep_mesh_state(reals: np.ndarray, ints: np.ndarray) -> None:
     """The outputs' mesh state (at the committed grid point) into the workspace: the next
     step's first stage (see C_MESH_READY). The harmonic basis is shared already."""
+    b = views(reals, ints)
     w, wo = b.w, b.wo
     for j in range(w.delta.shape[0]):
         w.delta[j], w.ddelta[j], w.k[j], w.force[j] = wo.delta[j], wo.ddelta[j], wo.k[j], wo.force[j]
     b.ctrl[C_MESH_READY] = 1.0
+    c = b.ctrl
+    if c[C_FLANGES + F_MOTION] == 0.0 and c[C_FLANGES + 4 + F_MOTION] == 0.0:
+        _copy(b.k1, b.deriv)
+        c[C_MESH_READY] = MESH_AND_K1
 
 
 @register_jitable
 def _advance(
-    b: Bound, t0: float, dt: float, n_steps: int, remainder: float, omega: float, t_out: float
+    reals: np.ndarray,
+    ints: np.ndarray,
+    t0: float,
+    dt: float,
+    n_steps: int,
+    remainder: float,
+    omega: float,
+    t_out: float,
 ) -> tuple:
     """``n_steps`` committed grid steps on y, then an uncommitted partial step of ``remainder``
     s, the mesh-cycle statistics over every committed grid point, and the outputs at the
     communication point ``t_out`` (the instance's time from now on). All or nothing: on a
     non-finite state nothing is written (y, cyc and buf keep their values) and
     (STATUS_NONFINITE, bad step) is returned."""
+    b = views(reals, ints)
     d = b.d
     n = d[0].shape[0]
     y, w, qb0, vb = b.y, b.w, b.qb0, b.vb
     acc, out, glob, scratch = b.acc, b.out, b.glob, b.cycle_scratch
     k1, k2, k3, k4, tmp, x = b.k1, b.k2, b.k3, b.k4, b.tmp, b.x
     cycles = b.ctrl[C_CYCLE_STATISTICS] != 0.0
-    ready = b.ctrl[C_MESH_READY] != 0.0
+    ready = b.ctrl[C_MESH_READY]
     b.ctrl[C_MESH_READY] = 0.0
-    b.yc[:] = y
+    _copy(b.yc, y)
     if cycles:
-        b.cc[:] = b.cyc
+        _copy(b.cc, b.cyc)
+    drive = Drive(omega, qb0, vb, t0)
     for step in range(n_steps):
         phi = y[2 * n]
-        start_ready = ready and step == 0
-        if not rk4_step(y, t0 + step * dt, dt, omega, qb0, vb, t0, d, w, k1, k2, k3, k4, tmp, x, start_ready):
+        start_ready, k1_ready = ready != 0.0 and step == 0, ready == MESH_AND_K1 and step == 0
+        if not rk4_step(y, t0 + step * dt, dt, drive, d, w, k1, k2, k3, k4, tmp, x, start_ready, k1_ready):
             _roll_back(b, cycles)
             return STATUS_NONFINITE, step + 1
         if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
@@ -400,17 +442,17 @@ def _advance(
             mesh_state(y[:n], v, rate, w.cos_b, w.sin_b, d, w.delta, w.ddelta, w.k, w.force)
             cycle_advance(y[2 * n], t_grid, w.delta, d, acc, glob, out, scratch)
         yo = b.yo
-        yo[:] = y
-        if not rk4_step(yo, t_grid, remainder, omega, qb, vb, t_grid, d, w, k1, k2, k3, k4, tmp, x):
+        _copy(yo, y)
+        if not rk4_step(yo, t_grid, remainder, Drive(omega, qb, vb, t_grid), d, w, k1, k2, k3, k4, tmp, x):
             _roll_back(b, cycles)
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
-    _write_outputs(b, n, t_grid + remainder, yo, omega, qb, t_grid)
+    _write_outputs(reals, ints, n, t_grid + remainder, yo, omega, qb, t_grid)
     if remainder == 0.0:
         # on the grid the outputs' mesh state is the grid point's (the same function, same state)
         if cycles and n_steps > 0:
             cycle_advance(y[2 * n], t_grid, b.wo.delta, d, acc, glob, out, scratch)
-        _keep_mesh_state(b)
+        _keep_mesh_state(reals, ints)
     return STATUS_OK, n_steps
 
 
@@ -421,6 +463,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
     committed point: the mesh phase is a state, so it stays continuous), the steps and the
     outputs. Returns STATUS_OK, or STATUS_TIME / STATUS_BAD_INPUT / STATUS_NONFINITE (then
     nothing changed; the bad step is in the control entry C_BAD_STEP)."""
+    reals, ints = borrowed(reals), borrowed(ints)  # passed on to helpers
     b = views(reals, ints)
     c = b.ctrl
     now = c[C_TIME]
@@ -448,8 +491,8 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
     t_grid = t_anchor + k_target * h
     remainder = target - t_grid
     remainder = remainder if remainder > snap * h else 0.0
-    _inputs_to_kernel(b, t_now)
-    status, bad_step = _advance(b, t_now, h, k_target - k_now, remainder, c[C_OMEGA], target)
+    _bases_to_kernel(b, t_now)
+    status, bad_step = _advance(reals, ints, t_now, h, k_target - k_now, remainder, c[C_OMEGA], target)
     if status != STATUS_OK:
         c[C_BAD_STEP] = bad_step
         return status
@@ -460,16 +503,22 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
 @register_jitable
 def cosim_outputs(reals: np.ndarray, ints: np.ndarray, y: np.ndarray, omega: float) -> None:
     """The outputs at state ``y`` at the instance's time (no step), with the inputs as set."""
+    reals, ints = borrowed(reals), borrowed(ints)  # passed on to helpers
     b = views(reals, ints)
     n = b.d[0].shape[0]
     t = b.ctrl[C_TIME]
     b.ctrl[C_MESH_READY] = 0.0  # the basis is ``y``'s from here on, and ``y`` may be any state
-    _inputs_to_kernel(b, t)
-    _write_outputs(b, n, t, y, omega, b.qb0, t)
+    _torques_to_kernel(b)
+    _bases_to_kernel(b, t)
+    _write_outputs(reals, ints, n, t, y, omega, b.qb0, t)
 
 
 @register_jitable
 def cosim_feedthrough(reals: np.ndarray, ints: np.ndarray) -> None:
-    """Refresh the outputs that follow the inputs directly (after an input was set)."""
+    """After an input was set: the torque inputs into the kernel data, and the outputs that
+    follow the inputs directly."""
     b = views(reals, ints)
+    _torques_to_kernel(b)
     _feedthrough(b, b.d[0].shape[0], b.d[D_MESH].shape[0])
+    if b.ctrl[C_MESH_READY] == MESH_AND_K1:  # the first stage has the inputs as they were
+        b.ctrl[C_MESH_READY] = 1.0
