@@ -61,6 +61,17 @@ def cmd_host_env(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from harness.bench import run_benchmarks
 
+    parts = [
+        ("kernel against solve_ivp", True, "1 min"),
+        ("FMU per doStep and start-up", not args.no_fmu, "1 min"),
+        ("HBM and pyHarm", not args.no_hbm, "2 min"),
+        ("FMU sweep", not args.no_sweep, "1 min"),
+        ("Dask cluster", not args.no_cluster, "1-2 min"),
+        ("rattle map against its 51 x 51 FMU grid", not args.no_map, "8 min"),
+        ("C host against fmpy", not args.no_c_host, "20 s"),
+    ]
+    covered = [f"{name} (~{cost})" for name, on, cost in parts if on]
+    print("bench covers: " + "; ".join(covered) + " (times on 2 idle cores)", file=sys.stderr)
     report = run_benchmarks(periods=args.periods, fmu=not args.no_fmu)
     if not args.no_fmu:
         from harness.bench.startup import run_startup_benchmark
@@ -119,7 +130,9 @@ def add_commands(sub) -> None:
     )
     p.add_argument("--no-c-host", action="store_true", help="skip the C host against fmpy (about 20 s)")
     p.add_argument(
-        "--no-map", action="store_true", help="skip the rattle map against an FMU grid (about 1 minute)"
+        "--no-map",
+        action="store_true",
+        help="skip the rattle map against its equal-precision FMU grid (about 8 minutes)",
     )
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("demo", help="time response of the model at a few mesh frequencies")
