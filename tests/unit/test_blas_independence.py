@@ -42,6 +42,25 @@ print(json.dumps({
 """
 
 
+#: the instruction set each forced kernel family needs (forced on a CPU without it, OpenBLAS
+#: dies of SIGILL)
+NEEDS = {"Zen": "avx2", "Haswell": "avx2", "Sandybridge": "avx", "SkylakeX": "avx512f"}
+
+
+def _cpu_flags() -> set[str]:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return {flag for line in f if line.startswith("flags") for flag in line.split(":", 1)[1].split()}
+    except OSError:
+        return set()
+
+
+def _runnable(coretype: str) -> None:
+    flags = _cpu_flags()
+    if flags and NEEDS[coretype] not in flags:
+        pytest.skip(f"this CPU lacks {NEEDS[coretype]}, which OpenBLAS's {coretype} kernels need")
+
+
 def _run(coretype: str | None) -> dict:
     env = dict(os.environ)
     env.pop("OPENBLAS_CORETYPE", None)
@@ -67,10 +86,12 @@ def _differences(a: dict, b: dict) -> dict[str, int]:
 
 def test_zen_kernels_give_the_same_set_up_and_trajectory(default_run):
     """Zen: what an AMD EPYC picks (the machine whose paper-study counts differed)."""
+    _runnable("Zen")
     assert _differences(default_run, _run("Zen")) == dict.fromkeys(default_run, 0)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("coretype", ["Haswell", "Sandybridge", "SkylakeX"])
 def test_other_kernel_families_give_the_same_set_up_and_trajectory(default_run, coretype):
+    _runnable(coretype)
     assert _differences(default_run, _run(coretype)) == dict.fromkeys(default_run, 0)
