@@ -50,8 +50,8 @@ class RegionRaster:
     omega: np.ndarray
     p: np.ndarray
     codes: np.ndarray
-    regime: np.ndarray | None = None
-    walls: np.ndarray | None = None
+    regime: np.ndarray
+    walls: np.ndarray
 
     def cell(self, omega: float, p: float) -> tuple[int, int]:
         return int(np.argmin(np.abs(self.p - p))), int(np.argmin(np.abs(self.omega - omega)))
