@@ -121,7 +121,15 @@ def _set_previous(acc: np.ndarray, x: np.ndarray, basis: np.ndarray, offset: int
 @register_jitable
 def cycle_reset(phi: float, t: float, x: np.ndarray, acc: np.ndarray, glob: np.ndarray) -> None:
     """Start a cycle at phase ``phi`` (rad), time ``t`` (s) with deflections ``x`` (m)."""
-    basis = np.empty(2 * CYCLE_HARMONICS)
+    cycle_reset_into(phi, t, x, acc, glob, np.empty(2 * CYCLE_HARMONICS))
+
+
+@register_jitable
+def cycle_reset_into(
+    phi: float, t: float, x: np.ndarray, acc: np.ndarray, glob: np.ndarray, basis: np.ndarray
+) -> None:
+    """``cycle_reset`` with the harmonic basis in ``basis`` (at least 2 CYCLE_HARMONICS long):
+    code compiled ahead of time for the native FMU allocates nothing."""
     harmonic_basis(phi, basis, 0)
     _set_previous(acc, x, basis, 0)
     _start_cycle(acc, x.shape[0])

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .integrator import mesh_history, rhs, run_rk4
 from .jit import HAVE_NUMBA, INTERPRETED_WARNING, compiled, drop_stale_caches
-from .stepper import cosim_dostep, cosim_feedthrough, cosim_outputs
+from .stepper import cosim_dostep, cosim_feedthrough, cosim_outputs, cosim_set_input, cosim_start
 from .variational import propagate_variations
 
 __all__ = ["BACKENDS", "HAVE_NUMBA", "INTERPRETED_WARNING", "default_backend", "entry_point"]
@@ -29,6 +29,8 @@ _ENTRY_POINTS = {
         "cosim_dostep": cosim_dostep,
         "cosim_outputs": cosim_outputs,
         "cosim_feedthrough": cosim_feedthrough,
+        "cosim_start": cosim_start,
+        "cosim_set_input": cosim_set_input,
         "propagate_variations": propagate_variations,
     }
 }

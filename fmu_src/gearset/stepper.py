@@ -17,7 +17,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
+from .cycles import (
+    BASIS_SIZE,
+    CG_COUNT,
+    CG_END_TIME,
+    CG_INDEX,
+    cycle_advance,
+    cycle_index,
+    cycle_reset_into,
+    storage_sizes,
+)
 from .element import contact_flank
 from .integrator import Drive, Workspace, drive_rhs, mesh_state, rk4_step, support_torque
 from .jit import borrowed, matrix, register_jitable, window
@@ -522,3 +531,43 @@ def cosim_feedthrough(reals: np.ndarray, ints: np.ndarray) -> None:
     _feedthrough(b, b.d[0].shape[0], b.d[D_MESH].shape[0])
     if b.ctrl[C_MESH_READY] == MESH_AND_K1:  # the first stage has the inputs as they were
         b.ctrl[C_MESH_READY] = 1.0
+
+
+#: cycle.count while the mesh-cycle statistics are off
+CYCLE_COUNT_OFF = -1.0
+
+
+@register_jitable
+def cosim_start(reals: np.ndarray, ints: np.ndarray, start_time: float) -> None:
+    """Initialisation from the committed state y (the static equilibrium the set-up placed
+    there) at ``start_time`` s: the clock, the outputs at y with the inputs as set, and a new
+    (first) mesh cycle, none published yet (nor ever with the statistics off)."""
+    reals, ints = borrowed(reals), borrowed(ints)  # passed on to helpers
+    b = views(reals, ints)
+    c = b.ctrl
+    c[C_TIME] = c[C_T_GRID] = c[C_T_ANCHOR] = start_time
+    c[C_INPUT_TIME] = start_time
+    c[C_GRID_FREQ] = math.nan
+    n = b.d[0].shape[0]
+    cosim_outputs(reals, ints, b.y, 0.0 if c[C_ROLLING] != 0.0 else c[C_MESH_FREQ])
+    phi = b.y[2 * n]
+    for i in range(b.glob.shape[0]):
+        b.glob[i] = 0.0
+    b.glob[CG_INDEX] = cycle_index(phi)
+    b.glob[CG_END_TIME] = math.nan
+    for i in range(b.out.shape[0]):
+        b.out[i] = math.nan
+    if c[C_CYCLE_STATISTICS] == 0.0:
+        b.glob[CG_COUNT] = CYCLE_COUNT_OFF
+        return
+    cycle_reset_into(phi, start_time, b.wo.delta, b.acc, b.glob, b.cycle_scratch)
+
+
+@register_jitable
+def cosim_set_input(reals: np.ndarray, ints: np.ndarray, k: int, value: float) -> None:
+    """Input ``k`` (in the order of C_INPUTS, SI) set to ``value`` now: a motion-driven
+    flange's base angle is extrapolated from this moment on."""
+    c = borrowed(reals)
+    c[C_INPUTS[k]] = value
+    c[C_INPUT_TIME] = c[C_TIME]
+    cosim_feedthrough(reals, ints)

@@ -21,7 +21,6 @@ from gearset.cycles import (
     ACC_ROWS,
     CG_COUNT,
     CG_END_TIME,
-    CG_INDEX,
     CYCLE_HARMONICS,
     OUT_A,
     OUT_AMP,
@@ -33,8 +32,6 @@ from gearset.cycles import (
     OUT_POINCARE,
     OUT_RMS,
     OUT_SEPARATED,
-    cycle_index,
-    cycle_reset,
     storage_sizes,
 )
 from gearset.errors import ParameterError, SimulationError
@@ -80,11 +77,12 @@ from gearset.stepper import (
     segment_starts,
     views,
 )
+from gearset.stepper import CYCLE_COUNT_OFF as STEPPER_CYCLE_COUNT_OFF
 
 FLANGE_MODES = ("torque", "motion")
 CYCLE_STATISTICS_MODES = ("on", "off")
 #: cycle.count when the statistics are off
-CYCLE_COUNT_OFF = -1
+CYCLE_COUNT_OFF = int(STEPPER_CYCLE_COUNT_OFF)
 #: FMI input variable -> CoSimModel attribute
 INPUT_ATTRIBUTES = {
     "mesh_frequency": "mesh_frequency", "input_flange.tau": "input_torque",
@@ -103,6 +101,8 @@ INPUTS = {
     "output_angle": "output flange base angle, rad",
     "output_speed": "output flange base speed, rad/s",
 }
+#: FMI input variable -> its index in gearset.stepper.C_INPUTS (the order of INPUTS)
+INPUT_INDEX = {name: list(INPUTS).index(attr) for name, attr in INPUT_ATTRIBUTES.items()}
 #: the clock and grid state of CoSimModel (attribute -> control scalar, meaning)
 CLOCK = {
     "time": (C_TIME, "communication time, s"),
@@ -267,6 +267,8 @@ class CoSimModel:
         self._dostep = entry_point("cosim_dostep", backend)
         self._outputs_at = entry_point("cosim_outputs", backend)
         self._feedthrough = entry_point("cosim_feedthrough", backend)
+        self._start = entry_point("cosim_start", backend)
+        self._set_input = entry_point("cosim_set_input", backend)
         self._reals, self._ints = bind(self.sim.data)
         self._run = bound_call(self._dostep, (self._reals, self._ints), (0.0, 0.0))
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
@@ -332,8 +334,9 @@ class CoSimModel:
         return self.system.coordinates.index(member) if member in self.system.coordinates else None
 
     # --- lifecycle -----------------------------------------------------------------------------
-    def initialize(self, start_time: float) -> None:
-        """Static equilibrium under the mean load, turning at the initial rigid-body speed."""
+    def place_static_state(self) -> None:
+        """The set-up of initialisation: the static equilibrium under the mean load, turning
+        at the initial rigid-body speed, as the committed state."""
         n = self.system.n_dof
         self.y = self.sim.static_state()
         speed = self.config.initial_input_speed
@@ -341,18 +344,17 @@ class CoSimModel:
         kinematic = self.system.kinematic_modes
         if speed and kinematic.shape[1] == 1 and self._in is not None and abs(kinematic[self._in, 0]) > 1e-12:
             self._y[n : 2 * n] = kinematic[:, 0] * (speed / kinematic[self._in, 0])
-        self.time = self.t_grid = self.t_anchor = float(start_time)
-        self.input_time = self.time
-        self.grid_frequency = math.nan
-        self._evaluate_outputs(self.y)
-        self._restart_cycles()
+
+    def initialize(self, start_time: float) -> None:
+        """Static equilibrium under the mean load, turning at the initial rigid-body speed; the
+        clock, outputs and a new mesh cycle from there (gearset.stepper.cosim_start)."""
+        self.place_static_state()
+        self._start(self._reals, self._ints, float(start_time))
 
     def set_input(self, name: str, value: float) -> None:
         """Set the input of FMI variable ``name`` (interface.INPUT_ATTRIBUTES); a base angle of a
         motion-driven flange is extrapolated from this moment on."""
-        setattr(self, INPUT_ATTRIBUTES[name], float(value))
-        self.input_time = self.time
-        self._feedthrough(self._reals, self._ints)
+        self._set_input(self._reals, self._ints, INPUT_INDEX[name], float(value))
 
     def apply_start_inputs(self, values: dict[str, Any], explicit: set[str]) -> dict[str, float]:
         """Set the inputs at initialisation from ``values`` (FMI name -> value, SI): a torque
@@ -366,23 +368,6 @@ class CoSimModel:
         for name, value in applied.items():
             self.set_input(name, value)
         return applied
-
-    def _restart_cycles(self) -> None:
-        """A new (first) cycle from the committed grid point; no cycle published yet (nor ever,
-        with the statistics off: the count stays CYCLE_COUNT_OFF)."""
-        n = self.system.n_dof
-        phi = float(self.y[2 * n])
-        self.cycle_glob[:] = 0.0
-        self.cycle_glob[CG_INDEX] = cycle_index(phi)
-        self.cycle_glob[CG_END_TIME] = math.nan
-        self.cycle_out[:] = math.nan
-        if self.config.cycle_statistics == "off":
-            self.cycle_glob[CG_COUNT] = CYCLE_COUNT_OFF
-            return
-        y_out = self._y_out.copy()
-        self._evaluate_outputs(self.y)  # the deflections at the grid point
-        cycle_reset(phi, self.t_grid, self.delta.copy(), self._acc, self.cycle_glob)
-        self._evaluate_outputs(y_out)
 
     # --- stepping ------------------------------------------------------------------------------
     def _grid_step(self) -> float:
