@@ -467,15 +467,21 @@ class CoSimModel:
         out["output_flange.shaft_torque"] = at + self._shaft + 1
         return out
 
+    def integer_slots(self) -> dict[str, int]:
+        """Index in ``arena`` of every Integer output (kept as a float there), keyed like the FMU
+        variables: a read of output X is ``int(arena[integer_slots()[X]])``."""
+        at = self._buf_start + self._block_at["contact"]
+        out = {f"{name}.contact": at + k for k, name in enumerate(self.system.mesh_names)}
+        n_acc, n_out, _ = storage_sizes(self.system.n_mesh)
+        out["cycle.count"] = self._cyc_start + n_acc + n_out + CG_COUNT
+        return out
+
     def readers(self) -> dict[str, Any]:
         """Zero-argument callables returning each output at the current communication time,
         keyed like the FMU variables; they read the buffers the last step filled."""
         arena = self._reals
         out: dict[str, Any] = {name: (lambda i=i: float(arena[i])) for name, i in self.real_slots().items()}
-        contact = self._blocks["contact"]
-        for k, name in enumerate(self.system.mesh_names):
-            out[f"{name}.contact"] = lambda k=k: int(contact[k])
-        out["cycle.count"] = lambda: int(self.cycle_glob[CG_COUNT])
+        out.update({name: (lambda i=i: int(arena[i])) for name, i in self.integer_slots().items()})
         return out
 
     def outputs(self) -> dict[str, Any]:

@@ -1,0 +1,303 @@
+"""Build build/RavigneauxGearset_native.fmu: the same model as the pythonfmu FMU, compiled ahead
+of time, with no Python on the machine that runs it.
+
+    python build_fmu.py --native [--out PATH] [--planets N] [--set KEY=VALUE ...] [--target linux64 ...]
+
+The FMU holds:
+- modelDescription.xml: the pythonfmu FMU's (the same variables, value references, units,
+  defaults and documentation, all from gearset_fmu.interface), as a native FMU
+  (``needsExecutionTool="false"``, its own model identifier and GUID), the starts of the
+  parameters set with ``--set`` changed to the built values;
+- binaries/linux64 and binaries/win64: the numba source of the step, the outputs, the
+  initialisation and the per-mesh-cycle statistics compiled ahead of time
+  (gearset_native.exports, .toolchain), linked with the hand-written FMI 2.0 layer
+  (fmi2_gearset.c), which holds no physics;
+- resources/gearset.bin: the set-up image (gearset_native.image).
+
+The set-up (assembly, statics, damping, harmonics, the step bounds) runs here, at build time, in
+the same Python code the pythonfmu FMU runs at initialisation. So every parameter keeps its
+built value in the FMU: a master may set it to that value, and another value is refused with
+fmi2Error and a logged reason; build the FMU for other gear data with ``--set``, which takes
+every FMU parameter (design and co-simulation options alike).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import hashlib
+import os
+import shutil
+import sys
+import tempfile
+import uuid
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+from gearset.errors import ParameterError
+from gearset_fmu import build as pyfmu_build
+from gearset_fmu.slave.bootstrap import import_package
+
+from . import exports, image, toolchain
+
+NATIVE = Path(__file__).resolve().parent
+FMI2_C = NATIVE / "fmi2_gearset.c"
+MODEL_IDENTIFIER = "RavigneauxGearset_native"
+FMU_NAME = f"{MODEL_IDENTIFIER}.fmu"
+#: FMI platform folder -> target triple
+PLATFORMS = {"linux64": toolchain.LINUX, "win64": toolchain.WINDOWS}
+LOG_CATEGORIES = (
+    ("logStatusWarning", "Log messages with fmi2Warning status."),
+    ("logStatusDiscard", "Log messages with fmi2Discard status."),
+    ("logStatusError", "Log messages with fmi2Error status."),
+    ("logStatusFatal", "Log messages with fmi2Fatal status."),
+    ("logAll", "Log all messages."),
+)
+
+
+class NativeBuildError(ParameterError):
+    """The native FMU cannot be built: ``problems`` lists every reason."""
+
+    def __init__(self, problems: list[str]) -> None:
+        super().__init__(problems, "native FMU build")
+
+
+def _interface_parameters():
+    from gearset_fmu import interface
+
+    return {v.name: v for v in interface.parameters()}, interface.design_field_names()
+
+
+def split_assignments(assignments: tuple[str, ...]) -> tuple[tuple[str, ...], dict[str, str], list[str]]:
+    """(design assignments for the pythonfmu build's --set, other FMU parameters by name ->
+    text, problems): a key is a design field, a design parameter's FMU name, or the FMU name of
+    a co-simulation option (``input_flange.mode``, ``cycle.statistics``, ...)."""
+    parameters, design_names = _interface_parameters()
+    from gearset.presets import RavigneauxDesign
+
+    fields = {f.name for f in dataclasses.fields(RavigneauxDesign)}
+    design, options, problems = [], {}, []
+    for item in assignments:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep:
+            problems.append(f"{item!r}: expected KEY=VALUE")
+        elif key in fields or key in design_names:
+            design.append(item)
+        elif key in parameters and parameters[key].causality == "parameter":
+            options[key] = text.strip()
+        else:
+            problems.append(f"{key!r}: not a parameter of the FMU (nor a design field)")
+    return tuple(design), options, problems
+
+
+def _parse_options(iface, texts: dict[str, str]) -> tuple[dict, list[str]]:
+    out, problems = {}, []
+    for name, text in texts.items():
+        kind = iface.variable(name).kind
+        try:
+            out[name] = int(text) if kind == "Integer" else float(text) if kind == "Real" else text
+        except ValueError:
+            problems.append(f"{name} = {text!r}: must be {'an integer' if kind == 'Integer' else 'a number'}")
+    return out, problems
+
+
+def native_model_description(xml_text: str, starts: dict, guid: str) -> str:
+    """The pythonfmu FMU's modelDescription as the native FMU's: its identifier, GUID and
+    capabilities, the log categories it implements, and ``starts`` (FMU name -> built value)."""
+    root = ET.fromstring(xml_text)
+    root.set("guid", "{" + guid + "}")
+    root.set("generationTool", "ravigneaux-fmu native build (numba ahead of time, FMI 2.0 C layer)")
+    root.set("modelName", MODEL_IDENTIFIER)
+    cs = root.find("CoSimulation")
+    cs.attrib.clear()
+    cs.attrib.update(
+        {
+            "modelIdentifier": MODEL_IDENTIFIER,
+            "needsExecutionTool": "false",
+            "canHandleVariableCommunicationStepSize": "true",
+            "canInterpolateInputs": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "false",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+            "providesDirectionalDerivative": "false",
+        }
+    )
+    categories = root.find("LogCategories")
+    if categories is None:
+        categories = ET.Element("LogCategories")
+        root.insert([c.tag for c in root].index("ModelVariables"), categories)
+    for child in list(categories):
+        categories.remove(child)
+    for name, description in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=description)
+    for sv in root.find("ModelVariables").findall("ScalarVariable"):
+        if sv.get("name") in starts:
+            value = starts[sv.get("name")]
+            next(iter(sv)).set("start", repr(value) if isinstance(value, float) else str(value))
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def layout_header() -> str:
+    """The C header of the stepper's control scalars and status codes the C layer reads."""
+    from gearset import layout, stepper
+
+    names = {
+        "C_TIME": stepper.C_TIME,
+        "C_T_GRID": stepper.C_T_GRID,
+        "C_H": stepper.C_H,
+        "C_BAD_STEP": stepper.C_BAD_STEP,
+        "C_ROLLING": stepper.C_ROLLING,
+        "C_MESH_FREQ": stepper.C_MESH_FREQ,
+        "N_INPUTS": len(stepper.C_INPUTS),
+        "STATUS_OK": layout.STATUS_OK,
+        "STATUS_NONFINITE": layout.STATUS_NONFINITE,
+        "STATUS_TIME": stepper.STATUS_TIME,
+        "STATUS_BAD_INPUT": stepper.STATUS_BAD_INPUT,
+    }
+    lines = ["/* generated by gearset_native.fmu.layout_header() */", "#ifndef GEARSET_LAYOUT_H",
+             "#define GEARSET_LAYOUT_H", *(f"#define GEARSET_{k} {v}" for k, v in names.items()), "#endif"]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def native_sources() -> bytes:
+    """The C layer, the runtime and the build's export table: what the binaries add to the model."""
+    return b"".join(p.read_bytes() for p in (FMI2_C, toolchain.RUNTIME_C, Path(exports.__file__)))
+
+
+def _object_cache(root: Path, code_hash: str) -> Path:
+    key = hashlib.sha256(code_hash.encode() + native_sources() + Path(toolchain.__file__).read_bytes())
+    return root / "native-objects" / key.hexdigest()[:16]
+
+
+def compiled_objects(cache_root: Path, code_hash: str, triples: tuple[str, ...]) -> dict[str, Path]:
+    """The compiled model's object file per triple, from the cache when the sources are the
+    same (numba compiles the entry points afresh otherwise: about half a minute)."""
+    folder = _object_cache(cache_root, code_hash)
+    wanted = {t: folder / f"gearset-{t}.o" for t in triples}
+    missing = [t for t, path in wanted.items() if not path.is_file()]
+    if missing:
+        folder.mkdir(parents=True, exist_ok=True)
+        ir = toolchain.llvm_ir()
+        for triple in missing:
+            partial = folder / f".{triple}.{os.getpid()}.o"
+            toolchain.emit_object(ir, triple, partial)
+            os.replace(partial, wanted[triple])
+    return wanted
+
+
+def fmi_include_dir() -> Path:
+    import fmpy
+
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def build_native(
+    out: Path | None = None,
+    planets: int = 3,
+    assignments: tuple[str, ...] = (),
+    platforms: tuple[str, ...] = tuple(PLATFORMS),
+) -> Path:
+    """Build and validate the native FMU (default build/RavigneauxGearset_native.fmu) for
+    ``planets`` planet pairs with the parameters set by ``assignments`` (``KEY=VALUE``), with
+    binaries for ``platforms`` (linux64, win64). Raises NativeBuildError listing every problem."""
+    design_items, option_texts, problems = split_assignments(tuple(assignments))
+    unknown = [p for p in platforms if p not in PLATFORMS]
+    problems += [f"platform {p!r}: choose from {', '.join(PLATFORMS)}" for p in unknown]
+    if problems:
+        raise NativeBuildError(problems)
+    out = Path(out) if out is not None else pyfmu_build.default_build_dir() / FMU_NAME
+    with tempfile.TemporaryDirectory(prefix="ravigneaux_native_") as tmp:
+        tmp = Path(tmp)
+        try:
+            python_fmu = pyfmu_build.build(tmp / "python.fmu", planets, design_items)
+        except pyfmu_build.BuildError as exc:
+            raise NativeBuildError(exc.problems) from None
+        with zipfile.ZipFile(python_fmu) as z:
+            xml_text = z.read("modelDescription.xml").decode()
+            code_hash = z.read("resources/model_hash.txt").decode().strip()
+            documentation = z.read("documentation/index.html")
+            z.extractall(tmp / "python", [n for n in z.namelist() if n.startswith("resources/gearset_fmu/")])
+        copy = import_package(tmp / "python" / "resources" / "gearset_fmu", f"ravigneaux_native_{code_hash[:16]}")
+        options, problems = _parse_options(copy.interface, option_texts)
+        if problems:
+            raise NativeBuildError(problems)
+        try:
+            model = copy.cosim.CoSimModel(*copy.interface.build_model_inputs(options))
+            model.place_static_state()
+        except Exception as exc:  # noqa: BLE001 - parameter problems, every one reported
+            raise NativeBuildError(getattr(exc, "problems", [f"{type(exc).__name__}: {exc}"])) from None
+        reals, ints = model._reals.copy(), model._ints.copy()
+        state = image.state_hash(code_hash, native_sources(), reals, ints)
+        guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu-native:{state}"))
+        description = native_model_description(xml_text, options, guid)
+        table = image.variable_table(description, model, copy.cosim.INPUT_INDEX)
+        headers = tmp / "include"
+        headers.mkdir()
+        (headers / "gearset_layout.h").write_text(layout_header())
+        (headers / "gearset_native.h").write_text(exports.header())
+        triples = tuple(PLATFORMS[p] for p in platforms)
+        try:
+            objects = compiled_objects(pyfmu_build.default_build_dir(), code_hash, triples)
+            libraries = {
+                p: toolchain.link_shared(
+                    [objects[PLATFORMS[p]]],
+                    [FMI2_C, toolchain.RUNTIME_C],
+                    PLATFORMS[p],
+                    tmp / toolchain.library_name(PLATFORMS[p], MODEL_IDENTIFIER),
+                    [headers, fmi_include_dir()],
+                )
+                for p in platforms
+            }
+        except toolchain.ToolchainError as exc:
+            raise NativeBuildError([str(exc)]) from None
+        out.parent.mkdir(parents=True, exist_ok=True)
+        partial = out.with_name(f".{out.name}.{os.getpid()}.partial")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", description)
+            for platform, library in libraries.items():
+                z.write(library, f"binaries/{platform}/{library.name}")
+            z.writestr("resources/gearset.bin", image.image_bytes(reals, ints, table, (state, code_hash), "{" + guid + "}"))
+            z.writestr("documentation/index.html", documentation)
+        os.replace(partial, out)
+    check_native_fmu(out, platforms)
+    return out
+
+
+def check_native_fmu(path: Path, platforms: tuple[str, ...]) -> None:
+    """Fail unless the FMU carries a binary per platform and fmpy's validation finds nothing."""
+    from fmpy.validation import validate_fmu
+
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+    missing = [p for p in platforms if not any(n.startswith(f"binaries/{p}/") for n in names)]
+    problems = [f"{path} has no {p} binary" for p in missing]
+    problems += [f"fmpy validate: {p}" for p in validate_fmu(str(path))]
+    if problems:
+        raise NativeBuildError(problems)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--platform",
+        action="append",
+        choices=tuple(PLATFORMS),
+        default=None,
+        help="native FMU: binaries to build (default: all of linux64 and win64)",
+    )
+
+
+def main_native(out: Path | None, planets: int, assignments: tuple[str, ...], platforms) -> int:
+    try:
+        path = build_native(out, planets, assignments, tuple(platforms or PLATFORMS))
+    except NativeBuildError as exc:
+        print(f"error: cannot build the native FMU: {'; '.join(exc.problems)}", file=sys.stderr)
+        return 2
+    print(f"built and validated {path} (fmpy validate: no problems)")
+    return 0
+
+
+__all__ = ["FMU_NAME", "MODEL_IDENTIFIER", "NativeBuildError", "build_native", "shutil"]

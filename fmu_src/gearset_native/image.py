@@ -1,0 +1,154 @@
+"""The set-up image of the native FMU (``resources/gearset.bin``): the co-simulation arenas as
+the set-up leaves them (assembly, statics, the step bounds: everything before
+``gearset.stepper.cosim_start``), and the variable table that says what each value reference
+reads or writes. The C layer (fmi2_gearset.c) copies the arenas into each instance and runs the
+compiled initialisation and steps on them; it computes nothing itself.
+
+Format (little-endian): magic ``GEARNAT1``, uint32 version and a reserved uint32, the state hash,
+the code hash and the GUID (64 bytes each, NUL-padded), int64 counts of floats, ints, variables
+and text bytes, then the float arena, the int arena, the variables (``VARIABLE`` each) and the
+text (NUL-terminated names and string values).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import struct
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+MAGIC = b"GEARNAT1"
+VERSION = 1
+#: vr, type, kind, index, value, text offset, name offset
+VARIABLE = struct.Struct("<qiiqdqq")
+TYPES = {"Real": 0, "Integer": 1, "Boolean": 2, "String": 3}
+K_CONSTANT, K_INPUT, K_ARENA, K_MODEL_HASH, K_STATUS = range(5)
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One row of the variable table (see fmi2_gearset.c's Variable)."""
+
+    name: str
+    vr: int
+    type: str
+    kind: int
+    index: int = 0
+    value: float = 0.0
+    text: str = ""
+
+
+def _number(kind: str, text: str) -> float:
+    if kind == "Real":
+        return float(text)
+    if kind == "Boolean":
+        return 1.0 if text in ("true", "1") else 0.0
+    return float(int(text))
+
+
+def variable_table(xml_text: str, model: Any, input_index: dict[str, int]) -> list[Entry]:
+    """The table of every ScalarVariable of the modelDescription ``xml_text``: a parameter
+    reads its start (the value the set-up ran with), a calculated parameter the model's value,
+    an input its slot of the inputs, a Real or Integer output its arena index (``model``'s
+    ``real_slots`` and ``integer_slots``). Raises ValueError for a variable it cannot place."""
+    real_slots, integer_slots = model.real_slots(), model.integer_slots()
+    out, problems = [], []
+    for sv in ET.fromstring(xml_text).find("ModelVariables").findall("ScalarVariable"):
+        name, vr, causality = sv.get("name"), int(sv.get("valueReference")), sv.get("causality")
+        element = next(iter(sv))
+        kind, start = element.tag, element.get("start")
+        if causality == "parameter":
+            if kind == "String":
+                out.append(Entry(name, vr, kind, K_CONSTANT, text=start))
+            else:
+                out.append(Entry(name, vr, kind, K_CONSTANT, value=_number(kind, start)))
+        elif causality == "calculatedParameter" and name == "load.output_torque":
+            out.append(Entry(name, vr, kind, K_CONSTANT, value=float(model.output_torque_static)))
+        elif causality == "input":
+            out.append(Entry(name, vr, kind, K_INPUT, index=input_index[name], value=_number(kind, start)))
+        elif name == "model_hash":
+            out.append(Entry(name, vr, kind, K_MODEL_HASH))
+        elif name == "status_message":
+            out.append(Entry(name, vr, kind, K_STATUS))
+        elif kind == "Real" and name in real_slots:
+            out.append(Entry(name, vr, kind, K_ARENA, index=real_slots[name]))
+        elif kind == "Integer" and name in integer_slots:
+            out.append(Entry(name, vr, kind, K_ARENA, index=integer_slots[name]))
+        else:
+            problems.append(f"{name} ({causality} {kind}): no place in the native FMU's tables")
+    if problems:
+        raise ValueError("; ".join(problems))
+    return out
+
+
+def state_hash(code_hash: str, native_sources: bytes, reals: np.ndarray, ints: np.ndarray) -> str:
+    """SHA-256 of what a saved state belongs to: the model's code, the C layer and the set-up."""
+    digest = hashlib.sha256()
+    for part in (code_hash.encode(), native_sources, reals.tobytes(), ints.tobytes()):
+        digest.update(hashlib.sha256(part).digest())
+    return digest.hexdigest()
+
+
+def _fixed(text: str, size: int = 64) -> bytes:
+    data = text.encode("ascii")
+    if len(data) > size:
+        raise ValueError(f"{text!r} is longer than {size} bytes")
+    return data.ljust(size, b"\0")
+
+
+def image_bytes(
+    reals: np.ndarray, ints: np.ndarray, table: list[Entry], hashes: tuple[str, str], guid: str
+) -> bytes:
+    """The image file's bytes (``hashes``: the state hash and the code hash)."""
+    text = bytearray(b"\0")  # offset 0: the empty string
+    offsets: dict[str, int] = {"": 0}
+
+    def intern(s: str) -> int:
+        if s not in offsets:
+            offsets[s] = len(text)
+            text.extend(s.encode("utf-8") + b"\0")
+        return offsets[s]
+
+    rows = b"".join(
+        VARIABLE.pack(e.vr, TYPES[e.type], e.kind, e.index, e.value, intern(e.text), intern(e.name))
+        for e in table
+    )
+    reals = np.ascontiguousarray(reals, dtype="<f8")
+    ints = np.ascontiguousarray(ints, dtype="<i8")
+    head = MAGIC + struct.pack("<II", VERSION, 0) + _fixed(hashes[0]) + _fixed(hashes[1]) + _fixed(guid)
+    counts = struct.pack("<qqqq", reals.size, ints.size, len(table), len(text))
+    return head + counts + reals.tobytes() + ints.tobytes() + rows + bytes(text)
+
+
+def read_image(data: bytes) -> dict[str, Any]:
+    """The parts of an image file (for tests and inspection)."""
+    if data[:8] != MAGIC:
+        raise ValueError("not a gear-set set-up image")
+    at = 16
+    hashes = [data[at + 64 * k : at + 64 * (k + 1)].rstrip(b"\0").decode() for k in range(3)]
+    at += 192
+    n_reals, n_ints, n_vars, n_text = struct.unpack_from("<qqqq", data, at)
+    at += 32
+    reals = np.frombuffer(data, "<f8", n_reals, at)
+    at += 8 * n_reals
+    ints = np.frombuffer(data, "<i8", n_ints, at)
+    at += 8 * n_ints
+    rows = [VARIABLE.unpack_from(data, at + VARIABLE.size * k) for k in range(n_vars)]
+    at += VARIABLE.size * n_vars
+    text = data[at : at + n_text]
+
+    def string(offset: int) -> str:
+        return text[offset : text.index(b"\0", offset)].decode()
+
+    names = {v: k for k, v in TYPES.items()}
+    table = [
+        Entry(string(r[6]), r[0], names[r[1]], r[2], r[3], r[4], string(r[5]))
+        for r in rows
+    ]
+    if at + n_text != len(data):
+        raise ValueError("truncated or corrupt image")
+    return {"state_hash": hashes[0], "code_hash": hashes[1], "guid": hashes[2], "reals": reals,
+            "ints": ints, "table": table}  # fmt: skip
