@@ -98,7 +98,9 @@ def _compiler(triple: str) -> str:
     name, package = COMPILERS[triple]
     found = shutil.which(name)
     if found is None:
-        raise ToolchainError(f"the {triple} build needs {name}, which is not installed (Debian package {package})")
+        raise ToolchainError(
+            f"the {triple} build needs {name}, which is not installed (Debian package {package})"
+        )
     return found
 
 
@@ -153,7 +155,8 @@ def build(
     built = {}
     for triple in triples:
         obj = emit_object(ir, triple, out_dir / f"{stem}-{triple}.o", exports)
-        built[triple] = link_shared([obj], [RUNTIME_C], triple, out_dir / library_name(triple, stem), [out_dir])
+        lib = out_dir / library_name(triple, stem)
+        built[triple] = link_shared([obj], [RUNTIME_C], triple, lib, [out_dir])
     return built
 
 
