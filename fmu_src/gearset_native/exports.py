@@ -50,6 +50,14 @@ def _feedthrough(reals, n_reals, ints, n_ints):
     stepper.cosim_feedthrough(carray(reals, n_reals), carray(ints, n_ints))
 
 
+def _start(reals, n_reals, ints, n_ints, start_time):
+    stepper.cosim_start(carray(reals, n_reals), carray(ints, n_ints), start_time)
+
+
+def _set_input(reals, n_reals, ints, n_ints, k, value):
+    stepper.cosim_set_input(carray(reals, n_reals), carray(ints, n_ints), k, value)
+
+
 ARENAS = "double *reals, int64_t n_reals, int64_t *ints, int64_t n_ints"
 
 #: the native library's entry points. gearset_outputs returns int64_t (always 0) rather than
@@ -73,6 +81,18 @@ EXPORTS: tuple[Export, ...] = (
         _feedthrough,
         types.void(F64P, I64, I64P, I64),
         f"void gearset_feedthrough({ARENAS})",
+    ),
+    Export(
+        "gearset_start",
+        _start,
+        types.void(F64P, I64, I64P, I64, F64),
+        f"void gearset_start({ARENAS}, double start_time)",
+    ),
+    Export(
+        "gearset_set_input",
+        _set_input,
+        types.void(F64P, I64, I64P, I64, I64, F64),
+        f"void gearset_set_input({ARENAS}, int64_t k, double value)",
     ),
 )
 

@@ -19,16 +19,8 @@
 #include "fmi2Functions.h"
 #include "gearset_layout.h"
 
-/* --- the compiled model (gearset_native.exports) --------------------------------------------- */
-extern int64_t gearset_dostep(double *reals, int64_t n_reals, int64_t *ints, int64_t n_ints,
-                              double current_time, double step_size);
-extern void gearset_start(double *reals, int64_t n_reals, int64_t *ints, int64_t n_ints,
-                          double start_time);
-extern void gearset_set_input(double *reals, int64_t n_reals, int64_t *ints, int64_t n_ints,
-                              int64_t k, double value);
-/* numba's runtime stubs (numba_runtime.c): an error path of the compiled code was taken */
-extern int gearset_runtime_failed(void);
-extern void gearset_runtime_clear(void);
+/* the compiled model (gearset_native.exports) and numba's runtime stubs (numba_runtime.c) */
+#include "gearset_native.h"
 
 /* --- the set-up image (written by gearset_native.image) ------------------------------------- */
 #define IMAGE_MAGIC "GEARNAT1"

@@ -144,10 +144,7 @@ def read_image(data: bytes) -> dict[str, Any]:
         return text[offset : text.index(b"\0", offset)].decode()
 
     names = {v: k for k, v in TYPES.items()}
-    table = [
-        Entry(string(r[6]), r[0], names[r[1]], r[2], r[3], r[4], string(r[5]))
-        for r in rows
-    ]
+    table = [Entry(string(r[6]), r[0], names[r[1]], r[2], r[3], r[4], string(r[5])) for r in rows]
     if at + n_text != len(data):
         raise ValueError("truncated or corrupt image")
     return {"state_hash": hashes[0], "code_hash": hashes[1], "guid": hashes[2], "reals": reals,
