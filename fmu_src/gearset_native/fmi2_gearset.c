@@ -9,6 +9,7 @@
  * An instance owns its arenas, so any number of instances run in one process and on as many
  * threads as the host likes (no global state but the thread-local runtime-error flag).
  */
+#define __USE_MINGW_ANSI_STDIO 1 /* C99 printf on Windows too: %zu, %.17g as on linux */
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -74,7 +75,7 @@ typedef struct {
     Mode mode;
     double start_time;
     int fresh; /* the arenas hold the initialisation of the values as set (Initialization Mode) */
-    char status[1024];
+    char status[2048];
 } Instance;
 
 typedef struct {
@@ -109,8 +110,19 @@ static void log_msg(Instance *c, fmi2Status status, const char *fmt, ...) {
     int category = category_of(status);
     /* problems are always reported; everything else when the master asked for it */
     int wanted = status >= fmi2Warning || (c->logging_on && (c->category_on[category] || c->category_on[4]));
-    if (wanted && c->cb.logger)
-        c->cb.logger(c->cb.componentEnvironment, c->name, status, CATEGORIES[category], "%s", text);
+    if (wanted && c->cb.logger) {
+        /* the message is the format (loggers that cannot read varargs, such as ctypes
+         * callbacks, print it as it is), so its own '%' are doubled */
+        char escaped[2 * sizeof text];
+        size_t k = 0;
+        for (const char *p = text; *p && k + 2 < sizeof escaped; p++) {
+            escaped[k++] = *p;
+            if (*p == '%')
+                escaped[k++] = '%';
+        }
+        escaped[k] = 0;
+        c->cb.logger(c->cb.componentEnvironment, c->name, status, CATEGORIES[category], escaped);
+    }
     if (status >= fmi2Error)
         snprintf(c->status, sizeof c->status, "%s", text);
 }

@@ -102,6 +102,30 @@ def _parse_options(iface, texts: dict[str, str]) -> tuple[dict, list[str]]:
     return out, problems
 
 
+def check_assignments(planets: int, assignments: tuple[str, ...], platforms: tuple[str, ...]) -> None:
+    """Raise NativeBuildError listing every problem of the build's settings at once: unknown
+    names, values that do not parse, and what the design and the co-simulation options say of
+    the values (before anything is built)."""
+    from gearset_fmu import interface
+
+    design_items, option_texts, problems = split_assignments(assignments)
+    problems += [
+        f"platform {p!r}: choose from {', '.join(PLATFORMS)}" for p in platforms if p not in PLATFORMS
+    ]
+    try:
+        pyfmu_build.build_settings(planets, design_items)
+    except pyfmu_build.BuildError as exc:
+        problems += exc.problems
+    options, wrong = _parse_options(interface, option_texts)
+    problems += wrong
+    if not wrong:
+        defaults = {v.name: v.start for v in interface.parameters() if v.target.startswith("config.")}
+        _, config = interface.build_model_inputs({**defaults, **options})
+        problems += config.problems()
+    if problems:
+        raise NativeBuildError(problems)
+
+
 def native_model_description(xml_text: str, starts: dict, guid: str) -> str:
     """The pythonfmu FMU's modelDescription as the native FMU's: its identifier, GUID and
     capabilities, the log categories it implements, and ``starts`` (FMU name -> built value,
@@ -205,11 +229,8 @@ def build_native(
     """Build and validate the native FMU (default build/RavigneauxGearset_native.fmu) for
     ``planets`` planet pairs with the parameters set by ``assignments`` (``KEY=VALUE``), with
     binaries for ``platforms`` (linux64, win64). Raises NativeBuildError listing every problem."""
-    design_items, option_texts, problems = split_assignments(tuple(assignments))
-    unknown = [p for p in platforms if p not in PLATFORMS]
-    problems += [f"platform {p!r}: choose from {', '.join(PLATFORMS)}" for p in unknown]
-    if problems:
-        raise NativeBuildError(problems)
+    check_assignments(planets, tuple(assignments), platforms)
+    design_items, option_texts, _ = split_assignments(tuple(assignments))
     out = Path(out) if out is not None else pyfmu_build.default_build_dir() / FMU_NAME
     with tempfile.TemporaryDirectory(prefix="ravigneaux_native_") as tmp:
         tmp = Path(tmp)
@@ -225,9 +246,7 @@ def build_native(
         copy = import_package(
             tmp / "python" / "resources" / "gearset_fmu", f"ravigneaux_native_{code_hash[:16]}"
         )
-        options, problems = _parse_options(copy.interface, option_texts)
-        if problems:
-            raise NativeBuildError(problems)
+        options = _parse_options(copy.interface, option_texts)[0]
         try:
             model = copy.cosim.CoSimModel(*copy.interface.build_model_inputs(options))
             model.place_static_state()

@@ -1,0 +1,307 @@
+"""The native FMU: the same numba source compiled ahead of time under a hand-written FMI 2.0
+layer. Through fmpy it must give the pythonfmu FMU's outputs bit for bit, carry no Python, keep
+each instance's state, and answer every master mistake with a status and a logged reason."""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import subprocess
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+from gearset_native.fmu import MODEL_IDENTIFIER, NativeBuildError, build_native
+
+from harness.fmi.fmu_runner import FMI_OK, ExtractedFmu
+
+from ..support import RATTLING
+from . import output_record
+
+FMI_DISCARD, FMI_ERROR = 2, 3
+type_uint, type_double = ctypes.c_uint, ctypes.c_double
+#: the co-simulation options output_record's cases start from, besides RATTLING
+VARIANTS = {
+    "torque": (),
+    "motion": ("input_flange.mode=motion",),
+    "off": ("cycle.statistics=off",),
+}
+
+
+def _variant(start: dict) -> str:
+    if start.get("input_flange.mode") == "motion":
+        return "motion"
+    return "off" if start.get("cycle.statistics") == "off" else "torque"
+
+
+CASE_VARIANT = {case: _variant(start) for case, (start, *_rest) in output_record.CASES.items()}
+
+
+def _assignments(extra: tuple[str, ...] = ()) -> tuple[str, ...]:
+    return tuple(f"{k}={v!r}" for k, v in RATTLING.items()) + extra
+
+
+@pytest.fixture(scope="module")
+def native_fmus(tmp_path_factory) -> dict:
+    """A native FMU per variant, built for RATTLING's gear data (linux64: what fmpy runs here)."""
+    folder = tmp_path_factory.mktemp("native")
+    return {
+        name: build_native(folder / f"{name}.fmu", assignments=_assignments(extra), platforms=("linux64",))
+        for name, extra in VARIANTS.items()
+    }
+
+
+@pytest.fixture(scope="module")
+def native(native_fmus):
+    extracted = ExtractedFmu(native_fmus["torque"])
+    yield extracted
+    extracted.cleanup()
+
+
+@pytest.fixture(scope="module")
+def pythonfmu_records(extracted) -> dict:
+    return {case: output_record.record(extracted, case) for case in output_record.CASES}
+
+
+def test_every_output_bit_identical_to_the_pythonfmu_fmu(native_fmus, pythonfmu_records):
+    records = {}
+    for variant, fmu in native_fmus.items():
+        extracted = ExtractedFmu(fmu)
+        try:
+            for case, wanted in CASE_VARIANT.items():
+                if wanted == variant:
+                    records[case] = output_record.record(extracted, case)
+        finally:
+            extracted.cleanup()
+    assert set(records) == set(output_record.CASES)
+    assert output_record.differences(records, pythonfmu_records) == []
+    # the comparison can fail: one output one ulp off in one row is found
+    shifted = {case: rows.copy() for case, rows in records.items()}
+    shifted["grid"][7, 3] = np.nextafter(shifted["grid"][7, 3], math.inf)
+    found = output_record.differences(shifted, pythonfmu_records)
+    assert len(found) == 1 and found[0].startswith("grid: 1 cells differ, first at row 7 column 3")
+
+
+def test_model_description_is_the_pythonfmu_fmus_as_a_native_fmu(native_fmus, built_fmu):
+    def variables(fmu):
+        with zipfile.ZipFile(fmu) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+        rows = []
+        for sv in root.find("ModelVariables"):
+            element = next(iter(sv))
+            rows.append(
+                (
+                    sv.get("name"),
+                    sv.get("valueReference"),
+                    sv.get("causality"),
+                    sv.get("variability"),
+                    sv.get("description"),
+                    element.tag,
+                    element.get("unit"),
+                    element.get("start"),
+                )
+            )
+        return root, rows
+
+    native_root, native_rows = variables(native_fmus["torque"])
+    python_root, python_rows = variables(built_fmu)
+    cs = native_root.find("CoSimulation")
+    assert cs.get("needsExecutionTool") == "false"
+    assert cs.get("modelIdentifier") == MODEL_IDENTIFIER
+    assert cs.get("canGetAndSetFMUstate") == cs.get("canSerializeFMUstate") == "true"
+    assert native_root.get("guid") != python_root.get("guid")
+    assert len(native_rows) == len(python_rows)
+    for ours, theirs in zip(native_rows, python_rows):
+        assert ours[:7] == theirs[:7]
+        name, start, python_start = ours[0], ours[7], theirs[7]
+        if name in RATTLING:
+            assert float(start) == RATTLING[name]
+        elif start is not None and theirs[5] == "Real":  # the same default, written to round-trip
+            assert float(start) == pytest.approx(float(python_start), rel=1e-15), name
+        else:
+            assert start == python_start, name
+
+
+def test_fmpy_validation_and_both_platforms(tmp_path):
+    from fmpy.validation import validate_fmu
+
+    fmu = build_native(tmp_path / "both.fmu")
+    assert validate_fmu(str(fmu)) == []
+    with zipfile.ZipFile(fmu) as z:
+        names = set(z.namelist())
+    assert f"binaries/linux64/{MODEL_IDENTIFIER}.so" in names
+    assert f"binaries/win64/{MODEL_IDENTIFIER}.dll" in names
+    assert "resources/gearset.bin" in names
+    assert not [n for n in names if n.endswith(".py") or "python" in n.lower()]
+
+
+def _library(native) -> str:
+    return str(native.unzip_dir / "binaries" / "linux64" / f"{MODEL_IDENTIFIER}.so")
+
+
+def _defined(library: str) -> set[str]:
+    run = subprocess.run(["nm", "-D", "--defined-only", library], capture_output=True, text=True, check=True)
+    return {line.split()[-1].split("@")[0] for line in run.stdout.splitlines() if line.strip()}
+
+
+def test_the_library_needs_only_libc_and_libm(native):
+    library = _library(native)
+    run = subprocess.run(
+        ["nm", "-D", "--undefined-only", library], capture_output=True, text=True, check=True
+    )
+    undefined = {line.split()[-1].split("@")[0] for line in run.stdout.splitlines() if line.strip()}
+    system = _defined("/lib/x86_64-linux-gnu/libc.so.6") | _defined("/lib/x86_64-linux-gnu/libm.so.6")
+    weak = {"__gmon_start__", "_ITM_deregisterTMCloneTable", "_ITM_registerTMCloneTable"}
+    assert undefined - weak <= system, undefined - system
+    print("nm -D --undefined-only:", " ".join(sorted(undefined)))
+    dynamic = subprocess.run(["readelf", "-d", library], capture_output=True, text=True, check=True).stdout
+    needed = {line.split("[")[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line}
+    assert needed <= {"libc.so.6", "libm.so.6"}, needed
+    data = open(library, "rb").read()
+    assert b"libpython" not in data and b"Py_Initialize" not in data
+    # the check can fail: the pythonfmu FMU's library needs libpython
+    pythonfmu = subprocess.run(
+        ["nm", "-D", "--undefined-only", _pythonfmu_library()], capture_output=True, text=True, check=True
+    ).stdout
+    assert not {line.split()[-1].split("@")[0] for line in pythonfmu.splitlines() if line.strip()} <= system
+
+
+def _pythonfmu_library() -> str:
+    from pathlib import Path
+
+    import pythonfmu
+
+    return str(next(Path(pythonfmu.__file__).parent.rglob("linux64/*.so")))
+
+
+def test_a_parameter_keeps_its_built_value(native):
+    inst = native.instance("parameters")
+    try:
+        inst.slave.setupExperiment(startTime=0.0)
+        inst.slave.enterInitializationMode()
+        inst.set(
+            {"mesh.backlash": RATTLING["mesh.backlash"], "mesh.damping_model": "viscous"}
+        )  # the built values
+        assert not [m for m in inst.messages if m.status >= FMI_ERROR]
+        vr = native.variables["mesh.backlash"].valueReference
+        assert (
+            inst.slave.dll.fmi2SetReal(inst.slave.component, (type_uint * 1)(vr), 1, (type_double * 1)(2e-4))
+            == FMI_ERROR
+        )
+        message = inst.messages[-1].message
+        assert (
+            "mesh.backlash = 0.00020000000000000001 rejected" in message and "--set mesh.backlash=" in message
+        )
+        assert "mesh.backlash = 0.0001" in message  # the value it keeps
+        vr = native.variables["mesh.damping_model"].valueReference
+        text = (ctypes.c_char_p * 1)(b"contact")
+        assert inst.slave.dll.fmi2SetString(inst.slave.component, (type_uint * 1)(vr), 1, text) == FMI_ERROR
+        assert "mesh.damping_model = 'contact' rejected" in inst.messages[-1].message
+        inst.slave.exitInitializationMode()
+        assert inst.get(["mesh.backlash", "mesh.damping_model", "geometry.n_planets"]) == [1e-4, "viscous", 3]
+        assert inst.get(["load.output_torque"])[0] == pytest.approx(178.125, rel=1e-12)
+    finally:
+        inst.free()
+
+
+def test_bad_steps_are_discarded_with_their_reason(native):
+    inst = native.instance("steps")
+    try:
+        inst.initialize({})
+        h = 1e-5
+        assert inst.step(h) == FMI_OK
+        saved = inst.get(["s1.w", "mesh_phase"])
+        inst.time = 0.0  # behind the FMU's time
+        assert inst.step(h) == FMI_DISCARD
+        assert (
+            "currentCommunicationPoint = 0 s is behind the FMU's time 1.0000000000000001e-05 s"
+            in inst.messages[-1].message
+        )
+        inst.time = h
+        assert (
+            inst.step(-h) == FMI_DISCARD
+            and "communication step -1.0000000000000001e-05 s: must be > 0" in inst.messages[-1].message
+        )
+        inst.set({"input_flange.tau": math.nan, "mesh_frequency": -5.0})
+        assert inst.step(h) == FMI_DISCARD
+        message = inst.messages[-1].message
+        assert (
+            "input input_flange.tau = nan is not finite" in message
+            and "input mesh_frequency = -5: must be >= 0" in message
+        )
+        assert inst.get(["s1.w", "mesh_phase"]) == saved  # nothing changed
+        inst.set({"input_flange.tau": 150.0, "mesh_frequency": 19000.0})
+        assert inst.step(h) == FMI_OK
+    finally:
+        inst.free()
+
+
+def test_states_continue_bit_for_bit_and_a_foreign_state_is_refused(native, native_fmus):
+    outputs = ["s2b[1].delta", "mesh_phase", "c.a", "s1a[2].cycle.max"]
+    inst = native.instance("states")
+    other = ExtractedFmu(native_fmus["motion"])
+    foreign = other.instance("foreign")
+    try:
+        inst.initialize({"mesh_frequency": 19000.0})
+        h = 2 * math.pi / 19000.0 / 27.7
+        for _ in range(40):
+            assert inst.step(h) == FMI_OK
+        state, t_saved = inst.get_state(), inst.time
+        data = inst.serialize(state)
+        ahead = [inst.step(h) for _ in range(60)]
+        wanted = inst.get(outputs)
+        assert set(ahead) == {FMI_OK}
+        inst.set_state(state)
+        inst.time = t_saved
+        for _ in range(60):
+            assert inst.step(h) == FMI_OK
+        assert inst.get(outputs) == wanted
+        restored = inst.deserialize(data)
+        inst.set_state(restored)
+        inst.time = t_saved
+        for _ in range(60):
+            assert inst.step(h) == FMI_OK
+        assert inst.get(outputs) == wanted
+        inst.slave.freeFMUstate(restored)
+        inst.slave.freeFMUstate(state)
+        # another set-up's state: the motion-driven FMU has the same arena sizes, another model
+        foreign.initialize({})
+        alien = foreign.serialize(foreign.get_state())
+        assert len(alien) == len(data)
+        pointer = ctypes.c_void_p()
+        buffer = (ctypes.c_char * len(alien)).from_buffer_copy(alien)
+        status = inst.slave.dll.fmi2DeSerializeFMUstate(
+            inst.slave.component, buffer, len(alien), ctypes.byref(pointer)
+        )
+        assert status == FMI_ERROR
+        assert "saved by another model" in inst.messages[-1].message
+        garbage = (ctypes.c_char * 100)()
+        status = inst.slave.dll.fmi2DeSerializeFMUstate(
+            inst.slave.component, garbage, 100, ctypes.byref(pointer)
+        )
+        assert status == FMI_ERROR and "not a serialized state" in inst.messages[-1].message
+        assert inst.get(outputs) == wanted  # the instance kept its state
+    finally:
+        inst.free()
+        foreign.free()
+        other.cleanup()
+
+
+def test_bad_gear_data_fails_the_build_with_every_problem(tmp_path):
+    with pytest.raises(NativeBuildError) as failure:
+        build_native(
+            tmp_path / "bad.fmu",
+            assignments=("mesh.backlash=-1e-4", "mesh.damping_ratio=-0.5"),
+            platforms=("linux64",),
+        )
+    text = "; ".join(failure.value.problems)
+    assert "backlash" in text and "-0.0001" in text and "damping_ratio" in text
+    with pytest.raises(NativeBuildError) as failure:
+        build_native(
+            tmp_path / "bad.fmu",
+            assignments=("cycle.statistics=sometimes", "no.such=1", "solver.steps_per_mesh_period=x"),
+            platforms=("linux64",),
+        )
+    problems = failure.value.problems
+    assert any("no.such" in p for p in problems) and not (tmp_path / "bad.fmu").exists()
