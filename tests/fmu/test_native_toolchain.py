@@ -19,7 +19,7 @@ from gearset_native import toolchain
 from gearset_native.exports import I64, Export
 
 import gearset
-from gearset.stepper import C_INPUTS
+from gearset.stepper import C_INPUTS, views
 from gearset_fmu.cosim import INPUTS, CoSimModel
 from gearset_fmu.interface import build_model_inputs
 
@@ -202,15 +202,16 @@ def _run(cmd: list[str], cwd: Path, env: dict[str, str] | None = None) -> str:
 
 
 def _ulps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.abs(a.view(np.int64) - b.view(np.int64))
+    """|a - b| in units in the last place of the larger."""
+    return np.abs(a - b) / np.spacing(np.maximum(np.abs(a), np.abs(b)))
 
 
-@pytest.mark.slow
 def test_dll_under_wine_against_the_so(ir, linux_so, native_dir):
     """The win64 DLL, driven by the same C driver under wine, against the .so. Bit-identical
     but for the math library: glibc's sin/cos/sincos on linux, mingw-w64's (static, from
     libmingwex) in the DLL. The comparison and the math probe are printed (pytest -s) and
-    written to wine_comparison.json."""
+    written to wine_comparison.json. About 10 s beyond the shared IR build (wine's first start
+    in a fresh prefix included), so not marked slow."""
     missing = [tool for tool in (MINGW, "wine", "cc") if shutil.which(tool) is None]
     if missing:
         pytest.skip(f"needs {missing} (Debian packages gcc-mingw-w64-x86-64, wine64, gcc)")
@@ -240,33 +241,48 @@ def test_dll_under_wine_against_the_so(ir, linux_so, native_dir):
 
     lin = np.fromfile(d / "linux.traj").reshape(STEPS, -1)
     win = np.fromfile(d / "wine.traj").reshape(STEPS, -1)
+    differs = np.flatnonzero(np.any(_bits(lin) != _bits(win), axis=1))
+    slots = np.flatnonzero(np.any(_bits(lin) != _bits(win), axis=0))
     n = m.system.n_dof
     y0 = _offset(m, m._y)
-    y_lin, y_win = lin[:, y0 : y0 + 2 * n + 1], win[:, y0 : y0 + 2 * n + 1]
-    differs = np.flatnonzero(np.any(_bits(lin) != _bits(win), axis=1))
-    span = np.ptp(y_lin, axis=0)
-    scale = np.where(span > 0, span, np.maximum(np.abs(y_lin).max(axis=0), 1e-300))
-    relative = float(np.max(np.abs(y_lin - y_win) / scale))
+    state = slice(y0, y0 + 2 * n + 1)
+    gap = np.where(_bits(lin) == _bits(win), 0.0, np.abs(lin - win))  # NaN where one is NaN
+    gap = np.nan_to_num(gap.max(axis=0), nan=np.inf)
+    # each piece of the arena (state, outputs, cycle statistics...) against its own magnitude:
+    # a Fourier coefficient that is zero but for rounding (1e-21) is no scale of its own
+    pieces = {}
+    for name, view in views(m._reals, m._ints)._asdict().items():
+        if isinstance(view, np.ndarray) and view.ndim == 1 and view.size:
+            at = _offset(m, view)
+            magnitude = np.nanmax(np.abs(lin[:, at : at + view.size]), initial=0.0)
+            pieces[name] = float(gap[at : at + view.size].max() / max(magnitude, np.finfo(float).tiny))
+    relative = np.array(list(pieces.values()))
 
-    # the math functions at the arguments the kernel evaluates them at: (h + 1) * phase
-    phases = y_lin[:, 2 * n]
-    harmonics = m._ints[5]  # I_NH: harmonics of the mesh basis
-    probe_args = (phases[:, None] * np.arange(1, harmonics + 1)[None, :]).ravel()
+    # the math functions at arguments the kernel evaluates them at: harmonics of the mesh phase
+    phases = lin[:, y0 + 2 * n]
+    probe_args = np.concatenate([(phases[:, None] * np.arange(1, 9)).ravel(), np.linspace(0, 1e4, 20001)])
     probe_args.tofile(d / "args.bin")
     _run(["./probe", "args.bin", "probe-linux.bin"], d)
     _run(["wine", "probe.exe", "args.bin", "probe-wine.bin"], d, env)
     p_lin = np.fromfile(d / "probe-linux.bin").reshape(-1, 4)
     p_win = np.fromfile(d / "probe-wine.bin").reshape(-1, 4)
     math_diff = {
-        name: {"differ": int(np.count_nonzero(u)), "max_ulp": int(u.max())}
-        for name, u in zip(("sin", "cos", "sincos.sin", "sincos.cos"), _ulps(p_lin, p_win).T)
+        name: {
+            "differ": int(np.count_nonzero(a != b)),
+            "max_abs": float(np.abs(a - b).max()),
+            "max_ulp": float(_ulps(a, b).max()),
+            "worst_argument": float(probe_args[np.argmax(_ulps(a, b))]),
+        }
+        for name, a, b in zip(("sin", "cos", "sincos.sin", "sincos.cos"), p_lin.T, p_win.T)
     }
     report = {
         "steps": STEPS,
         "bit_identical": differs.size == 0,
         "steps_that_differ": int(differs.size),
         "first_step_that_differs": int(differs[0]) if differs.size else None,
-        "max_state_difference_relative_to_range": relative,
+        "arena_slots_that_differ": int(slots.size),
+        "state_slots_that_differ": int(np.count_nonzero(gap[state])),
+        "max_difference_relative_to_piece_magnitude": {k: v for k, v in pieces.items() if v},
         "math_arguments": int(probe_args.size),
         "math_linux_vs_wine": math_diff,
         "dll_imports": sorted(dlls),
@@ -276,4 +292,4 @@ def test_dll_under_wine_against_the_so(ir, linux_so, native_dir):
     if differs.size:
         # a difference must come from the math library alone, and stay at rounding level
         assert any(v["differ"] for v in math_diff.values()), "the runs differ, the math functions do not"
-        assert relative < 1e-9
+        assert relative.max() < 1e-12
