@@ -2,6 +2,7 @@
 ModelStructure/InitialUnknowns) and validate it with fmpy; any problem fails the build.
 
     python build_fmu.py [--out build/RavigneauxGearset.fmu] [--planets N] [--set KEY=VALUE ...]
+    python build_fmu.py --native [--out build/RavigneauxGearset_native.fmu] [--planets N] [--set ...]
 
 The FMU bundles the slave script, its own copies of gearset and gearset_fmu (without this
 module: building is not part of the model, so neither the copy nor the model hash nor the GUID
@@ -344,7 +345,23 @@ def main(argv: list[str] | None = None) -> int:
         metavar="KEY=VALUE",
         help="default of a design parameter (field or FMU name), e.g. z_s1=19",
     )
+    parser.add_argument(
+        "--native",
+        action="store_true",
+        help="build RavigneauxGearset_native.fmu instead: the same model compiled ahead of time, no "
+        "Python on the host (--set then takes every FMU parameter; see gearset_native.fmu)",
+    )
+    parser.add_argument(
+        "--platform",
+        action="append",
+        choices=("linux64", "win64"),
+        help="--native: the binaries to build (default: linux64 and win64)",
+    )
     args = parser.parse_args(argv)
+    if args.native:
+        from gearset_native.fmu import main_native
+
+        return main_native(args.out, args.planets, tuple(args.set), args.platform)
     try:
         path = build(args.out, args.planets, tuple(args.set))
     except BuildError as exc:

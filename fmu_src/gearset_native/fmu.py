@@ -1,7 +1,7 @@
 """Build build/RavigneauxGearset_native.fmu: the same model as the pythonfmu FMU, compiled ahead
 of time, with no Python on the machine that runs it.
 
-    python build_fmu.py --native [--out PATH] [--planets N] [--set KEY=VALUE ...] [--target linux64 ...]
+    python build_fmu.py --native [--out PATH] [--planets N] [--set KEY=VALUE ...] [--platform linux64 ...]
 
 The FMU holds:
 - modelDescription.xml: the pythonfmu FMU's (the same variables, value references, units,
@@ -23,7 +23,6 @@ every FMU parameter (design and co-simulation options alike).
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import hashlib
 import os
@@ -309,17 +308,23 @@ def check_native_fmu(path: Path, platforms: tuple[str, ...]) -> None:
         raise NativeBuildError(problems)
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--platform",
-        action="append",
-        choices=tuple(PLATFORMS),
-        default=None,
-        help="native FMU: binaries to build (default: all of linux64 and win64)",
-    )
+def source_files() -> list[Path]:
+    """Every file the native FMU is built from: newer ones make it stale."""
+    return [*pyfmu_build.source_files(), FMI2_C, toolchain.RUNTIME_C, *NATIVE.glob("*.py")]
 
 
-def main_native(out: Path | None, planets: int, assignments: tuple[str, ...], platforms) -> int:
+def ensure_native(path: Path | None = None) -> Path:
+    """Build the native FMU for the default parameters (default: build/RavigneauxGearset_native.fmu)
+    if it is missing or older than any of its sources."""
+    path = Path(path) if path is not None else pyfmu_build.default_build_dir() / FMU_NAME
+    newest = max(p.stat().st_mtime for p in source_files())
+    if not path.exists() or path.stat().st_mtime < newest:
+        build_native(path)
+    return path
+
+
+def main_native(out: Path | None, planets: int, assignments: tuple[str, ...], platforms=None) -> int:
+    """``build_fmu.py --native``: build, validate and say where; every problem on stderr."""
     try:
         path = build_native(out, planets, assignments, tuple(platforms or PLATFORMS))
     except NativeBuildError as exc:

@@ -40,6 +40,11 @@ def cmd_drivetrain(args: argparse.Namespace) -> int:
 def cmd_build(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    if args.native:
+        from gearset_native.fmu import FMU_NAME, ensure_native
+
+        print(ensure_native(Path(args.out) / FMU_NAME if args.out else None))
+        return 0
     from gearset_fmu.build import FMU_NAME
     from harness.fmi.fmu_runner import ensure_fmu
 
@@ -144,6 +149,11 @@ def add_commands(sub) -> None:
     p.set_defaults(func=cmd_host_env)
     p = sub.add_parser("build", help="build the FMU if it is missing or older than its sources")
     p.add_argument("--out", help="output folder (default build/)")
+    p.add_argument(
+        "--native",
+        action="store_true",
+        help="the native FMU (RavigneauxGearset_native.fmu: compiled ahead of time, no Python on the host)",
+    )
     p.set_defaults(func=cmd_build)
     p = sub.add_parser("hbm", help="harmonic-balance frequency response (reference solver)")
     add_design_options(p)
