@@ -4,7 +4,7 @@ CC ?= cc
 CFLAGS ?= -std=c11 -O2 -Wall -Wextra
 
 c_host: c_host.c
-	$(CC) $(CFLAGS) -I$(FMI_INCLUDE) -o $@ $< -ldl
+	$(CC) $(CFLAGS) -I$(FMI_INCLUDE) -o $@ $< -ldl -lpthread
 
 clean:
 	rm -f c_host

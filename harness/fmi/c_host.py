@@ -44,6 +44,7 @@ def build_c_host(target: str | Path, compiler: str | None = None) -> Path:
         str(target),
         str(SOURCE),
         "-ldl",
+        "-lpthread",
     ]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return target

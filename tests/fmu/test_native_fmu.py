@@ -12,8 +12,8 @@ import zipfile
 
 import numpy as np
 import pytest
-from gearset_native.fmu import MODEL_IDENTIFIER, NativeBuildError, build_native
 
+from gearset_native.fmu import MODEL_IDENTIFIER, NativeBuildError, build_native
 from harness.fmi.fmu_runner import FMI_OK, ExtractedFmu
 
 from ..support import RATTLING

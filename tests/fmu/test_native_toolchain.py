@@ -15,13 +15,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gearset_native import toolchain
-from gearset_native.exports import I64, Export
 
 import gearset
 from gearset.stepper import C_INPUTS, views
 from gearset_fmu.cosim import INPUTS, CoSimModel
 from gearset_fmu.interface import build_model_inputs
+from gearset_native import toolchain
+from gearset_native.exports import I64, Export
 
 STEPS = 500
 PER_PERIOD = 27.7  # communication steps per mesh period: off the internal grid on purpose
