@@ -26,6 +26,7 @@ import numpy as np
 
 from .jit import register_jitable
 from .layout import D_MESH, MESH_HB, KernelData
+from .trig import sin_cos
 
 #: harmonics of the mesh frequency published per cycle
 CYCLE_HARMONICS = 4
@@ -79,7 +80,7 @@ def gap_fraction(x0: float, x1: float, half_gap: float) -> float:
 def harmonic_basis(phi: float, out: np.ndarray, offset: int) -> None:
     """cos(h phi) then sin(h phi), h = 1..CYCLE_HARMONICS, into out[offset:] (by the angle-sum
     recurrence: two trigonometric calls per point, shared by every mesh)."""
-    c, s = math.cos(phi), math.sin(phi)
+    s, c = sin_cos(phi)
     ch, sh = c, s
     for h in range(CYCLE_HARMONICS):
         out[offset + h] = ch

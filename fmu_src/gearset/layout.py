@@ -8,13 +8,13 @@ rad/s and the global mesh phase in rad (2*pi per tooth).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 
 from .assembly import GearSystem
 from .jit import register_jitable
+from .trig import sin_cos
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -95,9 +95,9 @@ def _row_sparse(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @register_jitable
 def phase_basis(phi: float, cos_b: np.ndarray, sin_b: np.ndarray) -> None:
+    """cos and sin of (h + 1) phi, h = 0..H-1 (gearset.trig: the same bits on every machine)."""
     for h in range(cos_b.shape[0]):
-        cos_b[h] = math.cos((h + 1) * phi)
-        sin_b[h] = math.sin((h + 1) * phi)
+        sin_b[h], cos_b[h] = sin_cos((h + 1) * phi)
 
 
 @register_jitable

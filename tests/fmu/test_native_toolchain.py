@@ -23,6 +23,8 @@ from gearset_fmu.interface import build_model_inputs
 from gearset_native import toolchain
 from gearset_native.exports import I64, Export
 
+from ..support import RATTLING
+
 STEPS = 500
 PER_PERIOD = 27.7  # communication steps per mesh period: off the internal grid on purpose
 DRIVER_C = Path(toolchain.__file__).with_name("step_driver.c")
@@ -33,7 +35,9 @@ ARENAS = [F64P, ctypes.c_int64, I64P, ctypes.c_int64]
 
 
 def _model() -> CoSimModel:
-    m = CoSimModel(*build_model_inputs({}))
+    """The reference set rattling, with TE and a stiffness fluctuation: every step evaluates
+    the harmonic basis of the mesh phase, so the kernel's sin and cos matter."""
+    m = CoSimModel(*build_model_inputs(RATTLING))
     m.mesh_frequency = 0.6 * gearset.scales(m.network).frequency
     m.initialize(0.0)
     return m
@@ -154,7 +158,8 @@ def test_so_depends_on_libc_and_libm_only(linux_so):
     glibc = {name for lib in GLIBC for name in _nm("-D", "--defined-only", str(lib))}
     undefined = set(_nm("-D", "--undefined-only", str(linux_so)))
     assert undefined - glibc - CRT_WEAK == set()
-    assert {"sincos", "floor", "memset"} <= undefined  # the list is the kernel's, not empty
+    assert {"floor", "memset"} <= undefined  # the list is the kernel's, not empty
+    assert not {"sin", "cos", "sincos"} & undefined  # gearset.trig: no C library trigonometry
     dynamic = subprocess.run(["readelf", "-d", str(linux_so)], capture_output=True, text=True, check=True)
     needed = {line.split("[")[1].rstrip("]") for line in dynamic.stdout.splitlines() if "(NEEDED)" in line}
     assert needed <= {"libc.so.6", "libm.so.6"}
@@ -207,11 +212,11 @@ def _ulps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def test_dll_under_wine_against_the_so(ir, linux_so, native_dir):
-    """The win64 DLL, driven by the same C driver under wine, against the .so. Bit-identical
-    but for the math library: glibc's sin/cos/sincos on linux, mingw-w64's (static, from
-    libmingwex) in the DLL. The comparison and the math probe are printed (pytest -s) and
-    written to wine_comparison.json. About 10 s beyond the shared IR build (wine's first start
-    in a fresh prefix included), so not marked slow."""
+    """The win64 DLL, driven by the same C driver under wine, against the .so: bit-identical,
+    although the two C libraries' sin and cos differ (the probe shows it: mingw-w64 evaluates
+    them with the x87 instructions), because the kernel computes its own (gearset.trig). The
+    comparison and the probe are printed (pytest -s) and written to wine_comparison.json.
+    About 10 s beyond the shared IR build (wine's first start in a fresh prefix included)."""
     missing = [tool for tool in (MINGW, "wine", "cc") if shutil.which(tool) is None]
     if missing:
         pytest.skip(f"needs {missing} (Debian packages gcc-mingw-w64-x86-64, wine64, gcc)")
@@ -256,7 +261,6 @@ def test_dll_under_wine_against_the_so(ir, linux_so, native_dir):
             at = _offset(m, view)
             magnitude = np.nanmax(np.abs(lin[:, at : at + view.size]), initial=0.0)
             pieces[name] = float(gap[at : at + view.size].max() / max(magnitude, np.finfo(float).tiny))
-    relative = np.array(list(pieces.values()))
 
     # the math functions at arguments the kernel evaluates them at: harmonics of the mesh phase
     phases = lin[:, y0 + 2 * n]
@@ -289,7 +293,7 @@ def test_dll_under_wine_against_the_so(ir, linux_so, native_dir):
     }
     (native_dir / "wine_comparison.json").write_text(json.dumps(report, indent=2))
     print(json.dumps(report, indent=2))
-    if differs.size:
-        # a difference must come from the math library alone, and stay at rounding level
-        assert any(v["differ"] for v in math_diff.values()), "the runs differ, the math functions do not"
-        assert relative.max() < 1e-12
+    assert differs.size == 0, report
+    # the identity is the kernel's doing: the C libraries' own functions do differ
+    assert any(v["differ"] for v in math_diff.values()), math_diff
+    assert np.ptp(lin[:, y0]) > 0  # the state moved
