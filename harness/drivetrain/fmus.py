@@ -18,6 +18,7 @@ from pathlib import Path
 
 from gearset_fmu import build as tools
 from harness.drivetrain.setup import RUN_UP
+from harness.drivetrain.system import parameters as system_parameters
 from harness.drivetrain.system import write_ssp
 from harness.examples_path import example_path
 from harness.fmi.fmu_runner import build_dir, ensure_fmu
@@ -61,15 +62,40 @@ def default_out() -> Path:
     return build_dir() / "drivetrain"
 
 
-def build(out_dir: Path | None = None, setup=None) -> dict[str, Path]:
+#: how the gear set is packaged: the pythonfmu FMU, or the native one (no Python on the host)
+GEAR_KINDS = ("python", "native")
+
+
+def native_gear_assignments(setup) -> tuple[str, ...]:
+    """The gear's parameters of ``setup`` as the native build's ``--set`` assignments: the
+    native FMU computes its set-up at build time, so it is built for the values the SSP sets."""
+    from gearset_fmu import interface
+
+    parameters = {v.name for v in interface.parameters() if v.causality == "parameter"}
+    values = system_parameters(setup)["gear"]
+    return tuple(
+        f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in values.items() if k in parameters
+    )
+
+
+def build(out_dir: Path | None = None, setup=None, gear: str = "python") -> dict[str, Path]:
     """All three FMUs and the SSP (for ``setup``, default: the run-up) in ``out_dir`` (default
-    build/drivetrain)."""
+    build/drivetrain); ``gear``: the gear set's FMU, "python" or "native" (GEAR_KINDS)."""
+    if gear not in GEAR_KINDS:
+        raise ValueError(f"gear = {gear!r}: choose from {', '.join(GEAR_KINDS)}")
     out_dir = Path(out_dir) if out_dir is not None else default_out()
+    setup = setup or RUN_UP
     paths = {name: build_slave(name, out_dir) for name in SLAVES}
-    gear = out_dir / "RavigneauxGearset.fmu"
-    shutil.copy2(ensure_fmu(), gear)
-    paths["RavigneauxGearset"] = gear
-    paths["ssp"] = write_ssp(out_dir / "Drivetrain.ssp", setup or RUN_UP, paths)
+    if gear == "native":
+        from gearset_native.fmu import FMU_NAME, build_native
+
+        paths["RavigneauxGearset"] = build_native(
+            out_dir / FMU_NAME, assignments=native_gear_assignments(setup)
+        )
+    else:
+        paths["RavigneauxGearset"] = out_dir / "RavigneauxGearset.fmu"
+        shutil.copy2(ensure_fmu(), paths["RavigneauxGearset"])
+    paths["ssp"] = write_ssp(out_dir / "Drivetrain.ssp", setup, paths)
     return paths
 
 

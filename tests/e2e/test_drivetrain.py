@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -35,18 +36,38 @@ np.savez(sys.argv[3], **r)
 """
 
 
-@pytest.fixture(scope="module")
-def runs(ssp, tmp_path_factory) -> dict[str, dict[str, np.ndarray]]:
+def _runs(ssp: Path, masters: tuple[str, ...], folder: Path) -> dict[str, dict[str, np.ndarray]]:
     # each master in its own process: loading and unloading the pythonfmu binaries in-process
     # leaves the host unable to instantiate that FMU again (later tests would fail)
     out = {}
-    folder = tmp_path_factory.mktemp("runs")
-    for name in MASTERS:
+    for name in masters:
         target = folder / f"{name}.npz"
         subprocess.run([sys.executable, "-c", RUNNER, name, str(ssp), str(target)], check=True, cwd=ROOT)
         with np.load(target) as data:
             out[name] = {k: data[k] for k in data.files}
     return out
+
+
+@pytest.fixture(scope="module")
+def runs(ssp, tmp_path_factory) -> dict[str, dict[str, np.ndarray]]:
+    return _runs(ssp, MASTERS, tmp_path_factory.mktemp("runs"))
+
+
+def test_the_native_gear_fmu_gives_the_same_run_in_libcosim_and_ecos(runs, tmp_path):
+    """The same SSP with the native gear FMU (built for the SSP's gear parameters): every
+    recorded output of every step bit-identical to the pythonfmu gear FMU's run, in each master."""
+    from harness.drivetrain.fmus import build
+
+    native_ssp = build(tmp_path / "fmus", dt.SHORT, gear="native")["ssp"]
+    with zipfile.ZipFile(native_ssp) as z:
+        assert "resources/RavigneauxGearset_native.fmu" in z.namelist()
+    native = _runs(native_ssp, ("libcosim", "ecos"), tmp_path)
+    for master, rows in native.items():
+        reference = runs[master]
+        assert set(rows) == set(reference)
+        different = [k for k in reference if not np.array_equal(rows[k], reference[k])]
+        assert different == [], (master, different)
+        assert np.ptp(rows["gear.s1.w"]) > 10.0  # the run-up moved
 
 
 def test_masters_agree(runs):
