@@ -77,6 +77,8 @@ def add_output_options(g, out: str, what: str = "the results") -> None:
 
 
 def add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
+    from harness.sweeps.options import add_fmu_argument
+
     g = p.add_argument_group("sweep")
     g.add_argument("--omega-min", type=float, default=0.1, help="dimensionless Omega_min (w / w_d)")
     g.add_argument("--omega-max", type=float, default=2.0, help="dimensionless Omega_max")
@@ -99,6 +101,7 @@ def add_sweep_options(p: argparse.ArgumentParser, out: str) -> None:
     g.add_argument("--tolerance", type=float, default=1e-3, help="steady-state tolerance, in b_d")
     g.add_argument("--max-order", type=int, default=8, help="largest n tried for period-n motion")
     g.add_argument("--force", action="store_true", help=f"allow more than {MAX_POINTS} points per direction")
+    add_fmu_argument(g)
     add_output_options(g, out)
     add_parallel_options(p)
 
@@ -124,6 +127,7 @@ def sweep_options(args: argparse.Namespace):
         meshes=meshes,
         steady=steady,
         source="samples" if args.samples else "cycles",
+        fmu=args.fmu,
     )
 
 

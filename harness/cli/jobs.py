@@ -8,6 +8,7 @@ import sys
 
 from harness.cli.common import add_output_options, add_parallel_options, client
 from harness.cli_checks import MAX_POINTS, check_output_folder, check_workers
+from harness.sweeps.options import add_fmu_argument
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -15,7 +16,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     check_workers(args)
     options = compare_options(
-        args.study, args.omega_step, args.hbm_harmonics, args.hbm_points, args.perturb, args.force
+        args.study, args.omega_step, args.hbm_harmonics, args.hbm_points, args.perturb, args.force, args.fmu
     )
     check_output_folder(args.out, args.resume, args.overwrite)
     with client(args) as c:
@@ -49,11 +50,12 @@ def figures_options_from(args: argparse.Namespace):
     from harness.paper.figure_options import figure_options
 
     given = {name: getattr(args, name) for _, name, _, _ in FIGURE_VALUES}
-    return figure_options(given, args.figure, fit=not args.no_fit)
+    return figure_options(given, args.figure, fit=not args.no_fit, fmu=args.fmu)
 
 
 def _add_compare_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("compare")
+    add_fmu_argument(g)
     g.add_argument(
         "--study",
         action="append",
@@ -100,6 +102,7 @@ def _add_figures_options(p: argparse.ArgumentParser) -> None:
     from harness.paper.figure_options import ALL_FIGURES, FigureOptions
 
     g = p.add_argument_group("figures")
+    add_fmu_argument(g)
     for flag, name, kind, what in FIGURE_VALUES:
         g.add_argument(
             flag,

@@ -36,17 +36,19 @@ class CompareOptions:
     """studies: names in ``studies.STUDIES``. step: Omega step of the sweeps (None: each
     study's). reference / metrics: the HBM reference and the metric thresholds. perturbation:
     relative change of every study's input torque (0: as designed; to show which counts turn on
-    the last bits of the run)."""
+    the last bits of the run). fmu: the FMU packaging that runs the sweeps (sweeps.FMU_KINDS)."""
 
     studies: tuple[str, ...] = ("paper", "showcase")
     step: float | None = None
     reference: ReferenceSpec = field(default_factory=ReferenceSpec)
     metrics: MetricOptions = field(default_factory=MetricOptions)
     perturbation: float = 0.0
+    fmu: str = "python"
 
     def __post_init__(self) -> None:
         from gearset.errors import ParameterError
         from harness.comparison.studies import STUDIES
+        from harness.sweeps.options import FMU_KINDS
 
         problems = []
         unknown = [n for n in self.studies if n not in STUDIES]
@@ -54,6 +56,8 @@ class CompareOptions:
             problems.append(f"studies {unknown or '(none)'}: choose from {', '.join(STUDIES)}")
         if self.step is not None and not (self.step > 0 and math.isfinite(self.step)):
             problems.append(f"step = {self.step}: must be positive")
+        if self.fmu not in FMU_KINDS:
+            problems.append(f"fmu = {self.fmu!r}: choose from {', '.join(FMU_KINDS)}")
         if not (math.isfinite(self.perturbation) and abs(self.perturbation) < 1e-3):
             problems.append(f"perturbation = {self.perturbation}: must be finite and below 1e-3")
         if problems:
@@ -67,6 +71,7 @@ def compare_options(
     max_points: int = 150,
     perturbation: float = 0.0,
     force: bool = False,
+    fmu: str = "python",
 ) -> CompareOptions:
     """The main job's options from what a user gives: the studies (None: all), the Omega step
     (None: each study's; more than ``MAX_POINTS`` per direction only with ``force``), the HBM's
@@ -80,14 +85,14 @@ def compare_options(
     if unknown:
         raise ParameterError([f"--study {', '.join(unknown)}: choose from {', '.join(STUDIES)}"], "study")
     spec = ReferenceSpec.with_budget(harmonics, max_points)
-    options = CompareOptions(studies=names, step=step, reference=spec, perturbation=perturbation)
+    options = CompareOptions(studies=names, step=step, reference=spec, perturbation=perturbation, fmu=fmu)
     if step is not None:
         for n in names:
             check_point_count(STUDIES[n].omega_min, STUDIES[n].omega_max, step, force)
     return options
 
 
-def sweep_options(s: Study, step: float | None, mesh: str, design):
+def sweep_options(s: Study, step: float | None, mesh: str, design, fmu: str = "python"):
     """Stepped sweeps of the study, recording the compared mesh first and the model's state."""
     from harness.sweeps.steady import SteadyOptions
     from harness.sweeps.sweep import PLANET_1_MESHES, SweepOptions
@@ -108,6 +113,7 @@ def sweep_options(s: Study, step: float | None, mesh: str, design):
         steady=steady,
         state_size=size,
         source="cycles",
+        fmu=fmu,
     )
 
 
@@ -132,7 +138,7 @@ def study_case(s: Study, options: CompareOptions, out: Path) -> Case:
     return Case(
         s.name,
         design,
-        sweep_options(s, options.step, options.reference.mesh, design),
+        sweep_options(s, options.step, options.reference.mesh, design, options.fmu),
         out / s.name,
         options.reference,
         (s.omega_min, s.omega_max),

@@ -154,7 +154,7 @@ class _Pipeline:
         t0 = time.perf_counter()
         self.phases.start("building the FMU if its sources changed")
         for key, case in self.cases.items():
-            model = fmu_model(case.design)
+            model = fmu_model(case.design, packaging=case.sweep.fmu)
             self.models[key] = perturbed(model, case.perturbation) if case.perturbation else model
         self._timed("fmu", t0)
         self.phases.finish()

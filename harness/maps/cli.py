@@ -6,6 +6,7 @@ import argparse
 
 from harness.maps.boundaries import trace_options
 from harness.maps.plan import MapPlan
+from harness.sweeps.options import add_fmu_argument
 
 #: the default map: the reference set's contact-loss tongue of s2b[2] and the fold wedge beside
 #: it, a box a default run covers within a minute or two on one core
@@ -48,6 +49,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--boundaries", nargs="+", default=["grazing", "fold"], help="boundaries to continue: grazing, fold"
     )
     g.add_argument("--verify", type=int, default=0, metavar="N", help="check against an N x N FMU grid")
+    add_fmu_argument(g)
     g.add_argument("--out", default="results/map", help="output folder")
     g.add_argument("--overwrite", action="store_true", help="replace the files already in --out")
     g.add_argument(
@@ -83,6 +85,7 @@ def plan_from_args(args: argparse.Namespace, design: object) -> MapPlan:
         verify=args.verify,
         kinds=tuple(args.boundaries),
         name=args.params or args.preset,
+        fmu=args.fmu,
     )
     plan.check()
     return plan

@@ -24,7 +24,8 @@ class MapPlan:
     doublings: localise period doublings on the seed lines (needs their stability: slower).
     trace: budget per boundary. max_boundaries: boundaries at most. seed_points: points per
     seed line at most. verify: N of an N x N FMU grid (0: none). name: for titles and files.
-    kinds: the continued boundaries, 'grazing' and/or 'fold'."""
+    kinds: the continued boundaries, 'grazing' and/or 'fold'. fmu: the FMU packaging of the
+    verify grid (sweeps.FMU_KINDS)."""
 
     design: object
     key: str
@@ -41,9 +42,14 @@ class MapPlan:
     verify: int = 0
     name: str = ""
     kinds: tuple[str, ...] = ("grazing", "fold")
+    fmu: str = "python"
 
     def problems(self) -> list[str]:
+        from harness.sweeps.options import FMU_KINDS
+
         out = []
+        if self.fmu not in FMU_KINDS:
+            out.append(f"--fmu {self.fmu!r}: choose from {', '.join(FMU_KINDS)}")
         fields = {f.name: f for f in dataclasses.fields(self.design)}
         hints = typing.get_type_hints(type(self.design))
         if self.key not in fields:

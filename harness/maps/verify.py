@@ -90,6 +90,7 @@ def run_fmu_grid(
     out: Path,
     client=None,
     meshes: tuple[str, ...] | None = None,
+    fmu: str = "python",
 ) -> Path:
     """The FMU grid through ``harness.sweeps.grid.run_grid``: a stepped sweep of n Omega points
     up and down at each of ``values``, recording ``meshes`` (default: one of each kind); the
@@ -106,6 +107,7 @@ def run_fmu_grid(
         step,
         meshes=meshes or PLANET_1_MESHES,
         steady=steady,
+        fmu=fmu,
     )
     combos = combinations({}, {key: [repr(float(v)) for v in values]})
     return Path(run_grid(design, combos, options, out, client)["table"])
@@ -302,7 +304,7 @@ def fmu_check(
     (up and down), compared with the map: ``compare``'s result and the grid's points."""
     values = grid_values(plan.low, plan.high, rows)
     box, meshes = (plan.omega_low, plan.omega_high), grid_meshes(list(result.boundaries))
-    table = run_fmu_grid(plan.design, plan.key, values, box, n_omega, out, client, meshes)
+    table = run_fmu_grid(plan.design, plan.key, values, box, n_omega, out, client, meshes, plan.fmu)
     points = read_grid(table, plan.key)
     hb = grid_half_backlash(plan, family)
     seeds = result.seeds

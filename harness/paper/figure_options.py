@@ -35,7 +35,7 @@ class FigureOptions:
     describing-function branch. figures: which of fig4..fig8. fig8_settle / fig8_keep /
     fig8_spp: Fig. 8 periods settled from rest, periods kept, samples per period. fit: scan and
     fit the open parameters. xi_grid: damping ratios scanned; fit_evaluations: golden-section
-    evaluations of the refinement."""
+    evaluations of the refinement. fmu: the FMU packaging that runs the sweeps (sweeps.FMU_KINDS)."""
 
     omega_min: float = 0.05
     omega_max: float = 2.0
@@ -55,6 +55,7 @@ class FigureOptions:
     fit: bool = True
     xi_grid: tuple[float, ...] = XI_GRID
     fit_evaluations: int = 6
+    fmu: str = "python"
 
     def __post_init__(self) -> None:
         problems = []
@@ -100,6 +101,7 @@ class FigureOptions:
             source="cycles",
             refine=point.refine_windows(self.fine_margin),
             refine_step=self.fine_step,
+            fmu=self.fmu,
         )
 
     def linear_options(self):
@@ -114,6 +116,7 @@ class FigureOptions:
             mode="independent",
             meshes=LINEAR_MESHES,
             steady=self.steady,
+            fmu=self.fmu,
         )
 
     def reference_spec(self):
@@ -137,7 +140,7 @@ class FigureOptions:
 
 
 def figure_options(
-    given: dict[str, Any], figures: tuple[str, ...] | None = None, fit: bool = True
+    given: dict[str, Any], figures: tuple[str, ...] | None = None, fit: bool = True, fmu: str = "python"
 ) -> FigureOptions:
     """The options of a run from what a user gives (``given``: FigureOptions fields, None for
     the default; ``figures``: None for all); more than ``MAX_POINTS`` per sweep direction refused."""
@@ -148,6 +151,7 @@ def figure_options(
         **{k: v for k, v in given.items() if v is not None},
         figures=tuple(figures or FigureOptions.figures),
         fit=fit,
+        fmu=fmu,
     )
     most = max(len(options.sweep_options(p).grid()) for p in figure_designs(options.figures))
     if most > MAX_POINTS:

@@ -141,7 +141,7 @@ def run_grid(
     t0 = time.perf_counter()
     designs = [c.design(base) for c in combos]  # all validated before any work starts
     jobs = [
-        DirectionJob(fmu_model(design), options, d, str(out / "data" / c.key))
+        DirectionJob(fmu_model(design, packaging=options.fmu), options, d, str(out / "data" / c.key))
         for c, design in zip(combos, designs)
         for d in options.directions
     ]

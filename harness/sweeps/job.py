@@ -20,7 +20,7 @@ def run_sweep_job(design, options: SweepOptions, out: str | Path, client=None, r
     from harness.sweeps.point_stream import DirectionJob, run_directions
 
     out = Path(out)
-    model = fmu_model(design)
+    model = fmu_model(design, packaging=options.fmu)
     jobs = [DirectionJob(model, options, d, str(out)) for d in options.directions]
     total = len(options.grid()) * len(options.directions)
     watcher = FileProgress([csv_path(out, d) for d in options.directions], total)

@@ -43,14 +43,25 @@ class FmuModel:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def fmu_model(design, fmu: str | Path | None = None, unzip_dir: str | Path | None = None) -> FmuModel:
-    """Validate the design, build the FMU if needed and unpack it once (stable folder)."""
+def fmu_model(
+    design, fmu: str | Path | None = None, unzip_dir: str | Path | None = None, packaging: str = "python"
+) -> FmuModel:
+    """Validate the design, build the FMU if needed and unpack it once (stable folder).
+    ``packaging`` (when no ``fmu`` is given): "python", the pythonfmu FMU, or "native", the
+    native FMU built for this design's parameters (harness.fmi.native)."""
     from gearset import scales
     from gearset_fmu.interface import fmu_start_values
     from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
 
     network = design.network()  # raises ParameterError listing every problem
-    fmu = Path(fmu) if fmu else ensure_fmu()
+    if fmu:
+        fmu = Path(fmu)
+    elif packaging == "native":
+        from harness.fmi.native import native_fmu
+
+        fmu = native_fmu(fmu_start_values(design))
+    else:
+        fmu = ensure_fmu()
     unzip = Path(unzip_dir) if unzip_dir else build_dir() / "sweep-unzip"
     ExtractedFmu(fmu, unzip)  # unpack here, once, so parallel workers never race to extract
     sc = scales(network)

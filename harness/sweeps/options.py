@@ -37,6 +37,20 @@ STATUS_CODES = {"periodic": 1, NOT_SETTLED: 0, APERIODIC: -1, DIVERGED: -2}
 STATS = ("mean", "min", "max", "amplitude", "rms", "rms_ac")
 #: sweep points per direction beyond which a run must be asked for with --force
 MAX_POINTS = 5000
+#: the FMU packaging a sweep runs: the pythonfmu FMU, or the native one (the same compiled model,
+#: built for each design's parameters: gearset_native)
+FMU_KINDS = ("python", "native")
+
+
+def add_fmu_argument(group) -> None:
+    """--fmu (an argparse group or parser): which packaging of the FMU runs the sweeps."""
+    group.add_argument(
+        "--fmu",
+        choices=FMU_KINDS,
+        default="python",
+        help="the FMU that runs the sweeps: python (pythonfmu) or native (compiled, no Python; built "
+        "for each design's parameters into build/native/); the results are the same bit for bit",
+    )
 
 
 @dataclass(frozen=True)
@@ -54,7 +68,8 @@ class SweepOptions:
     (steady.samples_per_period communication samples per period, the detector compares them).
     refine / refine_step: Omega windows [lo, hi] swept at the finer refine_step as well (a
     stepped sweep still visits every point in order, so a hysteresis inside them is resolved
-    to refine_step)."""
+    to refine_step). fmu: the FMU packaging that runs it (FMU_KINDS): the results are the same bit
+    for bit, so this chooses what a machine without Python can run, and the speed."""
 
     omega_min: float = 0.1
     omega_max: float = 2.0
@@ -68,6 +83,7 @@ class SweepOptions:
     source: str = "cycles"
     refine: tuple[tuple[float, float], ...] = ()
     refine_step: float = 0.005
+    fmu: str = "python"
 
     def __post_init__(self) -> None:
         if problems := self.problems():
@@ -76,6 +92,8 @@ class SweepOptions:
     def problems(self) -> list[str]:
         """Every problem of these options, with names and values (empty: valid)."""
         problems = []
+        if self.fmu not in FMU_KINDS:
+            problems.append(f"fmu = {self.fmu!r}: choose from {', '.join(FMU_KINDS)}")
         if not (self.refine_step > 0 and math.isfinite(self.refine_step)):
             problems.append(f"refine_step = {self.refine_step}: must be positive")
         for lo, hi in self.refine:
