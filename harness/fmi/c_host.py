@@ -26,12 +26,14 @@ def fmi_headers() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
-def build_c_host(target: str | Path, compiler: str | None = None) -> Path:
-    """Compile the C master to ``target`` (an executable path) with ``cc`` (or ``compiler``)."""
+def build_c_host(target: str | Path, compiler: str | None = None, flags: Sequence[str] = ()) -> Path:
+    """Compile the C master to ``target`` (an executable path) with ``cc`` (or ``compiler``, e.g.
+    x86_64-w64-mingw32-gcc for a Windows build) and extra ``flags`` (e.g. sanitizers)."""
     compiler = compiler or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         raise RuntimeError("no C compiler found (apt-get install gcc)")
     target = Path(target)
+    windows = "mingw" in Path(compiler).name
     cmd = [
         compiler,
         "-std=c11",
@@ -39,12 +41,12 @@ def build_c_host(target: str | Path, compiler: str | None = None) -> Path:
         "-Wall",
         "-Wextra",
         "-Werror",
+        *flags,
         f"-I{fmi_headers()}",
         "-o",
         str(target),
         str(SOURCE),
-        "-ldl",
-        "-lpthread",
+        *(() if windows else ("-ldl", "-lpthread")),
     ]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return target
@@ -71,12 +73,14 @@ def _text(value) -> str:
 class HostRun:
     """returncode: the C master's exit code (negative: killed by that signal). rows: time and
     outputs after every step. log: its stderr (the FMU's log, one line a message).
-    per_step_seconds: wall time per doStep, measured inside the C master."""
+    per_step_seconds: wall time per doStep, measured inside the C master. report: its stdout
+    (the timing line; with -c and -t, the cycles and threads lines)."""
 
     returncode: int
     rows: np.ndarray
     log: str
     per_step_seconds: float
+    report: str = ""
 
 
 def run_c_host(
@@ -89,13 +93,17 @@ def run_c_host(
     workdir: str | Path,
     env: dict[str, str] | None = None,
     timeout: float = 600.0,
+    extra: Sequence[str] = (),
+    launcher: Sequence[str] = (),
 ) -> HostRun:
     """``steps`` communication steps of ``step_ns`` ns through the C master, as
     harness.fmi.masters.run_isolated takes them. ``env`` defaults to the host lines of this
-    environment, and nothing else."""
+    environment, and nothing else. ``extra``: more arguments (-c CYCLES, -t THREADS);
+    ``launcher``: what runs the executable (e.g. ``("wine",)`` for a Windows build)."""
     csv = Path(workdir) / "c_host.csv"
     csv.unlink(missing_ok=True)
     args = [
+        *launcher,
         str(executable),
         str(Path(fmu_dir).resolve()),
         str(csv),
@@ -106,6 +114,7 @@ def run_c_host(
         args += ["-s", f"{name}={_text(value)}"]
     for name in outputs:
         args += ["-o", name]
+    args += list(extra)
     env = host_environment().variables() if env is None else env
     run = subprocess.run(args, env=env, capture_output=True, text=True, timeout=timeout, cwd=workdir)
     rows = np.empty((0, len(outputs) + 1))
@@ -116,4 +125,4 @@ def run_c_host(
         if line.startswith("steps "):
             fields = line.split()
             per_step = float(fields[fields.index("per_step_us") + 1]) * 1e-6
-    return HostRun(run.returncode, rows, run.stderr, per_step)
+    return HostRun(run.returncode, rows, run.stderr, per_step, run.stdout)
