@@ -305,3 +305,22 @@ def test_bad_gear_data_fails_the_build_with_every_problem(tmp_path):
         )
     problems = failure.value.problems
     assert any("no.such" in p for p in problems) and not (tmp_path / "bad.fmu").exists()
+
+
+def _fmutool_errors(fmu) -> list[str]:
+    run = subprocess.run(["fmutool", "-input", str(fmu), "-check"], capture_output=True, text=True)
+    return [line for line in (run.stdout + run.stderr).splitlines() if line.startswith("ERROR")]
+
+
+def test_fmu_manipulation_toolbox_finds_no_problem(native_fmus, built_fmu, tmp_path):
+    assert _fmutool_errors(native_fmus["torque"]) == []
+    assert _fmutool_errors(built_fmu) == []
+    # the check can fail: a start value on a calculated output is against FMI 2.0
+    broken = tmp_path / "broken.fmu"
+    with zipfile.ZipFile(native_fmus["torque"]) as src, zipfile.ZipFile(broken, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(b'<Real unit="rad" />', b'<Real start="1.0" unit="rad" />', 1)
+            dst.writestr(item, data)
+    assert any("a start value is not allowed" in line for line in _fmutool_errors(broken))
