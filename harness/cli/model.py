@@ -74,6 +74,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         ("Dask cluster", not args.no_cluster, "1-2 min"),
         ("rattle map against its 51 x 51 FMU grid", not args.no_map, "8 min"),
         ("C host against fmpy", not args.no_c_host, "20 s"),
+        ("native FMU against the kernel and the pythonfmu FMU", not args.no_native, "1 min"),
     ]
     covered = [f"{name} (~{cost})" for name, on, cost in parts if on]
     print("bench covers: " + "; ".join(covered) + " (times on 2 idle cores)", file=sys.stderr)
@@ -106,6 +107,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from harness.bench.c_host import run_c_host_benchmark
 
         report["c_host"] = run_c_host_benchmark()
+    if not args.no_native:
+        from harness.bench.native import run_native_benchmark
+
+        report["native"] = run_native_benchmark(periods=args.periods)
     json.dump(report, sys.stdout, indent=2)
     print()
     return 0
@@ -134,6 +139,7 @@ def add_commands(sub) -> None:
         help="skip the benchmark on a separately started Dask cluster (1-2 minutes)",
     )
     p.add_argument("--no-c-host", action="store_true", help="skip the C host against fmpy (about 20 s)")
+    p.add_argument("--no-native", action="store_true", help="skip the native FMU benchmark (about 1 minute)")
     p.add_argument(
         "--no-map",
         action="store_true",
