@@ -238,6 +238,30 @@ def performance_table(bench: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+def native_table(bench: Path) -> str:
+    """The native FMU's rows of a ``bench`` run (its ``native`` entry), ratios of one run."""
+    n = json.loads(bench.read_text()).get("native")
+    if not n:
+        return "(this bench run has no native entry: `python -m harness bench` without --no-native)\n"
+    us = n["per_doStep_us"]
+    kernel_us = 1e6 * n["kernel_seconds"] / n["doSteps"]
+    sizes = ", ".join(f"{Path(k).parent.name} {v / 1024:.0f} KiB" for k, v in n["binary_bytes"].items())
+    rows = [
+        ["per doStep through fmpy", f"{us['native_fmpy']:.3g} us", f"kernel: {kernel_us:.3g} us",
+         f"{n['native_fmpy_over_kernel']:.2f}x"],
+        ["per doStep in the C master", f"{us['native_c_host']:.3g} us", f"kernel: {kernel_us:.3g} us",
+         f"{n['native_c_host_over_kernel']:.2f}x"],
+        ["against the pythonfmu FMU through fmpy", f"{us['native_fmpy']:.3g} us",
+         f"pythonfmu: {us['pythonfmu_fmpy']:.3g} us", f"{n['pythonfmu_over_native_fmpy']:.2f}x faster"],
+        ["a fresh instance's start-up (instantiate, initialise)", f"{n['startup_ms']:.2g} ms", "", ""],
+        ["two instances on two threads of the C master", "", "the same two one after the other",
+         f"{n['two_threads_speedup']:.2f}x" + ("" if n["two_threads_identical"] else " (outputs differ!)")],
+        ["the FMU's size", f"{n['fmu_bytes'] / 1024:.0f} KiB", sizes, ""],
+    ]  # fmt: skip
+    lines = ["| native FMU | ours | baseline | ratio |", "|---|---|---|---|", *(_row(r) for r in rows)]
+    return "\n".join(lines) + f"\n\nCase: {n['case']}.\n"
+
+
 def main_summary(summary: Path) -> str:
     """The main job's studies side by side, as ``compare`` prints them, and its wall time."""
     from harness.comparison.job import format_summary
@@ -274,6 +298,7 @@ BLOCKS: dict[str, tuple[Path, Callable[[Path], str]]] = {
     "claims-causes": (CLAIMS_JSON, claims_causes),
     "claims-findings": (CLAIMS_JSON, findings),
     "performance": (BENCH_JSON, performance_table),
+    "native-performance": (BENCH_JSON, native_table),
     "main-summary": (SUMMARY_JSON, main_summary),
 }
 #: whole pages -> the function that writes them from the repository root
@@ -284,6 +309,7 @@ WHOLE_PAGES: dict[Path, Callable[[Path], str]] = {
 #: pages that hold generated blocks
 BLOCK_PAGES = (
     Path("README.md"),
+    Path("docs/native-fmu.md"),
     Path("docs/paper-claims.md"),
     Path("docs/performance.md"),
     Path("docs/sweeps-and-comparison.md"),
