@@ -324,3 +324,53 @@ def test_fmu_manipulation_toolbox_finds_no_problem(native_fmus, built_fmu, tmp_p
                 data = data.replace(b'<Real unit="rad" />', b'<Real start="1.0" unit="rad" />', 1)
             dst.writestr(item, data)
     assert any("a start value is not allowed" in line for line in _fmutool_errors(broken))
+
+
+def _setter(inst, kind: str, value):
+    """The library's fmi2Set<kind> and ``value`` as its one-element array (no fmpy check)."""
+    dll = inst.slave.dll
+    if kind == "Real":
+        return dll.fmi2SetReal, (type_double * 1)(value)
+    if kind == "Integer":
+        return dll.fmi2SetInteger, (ctypes.c_int * 1)(value)
+    return dll.fmi2SetString, (ctypes.c_char_p * 1)(value.encode())
+
+
+#: the parameter mistakes the pythonfmu FMU's tests try (test_fmu_runtime, test_fmu_host_safety)
+MISTAKES = (
+    {"mesh.damping_ratio": -1.0, "geometry.z_r": 80, "mesh.k_s1a": 0.0},
+    {"mesh.backlash": -1e-5},
+    {"cycle.statistics": "sometimes", "input_flange.shaft_stiffness": -1.0},
+)
+
+
+@pytest.mark.parametrize("mistake", MISTAKES, ids=lambda m: ",".join(m))
+def test_the_pythonfmu_fmus_parameter_mistakes_give_the_same_problems(mistake, extracted, native, tmp_path):
+    inst = extracted.instance("mistake")
+    try:
+        inst.initialize(mistake)
+        logged = {m.message for m in inst.messages if m.status == FMI_ERROR}
+        assert inst.step(1e-5) == FMI_DISCARD
+    finally:
+        inst.free()
+    assert logged
+    # the native FMU's set-up runs at build time: the build lists the same problems, every one
+    assignments = tuple(f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in mistake.items())
+    with pytest.raises(NativeBuildError) as failure:
+        build_native(tmp_path / "mistake.fmu", assignments=assignments, platforms=("linux64",))
+    assert set(failure.value.problems) == logged
+    # and a built native FMU refuses each value with fmi2Error and a logged reason, changing nothing
+    run = native.instance("refusals")
+    try:
+        run.slave.setupExperiment(startTime=0.0)
+        run.slave.enterInitializationMode()
+        for name, value in mistake.items():
+            variable = native.variables[name]
+            refs = (type_uint * 1)(variable.valueReference)
+            call, argument = _setter(run, variable.type, value)
+            assert call(run.slave.component, refs, 1, argument) == FMI_ERROR
+            assert f"set {name} = " in run.messages[-1].message and "rejected" in run.messages[-1].message
+        run.slave.exitInitializationMode()
+        assert run.step(1e-5) == FMI_OK  # the built values stayed
+    finally:
+        run.free()
