@@ -374,3 +374,90 @@ def test_the_pythonfmu_fmus_parameter_mistakes_give_the_same_problems(mistake, e
         assert run.step(1e-5) == FMI_OK  # the built values stayed
     finally:
         run.free()
+
+
+def test_master_mistakes_are_logged_errors_and_change_nothing(native):
+    outputs = ["s2b[1].delta", "s1.w", "mesh_phase"]
+    h = 2 * math.pi / 19000.0 / 8
+
+    def steps(inst, n):
+        rows = []
+        for _ in range(n):
+            assert inst.step(h) == FMI_OK
+            rows.append(inst.get(outputs))
+        return rows
+
+    clean = native.instance("clean")
+    clean.initialize({"mesh_frequency": 19000.0})
+    reference = steps(clean, 16)
+    clean.free()
+    inst = native.instance("mistakes")
+    dll, c = inst.slave.dll, inst.slave.component
+    assert dll.fmi2DoStep(c, 0.0, h, 1) == FMI_ERROR  # before initialisation
+    assert "fmi2DoStep is not allowed in instantiated" in inst.messages[-1].message
+    inst.initialize({"mesh_frequency": 19000.0})
+    first = steps(inst, 4)
+    one = type_uint * 1
+    value = (type_double * 1)()
+    v = native.variables
+
+    def ref(name):
+        return one(v[name].valueReference)
+
+    real, integer = (type_double * 1), (ctypes.c_int * 1)
+    calls = [
+        (dll.fmi2GetReal(c, one(10**6), 1, value), "no Real variable with value reference 1000000"),
+        (dll.fmi2SetReal(c, ref("geometry.z_s1"), 1, real(30.0)), "no Real variable"),
+        (dll.fmi2SetInteger(c, ref("mesh.backlash"), 1, integer(1)), "no Integer variable"),
+        (dll.fmi2SetReal(c, ref("s1.w"), 1, real(5.0)), "s1.w is an output and cannot be set"),
+        (dll.fmi2GetString(c, ref("s1.w"), 1, (ctypes.c_char_p * 1)()), "no String variable"),
+        (dll.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment is not allowed in step mode"),
+        (dll.fmi2ExitInitializationMode(c), "fmi2ExitInitializationMode is not allowed in step mode"),
+        (dll.fmi2SetFMUstate(c, None), "no state given"),
+    ]
+    for status, fragment in calls:
+        assert status == FMI_ERROR
+        assert any(fragment in m.message for m in inst.messages), fragment
+    second = steps(inst, 12)
+    inst.free()
+    assert first + second == reference
+
+
+def test_instantiation_mistakes_return_null_with_a_logged_reason(native, tmp_path):
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    inst = native.instance("probe")
+    dll = inst.slave.dll
+    seen = []
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(
+        lambda env, name, status, category, message: seen.append(message)
+    )
+    callbacks.allocateMemory = inst._callbacks.allocateMemory
+    callbacks.freeMemory = inst._callbacks.freeMemory
+    guid = native.description.guid.encode()
+    resources = (native.unzip_dir / "resources").as_uri().encode()
+    dll.fmi2Instantiate.restype = ctypes.c_void_p
+    model_exchange, co_simulation = 0, 1
+    cases = [
+        (model_exchange, guid, resources, b"Co-Simulation only"),
+        (co_simulation, b"{00000000-0000-0000-0000-000000000000}", resources, b"GUID does not match"),
+        (co_simulation, guid, (tmp_path / "nowhere").as_uri().encode(), b"cannot read resources/gearset.bin"),
+    ]
+    for kind, wanted_guid, location, fragment in cases:
+        seen.clear()
+        handle = dll.fmi2Instantiate(b"x", kind, wanted_guid, location, ctypes.byref(callbacks), 0, 0)
+        assert handle is None
+        assert any(fragment in m for m in seen), (fragment, seen)
+    corrupt = tmp_path / "corrupt"
+    corrupt.mkdir()
+    (corrupt / "gearset.bin").write_bytes(
+        (native.unzip_dir / "resources" / "gearset.bin").read_bytes()[:5000]
+    )
+    seen.clear()
+    assert (
+        dll.fmi2Instantiate(b"x", 1, guid, corrupt.as_uri().encode(), ctypes.byref(callbacks), 0, 0) is None
+    )
+    assert any(b"truncated or corrupt" in m for m in seen)
+    dll.fmi2FreeInstance(None)  # a no-op, not a crash
+    inst.free()
