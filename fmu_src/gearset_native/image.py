@@ -21,6 +21,11 @@ from typing import Any
 import numpy as np
 
 MAGIC = b"GEARNAT1"
+#: a serialized FMU state (fmi2_gearset.c's fmi2SerializeFMUstate): magic, state hash, int32
+#: mode and fresh flag, the start time, the inputs, int64 arena sizes, then the two arenas
+STATE_MAGIC = b"GEARSTA1"
+#: the instance's modes (fmi2_gearset.c's Mode): instantiated, initialisation, step, terminated
+M_STEP = 2
 VERSION = 1
 #: vr, type, kind, index, value, text offset, name offset
 VARIABLE = struct.Struct("<qiiqdqq")
@@ -149,3 +154,40 @@ def read_image(data: bytes) -> dict[str, Any]:
         raise ValueError("truncated or corrupt image")
     return {"state_hash": hashes[0], "code_hash": hashes[1], "guid": hashes[2], "reals": reals,
             "ints": ints, "table": table}  # fmt: skip
+
+
+def read_state(data: bytes) -> dict[str, Any]:
+    """The parts of a serialized FMU state of the native FMU."""
+    from gearset.stepper import C_INPUTS
+
+    if data[:8] != STATE_MAGIC:
+        raise ValueError("not a serialized state of the native gear-set FMU")
+    at = 8 + 64
+    mode, fresh = struct.unpack_from("<ii", data, at)
+    at += 8
+    n_inputs = len(C_INPUTS)
+    start_time, *inputs = struct.unpack_from(f"<{1 + n_inputs}d", data, at)
+    at += 8 * (1 + n_inputs)
+    n_reals, n_ints = struct.unpack_from("<qq", data, at)
+    at += 16
+    reals = np.frombuffer(data, "<f8", n_reals, at)
+    ints = np.frombuffer(data, "<i8", n_ints, at + 8 * n_reals)
+    if at + 8 * (n_reals + n_ints) != len(data):
+        raise ValueError("truncated or corrupt state")
+    return {"state_hash": data[8:72].decode(), "mode": mode, "fresh": bool(fresh), "start_time": start_time,
+            "inputs": inputs, "reals": reals, "ints": ints}  # fmt: skip
+
+
+def state_kernel_state(data: bytes) -> list[float]:
+    """The kernel state [q, q', phi] at the communication time in a serialized native FMU state
+    (the outputs' state, as gearset_fmu.cosim.saved_kernel_state reads the pythonfmu FMU's); []
+    before the instance was initialised."""
+    from gearset.stepper import I_GW, I_M, I_N, I_NH, SEGMENTS, segment_starts
+
+    state = read_state(data)
+    if state["mode"] < M_STEP and not state["fresh"]:
+        return []
+    ints = state["ints"]
+    n = int(ints[I_N])
+    at = segment_starts(n, int(ints[I_M]), *(int(x) for x in ints[I_GW : I_NH + 1]))[SEGMENTS.index("buf")]
+    return state["reals"][at : at + 2 * n + 1].tolist()

@@ -266,12 +266,12 @@ class PointRunner:
 
     def kernel_state(self) -> list[float]:
         """The model's state at the current time (``state_size`` entries, NaN if it differs)."""
-        from gearset_fmu.cosim import saved_kernel_state
+        from harness.fmi.states import kernel_state
 
         size = self.options.state_size
         if not size:
             return []
-        state = saved_kernel_state(self.checkpoints.save())
+        state = kernel_state(self.checkpoints.save())
         return state if len(state) == size else [math.nan] * size
 
     def checkpoint(self) -> tuple[bytes, float]:

@@ -461,3 +461,25 @@ def test_instantiation_mistakes_return_null_with_a_logged_reason(native, tmp_pat
     assert any(b"truncated or corrupt" in m for m in seen)
     dll.fmi2FreeInstance(None)  # a no-op, not a crash
     inst.free()
+
+
+def test_the_kernel_state_in_a_saved_state_reads_alike_from_both_fmus(native, extracted):
+    from harness.fmi.states import kernel_state
+
+    states = []
+    for fmu in (native, extracted):
+        inst = fmu.instance("kernel-state")
+        try:
+            inst.initialize({**RATTLING, "mesh_frequency": 19000.0})
+            before = kernel_state(inst.serialize(inst.get_state()))
+            for _ in range(37):
+                assert inst.step(2 * math.pi / 19000.0 / 27.7) == FMI_OK
+            states.append(
+                (before, kernel_state(inst.serialize(inst.get_state())), inst.get(["s1.w", "mesh_phase"]))
+            )
+        finally:
+            inst.free()
+    (nb, native_state, native_out), (pb, python_state, python_out) = states
+    assert nb == pb and native_state == python_state and len(native_state) % 2 == 1 and len(native_state) > 2
+    assert native_state[-1] == native_out[1]  # the state's last entry is the mesh phase output
+    assert native_state != nb
