@@ -19,7 +19,7 @@ __all__ = ["BACKENDS", "HAVE_NUMBA", "INTERPRETED_WARNING", "default_backend", "
 
 BACKENDS = ("numba", "python") if HAVE_NUMBA else ("python",)
 #: every module the compiled entry points are built from
-KERNEL_SOURCES = ("jit", "layout", "element", "integrator", "variational", "cycles", "stepper")
+KERNEL_SOURCES = ("jit", "layout", "element", "integrator", "variational", "cycles", "arena", "stepper")
 
 _ENTRY_POINTS = {
     "python": {

@@ -17,10 +17,26 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .cycles import BASIS_SIZE, cycle_advance, storage_sizes
+from .arena import BUF_MESH as BUF_MESH  # the layout's names, re-exported for the step's users
+from .arena import (
+    C_INPUTS,
+    CONTROL_INDEX,
+    FLANGE_INDEX,
+    HEADER_INDEX,
+    float_starts,
+    float_views,
+    int_starts,
+    int_views,
+)
+from .arena import I_HEADER as I_HEADER
+from .arena import N_CONTROL as N_CONTROL
+from .arena import SEGMENTS as SEGMENTS
+from .arena import segment_sizes as segment_sizes
+from .arena import segment_starts as segment_starts
+from .cycles import cycle_advance
 from .element import contact_flank
 from .integrator import Drive, Workspace, drive_rhs, mesh_state, rk4_step, support_torque
-from .jit import borrowed, matrix, register_jitable, window
+from .jit import borrowed, register_jitable
 from .layout import (
     D_DOF,
     D_MESH,
@@ -50,79 +66,40 @@ TIME_TOLERANCE = 1e-9
 GRID_SNAP = 1e-9
 TIME_SNAP = 2e-15
 
+# The arenas' layout is declared in gearset.arena; the index constants are its, by name.
 # control scalars (float arena, first entries): clock and grid, inputs (SI), constants
-C_TIME, C_T_GRID, C_T_ANCHOR, C_H, C_GRID_FREQ, C_INPUT_TIME, C_OMEGA, C_BAD_STEP = range(8)
-C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT = range(8, 15)
-C_H_NATURAL, C_STEPS_PER_MESH_PERIOD, C_ROLLING, C_MAX_MESH_FREQ, C_LENGTH_SCALE, C_ZERO = range(15, 21)
+_C = CONTROL_INDEX
+C_TIME, C_T_GRID, C_T_ANCHOR, C_H = _C["C_TIME"], _C["C_T_GRID"], _C["C_T_ANCHOR"], _C["C_H"]
+C_GRID_FREQ, C_INPUT_TIME, C_OMEGA = _C["C_GRID_FREQ"], _C["C_INPUT_TIME"], _C["C_OMEGA"]
+C_BAD_STEP, C_MESH_FREQ, C_TAU_IN = _C["C_BAD_STEP"], _C["C_MESH_FREQ"], _C["C_TAU_IN"]
+C_TAU_OUT, C_PHI_IN, C_W_IN = _C["C_TAU_OUT"], _C["C_PHI_IN"], _C["C_W_IN"]
+C_PHI_OUT, C_W_OUT, C_H_NATURAL = _C["C_PHI_OUT"], _C["C_W_OUT"], _C["C_H_NATURAL"]
+C_STEPS_PER_MESH_PERIOD, C_ROLLING = _C["C_STEPS_PER_MESH_PERIOD"], _C["C_ROLLING"]
+C_MAX_MESH_FREQ, C_LENGTH_SCALE, C_ZERO = _C["C_MAX_MESH_FREQ"], _C["C_LENGTH_SCALE"], _C["C_ZERO"]
 #: 1.0: the mesh-cycle statistics are kept; 0.0: not computed (cyc keeps its values)
-C_CYCLE_STATISTICS = 21
+C_CYCLE_STATISTICS = _C["C_CYCLE_STATISTICS"]
 #: 1.0: the outputs were taken at the committed grid point with the grid's mesh frequency, so the
 #: workspace's harmonic basis and mesh state (copied from the outputs') are the next step's
 #: first stage's; anything that moves the state, the phase basis or the mesh frequency clears it.
 #: MESH_AND_K1: and the outputs' derivative is that first stage (no flange is motion-driven, so
 #: the stage's base angles are the outputs'); setting an input lowers it to 1.0
-C_MESH_READY = 22
+C_MESH_READY = _C["C_MESH_READY"]
 MESH_AND_K1 = 2.0
 #: per flange (input, output): coordinate (-1: none), motion mode (1.0) or torque (0.0), shaft
 #: stiffness N m/rad and damping N m s/rad
-C_FLANGES = 23
-F_COORD, F_MOTION, F_STIFFNESS, F_DAMPING = range(4)
-N_CONTROL = C_FLANGES + 8
-#: the inputs, in the order of the co-simulation model's INPUTS
-C_INPUTS = (C_MESH_FREQ, C_TAU_IN, C_TAU_OUT, C_PHI_IN, C_W_IN, C_PHI_OUT, C_W_OUT)
+C_FLANGES = _C["C_FLANGES"]
+F_COORD, F_MOTION = FLANGE_INDEX["F_COORD"], FLANGE_INDEX["F_MOTION"]
+F_STIFFNESS, F_DAMPING = FLANGE_INDEX["F_STIFFNESS"], FLANGE_INDEX["F_DAMPING"]
+#: entries of one flange's block
+FLANGE_BLOCK = len(FLANGE_INDEX)
 
 # int arena header: sizes (n dof, meshes, G width, mesh columns, dof columns, harmonics)
-I_N, I_M, I_GW, I_MC, I_DC, I_NH = range(6)
-I_HEADER = 8
-
-# float arena segments, in order
-SEGMENTS = (
-    "control",
-    "y",
-    "base",
-    "buf",
-    "cyc",
-    "minv",
-    "g_val",
-    "mesh",
-    "dof",
-    "scratch",
-)
-#: the output buffer per mesh (after y_out and its derivative): deflection, rate, stiffness,
-#: force, deflection / length scale, static TE, contact state; then the two shaft torques
-BUF_MESH = ("delta", "delta_rate", "stiffness", "force", "delta_bar", "te", "contact")
-
-
-@register_jitable
-def segment_sizes(n: int, m: int, gw: int, mc: int, dc: int, nh: int) -> tuple:
-    """Sizes of the float arena's SEGMENTS."""
-    ny = 2 * n + 1
-    acc, out, glob = storage_sizes(m)
-    cyc = acc + out + glob
-    scratch = 5 * ny + m + BASIS_SIZE + m + ny + cyc + n + ny + 2 * nh + 4 * m + n + ny
-    return (N_CONTROL, ny, 2 * n, 2 * ny + len(BUF_MESH) * m + 2, cyc, n * n, m * gw, m * mc, n * dc, scratch)
-
-
-@register_jitable
-def segment_starts(n: int, m: int, gw: int, mc: int, dc: int, nh: int) -> tuple:
-    s = segment_sizes(n, m, gw, mc, dc, nh)
-    return (
-        0,
-        s[0],
-        s[0] + s[1],
-        s[0] + s[1] + s[2],
-        s[0] + s[1] + s[2] + s[3],
-        s[0] + s[1] + s[2] + s[3] + s[4],
-        s[0] + s[1] + s[2] + s[3] + s[4] + s[5],
-        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6],
-        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7],
-        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7] + s[8],
-        s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7] + s[8] + s[9],
-    )
+I_N, I_M, I_GW = HEADER_INDEX["I_N"], HEADER_INDEX["I_M"], HEADER_INDEX["I_GW"]
+I_MC, I_DC, I_NH = HEADER_INDEX["I_MC"], HEADER_INDEX["I_DC"], HEADER_INDEX["I_NH"]
 
 
 class Bound(NamedTuple):
-    """Views of the arenas (see ``views``)."""
+    """Views of the arenas (see ``views``; BOUND_SEGMENTS names the segment of each)."""
 
     ctrl: np.ndarray
     y: np.ndarray  # committed grid state
@@ -148,96 +125,118 @@ class Bound(NamedTuple):
     qb: np.ndarray
     yo: np.ndarray
     deriv: np.ndarray
+    y_out: np.ndarray  # the outputs' state and its derivative (the start of buf)
+    y_out_deriv: np.ndarray
+    delta_bar: np.ndarray  # the outputs' blocks of buf besides wo's
+    te: np.ndarray
+    contact: np.ndarray
+    shaft: np.ndarray  # the two shaft torques
 
 
-@register_jitable
-def _workspace(
-    arena: np.ndarray, at: int, m: int, cos_b: np.ndarray, sin_b: np.ndarray, gen: np.ndarray
-) -> Workspace:
-    """A Workspace whose per-mesh arrays are the four consecutive blocks of m at ``arena[at:]``."""
-    return Workspace(
-        cos_b,
-        sin_b,
-        window(arena, at, m),
-        window(arena, at + m, m),
-        window(arena, at + 2 * m, m),
-        window(arena, at + 3 * m, m),
-        gen,
-    )
+#: the arena segment (gearset.arena; "ints." for the int arena) each view of a Bound is; the
+#: kernel data by its index in the tuple, a Workspace's arrays by "w." / "wo." and their field
+BOUND_SEGMENTS = {
+    "ctrl": "control",
+    "y": "y",
+    "qb0": "base.qb0",
+    "vb": "base.vb",
+    "buf": "buf",
+    "cyc": "cyc",
+    "acc": "cyc.acc",
+    "out": "cyc.out",
+    "glob": "cyc.glob",
+    "d.0": "minv",
+    "d.1": "ints.g_idx",
+    "d.2": "g_val",
+    "d.3": "mesh",
+    "d.4": "dof",
+    "w.cos_b": "scratch.cos_b",
+    "w.sin_b": "scratch.sin_b",
+    "w.delta": "scratch.w_delta",
+    "w.ddelta": "scratch.w_ddelta",
+    "w.k": "scratch.w_k",
+    "w.force": "scratch.w_force",
+    "w.gen": "scratch.gen",
+    "wo.cos_b": "scratch.cos_b",
+    "wo.sin_b": "scratch.sin_b",
+    "wo.delta": "buf.delta",
+    "wo.ddelta": "buf.delta_rate",
+    "wo.k": "buf.stiffness",
+    "wo.force": "buf.force",
+    "wo.gen": "scratch.gen",
+    **{name: f"scratch.{name}" for name in ("k1", "k2", "k3", "k4", "tmp", "x", "cycle_scratch")},
+    **{name: f"scratch.{name}" for name in ("yc", "cc", "qb", "yo", "deriv")},
+    "y_out": "buf.y_out",
+    "y_out_deriv": "buf.deriv",
+    "delta_bar": "buf.delta_bar",
+    "te": "buf.te",
+    "contact": "buf.contact",
+    "shaft": "buf.shaft_torque",
+}
 
 
 @register_jitable
 def views(reals: np.ndarray, ints: np.ndarray) -> Bound:
-    """The arenas' pieces as arrays (views: no copy, owning no reference: see jit.borrowed)."""
+    """The arenas' pieces as arrays (views: no copy, owning no reference: see jit.borrowed), each
+    a segment of gearset.arena's tables (BOUND_SEGMENTS)."""
     reals, ints = borrowed(reals), borrowed(ints)
-    n, m, gw, mc, dc, nh = ints[I_N], ints[I_M], ints[I_GW], ints[I_MC], ints[I_DC], ints[I_NH]
-    ny = 2 * n + 1
-    o = segment_starts(n, m, gw, mc, dc, nh)
-    n_acc, n_out, n_glob = storage_sizes(m)
-    n_cyc = n_acc + n_out + n_glob
-    buf = window(reals, o[3], o[4] - o[3])
-    m0 = 2 * ny
-    d = (
-        matrix(window(reals, o[5], n * n), n, n),
-        matrix(window(ints, I_HEADER, m * gw), m, gw),
-        matrix(window(reals, o[6], m * gw), m, gw),
-        matrix(window(reals, o[7], m * mc), m, mc),
-        matrix(window(reals, o[8], n * dc), n, dc),
-    )
-    s = o[9]
-    k1, k2, k3, k4, tmp = (
-        window(reals, s, ny),
-        window(reals, s + ny, ny),
-        window(reals, s + 2 * ny, ny),
-        window(reals, s + 3 * ny, ny),
-        window(reals, s + 4 * ny, ny),
-    )
-    s += 5 * ny
-    x = window(reals, s, m)
-    s += m
-    cycle_scratch = window(reals, s, BASIS_SIZE + m)
-    s += BASIS_SIZE + m
-    yc = window(reals, s, ny)
-    s += ny
-    cc = window(reals, s, n_cyc)
-    s += n_cyc
-    qb = window(reals, s, n)
-    s += n
-    yo = window(reals, s, ny)
-    s += ny
-    cos_b, sin_b = window(reals, s, nh), window(reals, s + nh, nh)
-    s += 2 * nh
-    w = _workspace(reals, s, m, cos_b, sin_b, window(reals, s + 4 * m, n))
-    s += 4 * m + n
-    deriv = window(reals, s, ny)
-    wo = _workspace(buf, m0, m, cos_b, sin_b, w.gen)  # the outputs' mesh blocks of buf
-    cyc = window(reals, o[4], n_cyc)
+    v = float_views(reals, ints)
+    d = (v.minv, int_views(ints).g_idx, v.g_val, v.mesh, v.dof)
+    w = Workspace(v.scratch_cos_b, v.scratch_sin_b, v.scratch_w_delta, v.scratch_w_ddelta, v.scratch_w_k,
+                  v.scratch_w_force, v.scratch_gen)  # fmt: skip
+    wo = Workspace(v.scratch_cos_b, v.scratch_sin_b, v.buf_delta, v.buf_delta_rate, v.buf_stiffness,
+                   v.buf_force, v.scratch_gen)  # fmt: skip
     return Bound(
-        window(reals, o[0], o[1] - o[0]),
-        window(reals, o[1], ny),
-        window(reals, o[2], n),
-        window(reals, o[2] + n, n),
-        buf,
-        cyc,
-        window(cyc, 0, n_acc),
-        window(cyc, n_acc, n_out),
-        window(cyc, n_acc + n_out, n_glob),
+        v.control,
+        v.y,
+        v.base_qb0,
+        v.base_vb,
+        v.buf,
+        v.cyc,
+        v.cyc_acc,
+        v.cyc_out,
+        v.cyc_glob,
         d,
         w,
         wo,
-        k1,
-        k2,
-        k3,
-        k4,
-        tmp,
-        x,
-        cycle_scratch,
-        yc,
-        cc,
-        qb,
-        yo,
-        deriv,
+        v.scratch_k1,
+        v.scratch_k2,
+        v.scratch_k3,
+        v.scratch_k4,
+        v.scratch_tmp,
+        v.scratch_x,
+        v.scratch_cycle_scratch,
+        v.scratch_yc,
+        v.scratch_cc,
+        v.scratch_qb,
+        v.scratch_yo,
+        v.scratch_deriv,
+        v.buf_y_out,
+        v.buf_deriv,
+        v.buf_delta_bar,
+        v.buf_te,
+        v.buf_contact,
+        v.buf_shaft_torque,
     )
+
+
+def named_views(b: Bound) -> dict[str, tuple[str, np.ndarray]]:
+    """The views of ``b``: {field: (its segment's path (BOUND_SEGMENTS), view)}, for
+    arena.check_layout. Raises ValueError if ``b`` holds an array BOUND_SEGMENTS does not name."""
+    out, unnamed = {}, []
+    for field, value in zip(b._fields, b):
+        items = {field: value}
+        if isinstance(value, tuple):
+            names = value._fields if hasattr(value, "_fields") else range(len(value))
+            items = {f"{field}.{k}": part for k, part in zip(names, value)}
+        for key, view in items.items():
+            if key in BOUND_SEGMENTS:
+                out[key] = (BOUND_SEGMENTS[key], view)
+            else:
+                unnamed.append(key)
+    if unnamed:
+        raise ValueError(f"views not in BOUND_SEGMENTS: {unnamed}")
+    return out
 
 
 def bind(data: KernelData) -> tuple[np.ndarray, np.ndarray]:
@@ -246,20 +245,22 @@ def bind(data: KernelData) -> tuple[np.ndarray, np.ndarray]:
     n, m, gw = minv.shape[0], g_idx.shape[0], g_idx.shape[1]
     mc, dc = mesh.shape[1], dof.shape[1]
     nh = (mc - MESH_HARMONICS) // 4
-    ints = np.zeros(I_HEADER + m * gw, dtype=np.int64)
-    ints[[I_N, I_M, I_GW, I_MC, I_DC, I_NH]] = (n, m, gw, mc, dc, nh)
-    ints[I_HEADER:] = g_idx.ravel()
-    o = segment_starts(n, m, gw, mc, dc, nh)
-    reals = np.zeros(o[-1])
-    for k, array in zip((5, 6, 7, 8), (minv, g_val, mesh, dof)):
-        reals[o[k] : o[k + 1]] = np.ascontiguousarray(array, dtype=np.float64).ravel()
+    dims = (n, m, gw, mc, dc, nh)
+    ints = np.zeros(int_starts(*dims).end, dtype=np.int64)
+    ints[[I_N, I_M, I_GW, I_MC, I_DC, I_NH]] = dims
+    int_views(ints).g_idx[...] = g_idx
+    reals = np.zeros(float_starts(*dims).end)
+    v = float_views(reals, ints)
+    for view, array in zip((v.minv, v.g_val, v.mesh, v.dof), (minv, g_val, mesh, dof)):
+        view[...] = np.asarray(array, dtype=np.float64)
     return reals, ints
 
 
 @register_jitable
 def buf_offsets(ny: int, m: int) -> tuple:
     """(start of the per-mesh blocks, start of the shaft torques) in the output buffer."""
-    return 2 * ny, 2 * ny + len(BUF_MESH) * m
+    o = float_starts((ny - 1) // 2, m, 0, 0, 0, 0)  # the buffer's layout needs n and m only
+    return o.buf_delta - o.buf, o.buf_shaft_torque - o.buf
 
 
 @register_jitable
@@ -267,7 +268,7 @@ def flange_torque(ctrl: np.ndarray, flange: int, y: np.ndarray, n: int, t: float
     """The torque (N m) the flange's shaft passes into the gear set at time ``t`` with state
     ``y``: the torque input itself, or the shaft's spring and damper from the driven base
     (angle extrapolated from when the inputs were set) to the member."""
-    f = C_FLANGES + 4 * flange
+    f = C_FLANGES + FLANGE_BLOCK * flange
     i = int(ctrl[f + F_COORD])
     if i < 0:
         return 0.0
@@ -282,10 +283,8 @@ def flange_torque(ctrl: np.ndarray, flange: int, y: np.ndarray, n: int, t: float
 @register_jitable
 def _feedthrough(b: Bound, n: int, m: int) -> None:
     """The outputs that follow the inputs directly (the shaft torques), at the current time."""
-    ny = 2 * n + 1
-    s0 = buf_offsets(ny, m)[1]
     for flange in range(2):
-        b.buf[s0 + flange] = flange_torque(b.ctrl, flange, b.buf, n, b.ctrl[C_TIME])
+        b.shaft[flange] = flange_torque(b.ctrl, flange, b.y_out, n, b.ctrl[C_TIME])
 
 
 @register_jitable
@@ -307,17 +306,16 @@ def _write_outputs(
     d = b.d
     m = d[D_MESH].shape[0]
     drive_rhs(t, y, Drive(omega, qb, b.vb, t_base), d, b.wo, b.deriv)
-    m0 = buf_offsets(ny, m)[0]
     for i in range(ny):
-        b.buf[i] = y[i]
-        b.buf[ny + i] = b.deriv[i]
+        b.y_out[i] = y[i]
+        b.y_out_deriv[i] = b.deriv[i]
     length = b.ctrl[C_LENGTH_SCALE]
     for j in range(m):
         row = d[D_MESH][j]
-        delta = b.buf[m0 + j]
-        b.buf[m0 + 4 * m + j] = delta / length
-        b.buf[m0 + 5 * m + j] = static_te(row, b.wo.cos_b, b.wo.sin_b)
-        b.buf[m0 + 6 * m + j] = contact_flank(delta, row[MESH_HB])
+        delta = b.wo.delta[j]
+        b.delta_bar[j] = delta / length
+        b.te[j] = static_te(row, b.wo.cos_b, b.wo.sin_b)
+        b.contact[j] = contact_flank(delta, row[MESH_HB])
     _feedthrough(b, n, m)
 
 
@@ -327,7 +325,7 @@ def _torques_to_kernel(b: Bound) -> None:
     set: the step itself writes nothing into the kernel data, which keeps it fast)."""
     c = b.ctrl
     for flange in range(2):
-        f = C_FLANGES + 4 * flange
+        f = C_FLANGES + FLANGE_BLOCK * flange
         i = int(c[f + F_COORD])
         if i >= 0 and c[f + F_MOTION] == 0.0:
             b.d[D_DOF][i, DOF_TM] = c[C_TAU_IN] if flange == 0 else c[C_TAU_OUT]
@@ -338,7 +336,7 @@ def _bases_to_kernel(b: Bound, t_start: float) -> None:
     """Base angle (at ``t_start``) and speed of motion-driven flanges."""
     c = b.ctrl
     for flange in range(2):
-        f = C_FLANGES + 4 * flange
+        f = C_FLANGES + FLANGE_BLOCK * flange
         i = int(c[f + F_COORD])
         if i >= 0 and c[f + F_MOTION] != 0.0:
             phi, w = (c[C_PHI_IN], c[C_W_IN]) if flange == 0 else (c[C_PHI_OUT], c[C_W_OUT])
@@ -387,7 +385,7 @@ def _keep_mesh_state(reals: np.ndarray, ints: np.ndarray) -> None:
         w.delta[j], w.ddelta[j], w.k[j], w.force[j] = wo.delta[j], wo.ddelta[j], wo.k[j], wo.force[j]
     b.ctrl[C_MESH_READY] = 1.0
     c = b.ctrl
-    if c[C_FLANGES + F_MOTION] == 0.0 and c[C_FLANGES + 4 + F_MOTION] == 0.0:
+    if c[C_FLANGES + F_MOTION] == 0.0 and c[C_FLANGES + FLANGE_BLOCK + F_MOTION] == 0.0:
         _copy(b.k1, b.deriv)
         c[C_MESH_READY] = MESH_AND_K1
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from gearset.arena import dims_of, float_starts, float_views
 from gearset.assembly import GearSystem, assemble
 from gearset.cycles import (
     ACC_ROWS,
@@ -35,7 +36,6 @@ from gearset.cycles import (
     OUT_SEPARATED,
     cycle_index,
     cycle_reset,
-    storage_sizes,
 )
 from gearset.errors import ParameterError, SimulationError
 from gearset.jit import bound_call
@@ -69,15 +69,11 @@ from gearset.stepper import (
     F_DAMPING,
     F_MOTION,
     F_STIFFNESS,
-    I_GW,
-    I_NH,
-    SEGMENTS,
+    FLANGE_BLOCK,
     STATUS_BAD_INPUT,
     STATUS_TIME,
     bind,
-    buf_offsets,
     grid_step,
-    segment_starts,
     views,
 )
 
@@ -272,20 +268,16 @@ class CoSimModel:
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
         bound = views(self._reals, self._ints)
         self._ctrl, self._y = bound.ctrl, bound.y
-        n = self.system.n_dof
         m = self.system.n_mesh
-        ny = 2 * n + 1
         self._buf = bound.buf
-        m0, s0 = buf_offsets(ny, m)
-        blocks = {name: bound.buf[m0 + j * m : m0 + (j + 1) * m] for j, name in enumerate(BUF_MESH)}
-        self._y_out, self.deriv = bound.buf[:ny], bound.buf[ny : 2 * ny]
+        # where each piece sits: gearset.arena's table (every segment's start in the arena)
+        self._at = float_starts(*dims_of(self._ints))
+        segments = float_views(self._reals, self._ints)
+        blocks = {name: getattr(segments, f"buf_{name}") for name in BUF_MESH}
+        self._y_out, self.deriv = segments.buf_y_out, segments.buf_deriv
         self.delta, self.delta_rate = blocks["delta"], blocks["delta_rate"]
         self.stiffness, self.force = blocks["stiffness"], blocks["force"]
         self._blocks = blocks
-        self._block_at = {name: m0 + j * m for j, name in enumerate(BUF_MESH)}
-        self._shaft = s0
-        starts = segment_starts(n, m, *self._ints[I_GW : I_NH + 1])
-        self._buf_start, self._cyc_start = starts[SEGMENTS.index("buf")], starts[SEGMENTS.index("cyc")]
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
         c = self._ctrl
@@ -298,7 +290,7 @@ class CoSimModel:
         for k, (idx, flange) in enumerate(
             ((self._in, config.input_flange), (self._out, config.output_flange))
         ):
-            f = C_FLANGES + 4 * k
+            f = C_FLANGES + FLANGE_BLOCK * k
             c[f + F_COORD] = -1 if idx is None else idx
             c[f + F_MOTION] = 1.0 if flange.mode == "motion" else 0.0
             c[f + F_STIFFNESS], c[f + F_DAMPING] = flange.shaft_stiffness, flange.shaft_damping
@@ -460,26 +452,23 @@ class CoSimModel:
     def real_slots(self) -> dict[str, int]:
         """Index in ``arena`` of every Real output, keyed like the FMU variables: a read of
         output X at the current communication time is ``arena[real_slots()[X]]``."""
-        system, n = self.system, self.system.n_dof
-        at = self._buf_start
-        out = {"mesh_phase": at + 2 * n, "mesh_rate": at + (2 * n + 1) + 2 * n}
+        system, n, at = self.system, self.system.n_dof, self._at
+        y_out, deriv = at.buf_y_out, at.buf_deriv  # the state [q, q', phi] and its derivative
+        out = {"mesh_phase": y_out + 2 * n, "mesh_rate": deriv + 2 * n}
         for member in CENTRAL:
             i = self._coordinate(member)
-            slots = (C_ZERO,) * 3 if i is None else (at + i, at + n + i, at + 2 * n + 1 + n + i)
+            slots = (C_ZERO,) * 3 if i is None else (y_out + i, y_out + n + i, deriv + n + i)
             for q, slot in zip(("phi", "w", "a"), slots):
                 out[f"{member}.{q}"] = slot
-        blocks = {name: at + offset for name, offset in self._block_at.items()}
         for k, name in enumerate(system.mesh_names):
             for q in ("delta", "delta_bar", "force", "te"):
-                out[f"{name}.{q}"] = blocks[q] + k
-        n_acc, n_out, _ = storage_sizes(system.n_mesh)
-        cyc_out, cyc_glob = self._cyc_start + n_acc, self._cyc_start + n_acc + n_out
+                out[f"{name}.{q}"] = getattr(at, f"buf_{q}") + k
         for k, name in enumerate(system.mesh_names):
             for stat, col in CYCLE_COLUMNS.items():
-                out[f"{name}.cycle.{stat}"] = cyc_out + k * OUT_COLUMNS + col
-        out["cycle.end_time"] = cyc_glob + CG_END_TIME
-        out["input_flange.shaft_torque"] = at + self._shaft
-        out["output_flange.shaft_torque"] = at + self._shaft + 1
+                out[f"{name}.cycle.{stat}"] = at.cyc_out + k * OUT_COLUMNS + col
+        out["cycle.end_time"] = at.cyc_glob + CG_END_TIME
+        out["input_flange.shaft_torque"] = at.buf_shaft_torque
+        out["output_flange.shaft_torque"] = at.buf_shaft_torque + 1
         return out
 
     def readers(self) -> dict[str, Any]:
