@@ -224,10 +224,14 @@ class Segment:
     (rows, cols) makes its view a C-ordered matrix."""
 
     name: str
-    size: Size
+    size: Size  # a segment with children: their sum, whatever is passed
     doc: str = ""
     children: tuple[Segment, ...] = ()
     shape: tuple[Size, Size] | None = None
+
+    def __post_init__(self) -> None:
+        if self.children:
+            object.__setattr__(self, "size", sum((c.size for c in self.children), Size.of(0)))
 
 
 def seg(name: str, size: Size | int, doc: str = "", shape: tuple[Size, Size] | None = None) -> Segment:
@@ -235,7 +239,7 @@ def seg(name: str, size: Size | int, doc: str = "", shape: tuple[Size, Size] | N
 
 
 def group(name: str, doc: str, *children: Segment) -> Segment:
-    return Segment(name, sum((c.size for c in children), Size.of(0)), doc, tuple(children))
+    return Segment(name, Size.of(0), doc, tuple(children))
 
 
 N_ACC, N_OUT, N_GLOB = (Size.of(s) for s in storage_sizes(m))
