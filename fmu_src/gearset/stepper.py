@@ -281,10 +281,11 @@ def flange_torque(ctrl: np.ndarray, flange: int, y: np.ndarray, n: int, t: float
 
 
 @register_jitable
-def _feedthrough(b: Bound, n: int, m: int) -> None:
-    """The outputs that follow the inputs directly (the shaft torques), at the current time."""
+def _feedthrough(ctrl: np.ndarray, y_out: np.ndarray, shaft: np.ndarray, n: int) -> None:
+    """The outputs that follow the inputs directly (the shaft torques), at the current time
+    (from the outputs' state ``y_out`` into ``shaft``)."""
     for flange in range(2):
-        b.shaft[flange] = flange_torque(b.ctrl, flange, b.y_out, n, b.ctrl[C_TIME])
+        shaft[flange] = flange_torque(ctrl, flange, y_out, n, ctrl[C_TIME])
 
 
 @register_jitable
@@ -316,7 +317,7 @@ def _write_outputs(
         b.delta_bar[j] = delta / length
         b.te[j] = static_te(row, b.wo.cos_b, b.wo.sin_b)
         b.contact[j] = contact_flank(delta, row[MESH_HB])
-    _feedthrough(b, n, m)
+    _feedthrough(b.ctrl, b.y_out, b.shaft, n)
 
 
 @register_jitable
@@ -368,11 +369,12 @@ def _copy(dst: np.ndarray, src: np.ndarray) -> None:
 
 
 @register_jitable
-def _roll_back(b: Bound, cycles: bool) -> None:
-    """The committed point and statistics (if kept) as they were before the step."""
-    _copy(b.y, b.yc)
+def _roll_back(y: np.ndarray, yc: np.ndarray, cyc: np.ndarray, cc: np.ndarray, cycles: bool) -> None:
+    """The committed point and statistics (if kept) as they were before the step. It takes the
+    four arrays, not the Bound: the arrays a call passes stay live through the step's loop."""
+    _copy(y, yc)
     if cycles:
-        _copy(b.cyc, b.cc)
+        _copy(cyc, cc)
 
 
 @register_jitable
@@ -423,7 +425,7 @@ def _advance(
         phi = y[2 * n]
         start_ready, k1_ready = ready != 0.0 and step == 0, ready == MESH_AND_K1 and step == 0
         if not rk4_step(y, t0 + step * dt, dt, drive, d, w, k1, k2, k3, k4, tmp, x, start_ready, k1_ready):
-            _roll_back(b, cycles)
+            _roll_back(y, b.yc, b.cyc, b.cc, cycles)
             return STATUS_NONFINITE, step + 1
         if cycles and step > 0:  # the deflections at the step's start: grid point ``step``
             cycle_advance(phi, t0 + step * dt, x, d, acc, glob, out, scratch)
@@ -442,7 +444,7 @@ def _advance(
         yo = b.yo
         _copy(yo, y)
         if not rk4_step(yo, t_grid, remainder, Drive(omega, qb, vb, t_grid), d, w, k1, k2, k3, k4, tmp, x):
-            _roll_back(b, cycles)
+            _roll_back(y, b.yc, b.cyc, b.cc, cycles)
             return STATUS_NONFINITE, n_steps + 1
     b.ctrl[C_TIME] = t_out
     _write_outputs(reals, ints, n, t_grid + remainder, yo, omega, qb, t_grid)
@@ -517,6 +519,6 @@ def cosim_feedthrough(reals: np.ndarray, ints: np.ndarray) -> None:
     follow the inputs directly."""
     b = views(reals, ints)
     _torques_to_kernel(b)
-    _feedthrough(b, b.d[0].shape[0], b.d[D_MESH].shape[0])
+    _feedthrough(b.ctrl, b.y_out, b.shaft, b.d[0].shape[0])
     if b.ctrl[C_MESH_READY] == MESH_AND_K1:  # the first stage has the inputs as they were
         b.ctrl[C_MESH_READY] = 1.0
