@@ -609,6 +609,11 @@ def c_header(guard: str = "GEARSET_ARENA_H") -> str:
         "STATUS_BAD_INPUT": stepper.STATUS_BAD_INPUT,
     }
     out += [f"#define GEARSET_{name} {value}" for name, value in statuses.items()]
+    out += [
+        "",
+        "/* GEARSET_C_MESH_READY when the outputs' derivative is also the next step's first stage */",
+        f"#define GEARSET_MESH_AND_K1 {stepper.MESH_AND_K1!r}",
+    ]
     out += ["", f"/* the output buffer's per-mesh blocks: {', '.join(BUF_MESH)} */"]
     out.append(f"#define GEARSET_N_BUF_MESH {len(BUF_MESH)}")
 

@@ -2,12 +2,13 @@
 
 Everything a co-simulated instance keeps lives in two arrays bound once (``bind``): a float64
 arena (control scalars, state, outputs, mesh-cycle statistics, the kernel data and all scratch)
-and an int64 arena (sizes and the mesh matrix's coordinate indices). A doStep passes only those
-two arrays and two floats, so the compiled call unboxes two arrays and allocates nothing. The
-internal step grid is anchored in time and does not depend on the communication step: a
-communication point between grid points is reached by a partial step that is not committed, so
-the committed trajectory is the same for any communication step size (bit for bit at grid
-points, with constant inputs).
+and an int64 arena (sizes and the mesh matrix's coordinate indices), laid out as gearset.arena
+declares (its tables generate the index constants and the views used here, and the C header).
+A doStep passes only those two arrays and two floats, so the compiled call unboxes two arrays
+and allocates nothing. The internal step grid is anchored in time and does not depend on the
+communication step: a communication point between grid points is reached by a partial step
+that is not committed, so the committed trajectory is the same for any communication step size
+(bit for bit at grid points, with constant inputs).
 """
 
 from __future__ import annotations
