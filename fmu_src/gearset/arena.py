@@ -336,6 +336,25 @@ def total(table: tuple[Segment, ...]) -> Size:
 # --- generated code ---------------------------------------------------------------------------
 
 
+def _running(table: tuple[Segment, ...]) -> tuple[list[str], str]:
+    """Statements that set ``s_<ident>`` (start) and ``z_<ident>`` (size) of every segment, each
+    start from the one before it (a few operations each: the compiled code is typed and lowered
+    per operation), and the expression of the total."""
+    lines: list[str] = []
+
+    def walk(segments: tuple[Segment, ...], start: str, prefix: str) -> str:
+        for seg_ in segments:
+            ident = (prefix + seg_.name).replace(".", "_")
+            lines.append(f"    s_{ident} = {start}")
+            lines.append(f"    z_{ident} = {seg_.size.source()}")
+            walk(seg_.children, f"s_{ident}", prefix + seg_.name + ".")
+            start = f"s_{ident} + z_{ident}"
+        return start
+
+    end = walk(table, "0", "")
+    return lines, end
+
+
 def _generated_source(float_table: tuple[Segment, ...], int_table: tuple[Segment, ...]) -> str:
     """The source of the jitable layout functions (see the module's docstring)."""
     dims = ", ".join(DIMS)
@@ -344,37 +363,43 @@ def _generated_source(float_table: tuple[Segment, ...], int_table: tuple[Segment
     for kind, table, arena in (("float", float_table, "reals"), ("int", int_table, "ints")):
         spots = placed(table)
         names = f"{kind.capitalize()}"
-        starts = ", ".join(p.start.source() for p in spots)
+        running, end = _running(table)
         lines += [
             "@register_jitable",
             f"def {kind}_starts({dims}):",
-            f"    return {names}Starts({starts}, {total(table).source()})",
+            *running,
+            f"    return {names}Starts({', '.join(f's_{p.ident}' for p in spots)}, {end})",
             "",
             "@register_jitable",
             f"def {kind}_sizes({dims}):",
-            f"    return {names}Sizes({', '.join(p.segment.size.source() for p in spots)})",
+            *running,
+            f"    return {names}Sizes({', '.join(f'z_{p.ident}' for p in spots)})",
             "",
             "@register_jitable",
             f"def {kind}_views({'reals, ints' if kind == 'float' else 'ints'}):",
             f"    {dims} = {header}",
+            *running,
             f"    return {names}Views(",
         ]
         for p in spots:
-            view = f"window({arena}, {p.start.source()}, {p.segment.size.source()})"
+            view = f"window({arena}, s_{p.ident}, z_{p.ident})"
             if p.segment.shape is not None:
                 rows, cols = p.segment.shape
                 view = f"matrix({view}, {rows.source()}, {cols.source()})"
             lines.append(f"        {view},  # {p.path}")
         lines += ["    )", ""]
     top = [p for p in placed(float_table) if p.depth == 0]
+    running, end = _running(float_table)
     lines += [
         "@register_jitable",
         f"def segment_sizes({dims}):",
-        f"    return ({', '.join(p.segment.size.source() for p in top)},)",
+        *running,
+        f"    return ({', '.join(f'z_{p.ident}' for p in top)},)",
         "",
         "@register_jitable",
         f"def segment_starts({dims}):",
-        f"    return ({', '.join(p.start.source() for p in top)}, {total(float_table).source()})",
+        *running,
+        f"    return ({', '.join(f's_{p.ident}' for p in top)}, {end})",
         "",
     ]
     return "\n".join(lines)
