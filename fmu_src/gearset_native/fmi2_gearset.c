@@ -18,7 +18,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "gearset_layout.h"
+#include "gearset_arena.h" /* generated from gearset.arena's table: control indices, statuses */
 
 /* the compiled model (gearset_native.exports) and numba's runtime stubs (numba_runtime.c) */
 #include "gearset_native.h"
