@@ -23,6 +23,8 @@ from harness.docs_findings import findings
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS_JSON = Path("docs/paper/claims.json")
 BENCH_JSON = Path("docs/perf/bench.json")
+#: the native FMU's part of a bench run (its ``native`` key, with the run's versions and machine)
+NATIVE_JSON = Path("docs/perf/native.json")
 SUMMARY_JSON = Path("docs/results/compare_summary.json")
 
 GENERATED_NOTE = (
@@ -240,7 +242,8 @@ def performance_table(bench: Path) -> str:
 
 def native_table(bench: Path) -> str:
     """The native FMU's rows of a ``bench`` run (its ``native`` entry), ratios of one run."""
-    n = json.loads(bench.read_text()).get("native")
+    run = json.loads(bench.read_text())
+    n = run.get("native")
     if not n:
         return "(this bench run has no native entry: `python -m harness bench` without --no-native)\n"
     us = n["per_doStep_us"]
@@ -259,7 +262,8 @@ def native_table(bench: Path) -> str:
         ["the FMU's size", f"{n['fmu_bytes'] / 1024:.0f} KiB", sizes, ""],
     ]  # fmt: skip
     lines = ["| native FMU | ours | baseline | ratio |", "|---|---|---|---|", *(_row(r) for r in rows)]
-    return "\n".join(lines) + f"\n\nCase: {n['case']}.\n"
+    cpu = run.get("numerics", {}).get("cpu", "?")
+    return "\n".join(lines) + f"\n\nCase: {n['case']}; run on {cpu}.\n"
 
 
 def main_summary(summary: Path) -> str:
@@ -298,7 +302,7 @@ BLOCKS: dict[str, tuple[Path, Callable[[Path], str]]] = {
     "claims-causes": (CLAIMS_JSON, claims_causes),
     "claims-findings": (CLAIMS_JSON, findings),
     "performance": (BENCH_JSON, performance_table),
-    "native-performance": (BENCH_JSON, native_table),
+    "native-performance": (NATIVE_JSON, native_table),
     "main-summary": (SUMMARY_JSON, main_summary),
 }
 #: whole pages -> the function that writes them from the repository root

@@ -7,7 +7,7 @@ period, one output read after each step. Timed in turns, best of ``repeats`` eac
 - the native FMU in the C master (only its doStep calls are timed, inside the master);
 - a fresh instance's start-up in process (instantiate, initialise: the image is copied, no
   compile), the FMU's size, and two instances on two threads of the C master against the same
-  two one after the other.
+  two one after the other (THREAD_RUN times as many doSteps).
 """
 
 from __future__ import annotations
@@ -23,6 +23,8 @@ from gearset import Simulator, assemble, scales
 
 PER_PERIOD = 32
 OUTPUT = "s2b[1].delta"
+#: the threads' runs are this many times the timed run (about 0.25 s per instance)
+THREAD_RUN = 10
 B_D = 50e-6
 
 
@@ -112,8 +114,12 @@ def run_native_benchmark(periods: int = 100, repeats: int = 5) -> dict[str, Any]
             for name, fn in timings.items():
                 best[name] = min(best[name], fn())
         threads = []
-        for _ in range(3):
-            run = run_c_host(host, folder, step_ns, steps, (OUTPUT,), values, work, env={}, extra=("-t", "2"))
+        for _ in range(
+            3
+        ):  # 10x the doSteps: a thread's start and its arenas' first touch are not the measure
+            run = run_c_host(
+                host, folder, step_ns, THREAD_RUN * steps, (OUTPUT,), values, work, env={}, extra=("-t", "2")
+            )
             threads.append(_thread_line(run.report))
         full = build_native(work / "full.fmu", assignments=native_assignments(start))
         with zipfile.ZipFile(full) as z:
@@ -136,6 +142,7 @@ def run_native_benchmark(periods: int = 100, repeats: int = 5) -> dict[str, Any]
         "fmu_bytes": size,
         "binary_bytes": {k: v for k, v in members.items() if k.startswith("binaries/")},
         "image_bytes": members["resources/gearset.bin"],
+        "two_threads_doSteps_per_instance": THREAD_RUN * steps,
         "two_threads_speedup": fastest["serial_seconds"] / fastest["parallel_seconds"],
         "two_threads_identical": all(t["identical"] == 1.0 for t in threads),
         "two_threads_runs": threads,
