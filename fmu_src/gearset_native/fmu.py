@@ -112,6 +112,10 @@ def check_assignments(planets: int, assignments: tuple[str, ...], platforms: tup
     problems += [
         f"platform {p!r}: choose from {', '.join(PLATFORMS)}" for p in platforms if p not in PLATFORMS
     ]
+    problems += [
+        f"{missing}; or build the other platforms only (--platform)"
+        for missing in toolchain.missing_compilers([PLATFORMS[p] for p in platforms if p in PLATFORMS])
+    ]
     try:
         pyfmu_build.build_settings(planets, design_items)
     except pyfmu_build.BuildError as exc:
@@ -186,8 +190,11 @@ def compiled_objects(cache_root: Path, code_hash: str, triples: tuple[str, ...])
         ir = toolchain.llvm_ir()
         for triple in missing:
             partial = folder / f".{triple}.{os.getpid()}.o"
-            toolchain.emit_object(ir, triple, partial)
-            os.replace(partial, wanted[triple])
+            try:
+                toolchain.emit_object(ir, triple, partial)
+                os.replace(partial, wanted[triple])
+            finally:  # interrupted: no half-written object is left behind
+                partial.unlink(missing_ok=True)
     return wanted
 
 
@@ -259,16 +266,19 @@ def build_native(
             raise NativeBuildError([str(exc)]) from None
         out.parent.mkdir(parents=True, exist_ok=True)
         partial = out.with_name(f".{out.name}.{os.getpid()}.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml", description)
-            for platform, library in libraries.items():
-                z.write(library, f"binaries/{platform}/{library.name}")
-            z.writestr(
-                "resources/gearset.bin",
-                image.image_bytes(reals, ints, table, (state, code_hash), "{" + guid + "}"),
-            )
-            z.writestr("documentation/index.html", documentation)
-        os.replace(partial, out)
+        try:  # written beside and renamed: a process reading ``out`` never sees half an FMU
+            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+                z.writestr("modelDescription.xml", description)
+                for platform, library in libraries.items():
+                    z.write(library, f"binaries/{platform}/{library.name}")
+                z.writestr(
+                    "resources/gearset.bin",
+                    image.image_bytes(reals, ints, table, (state, code_hash), "{" + guid + "}"),
+                )
+                z.writestr("documentation/index.html", documentation)
+            os.replace(partial, out)
+        finally:
+            partial.unlink(missing_ok=True)
     check_native_fmu(out, platforms)
     return out
 

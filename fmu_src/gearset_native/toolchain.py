@@ -94,6 +94,17 @@ def emit_object(ir: str, triple: str, path: Path | str, exports: Sequence[Export
     return path
 
 
+def missing_compilers(triples: Sequence[str]) -> list[str]:
+    """What a build for ``triples`` lacks, one line per compiler, naming its Debian package."""
+    out = []
+    for triple in triples:
+        try:
+            _compiler(triple)
+        except ToolchainError as exc:
+            out.append(str(exc))
+    return out
+
+
 def _compiler(triple: str) -> str:
     name, package = COMPILERS[triple]
     found = shutil.which(name)

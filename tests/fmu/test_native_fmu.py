@@ -483,3 +483,20 @@ def test_the_kernel_state_in_a_saved_state_reads_alike_from_both_fmus(native, ex
     assert nb == pb and native_state == python_state and len(native_state) % 2 == 1 and len(native_state) > 2
     assert native_state[-1] == native_out[1]  # the state's last entry is the mesh phase output
     assert native_state != nb
+
+
+def test_a_missing_cross_compiler_is_said_before_anything_is_built(tmp_path, monkeypatch):
+    import shutil
+
+    from gearset_native import toolchain
+
+    which = shutil.which
+    monkeypatch.setattr(toolchain.shutil, "which", lambda name: None if "mingw" in name else which(name))
+    with pytest.raises(NativeBuildError) as failure:
+        build_native(tmp_path / "x.fmu", assignments=("mesh.backlash=-1",))
+    problems = failure.value.problems
+    assert any("gcc-mingw-w64-x86-64" in p and "--platform" in p for p in problems)
+    assert any("backlash = -1.0" in p for p in problems)  # listed together
+    assert not list(tmp_path.iterdir())
+    # the linux64 binary alone needs no cross compiler
+    assert build_native(tmp_path / "linux.fmu", platforms=("linux64",)).is_file()
