@@ -14,11 +14,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gearset_fmu.interface import fmu_start_values
 from harness.cli import main
 from harness.cluster.fmu_cache import sha256_of, worker_cache_dir
 from harness.cluster.processes import DaskProcesses, can_hide_folders
 from harness.comparison.studies import study
 from harness.fmi.fmu_runner import build_dir, ensure_fmu
+from harness.fmi.native import native_fmu
 from harness.sweeps.sweep import fmu_model, time_history
 from harness.sweeps.tasks import run_tasks
 
@@ -59,6 +61,10 @@ def test_compare_on_workers_without_the_clients_files_equals_the_serial_run(tmp_
             seen = client.run(lambda paths: [os.path.exists(p) for p in paths], [str(fmu), str(marker)])
         assert all(flags == [False, False] for flags in seen.values()), seen
         assert main([*COMPARE, "--scheduler", procs.address, "--out", str(out)]) == 0
+        # the native FMU (built per design under the hidden build folder) is shipped the same way
+        native_out = tmp_path / "remote-native"
+        remote_native = [*COMPARE, "--fmu", "native", "--scheduler", procs.address, "--out", str(native_out)]
+        assert main(remote_native) == 0
         # any other task that takes an FMU model (figures' time histories) gets the shipped FMU
         model = fmu_model(study("showcase").design())
         task = (time_history, (model, 0.9), {"settle_periods": 10, "keep_periods": 2})
@@ -66,8 +72,11 @@ def test_compare_on_workers_without_the_clients_files_equals_the_serial_run(tmp_
             remote_history = run_tasks([task], client)[0]
     assert all(np.array_equal(a, b) for a, b in zip(remote_history, time_history(*task[1], **task[2])))
     assert main([*COMPARE, "--serial", "--out", str(tmp_path / "serial")]) == 0
-    assert [p.parent.name for p in cache.glob("*/RavigneauxGearset.fmu")] == [sha256_of(fmu.read_bytes())]
+    native = native_fmu(fmu_start_values(study("showcase").design()))
+    shipped = {p.parent.name for p in cache.glob("*/RavigneauxGearset.fmu")}
+    assert shipped == {sha256_of(fmu.read_bytes()), sha256_of(native.read_bytes())}
     for name in ("sweep_up.csv", "sweep_down.csv", "hbm_branches.csv", "hbm_projections.csv"):
         serial = _rows(tmp_path / "serial" / "showcase" / name)
         assert serial and _rows(out / "showcase" / name) == serial, name
-    assert _metrics(out) == _metrics(tmp_path / "serial")
+        assert _rows(native_out / "showcase" / name) == serial, name
+    assert _metrics(out) == _metrics(tmp_path / "serial") == _metrics(native_out)
