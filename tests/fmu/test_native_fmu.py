@@ -500,3 +500,66 @@ def test_a_missing_cross_compiler_is_said_before_anything_is_built(tmp_path, mon
     assert not list(tmp_path.iterdir())
     # the linux64 binary alone needs no cross compiler
     assert build_native(tmp_path / "linux.fmu", platforms=("linux64",)).is_file()
+
+
+def test_outputs_in_initialization_mode_reset_and_two_instances_match_the_pythonfmu_fmu(
+    native_fmus, extracted
+):
+    """Outputs read in Initialization Mode are the start's (and follow an input set then), two
+    instances in one process are independent, and reset starts afresh: in both FMUs alike."""
+    names = ["input_flange.shaft_torque", "s2b[1].delta", "s1.w", "cycle.count"]
+    start = {**RATTLING, "input_flange.mode": "motion", "input_flange.phi": 1e-4}
+    motion = ExtractedFmu(native_fmus["motion"])
+
+    def story(fmu) -> list:
+        a, b = fmu.instance("a"), fmu.instance("b")
+        try:
+            a.slave.setupExperiment(startTime=0.0)
+            a.slave.enterInitializationMode()
+            a.set(start)
+            early = a.get(names)
+            a.set({"input_flange.phi": 2e-4})
+            later = a.get(names)
+            a.slave.exitInitializationMode()
+            rows = [early, later, a.get(names)]
+            b.initialize({**start, "input_flange.w": 50.0})
+            for _ in range(24):
+                assert a.step(1e-5) == FMI_OK and b.step(1e-5) == FMI_OK
+                rows += [a.get(names), b.get(names)]
+            a.reset()
+            a.initialize(start)
+            for _ in range(24):
+                assert a.step(1e-5) == FMI_OK
+                rows.append(a.get(names))
+            return rows
+        finally:
+            a.free()
+            b.free()
+
+    try:
+        native_rows = story(motion)
+    finally:
+        motion.cleanup()
+    python_rows = story(extracted)
+    assert native_rows == python_rows
+    assert (
+        native_rows[0][0] != 0.0
+        and native_rows[1][0] != native_rows[0][0]
+        and native_rows[1] == native_rows[2]
+    )
+    assert native_rows[-1] != native_rows[-2] and native_rows[3] != native_rows[4]  # it moved; a and b differ
+
+
+def test_a_four_planet_native_fmu_declares_and_steps_its_meshes(tmp_path):
+    fmu = build_native(tmp_path / "four.fmu", planets=4, assignments=("z_s1=19",), platforms=("linux64",))
+    extracted = ExtractedFmu(fmu)
+    try:
+        assert "s2b[4].delta" in extracted.variables and "s2b[5].delta" not in extracted.variables
+        inst = extracted.instance("four")
+        inst.initialize({"geometry.n_planets": 4, "geometry.z_s1": 19})
+        for _ in range(10):
+            assert inst.step(1e-5) == FMI_OK
+        assert all(math.isfinite(x) for x in inst.get(["s2b[4].delta", "ab[4].force"]))
+        inst.free()
+    finally:
+        extracted.cleanup()
