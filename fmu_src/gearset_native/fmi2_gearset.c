@@ -80,6 +80,7 @@ typedef struct {
 
 typedef struct {
     char state_hash[HASH_SIZE + 1];
+    int64_t n_reals, n_ints; /* the arenas' sizes: a state is only ever copied into its own kind */
     Mode mode;
     double start_time;
     int fresh;
@@ -775,8 +776,10 @@ static State *state_new(Instance *c) {
     State *s = c->cb.allocateMemory(1, sizeof(State));
     if (s == NULL)
         return NULL;
-    s->reals = c->cb.allocateMemory((size_t)c->image.n_reals, sizeof(double));
-    s->ints = c->cb.allocateMemory((size_t)c->image.n_ints, sizeof(int64_t));
+    s->n_reals = c->image.n_reals;
+    s->n_ints = c->image.n_ints;
+    s->reals = c->cb.allocateMemory((size_t)s->n_reals, sizeof(double));
+    s->ints = c->cb.allocateMemory((size_t)s->n_ints, sizeof(int64_t));
     if (s->reals == NULL || s->ints == NULL) {
         c->cb.freeMemory(s->reals);
         c->cb.freeMemory(s->ints);
@@ -801,6 +804,10 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     if (c == NULL || FMUstate == NULL || !allowed(c, "fmi2GetFMUstate", ANY_BUT_ERROR))
         return fmi2Error;
     State *s = *FMUstate;
+    if (s != NULL && (s->n_reals != c->image.n_reals || s->n_ints != c->image.n_ints)) {
+        log_msg(c, fmi2Error, "fmi2GetFMUstate: the state given to overwrite belongs to another model");
+        return fmi2Error;
+    }
     if (s == NULL) {
         s = state_new(c);
         if (s == NULL) {
@@ -822,7 +829,8 @@ fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate) {
         log_msg(c, fmi2Error, "fmi2SetFMUstate: no state given; the instance keeps its state");
         return fmi2Error;
     }
-    if (memcmp(s->state_hash, c->image.state_hash, HASH_SIZE) != 0) {
+    if (memcmp(s->state_hash, c->image.state_hash, HASH_SIZE) != 0 || s->n_reals != c->image.n_reals ||
+        s->n_ints != c->image.n_ints) {
         log_msg(c, fmi2Error,
                 "fmi2SetFMUstate: saved state rejected, it was saved by another model (state hash %.16s..., "
                 "this FMU's is %.16s...): restore it in the FMU that saved it; the instance keeps its state",
@@ -877,6 +885,10 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     State *s = FMUstate;
     if (c == NULL || s == NULL || serializedState == NULL)
         return fmi2Error;
+    if (s->n_reals != c->image.n_reals || s->n_ints != c->image.n_ints) {
+        log_msg(c, fmi2Error, "fmi2SerializeFMUstate: the state belongs to another model");
+        return fmi2Error;
+    }
     if (size < serialized_size(c)) {
         log_msg(c, fmi2Error, "fmi2SerializeFMUstate: %zu bytes given, the state needs %zu", size,
                 serialized_size(c));

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import shutil
 import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
@@ -563,3 +564,58 @@ def test_a_four_planet_native_fmu_declares_and_steps_its_meshes(tmp_path):
         inst.free()
     finally:
         extracted.cleanup()
+
+
+def test_the_c_layer_compiles_without_a_warning(tmp_path):
+    from gearset import arena
+    from gearset_native import exports
+    from gearset_native.fmu import FMI2_C, fmi_include_dir
+
+    (tmp_path / "gearset_arena.h").write_text(arena.c_header())
+    (tmp_path / "gearset_native.h").write_text(exports.header())
+    flags = [
+        "-std=c11",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-O2",
+        "-c",
+        f"-I{tmp_path}",
+        f"-I{fmi_include_dir()}",
+    ]
+    for compiler in ("cc", "x86_64-w64-mingw32-gcc"):
+        if shutil.which(compiler) is None:
+            continue
+        run = subprocess.run(
+            [compiler, *flags, str(FMI2_C), "-o", str(tmp_path / "fmi2.o")], capture_output=True, text=True
+        )
+        assert run.returncode == 0, (compiler, run.stderr)
+
+
+def test_a_state_of_a_model_with_other_arenas_is_refused_everywhere(native, tmp_path):
+    four_fmu = build_native(
+        tmp_path / "four.fmu", planets=4, assignments=("z_s1=19",), platforms=("linux64",)
+    )
+    four = ExtractedFmu(four_fmu)
+    a, b = native.instance("three"), four.instance("four")
+    try:
+        a.initialize({})
+        b.initialize({"geometry.n_planets": 4, "geometry.z_s1": 19})
+        assert b.step(1e-5) == FMI_OK
+        other = b.get_state()  # four planets: larger arenas
+        dll, c = a.slave.dll, a.slave.component
+        assert dll.fmi2SetFMUstate(c, other) == FMI_ERROR
+        assert "saved by another model" in a.messages[-1].message
+        pointer = ctypes.c_void_p(other.value if hasattr(other, "value") else other)
+        assert dll.fmi2GetFMUstate(c, ctypes.byref(pointer)) == FMI_ERROR
+        assert "belongs to another model" in a.messages[-1].message
+        size = ctypes.c_size_t()
+        assert dll.fmi2SerializedFMUstateSize(c, other, ctypes.byref(size)) == FMI_OK
+        buffer = (ctypes.c_char * size.value)()
+        assert dll.fmi2SerializeFMUstate(c, other, buffer, size.value) == FMI_ERROR
+        assert a.step(1e-5) == FMI_OK  # unharmed
+        b.slave.freeFMUstate(other)
+    finally:
+        a.free()
+        b.free()
+        four.cleanup()
