@@ -8,6 +8,7 @@ import ctypes
 import math
 import shutil
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -309,7 +310,9 @@ def test_bad_gear_data_fails_the_build_with_every_problem(tmp_path):
 
 
 def _fmutool_errors(fmu) -> list[str]:
-    run = subprocess.run(["fmutool", "-input", str(fmu), "-check"], capture_output=True, text=True)
+    # the toolbox's own command, run by this interpreter (the venv need not be on PATH)
+    command = [sys.executable, "-m", "fmu_manipulation_toolbox", "-input", str(fmu), "-check"]
+    run = subprocess.run(command, capture_output=True, text=True)
     return [line for line in (run.stdout + run.stderr).splitlines() if line.startswith("ERROR")]
 
 
