@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import os
 import sys
 import tempfile
@@ -198,6 +199,63 @@ def compiled_objects(cache_root: Path, code_hash: str, triples: tuple[str, ...])
     return wanted
 
 
+def _split_design_items(items: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(structural, tunable) design assignments: the FMU's fixed design parameters (geometry,
+    stiffness, string options) shape the template FMU; the tunable ones only the set-up."""
+    from gearset_fmu import interface
+
+    names = interface.design_field_names()
+    field_to_name = {field: name for name, field in names.items()}
+    fixed = {v.name for v in interface.parameters() if v.variability == "fixed"}
+    structural, tunable = [], []
+    for item in items:
+        key = item.partition("=")[0].strip()
+        (structural if field_to_name.get(key, key) in fixed else tunable).append(item)
+    return tuple(structural), tuple(tunable)
+
+
+def template_fmu(planets: int, structural: tuple[str, ...]) -> Path:
+    """The pythonfmu FMU whose modelDescription and adapter the native FMU starts from: one per
+    planet count, structural settings and sources, kept in build/native-templates/ (the
+    tunable parameters only change the set-up, so a study over them builds it once)."""
+    from gearset_fmu import fmu_hash
+
+    key = hashlib.sha256(json.dumps([fmu_hash(), planets, sorted(structural)]).encode()).hexdigest()[:16]
+    path = pyfmu_build.default_build_dir() / "native-templates" / key / "RavigneauxGearset.fmu"
+    if not path.is_file():
+        try:
+            pyfmu_build.build(path, planets, structural)
+        except pyfmu_build.BuildError as exc:
+            raise NativeBuildError(exc.problems) from None
+    return path
+
+
+def _design_values(iface, items: tuple[str, ...]) -> dict:
+    """The tunable design assignments as FMU parameter values (by FMU name), parsed as the
+    pythonfmu build parses them."""
+    from gearset.params_io import apply_overrides
+
+    names = iface.design_field_names()
+    design = apply_overrides(iface.REFERENCE, list(items), names)
+    keys = {item.partition("=")[0].strip() for item in items}
+    return {name: getattr(design, field) for name, field in names.items() if name in keys or field in keys}
+
+
+def _documentation(iface, starts: dict, output_torque: float, code_hash: str) -> bytes:
+    """documentation/index.html of the pythonfmu FMU's, with the native FMU's starts."""
+
+    class Built:
+        @staticmethod
+        def all_variables():
+            out = []
+            for v in iface.all_variables():
+                start = output_torque if v.name == "load.output_torque" else starts.get(v.name, v.start)
+                out.append(dataclasses.replace(v, start=start))
+            return out
+
+    return pyfmu_build.documentation_html(Built, code_hash).encode()
+
+
 def fmi_include_dir() -> Path:
     import fmpy
 
@@ -215,34 +273,38 @@ def build_native(
     binaries for ``platforms`` (linux64, win64). Raises NativeBuildError listing every problem."""
     check_assignments(planets, tuple(assignments), platforms)
     design_items, option_texts, _ = split_assignments(tuple(assignments))
+    structural, tunable = _split_design_items(design_items)
     out = Path(out) if out is not None else pyfmu_build.default_build_dir() / FMU_NAME
     with tempfile.TemporaryDirectory(prefix="ravigneaux_native_") as tmp:
         tmp = Path(tmp)
-        try:
-            python_fmu = pyfmu_build.build(tmp / "python.fmu", planets, design_items)
-        except pyfmu_build.BuildError as exc:
-            raise NativeBuildError(exc.problems) from None
-        with zipfile.ZipFile(python_fmu) as z:
+        with zipfile.ZipFile(template_fmu(planets, structural)) as z:
             xml_text = z.read("modelDescription.xml").decode()
             code_hash = z.read("resources/model_hash.txt").decode().strip()
-            documentation = z.read("documentation/index.html")
             z.extractall(tmp / "python", [n for n in z.namelist() if n.startswith("resources/gearset_fmu/")])
         copy = import_package(
             tmp / "python" / "resources" / "gearset_fmu", f"ravigneaux_native_{code_hash[:16]}"
         )
-        options = _parse_options(copy.interface, option_texts)[0]
+        iface = copy.interface
+        values = {**_design_values(iface, tunable), **_parse_options(iface, option_texts)[0]}
         try:
-            model = copy.cosim.CoSimModel(*copy.interface.build_model_inputs(options))
+            model = copy.cosim.CoSimModel(*iface.build_model_inputs(values))
             model.place_static_state()
         except Exception as exc:  # noqa: BLE001 - parameter problems, every one reported
             raise NativeBuildError(getattr(exc, "problems", [f"{type(exc).__name__}: {exc}"])) from None
+        # every start exactly (pythonfmu writes 16 digits): the values the set-up ran with; the
+        # torque inputs start at the design's static load case, as in the pythonfmu FMU
+        starts = {
+            v.name: v.start
+            for v in iface.parameters() + iface.inputs()
+            if v.causality in ("parameter", "input")
+        }
+        starts.update(values)
+        starts["input_flange.tau"] = float(model.design.input_torque)
+        starts["output_flange.tau"] = float(model.output_torque_static)
+        documentation = _documentation(iface, starts, model.output_torque_static, code_hash)
         reals, ints = model._reals.copy(), model._ints.copy()
         state = image.state_hash(code_hash, native_sources(), reals, ints)
         guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu-native:{state}"))
-        # every start exactly (pythonfmu writes 16 digits): the values the set-up ran with
-        settable = copy.interface.parameters() + copy.interface.inputs()
-        starts = {v.name: v.start for v in settable if v.causality in ("parameter", "input")}
-        starts.update(options)
         description = native_model_description(xml_text, starts, guid)
         table = image.variable_table(description, model, copy.cosim.INPUT_INDEX)
         headers = tmp / "include"
