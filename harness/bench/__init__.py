@@ -98,6 +98,20 @@ def _case(study: dict[str, float], periods: int) -> dict[str, Any]:
     return result
 
 
+#: b_d of the reference set, m: the dimensionless study values in the FMU's SI parameters
+B_D = 50e-6
+
+
+def study_start_values() -> dict[str, float]:
+    """The FMU parameters (SI, by FMU name) of the bench's study."""
+    return {
+        "mesh.backlash": STUDY["backlash"] * B_D,
+        "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
+        "mesh.te_mean": STUDY["te_mean"] * B_D,
+        "mesh.te_amplitude": STUDY["te_amplitude"] * B_D,
+    }
+
+
 def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     """The paper's base case through the FMU with fmpy (one output read per step, as a sweep
     does), against the in-process co-simulation model and the plain kernel, same run: with the
@@ -109,13 +123,7 @@ def fmu_case(periods: int, per_period: int = 32) -> dict[str, Any]:
     from gearset_fmu.interface import build_model_inputs
     from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
 
-    b_d = 50e-6
-    start = {
-        "mesh.backlash": STUDY["backlash"] * b_d,
-        "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
-        "mesh.te_mean": STUDY["te_mean"] * b_d,
-        "mesh.te_amplitude": STUDY["te_amplitude"] * b_d,
-    }
+    start = study_start_values()
     design, config = build_model_inputs(start)
     system = assemble(design.network())
     w = scales(system.network).frequency_from_dimensionless(OMEGA)

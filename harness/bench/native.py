@@ -25,18 +25,6 @@ PER_PERIOD = 32
 OUTPUT = "s2b[1].delta"
 #: the threads' runs are this many times the timed run (about 0.25 s per instance)
 THREAD_RUN = 10
-B_D = 50e-6
-
-
-def _start_values() -> dict[str, Any]:
-    from harness.bench import STUDY
-
-    return {
-        "mesh.backlash": STUDY["backlash"] * B_D,
-        "mesh.stiffness_ratio": STUDY["stiffness_ratio"],
-        "mesh.te_mean": STUDY["te_mean"] * B_D,
-        "mesh.te_amplitude": STUDY["te_amplitude"] * B_D,
-    }
 
 
 def _thread_line(report: str) -> dict[str, float]:
@@ -51,12 +39,12 @@ def _thread_line(report: str) -> dict[str, float]:
 def run_native_benchmark(periods: int = 100, repeats: int = 5) -> dict[str, Any]:
     from gearset_fmu.interface import build_model_inputs
     from gearset_native.fmu import build_native
-    from harness.bench import OMEGA
+    from harness.bench import OMEGA, study_start_values
     from harness.fmi.c_host import build_c_host, extract, run_c_host
     from harness.fmi.fmu_runner import ExtractedFmu, build_dir, ensure_fmu
     from harness.fmi.native import native_assignments, native_fmu
 
-    start = _start_values()
+    start = study_start_values()
     design, _ = build_model_inputs(start)
     system = assemble(design.network())
     w = scales(system.network).frequency_from_dimensionless(OMEGA)

@@ -69,13 +69,9 @@ GEAR_KINDS = ("python", "native")
 def native_gear_assignments(setup) -> tuple[str, ...]:
     """The gear's parameters of ``setup`` as the native build's ``--set`` assignments: the
     native FMU computes its set-up at build time, so it is built for the values the SSP sets."""
-    from gearset_fmu import interface
+    from harness.fmi.native import native_assignments
 
-    parameters = {v.name for v in interface.parameters() if v.causality == "parameter"}
-    values = system_parameters(setup)["gear"]
-    return tuple(
-        f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in values.items() if k in parameters
-    )
+    return native_assignments(system_parameters(setup)["gear"])
 
 
 def build(out_dir: Path | None = None, setup=None, gear: str = "python") -> dict[str, Path]:

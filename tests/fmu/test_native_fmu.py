@@ -17,6 +17,7 @@ import pytest
 
 from gearset_native.fmu import MODEL_IDENTIFIER, NativeBuildError, build_native
 from harness.fmi.fmu_runner import FMI_OK, ExtractedFmu
+from harness.fmi.native import native_assignments
 
 from ..support import RATTLING
 from . import output_record
@@ -359,7 +360,7 @@ def test_the_pythonfmu_fmus_parameter_mistakes_give_the_same_problems(mistake, e
         inst.free()
     assert logged
     # the native FMU's set-up runs at build time: the build lists the same problems, every one
-    assignments = tuple(f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in mistake.items())
+    assignments = native_assignments(mistake)
     with pytest.raises(NativeBuildError) as failure:
         build_native(tmp_path / "mistake.fmu", assignments=assignments, platforms=("linux64",))
     assert set(failure.value.problems) == logged
