@@ -634,6 +634,8 @@ def c_header(guard: str = "GEARSET_ARENA_H") -> str:
         "STATUS_BAD_INPUT": stepper.STATUS_BAD_INPUT,
     }
     out += [f"#define GEARSET_{name} {value}" for name, value in statuses.items()]
+    out += ["", "/* gearset_input_problems' bits besides bit k, input k not finite */"]
+    out += [f"#define GEARSET_{name} {getattr(stepper, name)}" for name in ("BAD_MESH_FREQ", "BAD_STEP")]
     out += [
         "",
         "/* GEARSET_C_MESH_READY when the outputs' derivative is also the next step's first stage */",

@@ -12,7 +12,14 @@ from pathlib import Path
 
 from .integrator import mesh_history, rhs, run_rk4
 from .jit import HAVE_NUMBA, INTERPRETED_WARNING, compiled, drop_stale_caches
-from .stepper import cosim_dostep, cosim_feedthrough, cosim_outputs, cosim_set_input, cosim_start
+from .stepper import (
+    cosim_dostep,
+    cosim_feedthrough,
+    cosim_input_problems,
+    cosim_outputs,
+    cosim_set_input,
+    cosim_start,
+)
 from .variational import propagate_variations
 
 __all__ = ["BACKENDS", "HAVE_NUMBA", "INTERPRETED_WARNING", "default_backend", "entry_point"]
@@ -41,6 +48,7 @@ _ENTRY_POINTS = {
         "cosim_feedthrough": cosim_feedthrough,
         "cosim_start": cosim_start,
         "cosim_set_input": cosim_set_input,
+        "cosim_input_problems": cosim_input_problems,
         "propagate_variations": propagate_variations,
     }
 }

@@ -457,6 +457,32 @@ def _advance(
     return STATUS_OK, n_steps
 
 
+#: input_problems' bits beyond one per input (bit k: input k of C_INPUTS is not finite)
+BAD_MESH_FREQ = 1 << len(C_INPUTS)  # a negative prescribed mesh frequency
+BAD_STEP = 2 << len(C_INPUTS)  # a communication step that is not a positive number
+
+
+@register_jitable
+def input_problems(c: np.ndarray, step_size: float) -> int:
+    """What keeps the inputs in the control scalars ``c`` and ``step_size`` from a step, as bits
+    (0: nothing): bit k, input k of C_INPUTS is not finite; BAD_MESH_FREQ; BAD_STEP."""
+    bad = 0
+    for k in range(len(C_INPUTS)):
+        if not math.isfinite(c[C_INPUTS[k]]):
+            bad |= 1 << k
+    if math.isfinite(c[C_MESH_FREQ]) and c[C_MESH_FREQ] < 0 and c[C_ROLLING] == 0.0:
+        bad |= BAD_MESH_FREQ
+    if not (math.isfinite(step_size) and step_size > 0):
+        bad |= BAD_STEP
+    return bad
+
+
+@register_jitable
+def cosim_input_problems(reals: np.ndarray, ints: np.ndarray, step_size: float) -> int:
+    """input_problems of the instance's inputs as set, for a step of ``step_size`` s."""
+    return input_problems(borrowed(reals), step_size)
+
+
 @register_jitable
 def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_size: float) -> int:
     """One communication step from ``current_time`` (the instance's time) by ``step_size`` s:
@@ -470,13 +496,7 @@ def cosim_dostep(reals: np.ndarray, ints: np.ndarray, current_time: float, step_
     now = c[C_TIME]
     if abs(current_time - now) > TIME_TOLERANCE * max(abs(now), abs(step_size)):
         return STATUS_TIME
-    ok = math.isfinite(step_size) and step_size > 0
-    for j in C_INPUTS:
-        if not math.isfinite(c[j]):
-            ok = False
-    if ok and not c[C_MESH_FREQ] >= 0 and c[C_ROLLING] == 0.0:
-        ok = False
-    if not ok:
+    if input_problems(c, step_size) != 0:
         return STATUS_BAD_INPUT
     if c[C_MESH_FREQ] != c[C_GRID_FREQ] or c[C_H] == 0.0:
         c[C_H] = grid_step(c)

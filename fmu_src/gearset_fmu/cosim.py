@@ -43,6 +43,8 @@ from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales
 from gearset.simulate import Simulator, StepPolicy
 from gearset.stepper import (
+    BAD_MESH_FREQ,
+    BAD_STEP,
     BUF_MESH,
     C_BAD_STEP,
     C_CYCLE_STATISTICS,
@@ -265,6 +267,7 @@ class CoSimModel:
         self._feedthrough = entry_point("cosim_feedthrough", backend)
         self._start = entry_point("cosim_start", backend)
         self._set_input = entry_point("cosim_set_input", backend)
+        self._input_problems = entry_point("cosim_input_problems", backend)
         self._reals, self._ints = bind(self.sim.data)
         self._run = bound_call(self._dostep, (self._reals, self._ints), (0.0, 0.0))
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
@@ -370,21 +373,20 @@ class CoSimModel:
         """The prescribed mesh frequency; in rolling mode the phase follows the motion alone."""
         return 0.0 if self.network.excitation == "rolling" else float(self.mesh_frequency)
 
-    def check_inputs(self) -> list[str]:
-        values = {
-            "mesh_frequency": self.mesh_frequency,
-            "input_flange.tau": self.input_torque,
-            "output_flange.tau": self.output_torque,
-            "input_flange.phi": self.input_angle,
-            "input_flange.w": self.input_speed,
-            "output_flange.phi": self.output_angle,
-            "output_flange.w": self.output_speed,
-        }
-        bad = [f"input {k} = {v!r} is not finite" for k, v in values.items() if not math.isfinite(v)]
-        if self.network.excitation == "prescribed" and math.isfinite(self.mesh_frequency):
-            if self.mesh_frequency < 0:
-                bad.append(f"input mesh_frequency = {self.mesh_frequency!r}: must be >= 0")
-        return bad
+    def check_inputs(self, step_size: float = 1.0) -> list[str]:
+        """Every problem the compiled step finds in the inputs as set and a communication step
+        of ``step_size`` s (gearset.stepper.input_problems), one line each."""
+        bad = self._input_problems(self._reals, self._ints, step_size)
+        names = {k: name for name, k in INPUT_INDEX.items()}
+        values = self.input_values()
+        out = [
+            f"input {names[k]} = {values[k]!r} is not finite" for k in range(len(values)) if bad & (1 << k)
+        ]
+        if bad & BAD_MESH_FREQ:
+            out.append(f"input mesh_frequency = {self.mesh_frequency!r}: must be >= 0")
+        if bad & BAD_STEP:
+            out.append(f"communication step {step_size!r} s: must be > 0")
+        return out
 
     def input_values(self) -> list[float]:
         """The inputs, in the order of ``INPUTS``."""
@@ -417,10 +419,7 @@ class CoSimModel:
                 "time",
             )
         if status == STATUS_BAD_INPUT:
-            bad = self.check_inputs()
-            if not (math.isfinite(step_size) and step_size > 0):
-                bad.append(f"communication step {step_size!r} s: must be > 0")
-            raise SimulationError("; ".join(bad), current_time, "inputs")
+            raise SimulationError("; ".join(self.check_inputs(step_size)), current_time, "inputs")
         when = self.t_grid + self._ctrl[C_BAD_STEP] * self.h
         raise SimulationError(
             f"the state became non-finite near t = {when:.9g} s; the instance keeps its state "

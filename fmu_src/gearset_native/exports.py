@@ -58,6 +58,10 @@ def _set_input(reals, n_reals, ints, n_ints, k, value):
     stepper.cosim_set_input(carray(reals, n_reals), carray(ints, n_ints), k, value)
 
 
+def _input_problems(reals, n_reals, ints, n_ints, step_size):
+    return stepper.cosim_input_problems(carray(reals, n_reals), carray(ints, n_ints), step_size)
+
+
 ARENAS = "double *reals, int64_t n_reals, int64_t *ints, int64_t n_ints"
 
 #: the native library's entry points. gearset_outputs returns int64_t (always 0) rather than
@@ -93,6 +97,12 @@ EXPORTS: tuple[Export, ...] = (
         _set_input,
         types.void(F64P, I64, I64P, I64, I64, F64),
         f"void gearset_set_input({ARENAS}, int64_t k, double value)",
+    ),
+    Export(
+        "gearset_input_problems",
+        _input_problems,
+        I64(F64P, I64, I64P, I64, F64),
+        f"int64_t gearset_input_problems({ARENAS}, double step_size)",
     ),
 )
 

@@ -672,20 +672,26 @@ static void log_refused_step(Instance *c, int64_t status, double t, double h) {
                 "first",
                 t, h, t, t < now ? "behind" : "ahead of", now);
     } else if (status == GEARSET_STATUS_BAD_INPUT) {
+        /* what is wrong is the compiled step's own check (gearset.stepper.input_problems) */
+        Image *im = &c->image;
+        int64_t bad = gearset_input_problems(c->reals, im->n_reals, c->ints, im->n_ints, h);
         char text[1024] = "";
         size_t at = 0;
         for (int k = 0; k < GEARSET_N_INPUTS; k++) {
-            double x = c->inputs[k];
-            int64_t i = c->image.input_var[k];
-            const char *name = i >= 0 ? name_of(c, &c->image.vars[i]) : "?";
-            if (!isfinite(x))
-                at += snprintf(text + at, sizeof text - at, "%sinput %s = %g is not finite", at ? "; " : "", name, x);
-            else if (k == 0 && x < 0 && ctrl[GEARSET_C_ROLLING] == 0.0)
-                at += snprintf(text + at, sizeof text - at, "%sinput %s = %.17g: must be >= 0", at ? "; " : "", name, x);
+            int64_t i = im->input_var[k];
+            const char *name = i >= 0 ? name_of(c, &im->vars[i]) : "?";
+            if (bad & ((int64_t)1 << k))
+                at += snprintf(text + at, sizeof text - at, "%sinput %s = %g is not finite", at ? "; " : "", name,
+                               c->inputs[k]);
             if (at >= sizeof text)
                 at = sizeof text - 1;
         }
-        if (!(isfinite(h) && h > 0))
+        if (bad & GEARSET_BAD_MESH_FREQ)
+            at += snprintf(text + at, sizeof text - at, "%sinput mesh_frequency = %.17g: must be >= 0", at ? "; " : "",
+                           ctrl[GEARSET_C_MESH_FREQ]);
+        if (at >= sizeof text)
+            at = sizeof text - 1;
+        if (bad & GEARSET_BAD_STEP)
             snprintf(text + at, sizeof text - at, "%scommunication step %.17g s: must be > 0", at ? "; " : "", h);
         log_msg(c, fmi2Discard, "step from t = %.17g s by %.17g s discarded: %s", t, h, text);
     } else {

@@ -128,34 +128,6 @@ def image_bytes(
     return head + counts + reals.tobytes() + ints.tobytes() + rows + bytes(text)
 
 
-def read_image(data: bytes) -> dict[str, Any]:
-    """The parts of an image file (for tests and inspection)."""
-    if data[:8] != MAGIC:
-        raise ValueError("not a gear-set set-up image")
-    at = 16
-    hashes = [data[at + 64 * k : at + 64 * (k + 1)].rstrip(b"\0").decode() for k in range(3)]
-    at += 192
-    n_reals, n_ints, n_vars, n_text = struct.unpack_from("<qqqq", data, at)
-    at += 32
-    reals = np.frombuffer(data, "<f8", n_reals, at)
-    at += 8 * n_reals
-    ints = np.frombuffer(data, "<i8", n_ints, at)
-    at += 8 * n_ints
-    rows = [VARIABLE.unpack_from(data, at + VARIABLE.size * k) for k in range(n_vars)]
-    at += VARIABLE.size * n_vars
-    text = data[at : at + n_text]
-
-    def string(offset: int) -> str:
-        return text[offset : text.index(b"\0", offset)].decode()
-
-    names = {v: k for k, v in TYPES.items()}
-    table = [Entry(string(r[6]), r[0], names[r[1]], r[2], r[3], r[4], string(r[5])) for r in rows]
-    if at + n_text != len(data):
-        raise ValueError("truncated or corrupt image")
-    return {"state_hash": hashes[0], "code_hash": hashes[1], "guid": hashes[2], "reals": reals,
-            "ints": ints, "table": table}  # fmt: skip
-
-
 def read_state(data: bytes) -> dict[str, Any]:
     """The parts of a serialized FMU state of the native FMU."""
     from gearset.stepper import C_INPUTS
