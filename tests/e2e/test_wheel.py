@@ -35,6 +35,10 @@ def test_the_wheel_holds_the_fmu_sources_and_the_examples(wheel):
         names = set(z.namelist())
     expected = {f"gearset/{p}" for p in _sources(ROOT / "fmu_src" / "gearset")}
     expected |= {f"gearset_fmu/{p}" for p in _sources(ROOT / "fmu_src" / "gearset_fmu")}
+    # the native FMU's build: its Python and the C sources it compiles
+    native = ROOT / "fmu_src" / "gearset_native"
+    expected |= {f"gearset_native/{p}" for p in _sources(native) | _sources(native, "*.c")}
+    assert "gearset_native/fmi2_gearset.c" in expected
     # every harness module: a subpackage missing from pyproject's list breaks the installed CLI
     expected |= {f"harness/{p}" for p in _sources(ROOT / "harness")}
     assert "harness/maps/cli.py" in expected
@@ -78,3 +82,15 @@ def test_the_wheel_in_a_fresh_venv_builds_sweeps_and_compares(wheel, tmp_path):
     assert (work / "sweep" / "sweep_up.csv").read_text().count("\n") == 4  # header + 3 points
     harness(*"compare --study showcase --omega-step 0.7 --hbm-points 20 --serial --out compare".split())
     assert (work / "compare" / "showcase" / "metrics.json").is_file()
+    native = harness("build", "--native")
+    assert Path(native.stdout.strip()) == work / "build" / "RavigneauxGearset_native.fmu"
+    harness(
+        *"sweep --fmu native --omega-min 0.8 --omega-max 0.84 --max-periods 40 --serial --out native".split()
+    )
+    for name in ("sweep_up.csv", "sweep_down.csv"):  # the same rows as the pythonfmu FMU's, time aside
+        rows = [(work / folder / name).read_text().splitlines() for folder in ("sweep", "native")]
+        elapsed = rows[0][0].split(",").index('"elapsed_s"')
+        strip = [
+            [",".join(c for i, c in enumerate(line.split(",")) if i != elapsed) for line in r] for r in rows
+        ]
+        assert strip[0] == strip[1]
