@@ -8,15 +8,18 @@ null space of [G; K_s^(1/2)], computed here and handled explicitly by everything
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
+from . import exact_linalg as L
 from . import exact_order
 from .checks import Problems
-from .harmonics import cos_sin_coefficients, max_order
-from .network import GearNetwork, Member, Mesh, inverse_mesh_mass
+from .harmonics import add_harmonic, packed
+from .jit import register_jitable, setup_entry
+from .network import GearNetwork, Member
 
 #: Singular values below this fraction of the largest count as zero (rigid-body modes).
 NULL_TOLERANCE = 1e-10
@@ -82,8 +85,7 @@ class GearSystem:
     @cached_property
     def rigid_modes(self) -> np.ndarray:
         """Orthonormal basis (n x r) of the rigid-body modes: null space of [G; sqrt(K_s)]."""
-        stacked = np.vstack([self.mesh_matrix, np.diag(np.sqrt(self.support_stiffness))])
-        return exact_order.null_space(stacked, rcond=NULL_TOLERANCE)
+        return _rigid_modes(self.mesh_matrix, self.support_stiffness)
 
     @cached_property
     def kinematic_modes(self) -> np.ndarray:
@@ -95,10 +97,7 @@ class GearSystem:
     def elastic_basis(self) -> np.ndarray:
         """Orthonormal basis (n x (n - r)) of the elastic subspace: the M-orthogonal complement
         of the rigid-body modes, so elastic and rigid-body motion decouple exactly."""
-        rigid = self.rigid_modes
-        if rigid.shape[1] == 0:
-            return np.eye(self.n_dof)
-        return exact_order.null_space(exact_order.matmul(rigid.T, self.mass))
+        return _elastic_basis(self.rigid_modes, self.mass)
 
     def mean_stiffness_matrix(self) -> np.ndarray:
         """K = G^T diag(k_m) G + K_s, N m/rad."""
@@ -118,147 +117,236 @@ class GearSystem:
 
 
 def assemble(network: GearNetwork, require_equilibrium: bool = True) -> GearSystem:
-    """Validate ``network`` and assemble its equations of motion.
+    """Validate ``network`` and assemble its equations of motion (``assemble_arrays``).
 
     require_equilibrium: reject mean torques that would accelerate a rigid-body mode (a steady
         state then does not exist). Transient studies (run-ups) turn it off.
     """
     network.validate()
-    by_name = {m.name: m for m in network.members}
-    coords = tuple(m.name for m in network.members if m.name not in network.fixed)
-    col = {name: i for i, name in enumerate(coords)}
-    n = len(coords)
-
-    mass = np.zeros((n, n))
-    for m in network.members:
-        _add_inertia(mass, m, col)
-
-    meshes = network.meshes
-    g = np.zeros((len(meshes), n))
-    for k, mesh in enumerate(meshes):
-        g[k] = mesh_row(mesh, by_name, col)
-
-    n_h = max(
-        1,
-        max_order(
-            tuple(m.stiffness_harmonics for m in meshes)
-            + tuple(m.te_harmonics for m in meshes)
-            + tuple(t.harmonics for t in network.torques)
-        ),
+    members, meshes = network.members, network.meshes
+    index = {m.name: i for i, m in enumerate(members)}
+    fixed = np.array([m.name in network.fixed for m in members], dtype=np.int64)
+    member_values = (
+        np.array([m.inertia for m in members], dtype=np.float64),
+        np.array([m.base_radius for m in members], dtype=np.float64),
+        np.array([m.teeth for m in members], dtype=np.int64),
+        np.array([-1 if m.carrier is None else index[m.carrier] for m in members], dtype=np.int64),
+        np.array([m.orbit_inertia for m in members], dtype=np.float64),
+        np.array([m.support_stiffness for m in members], dtype=np.float64),
+        np.array([m.support_damping for m in members], dtype=np.float64),
     )
-    km = np.array([m.stiffness for m in meshes])
-    kc, ks, ec, es = (np.zeros((len(meshes), n_h)) for _ in range(4))
-    for k, mesh in enumerate(meshes):
-        kc[k], ks[k] = cos_sin_coefficients(mesh.stiffness_harmonics, n_h, mesh.phase, mesh.stiffness)
-        ec[k], es[k] = cos_sin_coefficients(mesh.te_harmonics, n_h, mesh.phase)
-    tm = np.zeros(n)
-    tc, ts = np.zeros((n, n_h)), np.zeros((n, n_h))
-    for torque in network.torques:
-        i = col[torque.member]
-        tm[i] += torque.mean
-        c, s = cos_sin_coefficients(torque.harmonics, n_h)
-        tc[i] += c
-        ts[i] += s
-
-    ref = network.reference
-    ref_gear = by_name[ref.gear]
-    rolling = np.zeros(n)
-    if network.excitation == "rolling":
-        rolling = ref_gear.teeth * relative_rotation_row(ref_gear, ref, by_name, col)
-
+    mesh_values = (
+        np.array([index[m.gear] for m in meshes], dtype=np.int64),
+        np.array([index[m.mate] for m in meshes], dtype=np.int64),
+        np.array([m.internal for m in meshes], dtype=np.int64),
+        np.array([m.stiffness for m in meshes], dtype=np.float64),
+        np.array([m.backlash for m in meshes], dtype=np.float64),
+        np.array([m.te_mean for m in meshes], dtype=np.float64),
+        np.array([m.damping_ratio for m in meshes], dtype=np.float64),
+        np.array([m.phase for m in meshes], dtype=np.float64),
+        np.array([m.damping_model == "contact" for m in meshes], dtype=np.int64),
+    )
+    torques = network.torques
+    torque_values = (
+        np.array([index[t.member] for t in torques], dtype=np.int64),
+        np.array([t.mean for t in torques], dtype=np.float64),
+    )
+    arrays = _assemble_arrays(
+        *member_values,
+        fixed,
+        *mesh_values,
+        *packed(tuple(m.stiffness_harmonics for m in meshes)),
+        *packed(tuple(m.te_harmonics for m in meshes)),
+        *torque_values,
+        *packed(tuple(t.harmonics for t in torques)),
+        1,
+        network.excitation == "rolling",
+        meshes.index(network.reference),
+        network.fixed_member_damping == "rigid",
+    )
+    names = SYSTEM_ARRAYS
+    values = dict(zip(names, arrays))
+    coordinates = tuple(m.name for m in members if m.name not in network.fixed)
     system = GearSystem(
         network=network,
-        coordinates=coords,
+        coordinates=coordinates,
         mesh_names=tuple(m.name for m in meshes),
-        mass=mass,
-        mesh_matrix=g,
-        mean_stiffness=km,
-        stiffness_cos=kc,
-        stiffness_sin=ks,
-        damping=np.array([mesh_damping(m, by_name, rigid_members(network)) for m in meshes]),
-        contact_damping=np.array([float(m.damping_model == "contact") for m in meshes]),
-        half_backlash=np.array([0.5 * m.backlash for m in meshes]),
-        te_mean=np.array([m.te_mean for m in meshes]),
-        te_cos=ec,
-        te_sin=es,
-        torque_mean=tm,
-        torque_cos=tc,
-        torque_sin=ts,
-        support_stiffness=np.array([by_name[c].support_stiffness for c in coords]),
-        support_damping=np.array([by_name[c].support_damping for c in coords]),
-        rolling_vector=rolling,
-        reference_teeth=ref_gear.teeth,
+        reference_teeth=network.member(network.reference.gear).teeth,
+        **{k: v for k, v in values.items() if k != "column"},
     )
-    _check_rolling(network, ref_gear, system)
+    _check_rolling(network, network.member(network.reference.gear), system)
     if require_equilibrium:
         check_equilibrium(system)
     return system
 
 
-def _add_inertia(mass: np.ndarray, m: Member, col: dict[str, int]) -> None:
-    """Kinetic energy 1/2 I_p (w_c + w_p)^2 + 1/2 m R^2 w_c^2 for a planet (w_p relative)."""
-    i = col.get(m.name)
-    if not m.is_planet:
-        if i is not None:
-            mass[i, i] += m.inertia
-        return
-    c = col.get(m.carrier)
-    if i is not None:
-        mass[i, i] += m.inertia
-    if c is not None:
-        mass[c, c] += m.inertia + m.orbit_inertia
-        if i is not None:
-            mass[i, c] += m.inertia
-            mass[c, i] += m.inertia
+#: what ``assemble_arrays`` returns, in order (GearSystem's fields, and each member's column)
+SYSTEM_ARRAYS = (
+    "mass", "mesh_matrix", "mean_stiffness", "stiffness_cos", "stiffness_sin", "damping",
+    "contact_damping", "half_backlash", "te_mean", "te_cos", "te_sin", "torque_mean",
+    "torque_cos", "torque_sin", "support_stiffness", "support_damping", "rolling_vector", "column",
+)  # fmt: skip
 
 
-def mesh_frame(mesh: Mesh, by_name: dict[str, Member]) -> str | None:
-    """The member whose frame the mesh works in: the planet's carrier, or None (ground)."""
-    for name in (mesh.gear, mesh.mate):
-        if by_name[name].is_planet:
-            return by_name[name].carrier
-    return None
+@register_jitable
+def _rotation_row(row, gear, frame, carrier, column, scale):
+    """Add ``scale`` d rho / d q of member ``gear`` in the mesh frame ``frame`` (a carrier's
+    member index, or -1 for ground) to ``row``."""
+    if column[gear] >= 0:
+        row[column[gear]] += scale
+    if carrier[gear] < 0 and frame >= 0 and column[frame] >= 0:
+        row[column[frame]] -= scale
 
 
-def relative_rotation_row(
-    gear: Member, mesh: Mesh, by_name: dict[str, Member], col: dict[str, int]
-) -> np.ndarray:
-    """d rho / d q for ``gear`` in the frame of ``mesh`` (rho in rad)."""
-    row = np.zeros(len(col))
-    if gear.name in col:
-        row[col[gear.name]] += 1.0
-    frame = mesh_frame(mesh, by_name)
-    if not gear.is_planet and frame is not None and frame in col:
-        row[col[frame]] -= 1.0
-    return row
+@register_jitable
+def assemble_arrays(
+    inertia, base_radius, teeth, carrier, orbit_inertia, support_stiffness, support_damping, fixed,
+    gear, mate, internal, stiffness, backlash, te_mean, damping_ratio, phase, contact,
+    k_orders, k_amplitudes, k_phases, e_orders, e_amplitudes, e_phases,
+    torque_member, torque_mean, t_orders, t_amplitudes, t_phases,
+    min_harmonics, rolling, reference, rigid_fixed,
+):  # fmt: skip
+    """The equations of motion of a network given as arrays (``assemble`` packs a GearNetwork):
+    per member its inertia, base radius, teeth, carrier (member index, -1 for a central member),
+    orbit inertia, support stiffness and damping and whether it is fixed; per mesh its gear and
+    mate (member indices), internal flag, k_m, b, e_m, xi, phase offset and contact-damping flag;
+    the stiffness, TE and torque harmonics as (orders, amplitudes, phases) rows padded with
+    order 0; per external torque its member and mean. At least ``min_harmonics`` harmonics are
+    kept (padding with zero coefficients adds exact zeros). ``rolling``: the mesh phase follows
+    the reference mesh's gear; ``rigid_fixed``: fixed members count as infinitely heavy in the
+    mesh damping (eq. 3b). Returns the arrays of SYSTEM_ARRAYS, in order."""
+    n_members, n_mesh = inertia.shape[0], gear.shape[0]
+    column = np.full(n_members, -1, dtype=np.int64)
+    n = 0
+    for i in range(n_members):
+        if fixed[i] == 0:
+            column[i] = n
+            n += 1
+    mass = np.zeros((n, n))
+    for i in range(n_members):  # 1/2 I_p (w_c + w_p)^2 + 1/2 m R^2 w_c^2 for a planet
+        at, c = column[i], carrier[i]
+        if c < 0:
+            if at >= 0:
+                mass[at, at] += inertia[i]
+            continue
+        if at >= 0:
+            mass[at, at] += inertia[i]
+        if column[c] >= 0:
+            mass[column[c], column[c]] += inertia[i] + orbit_inertia[i]
+            if at >= 0:
+                mass[at, column[c]] += inertia[i]
+                mass[column[c], at] += inertia[i]
+    g = np.zeros((n_mesh, n))
+    for k in range(n_mesh):  # eq. 2: d delta / d q, m/rad
+        frame = carrier[gear[k]] if carrier[gear[k]] >= 0 else carrier[mate[k]]
+        first, second = np.zeros(n), np.zeros(n)
+        _rotation_row(first, gear[k], frame, carrier, column, 1.0)
+        _rotation_row(second, mate[k], frame, carrier, column, 1.0)
+        sign = -1.0 if internal[k] else 1.0
+        for j in range(n):
+            g[k, j] = base_radius[gear[k]] * first[j] + sign * base_radius[mate[k]] * second[j]
+    n_h = min_harmonics
+    for orders in (k_orders, e_orders, t_orders):
+        for i in range(orders.shape[0]):
+            for j in range(orders.shape[1]):
+                n_h = max(n_h, orders[i, j])
+    kc, ks, ec, es = (
+        np.zeros((n_mesh, n_h)),
+        np.zeros((n_mesh, n_h)),
+        np.zeros((n_mesh, n_h)),
+        np.zeros((n_mesh, n_h)),
+    )
+    damping, contact_damping, half_backlash = np.zeros(n_mesh), np.zeros(n_mesh), np.zeros(n_mesh)
+    for k in range(n_mesh):
+        for j in range(k_orders.shape[1]):
+            if k_orders[k, j] > 0:
+                add_harmonic(
+                    kc[k], ks[k], k_orders[k, j], k_amplitudes[k, j], k_phases[k, j], phase[k], stiffness[k]
+                )
+        for j in range(e_orders.shape[1]):
+            if e_orders[k, j] > 0:
+                add_harmonic(ec[k], es[k], e_orders[k, j], e_amplitudes[k, j], e_phases[k, j], phase[k], 1.0)
+        damping[k] = mesh_damping_value(
+            stiffness[k], damping_ratio[k], gear[k], mate[k], inertia, base_radius, fixed, rigid_fixed
+        )
+        contact_damping[k] = 1.0 if contact[k] else 0.0
+        half_backlash[k] = 0.5 * backlash[k]
+    tm, tc, ts = np.zeros(n), np.zeros((n, n_h)), np.zeros((n, n_h))
+    for t in range(torque_member.shape[0]):
+        i = column[torque_member[t]]
+        tm[i] += torque_mean[t]
+        c, s = np.zeros(n_h), np.zeros(n_h)
+        for j in range(t_orders.shape[1]):
+            if t_orders[t, j] > 0:
+                add_harmonic(c, s, t_orders[t, j], t_amplitudes[t, j], t_phases[t, j], 0.0, 1.0)
+        for h in range(n_h):
+            tc[i, h] += c[h]
+            ts[i, h] += s[h]
+    sk, sc = np.zeros(n), np.zeros(n)
+    for i in range(n_members):
+        if column[i] >= 0:
+            sk[column[i]], sc[column[i]] = support_stiffness[i], support_damping[i]
+    rolling_vector = np.zeros(n)
+    if rolling:
+        ref_gear = gear[reference]
+        frame = carrier[ref_gear] if carrier[ref_gear] >= 0 else carrier[mate[reference]]
+        _rotation_row(rolling_vector, ref_gear, frame, carrier, column, 1.0)
+        for j in range(n):
+            rolling_vector[j] = teeth[ref_gear] * rolling_vector[j]
+    return (
+        mass, g, stiffness.copy(), kc, ks, damping, contact_damping, half_backlash, te_mean.copy(), ec, es,
+        tm, tc, ts, sk, sc, rolling_vector, column,
+    )  # fmt: skip
 
 
-def mesh_row(mesh: Mesh, by_name: dict[str, Member], col: dict[str, int]) -> np.ndarray:
-    """d delta / d q for one mesh (eq. 2 of the paper), m/rad."""
-    gear, mate = by_name[mesh.gear], by_name[mesh.mate]
-    sign = -1.0 if mesh.internal else 1.0
-    return gear.base_radius * relative_rotation_row(
-        gear, mesh, by_name, col
-    ) + sign * mate.base_radius * relative_rotation_row(mate, mesh, by_name, col)
-
-
-def rigid_members(network: GearNetwork) -> frozenset[str]:
-    """Members that count as infinitely heavy in eq. 3b: the fixed ones under the ``rigid``
-    convention, none under the paper's ``own_inertia``."""
-    return frozenset(network.fixed) if network.fixed_member_damping == "rigid" else frozenset()
-
-
-def mesh_damping(mesh: Mesh, by_name: dict[str, Member], rigid: frozenset[str] = frozenset()) -> float:
+@register_jitable
+def mesh_damping_value(stiffness, damping_ratio, gear, mate, inertia, base_radius, fixed, rigid_fixed):
     """Eq. 3b: c = 2 xi sqrt(k_m / (1/M_i + 1/M_j)) with M = I / r_b^2, N s/m.
 
     The paper applies it with each gear's own inertia, a fixed ring included, as if it were
-    free. A member in ``rigid`` (a fixed member under the ``rigid`` convention) has 1/M = 0: c is
-    then the critical damping of the free gear on ground. For the reference set's r-b meshes the
-    rigid ring gives 18.9 % more damping."""
-    inv = inverse_mesh_mass(by_name[n] for n in (mesh.gear, mesh.mate) if n not in rigid)
+    free. With ``rigid_fixed`` a fixed member has 1/M = 0: c is then the critical damping of the
+    free gear on ground. For the reference set's r-b meshes the rigid ring gives 18.9 % more
+    damping."""
+    inv = 0.0
+    for i in (gear, mate):
+        if not (rigid_fixed and fixed[i]):
+            inv += base_radius[i] * base_radius[i] / inertia[i]
     if inv == 0.0:  # both members held: the mesh cannot move, its damping does nothing
         return 0.0
-    return 2.0 * mesh.damping_ratio * float(np.sqrt(mesh.stiffness / inv))
+    return 2.0 * damping_ratio * math.sqrt(stiffness / inv)
+
+
+@register_jitable
+def rigid_modes_of(mesh_matrix, support_stiffness):
+    """Orthonormal basis (n x r) of the rigid-body modes: null space of [G; sqrt(K_s)]."""
+    m, n = mesh_matrix.shape
+    stacked = np.zeros((m + n, n))
+    stacked[:m] = mesh_matrix
+    for i in range(n):
+        stacked[m + i, i] = math.sqrt(support_stiffness[i])
+    return L.null_space(stacked, NULL_TOLERANCE)
+
+
+@register_jitable
+def elastic_basis_of(rigid, mass):
+    """Orthonormal basis (n x (n - r)) of the elastic subspace: the M-orthogonal complement of
+    the rigid-body modes ``rigid`` (n x r), so elastic and rigid-body motion decouple exactly."""
+    if rigid.shape[1] == 0:
+        return np.eye(mass.shape[0])
+    return L.null_space(L.matmul(rigid.T.copy(), mass), -1.0)
+
+
+@register_jitable
+def kinematic_speeds_of(rigid, reference, speed):
+    """The single rigid-body mode's speeds (rad/s per coordinate) scaled so that coordinate
+    ``reference`` turns at ``speed`` (see ``kinematic_speeds``)."""
+    v = rigid[:, 0].copy()
+    return v * (speed / v[reference])
+
+
+_assemble_arrays = setup_entry(assemble_arrays)
+_rigid_modes = setup_entry(rigid_modes_of)
+_elastic_basis = setup_entry(elastic_basis_of)
 
 
 def _check_rolling(network: GearNetwork, ref_gear: Member, system: GearSystem) -> None:
@@ -317,12 +405,10 @@ def kinematic_speeds(system: GearSystem, reference: str, speed: float = 1.0) -> 
         raise ValueError(
             f"kinematic speeds need exactly one rigid-body mode, the system has {rigid.shape[1]}"
         )
-    v = rigid[:, 0]
     i = system.index(reference)
-    if abs(v[i]) < 1e-12:
+    if abs(rigid[i, 0]) < 1e-12:
         raise ValueError(f"{reference!r} does not move in the rigid-body mode")
-    v = v * (speed / v[i])
-    return dict(zip(system.coordinates, v.tolist()))
+    return dict(zip(system.coordinates, kinematic_speeds_of(rigid, i, float(speed)).tolist()))
 
 
 def equilibrium_output_torque(

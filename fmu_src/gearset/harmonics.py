@@ -7,10 +7,12 @@ the global mesh phase (rad, 2*pi per tooth) and offset is a mesh's own phase off
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .jit import register_jitable
+from .trig import sin_cos
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,18 @@ def max_order(series: tuple[tuple[Harmonic, ...], ...]) -> int:
     return max((h.order for s in series for h in s), default=0)
 
 
+@register_jitable
+def add_harmonic(
+    cos: np.ndarray, sin: np.ndarray, order: int, amplitude: float, phase: float, offset: float, scale: float
+) -> None:
+    """Add scale * amplitude * cos(order (phi + offset) + phase) to the coefficients (c_h, s_h),
+    h = 1..H, of sum_h c_h cos(h phi) + s_h sin(h phi) (gearset.trig: the same bits on every
+    machine)."""
+    sin_a, cos_a = sin_cos(order * offset + phase)
+    cos[order - 1] += scale * amplitude * cos_a
+    sin[order - 1] -= scale * amplitude * sin_a
+
+
 def cos_sin_coefficients(
     series: tuple[Harmonic, ...], n_orders: int, offset: float = 0.0, scale: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -40,10 +54,20 @@ def cos_sin_coefficients(
     c = np.zeros(n_orders)
     s = np.zeros(n_orders)
     for harm in series:
-        angle = harm.order * offset + harm.phase
-        c[harm.order - 1] += scale * harm.amplitude * math.cos(angle)  # libm: no CPU dispatch
-        s[harm.order - 1] -= scale * harm.amplitude * math.sin(angle)
+        add_harmonic(c, s, harm.order, float(harm.amplitude), float(harm.phase), float(offset), float(scale))
     return c, s
+
+
+def packed(series: tuple[tuple[Harmonic, ...], ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(orders, amplitudes, phases), one row per series, padded with order 0 (no harmonic): the
+    series as compiled code takes them."""
+    width = max(1, max((len(s) for s in series), default=0))
+    orders = np.zeros((len(series), width), dtype=np.int64)
+    amplitudes, phases = np.zeros((len(series), width)), np.zeros((len(series), width))
+    for i, s in enumerate(series):
+        for j, h in enumerate(s):
+            orders[i, j], amplitudes[i, j], phases[i, j] = h.order, h.amplitude, h.phase
+    return orders, amplitudes, phases
 
 
 def series_values(cos: np.ndarray, sin: np.ndarray, phi) -> np.ndarray:

@@ -129,6 +129,12 @@ def compiled(fn):
     return numba.njit(cache=True, nogil=True)(fn)
 
 
+def setup_entry(fn):
+    """A set-up function as Python calls it: compiled by numba (cached like the kernel's entry
+    points) when numba is on, the same source interpreted otherwise."""
+    return compiled(fn) if HAVE_NUMBA else fn
+
+
 def bound_call(fn, leading: tuple, trailing: tuple):
     """``fn`` with its ``leading`` arguments bound, called with the rest (of the types of the
     examples ``trailing``). Compiled, it calls the overload for exactly those types: numba's

@@ -36,6 +36,8 @@ KERNEL_SOURCES = (
     "cycles",
     "arena",
     "stepper",
+    "harmonics",
+    "assembly",
 )
 
 _ENTRY_POINTS = {

@@ -18,6 +18,13 @@ import numpy as np
 
 from gearset.arena import dims_of, float_starts, float_views
 from gearset.assembly import GearSystem, assemble
+from gearset.cosim_setup import (
+    SETUP_NO_KINEMATICS,
+    SETUP_OK,
+    compiled_arena_lengths,
+    compiled_cosim_setup,
+    compiled_cosim_static_state,
+)
 from gearset.cycles import (
     ACC_ROWS,
     CG_COUNT,
@@ -41,37 +48,26 @@ from gearset.layout import STATUS_OK
 from gearset.network import GearNetwork
 from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
 from gearset.scales import scales
+from gearset.setup_vector import pack as setup_vector_pack
 from gearset.simulate import Simulator, StepPolicy
+from gearset.statics import STATIC_FAILURE
 from gearset.stepper import (
     BAD_MESH_FREQ,
     BAD_STEP,
     BUF_MESH,
     C_BAD_STEP,
-    C_CYCLE_STATISTICS,
-    C_FLANGES,
     C_GRID_FREQ,
     C_H,
-    C_H_NATURAL,
     C_INPUT_TIME,
     C_INPUTS,
-    C_LENGTH_SCALE,
-    C_MAX_MESH_FREQ,
     C_MESH_READY,
     C_OMEGA,
-    C_ROLLING,
-    C_STEPS_PER_MESH_PERIOD,
     C_T_ANCHOR,
     C_T_GRID,
     C_TIME,
     C_ZERO,
-    F_COORD,
-    F_DAMPING,
-    F_MOTION,
-    F_STIFFNESS,
-    FLANGE_BLOCK,
     STATUS_BAD_INPUT,
     STATUS_TIME,
-    bind,
     grid_step,
     views,
 )
@@ -164,6 +160,26 @@ class CoSimConfig:
         if self.cycle_statistics not in CYCLE_STATISTICS_MODES:
             out.append(f"cycle.statistics = {self.cycle_statistics!r}: must be 'on' or 'off'")
         return out
+
+
+def setup_vector(design: RavigneauxDesign, config: CoSimConfig) -> np.ndarray:
+    """The set-up vector (gearset.setup_vector) of a design and a configuration."""
+    values = {f.name: getattr(design, f.name) for f in dataclasses.fields(design)}
+    for name in ("input_flange", "output_flange"):
+        flange = getattr(config, name)
+        values.update({f"{name}.{f.name}": getattr(flange, f.name) for f in dataclasses.fields(flange)})
+    values.update(
+        {f"policy.{f.name}": getattr(config.policy, f.name) for f in dataclasses.fields(config.policy)}
+    )
+    for name in ("max_mesh_frequency", "initial_input_speed", "cycle_statistics"):
+        values[name] = getattr(config, name)
+    return setup_vector_pack(values)
+
+
+#: why the compiled set-up refused a validated design (gearset.cosim_setup's statuses)
+SETUP_PROBLEMS = {
+    SETUP_NO_KINEMATICS: "the load case has no single rigid-body mode in which the input and output members turn",
+}
 
 
 def cosim_network(
@@ -268,7 +284,13 @@ class CoSimModel:
         self._start = entry_point("cosim_start", backend)
         self._set_input = entry_point("cosim_set_input", backend)
         self._input_problems = entry_point("cosim_input_problems", backend)
-        self._reals, self._ints = bind(self.sim.data)
+        # the arenas, built by the compiled set-up the native FMU runs (gearset.cosim_setup)
+        self.setup_vector = setup_vector(design, config)
+        n_reals, n_ints = compiled_arena_lengths(self.setup_vector)
+        self._reals, self._ints = np.zeros(n_reals), np.zeros(n_ints, dtype=np.int64)
+        status, self.output_torque_static = compiled_cosim_setup(self.setup_vector, self._reals, self._ints)
+        if status != SETUP_OK:
+            raise ParameterError([SETUP_PROBLEMS[status]], "FMU parameters")
         self._run = bound_call(self._dostep, (self._reals, self._ints), (0.0, 0.0))
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
         bound = views(self._reals, self._ints)
@@ -285,35 +307,12 @@ class CoSimModel:
         self._blocks = blocks
         self._in = self._coordinate(design.input_member)
         self._out = self._coordinate(design.output_member)
-        c = self._ctrl
-        c[C_H_NATURAL] = self.sim.natural_step_bound(config.policy)
-        c[C_STEPS_PER_MESH_PERIOD] = config.policy.steps_per_mesh_period
-        c[C_ROLLING] = 1.0 if self.network.excitation == "rolling" else 0.0
-        c[C_MAX_MESH_FREQ] = config.max_mesh_frequency
-        c[C_LENGTH_SCALE] = self.scales.length
-        c[C_CYCLE_STATISTICS] = 1.0 if config.cycle_statistics == "on" else 0.0
-        for k, (idx, flange) in enumerate(
-            ((self._in, config.input_flange), (self._out, config.output_flange))
-        ):
-            f = C_FLANGES + FLANGE_BLOCK * k
-            c[f + F_COORD] = -1 if idx is None else idx
-            c[f + F_MOTION] = 1.0 if flange.mode == "motion" else 0.0
-            c[f + F_STIFFNESS], c[f + F_DAMPING] = flange.shaft_stiffness, flange.shaft_damping
-        torques = {t.member: t.mean for t in loaded.torques}
-        self.output_torque_static = torques[design.output_member]
-        # inputs (SI)
-        self.mesh_frequency = 0.0
-        self.input_torque = design.input_torque
-        self.output_torque = self.output_torque_static
-        self.input_angle = self.input_speed = self.output_angle = self.output_speed = 0.0
-        self.grid_frequency = math.nan
         # mesh-cycle statistics (gearset.cycles): running sums, last cycle, global entries
         self._cycles = bound.cyc
         self._acc = bound.acc
         self.cycle_acc = bound.acc.reshape((ACC_ROWS, m))
         self.cycle_out = bound.out.reshape((m, OUT_COLUMNS))
         self.cycle_glob = bound.glob
-        self.cycle_out[:] = math.nan
 
     @property
     def y(self) -> np.ndarray:
@@ -332,13 +331,9 @@ class CoSimModel:
     def place_static_state(self) -> None:
         """The set-up of initialisation: the static equilibrium under the mean load, turning
         at the initial rigid-body speed, as the committed state."""
-        n = self.system.n_dof
-        self.y = self.sim.static_state()
-        speed = self.config.initial_input_speed
-        # the kinematic (gear-mesh) mode, whether or not shafts tie the flanges to a base
-        kinematic = self.system.kinematic_modes
-        if speed and kinematic.shape[1] == 1 and self._in is not None and abs(kinematic[self._in, 0]) > 1e-12:
-            self._y[n : 2 * n] = kinematic[:, 0] * (speed / kinematic[self._in, 0])
+        status, residual = compiled_cosim_static_state(self.setup_vector, self._reals, self._ints)
+        if status != SETUP_OK:
+            raise SimulationError(STATIC_FAILURE.format(residual=residual))
 
     def initialize(self, start_time: float) -> None:
         """Static equilibrium under the mean load, turning at the initial rigid-body speed; the

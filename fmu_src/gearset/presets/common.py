@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from ..assembly import equilibrium_output_torque
 from ..checks import Problems
 from ..harmonics import Harmonic
+from ..jit import register_jitable
 from ..network import (
     DAMPING_MODELS,
     EXCITATION_MODES,
@@ -18,6 +19,7 @@ from ..network import (
     Member,
     Mesh,
 )
+from ..trig import sin_cos
 
 STEEL_DENSITY = 7850.0  # kg/m^3
 #: harmonic orders of the mesh frequency that the torque ripple fields set
@@ -201,22 +203,63 @@ def with_dimensionless(
     return dataclasses.replace(design, **changes)
 
 
+@register_jitable
+def _two_product(a: float, b: float) -> tuple[float, float]:
+    """(p, e) with p = fl(a b) and p + e = a b exactly (Dekker's split: no FMA needed)."""
+    p = a * b
+    t = 134217729.0 * a  # 2^27 + 1
+    ah = t - (t - a)
+    al = a - ah
+    t = 134217729.0 * b
+    bh = t - (t - b)
+    bl = b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+@register_jitable
+def fourth_power(x: float) -> float:
+    """x^4 correctly rounded, the same on every machine (libm's pow is not: glibc's misses the
+    nearest double for about 1 input in 1000), from a double-double square of a double-double
+    square."""
+    h, lo = _two_product(x, x)
+    p, e = _two_product(h, h)
+    return p + (e + (2.0 * h * lo + lo * lo))
+
+
+@register_jitable
 def disk_inertia(radius: float, width: float, density: float = STEEL_DENSITY) -> float:
     """Solid steel disk about its axis, kg m^2."""
-    return 0.5 * density * math.pi * width * radius**4
+    return 0.5 * density * math.pi * width * fourth_power(radius)
 
 
+@register_jitable
 def disk_mass(radius: float, width: float, density: float = STEEL_DENSITY) -> float:
-    return density * math.pi * width * radius**2
+    return density * math.pi * width * (radius * radius)
 
 
+@register_jitable
 def annulus_inertia(inner: float, outer: float, width: float, density: float = STEEL_DENSITY) -> float:
-    return 0.5 * density * math.pi * width * (outer**4 - inner**4)
+    return 0.5 * density * math.pi * width * (fourth_power(outer) - fourth_power(inner))
 
 
+@register_jitable
 def base_radius(module: float, teeth: int, pressure_angle: float) -> float:
-    """Base-circle radius r_b = m z cos(alpha) / 2, m."""
-    return 0.5 * module * teeth * math.cos(pressure_angle)
+    """Base-circle radius r_b = m z cos(alpha) / 2, m (gearset.trig: the same on every machine)."""
+    return 0.5 * module * teeth * sin_cos(pressure_angle)[1]
+
+
+@register_jitable
+def planet_values(
+    module: float, teeth: int, pressure_angle: float, width: float, orbit: float, density: float
+) -> tuple[float, float, float]:
+    """(inertia kg m^2, base radius m, orbit inertia kg m^2) of a planet: a steel disk at its
+    pitch radius, ``width`` wide (m), whose mass orbits at radius ``orbit`` (m)."""
+    radius = 0.5 * module * teeth
+    return (
+        disk_inertia(radius, width, density),
+        base_radius(module, teeth, pressure_angle),
+        disk_mass(radius, width, density) * (orbit * orbit),
+    )
 
 
 def planet(
@@ -230,15 +273,8 @@ def planet(
 ) -> Member:
     """A planet on carrier c: a steel disk at its pitch radius, ``width`` wide (m), whose mass
     orbits at radius ``orbit`` (m)."""
-    radius = 0.5 * module * teeth
-    return Member(
-        name,
-        disk_inertia(radius, width, density),
-        base_radius(module, teeth, pressure_angle),
-        teeth,
-        carrier="c",
-        orbit_inertia=disk_mass(radius, width, density) * orbit**2,
-    )
+    inertia, radius, orbit_inertia = planet_values(module, teeth, pressure_angle, width, orbit, density)
+    return Member(name, inertia, radius, teeth, carrier="c", orbit_inertia=orbit_inertia)
 
 
 def load_case_problems(

@@ -13,7 +13,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..checks import Problems
+from ..jit import register_jitable
 from ..network import GearNetwork, Member
 from .common import (
     STEEL_DENSITY,
@@ -21,11 +24,13 @@ from .common import (
     annulus_inertia,
     base_radius,
     disk_inertia,
-    planet,
+    planet_values,
 )
 
 CENTRAL = ("s1", "s2", "r", "c")
 MESH_KINDS = ("s1a", "s2b", "rb", "ab")
+#: central members, ahead of the planets in the member order
+N_CENTRAL = len(CENTRAL)
 
 
 @dataclass(frozen=True)
@@ -178,51 +183,99 @@ class RavigneauxDesign(MeshStudy):
 
     # --- the network --------------------------------------------------------------------------
     def members(self) -> tuple[Member, ...]:
-        rb_ = lambda z: base_radius(self.module, z, self.pressure_angle)  # noqa: E731
-        r = self.pitch_radius
-        wide = self.face_width_short + self.face_width_long
-        rho = self.density
-        body = {
-            "s1": disk_inertia(r(self.z_s1), self.face_width_short, rho),
-            "s2": disk_inertia(r(self.z_s2), self.face_width_long, rho),
-            "r": annulus_inertia(r(self.z_r), r(self.z_r) + self.ring_rim, self.face_width_long, rho),
-        }
-        central = (
-            Member("s1", body["s1"] + self.shaft_inertia_s1, rb_(self.z_s1), self.z_s1),
-            Member("s2", body["s2"] + self.shaft_inertia_s2, rb_(self.z_s2), self.z_s2),
-            Member("r", body["r"] + self.shaft_inertia_r, rb_(self.z_r), self.z_r),
-            Member("c", self.carrier_inertia),
+        inertia, radius, teeth, _, orbit = ravigneaux_member_values(
+            self.n_planets, self.z_s1, self.z_s2, self.z_r, self.z_a, self.z_b, self.module,
+            self.pressure_angle, self.face_width_short, self.face_width_long, self.ring_rim,
+            self.density, self.shaft_inertia_s1, self.shaft_inertia_s2, self.shaft_inertia_r,
+            self.carrier_inertia,
+        )  # fmt: skip
+        names = member_names(self.n_planets)
+        return tuple(
+            Member(name, float(inertia[i]), float(radius[i]), int(teeth[i]))
+            if i < len(CENTRAL)
+            else Member(name, float(inertia[i]), float(radius[i]), int(teeth[i]), "c", float(orbit[i]))
+            for i, name in enumerate(names)
         )
-        planets = tuple(
-            planet(f"{kind}{n}", self.module, z, self.pressure_angle, width, orbit, rho)
-            for n in range(1, self.n_planets + 1)
-            for kind, z, width, orbit in (
-                ("a", self.z_a, self.face_width_short, self.centre_distance_s1a),
-                ("b", self.z_b, wide, self.centre_distance_s2b),
-            )
-        )
-        return central + planets
-
-    def mesh_phases(self, n: int) -> dict[str, float]:
-        if self.mesh_phasing == "in_phase":
-            return dict.fromkeys(MESH_KINDS, 0.0)
-        psi = 2 * math.pi * (n - 1) / self.n_planets
-        return {"s1a": self.z_s1 * psi, "s2b": self.z_s2 * psi, "rb": -self.z_r * psi, "ab": 0.0}
 
     def meshes(self):
-        out = []
-        for n in range(1, self.n_planets + 1):
-            ph = self.mesh_phases(n)
-            out += [
-                self.mesh(f"s1a[{n}]", "s1", f"a{n}", self.k_s1a, phase=ph["s1a"]),
-                self.mesh(f"s2b[{n}]", "s2", f"b{n}", self.k_s2b, phase=ph["s2b"]),
-                self.mesh(f"rb[{n}]", f"b{n}", "r", self.k_rb, internal=True, phase=ph["rb"]),
-                self.mesh(f"ab[{n}]", f"a{n}", f"b{n}", self.k_ab, phase=ph["ab"]),
-            ]
-        return tuple(out)
+        gear, mate, internal, stiffness, phase = ravigneaux_mesh_values(
+            self.n_planets, self.mesh_phasing == "sequential", self.z_s1, self.z_s2, self.z_r,
+            self.k_s1a, self.k_s2b, self.k_rb, self.k_ab,
+        )  # fmt: skip
+        names = member_names(self.n_planets)
+        return tuple(
+            self.mesh(
+                name, names[gear[k]], names[mate[k]], float(stiffness[k]), bool(internal[k]), float(phase[k])
+            )
+            for k, name in enumerate(mesh_names(self.n_planets))
+        )
 
     def network(self) -> GearNetwork:
         """Validate the design and build its gear network, with the load case applied."""
         self.raise_problems("Ravigneaux design")
         roles, fixed = (self.input_member, self.output_member), (self.fixed,)
         return self.loaded_network("ravigneaux", self.members(), self.meshes(), "s1a[1]", roles, fixed)
+
+
+def member_names(n_planets: int) -> tuple[str, ...]:
+    """The members in coordinate order: s1, s2, r, c, then a_n, b_n for each planet pair."""
+    return CENTRAL + tuple(f"{kind}{n}" for n in range(1, n_planets + 1) for kind in ("a", "b"))
+
+
+def mesh_names(n_planets: int) -> tuple[str, ...]:
+    """The meshes in order: s1a[n], s2b[n], rb[n], ab[n] for each planet pair."""
+    return tuple(f"{kind}[{n}]" for n in range(1, n_planets + 1) for kind in MESH_KINDS)
+
+
+@register_jitable
+def ravigneaux_member_values(
+    n_planets, z_s1, z_s2, z_r, z_a, z_b, module, pressure_angle, face_width_short,
+    face_width_long, ring_rim, density, shaft_inertia_s1, shaft_inertia_s2, shaft_inertia_r,
+    carrier_inertia,
+):  # fmt: skip
+    """Per member (``member_names`` order): inertia kg m^2, base radius m, teeth, carrier index
+    (-1 for a central member) and orbit inertia kg m^2 (see RavigneauxDesign for the fields)."""
+    count = N_CENTRAL + 2 * n_planets
+    inertia, radius, orbit = np.zeros(count), np.zeros(count), np.zeros(count)
+    teeth = np.zeros(count, dtype=np.int64)
+    carrier = np.full(count, -1, dtype=np.int64)
+    wide = face_width_short + face_width_long
+    r_s1, r_s2, r_r = 0.5 * module * z_s1, 0.5 * module * z_s2, 0.5 * module * z_r
+    inertia[0] = disk_inertia(r_s1, face_width_short, density) + shaft_inertia_s1
+    inertia[1] = disk_inertia(r_s2, face_width_long, density) + shaft_inertia_s2
+    inertia[2] = annulus_inertia(r_r, r_r + ring_rim, face_width_long, density) + shaft_inertia_r
+    inertia[3] = carrier_inertia
+    teeth[0], teeth[1], teeth[2] = z_s1, z_s2, z_r
+    for i in range(3):
+        radius[i] = base_radius(module, teeth[i], pressure_angle)
+    orbit_a, orbit_b = 0.5 * module * (z_s1 + z_a), 0.5 * module * (z_s2 + z_b)
+    for n in range(n_planets):
+        for j in range(2):  # a_n, then b_n (the long planet spans both planes)
+            i = N_CENTRAL + 2 * n + j
+            z = z_a if j == 0 else z_b
+            width, at = (face_width_short, orbit_a) if j == 0 else (wide, orbit_b)
+            inertia[i], radius[i], orbit[i] = planet_values(module, z, pressure_angle, width, at, density)
+            teeth[i] = z
+            carrier[i] = 3
+    return inertia, radius, teeth, carrier, orbit
+
+
+@register_jitable
+def ravigneaux_mesh_values(n_planets, sequential, z_s1, z_s2, z_r, k_s1a, k_s2b, k_rb, k_ab):
+    """Per mesh (``mesh_names`` order): gear and mate (member indices), internal (1: the mate is
+    the ring), mean stiffness N/m and phase offset rad. Sequential phasing: planet n at
+    psi_n = 2 pi (n - 1) / N sees sun meshes z_s psi_n and ring meshes -z_r psi_n."""
+    count = 4 * n_planets
+    gear, mate = np.zeros(count, dtype=np.int64), np.zeros(count, dtype=np.int64)
+    internal = np.zeros(count, dtype=np.int64)
+    stiffness, phase = np.zeros(count), np.zeros(count)
+    for n in range(n_planets):
+        a, b, k = N_CENTRAL + 2 * n, N_CENTRAL + 2 * n + 1, 4 * n
+        gear[k], mate[k], stiffness[k] = 0, a, k_s1a
+        gear[k + 1], mate[k + 1], stiffness[k + 1] = 1, b, k_s2b
+        gear[k + 2], mate[k + 2], stiffness[k + 2], internal[k + 2] = b, 2, k_rb, 1
+        gear[k + 3], mate[k + 3], stiffness[k + 3] = a, b, k_ab
+        if sequential:
+            psi = 2 * math.pi * n / n_planets
+            phase[k], phase[k + 1], phase[k + 2] = z_s1 * psi, z_s2 * psi, -z_r * psi
+    return gear, mate, internal, stiffness, phase
