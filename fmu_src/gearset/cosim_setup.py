@@ -83,15 +83,23 @@ from .stepper import (
     C_INPUTS,
     C_LENGTH_SCALE,
     C_MAX_MESH_FREQ,
+    C_H,
+    C_INPUT_TIME,
+    C_MESH_FREQ,
     C_MESH_READY,
+    C_OMEGA,
     C_ROLLING,
     C_STEPS_PER_MESH_PERIOD,
+    C_T_ANCHOR,
+    C_T_GRID,
+    C_TIME,
     F_COORD,
     F_DAMPING,
     F_MOTION,
     F_STIFFNESS,
     FLANGE_BLOCK,
     cosim_feedthrough,
+    cosim_outputs,
     views,
 )
 
@@ -353,7 +361,29 @@ def cosim_static_state(v, reals, ints):
     return status, residual
 
 
+@register_jitable
+def cosim_carry_state(reals, ints, old_reals, old_ints):
+    """Continue in the model (reals, ints) from where the model (old_reals, old_ints) of the same
+    structure is (a tunable parameter changed): its committed state, clock, inputs, outputs'
+    state and mesh-cycle statistics; the new model's data gives the outputs there."""
+    b, o = views(reals, ints), views(old_reals, old_ints)
+    c, oc = b.ctrl, o.ctrl
+    for i in range(b.y.shape[0]):
+        b.y[i] = o.y[i]
+    c[C_MESH_READY] = 0.0  # the kept mesh state is the old model's
+    c[C_TIME], c[C_T_GRID], c[C_T_ANCHOR] = oc[C_TIME], oc[C_T_GRID], oc[C_T_ANCHOR]
+    c[C_H], c[C_GRID_FREQ], c[C_INPUT_TIME] = oc[C_H], oc[C_GRID_FREQ], oc[C_INPUT_TIME]
+    c[C_OMEGA] = 0.0 if c[C_ROLLING] != 0.0 else c[C_GRID_FREQ]
+    for k in range(len(C_INPUTS)):
+        c[C_INPUTS[k]] = oc[C_INPUTS[k]]
+    cosim_feedthrough(reals, ints)
+    cosim_outputs(reals, ints, o.y_out.copy(), 0.0 if c[C_ROLLING] != 0.0 else c[C_MESH_FREQ])
+    for i in range(b.cyc.shape[0]):
+        b.cyc[i] = o.cyc[i]
+
+
 #: the set-up as Python calls it (compiled when numba is on)
 compiled_arena_lengths = setup_entry(arena_lengths)
 compiled_cosim_setup = setup_entry(cosim_setup)
 compiled_cosim_static_state = setup_entry(cosim_static_state)
+compiled_cosim_carry_state = setup_entry(cosim_carry_state)

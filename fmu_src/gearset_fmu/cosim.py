@@ -22,6 +22,7 @@ from gearset.cosim_setup import (
     SETUP_NO_KINEMATICS,
     SETUP_OK,
     compiled_arena_lengths,
+    compiled_cosim_carry_state,
     compiled_cosim_setup,
     compiled_cosim_static_state,
 )
@@ -487,6 +488,12 @@ class CoSimModel:
             "cycle_glob": self.cycle_glob.tolist(),
             "cycle_out": self.cycle_out.tolist(),
         }
+
+    def carry_state_from(self, previous: CoSimModel) -> None:
+        """Continue from where ``previous`` (a model of the same structure, before a tunable
+        parameter changed) is, with this model's data (gearset.cosim_setup.cosim_carry_state,
+        which the native FMU runs too)."""
+        compiled_cosim_carry_state(self._reals, self._ints, previous._reals, previous._ints)
 
     @staticmethod
     def kernel_state_of(state: dict[str, Any]) -> list[float]:

@@ -144,7 +144,7 @@ class GearsetInstance:
             self.model = previous
             self._bind_outputs()
             return False
-        rebuilt.set_state(previous.get_state())
+        rebuilt.carry_state_from(previous)
         self.model, self.dirty = rebuilt, False
         self._bind_outputs()
         return True

@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 import numba
 from numba import carray, types
 
-from gearset import stepper
+from gearset import cosim_setup, stepper
 
 F64P = types.CPointer(types.float64)
 I64P = types.CPointer(types.int64)
@@ -62,6 +62,32 @@ def _input_problems(reals, n_reals, ints, n_ints, step_size):
     return stepper.cosim_input_problems(carray(reals, n_reals), carray(ints, n_ints), step_size)
 
 
+def _setup_lengths(v, n_v, lengths):
+    n_reals, n_ints = cosim_setup.arena_lengths(carray(v, n_v))
+    out = carray(lengths, 2)
+    out[0], out[1] = n_reals, n_ints
+
+
+def _setup(v, n_v, reals, n_reals, ints, n_ints, output_torque):
+    status, torque = cosim_setup.cosim_setup(carray(v, n_v), carray(reals, n_reals), carray(ints, n_ints))
+    carray(output_torque, 1)[0] = torque
+    return status
+
+
+def _static_state(v, n_v, reals, n_reals, ints, n_ints, residual):
+    status, value = cosim_setup.cosim_static_state(
+        carray(v, n_v), carray(reals, n_reals), carray(ints, n_ints)
+    )
+    carray(residual, 1)[0] = value
+    return status
+
+
+def _carry_state(reals, n_reals, ints, n_ints, old_reals, old_ints):
+    cosim_setup.cosim_carry_state(
+        carray(reals, n_reals), carray(ints, n_ints), carray(old_reals, n_reals), carray(old_ints, n_ints)
+    )
+
+
 ARENAS = "double *reals, int64_t n_reals, int64_t *ints, int64_t n_ints"
 
 #: the native library's entry points. gearset_outputs returns int64_t (always 0) rather than
@@ -97,6 +123,30 @@ EXPORTS: tuple[Export, ...] = (
         _set_input,
         types.void(F64P, I64, I64P, I64, I64, F64),
         f"void gearset_set_input({ARENAS}, int64_t k, double value)",
+    ),
+    Export(
+        "gearset_setup_lengths",
+        _setup_lengths,
+        types.void(F64P, I64, I64P),
+        "void gearset_setup_lengths(const double *v, int64_t n_v, int64_t *lengths)",
+    ),
+    Export(
+        "gearset_setup",
+        _setup,
+        I64(F64P, I64, F64P, I64, I64P, I64, F64P),
+        f"int64_t gearset_setup(const double *v, int64_t n_v, {ARENAS}, double *output_torque)",
+    ),
+    Export(
+        "gearset_static_state",
+        _static_state,
+        I64(F64P, I64, F64P, I64, I64P, I64, F64P),
+        f"int64_t gearset_static_state(const double *v, int64_t n_v, {ARENAS}, double *residual)",
+    ),
+    Export(
+        "gearset_carry_state",
+        _carry_state,
+        types.void(F64P, I64, I64P, I64, F64P, I64P),
+        f"void gearset_carry_state({ARENAS}, const double *old_reals, const int64_t *old_ints)",
     ),
     Export(
         "gearset_input_problems",
