@@ -146,25 +146,46 @@ V_INITIAL_INPUT_SPEED: int
 V_CYCLE_STATISTICS: int
 
 
-def choice_code(field: Field, value: Any) -> float:
-    """The code of a choice's ``value`` (its index in the options), -1.0 if it is not one."""
-    return float(field.options.index(value)) if value in field.options else -1.0
+def choice_code(field: Field, value: Any, unknown: dict | None = None) -> float:
+    """The code of a choice's ``value``: its index in the options; a value that is not one gets
+    a negative code, -1.0, or, with ``unknown`` (value -> code, shared by one packing), one per
+    distinct value (-1, -2, ...), so that two roles given the same unknown member still compare
+    equal."""
+    if value in field.options:
+        return float(field.options.index(value))
+    if unknown is None:
+        return -1.0
+    key = repr(value)
+    return unknown.setdefault(key, -1.0 - len(unknown))
 
 
-def pack(values: Mapping[str, Any]) -> np.ndarray:
-    """The set-up vector of ``values`` (entry name -> value; every entry must be there)."""
+def _number(field: Field, value: Any) -> float:
+    """An entry's number; NaN for a value that is not one of its kind (an int entry given
+    3.5, True or "3"; a real entry given text), which the validation then names."""
+    if field.kind == "int":
+        return float(value) if isinstance(value, int) and not isinstance(value, bool) else math.nan
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def pack(values: Mapping[str, Any], complete: bool = True) -> np.ndarray:
+    """The set-up vector of ``values`` (entry name -> value). ``complete``: every entry must be
+    there; otherwise a missing one is NaN (for checking a part of the vector only)."""
     missing = [f.name for f in FIELDS if f.name not in values]
-    if missing:
+    if missing and complete:
         raise KeyError(f"set-up vector: no value for {', '.join(missing)}")
-    out = np.empty(N_FIELDS)
+    out = np.full(N_FIELDS, math.nan)
+    unknown: dict[str, float] = {}
     for k, f in enumerate(FIELDS):
+        if f.name not in values:
+            continue
         value = values[f.name]
         if f.kind == "choice":
-            out[k] = choice_code(f, value)
-        elif value is None:
-            out[k] = math.nan
-        else:
-            out[k] = float(value)
+            out[k] = choice_code(f, value, unknown)
+        elif value is not None:
+            out[k] = _number(f, value)
     return out
 
 

@@ -9,13 +9,13 @@ any communication step size (bit for bit at grid points, with constant inputs).
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from gearset import problems
 from gearset.arena import dims_of, float_starts, float_views
 from gearset.assembly import GearSystem, assemble
 from gearset.cosim_setup import (
@@ -140,27 +140,22 @@ class CoSimConfig:
     cycle_statistics: str = "on"
 
     def problems(self) -> list[str]:
-        out = []
-        for name, flange in (("input_flange", self.input_flange), ("output_flange", self.output_flange)):
-            if flange.mode not in FLANGE_MODES:
-                out.append(f"{name}.mode = {flange.mode!r}: must be 'torque' or 'motion'")
-            for field in ("shaft_stiffness", "shaft_damping"):
-                value = getattr(flange, field)
-                if not (math.isfinite(value) and value >= 0):
-                    out.append(f"{name}.{field} = {value!r}: must be a finite number >= 0")
-            if flange.mode == "motion" and not flange.shaft_stiffness > 0:
-                out.append(f"{name}.shaft_stiffness = {flange.shaft_stiffness!r}: must be > 0 in motion mode")
-        for name in ("steps_per_mesh_period", "steps_per_natural_period"):
-            value = getattr(self.policy, name)
-            if not (isinstance(value, int) and value >= 4):
-                out.append(f"solver.{name} = {value!r}: must be an integer >= 4")
-        if not (math.isfinite(self.max_mesh_frequency) and self.max_mesh_frequency >= 0):
-            out.append(f"solver.max_mesh_frequency = {self.max_mesh_frequency!r}: must be >= 0")
-        if not math.isfinite(self.initial_input_speed):
-            out.append(f"initial.input_speed = {self.initial_input_speed!r}: must be finite")
-        if self.cycle_statistics not in CYCLE_STATISTICS_MODES:
-            out.append(f"cycle.statistics = {self.cycle_statistics!r}: must be 'on' or 'off'")
-        return out
+        """Every problem of the options, in words (gearset.problems: the checks the native FMU
+        runs too)."""
+        values = option_values(self)
+        return problems.render(problems.records(setup_vector_pack(values, complete=False), "options"), values)
+
+
+def option_values(config: CoSimConfig) -> dict[str, Any]:
+    """The co-simulation options by set-up vector entry (gearset.setup_vector)."""
+    values = {}
+    for name in ("input_flange", "output_flange"):
+        flange = getattr(config, name)
+        values.update({f"{name}.{f.name}": getattr(flange, f.name) for f in dataclasses.fields(flange)})
+    values.update({f"policy.{f.name}": getattr(config.policy, f.name) for f in dataclasses.fields(config.policy)})
+    for name in ("max_mesh_frequency", "initial_input_speed", "cycle_statistics"):
+        values[name] = getattr(config, name)
+    return values
 
 
 def setup_vector(design: RavigneauxDesign, config: CoSimConfig) -> np.ndarray:

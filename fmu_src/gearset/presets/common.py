@@ -6,14 +6,12 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from .. import problems, setup_vector
 from ..assembly import equilibrium_output_torque
 from ..checks import Problems
 from ..harmonics import Harmonic
 from ..jit import register_jitable
 from ..network import (
-    DAMPING_MODELS,
-    EXCITATION_MODES,
-    FIXED_MEMBER_DAMPING,
     ExternalTorque,
     GearNetwork,
     Member,
@@ -133,26 +131,10 @@ class MeshStudy:
         )
 
     def study_problems(self, p: Problems) -> None:
-        p.nonnegative("backlash", self.backlash)
-        p.nonnegative("stiffness_ratio", self.stiffness_ratio)
-        if math.isfinite(self.stiffness_ratio) and self.stiffness_ratio >= 1:
-            p.add(
-                f"stiffness_ratio = {self.stiffness_ratio!r}: k(t) = k_m (1 + C_k cos) turns "
-                "negative for C_k >= 1"
-            )
-        p.finite("stiffness_phase", self.stiffness_phase)
-        p.finite("te_mean", self.te_mean)
-        p.nonnegative("te_amplitude", self.te_amplitude)
-        p.finite("te_phase", self.te_phase)
-        p.nonnegative("damping_ratio", self.damping_ratio)
-        p.one_of("excitation", self.excitation, EXCITATION_MODES)
-        p.positive("length_scale", self.length_scale)
-        p.one_of("damping_model", self.damping_model, DAMPING_MODELS)
-        p.one_of("fixed_member_damping", self.fixed_member_damping, FIXED_MEMBER_DAMPING)
-        for role in ("input", "output"):
-            for h in RIPPLE_ORDERS:
-                p.finite(f"{role}_ripple_amplitude_{h}", getattr(self, f"{role}_ripple_amplitude_{h}"))
-                p.finite(f"{role}_ripple_phase_{h}", getattr(self, f"{role}_ripple_phase_{h}"))
+        """The mesh excitation's problems (gearset.problems, the checks the native FMU runs)."""
+        names = {f.name for f in dataclasses.fields(MeshStudy)}
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name in names}
+        p.extend(problems.render(problems.records(setup_vector.pack(values, complete=False), "study"), values))
 
     def mesh(
         self,

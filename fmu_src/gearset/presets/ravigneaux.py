@@ -10,12 +10,13 @@ Deflections follow the paper's eq. 2 (base radii r, rotations in rad, planets re
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import Problems
+from .. import problems, setup_vector
 from ..jit import register_jitable
 from ..network import GearNetwork, Member
 from .common import (
@@ -104,82 +105,11 @@ class RavigneauxDesign(MeshStudy):
         cos = (ra**2 + rb**2 - d**2) / (2 * ra * rb)
         return math.acos(max(-1.0, min(1.0, cos)))
 
-    def geometry_problems(self, p: Problems) -> None:
-        n, m = self.n_planets, self.module
-        if self.z_r != self.z_s2 + 2 * self.z_b:
-            p.add(
-                f"z_r = {self.z_r}: the long planet meshes with s2 and r on one centre distance, so "
-                f"z_r must equal z_s2 + 2 z_b = {self.z_s2 + 2 * self.z_b}"
-            )
-        ra, rb, d = self.centre_distance_s1a, self.centre_distance_s2b, self.centre_distance_ab
-        if not (abs(ra - rb) < d < ra + rb):
-            p.add(
-                f"centre distances s1-a = {ra:.6g} m, s2-b = {rb:.6g} m, a-b = {d:.6g} m do not "
-                "close a triangle (|R_a - R_b| < a_ab < R_a + R_b)"
-            )
-            return
-        if (self.z_r + self.z_s2) % n:
-            p.add(
-                f"N = {n} planets cannot be assembled evenly: z_r + z_s2 = "
-                f"{self.z_r + self.z_s2} is not divisible by N"
-            )
-        if (self.z_r - self.z_s1) % n:
-            p.add(
-                f"N = {n} planets cannot be assembled evenly: z_r - z_s1 = "
-                f"{self.z_r - self.z_s1} is not divisible by N"
-            )
-        tip = {k: self.pitch_radius(getattr(self, f"z_{k}")) + m for k in ("s1", "a", "b")}
-        ring_tip = self.pitch_radius(self.z_r) - m
-        if rb - tip["b"] <= tip["s1"]:
-            p.add(
-                f"long planet (tip radius {tip['b']:.6g} m at {rb:.6g} m) collides with sun s1 "
-                f"(tip radius {tip['s1']:.6g} m)"
-            )
-        if ra + tip["a"] >= ring_tip:
-            p.add(
-                f"short planet reaches radius {ra + tip['a']:.6g} m, beyond the ring's tip "
-                f"circle {ring_tip:.6g} m"
-            )
-        gap = 2 * math.pi / n - self.pair_angle
-        neighbour = math.sqrt(ra**2 + rb**2 - 2 * ra * rb * math.cos(gap))
-        if n > 1 and neighbour <= tip["a"] + tip["b"]:
-            p.add(
-                f"short planet a_n and long planet b_(n+1) overlap ({neighbour:.6g} m apart, "
-                f"tips {tip['a'] + tip['b']:.6g} m)"
-            )
-        for name, radius in (("a", ra), ("b", rb)):
-            if n > 1 and 2 * radius * math.sin(math.pi / n) <= 2 * tip[name]:
-                p.add(f"adjacent {name} planets overlap at N = {n}")
-
     def problems(self) -> list[str]:
-        p = Problems()
-        p.integer_at_least("n_planets", self.n_planets, 1)
-        for z in ("z_s1", "z_s2", "z_r", "z_a", "z_b"):
-            p.integer_at_least(z, getattr(self, z), 6)
-        p.positive("module", self.module)
-        geometry_inputs_ok = not p.items
-        for name in (
-            "face_width_short",
-            "face_width_long",
-            "ring_rim",
-            "density",
-            "k_s1a",
-            "k_s2b",
-            "k_rb",
-            "k_ab",
-            "carrier_inertia",
-        ):
-            p.positive(name, getattr(self, name))
-        for name in ("shaft_inertia_s1", "shaft_inertia_s2", "shaft_inertia_r"):
-            p.nonnegative(name, getattr(self, name))
-        if p.finite("pressure_angle", self.pressure_angle) and not (0 < self.pressure_angle < math.pi / 2):
-            p.add(f"pressure_angle = {self.pressure_angle!r} rad: must lie in (0, pi/2)")
-        self.load_problems(p, CENTRAL)
-        p.one_of("mesh_phasing", self.mesh_phasing, ("in_phase", "sequential"))
-        self.study_problems(p)
-        if geometry_inputs_ok:  # tooth counts and module are sound: check how they fit together
-            self.geometry_problems(p)
-        return p.items
+        """Every problem of the design, in words (gearset.problems: the checks the native FMU
+        runs too)."""
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return problems.render(problems.records(setup_vector.pack(values, complete=False), "design"), values)
 
     # --- the network --------------------------------------------------------------------------
     def members(self) -> tuple[Member, ...]:
