@@ -114,6 +114,12 @@ SETUP_OK = 0
 SETUP_NO_STATICS = 1
 #: the load case has no single rigid-body mode in which the input and output members turn
 SETUP_NO_KINEMATICS = 2
+#: each status in words
+SETUP_TEXTS = (
+    "",
+    "the mean load has no static solution (check the torques against the kinematics)",
+    "the load case has no single rigid-body mode in which the input and output members turn",
+)
 
 _I_N, _I_M, _I_GW = HEADER_INDEX["I_N"], HEADER_INDEX["I_M"], HEADER_INDEX["I_GW"]
 _I_MC, _I_DC, _I_NH = HEADER_INDEX["I_MC"], HEADER_INDEX["I_DC"], HEADER_INDEX["I_NH"]

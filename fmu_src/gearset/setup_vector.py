@@ -7,8 +7,8 @@ options (flanges, step policy, rolling-mode step size, initial speed, statistics
 kind. A choice (a string option) is stored as its index in the options listed here, -1 for a
 value that is not one of them (the validation names it). ``output_torque`` None (take it from
 the kinematics) is stored as NaN. The index constants V_<NAME> (``V_N_PLANETS``, ...,
-``V_INPUT_FLANGE_MODE``) are generated from the table, and the native FMU's C layer gets the
-same table (``c_table``).
+``V_INPUT_FLANGE_MODE``) are generated from the table,, and the native FMU's C layer gets the
+same table (gearset_native.exports.setup_header).
 """
 
 from __future__ import annotations
@@ -187,20 +187,3 @@ def pack(values: Mapping[str, Any], complete: bool = True) -> np.ndarray:
         elif value is not None:
             out[k] = _number(f, value)
     return out
-
-
-def c_table() -> str:
-    """The table for C: V_<NAME> index macros, and per entry its name, kind and options."""
-    lines = [f"#define GEARSET_N_SETUP {N_FIELDS}"]
-    lines += [f"#define GEARSET_{f.ident} {k}" for k, f in enumerate(FIELDS)]
-    rows = []
-    for f in FIELDS:
-        options = ", ".join(f'"{o}"' for o in f.options)
-        rows.append(f"    {{\"{f.name}\", '{f.kind[0]}', {len(f.options)}, {{{options or 'NULL'}}}}},")
-    lines += [
-        "typedef struct { const char *name; char kind; int n_options; const char *options[4]; } gearset_setup_field;",
-        "static const gearset_setup_field GEARSET_SETUP_FIELDS[GEARSET_N_SETUP] = {",
-        *rows,
-        "};",
-    ]
-    return "\n".join(lines) + "\n"

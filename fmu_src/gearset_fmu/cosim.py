@@ -19,8 +19,8 @@ from gearset import problems
 from gearset.arena import dims_of, float_starts, float_views
 from gearset.assembly import GearSystem, assemble
 from gearset.cosim_setup import (
-    SETUP_NO_KINEMATICS,
     SETUP_OK,
+    SETUP_TEXTS,
     compiled_arena_lengths,
     compiled_cosim_carry_state,
     compiled_cosim_setup,
@@ -172,12 +172,6 @@ def setup_vector(design: RavigneauxDesign, config: CoSimConfig) -> np.ndarray:
     return setup_vector_pack(values)
 
 
-#: why the compiled set-up refused a validated design (gearset.cosim_setup's statuses)
-SETUP_PROBLEMS = {
-    SETUP_NO_KINEMATICS: "the load case has no single rigid-body mode in which the input and output members turn",
-}
-
-
 def cosim_network(
     design: RavigneauxDesign, config: CoSimConfig, network: GearNetwork | None = None
 ) -> GearNetwork:
@@ -286,7 +280,7 @@ class CoSimModel:
         self._reals, self._ints = np.zeros(n_reals), np.zeros(n_ints, dtype=np.int64)
         status, self.output_torque_static = compiled_cosim_setup(self.setup_vector, self._reals, self._ints)
         if status != SETUP_OK:
-            raise ParameterError([SETUP_PROBLEMS[status]], "FMU parameters")
+            raise ParameterError([SETUP_TEXTS[status]], "FMU parameters")
         self._run = bound_call(self._dostep, (self._reals, self._ints), (0.0, 0.0))
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
         bound = views(self._reals, self._ints)

@@ -2,9 +2,12 @@
  *
  * Only the API lives here: instances, their life cycle, get/set by value reference, FMU states,
  * the logger. Every equation, the set-up's result and the statistics come from the model
- * compiled ahead of time from the numba source (gearset.stepper through gearset_native.exports)
- * and from the set-up image the build wrote into resources/gearset.bin: the two arenas after
- * assembly and statics, and the variable table (what each value reference reads or writes).
+ * compiled ahead of time from the numba source (gearset.stepper, gearset.cosim_setup,
+ * gearset.problems through gearset_native.exports): the set-up from the parameters as set (at
+ * initialisation, and when a tunable parameter changes), the checks of those parameters, the
+ * step, the outputs. The build writes the variable table into resources/gearset.bin (what each
+ * value reference reads or writes) and the set-up vector's table and the problems' texts into
+ * gearset_setup.h; this file holds values, renders texts and copies bytes.
  *
  * An instance owns its arenas, so any number of instances run in one process and on as many
  * threads as the host likes (no global state but the thread-local runtime-error flag).
@@ -22,16 +25,24 @@
 
 /* the compiled model (gearset_native.exports) and numba's runtime stubs (numba_runtime.c) */
 #include "gearset_native.h"
+/* the set-up vector's entries and the problems' texts (gearset.setup_vector, gearset.problems) */
+#include "gearset_setup.h"
 
 /* --- the set-up image (written by gearset_native.image) ------------------------------------- */
-#define IMAGE_MAGIC "GEARNAT1"
-#define STATE_MAGIC "GEARSTA1"
+#define IMAGE_MAGIC "GEARNAT2"
+#define STATE_MAGIC "GEARSTA2"
 #define HASH_SIZE 64
 #define GUID_SIZE 64
 
 enum { T_REAL = 0, T_INTEGER = 1, T_BOOLEAN = 2, T_STRING = 3, N_TYPES = 4 };
-/* what a value reference refers to */
-enum { K_CONSTANT = 0, K_INPUT = 1, K_ARENA = 2, K_MODEL_HASH = 3, K_STATUS = 4 };
+/* what a value reference refers to; a parameter's index is its set-up vector entry */
+enum {
+    K_CONSTANT = 0, K_INPUT = 1, K_ARENA = 2, K_MODEL_HASH = 3, K_STATUS = 4,
+    K_FIXED_PARAMETER = 5, K_TUNABLE_PARAMETER = 6, K_OUTPUT_TORQUE = 7
+};
+#define IS_PARAMETER(v) ((v)->kind == K_FIXED_PARAMETER || (v)->kind == K_TUNABLE_PARAMETER)
+/* a choice's value as set, kept for fmi2GetString and the problems' texts */
+#define TEXT_SIZE 64
 
 typedef struct {
     int64_t vr;
@@ -40,15 +51,14 @@ typedef struct {
     double value;      /* K_CONSTANT, numeric */
     int64_t text;      /* K_CONSTANT, String: offset into the string table */
     int64_t name;      /* offset of the variable's name */
+    int64_t slot[4];   /* K_ARENA: the float arena index when the fixed member is s1, s2, r, c */
 } Variable;
 
 typedef struct {
-    char state_hash[HASH_SIZE + 1]; /* the code and the set-up: a saved state must carry it */
+    char state_hash[HASH_SIZE + 1]; /* the code and the variables: a saved state must carry it */
     char code_hash[HASH_SIZE + 1];  /* the model_hash output */
     char guid[GUID_SIZE + 1];
-    int64_t n_reals, n_ints, n_vars, n_text;
-    double *reals;
-    int64_t *ints;
+    int64_t n_vars, n_text;
     Variable *vars;
     char *text;
     int64_t *by_vr[N_TYPES]; /* value reference -> variable, -1 where none */
@@ -57,6 +67,17 @@ typedef struct {
 } Image;
 
 typedef enum { M_INSTANTIATED, M_INITIALIZATION, M_STEP, M_TERMINATED, M_ERROR } Mode;
+
+/* What the master set: the parameters as the set-up vector, the inputs, and what follows. */
+typedef struct {
+    double setup[GEARSET_N_SETUP];
+    char texts[GEARSET_N_SETUP][TEXT_SIZE]; /* choice entries: the value as set */
+    double inputs[GEARSET_N_INPUTS];
+    int32_t explicit_input[GEARSET_N_INPUTS]; /* set by the master (a torque input not set follows the load) */
+    int32_t invalid;                           /* the values have problems (logged): steps are refused */
+    int32_t dirty;                             /* a tunable parameter changed since the arenas' set-up */
+    double output_torque;                      /* load.output_torque of the arenas' set-up */
+} Values;
 
 /* log categories, as declared in the modelDescription */
 static const char *CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
@@ -69,22 +90,23 @@ typedef struct {
     int logging_on;
     int category_on[N_CATEGORIES];
     Image image;
+    Values values;
+    int64_t n_reals, n_ints; /* 0 before the first set-up */
     double *reals;
     int64_t *ints;
-    double inputs[GEARSET_N_INPUTS];
     Mode mode;
     double start_time;
-    int fresh; /* the arenas hold the initialisation of the values as set (Initialization Mode) */
+    int fresh;    /* the arenas hold the initialisation of the values as set (Initialization Mode) */
     char status[2048];
 } Instance;
 
 typedef struct {
     char state_hash[HASH_SIZE + 1];
-    int64_t n_reals, n_ints; /* the arenas' sizes: a state is only ever copied into its own kind */
+    Values values;
     Mode mode;
     double start_time;
     int fresh;
-    double inputs[GEARSET_N_INPUTS];
+    int64_t n_reals, n_ints;
     double *reals;
     int64_t *ints;
 } State;
@@ -142,8 +164,6 @@ static int allowed(Instance *c, const char *call, int modes) {
 
 /* --- the image -------------------------------------------------------------------------------- */
 static void image_free(Image *im, const fmi2CallbackFunctions *cb) {
-    cb->freeMemory(im->reals);
-    cb->freeMemory(im->ints);
     cb->freeMemory(im->vars);
     cb->freeMemory(im->text);
     for (int t = 0; t < N_TYPES; t++)
@@ -192,17 +212,13 @@ static const char *image_parse(Image *im, const unsigned char *data, size_t size
     if (!r.ok || memcmp(magic, IMAGE_MAGIC, 8) != 0)
         return "resources/gearset.bin is not a gear-set set-up image";
     take(&r, version, sizeof version);
-    if (version[0] != 1)
+    if (version[0] != 2)
         return "resources/gearset.bin has another format version";
     take(&r, im->state_hash, HASH_SIZE);
     take(&r, im->code_hash, HASH_SIZE);
     take(&r, im->guid, GUID_SIZE);
-    take(&r, &im->n_reals, 8);
-    take(&r, &im->n_ints, 8);
     take(&r, &im->n_vars, 8);
     take(&r, &im->n_text, 8);
-    im->reals = take_array(&r, im->n_reals, sizeof(double), cb);
-    im->ints = take_array(&r, im->n_ints, sizeof(int64_t), cb);
     im->vars = take_array(&r, im->n_vars, sizeof(Variable), cb);
     im->text = take_array(&r, im->n_text, 1, cb);
     if (!r.ok || r.at != r.size || im->n_text < 1 || im->text[im->n_text - 1] != 0) {
@@ -215,10 +231,11 @@ static const char *image_parse(Image *im, const unsigned char *data, size_t size
         Variable *v = &im->vars[i];
         if (v->type < 0 || v->type >= N_TYPES || v->vr < 0 || v->name < 0 || v->name >= im->n_text ||
             v->text < 0 || v->text >= im->n_text ||
-            (v->kind == K_ARENA && (v->index < 0 || v->index >= im->n_reals)) ||
+            (v->kind == K_ARENA && (v->slot[0] < 0 || v->slot[1] < 0 || v->slot[2] < 0 || v->slot[3] < 0)) ||
+            (IS_PARAMETER(v) && (v->index < 0 || v->index >= GEARSET_N_SETUP)) ||
             (v->kind == K_INPUT && (v->index < 0 || v->index >= GEARSET_N_INPUTS))) {
             image_free(im, cb);
-            return "resources/gearset.bin has a variable that does not fit its arenas";
+            return "resources/gearset.bin has a variable that does not fit this FMU";
         }
         if (v->vr + 1 > im->n_vr[v->type])
             im->n_vr[v->type] = v->vr + 1;
@@ -309,6 +326,128 @@ static const char *image_load(Image *im, const char *location, const fmi2Callbac
     return problem;
 }
 
+/* --- the values as set ---------------------------------------------------------------------- */
+/* A choice's code: its index in the entry's options; a value that is not one gets a negative
+ * code, shared with another entry given the same value (gearset.setup_vector.choice_code). */
+static double choice_code(const Values *values, int entry, const char *text) {
+    const gearset_setup_field *f = &GEARSET_SETUP_FIELDS[entry];
+    for (int k = 0; k < f->n_options; k++)
+        if (strcmp(text, f->options[k]) == 0)
+            return (double)k;
+    double lowest = 0.0;
+    for (int e = 0; e < GEARSET_N_SETUP; e++) {
+        if (e == entry || GEARSET_SETUP_FIELDS[e].kind != 'c' || values->setup[e] >= 0)
+            continue;
+        if (strncmp(values->texts[e], text, TEXT_SIZE - 1) == 0)
+            return values->setup[e];
+        if (values->setup[e] < lowest)
+            lowest = values->setup[e];
+    }
+    return lowest - 1.0;
+}
+
+static void set_choice(Values *values, int entry, const char *text) {
+    values->setup[entry] = choice_code(values, entry, text);
+    snprintf(values->texts[entry], TEXT_SIZE, "%s", text);
+}
+
+/* The values of a fresh instance: every parameter and input at its start. */
+static void values_to_start(Instance *c) {
+    Values *values = &c->values;
+    memset(values, 0, sizeof *values);
+    for (int e = 0; e < GEARSET_N_SETUP; e++)
+        values->setup[e] = NAN; /* an entry no parameter sets (output_torque: from the kinematics) */
+    for (int64_t i = 0; i < c->image.n_vars; i++) {
+        const Variable *v = &c->image.vars[i];
+        if (IS_PARAMETER(v) && v->type == T_STRING)
+            set_choice(values, (int)v->index, c->image.text + v->text);
+        else if (IS_PARAMETER(v))
+            values->setup[v->index] = v->value;
+        else if (v->kind == K_INPUT)
+            values->inputs[v->index] = v->value;
+        else if (v->kind == K_OUTPUT_TORQUE)
+            values->output_torque = v->value;
+    }
+}
+
+/* Python's repr of a double (the shortest text that reads back to it, with ".0" when that is
+ * an integer), so that the problems read as the pythonfmu FMU's. */
+static void repr_double(char *out, size_t size, double x) {
+    for (int digits = 1; digits <= 17; digits++) {
+        snprintf(out, size, "%.*g", digits, x);
+        if (strtod(out, NULL) == x || isnan(x))
+            break;
+    }
+    if (isnan(x))
+        snprintf(out, size, "nan");
+    else if (strpbrk(out, ".einf") == NULL && strlen(out) + 2 < size)
+        strcat(out, ".0");
+}
+
+/* an entry's value as the master gave it, as Python shows it */
+static void shown_value(const Instance *c, int entry, char *out, size_t size) {
+    const gearset_setup_field *f = &GEARSET_SETUP_FIELDS[entry];
+    double x = c->values.setup[entry];
+    if (f->kind == 'c')
+        snprintf(out, size, "'%s'", c->values.texts[entry]);
+    else if (f->kind == 'i')
+        snprintf(out, size, "%lld", (long long)x);
+    else
+        repr_double(out, size, x);
+}
+
+/* One problem record (gearset.problems) in words: its code's text with the placeholders
+ * {name} {value} {options} {roles} {a} {b} {c} (a number may carry a format: {a:.6g}). */
+static void render_problem(const Instance *c, const double *record, char *out, size_t size) {
+    const char *text = GEARSET_PROBLEM_TEXTS[(int)record[0]];
+    int entry = (int)record[1];
+    size_t at = 0;
+    out[0] = 0;
+    for (const char *p = text; *p && at + 1 < size;) {
+        if (*p != '{') {
+            out[at++] = *p++;
+            out[at] = 0;
+            continue;
+        }
+        const char *end = strchr(p, '}');
+        if (end == NULL)
+            break;
+        char key[32] = {0}, spec[16] = {0}, piece[512] = {0};
+        size_t n = (size_t)(end - p - 1) < sizeof key - 1 ? (size_t)(end - p - 1) : sizeof key - 1;
+        memcpy(key, p + 1, n);
+        char *colon = strchr(key, ':');
+        if (colon) {
+            snprintf(spec, sizeof spec, "%%%s", colon + 1);
+            *colon = 0;
+        }
+        if (strcmp(key, "name") == 0 && entry >= 0)
+            snprintf(piece, sizeof piece, "%s", GEARSET_SETUP_DISPLAY[entry]);
+        else if (strcmp(key, "value") == 0 && entry >= 0)
+            shown_value(c, entry, piece, sizeof piece);
+        else if (strcmp(key, "options") == 0 && entry >= 0) {
+            const gearset_setup_field *f = &GEARSET_SETUP_FIELDS[entry];
+            for (int k = 0; k < f->n_options; k++) {
+                size_t used = strlen(piece);
+                snprintf(piece + used, sizeof piece - used, "%s'%s'", k ? ", " : "", f->options[k]);
+            }
+        } else if (strcmp(key, "roles") == 0) {
+            snprintf(piece, sizeof piece, "{'fixed': '%s', 'input_member': '%s', 'output_member': '%s'}",
+                     c->values.texts[GEARSET_V_FIXED], c->values.texts[GEARSET_V_INPUT_MEMBER],
+                     c->values.texts[GEARSET_V_OUTPUT_MEMBER]);
+        } else if (key[0] >= 'a' && key[0] <= 'c' && key[1] == 0) {
+            double x = record[2 + (key[0] - 'a')];
+            if (spec[0])
+                snprintf(piece, sizeof piece, spec, x);
+            else
+                repr_double(piece, sizeof piece, x);
+        }
+        at += (size_t)snprintf(out + at, size - at, "%s", piece);
+        if (at >= size)
+            at = size - 1;
+        p = end + 1;
+    }
+}
+
 /* --- the arenas ------------------------------------------------------------------------------- */
 static int runtime_ok(Instance *c, const char *call) {
     if (!gearset_runtime_failed())
@@ -319,24 +458,135 @@ static int runtime_ok(Instance *c, const char *call) {
     return 0;
 }
 
-/* The arenas as initialisation leaves them with the inputs as set: the set-up image, each input,
- * then the compiled initialisation (gearset.stepper.cosim_start) at the start time. */
+/* Every problem of the values as set, logged as an error (the compiled checks of
+ * gearset.problems); 0 when there is none. */
+static int log_problems(Instance *c, const char *call) {
+    double records[GEARSET_MAX_PROBLEMS * GEARSET_PROBLEM_RECORD];
+    int64_t count = gearset_setup_problems(c->values.setup, GEARSET_N_SETUP, records, GEARSET_MAX_PROBLEMS);
+    if (!runtime_ok(c, call))
+        return -1;
+    char all[2048] = "";
+    size_t at = 0;
+    for (int64_t k = 0; k < count; k++) {
+        char text[1024];
+        render_problem(c, records + k * GEARSET_PROBLEM_RECORD, text, sizeof text);
+        log_msg(c, fmi2Error, "%s", text);
+        at += (size_t)snprintf(all + at, sizeof all - at, "%s%s", at ? "; " : "", text);
+        if (at >= sizeof all)
+            at = sizeof all - 1;
+    }
+    if (count > 0)
+        snprintf(c->status, sizeof c->status, "%s", all);
+    return (int)count;
+}
+
+static void arenas_free(const fmi2CallbackFunctions *cb, double **reals, int64_t **ints) {
+    cb->freeMemory(*reals);
+    cb->freeMemory(*ints);
+    *reals = NULL;
+    *ints = NULL;
+}
+
+/* New arenas holding the model of the values as set (gearset.cosim_setup.cosim_setup), or
+ * NULL ones (and a logged reason). */
+static int new_arenas(Instance *c, const char *call, double **reals, int64_t **ints, int64_t lengths[2]) {
+    gearset_setup_lengths(c->values.setup, GEARSET_N_SETUP, lengths);
+    if (!runtime_ok(c, call))
+        return 0;
+    *reals = c->cb.allocateMemory((size_t)lengths[0], sizeof(double));
+    *ints = c->cb.allocateMemory((size_t)lengths[1], sizeof(int64_t));
+    if (*reals == NULL || *ints == NULL) {
+        arenas_free(&c->cb, reals, ints);
+        log_msg(c, fmi2Error, "%s: out of memory", call);
+        return 0;
+    }
+    double torque = NAN;
+    int64_t status = gearset_setup(c->values.setup, GEARSET_N_SETUP, *reals, lengths[0], *ints, lengths[1], &torque);
+    if (!runtime_ok(c, call) || status != GEARSET_SETUP_OK) {
+        if (c->mode != M_ERROR)
+            log_msg(c, fmi2Error, "%s", GEARSET_SETUP_TEXTS[status]);
+        arenas_free(&c->cb, reals, ints);
+        return 0;
+    }
+    c->values.output_torque = torque;
+    return 1;
+}
+
+static void replace_arenas(Instance *c, double *reals, int64_t *ints, const int64_t lengths[2]) {
+    arenas_free(&c->cb, &c->reals, &c->ints);
+    c->reals = reals;
+    c->ints = ints;
+    c->n_reals = lengths[0];
+    c->n_ints = lengths[1];
+}
+
+/* The arenas as initialisation leaves them with the values as set: the compiled checks, the
+ * set-up, the static state, each input (a torque input the master never set follows the design's
+ * load case), then the compiled initialisation (gearset.stepper.cosim_start) at the start time.
+ * Problems with the values are logged, and the instance then refuses to step. */
 static int initialise_arenas(Instance *c, const char *call) {
-    Image *im = &c->image;
-    memcpy(c->reals, im->reals, (size_t)im->n_reals * sizeof(double));
-    memcpy(c->ints, im->ints, (size_t)im->n_ints * sizeof(int64_t));
+    Values *values = &c->values;
+    int problems = log_problems(c, call);
+    values->invalid = problems != 0;
+    values->dirty = 0;
+    if (problems != 0) {
+        arenas_free(&c->cb, &c->reals, &c->ints);
+        c->n_reals = c->n_ints = 0;
+        c->fresh = 1;
+        return problems > 0;
+    }
+    double *reals;
+    int64_t *ints, lengths[2];
+    if (!new_arenas(c, call, &reals, &ints, lengths)) {
+        values->invalid = 1;
+        return c->mode != M_ERROR;
+    }
+    replace_arenas(c, reals, ints, lengths);
+    c->status[0] = 0;
+    double residual = 0.0;
+    int64_t status = gearset_static_state(values->setup, GEARSET_N_SETUP, c->reals, c->n_reals, c->ints, c->n_ints,
+                                          &residual);
+    if (!runtime_ok(c, call))
+        return 0;
+    if (status != GEARSET_SETUP_OK) {
+        char shown[64];
+        snprintf(shown, sizeof shown, "%.3g", residual);
+        log_msg(c, fmi2Error, "initialisation failed: static equilibrium residual %s N m: the mean load has no "
+                "static solution (check the torques against the kinematics)", shown);
+        values->invalid = 1;
+        return 1;
+    }
+    if (!values->explicit_input[GEARSET_INPUT_TAU_IN])
+        values->inputs[GEARSET_INPUT_TAU_IN] = values->setup[GEARSET_V_INPUT_TORQUE];
+    if (!values->explicit_input[GEARSET_INPUT_TAU_OUT])
+        values->inputs[GEARSET_INPUT_TAU_OUT] = values->output_torque;
     for (int k = 0; k < GEARSET_N_INPUTS; k++)
-        gearset_set_input(c->reals, im->n_reals, c->ints, im->n_ints, k, c->inputs[k]);
-    gearset_start(c->reals, im->n_reals, c->ints, im->n_ints, c->start_time);
+        gearset_set_input(c->reals, c->n_reals, c->ints, c->n_ints, k, values->inputs[k]);
+    gearset_start(c->reals, c->n_reals, c->ints, c->n_ints, c->start_time);
     c->fresh = 1;
     return runtime_ok(c, call);
 }
 
-static void inputs_to_start(Instance *c) {
-    for (int k = 0; k < GEARSET_N_INPUTS; k++) {
-        int64_t i = c->image.input_var[k];
-        c->inputs[k] = i >= 0 ? c->image.vars[i].value : 0.0;
+/* The model rebuilt from the changed tunable parameters, in the old model's state
+ * (gearset.cosim_setup.cosim_carry_state); the last valid model is kept, and the problems
+ * logged, if they are invalid. */
+static int rebuild_arenas(Instance *c, const char *call) {
+    int problems = log_problems(c, call);
+    if (problems != 0)
+        return 0;
+    double *reals;
+    int64_t *ints, lengths[2];
+    if (!new_arenas(c, call, &reals, &ints, lengths))
+        return 0;
+    if (lengths[0] != c->n_reals || lengths[1] != c->n_ints) { /* only a fixed parameter could */
+        arenas_free(&c->cb, &reals, &ints);
+        log_msg(c, fmi2Error, "%s: the changed parameters change the model's structure", call);
+        return 0;
     }
+    gearset_carry_state(reals, lengths[0], ints, lengths[1], c->reals, c->ints);
+    replace_arenas(c, reals, ints, lengths);
+    c->values.dirty = 0;
+    return runtime_ok(c, call);
 }
 
 /* --- instances -------------------------------------------------------------------------------- */
@@ -372,23 +622,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         problem = "the GUID does not match this FMU's modelDescription.xml";
         image_free(&c->image, functions);
     }
-    if (problem == NULL) {
-        c->reals = functions->allocateMemory((size_t)c->image.n_reals, sizeof(double));
-        c->ints = functions->allocateMemory((size_t)c->image.n_ints, sizeof(int64_t));
-        if (c->reals == NULL || c->ints == NULL)
-            problem = "out of memory";
-    }
     if (problem != NULL) {
         log_msg(c, fmi2Error, "fmi2Instantiate: %s", problem);
-        if (c->image.reals)
+        if (c->image.vars)
             image_free(&c->image, functions);
-        functions->freeMemory(c->reals);
-        functions->freeMemory(c->ints);
         functions->freeMemory(c->name);
         functions->freeMemory(c);
         return NULL;
     }
-    inputs_to_start(c);
+    values_to_start(c);
     c->mode = M_INSTANTIATED;
     return c;
 }
@@ -399,8 +641,7 @@ void fmi2FreeInstance(fmi2Component component) {
         return;
     fmi2CallbackFunctions cb = c->cb;
     image_free(&c->image, &cb);
-    cb.freeMemory(c->reals);
-    cb.freeMemory(c->ints);
+    arenas_free(&cb, &c->reals, &c->ints);
     cb.freeMemory(c->name);
     cb.freeMemory(c);
 }
@@ -484,7 +725,7 @@ fmi2Status fmi2Reset(fmi2Component component) {
     c->start_time = 0.0;
     c->fresh = 0;
     c->status[0] = 0;
-    inputs_to_start(c);
+    values_to_start(c);
     return fmi2OK;
 }
 
@@ -512,9 +753,18 @@ static int outputs_ready(Instance *c, const char *call) {
 static double numeric_value(Instance *c, const Variable *v) {
     switch (v->kind) {
     case K_INPUT:
-        return c->inputs[v->index];
-    case K_ARENA:
-        return c->reals[v->index];
+        return c->values.inputs[v->index];
+    case K_ARENA: {
+        int fixed = (int)c->values.setup[GEARSET_V_FIXED];
+        if (c->reals == NULL || fixed < 0 || fixed > 3)
+            return 0.0; /* no model: the values as set have problems (logged) */
+        return c->reals[v->slot[fixed]];
+    }
+    case K_FIXED_PARAMETER:
+    case K_TUNABLE_PARAMETER:
+        return c->values.setup[v->index];
+    case K_OUTPUT_TORQUE:
+        return c->values.output_torque;
     default:
         return v->value;
     }
@@ -528,7 +778,7 @@ static fmi2Status get_numbers(Instance *c, int type, const fmi2ValueReference vr
         Variable *v = variable(c, type, vr[i], call);
         if (v == NULL)
             return fmi2Error;
-        if (v->kind == K_ARENA && !outputs_ready(c, call))
+        if ((v->kind == K_ARENA || v->kind == K_OUTPUT_TORQUE) && !outputs_ready(c, call))
             return fmi2Error;
         double x = numeric_value(c, v);
         if (type == T_REAL)
@@ -562,45 +812,64 @@ fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[],
             return fmi2Error;
         value[i] = v->kind == K_MODEL_HASH ? c->image.code_hash
                    : v->kind == K_STATUS   ? c->status
+                   : IS_PARAMETER(v)       ? c->values.texts[v->index]
                                            : c->image.text + v->text;
     }
     return fmi2OK;
 }
 
-/* A parameter keeps the value the set-up was compiled for: this FMU's set-up ran at build time. */
-static fmi2Status refuse_parameter(Instance *c, const Variable *v, const char *shown, const char *built) {
-    log_msg(c, fmi2Error,
-            "set %s = %s rejected: this native FMU's set-up (assembly, statics) was computed at build "
-            "time for %s = %s; build it for another value with python build_fmu.py --native --set %s=...",
-            name_of(c, v), shown, name_of(c, v), built, name_of(c, v));
-    return fmi2Error;
+/* A parameter may change until initialisation; after it, a tunable one rebuilds the model (in
+ * its state) before the next step, and a fixed one is refused (instance.GearsetInstance.set). */
+static fmi2Status set_parameter(Instance *c, const Variable *v, const char *shown, const char *call) {
+    if (c->mode == M_TERMINATED) {
+        log_msg(c, fmi2Error, "%s: %s cannot be set after fmi2Terminate", call, name_of(c, v));
+        return fmi2Error;
+    }
+    if (c->mode == M_STEP && v->kind == K_FIXED_PARAMETER) {
+        char kept[128];
+        shown_value(c, (int)v->index, kept, sizeof kept);
+        log_msg(c, fmi2Error,
+                "set %s = %s rejected: a fixed parameter cannot change after initialisation (it stays %s; "
+                "reset the instance to change it)",
+                name_of(c, v), shown, kept);
+        return fmi2Error;
+    }
+    if (c->mode == M_STEP)
+        c->values.dirty = 1;
+    else
+        c->fresh = 0;
+    return fmi2OK;
 }
 
 static fmi2Status set_number(Instance *c, Variable *v, double x, const char *call) {
-    char shown[64], built[64];
     if (v->kind == K_INPUT) {
         if (c->mode == M_TERMINATED) {
             log_msg(c, fmi2Error, "%s: %s cannot be set after fmi2Terminate", call, name_of(c, v));
             return fmi2Error;
         }
-        c->inputs[v->index] = x;
-        if (c->mode == M_STEP) {
-            Image *im = &c->image;
-            gearset_set_input(c->reals, im->n_reals, c->ints, im->n_ints, v->index, x);
+        c->values.inputs[v->index] = x;
+        c->values.explicit_input[v->index] = 1;
+        if (c->mode == M_STEP && c->reals != NULL) {
+            gearset_set_input(c->reals, c->n_reals, c->ints, c->n_ints, v->index, x);
             return runtime_ok(c, call) ? fmi2OK : fmi2Error;
         }
         c->fresh = 0;
         return fmi2OK;
     }
-    if (v->kind == K_CONSTANT && (x == v->value || (isnan(x) && isnan(v->value))))
-        return fmi2OK; /* a master setting every start value */
-    if (v->kind != K_CONSTANT) {
-        log_msg(c, fmi2Error, "%s: %s is an output and cannot be set", call, name_of(c, v));
+    if (!IS_PARAMETER(v)) {
+        log_msg(c, fmi2Error, "%s: %s is %s and cannot be set", call, name_of(c, v),
+                v->kind == K_OUTPUT_TORQUE ? "a calculated parameter" : "an output");
         return fmi2Error;
     }
-    snprintf(shown, sizeof shown, "%.17g", x);
-    snprintf(built, sizeof built, "%.17g", v->value);
-    return refuse_parameter(c, v, shown, built);
+    char shown[64];
+    if (v->type == T_REAL)
+        repr_double(shown, sizeof shown, x);
+    else
+        snprintf(shown, sizeof shown, "%lld", (long long)x);
+    fmi2Status status = set_parameter(c, v, shown, call);
+    if (status == fmi2OK)
+        c->values.setup[v->index] = x;
+    return status;
 }
 
 static fmi2Status set_numbers(Instance *c, int type, const fmi2ValueReference vr[], size_t nvr,
@@ -646,17 +915,19 @@ fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[],
         Variable *v = variable(c, T_STRING, vr[i], "fmi2SetString");
         if (v == NULL)
             return fmi2Error;
-        const char *built = c->image.text + v->text;
-        if (v->kind != K_CONSTANT) {
+        if (!IS_PARAMETER(v)) {
             log_msg(c, fmi2Error, "fmi2SetString: %s is an output and cannot be set", name_of(c, v));
             status = fmi2Error;
-        } else if (value[i] == NULL || strcmp(value[i], built) != 0) {
-            char shown[256];
-            snprintf(shown, sizeof shown, "'%s'", value[i] ? value[i] : "(null)");
-            char quoted[256];
-            snprintf(quoted, sizeof quoted, "'%s'", built);
-            status = refuse_parameter(c, v, shown, quoted);
+            continue;
         }
+        const char *text = value[i] ? value[i] : "";
+        char shown[TEXT_SIZE + 2];
+        snprintf(shown, sizeof shown, "'%s'", text);
+        fmi2Status s = set_parameter(c, v, shown, "fmi2SetString");
+        if (s == fmi2OK)
+            set_choice(&c->values, (int)v->index, text);
+        if (s > status)
+            status = s;
     }
     return status;
 }
@@ -674,7 +945,7 @@ static void log_refused_step(Instance *c, int64_t status, double t, double h) {
     } else if (status == GEARSET_STATUS_BAD_INPUT) {
         /* what is wrong is the compiled step's own check (gearset.stepper.input_problems) */
         Image *im = &c->image;
-        int64_t bad = gearset_input_problems(c->reals, im->n_reals, c->ints, im->n_ints, h);
+        int64_t bad = gearset_input_problems(c->reals, c->n_reals, c->ints, c->n_ints, h);
         char text[1024] = "";
         size_t at = 0;
         for (int k = 0; k < GEARSET_N_INPUTS; k++) {
@@ -682,7 +953,7 @@ static void log_refused_step(Instance *c, int64_t status, double t, double h) {
             const char *name = i >= 0 ? name_of(c, &im->vars[i]) : "?";
             if (bad & ((int64_t)1 << k))
                 at += snprintf(text + at, sizeof text - at, "%sinput %s = %g is not finite", at ? "; " : "", name,
-                               c->inputs[k]);
+                               c->values.inputs[k]);
             if (at >= sizeof text)
                 at = sizeof text - 1;
         }
@@ -709,8 +980,13 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     (void)noSetFMUStatePriorToCurrentPoint;
     if (c == NULL || !allowed(c, "fmi2DoStep", IN(M_STEP)))
         return fmi2Error;
-    Image *im = &c->image;
-    int64_t status = gearset_dostep(c->reals, im->n_reals, c->ints, im->n_ints, currentCommunicationPoint,
+    if (c->values.invalid || c->reals == NULL) {
+        log_msg(c, fmi2Discard, "doStep refused: invalid parameters: %s", c->status[0] ? c->status : "see the log");
+        return fmi2Discard;
+    }
+    if (c->values.dirty && !rebuild_arenas(c, "fmi2DoStep"))
+        return c->mode == M_ERROR ? fmi2Error : fmi2Discard;
+    int64_t status = gearset_dostep(c->reals, c->n_reals, c->ints, c->n_ints, currentCommunicationPoint,
                                     communicationStepSize);
     if (!runtime_ok(c, "fmi2DoStep"))
         return fmi2Error;
@@ -778,15 +1054,17 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 }
 
 /* --- FMU states ------------------------------------------------------------------------------- */
-static State *state_new(Instance *c) {
+/* A state holds the values as set and the arenas (of their size: the model's structure follows
+ * the fixed parameters, so two states of one FMU may differ in size). */
+static State *state_new(Instance *c, int64_t n_reals, int64_t n_ints) {
     State *s = c->cb.allocateMemory(1, sizeof(State));
     if (s == NULL)
         return NULL;
-    s->n_reals = c->image.n_reals;
-    s->n_ints = c->image.n_ints;
-    s->reals = c->cb.allocateMemory((size_t)s->n_reals, sizeof(double));
-    s->ints = c->cb.allocateMemory((size_t)s->n_ints, sizeof(int64_t));
-    if (s->reals == NULL || s->ints == NULL) {
+    s->n_reals = n_reals;
+    s->n_ints = n_ints;
+    s->reals = n_reals ? c->cb.allocateMemory((size_t)n_reals, sizeof(double)) : NULL;
+    s->ints = n_ints ? c->cb.allocateMemory((size_t)n_ints, sizeof(int64_t)) : NULL;
+    if ((n_reals && s->reals == NULL) || (n_ints && s->ints == NULL)) {
         c->cb.freeMemory(s->reals);
         c->cb.freeMemory(s->ints);
         c->cb.freeMemory(s);
@@ -795,14 +1073,24 @@ static State *state_new(Instance *c) {
     return s;
 }
 
+static void state_free(Instance *c, State *s) {
+    if (s == NULL)
+        return;
+    c->cb.freeMemory(s->reals);
+    c->cb.freeMemory(s->ints);
+    c->cb.freeMemory(s);
+}
+
 static void state_take(State *s, const Instance *c) {
     memcpy(s->state_hash, c->image.state_hash, sizeof s->state_hash);
+    s->values = c->values;
     s->mode = c->mode;
     s->start_time = c->start_time;
     s->fresh = c->fresh;
-    memcpy(s->inputs, c->inputs, sizeof s->inputs);
-    memcpy(s->reals, c->reals, (size_t)c->image.n_reals * sizeof(double));
-    memcpy(s->ints, c->ints, (size_t)c->image.n_ints * sizeof(int64_t));
+    if (c->n_reals)
+        memcpy(s->reals, c->reals, (size_t)c->n_reals * sizeof(double));
+    if (c->n_ints)
+        memcpy(s->ints, c->ints, (size_t)c->n_ints * sizeof(int64_t));
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
@@ -810,12 +1098,19 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     if (c == NULL || FMUstate == NULL || !allowed(c, "fmi2GetFMUstate", ANY_BUT_ERROR))
         return fmi2Error;
     State *s = *FMUstate;
-    if (s != NULL && (s->n_reals != c->image.n_reals || s->n_ints != c->image.n_ints)) {
-        log_msg(c, fmi2Error, "fmi2GetFMUstate: the state given to overwrite belongs to another model");
-        return fmi2Error;
+    if (s != NULL && (s->n_reals != c->n_reals || s->n_ints != c->n_ints)) {
+        State *fresh = state_new(c, c->n_reals, c->n_ints); /* the old one is the master's: reuse its box */
+        if (fresh == NULL) {
+            log_msg(c, fmi2Error, "fmi2GetFMUstate: out of memory");
+            return fmi2Error;
+        }
+        c->cb.freeMemory(s->reals);
+        c->cb.freeMemory(s->ints);
+        *s = *fresh;
+        c->cb.freeMemory(fresh);
     }
     if (s == NULL) {
-        s = state_new(c);
+        s = state_new(c, c->n_reals, c->n_ints);
         if (s == NULL) {
             log_msg(c, fmi2Error, "fmi2GetFMUstate: out of memory");
             return fmi2Error;
@@ -835,20 +1130,32 @@ fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate) {
         log_msg(c, fmi2Error, "fmi2SetFMUstate: no state given; the instance keeps its state");
         return fmi2Error;
     }
-    if (memcmp(s->state_hash, c->image.state_hash, HASH_SIZE) != 0 || s->n_reals != c->image.n_reals ||
-        s->n_ints != c->image.n_ints) {
+    if (memcmp(s->state_hash, c->image.state_hash, HASH_SIZE) != 0) {
         log_msg(c, fmi2Error,
                 "fmi2SetFMUstate: saved state rejected, it was saved by another model (state hash %.16s..., "
                 "this FMU's is %.16s...): restore it in the FMU that saved it; the instance keeps its state",
                 s->state_hash, c->image.state_hash);
         return fmi2Error;
     }
+    double *reals = NULL;
+    int64_t *ints = NULL;
+    if (s->n_reals) {
+        reals = c->cb.allocateMemory((size_t)s->n_reals, sizeof(double));
+        ints = c->cb.allocateMemory((size_t)s->n_ints, sizeof(int64_t));
+        if (reals == NULL || ints == NULL) {
+            arenas_free(&c->cb, &reals, &ints);
+            log_msg(c, fmi2Error, "fmi2SetFMUstate: out of memory; the instance keeps its state");
+            return fmi2Error;
+        }
+        memcpy(reals, s->reals, (size_t)s->n_reals * sizeof(double));
+        memcpy(ints, s->ints, (size_t)s->n_ints * sizeof(int64_t));
+    }
+    const int64_t lengths[2] = {s->n_reals, s->n_ints};
+    replace_arenas(c, reals, ints, lengths);
+    c->values = s->values;
     c->mode = s->mode;
     c->start_time = s->start_time;
     c->fresh = s->fresh;
-    memcpy(c->inputs, s->inputs, sizeof c->inputs);
-    memcpy(c->reals, s->reals, (size_t)c->image.n_reals * sizeof(double));
-    memcpy(c->ints, s->ints, (size_t)c->image.n_ints * sizeof(int64_t));
     return fmi2OK;
 }
 
@@ -856,32 +1163,28 @@ fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     Instance *c = component;
     if (c == NULL || FMUstate == NULL)
         return fmi2Error;
-    State *s = *FMUstate;
-    if (s != NULL) {
-        c->cb.freeMemory(s->reals);
-        c->cb.freeMemory(s->ints);
-        c->cb.freeMemory(s);
-    }
+    state_free(c, *FMUstate);
     *FMUstate = NULL;
     return fmi2OK;
 }
 
-/* serialized: magic, state hash, mode, fresh, start time, inputs, the two arenas' sizes and bytes */
-static size_t serialized_size(const Instance *c) {
-    return 8 + HASH_SIZE + 2 * sizeof(int32_t) + sizeof(double) * (1 + GEARSET_N_INPUTS) + 2 * sizeof(int64_t) +
-           (size_t)c->image.n_reals * sizeof(double) + (size_t)c->image.n_ints * sizeof(int64_t);
+/* serialized: magic, state hash, mode, fresh, start time, the values, the arenas' sizes and bytes */
+static size_t serialized_size(const State *s) {
+    return 8 + HASH_SIZE + 2 * sizeof(int32_t) + sizeof(double) + sizeof(Values) + 2 * sizeof(int64_t) +
+           (size_t)s->n_reals * sizeof(double) + (size_t)s->n_ints * sizeof(int64_t);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUstate, size_t *size) {
     Instance *c = component;
     if (c == NULL || FMUstate == NULL || size == NULL)
         return fmi2Error;
-    *size = serialized_size(c);
+    *size = serialized_size(FMUstate);
     return fmi2OK;
 }
 
 static void put(unsigned char **at, const void *data, size_t n) {
-    memcpy(*at, data, n);
+    if (n)
+        memcpy(*at, data, n);
     *at += n;
 }
 
@@ -891,13 +1194,9 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     State *s = FMUstate;
     if (c == NULL || s == NULL || serializedState == NULL)
         return fmi2Error;
-    if (s->n_reals != c->image.n_reals || s->n_ints != c->image.n_ints) {
-        log_msg(c, fmi2Error, "fmi2SerializeFMUstate: the state belongs to another model");
-        return fmi2Error;
-    }
-    if (size < serialized_size(c)) {
+    if (size < serialized_size(s)) {
         log_msg(c, fmi2Error, "fmi2SerializeFMUstate: %zu bytes given, the state needs %zu", size,
-                serialized_size(c));
+                serialized_size(s));
         return fmi2Error;
     }
     unsigned char *at = (unsigned char *)serializedState;
@@ -907,11 +1206,11 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     put(&at, &mode, sizeof mode);
     put(&at, &fresh, sizeof fresh);
     put(&at, &s->start_time, sizeof(double));
-    put(&at, s->inputs, sizeof s->inputs);
-    put(&at, &c->image.n_reals, sizeof(int64_t));
-    put(&at, &c->image.n_ints, sizeof(int64_t));
-    put(&at, s->reals, (size_t)c->image.n_reals * sizeof(double));
-    put(&at, s->ints, (size_t)c->image.n_ints * sizeof(int64_t));
+    put(&at, &s->values, sizeof(Values));
+    put(&at, &s->n_reals, sizeof(int64_t));
+    put(&at, &s->n_ints, sizeof(int64_t));
+    put(&at, s->reals, (size_t)s->n_reals * sizeof(double));
+    put(&at, s->ints, (size_t)s->n_ints * sizeof(int64_t));
     return fmi2OK;
 }
 
@@ -924,6 +1223,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte seria
     char magic[8], hash[HASH_SIZE + 1] = {0};
     int32_t mode, fresh;
     int64_t n_reals, n_ints;
+    double start_time;
+    Values values;
     take(&r, magic, 8);
     if (!r.ok || memcmp(magic, STATE_MAGIC, 8) != 0) {
         log_msg(c, fmi2Error, "fmi2DeSerializeFMUstate: not a serialized state of this FMU");
@@ -937,29 +1238,36 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte seria
                 hash, c->image.state_hash);
         return fmi2Error;
     }
-    State *s = state_new(c);
+    take(&r, &mode, sizeof mode);
+    take(&r, &fresh, sizeof fresh);
+    take(&r, &start_time, sizeof(double));
+    take(&r, &values, sizeof values);
+    take(&r, &n_reals, sizeof n_reals);
+    take(&r, &n_ints, sizeof n_ints);
+    size_t left = r.ok ? r.size - r.at : 0;
+    if (!r.ok || n_reals < 0 || n_ints < 0 || (uint64_t)n_reals > left / sizeof(double) ||
+        (uint64_t)n_ints > (left - (size_t)n_reals * sizeof(double)) / sizeof(int64_t)) {
+        log_msg(c, fmi2Error, "fmi2DeSerializeFMUstate: the serialized state is truncated or corrupt");
+        return fmi2Error;
+    }
+    State *s = state_new(c, n_reals, n_ints);
     if (s == NULL) {
         log_msg(c, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
         return fmi2Error;
     }
-    memcpy(s->state_hash, hash, sizeof s->state_hash);
-    take(&r, &mode, sizeof mode);
-    take(&r, &fresh, sizeof fresh);
-    take(&r, &s->start_time, sizeof(double));
-    take(&r, s->inputs, sizeof s->inputs);
-    take(&r, &n_reals, sizeof n_reals);
-    take(&r, &n_ints, sizeof n_ints);
-    if (r.ok && (n_reals != c->image.n_reals || n_ints != c->image.n_ints))
-        r.ok = 0;
-    take(&r, s->reals, (size_t)c->image.n_reals * sizeof(double));
-    take(&r, s->ints, (size_t)c->image.n_ints * sizeof(int64_t));
-    if (!r.ok || r.at != r.size || mode < M_INSTANTIATED || mode > M_TERMINATED) {
-        fmi2FreeFMUstate(c, (fmi2FMUstate *)&s);
+    take(&r, s->reals, (size_t)n_reals * sizeof(double));
+    take(&r, s->ints, (size_t)n_ints * sizeof(int64_t));
+    int lengths_fit = n_reals == 0 || (n_ints > GEARSET_I_HEADER && n_reals > GEARSET_N_CONTROL);
+    if (!r.ok || r.at != r.size || mode < M_INSTANTIATED || mode > M_TERMINATED || !lengths_fit) {
+        state_free(c, s);
         log_msg(c, fmi2Error, "fmi2DeSerializeFMUstate: the serialized state is truncated or corrupt");
         return fmi2Error;
     }
+    memcpy(s->state_hash, hash, sizeof s->state_hash);
+    s->values = values;
     s->mode = (Mode)mode;
     s->fresh = fresh;
+    s->start_time = start_time;
     if (*FMUstate != NULL)
         fmi2FreeFMUstate(c, FMUstate);
     *FMUstate = s;

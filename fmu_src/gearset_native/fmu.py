@@ -302,15 +302,20 @@ def build_native(
         starts["input_flange.tau"] = float(model.design.input_torque)
         starts["output_flange.tau"] = float(model.output_torque_static)
         documentation = _documentation(iface, starts, model.output_torque_static, code_hash)
-        reals, ints = model._reals.copy(), model._ints.copy()
-        state = image.state_hash(code_hash, native_sources(), reals, ints)
+        entries = {v.name: v.target.partition(".")[2] for v in iface.parameters() if v.target}
+        tunable = {v.name for v in iface.parameters() if v.variability == "tunable"}
+        slots = _slots_by_fixed_member(copy, values)
+        provisional = native_model_description(xml_text, starts, "0")
+        args = (slots, entries, tunable, copy.cosim.INPUT_INDEX, model.output_torque_static)
+        state = image.state_hash(code_hash, native_sources(), image.variable_table(provisional, *args))
         guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"ravigneaux-fmu-native:{state}"))
         description = native_model_description(xml_text, starts, guid)
-        table = image.variable_table(description, model, copy.cosim.INPUT_INDEX)
+        table = image.variable_table(description, *args)
         headers = tmp / "include"
         headers.mkdir()
         (headers / "gearset_arena.h").write_text(arena.c_header())  # the one layout table's
         (headers / "gearset_native.h").write_text(exports.header())
+        (headers / "gearset_setup.h").write_text(exports.setup_header())
         triples = tuple(PLATFORMS[p] for p in platforms)
         try:
             objects = compiled_objects(pyfmu_build.default_build_dir(), code_hash, triples)
@@ -333,16 +338,26 @@ def build_native(
                 z.writestr("modelDescription.xml", description)
                 for platform, library in libraries.items():
                     z.write(library, f"binaries/{platform}/{library.name}")
-                z.writestr(
-                    "resources/gearset.bin",
-                    image.image_bytes(reals, ints, table, (state, code_hash), "{" + guid + "}"),
-                )
+                z.writestr("resources/gearset.bin", image.image_bytes(table, (state, code_hash), "{" + guid + "}"))
                 z.writestr("documentation/index.html", documentation)
             os.replace(partial, out)
         finally:
             partial.unlink(missing_ok=True)
     check_native_fmu(out, platforms)
     return out
+
+
+def _slots_by_fixed_member(copy, values: dict) -> dict[str, tuple[int, int, int, int]]:
+    """Every output's float arena index with s1, s2, r and c fixed (a member's coordinate follows
+    which one is): from a model of each, the load case's roles on the other central members."""
+    central = copy.interface.CENTRAL
+    by_fixed = []
+    for fixed in central:
+        others = [m for m in central if m != fixed]
+        roles = {"load.fixed": fixed, "load.input_member": others[0], "load.output_member": others[1]}
+        model = copy.cosim.CoSimModel(*copy.interface.build_model_inputs({**values, **roles}))
+        by_fixed.append({**model.real_slots(), **model.integer_slots()})
+    return {name: tuple(slots[name] for slots in by_fixed) for name in by_fixed[0]}
 
 
 def check_native_fmu(path: Path, platforms: tuple[str, ...]) -> None:
