@@ -5,25 +5,60 @@ pick CPU-specific kernels at run time, and those sum in different orders: the sa
 results a few ulps apart on two CPUs, and a chaotic trajectory started from them parts. Every
 set-up computation that feeds the time-domain stepping (the mass inverse, the rigid-body and
 elastic bases, the static equilibrium, the natural-frequency step bound) goes through these
-routines instead: plain Python floats in a fixed order, sums by ``math.fsum`` (correctly
-rounded), square roots by ``math.sqrt`` (correctly rounded). The matrices are a few dozen rows
-at most; the costly factorisations (``svd``, ``generalized_sym_eig``, ``inv``) remember their
-last results by the exact bytes of their inputs, so a sweep that rebuilds the same model at
-every point pays for them once.
+routines instead: float64 arithmetic in a fixed order, sums correctly rounded (math.fsum's
+algorithm), square roots correctly rounded, no fused multiply-add. The arithmetic is
+``exact_linalg``'s, compiled by numba when present (the same source interpreted otherwise, with
+the same bits); this module is its Python face: any array-like input, a vector or a matrix of
+right-hand sides, ``rcond=None`` for the default. The matrices are a few dozen rows at most; the
+costly factorisations (``svd``, ``generalized_sym_eig``, ``inv``) remember their last results
+by the exact bytes of their inputs, so a sweep that rebuilds the same model at every point pays
+for them once.
 """
 
 from __future__ import annotations
 
 import functools
-import math
-import operator
 
 import numpy as np
 
-EPS = float(np.finfo(np.float64).eps)
-#: sweeps of the Jacobi methods before giving up (they converge quadratically, in under 15)
-MAX_SWEEPS = 60
+from . import exact_linalg
+from .exact_linalg import EPS, MAX_SWEEPS
+from .jit import HAVE_NUMBA, compiled
 
+__all__ = [
+    "EPS",
+    "MAX_SWEEPS",
+    "cholesky",
+    "dot",
+    "generalized_sym_eig",
+    "inv",
+    "lstsq",
+    "matmul",
+    "matvec",
+    "norm",
+    "null_space",
+    "solve",
+    "svd",
+    "sym_eig",
+]
+
+#: the exact_linalg routines this module calls, compiled (numba caches them next to
+#: exact_linalg.py, whose own source is all they are built from) or as they are
+_ROUTINES = (
+    "dot",
+    "norm",
+    "matvec",
+    "matmul",
+    "solve",
+    "solve_vector",
+    "svd",
+    "null_columns",
+    "lstsq_from_svd",
+    "sym_eig",
+    "cholesky",
+    "generalized_sym_eig",
+)
+_L = {name: (compiled if HAVE_NUMBA else (lambda fn: fn))(getattr(exact_linalg, name)) for name in _ROUTINES}
 
 #: results each factorisation remembers (a few models' worth)
 _REMEMBERED = 64
@@ -50,68 +85,58 @@ def _remembered(routine):
     return wrapper
 
 
-def _rows(a) -> list[list[float]]:
-    return [[float(x) for x in row] for row in np.atleast_2d(np.asarray(a, dtype=np.float64))]
+def _vector(x) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=np.float64)
+
+
+def _matrix(a) -> np.ndarray:
+    """``a`` as a C-ordered 2-D float64 array (a vector as one row)."""
+    return np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=np.float64)))
+
+
+def _rcond(rcond: float | None) -> float:
+    """exact_linalg's rcond: negative for the default."""
+    if rcond is None:
+        return -1.0
+    rcond = float(rcond)
+    if not rcond >= 0.0:
+        raise ValueError(f"rcond must be None (the default) or >= 0, not {rcond}")
+    return rcond
 
 
 def dot(x, y) -> float:
-    """Inner product: the rounded products summed with one rounding (math.fsum)."""
-    if isinstance(x, np.ndarray):
-        x = x.tolist()
-    if isinstance(y, np.ndarray):
-        y = y.tolist()
-    return math.fsum(map(operator.mul, x, y))
+    """Inner product: the rounded products summed with one rounding (math.fsum's)."""
+    return float(_L["dot"](_vector(x), _vector(y)))
 
 
 def norm(x) -> float:
     """Euclidean norm."""
-    return math.sqrt(dot(x, x))
+    return float(_L["norm"](_vector(x)))
 
 
 def matvec(a, x) -> np.ndarray:
     """A x."""
-    xs = [float(v) for v in np.asarray(x, dtype=np.float64)]
-    return np.array([dot(row, xs) for row in _rows(a)])
+    return _L["matvec"](_matrix(a), _vector(x))
 
 
 def matmul(a, b) -> np.ndarray:
     """A B."""
-    rows = _rows(a)
-    cols = [list(c) for c in zip(*_rows(b))]
-    return np.array([[dot(r, c) for c in cols] for r in rows]).reshape(len(rows), len(cols))
+    return _L["matmul"](_matrix(a), _matrix(b))
 
 
 def solve(a, b) -> np.ndarray:
     """x with A x = b (square A; b a vector or a matrix of right-hand sides): Gaussian
     elimination with partial pivoting. Raises ValueError for a singular A."""
-    m = _rows(a)
-    n = len(m)
-    vector = np.ndim(b) == 1
-    rhs = [[float(v)] for v in b] if vector else _rows(b)
-    for k in range(n):
-        p = max(range(k, n), key=lambda i: abs(m[i][k]))
-        if m[p][k] == 0.0:
-            raise ValueError("singular matrix")
-        m[k], m[p], rhs[k], rhs[p] = m[p], m[k], rhs[p], rhs[k]
-        for i in range(k + 1, n):
-            f = m[i][k] / m[k][k]
-            if f != 0.0:
-                m[i] = [m[i][j] - f * m[k][j] if j >= k else m[i][j] for j in range(n)]
-                rhs[i] = [r - f * s for r, s in zip(rhs[i], rhs[k])]
-    x = [[0.0] * len(rhs[0]) for _ in range(n)]
-    for i in reversed(range(n)):
-        for c in range(len(rhs[0])):
-            s = math.fsum([rhs[i][c]] + [-m[i][j] * x[j][c] for j in range(i + 1, n)])
-            x[i][c] = s / m[i][i]
-    out = np.array(x)
-    return out[:, 0] if vector else out
+    if np.ndim(b) == 1:
+        return _L["solve_vector"](_matrix(a), _vector(b))
+    return _L["solve"](_matrix(a), _matrix(b))
 
 
 @_remembered
 def inv(a) -> np.ndarray:
     """A^-1 (square, nonsingular)."""
-    n = np.shape(a)[0]
-    return solve(a, np.eye(n))
+    a = _matrix(a)
+    return _L["solve"](a, np.eye(a.shape[0]))
 
 
 @_remembered
@@ -119,126 +144,41 @@ def svd(a) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(U, s, V) with A = U diag(s) V^T by one-sided Jacobi rotations on A's columns (m x n A;
     U is m x n, its columns unit vectors where s > 0; s >= 0 descending; V n x n orthogonal).
     Small singular values come out to high relative accuracy, so rank decisions are sharp."""
-    u = [list(c) for c in zip(*_rows(a))]  # the columns
-    n = len(u)
-    v = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]  # columns of V
-    squares = [dot(col, col) for col in u]
-    for _ in range(MAX_SWEEPS):
-        rotated = False
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                alpha, beta, gamma = squares[p], squares[q], dot(u[p], u[q])
-                if gamma == 0.0 or abs(gamma) <= EPS * math.sqrt(alpha * beta):
-                    continue
-                rotated = True
-                zeta = (beta - alpha) / (2.0 * gamma)
-                t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                s = c * t
-                for vec in (u, v):
-                    x, y = vec[p], vec[q]
-                    vec[p] = [c * xi - s * yi for xi, yi in zip(x, y)]
-                    vec[q] = [s * xi + c * yi for xi, yi in zip(x, y)]
-                squares[p], squares[q] = dot(u[p], u[p]), dot(u[q], u[q])
-        if not rotated:
-            break
-    norms = [math.sqrt(dot(col, col)) for col in u]
-    order = sorted(range(n), key=lambda j: -norms[j])
-    s = np.array([norms[j] for j in order])
-    m = len(u[0]) if u else 0
-    big_u = np.zeros((m, n))
-    for k, j in enumerate(order):
-        if norms[j] > 0.0:
-            big_u[:, k] = [x / norms[j] for x in u[j]]
-    big_v = np.array([v[j] for j in order]).T.reshape(n, n)
-    return big_u, s, big_v
-
-
-def _ranked_svd(a, rcond: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[bool]]:
-    """svd(A) and, per singular value, whether it counts as nonzero: above ``rcond`` times the
-    largest (default max(m, n) * eps, as numpy's and scipy's)."""
-    a = np.atleast_2d(np.asarray(a, dtype=np.float64))
-    rcond = max(a.shape) * EPS if rcond is None else rcond
-    u, s, v = svd(a)
-    top = float(s[0]) if s.size else 0.0
-    return u, s, v, [bool(x > rcond * top) for x in s]
+    return _L["svd"](_matrix(a))
 
 
 def null_space(a, rcond: float | None = None) -> np.ndarray:
     """Orthonormal basis (columns) of A's null space: the right singular vectors of the
-    singular values that count as zero (see ``_ranked_svd``)."""
-    _, _, v, nonzero = _ranked_svd(a, rcond)
-    keep = [j for j, big in enumerate(nonzero) if not big]
-    return v[:, keep].reshape(v.shape[0], len(keep))
+    singular values at most ``rcond`` times the largest (default max(m, n) * eps, as numpy's
+    and scipy's). Column-major, as a column selection of V is in numpy."""
+    a = _matrix(a)
+    _, s, v = svd(a)
+    cut = exact_linalg.cutoff(a.shape[0], a.shape[1], _rcond(rcond))
+    return np.asfortranarray(_L["null_columns"](s, v, cut))
 
 
 def lstsq(a, b, rcond: float | None = None) -> np.ndarray:
-    """Minimum-norm least-squares solution of A x = b (singular values that count as zero are
-    left out, see ``_ranked_svd``)."""
-    u, s, v, nonzero = _ranked_svd(a, rcond)
-    n = v.shape[0]
-    bs = [float(x) for x in b]
-    coef = [dot(u[:, j], bs) / s[j] if nonzero[j] else 0.0 for j in range(n)]
-    return np.array([math.fsum(v[i, j] * coef[j] for j in range(n)) for i in range(n)])
+    """Minimum-norm least-squares solution of A x = b (singular values that count as zero, as
+    in ``null_space``, are left out)."""
+    a = _matrix(a)
+    u, s, v = svd(a)
+    cut = exact_linalg.cutoff(a.shape[0], a.shape[1], _rcond(rcond))
+    return _L["lstsq_from_svd"](u, s, v, _vector(b), cut)
 
 
 def sym_eig(a) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (ascending) and orthonormal eigenvectors (columns) of a symmetric matrix, by
     cyclic Jacobi rotations in a fixed order."""
-    m = _rows(a)
-    n = len(m)
-    v = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
-    for _ in range(MAX_SWEEPS):
-        off = math.fsum(m[i][j] * m[i][j] for i in range(n) for j in range(n) if i != j)
-        scale = math.fsum(m[i][i] * m[i][i] for i in range(n))
-        if off <= (EPS * EPS) * scale or off == 0.0:
-            break
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                if m[p][q] == 0.0:
-                    continue
-                theta = (m[q][q] - m[p][p]) / (2.0 * m[p][q])
-                t = math.copysign(1.0, theta) / (abs(theta) + math.sqrt(1.0 + theta * theta))
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                s = c * t
-                for k in range(n):  # columns p, q
-                    mkp, mkq = m[k][p], m[k][q]
-                    m[k][p], m[k][q] = c * mkp - s * mkq, s * mkp + c * mkq
-                for k in range(n):  # rows p, q
-                    mpk, mqk = m[p][k], m[q][k]
-                    m[p][k], m[q][k] = c * mpk - s * mqk, s * mpk + c * mqk
-                for k in range(n):
-                    vkp, vkq = v[k][p], v[k][q]
-                    v[k][p], v[k][q] = c * vkp - s * vkq, s * vkp + c * vkq
-    order = sorted(range(n), key=lambda j: m[j][j])
-    values = np.array([m[j][j] for j in order])
-    vectors = np.array([[v[i][j] for j in order] for i in range(n)]).reshape(n, n)
-    return values, vectors
+    return _L["sym_eig"](_matrix(a))
 
 
 def cholesky(a) -> np.ndarray:
     """Lower-triangular L with A = L L^T (symmetric positive definite A)."""
-    m = _rows(a)
-    n = len(m)
-    lo = [[0.0] * n for _ in range(n)]
-    for j in range(n):
-        d = m[j][j] - math.fsum(lo[j][k] * lo[j][k] for k in range(j))
-        if not d > 0.0:
-            raise ValueError("matrix is not positive definite")
-        lo[j][j] = math.sqrt(d)
-        for i in range(j + 1, n):
-            lo[i][j] = (m[i][j] - math.fsum(lo[i][k] * lo[j][k] for k in range(j))) / lo[j][j]
-    return np.array(lo).reshape(n, n)
+    return _L["cholesky"](_matrix(a))
 
 
 @_remembered
 def generalized_sym_eig(k, m) -> tuple[np.ndarray, np.ndarray]:
     """w2 and vectors X (columns, X^T M X = I) with K X = M X diag(w2): symmetric K, symmetric
     positive definite M (through M = L L^T and L^-1 K L^-T)."""
-    lo = cholesky(m)
-    n = lo.shape[0]
-    li = solve(lo, np.eye(n))  # L^-1
-    c = matmul(matmul(li, k), li.T)
-    c = 0.5 * (c + c.T)  # exactly symmetric
-    w2, y = sym_eig(c)
-    return w2, matmul(li.T, y)
+    return _L["generalized_sym_eig"](_matrix(k), _matrix(m))
