@@ -18,6 +18,7 @@ for them once.
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -43,14 +44,12 @@ __all__ = [
 ]
 
 #: the exact_linalg routines this module calls, compiled (numba caches them next to
-#: exact_linalg.py, whose own source is all they are built from) or as they are
+#: exact_linalg.py, whose own source is all they are built from) or as they are. Few of them:
+#: a process loads each from numba's cache once, at about 2 ms apiece, so the products (dot,
+#: norm, matvec) go through matmul and a vector right-hand side through solve's matrix one.
 _ROUTINES = (
-    "dot",
-    "norm",
-    "matvec",
     "matmul",
     "solve",
-    "solve_vector",
     "svd",
     "null_columns",
     "lstsq_from_svd",
@@ -70,7 +69,8 @@ def _remembered(routine):
 
     @functools.lru_cache(maxsize=_REMEMBERED)
     def by_key(*key):
-        args = [np.frombuffer(data, dtype=np.float64).reshape(shape) for data, shape in key]
+        # writable copies: numba compiles a read-only array's signature apart (a second load)
+        args = [np.frombuffer(data, dtype=np.float64).reshape(shape).copy() for data, shape in key]
         return routine(*args)
 
     @functools.wraps(routine)
@@ -105,18 +105,25 @@ def _rcond(rcond: float | None) -> float:
 
 
 def dot(x, y) -> float:
-    """Inner product: the rounded products summed with one rounding (math.fsum's)."""
-    return float(_L["dot"](_vector(x), _vector(y)))
+    """Inner product: the rounded products summed with one rounding (math.fsum's), over the
+    shorter of the two."""
+    x, y = _vector(x), _vector(y)
+    if x.size == 0 or y.size == 0:
+        return 0.0  # the empty sum (matmul would read no column from an empty y)
+    return float(_L["matmul"](x[None, :], y[:, None])[0, 0])
 
 
 def norm(x) -> float:
     """Euclidean norm."""
-    return float(_L["norm"](_vector(x)))
+    return math.sqrt(dot(x, x))
 
 
 def matvec(a, x) -> np.ndarray:
     """A x."""
-    return _L["matvec"](_matrix(a), _vector(x))
+    a, x = _matrix(a), _vector(x)
+    if x.size == 0:
+        return np.zeros(a.shape[0])  # empty sums (matmul would read no column from an empty x)
+    return _L["matmul"](a, x[:, None])[:, 0]
 
 
 def matmul(a, b) -> np.ndarray:
@@ -128,7 +135,7 @@ def solve(a, b) -> np.ndarray:
     """x with A x = b (square A; b a vector or a matrix of right-hand sides): Gaussian
     elimination with partial pivoting. Raises ValueError for a singular A."""
     if np.ndim(b) == 1:
-        return _L["solve_vector"](_matrix(a), _vector(b))
+        return _L["solve"](_matrix(a), _vector(b)[:, None])[:, 0]
     return _L["solve"](_matrix(a), _matrix(b))
 
 
