@@ -57,7 +57,21 @@ _ROUTINES = (
     "cholesky",
     "generalized_sym_eig",
 )
-_L = {name: (compiled if HAVE_NUMBA else (lambda fn: fn))(getattr(exact_linalg, name)) for name in _ROUTINES}
+
+
+def _interpreted(routine):
+    """``routine`` run on numpy scalars, silent where Python floats and compiled code are (an
+    overflow to inf, say): the values are the same, numpy only warns."""
+
+    @functools.wraps(routine)
+    def quiet(*args):
+        with np.errstate(all="ignore"):
+            return routine(*args)
+
+    return quiet
+
+
+_L = {name: (compiled if HAVE_NUMBA else _interpreted)(getattr(exact_linalg, name)) for name in _ROUTINES}
 
 #: results each factorisation remembers (a few models' worth)
 _REMEMBERED = 64
