@@ -120,6 +120,10 @@ def test_dot_is_the_correctly_rounded_sum_of_the_rounded_products():
         y = rng.standard_normal(n)
         assert _bits(L.dot(x, y)) == _bits(math.fsum((x * y).tolist()))
         assert _bits(exact_order.dot(x, y)) == _bits(math.fsum((x * y).tolist()))
+    for values in _sums(4):  # sums a plain sum gets wrong
+        want = _bits(math.fsum(values.tolist()))
+        assert _bits(L.dot(values, np.ones(values.size))) == want
+        assert _bits(exact_order.dot(values, np.ones(values.size))) == want
     assert L.dot(np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0])) == 14.0  # the shorter
 
 
@@ -316,3 +320,7 @@ def test_exact_order_gives_exact_linalg_bits():
     assert _same_bits(exact_order.matvec(mesh.tolist(), mass[0].tolist()), L.matvec(mesh, mass[0]))
     assert _same_bits(exact_order.dot(b.tolist(), b), L.dot(b, b))
     assert isinstance(exact_order.dot(b, b), float) and isinstance(exact_order.norm(b), float)
+    near_the_cut = np.diag([1.0, 3.0 * L.EPS])  # just above the default 2 eps: not null
+    assert exact_order.null_space(near_the_cut).shape == (2, 0)
+    assert exact_order.null_space(near_the_cut, rcond=4.0 * L.EPS).shape == (2, 1)
+    assert _same_bits(exact_order.lstsq(near_the_cut, [1.0, 1.0]), L.lstsq(near_the_cut, np.ones(2), -1.0))
