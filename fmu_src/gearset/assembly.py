@@ -14,15 +14,12 @@ from functools import cached_property
 
 import numpy as np
 
-from . import exact_linalg as L
 from . import exact_order
 from .checks import Problems
 from .harmonics import add_harmonic, packed
-from .jit import register_jitable, setup_entry
+from .jit import register_jitable
 from .network import GearNetwork, Member
-
-#: Singular values below this fraction of the largest count as zero (rigid-body modes).
-NULL_TOLERANCE = 1e-10
+from .setup_numbers import compiled_system_numbers, kinematic_speeds_of
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,10 +79,22 @@ class GearSystem:
     def mass_inverse(self) -> np.ndarray:
         return exact_order.inv(self.mass)
 
+    def numbers(self, statics: bool = False) -> tuple:
+        """gearset.setup_numbers.system_numbers of this system: (rigid-body modes, elastic
+        basis, highest natural frequency, static rotations, the statics' residual)."""
+        return compiled_system_numbers(
+            self.mass, self.mesh_matrix, self.mean_stiffness, self.damping, self.half_backlash,
+            self.contact_damping, self.te_mean, self.torque_mean, self.support_stiffness, statics,
+        )  # fmt: skip
+
+    @cached_property
+    def _bases(self) -> tuple:
+        return self.numbers()
+
     @cached_property
     def rigid_modes(self) -> np.ndarray:
         """Orthonormal basis (n x r) of the rigid-body modes: null space of [G; sqrt(K_s)]."""
-        return _rigid_modes(self.mesh_matrix, self.support_stiffness)
+        return self._bases[0]
 
     @cached_property
     def kinematic_modes(self) -> np.ndarray:
@@ -97,7 +106,12 @@ class GearSystem:
     def elastic_basis(self) -> np.ndarray:
         """Orthonormal basis (n x (n - r)) of the elastic subspace: the M-orthogonal complement
         of the rigid-body modes, so elastic and rigid-body motion decouple exactly."""
-        return _elastic_basis(self.rigid_modes, self.mass)
+        return self._bases[1]
+
+    @property
+    def highest_natural_frequency(self) -> float:
+        """Largest natural frequency of the linearised system, rad/s."""
+        return float(self._bases[2])
 
     def mean_stiffness_matrix(self) -> np.ndarray:
         """K = G^T diag(k_m) G + K_s, N m/rad."""
@@ -316,37 +330,8 @@ def mesh_damping_value(stiffness, damping_ratio, gear, mate, inertia, base_radiu
     return 2.0 * damping_ratio * math.sqrt(stiffness / inv)
 
 
-@register_jitable
-def rigid_modes_of(mesh_matrix, support_stiffness):
-    """Orthonormal basis (n x r) of the rigid-body modes: null space of [G; sqrt(K_s)]."""
-    m, n = mesh_matrix.shape
-    stacked = np.zeros((m + n, n))
-    stacked[:m] = mesh_matrix
-    for i in range(n):
-        stacked[m + i, i] = math.sqrt(support_stiffness[i])
-    return L.null_space(stacked, NULL_TOLERANCE)
-
-
-@register_jitable
-def elastic_basis_of(rigid, mass):
-    """Orthonormal basis (n x (n - r)) of the elastic subspace: the M-orthogonal complement of
-    the rigid-body modes ``rigid`` (n x r), so elastic and rigid-body motion decouple exactly."""
-    if rigid.shape[1] == 0:
-        return np.eye(mass.shape[0])
-    return L.null_space(L.matmul(rigid.T.copy(), mass), -1.0)
-
-
-@register_jitable
-def kinematic_speeds_of(rigid, reference, speed):
-    """The single rigid-body mode's speeds (rad/s per coordinate) scaled so that coordinate
-    ``reference`` turns at ``speed`` (see ``kinematic_speeds``)."""
-    v = rigid[:, 0].copy()
-    return v * (speed / v[reference])
-
-
-_assemble_arrays = setup_entry(assemble_arrays)
-_rigid_modes = setup_entry(rigid_modes_of)
-_elastic_basis = setup_entry(elastic_basis_of)
+#: interpreted: a few loops over the members and meshes, cheaper than a compile
+_assemble_arrays = assemble_arrays
 
 
 def _check_rolling(network: GearNetwork, ref_gear: Member, system: GearSystem) -> None:

@@ -21,11 +21,18 @@ import numpy as np
 
 from . import exact_linalg as L
 from .arena import HEADER_INDEX, I_HEADER, float_starts, float_views, int_starts, int_views
-from .assembly import assemble_arrays, elastic_basis_of, kinematic_speeds_of, rigid_modes_of
+from .assembly import assemble_arrays
 from .jit import register_jitable, setup_entry
 from .layout import MESH_HARMONICS
-from .linear import highest_natural_frequency_of
 from .presets.ravigneaux import ravigneaux_member_values, ravigneaux_mesh_values
+from .setup_numbers import (
+    STATIC_TOLERANCE,
+    elastic_basis_of,
+    highest_natural_frequency_of,
+    kinematic_speeds_of,
+    rigid_modes_of,
+    static_equilibrium_arrays,
+)
 from .setup_vector import (
     V_BACKLASH,
     V_CARRIER_INERTIA,
@@ -74,7 +81,6 @@ from .setup_vector import (
     V_Z_S1,
     V_Z_S2,
 )
-from .statics import STATIC_TOLERANCE, static_equilibrium_arrays
 from .stepper import (
     C_CYCLE_STATISTICS,
     C_FLANGES,
@@ -177,13 +183,15 @@ def _assemble(
                     ripple[i, 2 * h],
                     ripple[i, 2 * h + 1],
                 )
+    contact = np.full(m, 1 if v[V_DAMPING_MODEL] == 1.0 else 0, dtype=np.int64)
+    backlash, te_mean, damping_ratio = v[V_BACKLASH] * ones, v[V_TE_MEAN] * ones, v[V_DAMPING_RATIO] * ones
+    rolling, rigid_fixed = v[V_EXCITATION] == 1.0, v[V_FIXED_MEMBER_DAMPING] == 1.0
     return assemble_arrays(
         inertia, radius, teeth, carrier, orbit, support_stiffness, support_damping, fixed,
-        gear, mate, internal, stiffness, v[V_BACKLASH] * ones, v[V_TE_MEAN] * ones,
-        v[V_DAMPING_RATIO] * ones, phase, np.full(m, 1 if v[V_DAMPING_MODEL] == 1.0 else 0, dtype=np.int64),
+        gear, mate, internal, stiffness, backlash, te_mean, damping_ratio, phase, contact,
         k_h[0], k_h[1], k_h[2], e_h[0], e_h[1], e_h[2],
         torque_member, torque_mean, t_orders, t_amplitudes, t_phases,
-        min_h, v[V_EXCITATION] == 1.0, REFERENCE_MESH, v[V_FIXED_MEMBER_DAMPING] == 1.0,
+        min_h, rolling, REFERENCE_MESH, rigid_fixed,
     )  # fmt: skip
 
 
@@ -216,6 +224,12 @@ def _cosim_system(v, min_h):
     torque left to the shaft)."""
     members, meshes = _network(v)
     status, output_torque = _output_torque(v, members, meshes)
+    return status, output_torque, _cosim_arrays(v, members, meshes, output_torque, min_h)
+
+
+@register_jitable
+def _cosim_arrays(v, members, meshes, output_torque, min_h):
+    """assemble_arrays of the co-simulated set with the output member's torque given."""
     n_members = members[0].shape[0]
     support_stiffness, support_damping = np.zeros(n_members), np.zeros(n_members)
     torque_member = np.zeros(2, dtype=np.int64)
@@ -233,11 +247,10 @@ def _cosim_system(v, min_h):
         for j in range(4):
             ripple[count, j] = v[ripple_at + j]
         count += 1
-    arrays = _assemble(
+    return _assemble(
         v, members, meshes, support_stiffness, support_damping, torque_member[:count].copy(),
         torque_mean[:count].copy(), ripple[:count].copy(), min_h,
     )  # fmt: skip
-    return status, output_torque, arrays
 
 
 @register_jitable
@@ -255,8 +268,10 @@ def _row_width(g):
 
 @register_jitable
 def setup_dims(v):
-    """(n, m, gw, mc, dc, nh): the arenas' dimensions (gearset.arena) for set-up vector ``v``."""
-    arrays = _cosim_system(v, ARENA_HARMONICS)[2]
+    """(n, m, gw, mc, dc, nh): the arenas' dimensions (gearset.arena) for set-up vector ``v``
+    (the loads do not change them)."""
+    members, meshes = _network(v)
+    arrays = _cosim_arrays(v, members, meshes, 0.0, ARENA_HARMONICS)
     g, kc = arrays[1], arrays[3]
     n, m, nh = g.shape[1], g.shape[0], kc.shape[1]
     return n, m, _row_width(g), MESH_HARMONICS + 4 * nh, 1 + 2 * nh + 3, nh
@@ -388,8 +403,23 @@ def cosim_carry_state(reals, ints, old_reals, old_ints):
         b.cyc[i] = o.cyc[i]
 
 
+#: what ``cosim_call`` does: write the model, place the static state, carry another's state
+MODEL, STATIC_STATE, CARRY = 0, 1, 2
+
+
+@register_jitable
+def cosim_call(v, reals, ints, old_reals, old_ints, what):
+    """``cosim_setup`` (MODEL), ``cosim_static_state`` (STATIC_STATE) or ``cosim_carry_state``
+    from the old arenas (CARRY), as (status, output torque or residual): one compiled entry point
+    for Python, since each entry point compiles the whole set-up again."""
+    if what == MODEL:
+        return cosim_setup(v, reals, ints)
+    if what == STATIC_STATE:
+        return cosim_static_state(v, reals, ints)
+    cosim_carry_state(reals, ints, old_reals, old_ints)
+    return SETUP_OK, 0.0
+
+
 #: the set-up as Python calls it (compiled when numba is on)
 compiled_arena_lengths = setup_entry(arena_lengths)
-compiled_cosim_setup = setup_entry(cosim_setup)
-compiled_cosim_static_state = setup_entry(cosim_static_state)
-compiled_cosim_carry_state = setup_entry(cosim_carry_state)
+compiled_cosim_call = setup_entry(cosim_call)

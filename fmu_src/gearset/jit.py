@@ -132,7 +132,11 @@ def compiled(fn):
 def setup_entry(fn):
     """A set-up function as Python calls it: compiled by numba (cached like the kernel's entry
     points) when numba is on, the same source interpreted otherwise."""
-    return compiled(fn) if HAVE_NUMBA else fn
+    if not HAVE_NUMBA:
+        return fn
+    # run once per model, in microseconds: LLVM's optimisation would take most of a minute to
+    # compile, and changes no bit (no fast-math either way)
+    return numba.njit(cache=True, nogil=True, _dbg_optnone=True)(fn)
 
 
 def bound_call(fn, leading: tuple, trailing: tuple):

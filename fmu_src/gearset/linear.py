@@ -3,15 +3,12 @@ the rigid-body modes removed, and the analytic steady-state forced response."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import exact_linalg as L
 from . import exact_order
 from .assembly import GearSystem
-from .jit import register_jitable, setup_entry
 
 
 @dataclass(frozen=True)
@@ -48,28 +45,10 @@ def modes(system: GearSystem) -> Modes:
 
 def highest_natural_frequency(system: GearSystem) -> float:
     """Largest natural frequency of the linearised system, rad/s (``modes``' largest)."""
-    s = system
-    return _highest_natural_frequency(
-        s.mass, s.mesh_matrix, s.mean_stiffness, s.support_stiffness, s.elastic_basis
-    )
+    return system.highest_natural_frequency
 
 
-@register_jitable
-def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stiffness, elastic_basis):
-    """Largest natural frequency (rad/s) of K phi = w^2 M phi on the elastic subspace, K =
-    G^T diag(k_m) G + K_s (see ``modes``)."""
-    g, e = mesh_matrix, elastic_basis
-    weighted = np.empty_like(g)
-    for k in range(g.shape[0]):
-        for j in range(g.shape[1]):
-            weighted[k, j] = mean_stiffness[k] * g[k, j]
-    k_mean = L.matmul(g.T.copy(), weighted) + np.diag(support_stiffness)
-    et = e.T.copy()
-    w2, _ = L.generalized_sym_eig(L.matmul(L.matmul(et, k_mean), e), L.matmul(L.matmul(et, mass), e))
-    return math.sqrt(max(w2.max(), 0.0))
 
-
-_highest_natural_frequency = setup_entry(highest_natural_frequency_of)
 
 
 @dataclass(frozen=True)

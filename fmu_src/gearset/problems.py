@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .jit import register_jitable, setup_entry
+from .jit import register_jitable
 from .setup_vector import (
     BY_NAME,
     FIELDS,
@@ -327,7 +327,8 @@ def part_problems(v, out, part):
     return setup_problems(v, out)
 
 
-_part_problems = setup_entry(part_problems)
+#: interpreted: a hundred comparisons, cheaper than a compile
+_part_problems = part_problems
 PARTS = {"design": 0, "study": 1, "options": 2, "all": 3}
 
 

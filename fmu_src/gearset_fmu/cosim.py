@@ -19,12 +19,13 @@ from gearset import problems
 from gearset.arena import dims_of, float_starts, float_views
 from gearset.assembly import GearSystem, assemble
 from gearset.cosim_setup import (
+    CARRY,
+    MODEL,
     SETUP_OK,
     SETUP_TEXTS,
+    STATIC_STATE,
     compiled_arena_lengths,
-    compiled_cosim_carry_state,
-    compiled_cosim_setup,
-    compiled_cosim_static_state,
+    compiled_cosim_call,
 )
 from gearset.cycles import (
     ACC_ROWS,
@@ -278,7 +279,7 @@ class CoSimModel:
         self.setup_vector = setup_vector(design, config)
         n_reals, n_ints = compiled_arena_lengths(self.setup_vector)
         self._reals, self._ints = np.zeros(n_reals), np.zeros(n_ints, dtype=np.int64)
-        status, self.output_torque_static = compiled_cosim_setup(self.setup_vector, self._reals, self._ints)
+        status, self.output_torque_static = self._setup(MODEL)
         if status != SETUP_OK:
             raise ParameterError([SETUP_TEXTS[status]], "FMU parameters")
         self._run = bound_call(self._dostep, (self._reals, self._ints), (0.0, 0.0))
@@ -321,7 +322,7 @@ class CoSimModel:
     def place_static_state(self) -> None:
         """The set-up of initialisation: the static equilibrium under the mean load, turning
         at the initial rigid-body speed, as the committed state."""
-        status, residual = compiled_cosim_static_state(self.setup_vector, self._reals, self._ints)
+        status, residual = self._setup(STATIC_STATE)
         if status != SETUP_OK:
             raise SimulationError(STATIC_FAILURE.format(residual=residual))
 
@@ -482,7 +483,11 @@ class CoSimModel:
         """Continue from where ``previous`` (a model of the same structure, before a tunable
         parameter changed) is, with this model's data (gearset.cosim_setup.cosim_carry_state,
         which the native FMU runs too)."""
-        compiled_cosim_carry_state(self._reals, self._ints, previous._reals, previous._ints)
+        compiled_cosim_call(self.setup_vector, self._reals, self._ints, previous._reals, previous._ints, CARRY)
+
+    def _setup(self, what: int) -> tuple[int, float]:
+        r, i = self._reals, self._ints
+        return compiled_cosim_call(self.setup_vector, r, i, r, i, what)
 
     @staticmethod
     def kernel_state_of(state: dict[str, Any]) -> list[float]:
