@@ -110,9 +110,19 @@ def _energy_hessian(s, a):
 
 @register_jitable
 def _max_abs(x) -> float:
+    """The largest magnitude in the 1-D ``x``."""
     top = 0.0
-    for v in x.ravel():
+    for v in x:
         top = max(top, abs(v))
+    return top
+
+
+@register_jitable
+def _max_abs_matrix(x) -> float:
+    """The largest magnitude in the 2-D ``x``."""
+    top = 0.0
+    for row in x:
+        top = max(top, _max_abs(row))
     return top
 
 
@@ -162,7 +172,7 @@ def static_equilibrium_arrays(
 def _descent_arrays(s, a, max_iterations, tolerance):
     """Regularised Newton with backtracking on V (see ``_descent``)."""
     hessian = _energy_hessian(s, a)
-    mu = 1e-9 * max(1.0, _max_abs(hessian))
+    mu = 1e-9 * max(1.0, _max_abs_matrix(hessian))
     for _ in range(max_iterations):
         residual = _energy_residual(s, a)
         if _max_abs(residual) <= tolerance:
