@@ -6,15 +6,19 @@
  * as "unraisable" and returns whatever its return slot holds (0 for an int64). Here each of
  * them records the failure in a thread-local flag and returns safely (NULL for an object), so
  * the C layer must check gearset_runtime_failed() after a call whose result it trusts, and call
- * gearset_runtime_clear() before the next. NRT_Free and NRT_MemInfo_call_dtor are named by the
- * reference counting of arrays; the kernel's arrays own no memory (they view the caller's
- * arenas), so those are never reached either, and they free nothing (nothing here allocated).
+ * gearset_runtime_clear() before the next.
  *
- * The list is what `nm -u` of the kernel's object shows outside libc/libm; a symbol missing
+ * The NRT_ functions are numba's runtime heap, here on malloc/free: an array made in compiled
+ * code (np.empty, np.zeros, a result returned between functions) is a MemInfo block that the
+ * IR reference-counts itself and hands to NRT_MemInfo_call_dtor when the count drops to zero.
+ * The time step's arrays own no memory (they view the caller's arenas); the set-up's do.
+ *
+ * The list is what `nm -u` of the compiled object shows outside libc/libm; a symbol missing
  * here fails the link (-z defs on linux, always on Windows), it cannot go unnoticed.
  */
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 #if defined(_WIN32)
 #define GEARSET_API __declspec(dllexport)
@@ -105,12 +109,88 @@ GEARSET_INTERNAL void PyErr_WriteUnraisable(void *where) {
 }
 GEARSET_INTERNAL void Py_DecRef(void *object) { (void)object; }
 
-/* reference counting of arrays that own memory: none do here */
-GEARSET_INTERNAL void NRT_MemInfo_call_dtor(void *meminfo) {
-    (void)meminfo;
-    fail("NRT_MemInfo_call_dtor: an array owning memory was released");
+/* the error path of an exception whose message is built at run time (a slice assignment's
+   shape mismatch, say): numba's unwrapper of its arguments names these, and only
+   numba_runtime_build_excinfo_struct would call it, which here builds nothing */
+GEARSET_INTERNAL void *PyUnicode_FromKindAndData(int kind, const void *data, int64_t size) {
+    (void)kind;
+    (void)data;
+    (void)size;
+    fail(NULL);
+    return NULL;
 }
-GEARSET_INTERNAL void NRT_Free(void *pointer) {
-    (void)pointer;
-    fail("NRT_Free: memory the runtime did not allocate");
+GEARSET_INTERNAL int64_t PyObject_Hash(void *object) {
+    (void)object;
+    fail(NULL);
+    return -1;
 }
+GEARSET_INTERNAL void *PyTuple_Pack(int64_t n, ...) {
+    (void)n;
+    fail(NULL);
+    return NULL;
+}
+
+/* numba's MemInfo (numba/core/runtime/nrt.cpp, numba 0.68): the compiled code itself counts
+   references at refct (atomically, offset 0) and reads the data pointer (field 3,
+   NRT_MemInfo_data_fast), so the fields up to size must sit where numba's are */
+typedef struct {
+    size_t refct;
+    void (*dtor)(void *data, size_t size, void *info);
+    void *dtor_info;
+    void *data;
+    size_t size;
+    void *external_allocator; /* numba's last field: never used here */
+} MemInfo;
+
+/* plain memory (a temporary copy for an overlapping slice assignment, say); NULL when the heap
+   is exhausted: the compiled code then raises MemoryError, which the flag reports */
+GEARSET_INTERNAL void *NRT_Allocate(size_t size) {
+    void *pointer = malloc(size > 0 ? size : 1);
+    if (pointer == NULL) {
+        fail("out of memory in compiled code");
+    }
+    return pointer;
+}
+
+GEARSET_INTERNAL void NRT_Free(void *pointer) { free(pointer); }
+
+/* one block: the MemInfo, then the data at the next multiple of align past it (as numba lays it
+   out, so freeing the MemInfo frees both; no aligned allocator needed on any C library) */
+static MemInfo *meminfo_alloc(size_t size, size_t align) {
+    if (align == 0) {
+        align = 1;
+    }
+    if (size > SIZE_MAX - sizeof(MemInfo) - align) {
+        fail("out of memory in compiled code: an array too large for the address space");
+        return NULL;
+    }
+    char *base = malloc(sizeof(MemInfo) + align + size);
+    if (base == NULL) {
+        fail("out of memory in compiled code");
+        return NULL;
+    }
+    uintptr_t data = (uintptr_t)(base + sizeof(MemInfo));
+    if (data % align != 0) {
+        data += align - data % align;
+    }
+    MemInfo *mi = (MemInfo *)base;
+    mi->refct = 1;
+    mi->dtor = NULL;
+    mi->dtor_info = NULL;
+    mi->data = (void *)data;
+    mi->size = size;
+    mi->external_allocator = NULL;
+    return mi;
+}
+
+/* an array's memory, its data aligned to align bytes (numba asks 32 for any array) */
+GEARSET_INTERNAL void *NRT_MemInfo_alloc_aligned(size_t size, unsigned align) {
+    return meminfo_alloc(size, align);
+}
+
+/* a string's memory (the message of an error built at run time) */
+GEARSET_INTERNAL void *NRT_MemInfo_alloc(size_t size) { return meminfo_alloc(size, 1); }
+
+/* the last reference is gone. No MemInfo here has a destructor of its own (only numba's
+   NRT_MemInfo_alloc_dtor would give one, for typed containers; naming it fails the link) */
+GEARSET_INTERNAL void NRT_MemInfo_call_dtor(void *meminfo) { free(meminfo); }
