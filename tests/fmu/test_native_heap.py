@@ -214,12 +214,25 @@ def built(tmp_path_factory) -> dict:
     return {"dir": d, "ir": ir, "object": obj, "so": so, "cases": cases}
 
 
-def _drive(built: dict, library: Path, name: str, calls: int, driver: str = "./driver", env=None, check=True):
+def _drive(
+    built: dict,
+    library: Path,
+    name: str,
+    calls: int,
+    driver: str = "./driver",
+    env=None,
+    check=True,
+    given=None,
+):
+    """Run ``name`` of ``library`` ``calls`` times through ``driver`` on its input (or the file
+    ``given``): the driver's run and the first call's output."""
     d = built["dir"]
     n_out = built["cases"][name][1].size
     out = f"{library.stem}-{name}.out"
     where = library.name if driver.startswith("wine") else str(library)  # wine: the DLL's folder is cwd
-    run = _run([*driver.split(), where, name, f"{name}.in", str(n_out), str(calls), out], d, env, check)
+    run = _run(
+        [*driver.split(), where, name, given or f"{name}.in", str(n_out), str(calls), out], d, env, check
+    )
     return run, (np.fromfile(d / out) if (d / out).exists() else None)
 
 
@@ -274,7 +287,8 @@ LEAKY_RUNTIME_C = """
 
 def test_no_leak_and_no_memory_error_under_address_sanitizer(built):
     """The driver and the runtime built with -fsanitize=address (LeakSanitizer on at exit):
-    nothing reported after CALLS calls of each export. The control, a runtime that never
+    nothing reported after CALLS calls of each export, nor after calls that raise half way
+    (numba releases what the raising functions held). The control, a runtime that never
     frees, must be reported, or the check could not see a leak."""
     d = built["dir"]
     asan = ["cc", "-g", "-O1", "-fsanitize=address", "-fno-omit-frame-pointer"]
@@ -295,6 +309,15 @@ def test_no_leak_and_no_memory_error_under_address_sanitizer(built):
         assert np.array_equal(_bits(got), _bits(built["cases"][name][1]))
         leaky, _ = _drive(built, d / "heap-leaky.so", name, 100, "./driver-asan", env, check=False)
         assert leaky.returncode != 0 and "ERROR: LeakSanitizer: detected memory leaks" in leaky.stderr
+    x = built["cases"]["setup_linalg"][0].copy()
+    n = int(x[0])
+    x[1 + n * n :] *= -1.0  # M negative definite: cholesky raises after the set-up allocated
+    x.tofile(d / "indefinite.in")
+    run, _ = _drive(
+        built, d / "heap-asan.so", "setup_linalg", 1000, "./driver-asan", env, False, "indefinite.in"
+    )
+    assert run.returncode == 0 and "Sanitizer" not in run.stderr, run.stderr[-3000:]
+    assert run.stdout.split() == ["status", "0", "differ", "0", "failed", "1"]
 
 
 def test_the_win64_dll_under_wine_gives_the_same_bits(built):
