@@ -301,7 +301,10 @@ def cosim_setup(v, reals, ints):
     ints[_I_N], ints[_I_M], ints[_I_GW], ints[_I_MC], ints[_I_DC], ints[_I_NH] = dims
     fv = float_views(reals, ints)
     g_idx = int_views(ints).g_idx
-    fv.minv[...] = L.inv(mass)
+    minv = L.inv(mass)
+    for i in range(n):
+        for j in range(n):
+            fv.minv[i, j] = minv[i, j]
     for k in range(m):  # row-sparse G: each mesh touches at most three coordinates
         at = 0
         for j in range(n):

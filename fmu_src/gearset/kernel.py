@@ -25,7 +25,8 @@ from .variational import propagate_variations
 __all__ = ["BACKENDS", "HAVE_NUMBA", "INTERPRETED_WARNING", "default_backend", "entry_point"]
 
 BACKENDS = ("numba", "python") if HAVE_NUMBA else ("python",)
-#: every module the compiled entry points are built from
+#: every module the compiled entry points (the kernel's, and the set-up's in setup_numbers,
+#: cosim_setup and exact_order) are built from
 KERNEL_SOURCES = (
     "jit",
     "trig",
@@ -38,6 +39,13 @@ KERNEL_SOURCES = (
     "stepper",
     "harmonics",
     "assembly",
+    "exact_linalg",
+    "exact_order",
+    "setup_numbers",
+    "setup_vector",
+    "cosim_setup",
+    "presets/common",
+    "presets/ravigneaux",
 )
 
 _ENTRY_POINTS = {

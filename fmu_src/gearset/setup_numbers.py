@@ -27,7 +27,9 @@ def rigid_modes_of(mesh_matrix, support_stiffness):
     """Orthonormal basis (n x r) of the rigid-body modes: null space of [G; sqrt(K_s)]."""
     m, n = mesh_matrix.shape
     stacked = np.zeros((m + n, n))
-    stacked[:m] = mesh_matrix
+    for k in range(m):  # an explicit copy: a slice assignment's shape check builds its message at run time
+        for j in range(n):
+            stacked[k, j] = mesh_matrix[k, j]
     for i in range(n):
         stacked[m + i, i] = math.sqrt(support_stiffness[i])
     return L.null_space(stacked, NULL_TOLERANCE)
@@ -64,7 +66,7 @@ def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stif
     k_mean = L.matmul(g.T.copy(), weighted) + np.diag(support_stiffness)
     et = e.T.copy()
     w2, _ = L.generalized_sym_eig(L.matmul(L.matmul(et, k_mean), e), L.matmul(L.matmul(et, mass), e))
-    return math.sqrt(max(w2.max(), 0.0))
+    return math.sqrt(max(_largest(w2), 0.0))
 
 
 
@@ -106,6 +108,16 @@ def _energy_hessian(s, a):
             weighted[k, j] = slope[k] * g[k, j]
     inner = L.matmul(g.T.copy(), weighted) + ks
     return L.matmul(L.matmul(e.T.copy(), inner), e)
+
+
+@register_jitable
+def _largest(x) -> float:
+    """The largest entry of the 1-D ``x`` (a loop: the array method reshapes through numba's
+    run-time library)."""
+    top = x[0]
+    for v in x:
+        top = max(top, v)
+    return top
 
 
 @register_jitable
