@@ -178,31 +178,87 @@ def _pythonfmu_library() -> str:
     return str(next(Path(pythonfmu.__file__).parent.rglob("linux64/*.so")))
 
 
-def test_a_parameter_keeps_its_built_value(native):
-    inst = native.instance("parameters")
+#: parameters a master sets before initialisation (over RATTLING, the native FMU's starts here),
+#: fixed and tunable, numbers and strings: the
+#: gear data, the load, the phasing, a ripple order the built FMU did not use, and (second case)
+#: another fixed member and a motion-driven flange. Each changes the set-up the native FMU computes.
+SET_BEFORE = (
+    {
+        **RATTLING, "geometry.module": 2.6e-3, "mesh.k_rb": 2.3e8, "mesh.backlash": 6e-5, "mesh.te_amplitude": 3e-6,
+        "mesh.stiffness_ratio": 0.15, "mesh.damping_model": "contact", "load.input_torque": 90.0,
+        "mesh.phasing": "sequential", "load.input_ripple_amplitude[2]": 4.0, "mesh_frequency": 17000.0,
+    },
+    {
+        **RATTLING, "load.fixed": "c", "load.output_member": "r", "input_flange.mode": "motion",
+        "input_flange.w": 40.0, "initial.input_speed": 40.0, "mesh_frequency": 15000.0,
+    },
+)  # fmt: skip
+#: outputs compared: members, a mesh of each family and its cycle statistics, the shaft torques
+COMPARED = [
+    "s1.phi", "s2.w", "r.a", "c.w", "mesh_phase", "s1a[1].delta", "s2b[2].force", "rb[3].contact",
+    "ab[1].te", "rb[1].cycle.max", "s2b[1].cycle.h[1]", "input_flange.shaft_torque",
+    "output_flange.shaft_torque", "cycle.count",
+]  # fmt: skip
+
+
+def _run(fmu, name: str, start: dict, steps: int, changes: dict | None = None) -> tuple[list, list]:
+    """(COMPARED after each step, the parameters and the calculated output torque read back):
+    ``changes`` set halfway."""
+    inst = fmu.instance(name)
     try:
-        inst.slave.setupExperiment(startTime=0.0)
-        inst.slave.enterInitializationMode()
-        inst.set(
-            {"mesh.backlash": RATTLING["mesh.backlash"], "mesh.damping_model": "viscous"}
-        )  # the built values
+        inst.initialize(start)
+        h = 2 * math.pi / start["mesh_frequency"] / 16
+        rows = []
+        for k in range(steps):
+            if changes and k == steps // 2:
+                inst.set(changes)
+            assert inst.step(h) == FMI_OK, inst.messages[-3:]
+            rows.append(inst.get(COMPARED))
+        read = inst.get([n for n in start if n != "mesh_frequency"] + ["load.output_torque"])
         assert not [m for m in inst.messages if m.status >= FMI_ERROR]
-        vr = native.variables["mesh.backlash"].valueReference
-        assert (
-            inst.slave.dll.fmi2SetReal(inst.slave.component, (type_uint * 1)(vr), 1, (type_double * 1)(2e-4))
-            == FMI_ERROR
-        )
+        return rows, read
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("start", SET_BEFORE, ids=("gear-data", "fixed-carrier-motion"))
+def test_parameters_set_before_initialisation_run_as_in_the_pythonfmu_fmu(start, native, extracted):
+    """The set-up runs in the native FMU, compiled from the same source: any parameter a master sets
+    before initialisation gives the pythonfmu FMU's run bit for bit."""
+    ours = _run(native, "set-before", start, 64)
+    theirs = _run(extracted, "set-before", start, 64)
+    assert repr(ours) == repr(theirs)  # repr: every bit, NaN equal to NaN
+    assert ours[1][-1] != native.variables["load.output_torque"].start or start.get("load.output_member")
+
+
+def test_a_tunable_change_mid_run_rebuilds_the_model_as_the_pythonfmu_fmu_does(native, extracted):
+    start = {**RATTLING, "mesh_frequency": 19000.0}
+    changes = {"mesh.te_amplitude": 4e-6, "mesh.damping_ratio": 0.08, "load.output_ripple_amplitude[1]": 3.0}
+    ours = _run(native, "tunable", start, 48, changes)
+    assert repr(ours) == repr(_run(extracted, "tunable", start, 48, changes))
+    unchanged = _run(native, "unchanged", start, 48)[0]
+    assert repr(ours[0][:24]) == repr(unchanged[:24]) and ours[0][24][0] != unchanged[24][0]  # it took effect
+
+
+def test_a_fixed_parameter_is_refused_after_initialisation_and_kept(native):
+    inst = native.instance("fixed")
+    try:
+        inst.initialize({"mesh_frequency": 19000.0})
+        dll, c = inst.slave.dll, inst.slave.component
+        vr = native.variables["geometry.z_s1"].valueReference
+        assert dll.fmi2SetInteger(c, (type_uint * 1)(vr), 1, (ctypes.c_int * 1)(20)) == FMI_ERROR
         message = inst.messages[-1].message
-        assert (
-            "mesh.backlash = 0.00020000000000000001 rejected" in message and "--set mesh.backlash=" in message
-        )
-        assert "mesh.backlash = 0.0001" in message  # the value it keeps
+        assert "set geometry.z_s1 = 20 rejected: a fixed parameter cannot change after initialisation" in message
+        assert "(it stays 18;" in message
         vr = native.variables["mesh.damping_model"].valueReference
         text = (ctypes.c_char_p * 1)(b"contact")
-        assert inst.slave.dll.fmi2SetString(inst.slave.component, (type_uint * 1)(vr), 1, text) == FMI_ERROR
-        assert "mesh.damping_model = 'contact' rejected" in inst.messages[-1].message
-        inst.slave.exitInitializationMode()
-        assert inst.get(["mesh.backlash", "mesh.damping_model", "geometry.n_planets"]) == [1e-4, "viscous", 3]
+        assert dll.fmi2SetString(c, (type_uint * 1)(vr), 1, text) == FMI_ERROR
+        assert "set mesh.damping_model = 'contact' rejected" in inst.messages[-1].message
+        assert inst.get(["geometry.z_s1", "mesh.damping_model"]) == [18, "viscous"]
+        assert inst.step(1e-5) == FMI_OK
+        vr = native.variables["load.output_torque"].valueReference
+        assert dll.fmi2SetReal(c, (type_uint * 1)(vr), 1, (type_double * 1)(1.0)) == FMI_ERROR
+        assert "load.output_torque is a calculated parameter and cannot be set" in inst.messages[-1].message
         assert inst.get(["load.output_torque"])[0] == pytest.approx(178.125, rel=1e-12)
     finally:
         inst.free()
@@ -359,26 +415,20 @@ def test_the_pythonfmu_fmus_parameter_mistakes_give_the_same_problems(mistake, e
     finally:
         inst.free()
     assert logged
-    # the native FMU's set-up runs at build time: the build lists the same problems, every one
-    assignments = native_assignments(mistake)
-    with pytest.raises(NativeBuildError) as failure:
-        build_native(tmp_path / "mistake.fmu", assignments=assignments, platforms=("linux64",))
-    assert set(failure.value.problems) == logged
-    # and a built native FMU refuses each value with fmi2Error and a logged reason, changing nothing
-    run = native.instance("refusals")
+    # the native FMU runs the same checks at initialisation: the same problems, every one, and the
+    # same refusal to step
+    run = native.instance("mistakes")
     try:
-        run.slave.setupExperiment(startTime=0.0)
-        run.slave.enterInitializationMode()
-        for name, value in mistake.items():
-            variable = native.variables[name]
-            refs = (type_uint * 1)(variable.valueReference)
-            call, argument = _setter(run, variable.type, value)
-            assert call(run.slave.component, refs, 1, argument) == FMI_ERROR
-            assert f"set {name} = " in run.messages[-1].message and "rejected" in run.messages[-1].message
-        run.slave.exitInitializationMode()
-        assert run.step(1e-5) == FMI_OK  # the built values stayed
+        run.initialize(mistake)
+        assert {m.message for m in run.messages if m.status == FMI_ERROR} == logged
+        assert run.step(1e-5) == FMI_DISCARD
+        assert "doStep refused: invalid parameters" in run.messages[-1].message
     finally:
         run.free()
+    # and a build for those values lists them before building anything
+    with pytest.raises(NativeBuildError) as failure:
+        build_native(tmp_path / "mistake.fmu", assignments=native_assignments(mistake), platforms=("linux64",))
+    assert set(failure.value.problems) == logged
 
 
 def test_master_mistakes_are_logged_errors_and_change_nothing(native):
