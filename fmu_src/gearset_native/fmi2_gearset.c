@@ -1098,6 +1098,10 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
     if (c == NULL || FMUstate == NULL || !allowed(c, "fmi2GetFMUstate", ANY_BUT_ERROR))
         return fmi2Error;
     State *s = *FMUstate;
+    if (s != NULL && memcmp(s->state_hash, c->image.state_hash, HASH_SIZE) != 0) {
+        log_msg(c, fmi2Error, "fmi2GetFMUstate: the state given to overwrite belongs to another model");
+        return fmi2Error;
+    }
     if (s != NULL && (s->n_reals != c->n_reals || s->n_ints != c->n_ints)) {
         State *fresh = state_new(c, c->n_reals, c->n_ints); /* the old one is the master's: reuse its box */
         if (fresh == NULL) {
@@ -1194,6 +1198,10 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     State *s = FMUstate;
     if (c == NULL || s == NULL || serializedState == NULL)
         return fmi2Error;
+    if (memcmp(s->state_hash, c->image.state_hash, HASH_SIZE) != 0) {
+        log_msg(c, fmi2Error, "fmi2SerializeFMUstate: the state belongs to another model");
+        return fmi2Error;
+    }
     if (size < serialized_size(s)) {
         log_msg(c, fmi2Error, "fmi2SerializeFMUstate: %zu bytes given, the state needs %zu", size,
                 serialized_size(s));

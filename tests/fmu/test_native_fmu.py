@@ -248,7 +248,9 @@ def test_a_fixed_parameter_is_refused_after_initialisation_and_kept(native):
         vr = native.variables["geometry.z_s1"].valueReference
         assert dll.fmi2SetInteger(c, (type_uint * 1)(vr), 1, (ctypes.c_int * 1)(20)) == FMI_ERROR
         message = inst.messages[-1].message
-        assert "set geometry.z_s1 = 20 rejected: a fixed parameter cannot change after initialisation" in message
+        assert (
+            "set geometry.z_s1 = 20 rejected: a fixed parameter cannot change after initialisation" in message
+        )
         assert "(it stays 18;" in message
         vr = native.variables["mesh.damping_model"].valueReference
         text = (ctypes.c_char_p * 1)(b"contact")
@@ -427,7 +429,9 @@ def test_the_pythonfmu_fmus_parameter_mistakes_give_the_same_problems(mistake, e
         run.free()
     # and a build for those values lists them before building anything
     with pytest.raises(NativeBuildError) as failure:
-        build_native(tmp_path / "mistake.fmu", assignments=native_assignments(mistake), platforms=("linux64",))
+        build_native(
+            tmp_path / "mistake.fmu", assignments=native_assignments(mistake), platforms=("linux64",)
+        )
     assert set(failure.value.problems) == logged
 
 
@@ -627,6 +631,7 @@ def test_the_c_layer_compiles_without_a_warning(tmp_path):
 
     (tmp_path / "gearset_arena.h").write_text(arena.c_header())
     (tmp_path / "gearset_native.h").write_text(exports.header())
+    (tmp_path / "gearset_setup.h").write_text(exports.setup_header())
     flags = [
         "-std=c11",
         "-Wall",

@@ -64,13 +64,31 @@ def test_a_c_host_with_an_empty_environment_runs_it_like_fmpy_runs_the_pythonfmu
     assert not np.array_equal(other.rows[:, 1:], run.rows[:, 1:], equal_nan=True)
 
 
-def test_a_changed_parameter_is_an_error_the_host_sees(c_host, fmu_dir, tmp_path):
-    run = run_c_host(
-        c_host, fmu_dir, STEP_NS, 5, ("s2b[1].delta",), {"mesh.backlash": 2e-4}, tmp_path, env={}
+def test_a_parameter_the_host_sets_is_the_models_and_a_bad_one_is_logged(
+    c_host, fmu_dir, built_fmu, tmp_path
+):
+    """The host sets gear data before initialisation: the native FMU builds that model (the
+    pythonfmu FMU's run, bit for bit); a value the checks refuse is logged, and every step is
+    discarded."""
+    changed = {
+        **START,
+        "mesh.backlash": 2e-4,
+        "geometry.z_a": 22,
+        "geometry.z_s1": 21,
+        "mesh.phasing": "sequential",
+    }
+    run = run_c_host(c_host, fmu_dir, STEP_NS, 40, OUTPUTS, changed, tmp_path, env={})
+    assert run.returncode == 0, run.log
+    reference = run_isolated("fmpy", built_fmu, STEP_NS, 40, OUTPUTS, changed, tmp_path)
+    assert np.array_equal(run.rows[:, 1:], reference[:, 1:], equal_nan=True)
+    default = run_c_host(c_host, fmu_dir, STEP_NS, 40, OUTPUTS, START, tmp_path, env={})
+    assert not np.array_equal(default.rows[:, 1:], run.rows[:, 1:], equal_nan=True)
+    bad = run_c_host(
+        c_host, fmu_dir, STEP_NS, 5, OUTPUTS, {**START, "mesh.backlash": -1e-5}, tmp_path, env={}
     )
-    assert run.returncode == 3, run.log
-    assert "[Error]" in run.log and "mesh.backlash = 0.00020000000000000001 rejected" in run.log
-    assert len(run.rows) == 0
+    assert bad.returncode != 0, bad.log
+    assert "[Error]" in bad.log and "backlash = -1e-05: must be >= 0" in bad.log
+    assert "doStep refused: invalid parameters" in bad.log and len(bad.rows) == 0
 
 
 def _sanitized_environment() -> dict[str, str]:
