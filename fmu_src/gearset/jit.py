@@ -129,14 +129,37 @@ def compiled(fn):
     return numba.njit(cache=True, nogil=True)(fn)
 
 
+#: calls of a set-up function that run interpreted before it is compiled (see ``setup_entry``)
+COMPILE_AFTER = 8
+
+
+class _SetupEntry:
+    """A set-up function called from Python: interpreted for its first COMPILE_AFTER calls in a
+    process, compiled by numba from then on (and cached like the kernel's entry points)."""
+
+    def __init__(self, fn) -> None:
+        self.py_func = fn
+        self.calls = 0
+        self.compiled = None
+        functools.update_wrapper(self, fn)
+
+    def __call__(self, *args):
+        if self.compiled is not None:
+            return self.compiled(*args)
+        self.calls += 1
+        if HAVE_NUMBA and self.calls > COMPILE_AFTER:
+            self.compiled = numba.njit(cache=True, nogil=True)(self.py_func)
+            return self.compiled(*args)
+        return self.py_func(*args)
+
+
 def setup_entry(fn):
-    """A set-up function as Python calls it: compiled by numba (cached like the kernel's entry
-    points) when numba is on, the same source interpreted otherwise."""
-    if not HAVE_NUMBA:
-        return fn
-    # run once per model, in microseconds: LLVM's optimisation would take most of a minute to
-    # compile, and changes no bit (no fast-math either way)
-    return numba.njit(cache=True, nogil=True, _dbg_optnone=True)(fn)
+    """A set-up function as Python calls it. The set-up runs once per model and costs tens of
+    milliseconds interpreted, while compiling it costs tens of seconds: so a process that builds
+    a few models (an FMU instance, a sweep) never compiles it, and one that builds many (a
+    grid) compiles it after COMPILE_AFTER. The two give the same bits (IEEE arithmetic, no
+    fast-math, gearset.exact_linalg's sums), which the tests check."""
+    return _SetupEntry(fn)
 
 
 def bound_call(fn, leading: tuple, trailing: tuple):
