@@ -8,17 +8,18 @@ The FMU holds:
   defaults and documentation, all from gearset_fmu.interface), as a native FMU
   (``needsExecutionTool="false"``, its own model identifier and GUID), the starts of the
   parameters set with ``--set`` changed to the built values;
-- binaries/linux64 and binaries/win64: the numba source of the step, the outputs, the
-  initialisation and the per-mesh-cycle statistics compiled ahead of time
+- binaries/linux64 and binaries/win64: the numba source of the set-up (the parameters' checks,
+  assembly, statics, damping, harmonics, the step bounds: gearset.problems, .cosim_setup), the
+  step, the outputs, the initialisation and the per-mesh-cycle statistics, compiled ahead of time
   (gearset_native.exports, .toolchain), linked with the hand-written FMI 2.0 layer
   (fmi2_gearset.c), which holds no physics;
-- resources/gearset.bin: the set-up image (gearset_native.image).
+- resources/gearset.bin: the variable table (gearset_native.image).
 
-The set-up (assembly, statics, damping, harmonics, the step bounds) runs here, at build time, in
-the same Python code the pythonfmu FMU runs at initialisation. So every parameter keeps its
-built value in the FMU: a master may set it to that value, and another value is refused with
-fmi2Error and a logged reason; build the FMU for other gear data with ``--set``, which takes
-every FMU parameter (design and co-simulation options alike).
+The FMU builds its model at initialisation from the parameters a master set, and again, in its
+state, when a tunable one changes, with the same compiled code the pythonfmu FMU runs in process:
+so any parameter may be set, as in the pythonfmu FMU, and ``--set`` changes only the starts (the
+defaults a master sees). The planet count is structural: the outputs are declared per planet
+(``--planets``).
 """
 
 from __future__ import annotations

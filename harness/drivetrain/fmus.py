@@ -68,7 +68,7 @@ GEAR_KINDS = ("python", "native")
 
 def native_gear_assignments(setup) -> tuple[str, ...]:
     """The gear's parameters of ``setup`` as the native build's ``--set`` assignments: the
-    native FMU computes its set-up at build time, so it is built for the values the SSP sets."""
+    native FMU's starts, so that a master that reads the defaults sees the SSP's values."""
     from harness.fmi.native import native_assignments
 
     return native_assignments(system_parameters(setup)["gear"])

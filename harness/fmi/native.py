@@ -1,10 +1,10 @@
-"""The native FMU of a design: built once per parameter set and kept in build/native/.
+"""The native FMU for a design: one per planet count, kept in build/native/.
 
-The native FMU computes its set-up at build time (gearset_native.fmu), so a design with other
-gear data is another FMU. They are named by a hash of the sources and the parameter values, so
-a sweep, a grid or a study that returns to a design reuses its FMU, and a source change builds
-afresh. The compiled model is shared by all of them (gearset_native.fmu keeps the objects), so a
-new design costs its set-up and a link, a few seconds.
+The native FMU computes its set-up at initialisation from the parameters a master sets (the
+compiled gearset.cosim_setup), like the pythonfmu FMU, so one FMU serves every design with the
+same planet count (the outputs are declared per planet): a sweep passes the design's values as
+start values, as it does to the pythonfmu FMU. The FMU is named by a hash of the sources and the
+planet count, so a source change builds afresh.
 """
 
 from __future__ import annotations
@@ -32,17 +32,17 @@ def native_assignments(start_values: dict[str, Any]) -> tuple[str, ...]:
 
 
 def native_fmu(start_values: dict[str, Any], folder: Path | None = None) -> Path:
-    """The linux64 native FMU for ``start_values``: built if it is missing (or its sources
-    changed), reused otherwise."""
+    """The linux64 native FMU that runs a design of ``start_values`` (instantiated with them):
+    built if it is missing (or its sources changed), reused otherwise."""
     from gearset_fmu import fmu_hash
     from gearset_native.fmu import FMU_NAME, build_native, native_sources
 
-    assignments = native_assignments(start_values)
+    planets = int(start_values.get("geometry.n_planets", 3))
     key = hashlib.sha256(
-        json.dumps([fmu_hash(), hashlib.sha256(native_sources()).hexdigest(), assignments]).encode()
+        json.dumps([fmu_hash(), hashlib.sha256(native_sources()).hexdigest(), planets]).encode()
     ).hexdigest()[:16]
     path = (folder or build_dir() / "native") / key / FMU_NAME
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
-        build_native(path, assignments=assignments, platforms=("linux64",))
+        build_native(path, planets=planets, platforms=("linux64",))
     return path
