@@ -3,7 +3,9 @@
 - ``BranchAnswer``: solution branches in arclength order with their folds, from the paper's own
   method (describing functions, one harmonic, no stability) or from the converged multi-harmonic
   HBM (with Floquet stability). Double-valued ranges are the Omega spans between consecutive
-  folds of a branch; a hardening range leans right (its upper fold lies at the larger Omega).
+  folds of a branch that are wider than ``MIN_RANGE_WIDTH`` and, where stability is known,
+  separate a stable outer stretch from an unstable middle one; a hardening range leans right
+  (its upper fold lies at the larger Omega).
 - ``SweepAnswer``: the FMU's stepped sweeps up and down. Double-valued ranges are where the two
   directions found different steady amplitudes (hysteresis); hardening is an up sweep that drops
   at the right end of a hysteresis, softening one that rises there.
@@ -11,6 +13,12 @@
 Every amplitude is the half peak-to-peak of the mesh deflection in b_d, every extreme in b_d,
 Omega is w / w_d. Only steady (FMU) or, where stability is known, stable (HBM) solutions enter
 an amplitude comparison; double-valued ranges follow the definition of each method.
+
+A resonance peak (``resonance_peak``) is a local maximum of the named resonance: from the
+counted solution nearest the linear resonance, the climb to higher amplitude along a branch (or
+a sweep, in its order) until both neighbours are lower. A climb that leaves the resonance's
+window still rising found no maximum of that resonance ("edge"); one that runs into a point
+without a counted solution (unstable, aperiodic, the end of a branch) found no evidence ("gap").
 """
 
 from __future__ import annotations
@@ -24,6 +32,10 @@ from harness.intervals import merge
 from harness.sweeps.postprocess import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED, impact_regime
 
 HARDENING, SOFTENING = "hardening", "softening"
+#: A double-valued range of a branch must be wider than this (Omega): the finest step of the
+#: FMU's sweeps in ``figures``, below which no stepped sweep can show two motions.
+MIN_RANGE_WIDTH = 0.005
+PEAK, EDGE, GAP = "peak", "edge", "gap"
 
 
 @dataclass(frozen=True)
@@ -106,6 +118,71 @@ class Window:
         return self.lo <= omega <= self.hi
 
 
+@dataclass(frozen=True)
+class ResonancePeak:
+    """What the climb from a linear resonance found: status PEAK (solution: the local maximum),
+    EDGE (still rising where it left the window: the resonance has no maximum of its own) or
+    GAP (rising into a point without a counted solution: no evidence)."""
+
+    status: str
+    solution: Solution | None = None
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """One point of a path a climb follows: Omega, amplitude (b_d; NaN where unknown, e.g. an
+    aperiodic sweep point) and whether its solution counts (stable or steady)."""
+
+    omega: float
+    amplitude: float
+    counted: bool
+    solution: Solution
+
+
+def climb(path: list[PathPoint], resonance: float, window: Window) -> ResonancePeak | None:
+    """The local maximum reached from the counted point of ``path`` nearest ``resonance`` inside
+    ``window`` (None when the path has no counted point there). A flat stretch is followed both
+    ways (it is no maximum of its own)."""
+    inside = [i for i, p in enumerate(path) if p.counted and p.omega in window]
+    if not inside:
+        return None
+    return _climb(path, min(inside, key=lambda k: abs(path[k].omega - resonance)), window, set())
+
+
+def _climb(path: list[PathPoint], i: int, window: Window, seen: set[int]) -> ResonancePeak:
+    while True:
+        seen.add(i)
+        here = path[i]
+        near = [j for j in (i - 1, i + 1) if 0 <= j < len(path)]
+        up = [j for j in near if path[j].counted and path[j].amplitude > here.amplitude]
+        flat = [j for j in near if path[j].counted and path[j].amplitude == here.amplitude and j not in seen]
+        if up or len(flat) == 1:
+            j = max(up, key=lambda k: path[k].amplitude) if up else flat[0]
+            if path[j].omega not in window:
+                return ResonancePeak(EDGE)
+            i = j
+            continue
+        if flat:  # in the middle of a flat stretch: both ways
+            return best_peak([_climb(path, j, window, seen) for j in flat]) or ResonancePeak(GAP)
+        known = [path[j] for j in near if math.isfinite(path[j].amplitude)]
+        if len(near) == 2 and len(known) == 2 and all(n.amplitude <= here.amplitude for n in known):
+            if any(n.amplitude < here.amplitude for n in known):
+                return ResonancePeak(PEAK, here.solution)
+        return ResonancePeak(GAP)  # the end of the path, or an unknown or uncounted rise
+
+
+def best_peak(found: list[ResonancePeak | None]) -> ResonancePeak | None:
+    """Of the climbs of every path: the largest maximum; else EDGE if any path left the window
+    rising; else GAP if any ran into missing data; else None (no path was in the window)."""
+    peaks = [f for f in found if f is not None and f.status == PEAK]
+    if peaks:
+        return max(peaks, key=lambda f: f.solution.amplitude)
+    for status in (EDGE, GAP):
+        if any(f is not None and f.status == status for f in found):
+            return ResonancePeak(status)
+    return None
+
+
 class Answer:
     """What every claim asks of an answer. Subclasses carry ``method`` (its name in claims.json)
     and ``half_gap`` (b/2 in b_d, against which a regime is read)."""
@@ -120,9 +197,6 @@ class Answer:
     def double_valued_ranges(self) -> list[list[float]]:
         raise NotImplementedError
 
-    def effects(self) -> list[str]:
-        raise NotImplementedError
-
     def solutions_at(self, omega: float) -> list[Solution]:
         raise NotImplementedError
 
@@ -130,6 +204,15 @@ class Answer:
         """The largest-amplitude counted solution in the window."""
         inside = [s for s in self.solutions() if s.omega in window]
         return max(inside, key=lambda s: s.amplitude) if inside else None
+
+    def paths(self) -> list[list[PathPoint]]:
+        """The sequences a resonance is followed along (branches, or sweeps in their order)."""
+        raise NotImplementedError
+
+    def resonance_peak(self, resonance: float, window: Window) -> ResonancePeak | None:
+        """The local maximum of the resonance at ``resonance`` (linear, Omega), followed along
+        every path from its counted point nearest it within ``window`` (see ``climb``)."""
+        return best_peak([climb(p, resonance, window) for p in self.paths()])
 
     def max_amplitude(self) -> float:
         sols = self.solutions()
@@ -139,8 +222,12 @@ class Answer:
         return {s.regime(self.half_gap) for s in self.solutions() if lo <= s.omega <= hi}
 
     def covers(self, lo: float, hi: float) -> bool:
-        """Whether the answer looked at every Omega of [lo, hi] (a branch method within its
-        budget may not have: its double-valued ranges there are then unknown)."""
+        """Whether the answer has a solution of the kind a range is read from at every Omega of
+        [lo, hi] (a branch method within its budget may not have reached it; a sweep may be
+        aperiodic there): where it has not, its double-valued ranges there are unknown."""
+        raise NotImplementedError
+
+    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
         raise NotImplementedError
 
 
@@ -166,20 +253,35 @@ class BranchAnswer(Answer):
 
     def fold_pairs(self) -> list[tuple[Solution, Solution]]:
         """The folds that bound each stretch a period-1 branch runs against its first direction
-        in Omega (the middle of an S: folds 1-2, 3-4, ...), as the solutions at the turns."""
+        in Omega (the middle of an S: folds 1-2, 3-4, ...), as the solutions at the turns; only
+        pairs wider than MIN_RANGE_WIDTH and, where stability is known, with an unstable middle
+        between stable outer neighbours (a stable-unstable pair at each fold)."""
         pairs = []
         for b in self._period1():
             f = b.folds
-            pairs += [(b.solution(i), b.solution(j)) for i, j in zip(f[0::2], f[1::2])]
+            for i, j in zip(f[0::2], f[1::2]):
+                if abs(b.omega[j] - b.omega[i]) <= MIN_RANGE_WIDTH:
+                    continue
+                if not _stable_unstable(b.stable, i, j):
+                    continue
+                pairs.append((b.solution(i), b.solution(j)))
         return pairs
+
+    def paths(self) -> list[list[PathPoint]]:
+        out = []
+        for b in self._period1():
+            sols = [b.solution(i) for i in range(len(b.omega))]
+            out.append([PathPoint(s.omega, s.amplitude, s.stable is not False, s) for s in sols])
+        return out
 
     def double_valued_ranges(self) -> list[list[float]]:
         return merge([sorted([a.omega, b.omega]) for a, b in self.fold_pairs()])
 
-    def effects(self) -> list[str]:
+    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
+        """Hardening / softening of the fold pairs whose range meets [lo, hi]."""
         found = set()
         for a, b in self.fold_pairs():
-            if a.omega == b.omega:
+            if max(a.omega, b.omega) < lo or min(a.omega, b.omega) > hi:
                 continue
             upper, lower = (a, b) if a.amplitude > b.amplitude else (b, a)
             found.add(HARDENING if upper.omega > lower.omega else SOFTENING)
@@ -192,8 +294,31 @@ class BranchAnswer(Answer):
         return out
 
     def covers(self, lo: float, hi: float) -> bool:
-        spans = merge((float(b.omega.min()), float(b.omega.max())) for b in self._period1() if b.omega.size)
-        return any(a <= lo and hi <= b for a, b in spans)
+        """Every Omega of [lo, hi] lies on a stretch of counted (stable or, without stability,
+        any) period-1 solutions: an unstable-only span shows no motion a range is read from."""
+        runs = []
+        for b in self._period1():
+            counted = [not (s == 0) for s in b.stable]
+            start = None
+            for i, c in enumerate([*counted, False]):
+                if c and start is None:
+                    start = i
+                elif not c and start is not None:
+                    w = b.omega[start:i]
+                    runs.append((float(w.min()), float(w.max())))
+                    start = None
+        return any(a <= lo and hi <= b for a, b in merge(runs))
+
+
+def _stable_unstable(stable: np.ndarray, i: int, j: int) -> bool:
+    """Whether folds i < j of a branch bound an unstable middle with stable points outside (True
+    where stability is unknown: the describing function has none)."""
+    middle = stable[i + 1 : j]
+    outer = [stable[k] for k in (i - 1, j + 1) if 0 <= k < len(stable)]
+    known = [*middle, *outer]
+    if not known or all(math.isnan(x) for x in known):
+        return True
+    return bool(len(middle)) and bool(np.any(middle == 0)) and len(outer) == 2 and all(x == 1 for x in outer)
 
 
 @dataclass(frozen=True)
@@ -228,8 +353,26 @@ class SweepAnswer(Answer):
         return [p.solution() for p in (*self.up, *self.down) if p.steady and p.order == 1]
 
     def covers(self, lo: float, hi: float) -> bool:
+        """The grid spans [lo, hi] and both directions found a steady period-1 motion at every
+        grid point in it (hysteresis is read from those pairs only)."""
+        have, total = self.coverage(lo, hi)
         grid = [p.omega for p in self.up]
-        return bool(grid) and min(grid) <= lo + 1e-9 and hi <= max(grid) + 1e-9
+        spans = bool(grid) and min(grid) <= lo + 1e-9 and hi <= max(grid) + 1e-9
+        return spans and total > 0 and have == total
+
+    def coverage(self, lo: float, hi: float) -> tuple[int, int]:
+        """(grid points of [lo, hi] with a steady period-1 motion both ways, grid points there)."""
+        grid = {round(p.omega, 9) for p in self.up if lo - 1e-9 <= p.omega <= hi + 1e-9}
+        both = {round(p.omega, 9) for p, _ in self._pairs()}
+        return len(grid & both), len(grid)
+
+    def paths(self) -> list[list[PathPoint]]:
+        """Each direction in its sweep order; steady points of any period count (a period-n
+        motion has an amplitude too), aperiodic ones are unknown."""
+        return [
+            [PathPoint(p.omega, p.amplitude if p.steady else math.nan, p.steady, p.solution()) for p in rows]
+            for rows in (self.up, self.down)
+        ]
 
     def _differs(self, a: SweepPointRow, b: SweepPointRow) -> bool:
         tol = self.hysteresis_relative * max(a.amplitude, b.amplitude) + self.hysteresis_absolute
@@ -263,16 +406,16 @@ class SweepAnswer(Answer):
             last = i
         return runs
 
-    def effects(self) -> list[str]:
-        """From the up sweep's jumps out of a hysteresis: the last differing point, then the
-        first agreeing neighbour; a drop there is hardening, a rise softening."""
+    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
+        """From the up sweep's jumps out of a hysteresis (the last differing point, then the
+        first agreeing neighbour) within [lo, hi]; a drop there is hardening, a rise softening."""
         pairs = self._pairs()
         down = {round(q.omega, 9): q for _, q in pairs}
         ups = sorted((p for p, _ in pairs), key=lambda p: p.omega)
         found = set()
         for a, b in zip(ups, ups[1:]):
             qa, qb = down[round(a.omega, 9)], down[round(b.omega, 9)]
-            if self._differs(a, qa) and not self._differs(b, qb):
+            if self._differs(a, qa) and not self._differs(b, qb) and lo <= a.omega <= hi:
                 found.add(SOFTENING if b.amplitude > a.amplitude else HARDENING)
         return sorted(found)
 
@@ -288,7 +431,13 @@ class SweepAnswer(Answer):
 REGIMES = (NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED)
 
 __all__ = [
+    "EDGE",
+    "GAP",
     "HARDENING",
+    "MIN_RANGE_WIDTH",
+    "PEAK",
+    "PathPoint",
+    "ResonancePeak",
     "REGIMES",
     "SOFTENING",
     "Answer",

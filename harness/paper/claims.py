@@ -4,15 +4,20 @@ measures one answer and says whether the statement holds there.
 A claim is judged three times (``answers``): by the paper's own method on our reconstructed set
 (describing functions), by the converged truth (the seeded multi-harmonic HBM with Floquet
 stability) and by the FMU's stepped sweeps and time histories. Every function returns a
-``Verdict`` (the measured value, JSON-able, and holds yes or no); ``evaluate`` makes the rows of
-claims.json and names the cause of every "no" from the numbers (``causes``).
+``Verdict``: the measured value (JSON-able) and one of three answers: holds, says no, or no
+evidence (the method has no solution of the kind the claim needs where it is judged; the
+verdict then says what was missing). ``claims_table.evaluate`` makes the rows of claims.json and
+names the cause of every "no" from the numbers.
 
 Definitions shared by the claims:
 - a range matches the paper's when both ends lie within ``RANGE_TOLERANCE`` (and each measured
   range matches one of the paper's, both ways);
 - the nonlinearity of a curve is the total Omega width of its double-valued ranges;
-- resonance windows split Omega at the geometric midpoints of neighbouring linear resonances, so
-  a nonlinear peak is sought wherever its resonance moved, jumps included.
+- resonance windows split Omega at the geometric midpoints of neighbouring linear resonances; a
+  nonlinear resonance's peak is the local maximum reached from its linear resonance along a
+  branch or sweep (``Answer.resonance_peak``), never a window's edge or another mode's peak;
+- a trend holds when every step goes the paper's way and the whole change exceeds the tolerance
+  stated beside the claim (``SHIFT_TOLERANCE``, ``JUMP_FALL_TOLERANCE``, ``GROWTH_TOLERANCE``).
 """
 
 from __future__ import annotations
@@ -24,9 +29,12 @@ from typing import Any
 
 from gearset.presets.reference import PAPER_FIG8_CASES
 from harness.paper.answers import (
+    EDGE,
     HARDENING,
+    PEAK,
     SOFTENING,
     Answer,
+    ResonancePeak,
     Solution,
     Window,
 )
@@ -41,6 +49,13 @@ OVERLAP_TOLERANCE = 0.10
 DELTA_MIN_TOLERANCE = 0.25
 #: Below this share of the ends-difference, three amplitudes count as linear in C_k.
 LINEARITY_TOLERANCE = 0.10
+#: A resonance peak moved left when it moved by more than this (Omega): the finest sweep step.
+SHIFT_TOLERANCE = 0.005
+#: The jump frequency fell when it fell by more than this from C_k = 0 to 0.5 (Omega): the
+#: precision a range end is matched to.
+JUMP_FALL_TOLERANCE = RANGE_TOLERANCE
+#: An amplitude grew when it grew by more than this share of the smaller one.
+GROWTH_TOLERANCE = 0.02
 
 PAPER_RESONANCES = (0.389, 1.287)
 PAPER_DOUBLE_VALUED_B = {1.0: [[0.56, 0.68]], 2.0: [[0.52, 0.535], [0.92, 0.985]], 4.0: [[0.88, 0.95]]}
@@ -111,6 +126,15 @@ class MethodAnswers:
     linear_meshes: dict[float, dict[str, float]]
     resonances: tuple[float, ...]
     omega_range: tuple[float, float] = (0.05, 2.0)
+    fig8_half_gap: dict[float, float] | None = None
+
+    def half_gap(self, b: float) -> float | None:
+        """The half gap (b_d) of the reading at backlash b: that of the b family's answer, or
+        the one given for the Fig. 8 cases (never a convention assumed here)."""
+        a = self.curve("b", b)
+        if a is not None:
+            return a.half_gap
+        return (self.fig8_half_gap or {}).get(b)
 
     def family(self, name: str) -> tuple[tuple[float, Answer], ...]:
         return self.families.get(name, ())
@@ -136,21 +160,52 @@ def resonance_windows(resonances: tuple[float, ...], lo: float, hi: float) -> tu
     return Window(lo, mid12), Window(mid12, min(hi, mid23))
 
 
+HOLDS, SAYS_NO, NO_EVIDENCE = "holds", "says no", "no evidence"
+
+
 @dataclass(frozen=True)
 class Verdict:
     """What a claim measured on one answer (JSON-able) and whether the statement holds: True,
-    False, or None where the answer has nothing to judge it on (e.g. no steady FMU point in
+    False, or None where the answer has no solution of the kind the claim needs where it is
+    judged (no evidence; ``missing`` then says what was missing, e.g. no steady FMU point in
     the span the claim is about)."""
 
     value: Any
     holds: bool | None
+    missing: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.holds is None and not self.missing:
+            raise ValueError(f"a verdict without evidence must say what was missing (value {self.value!r})")
+
+    @property
+    def word(self) -> str:
+        return {True: HOLDS, False: SAYS_NO, None: NO_EVIDENCE}[self.holds]
+
+
+def no_evidence(value: Any, missing: str) -> Verdict:
+    return Verdict(value, None, missing)
+
+
+def combine(value: Any, parts: dict[str, bool | None], what: str) -> Verdict:
+    """One verdict of several parts (e.g. per curve): no if any part says no, else no evidence
+    if any part has none (naming those parts), else holds."""
+    if any(v is False for v in parts.values()):
+        return Verdict(value, False)
+    unseen = [k for k, v in parts.items() if v is None]
+    if unseen or not parts:
+        return no_evidence(value, f"{what}: {', '.join(unseen) or 'none measured'}")
+    return Verdict(value, True)
 
 
 @dataclass(frozen=True)
 class Claim:
     """key: stable name. figure: where the paper says it. text: the statement. paper: its value.
     measure: the function of one method's answers. calibrated: the reconstruction was fitted to
-    it, so it cannot test anything. inconsistency: the paper's own contradicting words, if any."""
+    it, so it cannot test anything. inconsistency: the paper's own contradicting words, if any.
+    conflict: how far two of the paper's own numbers on it differ (in the unit of ``miss``),
+    where they are numbers. miss: of a verdict, how far its value lies from the paper's (the
+    paper's inconsistency explains a "no" only when conflict >= miss)."""
 
     key: str
     figure: str
@@ -159,6 +214,8 @@ class Claim:
     measure: Callable[[MethodAnswers], Verdict]
     calibrated: bool = False
     inconsistency: str | None = None
+    conflict: float | None = None
+    miss: Callable[[Verdict], float | None] | None = None
 
 
 # --- measurements on one answer -------------------------------------------------------------------
@@ -196,10 +253,6 @@ def _round(value: float, digits: int = 4) -> float | None:
     return None if value is None or not math.isfinite(value) else round(float(value), digits)
 
 
-def _ranges(answer: Answer | None) -> list[list[float]]:
-    return [] if answer is None else [[_round(lo), _round(hi)] for lo, hi in answer.double_valued_ranges()]
-
-
 # --- the claims ---------------------------------------------------------------------------------
 def claim_resonances(m: MethodAnswers) -> Verdict:
     got = sorted(m.resonances)[:2]
@@ -212,7 +265,7 @@ def claim_dominant_meshes(m: MethodAnswers) -> Verdict:
     first, second = (m.linear_meshes.get(w, {}) for w in PAPER_RESONANCES)
     names = ("s1a[1]", "s2b[1]", "rb[1]", "ab[1]")
     if not all(n in first and n in second for n in names):
-        return Verdict("not measured", None)
+        return no_evidence("not measured", "the linear mesh amplitudes at 0.389 and 1.287")
     ok = all(first[n] > first["s1a[1]"] for n in ("rb[1]", "ab[1]", "s2b[1]")) and second["s1a[1]"] == max(
         second[n] for n in names
     )
@@ -255,7 +308,7 @@ def claim_overlap(m: MethodAnswers) -> Verdict:
     OVERLAP_TOLERANCE of the largest amplitude there (Hausdorff distance of the sets)."""
     curves = [a for _, a in m.family("b")]
     if len(curves) < 3:
-        return Verdict("not measured", None)
+        return no_evidence("not measured", "the b = 1, 2, 4 curves")
     grid = _off_resonance_grid(m, curves)
     amps = [_amplitudes(a, grid) for a in curves]
     common = sorted(set.intersection(*(set(a) for a in amps)))
@@ -273,71 +326,143 @@ def claim_overlap(m: MethodAnswers) -> Verdict:
     if spread and worst > OVERLAP_TOLERANCE:
         return Verdict(value, False)  # apart where they can be compared
     if len(spread) < 0.5 * len(grid):  # too few frequencies with a counted solution on every curve
-        return Verdict(value, None)
+        return no_evidence(
+            value, f"a counted solution on all three curves at {len(spread)} of {len(grid)} frequencies"
+        )
     return Verdict(value, True)
 
 
 def claim_no_contact_loss_off_resonance(m: MethodAnswers) -> Verdict:
+    """Every counted solution off resonance is free of impacts, on every b curve."""
     found = {}
     for v, a in m.family("b"):
         found[f"{v:g}"] = sorted({s.regime(a.half_gap) for s in a.solutions() if off_resonance(s.omega)})
-    if not found or not all(found.values()):
-        return Verdict(found, None)
-    return Verdict(found, all(r == [NO_IMPACT] for r in found.values()))
+    parts = {f"b = {k}": (r == [NO_IMPACT]) if r else None for k, r in found.items()}
+    return combine(found, parts, "no counted solution off resonance on")
+
+
+def _ranges(answer: Answer | None) -> list[list[float]]:
+    return [] if answer is None else [[_round(lo), _round(hi)] for lo, hi in answer.double_valued_ranges()]
+
+
+def _near(r: list[float], others: list[list[float]], tol: float = RANGE_TOLERANCE) -> bool:
+    return any(abs(r[0] - o[0]) <= tol and abs(r[1] - o[1]) <= tol for o in others)
+
+
+def curve_ranges_agree(answer: Answer, paper: list[list[float]]) -> bool | None:
+    """One curve's ranges against the paper's: no when the answer shows a range the paper has
+    not, or shows none near a paper range it resolved (a counted solution of the kind ranges
+    are read from at every Omega within the tolerance of it); no evidence where it did not."""
+    got = answer.double_valued_ranges()
+    if any(not _near(r, paper) for r in got):
+        return False
+    verdicts = []
+    for lo, hi in paper:
+        if _near([lo, hi], got):
+            verdicts.append(True)
+        elif answer.covers(lo - RANGE_TOLERANCE, hi + RANGE_TOLERANCE):
+            verdicts.append(False)
+        else:
+            verdicts.append(None)
+    if False in verdicts:
+        return False
+    return None if None in verdicts else True
 
 
 def claim_double_valued(
     family: str, paper: dict[float, list[list[float]]]
 ) -> Callable[[MethodAnswers], Verdict]:
     def measure(m: MethodAnswers) -> Verdict:
-        got = {v: _ranges(a) for v, a in m.family(family)}
-        ok = bool(got) and set(got) == set(paper) and all(ranges_agree(paper[v], r) for v, r in got.items())
-        return Verdict({f"{v:g}": r for v, r in got.items()}, ok)
+        fam = dict(m.family(family))
+        value = {f"{v:g}": _ranges(a) for v, a in fam.items()}
+        parts = {
+            f"{family} = {v:g}": curve_ranges_agree(fam[v], r) if v in fam else None for v, r in paper.items()
+        }
+        return combine(
+            value, parts, "no solution of the kind ranges are read from across the paper's ranges of"
+        )
 
     return measure
 
 
 def claim_effects(m: MethodAnswers) -> Verdict:
-    got = {v: a.effects() for v, a in m.family("b")}
-    ok = bool(got) and all(got.get(v) == e for v, e in PAPER_EFFECTS.items())
-    return Verdict({f"{v:g}": e for v, e in got.items()}, ok)
+    """Near the resonances (0.52 <= Omega <= 1.1): exactly the paper's effects per b. An effect
+    the answer shows and the paper has not is a no; one it misses is a no where the answer
+    resolved the span (``covers``), else no evidence."""
+    fam = dict(m.family("b"))
+    got = {v: a.effects(*NEAR_RESONANCE) for v, a in fam.items()}
+    parts: dict[str, bool | None] = {}
+    for v, want in PAPER_EFFECTS.items():
+        a = fam.get(v)
+        if a is None:
+            parts[f"b = {v:g}"] = None
+        elif set(got[v]) - set(want):
+            parts[f"b = {v:g}"] = False
+        elif set(got[v]) == set(want):
+            parts[f"b = {v:g}"] = True
+        else:
+            parts[f"b = {v:g}"] = False if a.covers(*NEAR_RESONANCE) else None
+    return combine({f"{v:g}": e for v, e in got.items()}, parts, "near the resonances no resolved jump on")
 
 
 def claim_regimes_with_b(m: MethodAnswers) -> Verdict:
     """Near resonance: double-sided impacts at b = 1; at b = 4 single-sided ones only."""
     got = {v: sorted(a.regimes_in(*NEAR_RESONANCE)) for v, a in m.family("b")}
     small, large = got.get(1.0, []), got.get(4.0, [])
-    if not (small and large):
-        return Verdict({f"{v:g}": r for v, r in got.items()}, None)
-    ok = DOUBLE_SIDED in small and SINGLE_SIDED in large and DOUBLE_SIDED not in large
-    return Verdict({f"{v:g}": r for v, r in got.items()}, ok)
+    value = {f"{v:g}": r for v, r in got.items()}
+    parts = {
+        "b = 1": (DOUBLE_SIDED in small) if small else None,
+        "b = 4": (SINGLE_SIDED in large and DOUBLE_SIDED not in large) if large else None,
+    }
+    if large and DOUBLE_SIDED in large:
+        parts["b = 4"] = False
+    return combine(value, parts, "no counted solution in 0.52-1.1 on")
 
 
 def claim_regimes_coexist(m: MethodAnswers) -> Verdict:
     """On the base curve near the resonances, no-impact, single- and double-sided motions."""
     base = m.base
     got = sorted(base.regimes_in(*NEAR_RESONANCE)) if base is not None else []
-    return Verdict(got, set(got) == {NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED} if got else None)
+    if not got:
+        return no_evidence(got, "a counted solution in 0.52-1.1 on the base curve")
+    return Verdict(got, set(got) == {NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED})
 
 
-def _peaks(answer: Answer, m: MethodAnswers) -> list[float | None]:
-    out = []
-    for w in m.windows():
-        s = answer.peak(w)
-        out.append(None if s is None else _round(s.omega))
-    return out
+def _peak(answer: Answer, m: MethodAnswers, k: int) -> ResonancePeak | None:
+    """The k-th (0, 1) linear resonance's nonlinear peak on one answer."""
+    return answer.resonance_peak(sorted(m.resonances)[k], m.windows()[k])
+
+
+def _peak_value(p: ResonancePeak | None) -> Any:
+    if p is None:
+        return None
+    if p.status == PEAK:
+        return _round(p.solution.omega)
+    return "no maximum" if p.status == EDGE else "not resolved"
+
+
+def _peak_part(p: ResonancePeak | None) -> bool | None:
+    """False where the resonance has no maximum of its own, None where it was not resolved,
+    True where a peak was found (to be judged)."""
+    if p is None or p.status not in (PEAK, EDGE):
+        return None
+    return p.status == PEAK
 
 
 def claim_nonlinear_resonances(m: MethodAnswers) -> Verdict:
-    """On the base curve the first peak lies above 0.389, the second below 1.287."""
+    """On the base curve the first resonance's peak lies above 0.389, the second's below 1.287."""
     base = m.base
     if base is None:
-        return Verdict("not measured", None)
-    p1, p2 = _peaks(base, m)
-    if p1 is None or p2 is None:
-        return Verdict({"first_peak": p1, "second_peak": p2}, None)
-    return Verdict(
-        {"first_peak": p1, "second_peak": p2}, p1 > PAPER_RESONANCES[0] and p2 < PAPER_RESONANCES[1]
+        return no_evidence("not measured", "the base curve")
+    p1, p2 = _peak(base, m, 0), _peak(base, m, 1)
+    value = {"first_peak": _peak_value(p1), "second_peak": _peak_value(p2)}
+    parts = {"first resonance": _peak_part(p1), "second resonance": _peak_part(p2)}
+    if parts["first resonance"]:
+        parts["first resonance"] = p1.solution.omega > PAPER_RESONANCES[0]
+    if parts["second resonance"]:
+        parts["second resonance"] = p2.solution.omega < PAPER_RESONANCES[1]
+    return combine(
+        value, parts, "no resolved peak (a climb ran into unstable, aperiodic or absent points) at"
     )
 
 
@@ -345,47 +470,87 @@ def claim_jumps_every_ck(m: MethodAnswers) -> Verdict:
     fam = m.family("ck")
     got = {v: len(a.double_valued_ranges()) for v, a in fam}
     value = {f"{v:g}": n for v, n in got.items()}
-    if not got:
-        return Verdict(value, None)
-    if all(n > 0 for n in got.values()):
-        return Verdict(value, True)
-    unseen = [v for v, a in fam if got[v] == 0 and not a.covers(*NEAR_RESONANCE)]
-    return Verdict(value, None if unseen else False)
+    parts = {
+        f"C_k = {v:g}": True if got[v] > 0 else (False if a.covers(*NEAR_RESONANCE) else None) for v, a in fam
+    }
+    return combine(value, parts, "no range and not every Omega of 0.52-1.1 resolved at")
+
+
+def _second_window_jump(answer: Answer, window: Window) -> float | None:
+    """The right end of the last double-valued range that meets the second resonance's window."""
+    ends = [hi for lo, hi in answer.double_valued_ranges() if hi >= window.lo and lo <= window.hi]
+    return max(ends) if ends else None
 
 
 def claim_jump_frequencies_fall(m: MethodAnswers) -> Verdict:
-    """The highest jump frequency (the right end of the last range) falls as C_k grows."""
+    """The jump frequency of the second resonance (the right end of the last range in its
+    window) falls at every step in C_k, by more than JUMP_FALL_TOLERANCE from C_k = 0 to 0.5."""
     fam = m.family("ck")
-    ends = {v: (a.double_valued_ranges()[-1][1] if a.double_valued_ranges() else None) for v, a in fam}
-    if any(not a.covers(*NEAR_RESONANCE) for _, a in fam):
-        return Verdict({f"{v:g}": _round(e) if e is not None else None for v, e in ends.items()}, None)
-    vals = [ends[v] for v in sorted(ends)]
-    ok = len(vals) >= 3 and all(v is not None for v in vals) and all(b < a for a, b in zip(vals, vals[1:]))
-    return Verdict({f"{v:g}": _round(e) if e is not None else None for v, e in ends.items()}, ok)
+    window = m.windows()[1]
+    ends = {v: _second_window_jump(a, window) for v, a in fam}
+    value = {f"{v:g}": _round(e) if e is not None else None for v, e in ends.items()}
+    missing = [v for v, a in fam if ends[v] is None]
+    if len(fam) < 3:
+        return no_evidence(value, "the three C_k curves")
+    if missing:
+        unresolved = [f"C_k = {v:g}" for v, a in fam if ends[v] is None and not a.covers(*NEAR_RESONANCE)]
+        if unresolved:
+            return no_evidence(
+                value, f"a range of the second resonance, not every Omega resolved: {', '.join(unresolved)}"
+            )
+        return Verdict(value, False)  # a curve resolved there without a jump
+    vals = [ends[v] for v, _ in fam]
+    steps = [b - a for a, b in zip(vals, vals[1:])]
+    value["fall"] = _round(vals[0] - vals[-1])
+    return Verdict(value, all(s <= 0 for s in steps) and vals[0] - vals[-1] > JUMP_FALL_TOLERANCE)
 
 
 def claim_peaks_shift_left(m: MethodAnswers) -> Verdict:
-    peaks = {v: _peaks(a, m) for v, a in m.family("ck")}
-    cols = [peaks[v] for v in sorted(peaks)]
-    if len(cols) < 3 or any(p is None for c in cols for p in c):
-        return Verdict({f"{v:g}": p for v, p in peaks.items()}, None)
-    steps = [b - a for c0, c1 in zip(cols, cols[1:]) for a, b in zip(c0, c1)]
-    ok = all(s <= 0 for s in steps) and any(s < 0 for s in steps)
-    return Verdict({f"{v:g}": p for v, p in peaks.items()}, ok)
+    """Each of the two resonances' peaks moves left as C_k grows: no step right by more than
+    SHIFT_TOLERANCE, and left by more than SHIFT_TOLERANCE from C_k = 0 to 0.5."""
+    fam = m.family("ck")
+    peaks = {v: (_peak(a, m, 0), _peak(a, m, 1)) for v, a in fam}
+    value = {f"{v:g}": [_peak_value(p) for p in ps] for v, ps in peaks.items()}
+    if len(fam) < 3:
+        return no_evidence(value, "the three C_k curves")
+    parts: dict[str, bool | None] = {}
+    for k, name in enumerate(("first resonance", "second resonance")):
+        col = [peaks[v][k] for v, _ in fam]
+        found = [_peak_part(p) for p in col]
+        if False in found:
+            parts[name] = False
+        elif None in found:
+            parts[name] = None
+        else:
+            w = [p.solution.omega for p in col]
+            steps = [b - a for a, b in zip(w, w[1:])]
+            parts[name] = all(s <= SHIFT_TOLERANCE for s in steps) and w[-1] - w[0] < -SHIFT_TOLERANCE
+    return combine(value, parts, "no resolved peak on every C_k curve for the")
 
 
 def claim_amplitude_grows_with_ck(m: MethodAnswers) -> Verdict:
-    """A(0) < A(0.25) < A(0.5), and not on a line: the middle one off the ends' mean by more
-    than LINEARITY_TOLERANCE of their difference."""
-    amp = {v: a.max_amplitude() for v, a in m.family("ck")}
-    vals = [amp[v] for v in sorted(amp)]
-    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-        return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, None)
-    ok = vals[0] < vals[1] < vals[2]
+    """The larger of the two resonance peaks per C_k: A(0) < A(0.25) < A(0.5), each step by more
+    than GROWTH_TOLERANCE, and not on a line (the middle one off the ends' mean by more than
+    LINEARITY_TOLERANCE of their difference)."""
+    fam = m.family("ck")
+    amp: dict[float, float] = {}
+    parts: dict[str, bool | None] = {}
+    for v, a in fam:
+        ps = [_peak(a, m, 0), _peak(a, m, 1)]
+        tops = [p.solution.amplitude for p in ps if p is not None and p.status == PEAK]
+        amp[v] = max(tops) if tops else math.nan
+        if any(p is None or p.status == "gap" for p in ps):
+            parts[f"C_k = {v:g}"] = None  # an unresolved resonance might hold the maximum
+    value = {f"{v:g}": _round(x) for v, x in amp.items()}
+    if len(fam) < 3:
+        return no_evidence(value, "the three C_k curves")
+    if parts or not all(math.isfinite(x) for x in amp.values()):
+        return no_evidence(value, f"both resonance peaks resolved: {', '.join(parts) or 'no peak found'}")
+    vals = [amp[v] for v, _ in fam]
+    ok = all(b > a * (1 + GROWTH_TOLERANCE) for a, b in zip(vals, vals[1:]))
     bend = abs(vals[1] - 0.5 * (vals[0] + vals[2])) / (vals[2] - vals[0]) if ok else math.nan
-    ok = ok and bend > LINEARITY_TOLERANCE
-    value = {f"{v:g}": _round(a) for v, a in amp.items()} | {"off_linear": _round(bend)}
-    return Verdict(value, ok)
+    value["off_linear"] = _round(bend)
+    return Verdict(value, ok and bend > LINEARITY_TOLERANCE)
 
 
 def claim_s2b1_not_excited(m: MethodAnswers) -> Verdict:
@@ -394,7 +559,7 @@ def claim_s2b1_not_excited(m: MethodAnswers) -> Verdict:
     a = m.curve("ea", 0.2)
     peak = a.peak(m.windows()[0]) if a is not None else None
     if peak is None:
-        return Verdict("not measured", None)
+        return no_evidence("not measured", "a counted solution in the first resonance window at e_a = 0.2")
     return Verdict(
         {"first_window_peak": _round(peak.amplitude), "at": _round(peak.omega)}, peak.amplitude < 0.2
     )
@@ -405,59 +570,72 @@ def claim_single_sided_jumps_ea1(m: MethodAnswers) -> Verdict:
     double-sided ones."""
     a = m.curve("ea", 1.0)
     if a is None:
-        return Verdict("not measured", None)
+        return no_evidence("not measured", "the e_a = 1 curve")
     ranges = a.double_valued_ranges()
     regimes = set()
     for lo, hi in ranges:
         regimes |= a.regimes_in(lo, hi)
     value = {"ranges": _ranges(a), "regimes": sorted(regimes)}
     if not ranges and not a.covers(*NEAR_RESONANCE):
-        return Verdict(value, None)
+        return no_evidence(value, "a range, and not every Omega of 0.52-1.1 resolved")
     return Verdict(value, bool(ranges) and SINGLE_SIDED in regimes and DOUBLE_SIDED not in regimes)
+
+
+def _unresolved(family: str, n: dict[float, float]) -> str:
+    names = {"ck": "C_k", "ea": "e_a", "b": "b"}
+    bad = [f"{names[family]} = {v:g}" for v, x in n.items() if not math.isfinite(x)]
+    return f"every Omega of 0.52-1.1 resolved on {', '.join(bad) or 'every curve'}"
 
 
 def claim_nonlinearity_rises_then_falls(m: MethodAnswers) -> Verdict:
     n = {v: nonlinearity(a) for v, a in m.family("ea")}
     vals = [n[v] for v in sorted(n)]
+    value = {f"{v:g}": _round(x) for v, x in n.items()}
     if len(vals) != 3 or not all(math.isfinite(x) for x in vals):
-        return Verdict({f"{v:g}": _round(x) for v, x in n.items()}, None)
-    ok = vals[1] > vals[0] and vals[1] > vals[2]
-    return Verdict({f"{v:g}": _round(x) for v, x in n.items()}, ok)
+        return no_evidence(value, _unresolved("ea", n))
+    return Verdict(value, vals[1] > vals[0] and vals[1] > vals[2])
 
 
 def claim_amplitude_grows_with_ea(m: MethodAnswers) -> Verdict:
     amp = {v: a.max_amplitude() for v, a in m.family("ea")}
     vals = [amp[v] for v in sorted(amp)]
+    value = {f"{v:g}": _round(a) for v, a in amp.items()}
     if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-        return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, None)
-    return Verdict({f"{v:g}": _round(a) for v, a in amp.items()}, all(b > a for a, b in zip(vals, vals[1:])))
+        return no_evidence(value, "a counted solution on every e_a curve")
+    return Verdict(value, all(b > a for a, b in zip(vals, vals[1:])))
 
 
 def claim_tvms_and_te_enhance(m: MethodAnswers) -> Verdict:
     """Conclusion 3: with backlash, stiffness variation and TE make the set more nonlinear:
     nonlinearity at C_k = 0.25 above C_k = 0, at e_a = 2 above e_a = 0.2."""
-    ck0, ck25 = nonlinearity(m.curve("ck", 0.0)), nonlinearity(m.curve("ck", 0.25))
-    ea02, ea2 = nonlinearity(m.curve("ea", 0.2)), nonlinearity(m.curve("ea", 2.0))
-    value = {"ck 0": _round(ck0), "ck 0.25": _round(ck25), "ea 0.2": _round(ea02), "ea 2": _round(ea2)}
-    if not all(math.isfinite(x) for x in (ck0, ck25, ea02, ea2)):
-        return Verdict(value, None)
-    ok = ck25 > ck0 and ea2 > ea02
-    value = {"ck 0": _round(ck0), "ck 0.25": _round(ck25), "ea 0.2": _round(ea02), "ea 2": _round(ea2)}
-    return Verdict(value, ok)
+    n = {
+        "ck 0": nonlinearity(m.curve("ck", 0.0)),
+        "ck 0.25": nonlinearity(m.curve("ck", 0.25)),
+        "ea 0.2": nonlinearity(m.curve("ea", 0.2)),
+        "ea 2": nonlinearity(m.curve("ea", 2.0)),
+    }
+    value = {k: _round(x) for k, x in n.items()}
+    if not all(math.isfinite(x) for x in n.values()):
+        bad = [k for k, x in n.items() if not math.isfinite(x)]
+        return no_evidence(value, f"every Omega of 0.52-1.1 resolved on {', '.join(bad)}")
+    return Verdict(value, n["ck 0.25"] > n["ck 0"] and n["ea 2"] > n["ea 0.2"])
 
 
 def claim_fig8_regimes(m: MethodAnswers) -> Verdict:
-    """Each case: some solution there has the paper's regime (any of coexisting ones)."""
-    got, ok = {}, True
+    """Each case: some solution there has the paper's regime (any of coexisting ones), read
+    against the half gap of the reading the answer was computed at."""
+    got, parts = {}, {}
     for (b, w), want in PAPER_FIG8.items():
+        name = f"b = {b:g}, Omega = {w:g}"
         sols = m.fig8.get((b, w), ())
-        regimes = sorted({s.regime(b / 2) for s in sols})
-        got[f"b = {b:g}, Omega = {w:g}"] = regimes
-        if want == NOT_DOUBLE_SIDED:
-            ok &= bool(regimes) and any(r != DOUBLE_SIDED for r in regimes)
-        else:
-            ok &= want in regimes
-    return Verdict(got, ok)
+        gap = m.half_gap(b)
+        if not sols or gap is None:
+            got[name], parts[name] = [], None
+            continue
+        regimes = sorted({s.regime(gap) for s in sols})
+        got[name] = regimes
+        parts[name] = any(r != DOUBLE_SIDED for r in regimes) if want == NOT_DOUBLE_SIDED else want in regimes
+    return combine(got, parts, "no counted solution at")
 
 
 def claim_fig8_delta_min(m: MethodAnswers) -> Verdict:
@@ -465,8 +643,39 @@ def claim_fig8_delta_min(m: MethodAnswers) -> Verdict:
     sols = m.fig8.get((1.0, 0.65), ())
     mins = sorted(_round(s.minimum) for s in sols)
     if not mins:
-        return Verdict(mins, None)
+        return no_evidence(mins, "a counted solution at b = 1, Omega = 0.65")
     return Verdict(mins, any(abs(v - PAPER_DELTA_MIN[(1.0, 0.65)]) <= DELTA_MIN_TOLERANCE for v in mins))
+
+
+#: 0.52 (Sect. 4.1) against 0.53 (Sect. 4.2): the base design's first range's lower end.
+BASE_RANGE_CONFLICT = 0.01
+#: -b against -b/2 at b = 1 (b_d): where the paper's two gap readings put the back flank.
+GAP_CONFLICT = 0.5
+
+
+def range_miss(paper: dict[float, list[list[float]]]) -> Callable[[Verdict], float | None]:
+    """The largest distance (Omega) of a range end from the other list's nearest range, both
+    ways, over the curves of a double-valued verdict (None where a curve has no range)."""
+
+    def miss(v: Verdict) -> float | None:
+        if not isinstance(v.value, dict):
+            return None
+        worst = 0.0
+        for key, want in paper.items():
+            got = v.value.get(f"{key:g}")
+            if not got:
+                return None
+            for a, b in ((want, got), (got, want)):
+                for lo, hi in a:
+                    worst = max(worst, min(max(abs(lo - o[0]), abs(hi - o[1])) for o in b))
+        return worst
+
+    return miss
+
+
+def delta_min_miss(v: Verdict) -> float | None:
+    mins = v.value if isinstance(v.value, list) else []
+    return min((abs(x - PAPER_DELTA_MIN[(1.0, 0.65)]) for x in mins), default=None)
 
 
 def _double_valued_claim(figure: str, family: str, what: str, paper: dict[float, list]) -> Claim:
@@ -478,6 +687,8 @@ def _double_valued_claim(figure: str, family: str, what: str, paper: dict[float,
         {f"{k:g}": v for k, v in paper.items()},
         claim_double_valued(family, paper),
         inconsistency=BASE_RANGE_QUOTE,
+        conflict=BASE_RANGE_CONFLICT,
+        miss=range_miss(paper),
     )
 
 
@@ -553,21 +764,21 @@ CLAIMS: tuple[Claim, ...] = (
         "jump_frequencies_fall",
         "Fig. 6",
         "the jump frequencies fall as C_k grows",
-        {"0": 0.99, "0.25": 0.985, "0.5": 0.9},
+        {"0": 0.99, "0.25": 0.985, "0.5": 0.9, "test": f"no step up, fall > {JUMP_FALL_TOLERANCE:g}"},
         claim_jump_frequencies_fall,
     ),
     Claim(
         "peaks_shift_left",
         "Fig. 6",
         "the resonance peaks shift left as C_k grows",
-        "left shift",
+        f"both peaks: no step right > {SHIFT_TOLERANCE:g}, left > {SHIFT_TOLERANCE:g} overall",
         claim_peaks_shift_left,
     ),
     Claim(
         "amplitude_grows_with_ck",
         "Fig. 6",
         "the maximum amplitude grows with C_k, but not linearly",
-        "A(0) < A(0.25) < A(0.5), not on a line",
+        f"A(0) < A(0.25) < A(0.5) (steps > {GROWTH_TOLERANCE:.0%}), off a line > {LINEARITY_TOLERANCE:g}",
         claim_amplitude_grows_with_ck,
     ),
     Claim(
@@ -622,6 +833,8 @@ CLAIMS: tuple[Claim, ...] = (
         -2.5,
         claim_fig8_delta_min,
         inconsistency=GAP_QUOTES,
+        conflict=GAP_CONFLICT,
+        miss=delta_min_miss,
     ),
 )
 

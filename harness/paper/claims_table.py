@@ -1,13 +1,18 @@
 """claims.json and claims.md: every claim judged by the three methods, and the cause of each
 "no", named from the numbers.
 
-Causes:
+Verdicts: "holds", "says no", or "no evidence" (the answer has no solution of the kind the claim
+needs where it is judged; the row says what was missing). They are counted apart.
+
+Causes of a row's "no"s, each a measurement:
 - "calibrated": the reconstruction was fitted to the claim, so its row tests nothing;
-- "single-harmonic artefact": the paper's method holds on our set, the converged truth does not;
-- "reconstruction": the paper's method does not hold on the base reconstruction; either some
-  reading of what the paper leaves open makes it hold (the claim turns on the missing data), or
-  none does (then the claim is not reproducible from the paper's text with its own method);
-- "the paper is inconsistent": none holds and the paper contradicts itself on the claim (quoted).
+- "single-harmonic artefact": the describing function says no and the converged HBM says yes at
+  the same reading (the base reconstruction);
+- "reconstruction": the describing function holds at some reading of the reconstructed set's
+  free parameters (the readings of what the paper leaves open, the fitted one included);
+- "the paper is inconsistent": two of the paper's own numbers on the claim conflict by more
+  than the miss they would explain (``Claim.conflict`` against ``Claim.miss``);
+- otherwise "not explained", with the answers' numbers.
 """
 
 from __future__ import annotations
@@ -20,7 +25,8 @@ CALIBRATED = "calibrated"
 ARTEFACT = "single-harmonic artefact"
 RECONSTRUCTION = "reconstruction"
 INCONSISTENT = "the paper is inconsistent"
-TRUTH_SPLIT = "the converged HBM and the FMU disagree"
+NOT_EXPLAINED = "not explained"
+WORDS = {True: "holds", False: "says no", None: "no evidence"}
 
 
 def jsonable(value: Any) -> Any:
@@ -34,14 +40,13 @@ def jsonable(value: Any) -> Any:
 def cause(
     claim: Claim, verdicts: dict[str, Verdict], holds_at: list[str], readings: int
 ) -> dict[str, Any] | None:
-    """The cause of the row's "no"s (None when every answer holds and nothing was fitted)."""
+    """The cause of the row's "no"s (None when no answer says no and nothing was fitted)."""
 
     def said(m: str) -> str:
         v = verdicts.get(m)
         if v is None:
             return "not run"
-        word = {True: "yes", False: "no", None: "cannot judge"}[v.holds]
-        return f"{word} ({_short(v.value)})"
+        return f"{WORDS[v.holds]} ({_short(v.value)})"
 
     if claim.calibrated:
         return {
@@ -51,28 +56,54 @@ def cause(
         }
     if not any(v.holds is False for v in verdicts.values()):
         return None
-    df = verdicts.get("describing_function")
-    truth = [v.holds for m, v in verdicts.items() if m != "describing_function" and v.holds is not None]
+    df, hbm = verdicts.get("describing_function"), verdicts.get("hbm")
     answers = (
         f"describing function {said('describing_function')}; converged HBM {said('hbm')}; FMU {said('fmu')}"
     )
-    if df is not None and df.holds:
-        kind = ARTEFACT if truth and not any(truth) else TRUTH_SPLIT
-        return {"kind": kind, "detail": answers}
+    if df is not None and df.holds is False and hbm is not None and hbm.holds is True:
+        return {
+            "kind": ARTEFACT,
+            "detail": f"at the base reconstruction the describing function says no and the converged "
+            f"HBM holds; {answers}",
+        }
+    if df is not None and df.holds is True:
+        return {
+            "kind": NOT_EXPLAINED,
+            "detail": f"the describing function holds at the base reconstruction and a converged "
+            f"answer says no; {answers}",
+        }
     if holds_at:
         return {
             "kind": RECONSTRUCTION,
             "detail": f"the describing function holds at {len(holds_at)} of {readings} readings of the "
-            f"open parameters, e.g. {holds_at[0]}, not at the base reconstruction "
-            f"({said('describing_function')})",
+            f"open parameters, e.g. {holds_at[0]}; {answers}",
             "holds_at": holds_at,
         }
-    base = f"no reading of the open parameters makes the describing function hold ({readings} tried)"
-    if truth and all(truth):  # the set shows it; the paper's method on the set does not
-        return {"kind": RECONSTRUCTION, "detail": f"{base}, though the converged truth holds; {answers}"}
-    if claim.inconsistency:
-        return {"kind": INCONSISTENT, "detail": f"{claim.inconsistency}; {base}"}
-    return {"kind": RECONSTRUCTION, "detail": f"{base}; base reconstruction {said('describing_function')}"}
+    none = f"no reading of the open parameters makes the describing function hold ({readings} tried)"
+    if claim.conflict is not None and df is not None and claim.miss is not None:
+        miss = claim.miss(df)
+        conflict = claim.conflict
+        if miss is not None and miss <= conflict:
+            return {
+                "kind": INCONSISTENT,
+                "detail": f"{claim.inconsistency}: the paper's numbers differ by {conflict:g}, more than "
+                f"the describing function's miss {miss:.3g}; {answers}",
+                "conflict": conflict,
+                "miss": miss,
+            }
+        why = (
+            f"the paper's own conflict ({conflict:g}) is smaller than the describing function's miss "
+            f"({miss:.3g}), so it does not explain it"
+            if miss is not None
+            else "the describing function's miss is not measured"
+        )
+        return {"kind": NOT_EXPLAINED, "detail": f"{none}; {why}; {answers}"}
+    quote = (
+        f"; the paper's words conflict ({claim.inconsistency}) but not in numbers"
+        if claim.inconsistency
+        else ""
+    )
+    return {"kind": NOT_EXPLAINED, "detail": f"{none}{quote}; {answers}"}
 
 
 def evaluate(
@@ -88,7 +119,7 @@ def evaluate(
         row: dict[str, Any] = {"claim": c.text, "key": c.key, "figure": c.figure, "paper": jsonable(c.paper)}
         for m in METHODS:
             v = verdicts.get(m)
-            row[m] = None if v is None else {"value": jsonable(v.value), "holds": v.holds}
+            row[m] = None if v is None else _verdict_json(v)
         row["describing_function_readings"] = {"tried": len(readings), "holds_at": holds_at}
         row["calibrated"] = c.calibrated
         row["cause"] = cause(c, verdicts, holds_at, len(readings))
@@ -96,18 +127,22 @@ def evaluate(
     return rows
 
 
+def _verdict_json(v: Verdict) -> dict[str, Any]:
+    out = {"value": jsonable(v.value), "holds": v.holds, "verdict": WORDS[v.holds]}
+    if v.holds is None:
+        out["missing"] = v.missing
+    return out
+
+
 def counts(rows: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
-    """Per method, over the rows that are not calibrated: claims that hold, that were judged
-    (yes or no), and that the answer cannot judge."""
+    """Per method, over the rows that are not calibrated: claims that hold, that say no, and
+    with no evidence (and judged = holds + says no)."""
     out = {}
     for m in METHODS:
         rs = [r for r in rows if r.get(m) is not None and not r["calibrated"]]
-        judged = [r for r in rs if r[m]["holds"] is not None]
-        out[m] = {
-            "holds": sum(bool(r[m]["holds"]) for r in judged),
-            "judged": len(judged),
-            "cannot_judge": len(rs) - len(judged),
-        }
+        held = sum(r[m]["holds"] is True for r in rs)
+        no = sum(r[m]["holds"] is False for r in rs)
+        out[m] = {"holds": held, "says_no": no, "no_evidence": len(rs) - held - no, "judged": held + no}
     return out
 
 
@@ -121,8 +156,12 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         cells = [r["figure"], r["claim"], _clip(_short(r["paper"]))]
         for m in METHODS:
             v = r[m]
-            word = "not run" if v is None else {True: "yes", False: "no", None: "n/a"}[v["holds"]]
-            cells.append(word if v is None else f"**{word}**: {_clip(_short(v['value']))}")
+            if v is None:
+                cells.append("not run")
+            elif v["holds"] is None:
+                cells.append(f"**no evidence**: missing {_clip(v['missing'])}")
+            else:
+                cells.append(f"**{WORDS[v['holds']]}**: {_clip(_short(v['value']))}")
         c = r["cause"]
         cells.append("" if c is None else f"{c['kind']}")
         lines.append("| " + " | ".join(cells) + " |")
@@ -148,6 +187,7 @@ __all__ = [
     "ARTEFACT",
     "CALIBRATED",
     "INCONSISTENT",
+    "NOT_EXPLAINED",
     "RECONSTRUCTION",
     "cause",
     "counts",
@@ -163,15 +203,17 @@ def figures_report(result: dict) -> str:
     lines = ["claim | describing function | converged HBM | FMU | cause of a no"]
     for row in result["claims"]:
         verdicts = " | ".join(
-            "-" if row[m] is None else {True: "yes", False: "no", None: "n/a"}[row[m]["holds"]]
-            for m in ("describing_function", "hbm", "fmu")
+            "-" if row[m] is None else WORDS[row[m]["holds"]] for m in ("describing_function", "hbm", "fmu")
         )
         cause = row["cause"]["kind"] if row["cause"] else ""
         lines.append(f"{row['key']} | {verdicts} | {cause}")
     counts = result["counts"]
     lines.append(
         "holds: "
-        + ", ".join(f"{m} {c['holds']} of {c['judged']} ({c['cannot_judge']} n/a)" for m, c in counts.items())
+        + ", ".join(
+            f"{m} {c['holds']}, says no {c['says_no']}, no evidence {c['no_evidence']}"
+            for m, c in counts.items()
+        )
     )
     if result["fit"] is not None:
         fit = result["fit"]

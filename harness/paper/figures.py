@@ -210,7 +210,12 @@ def method_answers(
             for b, w in FIG8_CASES
             if family_point("b", b) in per_design
         }
-    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range)
+    gaps = {
+        b: per_design[family_point("b", b)].half_gap
+        for b, _ in FIG8_CASES
+        if family_point("b", b) in per_design
+    }
+    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range, gaps)
 
 
 def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: dict[str, Any]) -> dict | str:
@@ -380,6 +385,8 @@ def _write_claims(out: Path, run: _Run, scan, answers: dict[str, MethodAnswers],
         return method_answers("describing_function", a, None, _linear_answer(r), resonances, omega_range)
 
     readings = {r.label(): df_reading(r, a) for r, a in scan.items()}
+    if fit is not None and fit["reading"] not in scan:  # the fitted reading is a reading too
+        readings[fit["reading"].label()] = df_reading(fit["reading"], run.df_answers(fit["reading"]))
     (out / "open_parameters.json").write_text(json.dumps(open_parameters(scan), indent=2) + "\n")
     rows = claims_table.evaluate(answers, readings)
     (out / "claims.json").write_text(json.dumps(rows, indent=2) + "\n")

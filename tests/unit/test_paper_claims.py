@@ -37,7 +37,7 @@ def path(vertices: list[tuple[float, float]], mean: float, half_gap: float, per:
     om.append(vertices[-1][0])
     amp.append(vertices[-1][1])
     om, amp = np.array(om), np.array(amp)
-    branch = Branch(om, amp, mean - amp, mean + amp, np.ones(om.size))
+    branch = Branch(om, amp, mean - amp, mean + amp, np.full(om.size, np.nan))  # no stability
     return BranchAnswer("describing_function", (branch,), half_gap)
 
 
@@ -202,7 +202,25 @@ def test_unstable_hbm_solutions_do_not_count_for_amplitudes():
     stable = np.where(b.amplitude > 2.0, 0.0, 1.0)
     a = BranchAnswer("hbm", (dataclasses.replace(b, stable=stable),), 1.0)
     assert a.max_amplitude() <= 2.0 + 1e-12
-    assert a.double_valued_ranges()  # the folds still bound the range
+
+
+def _with_stability(answer: BranchAnswer, middle_stable: bool) -> BranchAnswer:
+    """The branch with known stability: stable outside its folds' middle stretch, the middle
+    stable or not."""
+    b = answer.branches[0]
+    f = b.folds
+    stable = np.ones(b.omega.size)
+    if not middle_stable:
+        stable[f[0] + 1 : f[1]] = 0.0
+    return BranchAnswer("hbm", (dataclasses.replace(b, stable=stable),), answer.half_gap)
+
+
+def test_a_range_needs_a_stable_unstable_fold_pair_wider_than_the_sweep_step():
+    s_curve = path([(0.4, 0.3), (0.6, 3.0), (0.5, 0.8), (0.8, 0.3)], 2.0, 1.0)
+    assert len(_with_stability(s_curve, middle_stable=False).double_valued_ranges()) == 1
+    assert _with_stability(s_curve, middle_stable=True).double_valued_ranges() == []
+    micro = path([(0.4, 0.3), (0.6, 3.0), (0.598, 2.9), (0.8, 0.3)], 2.0, 1.0)  # a 0.002 fold pair
+    assert micro.double_valued_ranges() == [] and micro.effects() == []
 
 
 def rows(direction: str, amplitudes: list[float], steady: list[bool] | None = None) -> tuple:
@@ -241,33 +259,50 @@ def test_range_matching_both_ways_and_residuals():
     assert range_residuals(paper, [[0.525, 0.53]]) == pytest.approx([0.005, 0.005, 0.25, 0.25])
 
 
-def test_causes_follow_the_answers():
+def _kind(c, df, hbm, fmu, holds_at=()):
+    verdicts = {"describing_function": df, "hbm": hbm, "fmu": fmu}
+    got = claims_table.cause(c, verdicts, list(holds_at), 3)
+    return None if got is None else got["kind"]
+
+
+Y, N, E = Verdict(["x"], True), Verdict(["y"], False), Verdict([], None, "nothing")
+
+
+def test_a_single_harmonic_artefact_is_the_df_saying_no_where_the_converged_hbm_holds():
     c = claim("effects_b")
-    y, n = Verdict(["x"], True), Verdict(["y"], False)
-    assert (
-        claims_table.cause(c, {"describing_function": y, "hbm": n, "fmu": n}, [], 3)["kind"]
-        == "single-harmonic artefact"
-    )
-    assert (
-        claims_table.cause(c, {"describing_function": n, "hbm": n, "fmu": n}, ["a reading"], 3)["kind"]
-        == "reconstruction"
-    )
-    assert (
-        claims_table.cause(c, {"describing_function": n, "hbm": y, "fmu": y}, [], 3)["kind"]
-        == "reconstruction"
-    )
-    inconsistent = claim("fig8_regimes")
-    assert (
-        claims_table.cause(inconsistent, {"describing_function": n, "hbm": n, "fmu": n}, [], 3)["kind"]
-        == "the paper is inconsistent"
-    )
-    assert claims_table.cause(c, {"describing_function": y, "hbm": y, "fmu": y}, [], 3) is None
-    truth_only = {"describing_function": n, "hbm": y, "fmu": y}
-    assert claims_table.cause(inconsistent, truth_only, [], 3)["kind"] == "reconstruction"
-    assert (
-        claims_table.cause(claim("linear_resonances"), {"describing_function": y}, [], 3)["kind"]
-        == "calibrated"
-    )
+    assert _kind(c, N, Y, N) == "single-harmonic artefact"
+    assert _kind(c, N, Y, E) == "single-harmonic artefact"
+    # the HBM without evidence and only the FMU saying no: no measurement of an artefact
+    assert _kind(c, Y, E, N) == "not explained"
+    assert _kind(c, Y, N, N) == "not explained"
+
+
+def test_a_reconstruction_is_a_reading_at_which_the_df_holds():
+    c = claim("effects_b")
+    assert _kind(c, N, N, N, ["a reading"]) == "reconstruction"
+    assert _kind(c, N, N, N) == "not explained"
+    assert _kind(c, Y, Y, Y) is None and _kind(c, Y, E, E) is None
+    assert _kind(claim("linear_resonances"), Y, Y, Y) == "calibrated"
+
+
+def test_the_paper_is_inconsistent_only_where_its_conflict_is_larger_than_the_miss():
+    c = claim("double_valued_b")
+    paper = {"1": [[0.56, 0.68]], "2": [[0.52, 0.535], [0.92, 0.985]], "4": [[0.88, 0.95]]}
+    near = Verdict(paper | {"2": [[0.528, 0.535], [0.92, 0.985]]}, False)  # 0.008 off: within 0.01
+    far = Verdict(paper | {"2": [[0.6, 0.7], [0.92, 0.985]]}, False)
+    assert c.miss(near) == pytest.approx(0.008)
+    assert _kind(c, near, N, N) == "the paper is inconsistent"
+    assert _kind(c, far, N, N) == "not explained"
+    # words that conflict, but no two numbers: never "inconsistent"
+    assert _kind(claim("fig8_regimes"), N, N, N) == "not explained"
+    assert _kind(claim("fig8_delta_min"), Verdict([-2.2], False), N, N) == "the paper is inconsistent"
+    assert _kind(claim("fig8_delta_min"), Verdict([0.14], False), N, N) == "not explained"
+
+
+def test_a_verdict_without_evidence_says_what_was_missing():
+    with pytest.raises(ValueError, match="missing"):
+        Verdict({}, None)
+    assert [v.word for v in (Y, N, E)] == ["holds", "says no", "no evidence"]
 
 
 def test_an_answer_without_steady_points_cannot_judge_an_amplitude_claim():
@@ -277,9 +312,11 @@ def test_an_answer_without_steady_points_cannot_judge_an_amplitude_claim():
     for key in ("amplitude_grows_with_ea", "s2b1_not_excited_ea02"):
         assert claim(key).measure(m).holds is None, key
     rows_ = claims_table.evaluate({"fmu": m})
-    assert claims_table.counts(rows_)["fmu"]["cannot_judge"] >= 2
+    c = claims_table.counts(rows_)["fmu"]
+    assert c["no_evidence"] >= 2 and c["holds"] + c["says_no"] + c["no_evidence"] == len(CLAIMS) - 1
     row = next(r for r in rows_ if r["key"] == "amplitude_grows_with_ea")
     assert row["cause"] is None  # nothing said no
+    assert row["fmu"]["verdict"] == "no evidence" and row["fmu"]["missing"]
 
 
 def test_a_branch_method_that_never_reached_the_resonances_cannot_judge_its_ranges():
