@@ -14,8 +14,27 @@ import numpy as np
 import pytest
 
 from harness.paper import claims_table
-from harness.paper.answers import Branch, BranchAnswer, SweepAnswer, SweepPointRow
-from harness.paper.claims import CLAIMS, Verdict, claim, range_residuals, ranges_agree
+from harness.paper.answers import (
+    EDGE,
+    GAP,
+    PEAK,
+    Branch,
+    BranchAnswer,
+    Solution,
+    SweepAnswer,
+    SweepPointRow,
+    Window,
+)
+from harness.paper.claims import (
+    CLAIMS,
+    FIG8_CASES,
+    MethodAnswers,
+    Verdict,
+    claim,
+    curve_ranges_agree,
+    range_residuals,
+    ranges_agree,
+)
 from harness.paper.designs import family_point
 from harness.paper.figures import method_answers
 
@@ -327,3 +346,99 @@ def test_a_branch_method_that_never_reached_the_resonances_cannot_judge_its_rang
         assert claim(key).measure(m).holds is None, key
     gap = _with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.6, 0.3)])  # C_k = 0.5 stops at 0.6
     assert claim("jump_frequencies_fall").measure(answers(gap)).holds is None
+
+
+# --- each defect's test: yes, no and no evidence --------------------------------------------------
+def test_a_resonance_peak_is_a_local_maximum_not_a_windows_edge():
+    window = Window(0.7, 1.6)
+    peaked = path([(0.7, 0.3), (1.2, 2.0), (1.6, 0.3), (2.0, 0.3)], 2.0, 1.0)
+    got = peaked.resonance_peak(1.287, window)
+    assert got.status == PEAK and got.solution.omega == pytest.approx(1.2)
+    rising = path([(0.7, 0.3), (2.0, 3.0)], 2.0, 1.0)  # towards the next mode: no maximum here
+    assert rising.resonance_peak(1.287, window).status == EDGE
+    # the maximum lies on unstable solutions only: not resolved
+    b = peaked.branches[0]
+    hbm = BranchAnswer("hbm", (dataclasses.replace(b, stable=np.where(b.amplitude > 1.5, 0.0, 1.0)),), 1.0)
+    assert hbm.resonance_peak(1.287, window).status == GAP
+
+
+def _second_mode_rising(vertices):
+    """The curve with its tail rising to the next mode above 1.634 (no second peak)."""
+    return [(w, a) for w, a in vertices if w < 1.1] + [(1.1, 0.3), (2.0, 4.0)]
+
+
+def test_nonlinear_resonances_says_no_where_the_curve_only_rises_to_the_next_mode():
+    assert holds("nonlinear_resonances", answers())
+    rising = answers(_with(("b", 2.0), _second_mode_rising(world()[("b", 2.0)][0])))
+    v = claim("nonlinear_resonances").measure(rising)
+    assert v.holds is False and v.value["second_peak"] == "no maximum"
+    # the base curve without solutions in the second window: no evidence
+    short = answers(_with(("b", 2.0), [(w, a) for w, a in world()[("b", 2.0)][0] if w < 0.7]))
+    assert claim("nonlinear_resonances").measure(short).holds is None
+
+
+def test_amplitude_grows_with_ck_reads_the_named_resonances_not_a_third_modes_peak():
+    third = {("ck", v): (world()[("ck", v)][0][:-1] + [(1.9, 12.0), (2.0, 11.0)], 2.0) for v in (0.0, 0.5)}
+    curves = world() | third
+    curves[("b", 2.0)] = (world()[("b", 2.0)][0][:-1] + [(1.9, 12.0), (2.0, 11.0)], 2.0)
+    m = answers(curves)
+    assert m.curve("ck", 0.0).max_amplitude() == pytest.approx(12.0)  # the global maximum
+    assert holds("amplitude_grows_with_ck", m)
+    aperiodic = _with(("ck", 0.0), [(0.05, 0.3), (0.3, 0.3)])  # never reached a resonance
+    assert claim("amplitude_grows_with_ck").measure(answers(aperiodic)).holds is None
+
+
+def test_jump_frequencies_must_fall_by_more_than_the_stated_tolerance():
+    drift = _with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + softening(0.915, 0.982, 1.5) + TAIL)
+    v = claim("jump_frequencies_fall").measure(answers(drift))  # 0.99 -> 0.985 -> 0.982
+    assert v.holds is False and v.value["fall"] == pytest.approx(0.008)
+    assert holds("jump_frequencies_fall", answers())
+
+
+def test_effects_are_read_at_the_resonances():
+    # a softening S far below the resonances at b = 1 does not count against its hardening
+    low = softening(0.2, 0.25, 2.0)
+    b1 = world()[("b", 1.0)][0]
+    curves = _with(("b", 1.0), [(0.05, 0.3)] + low + [(0.3, 0.3)] + b1[1:])
+    m = answers(curves)
+    assert "softening" in m.curve("b", 1.0).effects() and holds("effects_b", m)
+
+
+def _fig8_answers(half_gap_b1: float, minimum: float):
+    sols = {(b, w): () for b, w in FIG8_CASES}
+    sols[(1.0, 0.65)] = (Solution(0.65, 1.0, minimum, minimum + 2.0),)
+    return MethodAnswers("hbm", {}, sols, {}, RESONANCES, (0.05, 2.0), {1.0: half_gap_b1})
+
+
+def test_fig8_regimes_reads_the_gap_edge_of_the_reading_and_says_no_evidence_for_missing_cases():
+    # delta_min -0.8 at b = 1: double-sided behind a +-b/2 gap, single-sided behind +-b
+    half, full = _fig8_answers(0.5, -0.8), _fig8_answers(1.0, -0.8)
+    assert claim("fig8_regimes").measure(half).value["b = 1, Omega = 0.65"] == ["double_sided_impact"]
+    assert claim("fig8_regimes").measure(full).value["b = 1, Omega = 0.65"] == ["single_sided_impact"]
+    assert claim("fig8_regimes").measure(half).holds is None  # 8 of 9 cases without a solution
+    assert claim("fig8_regimes").measure(full).holds is False  # the one case says no
+    assert holds("fig8_regimes", answers())
+
+
+def _sweep_family(up_amps, down_amps, steady):
+    up, down = rows("up", up_amps, steady), rows("down", down_amps, steady)
+    return SweepAnswer(up, down, 1.0)
+
+
+def test_a_sweep_without_steady_motion_across_the_papers_ranges_has_no_evidence():
+    flags = [True] * 3 + [False] * 4 + [True] * 4
+    aperiodic = _sweep_family(LOW, HIGH, flags)
+    steady_same = _sweep_family(LOW, LOW, None)
+    hysteresis = _sweep_family(LOW, HIGH, None)  # 0.43-0.46
+    assert not aperiodic.covers(0.42, 0.47) and steady_same.covers(0.42, 0.47)
+    paper = [[0.43, 0.46]]
+    assert curve_ranges_agree(aperiodic, paper) is None
+    assert curve_ranges_agree(steady_same, paper) is False
+    assert curve_ranges_agree(hysteresis, paper) is True
+    # an extra range the answer does show is a no whatever else it missed
+    assert curve_ranges_agree(hysteresis, [[0.48, 0.49]]) is False
+    per = {family_point("b", v): aperiodic for v in (1.0, 2.0, 4.0)}
+    m = method_answers("fmu", per, {}, {}, RESONANCES, (0.05, 2.0))
+    for key in ("double_valued_b", "effects_b"):
+        v = claim(key).measure(m)
+        assert v.holds is None and v.missing, key
