@@ -15,7 +15,7 @@ from typing import Any
 BASE_BACKLASH = "2"
 #: the cause names of claims_table, grouped by what they say about the paper or the methods
 INCONSISTENT = "the paper is inconsistent"
-DISAGREE = "the converged HBM and the FMU disagree"
+NOT_EXPLAINED = "not explained"
 ARTEFACT = "single-harmonic artefact"
 METHOD_NAMES = {
     "describing_function": "the describing function",
@@ -33,12 +33,25 @@ def _per_value(values: dict[str, Any]) -> str:
     return ", ".join(f"{k}: {'n/a' if v is None else f'{v:.4g}'}" for k, v in values.items())
 
 
+def _value(value: Any) -> str:
+    if isinstance(value, dict) and all(v is None or isinstance(v, int | float) for v in value.values()):
+        return _per_value(value)
+    if isinstance(value, dict):
+        return ", ".join(f"{k}: {v}" for k, v in value.items())
+    return str(value)
+
+
 def _claims_with(rows: list[dict[str, Any]], kind: str) -> list[str]:
     return [r["claim"] for r in rows if r["cause"] and r["cause"]["kind"] == kind]
 
 
 def _unjudged(rows: list[dict[str, Any]], method: str) -> list[str]:
-    return [r["claim"] for r in rows if not r["calibrated"] and r[method]["holds"] is None]
+    """The claims the method has no evidence for, each with what was missing."""
+    return [
+        f"{r['claim']} (missing {r[method].get('missing') or 'evidence'})"
+        for r in rows
+        if not r["calibrated"] and r[method]["holds"] is None
+    ]
 
 
 def _rows(n: int) -> str:
@@ -65,7 +78,7 @@ def method_findings(rows: list[dict[str, Any]]) -> list[str]:
     if "nonlinear_resonances" in by_key and "linear_resonances" in by_key:
         peak = (by_key["nonlinear_resonances"]["describing_function"]["value"] or {}).get("first_peak")
         linear = by_key["linear_resonances"]["paper"][0]
-        if peak is not None:
+        if isinstance(peak, int | float):
             side = "below" if peak < linear else "above"
             out.append(
                 f"- Its first peak lies {side} the linear resonance ({peak:.3g} against {linear:.3g})."
@@ -73,9 +86,9 @@ def method_findings(rows: list[dict[str, Any]]) -> list[str]:
     artefacts = [r for r in rows if r["cause"] and r["cause"]["kind"] == ARTEFACT]
     for r in artefacts:
         out.append(
-            f'- Single-harmonic artefact, "{r["claim"]}": the describing function gives '
-            f"{_per_value(r['describing_function']['value'])}, the converged HBM "
-            f"{_per_value(r['hbm']['value'])}."
+            f'- Single-harmonic artefact, "{r["claim"]}": the describing function says no with '
+            f"{_value(r['describing_function']['value'])}, the converged HBM holds with "
+            f"{_value(r['hbm']['value'])}."
         )
     return out
 
@@ -107,8 +120,8 @@ def verdict_findings(rows: list[dict[str, Any]]) -> list[str]:
     """Bullets on the rows whose cause lies beyond the reconstruction, and on the unjudged."""
     out = []
     for kind, lead in (
-        (DISAGREE, "The converged HBM and the FMU disagree on"),
-        (INCONSISTENT, "The paper contradicts itself on"),
+        (INCONSISTENT, "The paper's own numbers conflict by more than the miss on"),
+        (NOT_EXPLAINED, 'No measurement explains the "no" of'),
     ):
         claims = _claims_with(rows, kind)
         if claims:
@@ -118,7 +131,7 @@ def verdict_findings(rows: list[dict[str, Any]]) -> list[str]:
         if claims:
             name = METHOD_NAMES[method]
             out.append(
-                f"- {name[0].upper() + name[1:]} cannot judge {_rows(len(claims))}: {_quoted(claims)}."
+                f"- {name[0].upper() + name[1:]} has no evidence on {_rows(len(claims))}: {_quoted(claims)}."
             )
     return out
 

@@ -119,7 +119,8 @@ def claims_table(claims: Path) -> str:
 
 
 def claims_counts(claims: Path) -> str:
-    """Per method, over the claims that are not calibrated: how many hold, say no, or cannot judge."""
+    """Per method, over the claims that are not calibrated: how many hold, say no, or have no
+    evidence (no solution of the kind the claim needs where it is judged)."""
     from harness.paper.claims_table import counts
 
     labels = {
@@ -127,17 +128,10 @@ def claims_counts(claims: Path) -> str:
         "hbm": "the converged HBM",
         "fmu": "the FMU",
     }
-    lines = ["| answer | holds | says no | n/a |", "|---|---|---|---|"]
+    lines = ["| answer | holds | says no | no evidence |", "|---|---|---|---|"]
     for method, c in counts(json.loads(claims.read_text())).items():
         lines.append(
-            _row(
-                [
-                    labels.get(method, method),
-                    str(c["holds"]),
-                    str(c["judged"] - c["holds"]),
-                    str(c["cannot_judge"]),
-                ]
-            )
+            _row([labels.get(method, method), str(c["holds"]), str(c["says_no"]), str(c["no_evidence"])])
         )
     return "\n".join(lines) + "\n"
 
@@ -290,7 +284,7 @@ def claims_causes(claims: Path) -> str:
     clean = sum(r["cause"] is None for r in rows)
     return (
         f'Causes of the rows with a "no": {", ".join(parts)}; {clean} '
-        f"{'row holds' if clean == 1 else 'rows hold'} wherever judged, "
+        f'{"row has" if clean == 1 else "rows have"} no "no" (each answer holds or has no evidence), '
         f"{sum(r['calibrated'] for r in rows)} calibrated.\n"
     )
 

@@ -55,7 +55,9 @@ def test_small_figures_run_judges_every_claim_and_resumes_to_the_same_answers(tm
     assert [r["key"] for r in rows] == [c.key for c in CLAIMS]
     for r in rows:
         for m in ("describing_function", "hbm", "fmu"):
-            assert set(r[m]) == {"value", "holds"}, (r["key"], m)
+            want = {"value", "holds", "verdict"} | ({"missing"} if r[m]["holds"] is None else set())
+            assert set(r[m]) == want, (r["key"], m)
+            assert r[m]["holds"] is not None or r[m]["missing"], (r["key"], m)
         assert r["cause"] is None or r["cause"]["kind"]
     fit = json.loads((tmp_path / "fit.json").read_text())
     assert len(fit["grid"]) == 5 and fit["best_label"]  # 1 xi x 2 gaps x 2 phasings + the other load

@@ -56,10 +56,10 @@ def test_the_fit_sentences_need_a_fit_and_name_its_farthest_curve(tmp_path):
 def test_a_row_without_a_cause_of_that_kind_drops_its_sentence(tmp_path):
     rows = _rows()
     for r in rows:
-        if r["cause"] and r["cause"]["kind"] == "the converged HBM and the FMU disagree":
+        if r["cause"] and r["cause"]["kind"] == "not explained":
             r["cause"] = None
-    assert "disagree" not in findings(_write(tmp_path, rows))
-    assert "disagree" in findings(_write(tmp_path, _rows()))
+    assert "No measurement explains" not in findings(_write(tmp_path, rows))
+    assert "No measurement explains" in findings(_write(tmp_path, _rows()))
 
 
 def test_importing_a_figures_run_copies_its_files_and_refuses_an_unfinished_run(tmp_path):
