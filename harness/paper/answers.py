@@ -14,11 +14,12 @@ Every amplitude is the half peak-to-peak of the mesh deflection in b_d, every ex
 Omega is w / w_d. Only steady (FMU) or, where stability is known, stable (HBM) solutions enter
 an amplitude comparison; double-valued ranges follow the definition of each method.
 
-A resonance peak (``resonance_peak``) is a local maximum of the named resonance: from the
-counted solution nearest the linear resonance, the climb to higher amplitude along a branch (or
-a sweep, in its order) until both neighbours are lower. A climb that leaves the resonance's
-window still rising found no maximum of that resonance ("edge"); one that runs into a point
-without a counted solution (unstable, aperiodic, the end of a branch) found no evidence ("gap").
+A resonance peak (``resonance_peak``) is a local maximum of the named resonance: along a branch
+(or a sweep, in its order), a counted solution inside the resonance's window whose two
+neighbours are known and lower; the largest such. A path whose largest point in the window
+rises across the window's edge has no maximum of that resonance ("edge"); one whose rise runs
+into points without a counted solution (unstable, aperiodic, the end of a branch) gives no
+evidence ("gap").
 """
 
 from __future__ import annotations
@@ -120,9 +121,9 @@ class Window:
 
 @dataclass(frozen=True)
 class ResonancePeak:
-    """What the climb from a linear resonance found: status PEAK (solution: the local maximum),
-    EDGE (still rising where it left the window: the resonance has no maximum of its own) or
-    GAP (rising into a point without a counted solution: no evidence)."""
+    """What was found of a resonance's peak: status PEAK (solution: the local maximum), EDGE
+    (still rising where the path leaves the window: the resonance has no maximum of its own) or
+    GAP (rising into points without a counted solution: no evidence)."""
 
     status: str
     solution: Solution | None = None
@@ -140,35 +141,35 @@ class PathPoint:
 
 
 def climb(path: list[PathPoint], resonance: float, window: Window) -> ResonancePeak | None:
-    """The local maximum reached from the counted point of ``path`` nearest ``resonance`` inside
-    ``window`` (None when the path has no counted point there). A flat stretch is followed both
-    ways (it is no maximum of its own)."""
+    """The resonance's peak on one path: its largest local maximum inside ``window`` (a counted
+    point whose two neighbours along the path are known and lower); else EDGE where the path's
+    largest counted point there rises across the window's edge, else GAP; None when the path
+    has no counted point in the window. ``resonance`` names the window's resonance."""
     inside = [i for i, p in enumerate(path) if p.counted and p.omega in window]
     if not inside:
         return None
-    return _climb(path, min(inside, key=lambda k: abs(path[k].omega - resonance)), window, set())
+    maxima = [i for i in inside if _local_maximum(path, i)]
+    if maxima:
+        return ResonancePeak(PEAK, path[max(maxima, key=lambda k: path[k].amplitude)].solution)
+    top = max(inside, key=lambda k: path[k].amplitude)
+    beyond = [path[j] for j in (top - 1, top + 1) if 0 <= j < len(path) and path[j].omega not in window]
+    if any(n.amplitude >= path[top].amplitude for n in beyond if math.isfinite(n.amplitude)):
+        return ResonancePeak(EDGE)
+    return ResonancePeak(GAP)
 
 
-def _climb(path: list[PathPoint], i: int, window: Window, seen: set[int]) -> ResonancePeak:
-    while True:
-        seen.add(i)
-        here = path[i]
-        near = [j for j in (i - 1, i + 1) if 0 <= j < len(path)]
-        up = [j for j in near if path[j].counted and path[j].amplitude > here.amplitude]
-        flat = [j for j in near if path[j].counted and path[j].amplitude == here.amplitude and j not in seen]
-        if up or len(flat) == 1:
-            j = max(up, key=lambda k: path[k].amplitude) if up else flat[0]
-            if path[j].omega not in window:
-                return ResonancePeak(EDGE)
-            i = j
-            continue
-        if flat:  # in the middle of a flat stretch: both ways
-            return best_peak([_climb(path, j, window, seen) for j in flat]) or ResonancePeak(GAP)
-        known = [path[j] for j in near if math.isfinite(path[j].amplitude)]
-        if len(near) == 2 and len(known) == 2 and all(n.amplitude <= here.amplitude for n in known):
-            if any(n.amplitude < here.amplitude for n in known):
-                return ResonancePeak(PEAK, here.solution)
-        return ResonancePeak(GAP)  # the end of the path, or an unknown or uncounted rise
+def _local_maximum(path: list[PathPoint], i: int) -> bool:
+    """Point i is a maximum along the path: the flat run of equal amplitude it starts has known,
+    lower neighbours on both sides."""
+    here = path[i].amplitude
+    if i > 0 and path[i - 1].amplitude == here:
+        return False  # counted once, at the run's first point
+    j = i
+    while j + 1 < len(path) and path[j + 1].amplitude == here:
+        j += 1
+    if i == 0 or j == len(path) - 1:
+        return False
+    return all(math.isfinite(path[k].amplitude) and path[k].amplitude < here for k in (i - 1, j + 1))
 
 
 def best_peak(found: list[ResonancePeak | None]) -> ResonancePeak | None:

@@ -338,7 +338,7 @@ def claim_no_contact_loss_off_resonance(m: MethodAnswers) -> Verdict:
     for v, a in m.family("b"):
         found[f"{v:g}"] = sorted({s.regime(a.half_gap) for s in a.solutions() if off_resonance(s.omega)})
     parts = {f"b = {k}": (r == [NO_IMPACT]) if r else None for k, r in found.items()}
-    return combine(found, parts, "no counted solution off resonance on")
+    return combine(found, parts, "a counted solution off resonance on")
 
 
 def _ranges(answer: Answer | None) -> list[list[float]]:
@@ -379,7 +379,7 @@ def claim_double_valued(
             f"{family} = {v:g}": curve_ranges_agree(fam[v], r) if v in fam else None for v, r in paper.items()
         }
         return combine(
-            value, parts, "no solution of the kind ranges are read from across the paper's ranges of"
+            value, parts, "a steady (FMU) or stable (branch) solution at every Omega of the paper's ranges on"
         )
 
     return measure
@@ -402,7 +402,7 @@ def claim_effects(m: MethodAnswers) -> Verdict:
             parts[f"b = {v:g}"] = True
         else:
             parts[f"b = {v:g}"] = False if a.covers(*NEAR_RESONANCE) else None
-    return combine({f"{v:g}": e for v, e in got.items()}, parts, "near the resonances no resolved jump on")
+    return combine({f"{v:g}": e for v, e in got.items()}, parts, "every Omega of 0.52-1.1 resolved (steady or stable) on")
 
 
 def claim_regimes_with_b(m: MethodAnswers) -> Verdict:
@@ -416,7 +416,7 @@ def claim_regimes_with_b(m: MethodAnswers) -> Verdict:
     }
     if large and DOUBLE_SIDED in large:
         parts["b = 4"] = False
-    return combine(value, parts, "no counted solution in 0.52-1.1 on")
+    return combine(value, parts, "a counted solution in 0.52-1.1 on")
 
 
 def claim_regimes_coexist(m: MethodAnswers) -> Verdict:
@@ -462,7 +462,7 @@ def claim_nonlinear_resonances(m: MethodAnswers) -> Verdict:
     if parts["second resonance"]:
         parts["second resonance"] = p2.solution.omega < PAPER_RESONANCES[1]
     return combine(
-        value, parts, "no resolved peak (a climb ran into unstable, aperiodic or absent points) at"
+        value, parts, "a resolved peak (its rise runs into unstable, aperiodic or absent points) at the"
     )
 
 
@@ -473,7 +473,7 @@ def claim_jumps_every_ck(m: MethodAnswers) -> Verdict:
     parts = {
         f"C_k = {v:g}": True if got[v] > 0 else (False if a.covers(*NEAR_RESONANCE) else None) for v, a in fam
     }
-    return combine(value, parts, "no range and not every Omega of 0.52-1.1 resolved at")
+    return combine(value, parts, "a range, or every Omega of 0.52-1.1 resolved, at")
 
 
 def _second_window_jump(answer: Answer, window: Window) -> float | None:
@@ -525,7 +525,7 @@ def claim_peaks_shift_left(m: MethodAnswers) -> Verdict:
             w = [p.solution.omega for p in col]
             steps = [b - a for a, b in zip(w, w[1:])]
             parts[name] = all(s <= SHIFT_TOLERANCE for s in steps) and w[-1] - w[0] < -SHIFT_TOLERANCE
-    return combine(value, parts, "no resolved peak on every C_k curve for the")
+    return combine(value, parts, "a resolved peak on every C_k curve at the")
 
 
 def claim_amplitude_grows_with_ck(m: MethodAnswers) -> Verdict:
@@ -635,7 +635,7 @@ def claim_fig8_regimes(m: MethodAnswers) -> Verdict:
         regimes = sorted({s.regime(gap) for s in sols})
         got[name] = regimes
         parts[name] = any(r != DOUBLE_SIDED for r in regimes) if want == NOT_DOUBLE_SIDED else want in regimes
-    return combine(got, parts, "no counted solution at")
+    return combine(got, parts, "a counted solution at")
 
 
 def claim_fig8_delta_min(m: MethodAnswers) -> Verdict:

@@ -363,8 +363,9 @@ def test_a_resonance_peak_is_a_local_maximum_not_a_windows_edge():
 
 
 def _second_mode_rising(vertices):
-    """The curve with its tail rising to the next mode above 1.634 (no second peak)."""
-    return [(w, a) for w, a in vertices if w < 1.1] + [(1.1, 0.3), (2.0, 4.0)]
+    """The curve without its second resonance: above 0.75 it only rises, to the next mode above
+    1.634."""
+    return [(w, a) for w, a in vertices if w < 0.7] + [(0.75, 0.3), (2.0, 4.0)]
 
 
 def test_nonlinear_resonances_says_no_where_the_curve_only_rises_to_the_next_mode():
@@ -442,3 +443,12 @@ def test_a_sweep_without_steady_motion_across_the_papers_ranges_has_no_evidence(
     for key in ("double_valued_b", "effects_b"):
         v = claim(key).measure(m)
         assert v.holds is None and v.missing, key
+
+
+def test_a_resonance_peak_is_the_largest_maximum_over_every_pass_through_the_resonance():
+    # the point nearest 0.389 in Omega sits on a small fold of the lower branch; the branch's
+    # first pass through 0.389 climbs to the resonance's peak at 0.45
+    curve = path([(0.2, 0.3), (0.45, 5.0), (0.35, 1.0), (0.389, 1.3), (0.38, 1.2), (0.6, 0.3)], 2.0, 1.0)
+    got = curve.resonance_peak(0.389, Window(0.05, 0.7))
+    assert got.status == PEAK and got.solution.omega == pytest.approx(0.45)
+    assert got.solution.amplitude == pytest.approx(5.0)
