@@ -402,7 +402,9 @@ def claim_effects(m: MethodAnswers) -> Verdict:
             parts[f"b = {v:g}"] = True
         else:
             parts[f"b = {v:g}"] = False if a.covers(*NEAR_RESONANCE) else None
-    return combine({f"{v:g}": e for v, e in got.items()}, parts, "every Omega of 0.52-1.1 resolved (steady or stable) on")
+    return combine(
+        {f"{v:g}": e for v, e in got.items()}, parts, "every Omega of 0.52-1.1 resolved (steady or stable) on"
+    )
 
 
 def claim_regimes_with_b(m: MethodAnswers) -> Verdict:

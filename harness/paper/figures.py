@@ -343,10 +343,13 @@ def _fit(run: _Run, scan, phases, timings: dict[str, float]) -> dict[str, Any]:
     return fit
 
 
-def _linear_answer(reading: OpenParameters) -> dict[float, dict[str, float]]:
-    """The linear set's mesh amplitudes at the paper's resonances under one reading."""
+def _linear_answer(
+    reading: OpenParameters, method: str = "df", harmonics: int = 1
+) -> dict[float, dict[str, float]]:
+    """The linear set's mesh amplitudes at the paper's resonances under one reading, by one
+    method's own harmonic balance (the describing function's by default)."""
     design = PaperDesign(0.0, 0.0, 2.0).design(reading)
-    return methods.linear_mesh_amplitudes(design, PAPER_RESONANCES, LINEAR_MESHES)
+    return methods.harmonic_mesh_amplitudes(design, PAPER_RESONANCES, LINEAR_MESHES, method, harmonics)
 
 
 def _answers(run: _Run, per_method: dict[str, Any], fig8: dict) -> dict[str, MethodAnswers]:
@@ -364,13 +367,15 @@ def _answers(run: _Run, per_method: dict[str, Any], fig8: dict) -> dict[str, Met
         )
         for k, c in fig8.items()
     }
-    linear = _linear_answer(BASE)
+    linear = {  # each method's own answer on the linear set
+        "describing_function": _linear_answer(BASE),
+        "hbm": _linear_answer(BASE, "aft", run.options.hbm_harmonics),
+        "fmu": run.linear_fmu(),
+    }
     out = {}
     for m, a in per_method.items():
         fmu = m == "fmu"
-        out[m] = method_answers(
-            m, a, fmu_fig8 if fmu else None, run.linear_fmu() if fmu else linear, resonances, omega_range
-        )
+        out[m] = method_answers(m, a, fmu_fig8 if fmu else None, linear[m], resonances, omega_range)
     return out
 
 

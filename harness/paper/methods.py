@@ -233,3 +233,27 @@ def branch_table(answer: BranchAnswer) -> dict[str, np.ndarray]:
         ):
             cols[name] += list(a)
     return {k: np.array(v, dtype=float) for k, v in cols.items()}
+
+
+def harmonic_mesh_amplitudes(
+    design, omegas: tuple[float, ...], meshes: tuple[str, ...], method: str, harmonics: int
+) -> dict[float, dict[str, float]]:
+    """One harmonic balance's own answer on a design at each Omega: ``method`` 'df' (H = 1, the
+    paper's describing functions) or 'aft' (H harmonics, the converged HBM), solved by Newton
+    from the static state; the half peak-to-peak of each mesh deflection, in b_d. An Omega
+    where Newton does not converge is left out."""
+    import gearset
+    from harness.hbm.continuation import correct
+    from harness.hbm.gear_problem import GearHarmonicBalance
+    from harness.hbm.options import HarmonicOptions
+    from harness.hbm.output import summarise
+
+    system = gearset.assemble(design.network())
+    problem = GearHarmonicBalance(system, HarmonicOptions(method=method, harmonics=harmonics))
+    out = {}
+    for w in omegas:
+        point = correct(problem, problem.static_guess(), w)
+        if point.converged:
+            amp = summarise(problem, point.x, w).amplitude
+            out[w] = {m: float(amp[system.mesh_index(m)] / design.length_scale) for m in meshes}
+    return out
