@@ -228,8 +228,15 @@ class Answer:
         aperiodic there): where it has not, its double-valued ranges there are unknown."""
         raise NotImplementedError
 
-    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
+    def effect_folds(self, lo: float = -math.inf, hi: float = math.inf) -> list[tuple[str, Solution]]:
+        """Per double-valued range meeting [lo, hi]: its effect (hardening / softening) and the
+        solution on its upper branch at the jump (the larger-amplitude fold, or the sweep point
+        at the jump's top)."""
         raise NotImplementedError
+
+    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
+        """Hardening / softening of the ranges that meet [lo, hi]."""
+        return sorted({e for e, _ in self.effect_folds(lo, hi)})
 
 
 @dataclass(frozen=True)
@@ -278,15 +285,14 @@ class BranchAnswer(Answer):
     def double_valued_ranges(self) -> list[list[float]]:
         return merge([sorted([a.omega, b.omega]) for a, b in self.fold_pairs()])
 
-    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
-        """Hardening / softening of the fold pairs whose range meets [lo, hi]."""
-        found = set()
+    def effect_folds(self, lo: float = -math.inf, hi: float = math.inf) -> list[tuple[str, Solution]]:
+        out = []
         for a, b in self.fold_pairs():
             if max(a.omega, b.omega) < lo or min(a.omega, b.omega) > hi:
                 continue
             upper, lower = (a, b) if a.amplitude > b.amplitude else (b, a)
-            found.add(HARDENING if upper.omega > lower.omega else SOFTENING)
-        return sorted(found)
+            out.append((HARDENING if upper.omega > lower.omega else SOFTENING, upper))
+        return out
 
     def solutions_at(self, omega: float) -> list[Solution]:
         out = []
@@ -407,18 +413,20 @@ class SweepAnswer(Answer):
             last = i
         return runs
 
-    def effects(self, lo: float = -math.inf, hi: float = math.inf) -> list[str]:
+    def effect_folds(self, lo: float = -math.inf, hi: float = math.inf) -> list[tuple[str, Solution]]:
         """From the up sweep's jumps out of a hysteresis (the last differing point, then the
-        first agreeing neighbour) within [lo, hi]; a drop there is hardening, a rise softening."""
+        first agreeing neighbour) within [lo, hi]; a drop there is hardening (its top: the last
+        differing point), a rise softening (its top: the agreeing one)."""
         pairs = self._pairs()
         down = {round(q.omega, 9): q for _, q in pairs}
         ups = sorted((p for p, _ in pairs), key=lambda p: p.omega)
-        found = set()
+        out = []
         for a, b in zip(ups, ups[1:]):
             qa, qb = down[round(a.omega, 9)], down[round(b.omega, 9)]
             if self._differs(a, qa) and not self._differs(b, qb) and lo <= a.omega <= hi:
-                found.add(SOFTENING if b.amplitude > a.amplitude else HARDENING)
-        return sorted(found)
+                rise = b.amplitude > a.amplitude
+                out.append((SOFTENING, b.solution()) if rise else (HARDENING, a.solution()))
+        return out
 
     def solutions_at(self, omega: float) -> list[Solution]:
         out = []

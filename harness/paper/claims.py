@@ -649,6 +649,102 @@ def claim_fig8_delta_min(m: MethodAnswers) -> Verdict:
     return Verdict(mins, any(abs(v - PAPER_DELTA_MIN[(1.0, 0.65)]) <= DELTA_MIN_TOLERANCE for v in mins))
 
 
+def claim_resonances_close(m: MethodAnswers) -> Verdict:
+    """Sect. 3: the two nonlinear resonances lie closer to each other than the linear ones (by
+    more than SHIFT_TOLERANCE), on the base curve."""
+    base = m.base
+    if base is None:
+        return no_evidence("not measured", "the base curve")
+    p1, p2 = _peak(base, m, 0), _peak(base, m, 1)
+    linear = PAPER_RESONANCES[1] - PAPER_RESONANCES[0]
+    value = {"first_peak": _peak_value(p1), "second_peak": _peak_value(p2), "linear_distance": linear}
+    parts = {"first resonance": _peak_part(p1), "second resonance": _peak_part(p2)}
+    if not all(parts.values()):
+        return combine(
+            value, parts, "a resolved peak (its rise runs into unstable, aperiodic or absent points) at the"
+        )
+    value["distance"] = _round(p2.solution.omega - p1.solution.omega)
+    return Verdict(value, p2.solution.omega - p1.solution.omega < linear - SHIFT_TOLERANCE)
+
+
+def _near_resonance_folds(m: MethodAnswers) -> dict[float, list[tuple[str, str]]]:
+    """Per b: (effect, regime of its upper branch at the jump) of every range near the resonances."""
+    return {
+        v: [(e, s.regime(a.half_gap)) for e, s in a.effect_folds(*NEAR_RESONANCE)] for v, a in m.family("b")
+    }
+
+
+def claim_contact_loss_in_ranges(m: MethodAnswers) -> Verdict:
+    """Sect. 4.1: the double-valued ranges near the resonances mean contact loss: the upper
+    branch of every range there, on any b curve, leaves the drive flank (single- or
+    double-sided impact). Curves without a range there have nothing to check."""
+    folds = _near_resonance_folds(m)
+    value = {f"{v:g}": [r for _, r in f] for v, f in folds.items()}
+    parts = {f"b = {v:g}": all(r != NO_IMPACT for _, r in f) for v, f in folds.items() if f}
+    if not parts:  # a statement about the ranges there are: none, nothing to look into
+        return no_evidence(value, "a double-valued range near the resonances on any b curve")
+    return combine(value, parts, "")
+
+
+#: Sect. 4.1: the impact regime each effect indicates
+EFFECT_REGIME = {HARDENING: DOUBLE_SIDED, SOFTENING: SINGLE_SIDED}
+
+
+def claim_effects_match_impacts(m: MethodAnswers) -> Verdict:
+    """Sect. 4.1: hardening indicates double-sided impacts, softening single-sided ones: the
+    upper branch of each range near the resonances, at its jump, has its effect's regime."""
+    folds = _near_resonance_folds(m)
+    value = {f"{v:g}": [f"{e}: {r}" for e, r in f] for v, f in folds.items()}
+    parts = {f"b = {v:g}": all(EFFECT_REGIME[e] == r for e, r in f) for v, f in folds.items() if f}
+    if not parts:
+        return no_evidence(value, "a double-valued range near the resonances on any b curve")
+    return combine(value, parts, "")
+
+
+#: Sect. 4.1: at b = 2 both effects lie within this span
+BOTH_EFFECTS_SPAN = (0.52, 0.535)
+
+
+def claim_both_effects_b2(m: MethodAnswers) -> Verdict:
+    """Sect. 4.1: at b = 2, hardening and softening both within 0.52 <= Omega <= 0.535 (ranges
+    meeting it)."""
+    a = m.curve("b", 2.0)
+    if a is None:
+        return no_evidence("not measured", "the b = 2 curve")
+    got = a.effects(*BOTH_EFFECTS_SPAN)
+    if set(got) == {HARDENING, SOFTENING}:
+        return Verdict(got, True)
+    lo, hi = BOTH_EFFECTS_SPAN
+    if a.covers(lo - RANGE_TOLERANCE, hi + RANGE_TOLERANCE):
+        return Verdict(got, False)
+    return no_evidence(
+        got, f"every Omega of {lo - RANGE_TOLERANCE:g}-{hi + RANGE_TOLERANCE:g} resolved at b = 2"
+    )
+
+
+#: Sect. 4.4's bounds of delta_min per Fig. 8 case, as (lower, upper) in units of b (the
+#: paper's -b, 0 criteria): double-sided below -b, single-sided in (-b, 0), none above 0;
+#: at b = 4 only "larger than -b".
+PAPER_FIG8_BOUNDS = dict(
+    zip(
+        FIG8_CASES,
+        ((-math.inf, -1.0), (-1.0, 0.0), (0.0, math.inf)) * 2 + ((-1.0, math.inf),) * 3,
+        strict=True,
+    )
+)
+
+
+def claim_fig8_delta_min_bounds(m: MethodAnswers) -> Verdict:
+    """Sect. 4.4: at each case some solution's delta_min lies within the paper's bounds."""
+    got, parts = {}, {}
+    for (b, w), (lo, hi) in PAPER_FIG8_BOUNDS.items():
+        name = f"b = {b:g}, Omega = {w:g}"
+        mins = sorted(s.minimum for s in m.fig8.get((b, w), ()))
+        got[name] = [_round(x) for x in mins]
+        parts[name] = any(lo * b < x < hi * b for x in mins) if mins else None
+    return combine(got, parts, "a counted solution at")
+
+
 #: 0.52 (Sect. 4.1) against 0.53 (Sect. 4.2): the base design's first range's lower end.
 BASE_RANGE_CONFLICT = 0.01
 #: -b against -b/2 at b = 1 (b_d): where the paper's two gap readings put the back flank.
@@ -719,6 +815,13 @@ CLAIMS: tuple[Claim, ...] = (
         inconsistency=DF_GAIN_QUOTE,
     ),
     Claim(
+        "resonances_close",
+        "Fig. 4",
+        "the two nonlinear resonances are close to each other",
+        f"peak distance < {PAPER_RESONANCES[1] - PAPER_RESONANCES[0]:.3g} - {SHIFT_TOLERANCE:g}",
+        claim_resonances_close,
+    ),
+    Claim(
         "regimes_coexist",
         "Fig. 4",
         "no-impact, single- and double-sided impact motions coexist near the resonances",
@@ -746,6 +849,27 @@ CLAIMS: tuple[Claim, ...] = (
         "hardening at b = 1, hardening and softening at b = 2, softening at b = 4",
         {f"{k:g}": v for k, v in PAPER_EFFECTS.items()},
         claim_effects,
+    ),
+    Claim(
+        "contact_loss_in_ranges",
+        "Fig. 5",
+        "the double-valued solutions near the resonances mean contact loss",
+        "every range's upper branch impacts",
+        claim_contact_loss_in_ranges,
+    ),
+    Claim(
+        "effects_match_impacts",
+        "Fig. 5",
+        "hardening indicates double-sided impacts, softening single-sided ones",
+        {HARDENING: DOUBLE_SIDED, SOFTENING: SINGLE_SIDED},
+        claim_effects_match_impacts,
+    ),
+    Claim(
+        "both_effects_b2",
+        "Fig. 5",
+        "at b = 2 softening and hardening both exist within 0.52 <= Omega <= 0.535",
+        [HARDENING, SOFTENING],
+        claim_both_effects_b2,
     ),
     Claim(
         "regimes_with_b",
@@ -837,6 +961,18 @@ CLAIMS: tuple[Claim, ...] = (
         inconsistency=GAP_QUOTES,
         conflict=GAP_CONFLICT,
         miss=delta_min_miss,
+    ),
+)
+
+
+CLAIMS = (
+    *CLAIMS,
+    Claim(
+        "fig8_delta_min_bounds",
+        "Fig. 8",
+        "delta_min per case against Sect. 4.4's bounds (-b, 0)",
+        {f"b = {b:g}, Omega = {w:g}": [lo, hi] for (b, w), (lo, hi) in PAPER_FIG8_BOUNDS.items()},
+        claim_fig8_delta_min_bounds,
     ),
 )
 

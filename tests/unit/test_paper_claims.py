@@ -78,15 +78,16 @@ def softening(lo: float, hi: float, top: float) -> list[tuple[float, float]]:
     return [(lo - 0.07, 0.3), (hi, 1.2), (lo, top), (hi + 0.015, 1.5)]
 
 
+B2_JUMP = [(0.52, 3.5), (0.535, 4.0), (0.525, 0.8), (0.532, 1.0), (0.526, 1.4), (0.585, 0.5), (0.7, 0.3)]
+
+
 def world() -> dict:
     """(family, value) -> vertex lists and means of every curve of the paper world."""
     return {
-        ("b", 1.0): (OFF + hardening(0.56, 0.68, 4.2, 3.0) + [(0.95, 1.5)] + TAIL, 1.5),
-        # the jump straight up at 0.52: double-sided there, none below
-        ("b", 2.0): (
-            OFF + hardening(0.525, 0.535, 4.0, 3.5, at=0.52) + softening(0.92, 0.985, 2.0) + TAIL,
-            2.0,
-        ),
+        ("b", 1.0): (OFF + hardening(0.56, 0.68, 4.2, 3.0) + [(0.95, 1.7)] + TAIL, 1.5),
+        # the jump straight up at 0.52: double-sided there (delta_min below -b), none below; a
+        # softening S inside the hardening one, within 0.52-0.535
+        ("b", 2.0): (OFF + B2_JUMP + softening(0.92, 0.985, 2.0) + TAIL, 1.4),
         ("b", 4.0): (OFF + [(0.55, 0.5), (0.7, 0.5)] + softening(0.88, 0.95, 2.5) + TAIL, 3.0),
         ("ck", 0.0): (OFF + hardening(0.55, 0.57, 3.0, 2.0) + softening(0.96, 0.99, 1.6) + TAIL, 2.0),
         ("ck", 0.5): (CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL, 2.0),
@@ -142,7 +143,7 @@ BREAKS = {
     ),
     # the base curve never reaches the back flank
     "regimes_coexist": lambda: answers(
-        _with(("b", 2.0), [(w, min(a, 2.5)) for w, a in world()[("b", 2.0)][0]])
+        _with(("b", 2.0), [(w, min(a, 2.3)) for w, a in world()[("b", 2.0)][0]])
     ),
     # b = 4 off resonance 40 % above the others
     "overlap_off_resonance": lambda: answers(
@@ -192,6 +193,22 @@ BREAKS = {
     "fig8_regimes": lambda: answers(_with(("b", 1.0), mean=5.0)),
     # delta_min -1.5 instead of -2.5 at b = 1, Omega = 0.65
     "fig8_delta_min": lambda: answers(_with(("b", 1.0), mean=2.5)),
+    # the second peak at 1.43: the two resonances as far apart as the linear ones
+    "resonances_close": lambda: answers(
+        _with(("b", 2.0), OFF + B2_JUMP + [(1.0, 0.3)] + softening(1.43, 1.45, 2.0) + [(2.0, 0.3)])
+    ),
+    # b = 4's range without contact loss: its upper branch stays on the drive flank
+    "contact_loss_in_ranges": lambda: answers(_with(("b", 4.0), mean=5.0)),
+    # b = 1's hardening without a back-flank impact
+    "effects_match_impacts": lambda: answers(_with(("b", 1.0), mean=5.0)),
+    # b = 2 without the softening S inside 0.52-0.535
+    "both_effects_b2": lambda: answers(
+        _with(
+            ("b", 2.0), OFF + hardening(0.525, 0.535, 4.0, 3.5, at=0.52) + softening(0.92, 0.985, 2.0) + TAIL
+        )
+    ),
+    # b = 2 lifted: delta_min above -b at 0.52 and above 0 at 0.95
+    "fig8_delta_min_bounds": lambda: answers(_with(("b", 2.0), mean=2.5)),
 }
 
 
@@ -452,3 +469,28 @@ def test_a_resonance_peak_is_the_largest_maximum_over_every_pass_through_the_res
     got = curve.resonance_peak(0.389, Window(0.05, 0.7))
     assert got.status == PEAK and got.solution.omega == pytest.approx(0.45)
     assert got.solution.amplitude == pytest.approx(5.0)
+
+
+def test_the_new_rows_have_no_evidence_where_nothing_was_resolved():
+    # no curve of the b family reaches the resonances: no range to look into, no peak
+    short = world()
+    for v in (1.0, 2.0, 4.0):
+        short[("b", v)] = ([(0.05, 0.3), (0.3, 0.3)], 2.0)
+    m = answers(short)
+    for key in ("contact_loss_in_ranges", "effects_match_impacts", "both_effects_b2", "resonances_close"):
+        v = claim(key).measure(m)
+        assert v.holds is None and v.missing, key
+    # Fig. 8 bounds: one case with a solution that holds, the rest missing
+    sols = {(b, w): () for b, w in FIG8_CASES}
+    sols[(1.0, 0.65)] = (Solution(0.65, 2.0, -2.5, 1.5),)
+    few = MethodAnswers("hbm", {}, sols, {}, RESONANCES, (0.05, 2.0), {1.0: 0.5})
+    v = claim("fig8_delta_min_bounds").measure(few)
+    assert v.holds is None and "b = 4, Omega = 1.5" in v.missing
+    sols[(1.0, 0.65)] = (Solution(0.65, 2.0, -0.5, 1.5),)  # above -b: the paper's bound fails
+    assert claim("fig8_delta_min_bounds").measure(dataclasses.replace(few, fig8=sols)).holds is False
+
+
+def test_a_curve_without_ranges_has_nothing_to_check_for_what_the_ranges_mean():
+    flat = answers(_with(("b", 1.0), OFF + [(0.7, 0.3)] + TAIL))
+    for key in ("contact_loss_in_ranges", "effects_match_impacts"):
+        assert holds(key, flat), key
