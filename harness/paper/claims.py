@@ -118,7 +118,9 @@ class MethodAnswers:
     (b, Omega) -> the solutions there (b_d) with their half gap b/2 (b_d). linear_meshes:
     Omega -> {mesh: amplitude (b_d)} of the linear set (b = 0, C_k = 0) at the paper's linear
     resonances. resonances: the set's linear in-phase resonances in (0, ~2.5], ascending.
-    omega_range: the range every answer covers."""
+    omega_range: the range every answer covers. fig8_half_gap: b -> the reading's half gap
+    (b_d). reference: the time integration's (FMU's) answers the method is compared with, point
+    by point (None where none ran at this method's reading)."""
 
     method: str
     families: dict[str, tuple[tuple[float, Answer], ...]]
@@ -127,6 +129,7 @@ class MethodAnswers:
     resonances: tuple[float, ...]
     omega_range: tuple[float, float] = (0.05, 2.0)
     fig8_half_gap: dict[float, float] | None = None
+    reference: MethodAnswers | None = None
 
     def half_gap(self, b: float) -> float | None:
         """The half gap (b_d) of the reading at backlash b: that of the b family's answer, or
@@ -205,7 +208,8 @@ class Claim:
     it, so it cannot test anything. inconsistency: the paper's own contradicting words, if any.
     conflict: how far two of the paper's own numbers on it differ (in the unit of ``miss``),
     where they are numbers. miss: of a verdict, how far its value lies from the paper's (the
-    paper's inconsistency explains a "no" only when conflict >= miss)."""
+    paper's inconsistency explains a "no" only when conflict >= miss). methods: the methods
+    judged (a comparison with the time integration has no FMU column: the FMU is its reference)."""
 
     key: str
     figure: str
@@ -216,6 +220,7 @@ class Claim:
     inconsistency: str | None = None
     conflict: float | None = None
     miss: Callable[[Verdict], float | None] | None = None
+    methods: tuple[str, ...] = ("describing_function", "hbm", "fmu")
 
 
 # --- measurements on one answer -------------------------------------------------------------------
@@ -745,6 +750,48 @@ def claim_fig8_delta_min_bounds(m: MethodAnswers) -> Verdict:
     return combine(got, parts, "a counted solution at")
 
 
+#: A method's amplitude coincides with the time integration's within this share of it, plus
+#: COINCIDENT_FLOOR (b_d) for the smallest motions.
+COINCIDENT_TOLERANCE = 0.10
+COINCIDENT_FLOOR = 0.01
+#: "Very coincident": this share of the compared points coincides.
+COINCIDENT_SHARE = 0.9
+
+
+def claim_matches_time_integration(m: MethodAnswers) -> Verdict:
+    """Sect. 4.4: the method's results are 'very coincident' with numerical integration: at
+    every Omega of every curve where the time integration has a counted (steady period-1)
+    motion and the method a counted solution, some solution lies within COINCIDENT_TOLERANCE of
+    it; at least COINCIDENT_SHARE of those points coincide. Points where the method has no
+    counted solution are not compared (fewer than half compared: no evidence)."""
+    ref = m.reference
+    if ref is None:
+        return no_evidence("not measured", "a time integration at this reading")
+    per_curve, compared, matched, total = {}, 0, 0, 0
+    for family, curves in ref.families.items():
+        for v, r in curves:
+            a = m.curve(family, v)
+            if a is None or (family != "b" and abs(v - {"ck": 0.25, "ea": 2.0}[family]) <= 1e-9):
+                continue  # the base design once, in the b family
+            n = c = 0
+            for s in r.solutions():
+                total += 1
+                mine = a.solutions_at(s.omega)
+                if not mine:
+                    continue
+                n += 1
+                tol = COINCIDENT_TOLERANCE * s.amplitude + COINCIDENT_FLOOR
+                c += any(abs(x.amplitude - s.amplitude) <= tol for x in mine)
+            compared, matched = compared + n, matched + c
+            per_curve[f"{family} = {v:g}"] = f"{c} of {n}"
+    value = {"coincide": matched, "compared": compared, "reference_points": total, "per_curve": per_curve}
+    if total == 0 or compared < 0.5 * total:
+        return no_evidence(
+            value, f"a counted solution at {compared} of {total} steady time-integration points"
+        )
+    return Verdict(value, matched >= COINCIDENT_SHARE * compared)
+
+
 #: 0.52 (Sect. 4.1) against 0.53 (Sect. 4.2): the base design's first range's lower end.
 BASE_RANGE_CONFLICT = 0.01
 #: -b against -b/2 at b = 1 (b_d): where the paper's two gap readings put the back flank.
@@ -967,6 +1014,15 @@ CLAIMS: tuple[Claim, ...] = (
 
 CLAIMS = (
     *CLAIMS,
+    Claim(
+        "matches_time_integration",
+        "Sect. 4.4",
+        "the method's results are very coincident with numerical integration",
+        f"{COINCIDENT_SHARE:.0%} of the steady FMU points within {COINCIDENT_TOLERANCE:.0%} + "
+        f"{COINCIDENT_FLOOR:g}",
+        claim_matches_time_integration,
+        methods=("describing_function", "hbm"),
+    ),
     Claim(
         "fig8_delta_min_bounds",
         "Fig. 8",

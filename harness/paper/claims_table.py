@@ -114,7 +114,7 @@ def evaluate(
     readings = readings or {}
     rows = []
     for c in CLAIMS:
-        verdicts = {m: c.measure(answers[m]) for m in METHODS if m in answers}
+        verdicts = {m: c.measure(answers[m]) for m in c.methods if m in answers}
         holds_at = [label for label, ans in readings.items() if c.measure(ans).holds]
         row: dict[str, Any] = {"claim": c.text, "key": c.key, "figure": c.figure, "paper": jsonable(c.paper)}
         for m in METHODS:
@@ -157,7 +157,7 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         for m in METHODS:
             v = r[m]
             if v is None:
-                cells.append("not run")
+                cells.append("-")
             elif v["holds"] is None:
                 cells.append(f"**no evidence**: missing {_clip(v['missing'])}")
             else:

@@ -196,9 +196,11 @@ def method_answers(
     linear: dict[float, dict[str, float]],
     resonances: tuple[float, ...],
     omega_range: tuple[float, float],
+    reference: MethodAnswers | None = None,
 ) -> MethodAnswers:
     """One method's answers arranged as the claims read them; the Fig. 8 solutions of a branch
-    method are its solutions at each case on the b family."""
+    method are its solutions at each case on the b family. reference: the FMU's answers at the
+    same reading, which a branch method is compared with point by point."""
     fams = {}
     for family, values in FAMILIES.values():
         fams[family] = tuple(
@@ -215,7 +217,7 @@ def method_answers(
         for b, _ in FIG8_CASES
         if family_point("b", b) in per_design
     }
-    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range, gaps)
+    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range, gaps, reference)
 
 
 def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: dict[str, Any]) -> dict | str:
@@ -372,11 +374,12 @@ def _answers(run: _Run, per_method: dict[str, Any], fig8: dict) -> dict[str, Met
         "hbm": _linear_answer(BASE, "aft", run.options.hbm_harmonics),
         "fmu": run.linear_fmu(),
     }
+    fmu = method_answers("fmu", per_method["fmu"], fmu_fig8, linear["fmu"], resonances, omega_range)
     out = {}
     for m, a in per_method.items():
-        fmu = m == "fmu"
-        out[m] = method_answers(m, a, fmu_fig8 if fmu else None, linear[m], resonances, omega_range)
-    return out
+        if m != "fmu":
+            out[m] = method_answers(m, a, None, linear[m], resonances, omega_range, fmu)
+    return out | {"fmu": fmu}
 
 
 def _write_claims(out: Path, run: _Run, scan, answers: dict[str, MethodAnswers], fit) -> list[dict]:

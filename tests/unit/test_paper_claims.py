@@ -106,9 +106,10 @@ def answers(curves: dict | None = None, **changes) -> object:
     per_design.setdefault(family_point("ck", 0.25), base)
     per_design.setdefault(family_point("ea", 2.0), base)
     fields = {"linear": LINEAR, "resonances": RESONANCES} | changes
-    return method_answers(
+    m = method_answers(
         "describing_function", per_design, None, fields["linear"], fields["resonances"], (0.05, 2.0)
     )
+    return dataclasses.replace(m, reference=m)  # the world's time integration: the world itself
 
 
 def holds(key: str, m) -> bool:
@@ -206,6 +207,16 @@ BREAKS = {
         _with(
             ("b", 2.0), OFF + hardening(0.525, 0.535, 4.0, 3.5, at=0.52) + softening(0.92, 0.985, 2.0) + TAIL
         )
+    ),
+    # the time integration's b curves 40 % above the method's
+    "matches_time_integration": lambda: dataclasses.replace(
+        answers(),
+        reference=answers(
+            {
+                k: ([(w, 1.4 * a) for w, a in v], mu) if k[0] == "b" else (v, mu)
+                for k, (v, mu) in world().items()
+            }
+        ),
     ),
     # b = 2 lifted: delta_min above -b at 0.52 and above 0 at 0.95
     "fig8_delta_min_bounds": lambda: answers(_with(("b", 2.0), mean=2.5)),
@@ -349,7 +360,9 @@ def test_an_answer_without_steady_points_cannot_judge_an_amplitude_claim():
         assert claim(key).measure(m).holds is None, key
     rows_ = claims_table.evaluate({"fmu": m})
     c = claims_table.counts(rows_)["fmu"]
-    assert c["no_evidence"] >= 2 and c["holds"] + c["says_no"] + c["no_evidence"] == len(CLAIMS) - 1
+    assert c["no_evidence"] >= 2 and c["holds"] + c["says_no"] + c["no_evidence"] == sum(
+        "fmu" in k.methods and not k.calibrated for k in CLAIMS
+    )
     row = next(r for r in rows_ if r["key"] == "amplitude_grows_with_ea")
     assert row["cause"] is None  # nothing said no
     assert row["fmu"]["verdict"] == "no evidence" and row["fmu"]["missing"]
@@ -494,3 +507,15 @@ def test_a_curve_without_ranges_has_nothing_to_check_for_what_the_ranges_mean():
     flat = answers(_with(("b", 1.0), OFF + [(0.7, 0.3)] + TAIL))
     for key in ("contact_loss_in_ranges", "effects_match_impacts"):
         assert holds(key, flat), key
+
+
+def test_a_method_compared_with_time_integration_where_it_has_solutions_only():
+    m = answers()
+    assert claim("matches_time_integration").measure(dataclasses.replace(m, reference=None)).holds is None
+    # the method reached only Omega < 0.3 on every curve: most reference points uncompared
+    short = {k: ([(0.05, 0.3), (0.3, 0.3)], mu) for k, (_, mu) in world().items()}
+    v = claim("matches_time_integration").measure(dataclasses.replace(answers(short), reference=m))
+    assert v.holds is None and "steady time-integration points" in v.missing
+    rows_ = claims_table.evaluate({"describing_function": m, "fmu": m})
+    row = next(r for r in rows_ if r["key"] == "matches_time_integration")
+    assert row["fmu"] is None and row["describing_function"]["holds"] is True
