@@ -50,7 +50,7 @@ def _unjudged(rows: list[dict[str, Any]], method: str) -> list[str]:
     return [
         f"{r['claim']} (missing {r[method].get('missing') or 'evidence'})"
         for r in rows
-        if not r["calibrated"] and r[method]["holds"] is None
+        if not r["calibrated"] and r[method] is not None and r[method]["holds"] is None
     ]
 
 

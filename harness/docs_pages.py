@@ -289,12 +289,40 @@ def claims_causes(claims: Path) -> str:
     )
 
 
+def claims_summary(claims: Path) -> str:
+    """Two sentences: what reproduces and what does not, and why, in the run's numbers."""
+    from harness.paper.claims_table import counts
+
+    rows = json.loads(claims.read_text())
+    c = counts(rows)
+    df, hbm, fmu = c["describing_function"], c["hbm"], c["fmu"]
+    n = df["holds"] + df["says_no"] + df["no_evidence"]
+    kinds: dict[str, int] = {}
+    for r in rows:
+        if r["cause"] is not None and not r["calibrated"]:
+            kinds[r["cause"]["kind"]] = kinds.get(r["cause"]["kind"], 0) + 1
+    return (
+        f"What reproduces: of the paper's {n} statements the table judges (the calibrated linear "
+        f"resonances aside), its own method holds on {df['holds']} on the reconstructed set, the "
+        f"converged HBM on {hbm['holds']} and the FMU on {fmu['holds']}; "
+        f'{kinds.get("reconstruction", 0)} rows with a "no" hold with the paper\'s method at another '
+        f"reading of what the paper leaves open (damping, gap, phasing, load). What does not, and "
+        f"why: the paper's method says no on {df['says_no']} (on {kinds.get('single-harmonic artefact', 0)} "
+        f"rows a single-harmonic artefact, the converged HBM holding), the HBM and the FMU have no "
+        f"evidence on {hbm['no_evidence']} and {fmu['no_evidence']} rows (no stable or steady motion "
+        f"where the claim is judged: the base study's TE leaves the set aperiodic near the "
+        f"resonances), and on {kinds.get('not explained', 0)} rows no measurement explains the "
+        f'"no".\n'
+    )
+
+
 #: block name -> (its source, the function that writes it)
 BLOCKS: dict[str, tuple[Path, Callable[[Path], str]]] = {
     "claims-table": (CLAIMS_JSON, claims_table),
     "claims-counts": (CLAIMS_JSON, claims_counts),
     "claims-causes": (CLAIMS_JSON, claims_causes),
     "claims-findings": (CLAIMS_JSON, findings),
+    "claims-summary": (CLAIMS_JSON, claims_summary),
     "performance": (BENCH_JSON, performance_table),
     "native-performance": (NATIVE_JSON, native_table),
     "main-summary": (SUMMARY_JSON, main_summary),

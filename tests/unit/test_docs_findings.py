@@ -76,3 +76,14 @@ def test_importing_a_figures_run_copies_its_files_and_refuses_an_unfinished_run(
     copied = import_figures(run, root)
     assert copied == [root / CLAIMS_JSON]
     assert Path("docs/paper/claims.md") in stale_pages(root)
+
+
+def test_the_readme_summary_counts_the_verdicts_and_causes_of_the_run(tmp_path):
+    from harness.docs_pages import claims_summary
+
+    rows = _rows()
+    held = sum(r["describing_function"]["holds"] is True and not r["calibrated"] for r in rows)
+    assert f"its own method holds on {held} on" in claims_summary(_write(tmp_path, rows))
+    row = next(r for r in rows if r["describing_function"]["holds"] is False and not r["calibrated"])
+    row["describing_function"]["holds"] = True
+    assert f"its own method holds on {held + 1} on" in claims_summary(_write(tmp_path, rows))
