@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 
-from harness.paper.claims import CLAIMS
+from harness.paper.claims import CLAIMS, claim
 from harness.paper.designs import PaperDesign
 from harness.paper.figures import FigureOptions, run_figures
 from harness.paper.tasks import fig8_task
@@ -55,6 +55,9 @@ def test_small_figures_run_judges_every_claim_and_resumes_to_the_same_answers(tm
     assert [r["key"] for r in rows] == [c.key for c in CLAIMS]
     for r in rows:
         for m in ("describing_function", "hbm", "fmu"):
+            if m not in claim(r["key"]).methods:
+                assert r[m] is None, (r["key"], m)  # the row's reference, not a column
+                continue
             want = {"value", "holds", "verdict"} | ({"missing"} if r[m]["holds"] is None else set())
             assert set(r[m]) == want, (r["key"], m)
             assert r[m]["holds"] is not None or r[m]["missing"], (r["key"], m)
