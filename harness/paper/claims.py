@@ -209,7 +209,9 @@ class Claim:
     conflict: how far two of the paper's own numbers on it differ (in the unit of ``miss``),
     where they are numbers. miss: of a verdict, how far its value lies from the paper's (the
     paper's inconsistency explains a "no" only when conflict >= miss). methods: the methods
-    judged (a comparison with the time integration has no FMU column: the FMU is its reference)."""
+    judged (a comparison with the time integration has no FMU column: the FMU is its reference).
+    contradicts: the key of a row whose statement of the paper excludes this one's (no answer
+    can make both hold)."""
 
     key: str
     figure: str
@@ -221,6 +223,7 @@ class Claim:
     conflict: float | None = None
     miss: Callable[[Verdict], float | None] | None = None
     methods: tuple[str, ...] = ("describing_function", "hbm", "fmu")
+    contradicts: str | None = None
 
 
 # --- measurements on one answer -------------------------------------------------------------------
@@ -792,6 +795,35 @@ def claim_matches_time_integration(m: MethodAnswers) -> Verdict:
     return Verdict(value, matched >= COINCIDENT_SHARE * compared)
 
 
+def claim_ea2_strengthens(m: MethodAnswers) -> Verdict:
+    """Sect. 4.3: 'the increasing of the transmission errors will strengthen the nonlinearity of
+    the system when e_a = 2': N(e_a 2) > N(e_a 1) (against the row before it, which reads the
+    same curves as falling from e_a = 1 to 2)."""
+    n = {v: nonlinearity(a) for v, a in m.family("ea") if v in (1.0, 2.0)}
+    value = {f"{v:g}": _round(x) for v, x in n.items()}
+    if len(n) != 2 or not all(math.isfinite(x) for x in n.values()):
+        return no_evidence(value, _unresolved("ea", n))
+    return Verdict(value, n[2.0] > n[1.0])
+
+
+def claim_tvms_no_impression(m: MethodAnswers) -> Verdict:
+    """Sect. 4.2: 'time-varying mesh stiffness makes no impression on impact characteristic':
+    the impact regimes near the resonances (0.52 <= Omega <= 1.1) are the same at every C_k."""
+    fam = m.family("ck")
+    got = {v: sorted(a.regimes_in(*NEAR_RESONANCE)) for v, a in fam}
+    value = {f"{v:g}": r for v, r in got.items()}
+    # only curves that resolve the whole span are compared: a partial one's regimes are a sample
+    resolved = {v: tuple(got[v]) for v, a in fam if a.covers(*NEAR_RESONANCE)}
+    if len(set(resolved.values())) > 1:
+        return Verdict(value, False)
+    if len(resolved) < 3:
+        partial = [f"C_k = {v:g}" for v, _ in fam if v not in resolved]
+        return no_evidence(
+            value, f"every Omega of 0.52-1.1 resolved on {', '.join(partial) or 'three C_k curves'}"
+        )
+    return Verdict(value, True)
+
+
 #: 0.52 (Sect. 4.1) against 0.53 (Sect. 4.2): the base design's first range's lower end.
 BASE_RANGE_CONFLICT = 0.01
 #: -b against -b/2 at b = 1 (b_d): where the paper's two gap readings put the back flank.
@@ -934,6 +966,13 @@ CLAIMS: tuple[Claim, ...] = (
         claim_jumps_every_ck,
     ),
     Claim(
+        "tvms_no_impression",
+        "Fig. 6",
+        "time-varying stiffness makes no impression on the impact characteristic",
+        "the same regimes near the resonances at every C_k",
+        claim_tvms_no_impression,
+    ),
+    Claim(
         "jump_frequencies_fall",
         "Fig. 6",
         "the jump frequencies fall as C_k grows",
@@ -976,6 +1015,15 @@ CLAIMS: tuple[Claim, ...] = (
         "N(1) > N(0.2), N(1) > N(2)",
         claim_nonlinearity_rises_then_falls,
         inconsistency=TE_NONLINEARITY_QUOTE,
+    ),
+    Claim(
+        "ea2_strengthens_nonlinearity",
+        "Fig. 7",
+        "the larger TE strengthens the nonlinearity at e_a = 2 (against e_a = 1)",
+        "N(2) > N(1)",
+        claim_ea2_strengthens,
+        inconsistency=TE_NONLINEARITY_QUOTE,
+        contradicts="nonlinearity_rises_then_falls",
     ),
     Claim(
         "amplitude_grows_with_ea",

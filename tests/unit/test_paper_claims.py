@@ -89,7 +89,7 @@ def world() -> dict:
         # softening S inside the hardening one, within 0.52-0.535
         ("b", 2.0): (OFF + B2_JUMP + softening(0.92, 0.985, 2.0) + TAIL, 1.4),
         ("b", 4.0): (OFF + [(0.55, 0.5), (0.7, 0.5)] + softening(0.88, 0.95, 2.5) + TAIL, 3.0),
-        ("ck", 0.0): (OFF + hardening(0.55, 0.57, 3.0, 2.0) + softening(0.96, 0.99, 1.6) + TAIL, 2.0),
+        ("ck", 0.0): (OFF + hardening(0.55, 0.57, 3.5, 2.0) + softening(0.96, 0.99, 1.6) + TAIL, 2.0),
         ("ck", 0.5): (CK_OFF + [(0.50, 6.0), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL, 2.0),
         ("ea", 0.2): ([(0.05, 0.05), (0.5, 0.15), (0.95, 0.19), (2.0, 0.05)], 2.0),
         ("ea", 1.0): ([(0.05, 0.3), (0.55, 0.5), (0.7, 1.5), (0.6, 1.55), (0.9, 0.3), (2.0, 0.3)], 2.0),
@@ -116,10 +116,17 @@ def holds(key: str, m) -> bool:
     return claim(key).measure(m).holds
 
 
+#: rows whose statements of the paper exclude each other: on the paper world one of each pair holds
+CONTRADICTING = {c.key for c in CLAIMS if c.contradicts} | {c.contradicts for c in CLAIMS if c.contradicts}
+
+
 def test_every_claim_holds_on_the_paper_world():
     m = answers()
     failed = {c.key: c.measure(m).value for c in CLAIMS if not c.measure(m).holds}
-    assert failed == {}
+    assert set(failed) <= CONTRADICTING
+    for c in CLAIMS:
+        if c.contradicts:  # exactly one of the pair: the paper says both
+            assert holds(c.key, m) != holds(c.contradicts, m), c.key
 
 
 def _with(key: tuple[str, float], vertices=None, mean=None) -> dict:
@@ -172,9 +179,9 @@ BREAKS = {
     "peaks_shift_left": lambda: answers(
         _with(("ck", 0.5), CK_OFF + [(0.50, 6.0), (0.7, 0.3), (1.05, 2.5)] + TAIL)
     ),
-    # the three maxima on a line: 3, 4, 5
+    # the three maxima on a line: 3.5, 4, 4.5
     "amplitude_grows_with_ck": lambda: answers(
-        _with(("ck", 0.5), CK_OFF + [(0.50, 5.0), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL)
+        _with(("ck", 0.5), CK_OFF + [(0.50, 4.5), (0.7, 0.3)] + softening(0.86, 0.90, 1.5) + TAIL)
     ),
     "s2b1_not_excited_ea02": lambda: answers(_with(("ea", 0.2), [(0.05, 0.05), (0.5, 0.3), (2.0, 0.05)])),
     # e_a = 1's jump reaches the back flank
@@ -218,6 +225,13 @@ BREAKS = {
             }
         ),
     ),
+    # (a pair with nonlinearity_rises_then_falls: the world keeps that one, so this change, e_a =
+    # 1's range narrower than the base's 0.075, must make this one hold)
+    "ea2_strengthens_nonlinearity": lambda: answers(
+        _with(("ea", 1.0), [(0.05, 0.3), (0.55, 0.5), (0.7, 1.5), (0.66, 1.55), (0.9, 0.3), (2.0, 0.3)])
+    ),
+    # C_k = 0.5 without the back-flank impacts the other curves have near resonance
+    "tvms_no_impression": lambda: answers(_with(("ck", 0.5), mean=8.0)),
     # b = 2 lifted: delta_min above -b at 0.52 and above 0 at 0.95
     "fig8_delta_min_bounds": lambda: answers(_with(("b", 2.0), mean=2.5)),
 }
@@ -229,6 +243,10 @@ def test_every_claim_has_a_case_that_makes_it_say_no():
 
 @pytest.mark.parametrize("key", sorted(BREAKS))
 def test_each_claim_says_no_when_the_world_contradicts_it(key):
+    if key in CONTRADICTING and not holds(key, answers()):
+        # the world keeps the other of the pair: the change makes this one hold instead
+        assert holds(key, BREAKS[key]())
+        return
     assert holds(key, answers())
     assert not holds(key, BREAKS[key]())
 
@@ -519,3 +537,13 @@ def test_a_method_compared_with_time_integration_where_it_has_solutions_only():
     rows_ = claims_table.evaluate({"describing_function": m, "fmu": m})
     row = next(r for r in rows_ if r["key"] == "matches_time_integration")
     assert row["fmu"] is None and row["describing_function"]["holds"] is True
+
+
+def test_the_te_and_stiffness_rows_have_no_evidence_off_the_resonances():
+    short = world()
+    for key in (("ck", 0.0), ("ck", 0.5), ("ea", 1.0), ("b", 2.0)):
+        short[key] = ([(0.05, 0.3), (0.4, 0.3)], 2.0)  # the base (C_k 0.25, e_a 2) is b = 2's curve
+    m = answers(short)
+    for key in ("tvms_no_impression", "ea2_strengthens_nonlinearity"):
+        v = claim(key).measure(m)
+        assert v.holds is None and v.missing, key
