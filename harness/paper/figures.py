@@ -196,9 +196,11 @@ def method_answers(
     linear: dict[float, dict[str, float]],
     resonances: tuple[float, ...],
     omega_range: tuple[float, float],
+    reference: MethodAnswers | None = None,
 ) -> MethodAnswers:
     """One method's answers arranged as the claims read them; the Fig. 8 solutions of a branch
-    method are its solutions at each case on the b family."""
+    method are its solutions at each case on the b family. reference: the FMU's answers at the
+    same reading, which a branch method is compared with point by point."""
     fams = {}
     for family, values in FAMILIES.values():
         fams[family] = tuple(
@@ -210,7 +212,12 @@ def method_answers(
             for b, w in FIG8_CASES
             if family_point("b", b) in per_design
         }
-    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range)
+    gaps = {
+        b: per_design[family_point("b", b)].half_gap
+        for b, _ in FIG8_CASES
+        if family_point("b", b) in per_design
+    }
+    return MethodAnswers(method, fams, fig8, linear, resonances, omega_range, gaps, reference)
 
 
 def truth_at_fit(options: FigureOptions, out: Path, client, resume: bool, fit: dict[str, Any]) -> dict | str:
@@ -338,10 +345,13 @@ def _fit(run: _Run, scan, phases, timings: dict[str, float]) -> dict[str, Any]:
     return fit
 
 
-def _linear_answer(reading: OpenParameters) -> dict[float, dict[str, float]]:
-    """The linear set's mesh amplitudes at the paper's resonances under one reading."""
+def _linear_answer(
+    reading: OpenParameters, method: str = "df", harmonics: int = 1
+) -> dict[float, dict[str, float]]:
+    """The linear set's mesh amplitudes at the paper's resonances under one reading, by one
+    method's own harmonic balance (the describing function's by default)."""
     design = PaperDesign(0.0, 0.0, 2.0).design(reading)
-    return methods.linear_mesh_amplitudes(design, PAPER_RESONANCES, LINEAR_MESHES)
+    return methods.harmonic_mesh_amplitudes(design, PAPER_RESONANCES, LINEAR_MESHES, method, harmonics)
 
 
 def _answers(run: _Run, per_method: dict[str, Any], fig8: dict) -> dict[str, MethodAnswers]:
@@ -359,14 +369,17 @@ def _answers(run: _Run, per_method: dict[str, Any], fig8: dict) -> dict[str, Met
         )
         for k, c in fig8.items()
     }
-    linear = _linear_answer(BASE)
+    linear = {  # each method's own answer on the linear set
+        "describing_function": _linear_answer(BASE),
+        "hbm": _linear_answer(BASE, "aft", run.options.hbm_harmonics),
+        "fmu": run.linear_fmu(),
+    }
+    fmu = method_answers("fmu", per_method["fmu"], fmu_fig8, linear["fmu"], resonances, omega_range)
     out = {}
     for m, a in per_method.items():
-        fmu = m == "fmu"
-        out[m] = method_answers(
-            m, a, fmu_fig8 if fmu else None, run.linear_fmu() if fmu else linear, resonances, omega_range
-        )
-    return out
+        if m != "fmu":
+            out[m] = method_answers(m, a, None, linear[m], resonances, omega_range, fmu)
+    return out | {"fmu": fmu}
 
 
 def _write_claims(out: Path, run: _Run, scan, answers: dict[str, MethodAnswers], fit) -> list[dict]:
@@ -380,6 +393,8 @@ def _write_claims(out: Path, run: _Run, scan, answers: dict[str, MethodAnswers],
         return method_answers("describing_function", a, None, _linear_answer(r), resonances, omega_range)
 
     readings = {r.label(): df_reading(r, a) for r, a in scan.items()}
+    if fit is not None and fit["reading"] not in scan:  # the fitted reading is a reading too
+        readings[fit["reading"].label()] = df_reading(fit["reading"], run.df_answers(fit["reading"]))
     (out / "open_parameters.json").write_text(json.dumps(open_parameters(scan), indent=2) + "\n")
     rows = claims_table.evaluate(answers, readings)
     (out / "claims.json").write_text(json.dumps(rows, indent=2) + "\n")
