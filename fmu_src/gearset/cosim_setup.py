@@ -109,9 +109,10 @@ from .stepper import (
     views,
 )
 
-#: the harmonics the arenas hold: the ripple's orders (1, 2) and the first-order stiffness and
-#: TE, so no tunable parameter changes the arenas' size (an unused order adds exact zeros)
-ARENA_HARMONICS = 2
+#: the fewest harmonics the arenas hold: the orders the parameters set decide (a ripple of order 2
+#: makes two), so a tunable change may give the model other arenas (cosim_carry_state carries the
+#: state across: its segments do not depend on the harmonics)
+ARENA_HARMONICS = 1
 #: the reference mesh (w_d, rolling phase): s1a[1]
 REFERENCE_MESH = 0
 

@@ -12,6 +12,8 @@ import hashlib
 import os
 from pathlib import Path
 
+import numpy as np
+
 try:  # numba is optional: the interpreted path gives the same answer, only slower.
     import numba
     from numba.extending import register_jitable
@@ -150,7 +152,8 @@ class _SetupEntry:
         if HAVE_NUMBA and self.calls > COMPILE_AFTER:
             self.compiled = numba.njit(cache=True, nogil=True)(self.py_func)
             return self.compiled(*args)
-        return self.py_func(*args)
+        with np.errstate(over="ignore"):  # numpy's scalars warn where compiled floats are silent
+            return self.py_func(*args)
 
 
 def setup_entry(fn):

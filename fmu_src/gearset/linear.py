@@ -48,9 +48,6 @@ def highest_natural_frequency(system: GearSystem) -> float:
     return system.highest_natural_frequency
 
 
-
-
-
 @dataclass(frozen=True)
 class LinearResponse:
     """Complex amplitudes at one frequency: x(t) = Re(X exp(i w t)).

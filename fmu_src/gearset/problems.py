@@ -206,7 +206,13 @@ def planet_tips(n, z_s1, z_s2, z_r, z_a, z_b, m):
 def _geometry(out, count, v):
     """How the tooth counts and the module fit together (RavigneauxDesign.geometry_problems)."""
     n = int(v[V_N_PLANETS])
-    z_s1, z_s2, z_r, z_a, z_b = int(v[V_Z_S1]), int(v[V_Z_S1 + 1]), int(v[V_Z_R]), int(v[V_Z_A]), int(v[V_Z_B])
+    z_s1, z_s2, z_r, z_a, z_b = (
+        int(v[V_Z_S1]),
+        int(v[V_Z_S1 + 1]),
+        int(v[V_Z_R]),
+        int(v[V_Z_A]),
+        int(v[V_Z_B]),
+    )
     m = v[V_MODULE]
     if z_r != z_s2 + 2 * z_b:
         count = _add(out, count, RING_TEETH, V_Z_R, z_s2 + 2 * z_b)
@@ -354,7 +360,9 @@ def render(rows: np.ndarray, values: Mapping[str, Any]) -> list[str]:
         roles = {r: values.get(r) for r in ("fixed", "input_member", "output_member")}
         options = ", ".join(map(repr, field.options)) if field is not None else ""
         out.append(
-            TEXTS[int(code)].format(name=name, value=_shown(value), a=a, b=b, c=c, options=options, roles=roles)
+            TEXTS[int(code)].format(
+                name=name, value=_shown(value), a=a, b=b, c=c, options=options, roles=roles
+            )
         )
     return out
 

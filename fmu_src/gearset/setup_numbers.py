@@ -52,8 +52,6 @@ def kinematic_speeds_of(rigid, reference, speed):
     return v * (speed / v[reference])
 
 
-
-
 @register_jitable
 def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stiffness, elastic_basis):
     """Largest natural frequency (rad/s) of K phi = w^2 M phi on the elastic subspace, K =
@@ -67,8 +65,6 @@ def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stif
     et = e.T.copy()
     w2, _ = L.generalized_sym_eig(L.matmul(L.matmul(et, k_mean), e), L.matmul(L.matmul(et, mass), e))
     return math.sqrt(max(_largest(w2), 0.0))
-
-
 
 
 @register_jitable
@@ -199,8 +195,6 @@ def _descent_arrays(s, a, max_iterations, tolerance):
     return a
 
 
-
-
 @register_jitable
 def system_numbers(mass, mesh_matrix, mean_stiffness, damping, half_backlash, contact, te_mean, torque_mean,
                    support_stiffness, statics):  # fmt: skip
@@ -213,7 +207,16 @@ def system_numbers(mass, mesh_matrix, mean_stiffness, damping, half_backlash, co
     if not statics:
         return rigid, e, w_max, np.zeros(0), 0.0
     q, residual = static_equilibrium_arrays(
-        mesh_matrix, mean_stiffness, damping, half_backlash, contact, te_mean, torque_mean, support_stiffness, e, 50
+        mesh_matrix,
+        mean_stiffness,
+        damping,
+        half_backlash,
+        contact,
+        te_mean,
+        torque_mean,
+        support_stiffness,
+        e,
+        50,
     )
     return rigid, e, w_max, q, residual
 

@@ -153,7 +153,9 @@ def option_values(config: CoSimConfig) -> dict[str, Any]:
     for name in ("input_flange", "output_flange"):
         flange = getattr(config, name)
         values.update({f"{name}.{f.name}": getattr(flange, f.name) for f in dataclasses.fields(flange)})
-    values.update({f"policy.{f.name}": getattr(config.policy, f.name) for f in dataclasses.fields(config.policy)})
+    values.update(
+        {f"policy.{f.name}": getattr(config.policy, f.name) for f in dataclasses.fields(config.policy)}
+    )
     for name in ("max_mesh_frequency", "initial_input_speed", "cycle_statistics"):
         values[name] = getattr(config, name)
     return values
@@ -483,7 +485,9 @@ class CoSimModel:
         """Continue from where ``previous`` (a model of the same structure, before a tunable
         parameter changed) is, with this model's data (gearset.cosim_setup.cosim_carry_state,
         which the native FMU runs too)."""
-        compiled_cosim_call(self.setup_vector, self._reals, self._ints, previous._reals, previous._ints, CARRY)
+        compiled_cosim_call(
+            self.setup_vector, self._reals, self._ints, previous._reals, previous._ints, CARRY
+        )
 
     def _setup(self, what: int) -> tuple[int, float]:
         r, i = self._reals, self._ints

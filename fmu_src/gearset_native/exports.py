@@ -86,9 +86,12 @@ def _setup_problems(v, n_v, out, n_out):
     return problems.setup_problems(carray(v, n_v), carray(out, (n_out, problems.RECORD)))
 
 
-def _carry_state(reals, n_reals, ints, n_ints, old_reals, old_ints):
+def _carry_state(reals, n_reals, ints, n_ints, old_reals, n_old_reals, old_ints, n_old_ints):
     cosim_setup.cosim_carry_state(
-        carray(reals, n_reals), carray(ints, n_ints), carray(old_reals, n_reals), carray(old_ints, n_ints)
+        carray(reals, n_reals),
+        carray(ints, n_ints),
+        carray(old_reals, n_old_reals),
+        carray(old_ints, n_old_ints),
     )
 
 
@@ -155,8 +158,9 @@ EXPORTS: tuple[Export, ...] = (
     Export(
         "gearset_carry_state",
         _carry_state,
-        types.void(F64P, I64, I64P, I64, F64P, I64P),
-        f"void gearset_carry_state({ARENAS}, const double *old_reals, const int64_t *old_ints)",
+        types.void(F64P, I64, I64P, I64, F64P, I64, I64P, I64),
+        f"void gearset_carry_state({ARENAS}, const double *old_reals, int64_t n_old_reals, "
+        "const int64_t *old_ints, int64_t n_old_ints)",
     ),
     Export(
         "gearset_input_problems",

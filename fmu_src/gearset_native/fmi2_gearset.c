@@ -578,12 +578,9 @@ static int rebuild_arenas(Instance *c, const char *call) {
     int64_t *ints, lengths[2];
     if (!new_arenas(c, call, &reals, &ints, lengths))
         return 0;
-    if (lengths[0] != c->n_reals || lengths[1] != c->n_ints) { /* only a fixed parameter could */
-        arenas_free(&c->cb, &reals, &ints);
-        log_msg(c, fmi2Error, "%s: the changed parameters change the model's structure", call);
-        return 0;
-    }
-    gearset_carry_state(reals, lengths[0], ints, lengths[1], c->reals, c->ints);
+    /* the arenas may differ in size (a ripple of another order adds harmonics); the state's
+       segments do not */
+    gearset_carry_state(reals, lengths[0], ints, lengths[1], c->reals, c->n_reals, c->ints, c->n_ints);
     replace_arenas(c, reals, ints, lengths);
     c->values.dirty = 0;
     return runtime_ok(c, call);

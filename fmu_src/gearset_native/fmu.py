@@ -339,7 +339,9 @@ def build_native(
                 z.writestr("modelDescription.xml", description)
                 for platform, library in libraries.items():
                     z.write(library, f"binaries/{platform}/{library.name}")
-                z.writestr("resources/gearset.bin", image.image_bytes(table, (state, code_hash), "{" + guid + "}"))
+                z.writestr(
+                    "resources/gearset.bin", image.image_bytes(table, (state, code_hash), "{" + guid + "}")
+                )
                 z.writestr("documentation/index.html", documentation)
             os.replace(partial, out)
         finally:

@@ -163,8 +163,10 @@ def read_state(data: bytes) -> dict[str, Any]:
         raise ValueError("truncated or corrupt state")
     reals = np.frombuffer(data, "<f8", n_reals, at)
     ints = np.frombuffer(data, "<i8", n_ints, at + 8 * n_reals)
-    return {"state_hash": data[8:72].decode(), "mode": mode, "fresh": bool(fresh), "start_time": start_time,
-            "inputs": list(values.inputs), "setup": list(values.setup), "reals": reals, "ints": ints}  # fmt: skip
+    return {
+        "state_hash": data[8:72].decode(), "mode": mode, "fresh": bool(fresh), "start_time": start_time,
+        "inputs": list(values.inputs), "setup": list(values.setup), "reals": reals, "ints": ints,
+    }  # fmt: skip
 
 
 def state_kernel_state(data: bytes) -> list[float]:

@@ -184,8 +184,8 @@ def _pythonfmu_library() -> str:
 #: another fixed member and a motion-driven flange. Each changes the set-up the native FMU computes.
 SET_BEFORE = (
     {
-        **RATTLING, "geometry.module": 2.6e-3, "mesh.k_rb": 2.3e8, "mesh.backlash": 6e-5, "mesh.te_amplitude": 3e-6,
-        "mesh.stiffness_ratio": 0.15, "mesh.damping_model": "contact", "load.input_torque": 90.0,
+        **RATTLING, "geometry.module": 2.6e-3, "mesh.k_rb": 2.3e8, "mesh.backlash": 6e-5,
+        "mesh.te_amplitude": 3e-6, "mesh.stiffness_ratio": 0.15, "mesh.damping_model": "contact", "load.input_torque": 90.0,
         "mesh.phasing": "sequential", "load.input_ripple_amplitude[2]": 4.0, "mesh_frequency": 17000.0,
     },
     {
@@ -233,7 +233,8 @@ def test_parameters_set_before_initialisation_run_as_in_the_pythonfmu_fmu(start,
 
 def test_a_tunable_change_mid_run_rebuilds_the_model_as_the_pythonfmu_fmu_does(native, extracted):
     start = {**RATTLING, "mesh_frequency": 19000.0}
-    changes = {"mesh.te_amplitude": 4e-6, "mesh.damping_ratio": 0.08, "load.output_ripple_amplitude[1]": 3.0}
+    # a ripple of order 2 adds a harmonic: the rebuilt model has larger arenas
+    changes = {"mesh.te_amplitude": 4e-6, "mesh.damping_ratio": 0.08, "load.input_ripple_amplitude[2]": 3.0}
     ours = _run(native, "tunable", start, 48, changes)
     assert repr(ours) == repr(_run(extracted, "tunable", start, 48, changes))
     unchanged = _run(native, "unchanged", start, 48)[0]

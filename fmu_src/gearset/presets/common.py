@@ -134,7 +134,9 @@ class MeshStudy:
         """The mesh excitation's problems (gearset.problems, the checks the native FMU runs)."""
         names = {f.name for f in dataclasses.fields(MeshStudy)}
         values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name in names}
-        p.extend(problems.render(problems.records(setup_vector.pack(values, complete=False), "study"), values))
+        p.extend(
+            problems.render(problems.records(setup_vector.pack(values, complete=False), "study"), values)
+        )
 
     def mesh(
         self,
