@@ -185,7 +185,8 @@ def _pythonfmu_library() -> str:
 SET_BEFORE = (
     {
         **RATTLING, "geometry.module": 2.6e-3, "mesh.k_rb": 2.3e8, "mesh.backlash": 6e-5,
-        "mesh.te_amplitude": 3e-6, "mesh.stiffness_ratio": 0.15, "mesh.damping_model": "contact", "load.input_torque": 90.0,
+        "mesh.te_amplitude": 3e-6, "mesh.stiffness_ratio": 0.15, "mesh.damping_model": "contact",
+        "load.input_torque": 90.0,
         "mesh.phasing": "sequential", "load.input_ripple_amplitude[2]": 4.0, "mesh_frequency": 17000.0,
     },
     {
