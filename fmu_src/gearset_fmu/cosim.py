@@ -164,15 +164,7 @@ def option_values(config: CoSimConfig) -> dict[str, Any]:
 def setup_vector(design: RavigneauxDesign, config: CoSimConfig) -> np.ndarray:
     """The set-up vector (gearset.setup_vector) of a design and a configuration."""
     values = {f.name: getattr(design, f.name) for f in dataclasses.fields(design)}
-    for name in ("input_flange", "output_flange"):
-        flange = getattr(config, name)
-        values.update({f"{name}.{f.name}": getattr(flange, f.name) for f in dataclasses.fields(flange)})
-    values.update(
-        {f"policy.{f.name}": getattr(config.policy, f.name) for f in dataclasses.fields(config.policy)}
-    )
-    for name in ("max_mesh_frequency", "initial_input_speed", "cycle_statistics"):
-        values[name] = getattr(config, name)
-    return setup_vector_pack(values)
+    return setup_vector_pack({**values, **option_values(config)})
 
 
 def cosim_network(
