@@ -131,8 +131,9 @@ def compiled(fn):
     return numba.njit(cache=True, nogil=True)(fn)
 
 
-#: calls of a set-up function that run interpreted before it is compiled (see ``setup_entry``)
-COMPILE_AFTER = 8
+#: calls of a set-up function that run interpreted before it is compiled (see ``setup_entry``):
+#: about what compiling it from nothing costs (tens of seconds) in interpreted calls (0.1 s each)
+COMPILE_AFTER = 200
 
 
 class _SetupEntry:
@@ -159,9 +160,9 @@ class _SetupEntry:
 def setup_entry(fn):
     """A set-up function as Python calls it. The set-up runs once per model and costs tens of
     milliseconds interpreted, while compiling it costs tens of seconds: so a process that builds
-    a few models (an FMU instance, a sweep) never compiles it, and one that builds many (a
-    grid) compiles it after COMPILE_AFTER. The two give the same bits (IEEE arithmetic, no
-    fast-math, gearset.exact_linalg's sums), which the tests check."""
+    a few models (an FMU instance, a sweep, a small grid) never compiles it, and one that builds
+    many (a map's grid) compiles it after COMPILE_AFTER. The two give the same bits (IEEE
+    arithmetic, no fast-math, gearset.exact_linalg's sums), which the tests check."""
     return _SetupEntry(fn)
 
 
