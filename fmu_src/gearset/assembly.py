@@ -19,7 +19,7 @@ from .checks import Problems
 from .harmonics import add_harmonic, packed
 from .jit import register_jitable
 from .network import GearNetwork, Member
-from .setup_numbers import compiled_system_numbers, kinematic_speeds_of
+from .setup_numbers import compiled_system_numbers, kinematic_speeds_of, stiffness_matrix_of
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,9 +114,13 @@ class GearSystem:
         return float(self._bases[2])
 
     def mean_stiffness_matrix(self) -> np.ndarray:
-        """K = G^T diag(k_m) G + K_s, N m/rad."""
-        g = self.mesh_matrix
-        return exact_order.matmul(g.T, self.mean_stiffness[:, None] * g) + np.diag(self.support_stiffness)
+        """K = G^T diag(k_m) G + K_s, N m/rad (gearset.setup_numbers' formula, which the step
+        bound and the statics use)."""
+        return self._mean_stiffness_matrix.copy()
+
+    @cached_property
+    def _mean_stiffness_matrix(self) -> np.ndarray:
+        return stiffness_matrix_of(self.mesh_matrix, self.mean_stiffness, self.support_stiffness)
 
     def damping_matrix(self) -> np.ndarray:
         """C = G^T diag(c) G + C_s, N m s/rad."""

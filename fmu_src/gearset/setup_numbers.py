@@ -57,11 +57,7 @@ def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stif
     """Largest natural frequency (rad/s) of K phi = w^2 M phi on the elastic subspace, K =
     G^T diag(k_m) G + K_s (see ``modes``)."""
     g, e = mesh_matrix, elastic_basis
-    weighted = np.empty_like(g)
-    for k in range(g.shape[0]):
-        for j in range(g.shape[1]):
-            weighted[k, j] = mean_stiffness[k] * g[k, j]
-    k_mean = L.matmul(g.T.copy(), weighted) + np.diag(support_stiffness)
+    k_mean = stiffness_matrix_of(g, mean_stiffness, support_stiffness)
     et = e.T.copy()
     w2, _ = L.generalized_sym_eig(L.matmul(L.matmul(et, k_mean), e), L.matmul(L.matmul(et, mass), e))
     return math.sqrt(max(_largest(w2), 0.0))
@@ -98,12 +94,29 @@ def _energy_residual(s, a):
 def _energy_hessian(s, a):
     g, em, km, c, hb, contact, t, ks, e = s
     slope = _mesh_forces(g, em, km, c, hb, contact, L.matvec(e, a))[1]
+    inner = stiffness_matrix_of(g, slope, support_stiffness_of(ks))
+    return L.matmul(L.matmul(e.T.copy(), inner), e)
+
+
+@register_jitable
+def stiffness_matrix_of(mesh_matrix, mesh_stiffness, support_stiffness):
+    """G^T diag(k) G + K_s, N m/rad: the stiffness of meshes of stiffness ``mesh_stiffness`` (N/m
+    per mesh: k_m, or a mesh's slope dF/d delta) and the supports (N m/rad per coordinate)."""
+    g = mesh_matrix
     weighted = np.empty_like(g)
     for k in range(g.shape[0]):
         for j in range(g.shape[1]):
-            weighted[k, j] = slope[k] * g[k, j]
-    inner = L.matmul(g.T.copy(), weighted) + ks
-    return L.matmul(L.matmul(e.T.copy(), inner), e)
+            weighted[k, j] = mesh_stiffness[k] * g[k, j]
+    return L.matmul(g.T.copy(), weighted) + np.diag(support_stiffness)
+
+
+@register_jitable
+def support_stiffness_of(ks):
+    """The diagonal of the support stiffness matrix ``ks``."""
+    out = np.empty(ks.shape[0])
+    for i in range(ks.shape[0]):
+        out[i] = ks[i, i]
+    return out
 
 
 @register_jitable
@@ -147,11 +160,7 @@ def static_equilibrium_arrays(
     for i in range(n):
         ks[i, i] = support_stiffness[i]
     s = (g, em, km, c, hb, contact, t, ks, e)
-    weighted = np.empty_like(g)
-    for k in range(g.shape[0]):
-        for j in range(n):
-            weighted[k, j] = km[k] * g[k, j]
-    k_mean = L.matmul(g.T.copy(), weighted) + ks
+    k_mean = stiffness_matrix_of(g, km, support_stiffness)
     k_full = L.matmul(L.matmul(e.T.copy(), k_mean), e)
     rhs_lin = L.matvec(e.T.copy(), t + L.matvec(g.T.copy(), km * em))
     a = L.solve_vector(k_full, rhs_lin)
