@@ -611,9 +611,15 @@ def test_outputs_in_initialization_mode_reset_and_two_instances_match_the_python
     assert native_rows[-1] != native_rows[-2] and native_rows[3] != native_rows[4]  # it moved; a and b differ
 
 
-def test_a_four_planet_native_fmu_declares_and_steps_its_meshes(tmp_path):
-    fmu = build_native(tmp_path / "four.fmu", planets=4, assignments=("z_s1=19",), platforms=("linux64",))
-    extracted = ExtractedFmu(fmu)
+@pytest.fixture(scope="module")
+def four_planet_fmu(tmp_path_factory):
+    """A native FMU with outputs for four planet pairs (z_s1 = 19 assembles evenly with four)."""
+    folder = tmp_path_factory.mktemp("four")
+    return build_native(folder / "four.fmu", planets=4, assignments=("z_s1=19",), platforms=("linux64",))
+
+
+def test_a_four_planet_native_fmu_declares_and_steps_its_meshes(four_planet_fmu):
+    extracted = ExtractedFmu(four_planet_fmu)
     try:
         assert "s2b[4].delta" in extracted.variables and "s2b[5].delta" not in extracted.variables
         inst = extracted.instance("four")
@@ -653,11 +659,8 @@ def test_the_c_layer_compiles_without_a_warning(tmp_path):
         assert run.returncode == 0, (compiler, run.stderr)
 
 
-def test_a_state_of_a_model_with_other_arenas_is_refused_everywhere(native, tmp_path):
-    four_fmu = build_native(
-        tmp_path / "four.fmu", planets=4, assignments=("z_s1=19",), platforms=("linux64",)
-    )
-    four = ExtractedFmu(four_fmu)
+def test_a_state_of_a_model_with_other_arenas_is_refused_everywhere(native, four_planet_fmu):
+    four = ExtractedFmu(four_planet_fmu)
     a, b = native.instance("three"), four.instance("four")
     try:
         a.initialize({})
