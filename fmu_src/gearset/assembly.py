@@ -81,7 +81,8 @@ class GearSystem:
 
     def numbers(self, statics: bool = False) -> tuple:
         """gearset.setup_numbers.system_numbers of this system: (rigid-body modes, elastic
-        basis, highest natural frequency, static rotations, the statics' residual)."""
+        basis, the elastic eigenproblem's w^2 and vectors, static rotations, the statics'
+        residual)."""
         return compiled_system_numbers(
             self.mass, self.mesh_matrix, self.mean_stiffness, self.damping, self.half_backlash,
             self.contact_damping, self.te_mean, self.torque_mean, self.support_stiffness, statics,
@@ -111,7 +112,13 @@ class GearSystem:
     @property
     def highest_natural_frequency(self) -> float:
         """Largest natural frequency of the linearised system, rad/s."""
-        return float(self._bases[2])
+        return float(math.sqrt(max(float(self._bases[2].max()), 0.0)))
+
+    @property
+    def elastic_eigenproblem(self) -> tuple[np.ndarray, np.ndarray]:
+        """(w^2, mode vectors in the elastic coordinates) of K phi = w^2 M phi on the elastic
+        subspace (gearset.setup_numbers.elastic_eigenproblem_of)."""
+        return self._bases[2].copy(), self._bases[3].copy()
 
     def mean_stiffness_matrix(self) -> np.ndarray:
         """K = G^T diag(k_m) G + K_s, N m/rad (gearset.setup_numbers' formula, which the step

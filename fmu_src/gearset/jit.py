@@ -136,17 +136,42 @@ def compiled(fn):
 COMPILE_AFTER = 200
 
 
+#: results a pure set-up function remembers (a few models' worth)
+REMEMBERED = 64
+
+
 class _SetupEntry:
     """A set-up function called from Python: interpreted for its first COMPILE_AFTER calls in a
-    process, compiled by numba from then on (and cached like the kernel's entry points)."""
+    process, compiled by numba from then on (and cached like the kernel's entry points). A
+    ``pure`` one (its result a function of its arguments' values alone, which it does not
+    change) remembers its last results by the exact bytes of its arguments and hands out
+    copies, so a study that rebuilds the same model pays once."""
 
-    def __init__(self, fn) -> None:
+    def __init__(self, fn, pure: bool) -> None:
         self.py_func = fn
         self.calls = 0
         self.compiled = None
+        self.remembered = functools.lru_cache(maxsize=REMEMBERED)(self._by_key) if pure else None
+        self._arguments: dict = {}
         functools.update_wrapper(self, fn)
 
     def __call__(self, *args):
+        if self.remembered is None:
+            return self._run(args)
+        key = tuple(
+            (a.tobytes(), a.shape, a.dtype.str) if isinstance(a, np.ndarray) else (type(a), a) for a in args
+        )
+        self._arguments[key] = args
+        try:
+            result = self.remembered(key)
+        finally:
+            self._arguments.pop(key, None)
+        return tuple(r.copy() if isinstance(r, np.ndarray) else r for r in result)
+
+    def _by_key(self, key):
+        return self._run(self._arguments[key])
+
+    def _run(self, args):
         if self.compiled is not None:
             return self.compiled(*args)
         self.calls += 1
@@ -157,13 +182,14 @@ class _SetupEntry:
             return self.py_func(*args)
 
 
-def setup_entry(fn):
+def setup_entry(fn, pure: bool = False):
     """A set-up function as Python calls it. The set-up runs once per model and costs tens of
     milliseconds interpreted, while compiling it costs tens of seconds: so a process that builds
     a few models (an FMU instance, a sweep, a small grid) never compiles it, and one that builds
     many (a map's grid) compiles it after COMPILE_AFTER. The two give the same bits (IEEE
-    arithmetic, no fast-math, gearset.exact_linalg's sums), which the tests check."""
-    return _SetupEntry(fn)
+    arithmetic, no fast-math, gearset.exact_linalg's sums), which the tests check. ``pure``: see
+    _SetupEntry."""
+    return _SetupEntry(fn, pure)
 
 
 def bound_call(fn, leading: tuple, trailing: tuple):

@@ -33,9 +33,7 @@ class Modes:
 def modes(system: GearSystem) -> Modes:
     """Solve K phi = w^2 M phi on the elastic subspace."""
     e = system.elastic_basis
-    k = exact_order.matmul(exact_order.matmul(e.T, system.mean_stiffness_matrix()), e)
-    m = exact_order.matmul(exact_order.matmul(e.T, system.mass), e)
-    w2, vecs = exact_order.generalized_sym_eig(k, m)  # machine-independent: it sets the step
+    w2, vecs = system.elastic_eigenproblem  # the step bound's (gearset.setup_numbers)
     shapes = exact_order.matmul(e, vecs)
     drive = exact_order.matvec(system.mesh_matrix.T, system.mean_stiffness)
     participation = np.abs(exact_order.matvec(shapes.T, drive))

@@ -20,7 +20,6 @@ import numpy as np
 
 from .jit import register_jitable
 from .setup_vector import (
-    BY_NAME,
     FIELDS,
     V_BACKLASH,
     V_CARRIER_INERTIA,
@@ -345,10 +344,6 @@ def records(v: np.ndarray, part: str = "all") -> np.ndarray:
     return out[:count]
 
 
-def _shown(value: Any) -> str:
-    return repr(value)
-
-
 def render(rows: np.ndarray, values: Mapping[str, Any]) -> list[str]:
     """The texts of problem records, with the entries' values as given (``values``: entry
     name -> value, as packed)."""
@@ -360,13 +355,6 @@ def render(rows: np.ndarray, values: Mapping[str, Any]) -> list[str]:
         roles = {r: values.get(r) for r in ("fixed", "input_member", "output_member")}
         options = ", ".join(map(repr, field.options)) if field is not None else ""
         out.append(
-            TEXTS[int(code)].format(
-                name=name, value=_shown(value), a=a, b=b, c=c, options=options, roles=roles
-            )
+            TEXTS[int(code)].format(name=name, value=repr(value), a=a, b=b, c=c, options=options, roles=roles)
         )
     return out
-
-
-def kind_of(name: str) -> str:
-    """The kind of entry ``name`` ("real", "int" or "choice")."""
-    return BY_NAME[name].kind

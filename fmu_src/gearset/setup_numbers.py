@@ -53,13 +53,20 @@ def kinematic_speeds_of(rigid, reference, speed):
 
 
 @register_jitable
-def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stiffness, elastic_basis):
-    """Largest natural frequency (rad/s) of K phi = w^2 M phi on the elastic subspace, K =
-    G^T diag(k_m) G + K_s (see ``modes``)."""
-    g, e = mesh_matrix, elastic_basis
-    k_mean = stiffness_matrix_of(g, mean_stiffness, support_stiffness)
+def elastic_eigenproblem_of(mass, mesh_matrix, mean_stiffness, support_stiffness, elastic_basis):
+    """(w^2 in (rad/s)^2, ascending; mode vectors in the elastic coordinates, X^T M_e X = I) of
+    K phi = w^2 M phi on the elastic subspace E: K_e = E^T K E, M_e = E^T M E, with
+    K = G^T diag(k_m) G + K_s."""
+    e = elastic_basis
+    k_mean = stiffness_matrix_of(mesh_matrix, mean_stiffness, support_stiffness)
     et = e.T.copy()
-    w2, _ = L.generalized_sym_eig(L.matmul(L.matmul(et, k_mean), e), L.matmul(L.matmul(et, mass), e))
+    return L.generalized_sym_eig(L.matmul(L.matmul(et, k_mean), e), L.matmul(L.matmul(et, mass), e))
+
+
+@register_jitable
+def highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stiffness, elastic_basis):
+    """Largest natural frequency (rad/s) of the elastic eigenproblem (see ``modes``)."""
+    w2, _ = elastic_eigenproblem_of(mass, mesh_matrix, mean_stiffness, support_stiffness, elastic_basis)
     return math.sqrt(max(_largest(w2), 0.0))
 
 
@@ -75,7 +82,7 @@ def _mesh_forces(g, em, km, c, hb, contact, q):
 
 @register_jitable
 def _energy_value(s, a):
-    g, em, km, c, hb, contact, t, ks, e = s
+    g, em, km, c, hb, contact, t, ks, e, sk = s
     q = L.matvec(e, a)
     force = _mesh_forces(g, em, km, c, hb, contact, q)[0]
     elastic = L.fsum(force * force / km)
@@ -84,7 +91,7 @@ def _energy_value(s, a):
 
 @register_jitable
 def _energy_residual(s, a):
-    g, em, km, c, hb, contact, t, ks, e = s
+    g, em, km, c, hb, contact, t, ks, e, sk = s
     q = L.matvec(e, a)
     force = _mesh_forces(g, em, km, c, hb, contact, q)[0]
     return L.matvec(e.T.copy(), t - L.matvec(g.T.copy(), force) - L.matvec(ks, q))
@@ -92,9 +99,9 @@ def _energy_residual(s, a):
 
 @register_jitable
 def _energy_hessian(s, a):
-    g, em, km, c, hb, contact, t, ks, e = s
+    g, em, km, c, hb, contact, t, ks, e, sk = s
     slope = _mesh_forces(g, em, km, c, hb, contact, L.matvec(e, a))[1]
-    inner = stiffness_matrix_of(g, slope, support_stiffness_of(ks))
+    inner = stiffness_matrix_of(g, slope, sk)
     return L.matmul(L.matmul(e.T.copy(), inner), e)
 
 
@@ -108,15 +115,6 @@ def stiffness_matrix_of(mesh_matrix, mesh_stiffness, support_stiffness):
         for j in range(g.shape[1]):
             weighted[k, j] = mesh_stiffness[k] * g[k, j]
     return L.matmul(g.T.copy(), weighted) + np.diag(support_stiffness)
-
-
-@register_jitable
-def support_stiffness_of(ks):
-    """The diagonal of the support stiffness matrix ``ks``."""
-    out = np.empty(ks.shape[0])
-    for i in range(ks.shape[0]):
-        out[i] = ks[i, i]
-    return out
 
 
 @register_jitable
@@ -159,7 +157,7 @@ def static_equilibrium_arrays(
     ks = np.zeros((n, n))
     for i in range(n):
         ks[i, i] = support_stiffness[i]
-    s = (g, em, km, c, hb, contact, t, ks, e)
+    s = (g, em, km, c, hb, contact, t, ks, e, support_stiffness)
     k_mean = stiffness_matrix_of(g, km, support_stiffness)
     k_full = L.matmul(L.matmul(e.T.copy(), k_mean), e)
     rhs_lin = L.matvec(e.T.copy(), t + L.matvec(g.T.copy(), km * em))
@@ -207,14 +205,14 @@ def _descent_arrays(s, a, max_iterations, tolerance):
 @register_jitable
 def system_numbers(mass, mesh_matrix, mean_stiffness, damping, half_backlash, contact, te_mean, torque_mean,
                    support_stiffness, statics):  # fmt: skip
-    """(rigid-body modes, elastic basis, highest natural frequency rad/s, static rotations q rad,
-    the statics' largest residual N m) of an assembled system's arrays; with ``statics`` off, q
-    is empty and the residual 0."""
+    """(rigid-body modes, elastic basis, the elastic eigenproblem's w^2 and vectors, static
+    rotations q rad, the statics' largest residual N m) of an assembled system's arrays; with
+    ``statics`` off, q is empty and the residual 0."""
     rigid = rigid_modes_of(mesh_matrix, support_stiffness)
     e = elastic_basis_of(rigid, mass)
-    w_max = highest_natural_frequency_of(mass, mesh_matrix, mean_stiffness, support_stiffness, e)
+    w2, vectors = elastic_eigenproblem_of(mass, mesh_matrix, mean_stiffness, support_stiffness, e)
     if not statics:
-        return rigid, e, w_max, np.zeros(0), 0.0
+        return rigid, e, w2, vectors, np.zeros(0), 0.0
     q, residual = static_equilibrium_arrays(
         mesh_matrix,
         mean_stiffness,
@@ -227,8 +225,8 @@ def system_numbers(mass, mesh_matrix, mean_stiffness, damping, half_backlash, co
         e,
         50,
     )
-    return rigid, e, w_max, q, residual
+    return rigid, e, w2, vectors, q, residual
 
 
 #: the numbers as Python calls them (one compiled entry point)
-compiled_system_numbers = setup_entry(system_numbers)
+compiled_system_numbers = setup_entry(system_numbers, pure=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -48,7 +49,7 @@ from gearset.jit import bound_call
 from gearset.kernel import entry_point
 from gearset.layout import STATUS_OK
 from gearset.network import GearNetwork
-from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign
+from gearset.presets.ravigneaux import CENTRAL, RavigneauxDesign, member_names, mesh_names
 from gearset.scales import scales
 from gearset.setup_vector import pack as setup_vector_pack
 from gearset.simulate import Simulator, StepPolicy
@@ -258,11 +259,10 @@ class CoSimModel:
             raise ParameterError(problems, "FMU parameters")
         self.design = design
         self.config = config
-        loaded = design.network()
-        self.network = cosim_network(design, config, loaded)
-        self.system: GearSystem = assemble(self.network, require_equilibrium=False)
-        self.scales = scales(self.network)
-        self.sim = Simulator(self.system, backend)
+        self.backend = backend
+        fixed = design.fixed
+        self.coordinates = tuple(m for m in member_names(design.n_planets) if m != fixed)
+        self.mesh_names = mesh_names(design.n_planets)
         self._dostep = entry_point("cosim_dostep", backend)
         self._outputs_at = entry_point("cosim_outputs", backend)
         self._feedthrough = entry_point("cosim_feedthrough", backend)
@@ -280,7 +280,7 @@ class CoSimModel:
         self.arena = self._reals  # read-only for callers: outputs at real_slots()
         bound = views(self._reals, self._ints)
         self._ctrl, self._y = bound.ctrl, bound.y
-        m = self.system.n_mesh
+        m = len(self.mesh_names)
         self._buf = bound.buf
         # where each piece sits: gearset.arena's table (every segment's start in the arena)
         self._at = float_starts(*dims_of(self._ints))
@@ -299,6 +299,24 @@ class CoSimModel:
         self.cycle_out = bound.out.reshape((m, OUT_COLUMNS))
         self.cycle_glob = bound.glob
 
+    # --- the same model as Python objects (for analysis beside the co-simulation) ---------------
+    @cached_property
+    def network(self) -> GearNetwork:
+        """The design's network with the motion-driven flanges as shafts (cosim_network)."""
+        return cosim_network(self.design, self.config)
+
+    @cached_property
+    def system(self) -> GearSystem:
+        return assemble(self.network, require_equilibrium=False)
+
+    @cached_property
+    def scales(self):
+        return scales(self.network)
+
+    @cached_property
+    def sim(self) -> Simulator:
+        return Simulator(self.system, self.backend)
+
     @property
     def y(self) -> np.ndarray:
         """The committed grid state [q, q', phi] (a view: copy it to keep it)."""
@@ -310,7 +328,7 @@ class CoSimModel:
         self._ctrl[C_MESH_READY] = 0.0  # the kept mesh state is another state's
 
     def _coordinate(self, member: str) -> int | None:
-        return self.system.coordinates.index(member) if member in self.system.coordinates else None
+        return self.coordinates.index(member) if member in self.coordinates else None
 
     # --- lifecycle -----------------------------------------------------------------------------
     def place_static_state(self) -> None:
@@ -351,7 +369,7 @@ class CoSimModel:
 
     def _omega(self) -> float:
         """The prescribed mesh frequency; in rolling mode the phase follows the motion alone."""
-        return 0.0 if self.network.excitation == "rolling" else float(self.mesh_frequency)
+        return 0.0 if self.design.excitation == "rolling" else float(self.mesh_frequency)
 
     def check_inputs(self, step_size: float = 1.0) -> list[str]:
         """Every problem the compiled step finds in the inputs as set and a communication step
@@ -416,7 +434,7 @@ class CoSimModel:
     def real_slots(self) -> dict[str, int]:
         """Index in ``arena`` of every Real output, keyed like the FMU variables: a read of
         output X at the current communication time is ``arena[real_slots()[X]]``."""
-        system, n, at = self.system, self.system.n_dof, self._at
+        n, at = len(self.coordinates), self._at
         y_out, deriv = at.buf_y_out, at.buf_deriv  # the state [q, q', phi] and its derivative
         out = {"mesh_phase": y_out + 2 * n, "mesh_rate": deriv + 2 * n}
         for member in CENTRAL:
@@ -424,10 +442,10 @@ class CoSimModel:
             slots = (C_ZERO,) * 3 if i is None else (y_out + i, y_out + n + i, deriv + n + i)
             for q, slot in zip(("phi", "w", "a"), slots):
                 out[f"{member}.{q}"] = slot
-        for k, name in enumerate(system.mesh_names):
+        for k, name in enumerate(self.mesh_names):
             for q in ("delta", "delta_bar", "force", "te"):
                 out[f"{name}.{q}"] = getattr(at, f"buf_{q}") + k
-        for k, name in enumerate(system.mesh_names):
+        for k, name in enumerate(self.mesh_names):
             for stat, col in CYCLE_COLUMNS.items():
                 out[f"{name}.cycle.{stat}"] = at.cyc_out + k * OUT_COLUMNS + col
         out["cycle.end_time"] = at.cyc_glob + CG_END_TIME
@@ -439,7 +457,7 @@ class CoSimModel:
         """Index in ``arena`` of every Integer output (kept as a float there), keyed like the FMU
         variables: a read of output X is ``int(arena[integer_slots()[X]])``."""
         at = self._at
-        out = {f"{name}.contact": at.buf_contact + k for k, name in enumerate(self.system.mesh_names)}
+        out = {f"{name}.contact": at.buf_contact + k for k, name in enumerate(self.mesh_names)}
         out["cycle.count"] = at.cyc_glob + CG_COUNT
         return out
 
@@ -493,7 +511,7 @@ class CoSimModel:
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a ``get_state`` result. Raises ValueError (nothing changed) if it does not fit
         this model: the compiled kernel does not check array sizes."""
-        size = 2 * self.system.n_dof + 1
+        size = 2 * len(self.coordinates) + 1
         for key in ("y", "y_out"):
             values = np.asarray(state[key], dtype=np.float64)
             if values.shape != (size,) or not np.all(np.isfinite(values)):
@@ -511,7 +529,7 @@ class CoSimModel:
         self.y = np.array(state["y"], dtype=np.float64)
         for key in ("time", "t_grid", "t_anchor", "h", "grid_frequency", "input_time"):
             setattr(self, key, float(state[key]))
-        self._ctrl[C_OMEGA] = 0.0 if self.network.excitation == "rolling" else self.grid_frequency
+        self._ctrl[C_OMEGA] = 0.0 if self.design.excitation == "rolling" else self.grid_frequency
         for name, value in zip(INPUTS, state["inputs"]):
             setattr(self, name, float(value))
         self._evaluate_outputs(np.array(state["y_out"], dtype=np.float64))
